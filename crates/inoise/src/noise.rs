@@ -1,0 +1,268 @@
+//! Improved Noise (Perlin 2002) and classic noise (Perlin 1985) over one lattice walk.
+
+use crate::lattice::{Axis, Dual, Jet, walk};
+use crate::perm::Perm;
+use crate::real::Real;
+use crate::tables::GRAD16;
+
+/// The interpolant of a noise function.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Fade {
+    /// `6t^5 - 15t^4 + 10t^3`, written `t*t*t*(t*(t*6-15)+10)` (Improved Noise).
+    Quintic,
+    /// `3t^2 - 2t^3`, written `t*t*(3-2*t)` (the 1985 noise).
+    Cubic,
+}
+
+impl Fade {
+    /// The interpolant at `t`.
+    #[inline(always)]
+    pub fn value<T: Real>(self, t: T) -> T {
+        let c = T::from_f64;
+        match self {
+            Fade::Quintic => t * t * t * (t * (t * c(6.0) - c(15.0)) + c(10.0)),
+            Fade::Cubic => t * t * (c(3.0) - c(2.0) * t),
+        }
+    }
+
+    /// Its first derivative: `t*t*(t*(t*30-60)+30)`, or `t*(6-6*t)`.
+    #[inline(always)]
+    pub fn d1<T: Real>(self, t: T) -> T {
+        let c = T::from_f64;
+        match self {
+            Fade::Quintic => t * t * (t * (t * c(30.0) - c(60.0)) + c(30.0)),
+            Fade::Cubic => t * (c(6.0) - c(6.0) * t),
+        }
+    }
+
+    /// Its second derivative: `t*(t*(t*120-180)+60)`, or `6-12*t`.
+    #[inline(always)]
+    pub fn d2<T: Real>(self, t: T) -> T {
+        let c = T::from_f64;
+        match self {
+            Fade::Quintic => t * (t * (t * c(120.0) - c(180.0)) + c(60.0)),
+            Fade::Cubic => c(6.0) - c(12.0) * t,
+        }
+    }
+}
+
+/// The reference `grad(hash, x, y, z)`: slot `hash & 15` dotted with `(x, y, z)`,
+/// with the reference's choice of `u`, `v` and signs.
+#[inline(always)]
+pub fn grad<T: Real>(hash: u8, x: T, y: T, z: T) -> T {
+    let h = hash & 15;
+    let u = if h < 8 { x } else { y };
+    let v = if h < 4 {
+        y
+    } else if h == 12 || h == 14 {
+        x
+    } else {
+        z
+    };
+    (if h & 1 == 0 { u } else { -u }) + (if h & 2 == 0 { v } else { -v })
+}
+
+/// `g . d` for an integer gradient, summed x, y, z in that order (the expanded-table path).
+#[inline(always)]
+fn dot_i8<T: Real>(g: [i8; 3], d: [T; 3]) -> T {
+    let c = |v: i8| T::from_f64(v as f64);
+    c(g[0]) * d[0] + c(g[1]) * d[1] + c(g[2]) * d[2]
+}
+
+#[inline(always)]
+fn dot<T: Real>(g: [T; 3], d: [T; 3]) -> T {
+    g[0] * d[0] + g[1] * d[1] + g[2] * d[2]
+}
+
+fn i8v<T: Real>(g: [i8; 3]) -> [T; 3] {
+    g.map(|v| T::from_f64(v as f64))
+}
+
+/// Which gradient set a noise function uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Basis {
+    /// Improved Noise: quintic fade, the 16 slots chosen by `hash & 15`.
+    Improved,
+    /// The 1985 noise: cubic fade, 256 random unit gradients chosen by the hash.
+    Classic,
+}
+
+/// A period given to [`Noise::periodic`] is outside `1..=256`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PeriodError {
+    /// The offending period.
+    pub period: u32,
+}
+
+impl core::fmt::Display for PeriodError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(f, "period {} is outside 1..=256", self.period)
+    }
+}
+
+/// A noise function: a permutation and a period per axis (256 = the table's own).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Noise {
+    perm: Perm,
+    period: [u32; 3],
+}
+
+impl Default for Noise {
+    fn default() -> Self {
+        Noise::PERLIN
+    }
+}
+
+impl Noise {
+    /// Perlin's reference noise: the standard table, period 256.
+    pub const PERLIN: Noise = Noise { perm: Perm::PERLIN, period: [256; 3] };
+
+    /// Noise over the permutation selected by `seed` (0 is Perlin's).
+    pub fn seeded(seed: u64) -> Noise {
+        Noise::with_perm(Perm::seeded(seed))
+    }
+
+    /// Noise over a given permutation.
+    pub fn with_perm(perm: Perm) -> Noise {
+        Noise { perm, period: [256; 3] }
+    }
+
+    /// The same noise, tiling with `period[a]` cells along axis `a` (each `1..=256`).
+    pub fn periodic(self, period: [u32; 3]) -> Result<Noise, PeriodError> {
+        for &p in &period {
+            if !(1..=256).contains(&p) {
+                return Err(PeriodError { period: p });
+            }
+        }
+        Ok(Noise { period, ..self })
+    }
+
+    /// The permutation.
+    pub fn perm(&self) -> &Perm {
+        &self.perm
+    }
+
+    /// The period per axis.
+    pub fn period(&self) -> [u32; 3] {
+        self.period
+    }
+
+    fn axes<T: Real>(&self, p: [T; 3]) -> [Axis<T>; 3] {
+        [0, 1, 2].map(|a| Axis::of(p[a], self.period[a]))
+    }
+
+    fn cell_axes<T: Real>(&self, cell: [i32; 3], frac: [T; 3]) -> [Axis<T>; 3] {
+        [0, 1, 2].map(|a| Axis::of_cell(cell[a], frac[a], self.period[a]))
+    }
+
+    fn value_at<T: Real>(&self, axes: [Axis<T>; 3]) -> T {
+        let p = &self.perm;
+        walk(
+            p,
+            axes,
+            |_, t| Fade::Quintic.value(t),
+            |n, d| grad(p.table()[n], d[0], d[1], d[2]),
+        )
+    }
+
+    fn grad_at<T: Real>(&self, axes: [Axis<T>; 3]) -> [T; 4] {
+        let p = &self.perm;
+        let r = walk(
+            p,
+            axes,
+            |a, t| weight_dual(Fade::Quintic, a, t),
+            |n, d| {
+                let h = p.table()[n];
+                Dual { v: grad(h, d[0], d[1], d[2]), d: i8v(GRAD16[(h & 15) as usize]) }
+            },
+        );
+        [r.v, r.d[0], r.d[1], r.d[2]]
+    }
+
+    /// Improved Noise at `p`: in f64 the reference's bits, in f32 the GPU profile.
+    pub fn noise<T: Real>(&self, p: [T; 3]) -> T {
+        self.value_at(self.axes(p))
+    }
+
+    /// Improved Noise through the expanded gradient table (paper §4). The same
+    /// function as [`Noise::noise`]: equal values, up to the sign of a zero.
+    pub fn noise_gp<T: Real>(&self, p: [T; 3]) -> T {
+        let gp = self.perm.expanded();
+        walk(&self.perm, self.axes(p), |_, t| Fade::Quintic.value(t), |n, d| dot_i8(gp[n], d))
+    }
+
+    /// Improved Noise at the point `cell + frac`, exact at any world position.
+    pub fn noise_cell<T: Real>(&self, cell: [i32; 3], frac: [T; 3]) -> T {
+        self.value_at(self.cell_axes(cell, frac))
+    }
+
+    /// Improved Noise and its analytic gradient: `[value, d/dx, d/dy, d/dz]`. The value
+    /// is bit-identical to [`Noise::noise`].
+    pub fn noise_grad<T: Real>(&self, p: [T; 3]) -> [T; 4] {
+        self.grad_at(self.axes(p))
+    }
+
+    /// [`Noise::noise_grad`] at the point `cell + frac`.
+    pub fn noise_cell_grad<T: Real>(&self, cell: [i32; 3], frac: [T; 3]) -> [T; 4] {
+        self.grad_at(self.cell_axes(cell, frac))
+    }
+
+    /// Classic (1985) noise at `p`: cubic fade, random unit gradients `G[P[P[P[i]+j]+k]]`.
+    pub fn classic<T: Real>(&self, p: [T; 3]) -> T {
+        let perm = &self.perm;
+        walk(
+            perm,
+            self.axes(p),
+            |_, t| Fade::Cubic.value(t),
+            |n, d| dot(T::classic_grad(perm.table()[n] as usize), d),
+        )
+    }
+
+    /// Classic noise and its analytic gradient: `[value, d/dx, d/dy, d/dz]`.
+    pub fn classic_grad<T: Real>(&self, p: [T; 3]) -> [T; 4] {
+        let perm = &self.perm;
+        let r = walk(
+            perm,
+            self.axes(p),
+            |a, t| weight_dual(Fade::Cubic, a, t),
+            |n, d| {
+                let g = T::classic_grad(perm.table()[n] as usize);
+                Dual { v: dot(g, d), d: g }
+            },
+        );
+        [r.v, r.d[0], r.d[1], r.d[2]]
+    }
+
+    /// The value and the first and second derivatives along `axis` (0, 1, 2) of the
+    /// improved or classic noise at `p`, analytically (for continuity measurements).
+    pub fn axis_derivatives<T: Real>(&self, basis: Basis, p: [T; 3], axis: usize) -> [T; 3] {
+        let perm = &self.perm;
+        let fade = match basis {
+            Basis::Improved => Fade::Quintic,
+            Basis::Classic => Fade::Cubic,
+        };
+        let weight = |a: usize, t: T| {
+            let on = a == axis;
+            Jet {
+                v: fade.value(t),
+                d1: if on { fade.d1(t) } else { T::ZERO },
+                d2: if on { fade.d2(t) } else { T::ZERO },
+            }
+        };
+        let r = walk(perm, self.axes(p), weight, |n, d| {
+            let g = match basis {
+                Basis::Improved => i8v(GRAD16[(perm.table()[n] & 15) as usize]),
+                Basis::Classic => T::classic_grad(perm.table()[n] as usize),
+            };
+            Jet { v: dot(g, d), d1: g[axis], d2: T::ZERO }
+        });
+        [r.v, r.d1, r.d2]
+    }
+}
+
+#[inline(always)]
+fn weight_dual<T: Real>(fade: Fade, axis: usize, t: T) -> Dual<T> {
+    let mut d = [T::ZERO; 3];
+    d[axis] = fade.d1(t);
+    Dual { v: fade.value(t), d }
+}

@@ -1,0 +1,56 @@
+//! `cargo xtask`: the project's build tasks, one module per subcommand.
+
+mod run;
+mod setup;
+mod shaders;
+mod test;
+
+use anyhow::Result;
+use clap::{Parser, Subcommand};
+use std::path::{Path, PathBuf};
+
+#[derive(Parser)]
+#[command(name = "cargo xtask", about = "Build, check and test inoise")]
+struct Cli {
+    #[command(subcommand)]
+    cmd: Cmd,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// Check the system tools; install missing Debian packages when root, else print the command.
+    Setup,
+    /// Build and validate the SPIR-V modules from glsl/ (`--check`: fail if spirv/ is stale).
+    Shaders(shaders::Args),
+    /// The main job: set up, build the modules, run the conformance check, print the table.
+    Run,
+    /// The whole test suite: fmt, clippy, shaders --check and every test.
+    Test,
+}
+
+fn main() {
+    let cli = Cli::parse();
+    let result = match cli.cmd {
+        Cmd::Setup => setup::run(),
+        Cmd::Shaders(args) => shaders::run(&args),
+        Cmd::Run => run::run(),
+        Cmd::Test => test::run(),
+    };
+    if let Err(e) = result {
+        eprintln!("error: {e:#}");
+        std::process::exit(1);
+    }
+}
+
+/// The workspace root (the parent of `xtask/`).
+pub fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("xtask lives in the workspace").to_path_buf()
+}
+
+/// Runs `cargo` with `args` in the workspace root, failing on a non-zero exit.
+pub fn cargo(args: &[&str]) -> Result<()> {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let status = std::process::Command::new(&cargo).args(args).current_dir(root()).status()?;
+    anyhow::ensure!(status.success(), "`cargo {}` failed ({status})", args.join(" "));
+    Ok(())
+}
