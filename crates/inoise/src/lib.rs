@@ -24,7 +24,7 @@ pub mod tables;
 
 pub use fractal::Fractal;
 pub use noise::{Basis, Fade, Noise, PeriodError, grad};
-pub use perm::{NotAPermutation, Perm};
+pub use perm::{GPU_WORDS, NotAPermutation, Perm};
 pub use real::Real;
 
 /// Improved Noise at `(x, y, z)` with Perlin's table: in f64 the reference's bits.

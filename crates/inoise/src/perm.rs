@@ -14,6 +14,9 @@ pub struct Perm {
     gp: [[i8; 3]; 512],
 }
 
+/// Number of `u32` words in [`Perm::gpu_words`] (1024 bytes).
+pub const GPU_WORDS: usize = 256;
+
 /// A table given to [`Perm::from_table`] is not a permutation of `0..=255`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct NotAPermutation {
@@ -77,6 +80,21 @@ impl Perm {
     /// The expanded gradient table `GP[n] = GRAD16[p[n] & 15]`.
     pub fn expanded(&self) -> &[[i8; 3]; 512] {
         &self.gp
+    }
+
+    /// The table buffer the shaders read (`docs/SPEC.md` §11): 256 little-endian `u32`
+    /// words, words `0..128` holding the 512 permutation entries (entry `n` in byte `n & 3`
+    /// of word `n >> 2`), words `128..256` the 512 expanded-gradient entries, each byte
+    /// `(gx + 1) | (gy + 1) << 2 | (gz + 1) << 4`.
+    pub fn gpu_words(&self) -> [u32; GPU_WORDS] {
+        let mut w = [0u32; GPU_WORDS];
+        for n in 0..512 {
+            let g = self.gp[n];
+            let code = ((g[0] + 1) | (g[1] + 1) << 2 | (g[2] + 1) << 4) as u32;
+            w[n >> 2] |= (self.p[n] as u32) << (8 * (n & 3));
+            w[128 + (n >> 2)] |= code << (8 * (n & 3));
+        }
+        w
     }
 
     #[inline(always)]
