@@ -44,13 +44,49 @@ fn main() {
 
 /// The workspace root (the parent of `xtask/`).
 pub fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("xtask lives in the workspace").to_path_buf()
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("xtask lives in the workspace")
+        .to_path_buf()
 }
 
 /// Runs `cargo` with `args` in the workspace root, failing on a non-zero exit.
 pub fn cargo(args: &[&str]) -> Result<()> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let status = std::process::Command::new(&cargo).args(args).current_dir(root()).status()?;
-    anyhow::ensure!(status.success(), "`cargo {}` failed ({status})", args.join(" "));
+    let status = std::process::Command::new(&cargo)
+        .args(args)
+        .current_dir(root())
+        .status()?;
+    anyhow::ensure!(
+        status.success(),
+        "`cargo {}` failed ({status})",
+        args.join(" ")
+    );
     Ok(())
+}
+
+/// Runs `exe args` with `input` on stdin and returns its stdout, failing on a non-zero exit.
+pub fn pipe(exe: &Path, args: &[&str], input: &str) -> Result<String> {
+    use std::io::Write;
+    use std::process::{Command, Stdio};
+    let mut child = Command::new(exe)
+        .args(args)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .spawn()
+        .map_err(|e| anyhow::anyhow!("cannot run {}: {e}", exe.display()))?;
+    child
+        .stdin
+        .take()
+        .expect("stdin is piped")
+        .write_all(input.as_bytes())?;
+    let out = child.wait_with_output()?;
+    anyhow::ensure!(
+        out.status.success(),
+        "`{} {}` failed ({})",
+        exe.display(),
+        args.join(" "),
+        out.status
+    );
+    Ok(String::from_utf8(out.stdout)?)
 }

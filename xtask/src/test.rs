@@ -1,5 +1,40 @@
-//! `cargo xtask test`: placeholder.
+//! `cargo xtask test`: everything CI checks, in the order that fails fastest.
+
+use crate::cargo;
 use anyhow::Result;
+use std::process::Command;
+
 pub fn run() -> Result<()> {
-    crate::cargo(&["test", "--workspace"])
+    crate::setup::run()?;
+    step("cargo fmt --check");
+    cargo(&["fmt", "--all", "--check"])?;
+    step("cargo clippy --all-targets -- -D warnings");
+    cargo(&[
+        "clippy",
+        "--workspace",
+        "--all-targets",
+        "--",
+        "-D",
+        "warnings",
+    ])?;
+    // One process per test (nextest) keeps each GPU test's validation messages its own;
+    // plain `cargo test` is the fallback where nextest is not installed.
+    if Command::new("cargo-nextest")
+        .arg("--version")
+        .output()
+        .is_ok()
+    {
+        step("cargo nextest run --workspace");
+        cargo(&["nextest", "run", "--workspace", "--no-fail-fast"])?;
+        step("cargo test --doc");
+        cargo(&["test", "--workspace", "--doc"])?;
+    } else {
+        step("cargo test --workspace");
+        cargo(&["test", "--workspace", "--no-fail-fast"])?;
+    }
+    Ok(())
+}
+
+fn step(what: &str) {
+    println!("\n==> {what}");
 }

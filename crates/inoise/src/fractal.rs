@@ -23,7 +23,12 @@ pub struct Fractal {
 impl Default for Fractal {
     /// 4 octaves, lacunarity 2, gain 0.5, offset 1.
     fn default() -> Self {
-        Fractal { octaves: 4, lacunarity: 2.0, gain: 0.5, offset: 1.0 }
+        Fractal {
+            octaves: 4,
+            lacunarity: 2.0,
+            gain: 0.5,
+            offset: 1.0,
+        }
     }
 }
 

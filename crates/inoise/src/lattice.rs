@@ -22,13 +22,22 @@ impl<T: Real> Axis<T> {
     /// The axis of coordinate `x` for a lattice of `period` cells (`1..=256`).
     pub fn of(x: T, period: u32) -> Self {
         let c0 = floor_mod(x.to_f64(), period);
-        Axis { c0: c0 as usize, c1: ((c0 + 1) % period) as usize, f: x - x.floor() }
+        Axis {
+            c0: c0 as usize,
+            c1: ((c0 + 1) % period) as usize,
+            f: x - x.floor(),
+        }
     }
 
     /// The axis of the point `cell + frac`, exact for every `cell`.
     pub fn of_cell(cell: i32, frac: T, period: u32) -> Self {
-        let c0 = (cell.rem_euclid(period as i32) as u32 + floor_mod(frac.to_f64(), period)) % period;
-        Axis { c0: c0 as usize, c1: ((c0 + 1) % period) as usize, f: frac - frac.floor() }
+        let c0 =
+            (cell.rem_euclid(period as i32) as u32 + floor_mod(frac.to_f64(), period)) % period;
+        Axis {
+            c0: c0 as usize,
+            c1: ((c0 + 1) % period) as usize,
+            f: frac - frac.floor(),
+        }
     }
 }
 
@@ -56,7 +65,10 @@ impl<T: Real> Lerp for Dual<T> {
     fn lerp(t: Self, a: Self, b: Self) -> Self {
         let dv = b.v - a.v;
         let d = |k: usize| a.d[k] + t.d[k] * dv + t.v * (b.d[k] - a.d[k]);
-        Dual { v: a.v + t.v * dv, d: [d(0), d(1), d(2)] }
+        Dual {
+            v: a.v + t.v * dv,
+            d: [d(0), d(1), d(2)],
+        }
     }
 }
 
@@ -105,13 +117,29 @@ pub(crate) fn walk<T: Real, V: Lerp>(
         w[2],
         l(
             w[1],
-            l(w[0], corner(a0 + k0, [x0, y0, z0]), corner(b0 + k0, [x1, y0, z0])),
-            l(w[0], corner(a1 + k0, [x0, y1, z0]), corner(b1 + k0, [x1, y1, z0])),
+            l(
+                w[0],
+                corner(a0 + k0, [x0, y0, z0]),
+                corner(b0 + k0, [x1, y0, z0]),
+            ),
+            l(
+                w[0],
+                corner(a1 + k0, [x0, y1, z0]),
+                corner(b1 + k0, [x1, y1, z0]),
+            ),
         ),
         l(
             w[1],
-            l(w[0], corner(a0 + k1, [x0, y0, z1]), corner(b0 + k1, [x1, y0, z1])),
-            l(w[0], corner(a1 + k1, [x0, y1, z1]), corner(b1 + k1, [x1, y1, z1])),
+            l(
+                w[0],
+                corner(a0 + k1, [x0, y0, z1]),
+                corner(b0 + k1, [x1, y0, z1]),
+            ),
+            l(
+                w[0],
+                corner(a1 + k1, [x0, y1, z1]),
+                corner(b1 + k1, [x1, y1, z1]),
+            ),
         ),
     )
 }

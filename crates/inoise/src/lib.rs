@@ -8,12 +8,14 @@
 //! ```
 //! assert_eq!(inoise::noise3(3.14, 42.0, 7.0), 0.13691995878400012);
 //! assert_eq!(inoise::noise3(0.5, 0.5, 0.5), -0.25);
-//! let v: f32 = inoise::noise3(3.14, 42.0, 7.0);
+//! let v = inoise::noise3_f32(3.14, 42.0, 7.0);
 //! assert!((v as f64 - 0.136919958784).abs() < 1e-6);
 //! ```
 #![cfg_attr(not(feature = "std"), no_std)]
 #![warn(missing_docs)]
 
+#[cfg(feature = "std")]
+pub mod corpus;
 mod fractal;
 mod lattice;
 mod noise;
@@ -27,32 +29,62 @@ pub use noise::{Basis, Fade, Noise, PeriodError, grad};
 pub use perm::{GPU_WORDS, NotAPermutation, Perm};
 pub use real::Real;
 
-/// Improved Noise at `(x, y, z)` with Perlin's table: in f64 the reference's bits.
-pub fn noise3<T: Real>(x: T, y: T, z: T) -> T {
+/// Improved Noise at `(x, y, z)` with Perlin's table, in f64: the reference.
+pub fn noise3(x: f64, y: f64, z: f64) -> f64 {
     Noise::PERLIN.noise([x, y, z])
 }
 
-/// Improved Noise through the expanded gradient table `GP` (paper §4).
-pub fn noise3_gp<T: Real>(x: T, y: T, z: T) -> T {
+/// Improved Noise at `(x, y, z)` with Perlin's table, in f32: the GPU profile.
+pub fn noise3_f32(x: f32, y: f32, z: f32) -> f32 {
+    Noise::PERLIN.noise([x, y, z])
+}
+
+/// Improved Noise through the expanded gradient table `GP` (paper §4), in f64: the reference.
+pub fn noise3_gp(x: f64, y: f64, z: f64) -> f64 {
     Noise::PERLIN.noise_gp([x, y, z])
 }
 
-/// Improved Noise at `cell + frac`: full precision at any world position.
-pub fn noise3_cell<T: Real>(cell: [i32; 3], frac: [T; 3]) -> T {
+/// Improved Noise through the expanded gradient table `GP` (paper §4), in f32: the GPU profile.
+pub fn noise3_gp_f32(x: f32, y: f32, z: f32) -> f32 {
+    Noise::PERLIN.noise_gp([x, y, z])
+}
+
+/// Improved Noise at the point `cell + frac`: full precision at any world position, in f64: the reference.
+pub fn noise3_cell(cell: [i32; 3], frac: [f64; 3]) -> f64 {
     Noise::PERLIN.noise_cell(cell, frac)
 }
 
-/// Improved Noise and its analytic gradient, `[value, d/dx, d/dy, d/dz]`.
-pub fn noise3_grad<T: Real>(x: T, y: T, z: T) -> [T; 4] {
+/// Improved Noise at the point `cell + frac`: full precision at any world position, in f32: the GPU profile.
+pub fn noise3_cell_f32(cell: [i32; 3], frac: [f32; 3]) -> f32 {
+    Noise::PERLIN.noise_cell(cell, frac)
+}
+
+/// Improved Noise and its analytic gradient, `[value, d/dx, d/dy, d/dz]`, in f64: the reference.
+pub fn noise3_grad(x: f64, y: f64, z: f64) -> [f64; 4] {
     Noise::PERLIN.noise_grad([x, y, z])
 }
 
-/// Classic (1985) noise at `(x, y, z)`.
-pub fn classic3<T: Real>(x: T, y: T, z: T) -> T {
+/// Improved Noise and its analytic gradient, `[value, d/dx, d/dy, d/dz]`, in f32: the GPU profile.
+pub fn noise3_grad_f32(x: f32, y: f32, z: f32) -> [f32; 4] {
+    Noise::PERLIN.noise_grad([x, y, z])
+}
+
+/// Classic (1985) noise at `(x, y, z)`, in f64: the reference.
+pub fn classic3(x: f64, y: f64, z: f64) -> f64 {
     Noise::PERLIN.classic([x, y, z])
 }
 
-/// Classic noise and its analytic gradient, `[value, d/dx, d/dy, d/dz]`.
-pub fn classic3_grad<T: Real>(x: T, y: T, z: T) -> [T; 4] {
+/// Classic (1985) noise at `(x, y, z)`, in f32: the GPU profile.
+pub fn classic3_f32(x: f32, y: f32, z: f32) -> f32 {
+    Noise::PERLIN.classic([x, y, z])
+}
+
+/// Classic noise and its analytic gradient, `[value, d/dx, d/dy, d/dz]`, in f64: the reference.
+pub fn classic3_grad(x: f64, y: f64, z: f64) -> [f64; 4] {
+    Noise::PERLIN.classic_grad([x, y, z])
+}
+
+/// Classic noise and its analytic gradient, `[value, d/dx, d/dy, d/dz]`, in f32: the GPU profile.
+pub fn classic3_grad_f32(x: f32, y: f32, z: f32) -> [f32; 4] {
     Noise::PERLIN.classic_grad([x, y, z])
 }

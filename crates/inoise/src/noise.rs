@@ -115,7 +115,10 @@ impl Default for Noise {
 
 impl Noise {
     /// Perlin's reference noise: the standard table, period 256.
-    pub const PERLIN: Noise = Noise { perm: Perm::PERLIN, period: [256; 3] };
+    pub const PERLIN: Noise = Noise {
+        perm: Perm::PERLIN,
+        period: [256; 3],
+    };
 
     /// Noise over the permutation selected by `seed` (0 is Perlin's).
     pub fn seeded(seed: u64) -> Noise {
@@ -124,7 +127,10 @@ impl Noise {
 
     /// Noise over a given permutation.
     pub fn with_perm(perm: Perm) -> Noise {
-        Noise { perm, period: [256; 3] }
+        Noise {
+            perm,
+            period: [256; 3],
+        }
     }
 
     /// The same noise, tiling with `period[a]` cells along axis `a` (each `1..=256`).
@@ -173,7 +179,10 @@ impl Noise {
             |a, t| weight_dual(Fade::Quintic, a, t),
             |n, d| {
                 let h = p.table()[n];
-                Dual { v: grad(h, d[0], d[1], d[2]), d: i8v(GRAD16[(h & 15) as usize]) }
+                Dual {
+                    v: grad(h, d[0], d[1], d[2]),
+                    d: i8v(GRAD16[(h & 15) as usize]),
+                }
             },
         );
         [r.v, r.d[0], r.d[1], r.d[2]]
@@ -188,7 +197,12 @@ impl Noise {
     /// function as [`Noise::noise`]: equal values, up to the sign of a zero.
     pub fn noise_gp<T: Real>(&self, p: [T; 3]) -> T {
         let gp = self.perm.expanded();
-        walk(&self.perm, self.axes(p), |_, t| Fade::Quintic.value(t), |n, d| dot_i8(gp[n], d))
+        walk(
+            &self.perm,
+            self.axes(p),
+            |_, t| Fade::Quintic.value(t),
+            |n, d| dot_i8(gp[n], d),
+        )
     }
 
     /// Improved Noise at the point `cell + frac`, exact at any world position.
@@ -254,7 +268,11 @@ impl Noise {
                 Basis::Improved => i8v(GRAD16[(perm.table()[n] & 15) as usize]),
                 Basis::Classic => T::classic_grad(perm.table()[n] as usize),
             };
-            Jet { v: dot(g, d), d1: g[axis], d2: T::ZERO }
+            Jet {
+                v: dot(g, d),
+                d1: g[axis],
+                d2: T::ZERO,
+            }
         });
         [r.v, r.d1, r.d2]
     }
@@ -264,5 +282,10 @@ impl Noise {
 fn weight_dual<T: Real>(fade: Fade, axis: usize, t: T) -> Dual<T> {
     let mut d = [T::ZERO; 3];
     d[axis] = fade.d1(t);
-    Dual { v: fade.value(t), d }
+    Dual {
+        v: fade.value(t),
+        d,
+    }
 }
+
+impl core::error::Error for PeriodError {}

@@ -26,7 +26,11 @@ pub struct NotAPermutation {
 
 impl core::fmt::Display for NotAPermutation {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        write!(f, "not a permutation of 0..=255: {} occurs more than once", self.repeated)
+        write!(
+            f,
+            "not a permutation of 0..=255: {} occurs more than once",
+            self.repeated
+        )
     }
 }
 
@@ -41,7 +45,10 @@ impl Perm {
             p[i] = t[i & 255];
             i += 1;
         }
-        Perm { gp: tables::expand(&p), p }
+        Perm {
+            gp: tables::expand(&p),
+            p,
+        }
     }
 
     /// A permutation from its 256 entries; every value `0..=255` must occur once.
@@ -123,3 +130,5 @@ fn shuffle(seed: u64) -> [u8; 256] {
     }
     t
 }
+
+impl core::error::Error for NotAPermutation {}

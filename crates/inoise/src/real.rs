@@ -85,7 +85,7 @@ impl Real for f32 {
 /// `floor(x)` without `std`: exact for every input; `floor(-0.0) = -0.0` as in IEEE.
 pub(crate) fn floor_f64(x: f64) -> f64 {
     // NaN, infinities, |x| >= 2^52 (already integers) and both zeros are their own floor.
-    if !(x.abs() < 4_503_599_627_370_496.0) || x == 0.0 {
+    if x.is_nan() || x.abs() >= 4_503_599_627_370_496.0 || x == 0.0 {
         return x;
     }
     let t = x as i64 as f64;

@@ -136,3 +136,23 @@ pub(crate) const fn sqrt(a: f64) -> f64 {
 const fn pow2(k: i32) -> f64 {
     f64::from_bits(((k + 1023) as u64) << 52)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn const_sqrt_is_correctly_rounded() {
+        let mut rng = SplitMix64::new(99);
+        for _ in 0..200_000 {
+            let a = rng.next_f64() * 2.0 + f64::MIN_POSITIVE;
+            assert_eq!(sqrt(a).to_bits(), a.sqrt().to_bits(), "sqrt({a:e})");
+            let exp = 1 + rng.next_below_inclusive(2045) as u64; // normal exponents only
+            let b = f64::from_bits(exp << 52 | rng.next_u64() >> 12);
+            assert_eq!(sqrt(b).to_bits(), b.sqrt().to_bits(), "sqrt({b:e})");
+        }
+        for a in [0.25, 1.0, 2.0, 0.5, 4.0, 1e-300, 1e300] {
+            assert_eq!(sqrt(a), a.sqrt());
+        }
+    }
+}

@@ -1,0 +1,180 @@
+//! Deterministic point sets for testing an implementation against the reference:
+//! the awkward places of the function (cell faces, lattice points, tiny and near-one
+//! fractions, negative and large coordinates) and seeded random points. They are f32
+//! points, since the f32 profile is what devices compute; the f64 reference is
+//! evaluated at the same points widened exactly.
+
+use crate::prng::SplitMix64;
+use std::vec::Vec;
+
+/// A named set of points.
+#[derive(Clone, Debug)]
+pub struct Corpus {
+    /// Short name (`faces`, `lattice`, ...).
+    pub name: &'static str,
+    /// The points.
+    pub points: Vec<[f32; 3]>,
+}
+
+/// A named set of cell + fraction points.
+#[derive(Clone, Debug)]
+pub struct CellCorpus {
+    /// Short name.
+    pub name: &'static str,
+    /// `(cell, frac)` pairs, `frac` in `[0, 1)`.
+    pub points: Vec<([i32; 3], [f32; 3])>,
+}
+
+struct Gen(SplitMix64);
+
+impl Gen {
+    fn unit(&mut self) -> f32 {
+        (self.0.next_u64() >> 40) as f32 * (1.0 / 16_777_216.0) // [0, 1), 24 bits
+    }
+    fn range(&mut self, lo: f32, hi: f32) -> f32 {
+        lo + (hi - lo) * self.unit()
+    }
+    fn int(&mut self, lo: i32, hi: i32) -> i32 {
+        lo + (self.0.next_below_inclusive((hi - lo) as u32)) as i32
+    }
+    fn pick<T: Copy>(&mut self, xs: &[T]) -> T {
+        xs[self.0.next_below_inclusive(xs.len() as u32 - 1) as usize]
+    }
+}
+
+/// The adversarial corpora plus `random` uniform points in `[-256, 256)^3`; `n` sets the
+/// size of each generated set (the fixed sets are small).
+pub fn corpora(seed: u64, n: usize) -> Vec<Corpus> {
+    let mut g = Gen(SplitMix64::new(seed ^ 0x1_2002));
+    let mut sets = Vec::new();
+
+    let mut faces = Vec::with_capacity(n);
+    for i in 0..n {
+        let k = g.int(-300, 300) as f32;
+        let on = [k, next_up(k), next_down(k)][i % 3];
+        let mut p = [
+            g.range(-300.0, 300.0),
+            g.range(-300.0, 300.0),
+            g.range(-300.0, 300.0),
+        ];
+        p[(i / 3) % 3] = on;
+        faces.push(p);
+    }
+    sets.push(Corpus {
+        name: "faces",
+        points: faces,
+    });
+
+    let lattice = (0..n)
+        .map(|_| [0; 3].map(|_: i32| g.int(-1000, 1000) as f32))
+        .collect();
+    sets.push(Corpus {
+        name: "lattice",
+        points: lattice,
+    });
+
+    // Fractions that make the fade's intermediates tiny: 2^-k offsets from a lattice
+    // point, down to subnormal inputs at the origin.
+    let tiny_fracs: Vec<f32> = (8..150).map(pow2_neg).collect();
+    let tiny = (0..n)
+        .map(|_| {
+            [0; 3].map(|_: i32| {
+                let base = g.pick(&[0.0f32, 0.0, 1.0, -1.0, 7.0, -255.0]);
+                let f = g.pick(&tiny_fracs);
+                let s = g.pick(&[1.0f32, -1.0]);
+                base + s * f
+            })
+        })
+        .collect();
+    sets.push(Corpus {
+        name: "tiny",
+        points: tiny,
+    });
+
+    let near_one = (0..n)
+        .map(|_| {
+            [0; 3].map(|_: i32| {
+                let k = g.int(-300, 300) as f32;
+                let f = 1.0 - 2f32.powi(-g.int(12, 24));
+                k + f
+            })
+        })
+        .collect();
+    sets.push(Corpus {
+        name: "near_one",
+        points: near_one,
+    });
+
+    let negative = (0..n)
+        .map(|_| [0; 3].map(|_: i32| g.range(-1000.0, 0.0)))
+        .collect();
+    sets.push(Corpus {
+        name: "negative",
+        points: negative,
+    });
+
+    let large = (0..n)
+        .map(|_| {
+            [0; 3].map(|_: i32| {
+                let mag = 10f32.powf(g.range(2.0, 6.0));
+                mag * g.pick(&[1.0f32, -1.0]) + g.unit()
+            })
+        })
+        .collect();
+    sets.push(Corpus {
+        name: "large",
+        points: large,
+    });
+
+    let random = (0..n)
+        .map(|_| [0; 3].map(|_: i32| g.range(-256.0, 256.0)))
+        .collect();
+    sets.push(Corpus {
+        name: "random",
+        points: random,
+    });
+    sets
+}
+
+/// Cell + fraction points around `|cell| = 10^9`, fractions random and at the edges.
+pub fn cell_corpus(seed: u64, n: usize) -> CellCorpus {
+    let mut g = Gen(SplitMix64::new(seed ^ 0x1_0e09));
+    let edges = [0.0f32, next_up(0.0), 0.5, next_down(1.0)];
+    let points = (0..n)
+        .map(|i| {
+            let cell = [0; 3].map(|_: i32| {
+                let base = g.pick(&[1_000_000_000, -1_000_000_000, i32::MAX - 2, i32::MIN + 2]);
+                base.wrapping_add(g.int(-2, 2))
+            });
+            let frac = [0; 3].map(|_: i32| if i % 4 == 0 { g.pick(&edges) } else { g.unit() });
+            (cell, frac)
+        })
+        .collect();
+    CellCorpus {
+        name: "cell_1e9",
+        points,
+    }
+}
+
+/// `2^-k` for `k` in `1..=149`, subnormal from `k = 127` on.
+fn pow2_neg(k: i32) -> f32 {
+    if k <= 126 {
+        f32::from_bits(((127 - k) as u32) << 23)
+    } else {
+        f32::from_bits(1 << (149 - k))
+    }
+}
+
+/// The next f32 above `x` (finite `x`).
+pub fn next_up(x: f32) -> f32 {
+    if x == 0.0 {
+        return f32::from_bits(1);
+    }
+    let b = x.to_bits();
+    f32::from_bits(if x > 0.0 { b + 1 } else { b - 1 })
+}
+
+/// The next f32 below `x` (finite `x`).
+pub fn next_down(x: f32) -> f32 {
+    -next_up(-x)
+}
