@@ -1,7 +1,6 @@
 //! `inoise`: evaluate Improved Noise from the command line.
 
-mod eval;
-
+use inoise_cli::eval;
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
@@ -20,37 +19,6 @@ struct Cli {
 enum Cmd {
     /// Evaluate noise at points read from stdin or a file, one `x y z` per line.
     Eval(eval::Args),
-}
-
-/// An error with the exit status it should end the process with.
-#[derive(Debug)]
-pub struct Failure {
-    /// Exit status: 2 for bad input, 1 for anything else.
-    pub code: u8,
-    /// What went wrong.
-    pub error: anyhow::Error,
-}
-
-impl Failure {
-    /// Bad input: exit status 2.
-    pub fn input(error: anyhow::Error) -> Self {
-        Failure { code: 2, error }
-    }
-}
-
-impl From<anyhow::Error> for Failure {
-    fn from(error: anyhow::Error) -> Self {
-        Failure { code: 1, error }
-    }
-}
-
-impl From<std::io::Error> for Failure {
-    fn from(e: std::io::Error) -> Self {
-        Failure {
-            code: 1,
-            error: e.into(),
-        }
-    }
 }
 
 fn main() -> ExitCode {
