@@ -1,0 +1,340 @@
+//! The `Context`: instance, one device, one compute queue, the allocator.
+//!
+//! All GPU work goes through one command buffer and one fence behind a mutex:
+//! every operation records, submits and waits (with a timeout) before
+//! returning, which keeps synchronisation trivial and is plenty for batch
+//! compute. Vulkan objects live in `Inner`, shared by `Arc` with buffers and
+//! kernels, and its field order is the reverse of creation order.
+
+use std::sync::{Arc, Mutex, MutexGuard};
+use std::time::Duration;
+
+use ash::vk;
+use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
+
+use crate::device::{self, DeviceInfo, DeviceSelector};
+use crate::error::{Error, Result, VkContext};
+use crate::instance::{InstanceGuard, ValidationMessage};
+
+/// How to open a [`Context`].
+#[derive(Clone, Debug)]
+pub struct ContextOptions {
+    /// Enable `VK_LAYER_KHRONOS_validation` and collect its messages.
+    pub validation: bool,
+    /// Which physical device to use.
+    pub device: DeviceSelector,
+    /// How long to wait for any one submission before [`Error::Timeout`].
+    pub fence_timeout: Duration,
+    /// Upper bound, in bytes, for the chunk buffers of
+    /// [`Context::run_elementwise`] (device plus staging memory).
+    pub memory_budget: u64,
+}
+
+impl Default for ContextOptions {
+    fn default() -> Self {
+        ContextOptions {
+            validation: false,
+            device: DeviceSelector::Default,
+            fence_timeout: Duration::from_secs(60),
+            memory_budget: 256 << 20,
+        }
+    }
+}
+
+/// Destroys the logical device last among device-level objects.
+pub(crate) struct DeviceGuard(pub(crate) ash::Device);
+
+impl Drop for DeviceGuard {
+    fn drop(&mut self) {
+        // SAFETY: all children were destroyed first (field order of `Inner`).
+        unsafe {
+            // Ignoring the result: nothing useful can be done in drop.
+            let _ = self.0.device_wait_idle();
+            self.0.destroy_device(None);
+        }
+    }
+}
+
+/// The one command buffer, fence and timestamp pool, used under a mutex.
+pub(crate) struct Submitter {
+    device: ash::Device,
+    queue: vk::Queue,
+    pool: vk::CommandPool,
+    pub(crate) cmd: vk::CommandBuffer,
+    fence: vk::Fence,
+    /// Two timestamp queries, present when the queue supports timestamps.
+    pub(crate) query_pool: vk::QueryPool,
+    timeout: Duration,
+    timestamp_mask: u64,
+    timestamp_period: f64,
+}
+
+impl Submitter {
+    fn new(
+        device: &ash::Device,
+        queue: vk::Queue,
+        family: u32,
+        info: &DeviceInfo,
+        timeout: Duration,
+    ) -> Result<Self> {
+        let bits = info.timestamp_valid_bits;
+        let mut s = Submitter {
+            device: device.clone(),
+            queue,
+            pool: vk::CommandPool::null(),
+            cmd: vk::CommandBuffer::null(),
+            fence: vk::Fence::null(),
+            query_pool: vk::QueryPool::null(),
+            timeout,
+            timestamp_mask: if bits >= 64 {
+                u64::MAX
+            } else {
+                (1u64 << bits) - 1
+            },
+            timestamp_period: f64::from(info.limits.timestamp_period),
+        };
+        // SAFETY: valid device; on error `Drop` destroys what was created.
+        unsafe {
+            s.pool = device
+                .create_command_pool(
+                    &vk::CommandPoolCreateInfo::default()
+                        .queue_family_index(family)
+                        .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER),
+                    None,
+                )
+                .vk("vkCreateCommandPool")?;
+            s.cmd = device
+                .allocate_command_buffers(
+                    &vk::CommandBufferAllocateInfo::default()
+                        .command_pool(s.pool)
+                        .level(vk::CommandBufferLevel::PRIMARY)
+                        .command_buffer_count(1),
+                )
+                .vk("vkAllocateCommandBuffers")?[0];
+            // Created signaled so the "previous work done" wait passes at first.
+            s.fence = device
+                .create_fence(
+                    &vk::FenceCreateInfo::default().flags(vk::FenceCreateFlags::SIGNALED),
+                    None,
+                )
+                .vk("vkCreateFence")?;
+            if info.timestamp_supported {
+                s.query_pool = device
+                    .create_query_pool(
+                        &vk::QueryPoolCreateInfo::default()
+                            .query_type(vk::QueryType::TIMESTAMP)
+                            .query_count(2),
+                        None,
+                    )
+                    .vk("vkCreateQueryPool")?;
+            }
+        }
+        Ok(s)
+    }
+
+    fn wait(&self, what: &'static str) -> Result<()> {
+        let ns = u64::try_from(self.timeout.as_nanos()).unwrap_or(u64::MAX);
+        // SAFETY: valid fence.
+        match unsafe { self.device.wait_for_fences(&[self.fence], true, ns) } {
+            Ok(()) => Ok(()),
+            Err(vk::Result::TIMEOUT) => Err(Error::Timeout {
+                what,
+                after: self.timeout,
+            }),
+            Err(r) => Err(Error::Vk {
+                call: "vkWaitForFences",
+                result: r,
+            }),
+        }
+    }
+
+    /// Wait for any earlier submission (one that timed out) to finish.
+    pub(crate) fn idle(&self) -> Result<()> {
+        self.wait("an earlier submission")
+    }
+
+    /// Record with `record`, submit, and wait for completion.
+    pub(crate) fn run(
+        &mut self,
+        what: &'static str,
+        record: impl FnOnce(&ash::Device, vk::CommandBuffer) -> Result<()>,
+    ) -> Result<()> {
+        // A submission that timed out may still be pending: it must finish
+        // before its command buffer can be reset.
+        self.idle()?;
+        let (d, cmd) = (&self.device, self.cmd);
+        // SAFETY: the command buffer is not pending (fence waited above).
+        unsafe {
+            d.reset_command_buffer(cmd, vk::CommandBufferResetFlags::empty())
+                .vk("vkResetCommandBuffer")?;
+            d.begin_command_buffer(
+                cmd,
+                &vk::CommandBufferBeginInfo::default()
+                    .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT),
+            )
+            .vk("vkBeginCommandBuffer")?;
+            record(d, cmd)?;
+            d.end_command_buffer(cmd).vk("vkEndCommandBuffer")?;
+            d.reset_fences(&[self.fence]).vk("vkResetFences")?;
+            let cmds = [cmd];
+            let submit = vk::SubmitInfo::default().command_buffers(&cmds);
+            d.queue_submit(self.queue, &[submit], self.fence)
+                .vk("vkQueueSubmit")?;
+        }
+        self.wait(what)
+    }
+
+    /// Nanoseconds between the two timestamps of the last submission.
+    pub(crate) fn elapsed_ns(&self) -> Result<Option<f64>> {
+        if self.query_pool == vk::QueryPool::null() {
+            return Ok(None);
+        }
+        let mut t = [0u64; 2];
+        // SAFETY: both queries were written by the completed submission.
+        unsafe {
+            self.device
+                .get_query_pool_results(self.query_pool, 0, &mut t, vk::QueryResultFlags::TYPE_64)
+                .vk("vkGetQueryPoolResults")?;
+        }
+        let ticks = t[1].wrapping_sub(t[0]) & self.timestamp_mask;
+        Ok(Some(ticks as f64 * self.timestamp_period))
+    }
+}
+
+impl Drop for Submitter {
+    fn drop(&mut self) {
+        // SAFETY: `Inner::drop` waited for the device to be idle; null
+        // handles (partial construction) are ignored by Vulkan.
+        unsafe {
+            self.device.destroy_query_pool(self.query_pool, None);
+            self.device.destroy_fence(self.fence, None);
+            // Destroying the pool frees its command buffer.
+            self.device.destroy_command_pool(self.pool, None);
+        }
+    }
+}
+
+/// Shared Vulkan state. Fields drop top to bottom: reverse creation order.
+pub(crate) struct Inner {
+    pub(crate) submit: Mutex<Submitter>,
+    pub(crate) allocator: Mutex<Allocator>,
+    pub(crate) device: DeviceGuard,
+    pub(crate) instance: InstanceGuard,
+    pub(crate) info: DeviceInfo,
+    pub(crate) options: ContextOptions,
+}
+
+impl Inner {
+    pub(crate) fn submitter(&self) -> MutexGuard<'_, Submitter> {
+        // A panic elsewhere cannot leave the submitter half-updated in a way
+        // that matters: every `run` starts by waiting on the fence.
+        self.submit.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    pub(crate) fn allocator(&self) -> MutexGuard<'_, Allocator> {
+        self.allocator.lock().unwrap_or_else(|e| e.into_inner())
+    }
+}
+
+impl Drop for Inner {
+    fn drop(&mut self) {
+        // SAFETY: no buffer or kernel is alive (they hold this Arc), so the
+        // only possibly pending work is a timed-out submission.
+        // The allocator frees its memory blocks when its field drops, which
+        // is after the submitter and before the device.
+        unsafe {
+            let _ = self.device.0.device_wait_idle();
+        }
+    }
+}
+
+/// An open Vulkan device ready for compute work. Cheap to share by reference;
+/// buffers and kernels keep the device alive on their own.
+pub struct Context {
+    pub(crate) inner: Arc<Inner>,
+}
+
+impl Context {
+    /// Load Vulkan, open the selected device and set up the compute queue.
+    pub fn new(options: &ContextOptions) -> Result<Context> {
+        let instance = InstanceGuard::new(options.validation)?;
+        let devices = instance.devices()?;
+        let infos: Vec<DeviceInfo> = devices.iter().map(|(_, i)| i.clone()).collect();
+        let index = device::select(&infos, &options.device)?;
+        let (pd, info) = devices[index].clone();
+        let (family, _) = device::compute_queue_family(&instance.instance, pd)
+            .ok_or_else(|| Error::NoComputeQueue(info.name.clone()))?;
+
+        let priorities = [1.0f32];
+        let queues = [vk::DeviceQueueCreateInfo::default()
+            .queue_family_index(family)
+            .queue_priorities(&priorities)];
+        // SAFETY: `pd` belongs to this instance; `queues` outlives the call.
+        let device = unsafe {
+            instance.instance.create_device(
+                pd,
+                &vk::DeviceCreateInfo::default().queue_create_infos(&queues),
+                None,
+            )
+        }
+        .vk("vkCreateDevice")?;
+        let device = DeviceGuard(device);
+        // SAFETY: queue 0 of `family` was requested above.
+        let queue = unsafe { device.0.get_device_queue(family, 0) };
+
+        let allocator = Allocator::new(&AllocatorCreateDesc {
+            instance: instance.instance.clone(),
+            device: device.0.clone(),
+            physical_device: pd,
+            debug_settings: Default::default(),
+            buffer_device_address: false,
+            allocation_sizes: Default::default(),
+        })
+        .map_err(|source| Error::Alloc {
+            what: "the allocator",
+            source,
+        })?;
+        let submit = Submitter::new(&device.0, queue, family, &info, options.fence_timeout)?;
+        Ok(Context {
+            inner: Arc::new(Inner {
+                submit: Mutex::new(submit),
+                allocator: Mutex::new(allocator),
+                device,
+                instance,
+                info,
+                options: options.clone(),
+            }),
+        })
+    }
+
+    /// The opened device.
+    pub fn device_info(&self) -> &DeviceInfo {
+        &self.inner.info
+    }
+
+    /// The options this context was opened with.
+    pub fn options(&self) -> &ContextOptions {
+        &self.inner.options
+    }
+
+    /// Remove and return every validation message collected so far.
+    pub fn take_messages(&self) -> Vec<ValidationMessage> {
+        let mut v = self
+            .inner
+            .instance
+            .messages
+            .lock()
+            .unwrap_or_else(|e| e.into_inner());
+        std::mem::take(&mut *v)
+    }
+
+    /// How many validation messages are waiting in [`Context::take_messages`].
+    pub fn messages_count(&self) -> usize {
+        self.inner
+            .instance
+            .messages
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .len()
+    }
+}

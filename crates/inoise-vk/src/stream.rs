@@ -1,0 +1,305 @@
+//! Element-wise streaming: run a point kernel over `n` elements in chunks.
+//!
+//! Chunk buffers (device-local plus staging) are allocated once, sized to
+//! respect `maxStorageBufferRange` and `memory_budget`, and reused. Each chunk
+//! is one submission: upload copies, dispatch, read-back copies. Workgroups
+//! are laid out in 2D when one dimension is not enough; the kernel rebuilds
+//! its linear index from `gl_GlobalInvocationID` and `gl_NumWorkGroups.x`.
+
+use std::time::{Duration, Instant};
+
+use ash::vk;
+use gpu_allocator::MemoryLocation;
+
+use crate::buffer::{Buffer, PRIOR_WRITES, RawBuffer, barrier};
+use crate::context::Context;
+use crate::dispatch::{SHADER_RW, check_args, record_dispatch, write_set};
+use crate::error::{Error, Result};
+use crate::kernel::Kernel;
+
+/// Host data and callbacks for [`Context::run_elementwise`].
+pub struct ElementwiseJob<'a> {
+    /// Number of elements.
+    pub n: u64,
+    /// Input arrays with their bytes per element; bound first.
+    pub inputs: &'a [(&'a [u8], u32)],
+    /// Output arrays with their bytes per element; bound after the inputs.
+    pub outputs: &'a mut [(&'a mut [u8], u32)],
+    /// Extra buffers (tables, ...) bound after the outputs.
+    pub constants: &'a [&'a Buffer],
+    /// Push-constant bytes for a chunk of the given element count.
+    pub push: &'a dyn Fn(u32) -> Vec<u8>,
+    /// Called after each chunk with (elements done, total).
+    pub progress: Option<&'a dyn Fn(u64, u64)>,
+}
+
+/// What [`Context::run_elementwise`] did.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RunStats {
+    /// Number of chunks (submissions).
+    pub chunks: u64,
+    /// Sum of the dispatch times, where timestamps are supported.
+    pub gpu_ns_total: Option<f64>,
+    /// Wall-clock time of the whole run, allocation included.
+    pub wall: Duration,
+}
+
+/// Workgroup counts for `count` invocations: x up to the limit, then y.
+fn layout_groups(count: u64, local_x: u32, max: [u32; 3]) -> Result<[u32; 3]> {
+    let groups = count.div_ceil(u64::from(local_x)).max(1);
+    let x = groups.min(u64::from(max[0]));
+    let y = groups.div_ceil(x);
+    match u32::try_from(y) {
+        Ok(y) if y <= max[1] => Ok([x as u32, y, 1]),
+        _ => Err(Error::Argument(format!(
+            "{count} elements need {groups} workgroups, more than {}x{}",
+            max[0], max[1]
+        ))),
+    }
+}
+
+/// Largest chunk (in elements) that fits the device limits and the budget.
+fn chunk_size(ctx: &Context, n: u64, sizes: &[u32], local_x: u32) -> Result<u64> {
+    let limits = &ctx.device_info().limits;
+    let per_elem: u64 = sizes.iter().map(|&s| u64::from(s)).sum();
+    let budget = ctx.options().memory_budget;
+    // Device buffer plus its staging twin for every array.
+    let mut chunk = budget.checked_div(2 * per_elem).unwrap_or(u64::MAX);
+    for &s in sizes {
+        chunk = chunk.min(u64::from(limits.max_storage_buffer_range) / u64::from(s));
+    }
+    let max = limits.max_compute_work_group_count;
+    let max_groups = u64::from(max[0]) * u64::from(max[1]);
+    chunk = chunk
+        .min(max_groups * u64::from(local_x))
+        .min(u64::from(u32::MAX))
+        .min(n);
+    // Whole workgroups per chunk, unless the chunk is the whole job.
+    if chunk < n && chunk >= u64::from(local_x) {
+        chunk -= chunk % u64::from(local_x);
+    }
+    if chunk == 0 {
+        return Err(Error::Argument(format!(
+            "memory_budget {budget} bytes is too small for one element ({} bytes with staging); \
+             raise ContextOptions::memory_budget",
+            2 * per_elem
+        )));
+    }
+    Ok(chunk)
+}
+
+/// A device buffer and its mapped staging twin for one input or output array.
+struct Stream {
+    device: RawBuffer,
+    staging: RawBuffer,
+    elem: u64,
+}
+
+impl Stream {
+    fn new(ctx: &Context, chunk: u64, elem: u32, input: bool) -> Result<Stream> {
+        let elem = u64::from(elem);
+        let (usage, location, name) = if input {
+            (
+                vk::BufferUsageFlags::TRANSFER_SRC,
+                MemoryLocation::CpuToGpu,
+                "input staging",
+            )
+        } else {
+            (
+                vk::BufferUsageFlags::TRANSFER_DST,
+                MemoryLocation::GpuToCpu,
+                "output staging",
+            )
+        };
+        let device_usage = vk::BufferUsageFlags::STORAGE_BUFFER
+            | vk::BufferUsageFlags::TRANSFER_SRC
+            | vk::BufferUsageFlags::TRANSFER_DST;
+        Ok(Stream {
+            device: RawBuffer::new(
+                &ctx.inner,
+                chunk * elem,
+                device_usage,
+                MemoryLocation::GpuOnly,
+                "chunk buffer",
+            )?,
+            staging: RawBuffer::new(&ctx.inner, chunk * elem, usage, location, name)?,
+            elem,
+        })
+    }
+}
+
+impl Context {
+    /// Run a point kernel over `job.n` elements, streaming the host arrays
+    /// through reused chunk buffers. See [`ElementwiseJob`] for binding order.
+    pub fn run_elementwise(&self, kernel: &Kernel, job: ElementwiseJob<'_>) -> Result<RunStats> {
+        let start = Instant::now();
+        let layout = &kernel.layout;
+        let n = job.n;
+        let wanted = job.inputs.len() + job.outputs.len() + job.constants.len();
+        if wanted != layout.bindings.len() {
+            return Err(Error::Argument(format!(
+                "{} inputs + {} outputs + {} constants, the layout has {} bindings",
+                job.inputs.len(),
+                job.outputs.len(),
+                job.constants.len(),
+                layout.bindings.len()
+            )));
+        }
+        if layout.local_size[1] != 1 || layout.local_size[2] != 1 {
+            return Err(Error::Layout(format!(
+                "element-wise kernels need local_size [x, 1, 1], got {:?}",
+                layout.local_size
+            )));
+        }
+        let lengths = job
+            .inputs
+            .iter()
+            .map(|(d, s)| (d.len(), *s))
+            .chain(job.outputs.iter().map(|(d, s)| (d.len(), *s)));
+        for (i, (len, size)) in lengths.enumerate() {
+            let expect = n.checked_mul(u64::from(size));
+            if size == 0 || expect != Some(len as u64) {
+                return Err(Error::Argument(format!(
+                    "array {i} (inputs first) has {len} bytes, expected n = {n} times {size} \
+                     bytes per element (which must be non-zero)"
+                )));
+            }
+        }
+        if n == 0 {
+            return Ok(RunStats {
+                chunks: 0,
+                gpu_ns_total: None,
+                wall: start.elapsed(),
+            });
+        }
+        let sizes: Vec<u32> = job
+            .inputs
+            .iter()
+            .map(|i| i.1)
+            .chain(job.outputs.iter().map(|o| o.1))
+            .collect();
+        let local_x = layout.local_size[0];
+        let chunk = chunk_size(self, n, &sizes, local_x)?;
+
+        let mut ins = Vec::new();
+        for &(_, s) in job.inputs {
+            ins.push(Stream::new(self, chunk, s, true)?);
+        }
+        let mut outs = Vec::new();
+        for (_, s) in job.outputs.iter() {
+            outs.push(Stream::new(self, chunk, *s, false)?);
+        }
+        let max_groups = self.device_info().limits.max_compute_work_group_count;
+        let (mut done, mut chunks, mut gpu_ns) = (0u64, 0u64, Some(0.0));
+        while done < n {
+            let count = chunk.min(n - done);
+            for (stream, (data, _)) in ins.iter_mut().zip(job.inputs) {
+                let (lo, len) = (
+                    (done * stream.elem) as usize,
+                    (count * stream.elem) as usize,
+                );
+                stream.staging.mapped()?[..len].copy_from_slice(&data[lo..lo + len]);
+            }
+            let groups = layout_groups(count, local_x, max_groups)?;
+            let push = (job.push)(count as u32);
+            let raws: Vec<&RawBuffer> = ins
+                .iter()
+                .chain(&outs)
+                .map(|s| &s.device)
+                .chain(job.constants.iter().map(|b| &b.raw))
+                .collect();
+            check_args(self, kernel, &raws, &push, groups)?;
+
+            let mut sub = self.inner.submitter();
+            let query_pool = sub.query_pool;
+            sub.run("element-wise chunk", |d, cmd| {
+                write_set(d, kernel, &raws);
+                barrier(
+                    d,
+                    cmd,
+                    PRIOR_WRITES,
+                    (
+                        vk::PipelineStageFlags::TRANSFER,
+                        vk::AccessFlags::TRANSFER_WRITE,
+                    ),
+                );
+                for s in &ins {
+                    let region = [vk::BufferCopy::default().size(count * s.elem)];
+                    // SAFETY: both buffers hold at least `chunk` elements.
+                    unsafe { d.cmd_copy_buffer(cmd, s.staging.buffer, s.device.buffer, &region) };
+                }
+                barrier(d, cmd, PRIOR_WRITES, SHADER_RW);
+                record_dispatch(d, cmd, query_pool, kernel, &push, groups);
+                barrier(
+                    d,
+                    cmd,
+                    (
+                        vk::PipelineStageFlags::COMPUTE_SHADER,
+                        vk::AccessFlags::SHADER_WRITE,
+                    ),
+                    (
+                        vk::PipelineStageFlags::TRANSFER,
+                        vk::AccessFlags::TRANSFER_READ,
+                    ),
+                );
+                for s in &outs {
+                    let region = [vk::BufferCopy::default().size(count * s.elem)];
+                    // SAFETY: both buffers hold at least `chunk` elements.
+                    unsafe { d.cmd_copy_buffer(cmd, s.device.buffer, s.staging.buffer, &region) };
+                }
+                barrier(
+                    d,
+                    cmd,
+                    (
+                        vk::PipelineStageFlags::TRANSFER,
+                        vk::AccessFlags::TRANSFER_WRITE,
+                    ),
+                    (vk::PipelineStageFlags::HOST, vk::AccessFlags::HOST_READ),
+                );
+                Ok(())
+            })?;
+            gpu_ns = match (gpu_ns, sub.elapsed_ns()?) {
+                (Some(total), Some(t)) => Some(total + t),
+                _ => None,
+            };
+            // Release the queue before calling back into user code.
+            drop(sub);
+            drop(raws);
+
+            for (stream, (data, _)) in outs.iter_mut().zip(job.outputs.iter_mut()) {
+                let (lo, len) = (
+                    (done * stream.elem) as usize,
+                    (count * stream.elem) as usize,
+                );
+                data[lo..lo + len].copy_from_slice(&stream.staging.mapped()?[..len]);
+            }
+            done += count;
+            chunks += 1;
+            if let Some(p) = job.progress {
+                p(done, n);
+            }
+        }
+        Ok(RunStats {
+            chunks,
+            gpu_ns_total: gpu_ns,
+            wall: start.elapsed(),
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::layout_groups;
+
+    #[test]
+    fn groups_go_2d_past_the_x_limit() {
+        let max = [65535, 65535, 65535];
+        assert_eq!(layout_groups(100, 64, max).unwrap(), [2, 1, 1]);
+        assert_eq!(layout_groups(65535 * 64, 64, max).unwrap(), [65535, 1, 1]);
+        assert_eq!(
+            layout_groups(65535 * 64 + 1, 64, max).unwrap(),
+            [65535, 2, 1]
+        );
+        assert!(layout_groups(u64::MAX / 2, 1, max).is_err());
+    }
+}
