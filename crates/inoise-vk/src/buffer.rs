@@ -137,6 +137,14 @@ impl Buffer {
     }
 }
 
+impl std::fmt::Debug for Buffer {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Buffer")
+            .field("size", &self.raw.size)
+            .finish_non_exhaustive()
+    }
+}
+
 /// Global memory barrier between two stage/access scopes.
 pub(crate) fn barrier(
     d: &ash::Device,

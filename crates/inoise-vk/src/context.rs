@@ -254,6 +254,15 @@ pub struct Context {
     pub(crate) inner: Arc<Inner>,
 }
 
+impl std::fmt::Debug for Context {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Context")
+            .field("device", &self.inner.info.name)
+            .field("options", &self.inner.options)
+            .finish_non_exhaustive()
+    }
+}
+
 impl Context {
     /// Load Vulkan, open the selected device and set up the compute queue.
     pub fn new(options: &ContextOptions) -> Result<Context> {

@@ -3,6 +3,7 @@
 //! Validation messages are pushed into a shared `Vec` instead of printed, so
 //! tests can assert that a whole run was clean. The messenger is also chained
 //! into `VkInstanceCreateInfo` so instance creation and destruction are covered.
+//! Only warnings and errors are collected: info messages are status banners.
 
 use std::ffi::{CStr, c_void};
 use std::fmt;
@@ -18,8 +19,6 @@ const VALIDATION_LAYER: &CStr = c"VK_LAYER_KHRONOS_validation";
 /// How bad a [`ValidationMessage`] is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Severity {
-    /// Informational message from the validation layer.
-    Info,
     /// Possible misuse or performance problem.
     Warning,
     /// Invalid API usage.
@@ -51,19 +50,14 @@ pub(crate) type Messages = Arc<Mutex<Vec<ValidationMessage>>>;
 
 unsafe extern "system" fn collect(
     severity: vk::DebugUtilsMessageSeverityFlagsEXT,
-    types: vk::DebugUtilsMessageTypeFlagsEXT,
+    _types: vk::DebugUtilsMessageTypeFlagsEXT,
     data: *const vk::DebugUtilsMessengerCallbackDataEXT<'_>,
     user: *mut c_void,
 ) -> vk::Bool32 {
     let severity = if severity.contains(vk::DebugUtilsMessageSeverityFlagsEXT::ERROR) {
         Severity::Error
-    } else if severity.contains(vk::DebugUtilsMessageSeverityFlagsEXT::WARNING) {
-        Severity::Warning
-    } else if types.contains(vk::DebugUtilsMessageTypeFlagsEXT::VALIDATION) {
-        Severity::Info
     } else {
-        // Loader chatter ("Inserted device layer ...") is not a finding.
-        return vk::FALSE;
+        Severity::Warning
     };
     if data.is_null() || user.is_null() {
         return vk::FALSE;
@@ -131,9 +125,10 @@ impl InstanceGuard {
 
         let messages: Messages = Arc::default();
         let mut messenger_info = vk::DebugUtilsMessengerCreateInfoEXT::default()
+            // Info and verbose are layer status and loader chatter (e.g. the
+            // "Khronos Validation Layer Active" banner), never findings.
             .message_severity(
-                vk::DebugUtilsMessageSeverityFlagsEXT::INFO
-                    | vk::DebugUtilsMessageSeverityFlagsEXT::WARNING
+                vk::DebugUtilsMessageSeverityFlagsEXT::WARNING
                     | vk::DebugUtilsMessageSeverityFlagsEXT::ERROR,
             )
             .message_type(

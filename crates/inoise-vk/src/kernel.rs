@@ -278,6 +278,14 @@ impl Kernel {
     }
 }
 
+impl std::fmt::Debug for Kernel {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Kernel")
+            .field("layout", &self.layout)
+            .finish_non_exhaustive()
+    }
+}
+
 impl Drop for Kernel {
     fn drop(&mut self) {
         // Let a timed-out submission that uses this pipeline finish first.

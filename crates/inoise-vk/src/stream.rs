@@ -33,6 +33,17 @@ pub struct ElementwiseJob<'a> {
     pub progress: Option<&'a dyn Fn(u64, u64)>,
 }
 
+impl std::fmt::Debug for ElementwiseJob<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ElementwiseJob")
+            .field("n", &self.n)
+            .field("inputs", &self.inputs.len())
+            .field("outputs", &self.outputs.len())
+            .field("constants", &self.constants.len())
+            .finish_non_exhaustive()
+    }
+}
+
 /// What [`Context::run_elementwise`] did.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RunStats {
