@@ -91,9 +91,8 @@ impl RawBuffer {
 impl Drop for RawBuffer {
     fn drop(&mut self) {
         // A timed-out submission may still use this buffer: let it finish
-        // (bounded by the fence timeout) before freeing. Errors are ignored
-        // because drop cannot report them.
-        let _ = self.inner.submitter().idle();
+        // before freeing. Errors are ignored because drop cannot report them.
+        self.inner.submitter().idle_for_drop();
         // SAFETY: the buffer is no longer in use; null handles are ignored.
         unsafe { self.inner.device.0.destroy_buffer(self.buffer, None) };
         if let Some(a) = self.allocation.take() {

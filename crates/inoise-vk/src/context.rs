@@ -153,6 +153,17 @@ impl Submitter {
         self.wait("an earlier submission")
     }
 
+    /// For destructors: wait like [`Submitter::idle`], and if that times out
+    /// wait for the whole device, because destroying objects a pending
+    /// submission still uses is worse than blocking.
+    pub(crate) fn idle_for_drop(&self) {
+        if self.idle().is_err() {
+            // SAFETY: the queue is externally synchronised by the submit lock
+            // that the caller holds through `&self`.
+            let _ = unsafe { self.device.device_wait_idle() };
+        }
+    }
+
     /// Record with `record`, submit, and wait for completion.
     pub(crate) fn run(
         &mut self,

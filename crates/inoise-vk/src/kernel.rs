@@ -289,7 +289,7 @@ impl std::fmt::Debug for Kernel {
 impl Drop for Kernel {
     fn drop(&mut self) {
         // Let a timed-out submission that uses this pipeline finish first.
-        let _ = self.inner.submitter().idle();
+        self.inner.submitter().idle_for_drop();
         let d = &self.inner.device.0;
         // SAFETY: not in use any more; reverse creation order; null handles
         // from partial construction are ignored.

@@ -25,3 +25,16 @@ pub use error::{Error, Result};
 pub use instance::{Severity, ValidationMessage, list_devices};
 pub use kernel::{BindingDesc, Kernel, KernelLayout, SpecDesc};
 pub use stream::{ElementwiseJob, RunStats};
+
+#[cfg(test)]
+mod tests {
+    /// Contexts, buffers and kernels may be shared across threads: all
+    /// queue access goes through the submit lock.
+    #[test]
+    fn handles_are_send_and_sync() {
+        fn check<T: Send + Sync>() {}
+        check::<crate::Context>();
+        check::<crate::Buffer>();
+        check::<crate::Kernel>();
+    }
+}

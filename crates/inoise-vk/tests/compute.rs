@@ -278,3 +278,39 @@ fn validation_messages_are_collected() {
     assert_eq!(ctx.messages_count(), 0);
     drop(kernel);
 }
+
+#[test]
+fn fence_timeout_is_reported_and_recovered_from() {
+    // A 1 ns timeout almost certainly expires while lavapipe runs 4M
+    // elements; either way the results must be exact or the error a Timeout,
+    // and dropping everything afterwards must not destroy in-use objects
+    // (the validation layer would report that).
+    let opts = ContextOptions {
+        fence_timeout: std::time::Duration::from_nanos(1),
+        ..options()
+    };
+    let ctx = context(&opts);
+    let kernel = Kernel::new(&ctx, spirv(), &layout(), &SCALE_2).expect("kernel");
+    let n = 65535 * 64 + 100;
+    let input: Vec<f32> = (0..n).map(|i| i as f32).collect();
+    let mut output = vec![0.0f32; n];
+    let result = ctx.run_elementwise(
+        &kernel,
+        ElementwiseJob {
+            n: n as u64,
+            inputs: &[(bytemuck::cast_slice(&input), 4)],
+            outputs: &mut [(bytemuck::cast_slice_mut(&mut output), 4)],
+            constants: &[],
+            push: &|c| push(c, 0),
+            progress: None,
+        },
+    );
+    eprintln!("1 ns fence timeout gave: {:?}", result.as_ref().map(|_| ()));
+    match result {
+        Err(Error::Timeout { after, .. }) => assert_eq!(after, opts.fence_timeout),
+        Err(e) => panic!("unexpected error: {e}"),
+        Ok(_) => assert!(output.iter().enumerate().all(|(i, &v)| v == i as f32 * 2.0)),
+    }
+    drop(kernel);
+    assert_clean(&ctx);
+}
