@@ -62,6 +62,9 @@ pub(crate) struct Submitter {
     pool: vk::CommandPool,
     pub(crate) cmd: vk::CommandBuffer,
     fence: vk::Fence,
+    /// Whether a submission may still be running (set by submit, cleared by a
+    /// successful wait).
+    pending: bool,
     /// Two timestamp queries, present when the queue supports timestamps.
     pub(crate) query_pool: vk::QueryPool,
     timeout: Duration,
@@ -84,6 +87,7 @@ impl Submitter {
             pool: vk::CommandPool::null(),
             cmd: vk::CommandBuffer::null(),
             fence: vk::Fence::null(),
+            pending: false,
             query_pool: vk::QueryPool::null(),
             timeout,
             timestamp_mask: if bits >= 64 {
@@ -111,12 +115,8 @@ impl Submitter {
                         .command_buffer_count(1),
                 )
                 .vk("vkAllocateCommandBuffers")?[0];
-            // Created signaled so the "previous work done" wait passes at first.
             s.fence = device
-                .create_fence(
-                    &vk::FenceCreateInfo::default().flags(vk::FenceCreateFlags::SIGNALED),
-                    None,
-                )
+                .create_fence(&vk::FenceCreateInfo::default(), None)
                 .vk("vkCreateFence")?;
             if info.timestamp_supported {
                 s.query_pool = device
@@ -132,11 +132,18 @@ impl Submitter {
         Ok(s)
     }
 
-    fn wait(&self, what: &'static str) -> Result<()> {
+    /// Wait for the submitted work, if any; clears `pending` once it is done.
+    fn wait(&mut self, what: &'static str) -> Result<()> {
+        if !self.pending {
+            return Ok(());
+        }
         let ns = u64::try_from(self.timeout.as_nanos()).unwrap_or(u64::MAX);
         // SAFETY: valid fence.
         match unsafe { self.device.wait_for_fences(&[self.fence], true, ns) } {
-            Ok(()) => Ok(()),
+            Ok(()) => {
+                self.pending = false;
+                Ok(())
+            }
             Err(vk::Result::TIMEOUT) => Err(Error::Timeout {
                 what,
                 after: self.timeout,
@@ -149,18 +156,19 @@ impl Submitter {
     }
 
     /// Wait for any earlier submission (one that timed out) to finish.
-    pub(crate) fn idle(&self) -> Result<()> {
+    pub(crate) fn idle(&mut self) -> Result<()> {
         self.wait("an earlier submission")
     }
 
     /// For destructors: wait like [`Submitter::idle`], and if that times out
     /// wait for the whole device, because destroying objects a pending
     /// submission still uses is worse than blocking.
-    pub(crate) fn idle_for_drop(&self) {
+    pub(crate) fn idle_for_drop(&mut self) {
         if self.idle().is_err() {
             // SAFETY: the queue is externally synchronised by the submit lock
-            // that the caller holds through `&self`.
+            // that the caller holds through `&mut self`.
             let _ = unsafe { self.device.device_wait_idle() };
+            self.pending = false;
         }
     }
 
@@ -192,6 +200,9 @@ impl Submitter {
             d.queue_submit(self.queue, &[submit], self.fence)
                 .vk("vkQueueSubmit")?;
         }
+        // Only a successful submit can leave work in flight; a failed one
+        // must not make every later call wait for a fence that never signals.
+        self.pending = true;
         self.wait(what)
     }
 
