@@ -137,6 +137,95 @@ impl Stream {
             elem,
         })
     }
+
+    /// Byte offset and length in the host array of `count` elements from `done`.
+    fn span(&self, done: u64, count: u64) -> (usize, usize) {
+        // Fits usize: the host array of n * elem bytes exists.
+        ((done * self.elem) as usize, (count * self.elem) as usize)
+    }
+}
+
+/// Check the job against the kernel layout; return the bytes per element
+/// of every array, inputs first.
+fn check_job(kernel: &Kernel, job: &ElementwiseJob<'_>) -> Result<Vec<u32>> {
+    let layout = &kernel.layout;
+    let wanted = job.inputs.len() + job.outputs.len() + job.constants.len();
+    if wanted != layout.bindings.len() {
+        return Err(Error::Argument(format!(
+            "{} inputs + {} outputs + {} constants, the layout has {} bindings",
+            job.inputs.len(),
+            job.outputs.len(),
+            job.constants.len(),
+            layout.bindings.len()
+        )));
+    }
+    if layout.local_size[1] != 1 || layout.local_size[2] != 1 {
+        return Err(Error::Layout(format!(
+            "element-wise kernels need local_size [x, 1, 1], got {:?}",
+            layout.local_size
+        )));
+    }
+    let lengths = job
+        .inputs
+        .iter()
+        .map(|(d, s)| (d.len(), *s))
+        .chain(job.outputs.iter().map(|(d, s)| (d.len(), *s)));
+    let mut sizes = Vec::new();
+    for (i, (len, size)) in lengths.enumerate() {
+        let expect = job.n.checked_mul(u64::from(size));
+        if size == 0 || expect != Some(len as u64) {
+            return Err(Error::Argument(format!(
+                "array {i} (inputs first) has {len} bytes, expected n = {} times {size} \
+                 bytes per element (which must be non-zero)",
+                job.n
+            )));
+        }
+        sizes.push(size);
+    }
+    Ok(sizes)
+}
+
+/// Record one chunk: upload copies, `dispatch`, read-back copies, with the
+/// barriers between them.
+fn record_chunk(
+    d: &ash::Device,
+    cmd: vk::CommandBuffer,
+    count: u64,
+    ins: &[Stream],
+    outs: &[Stream],
+    dispatch: impl FnOnce(),
+) {
+    let transfer = |access| (vk::PipelineStageFlags::TRANSFER, access);
+    barrier(
+        d,
+        cmd,
+        PRIOR_WRITES,
+        transfer(vk::AccessFlags::TRANSFER_WRITE),
+    );
+    for s in ins {
+        let region = [vk::BufferCopy::default().size(count * s.elem)];
+        // SAFETY: recording; both buffers hold at least `count` elements.
+        unsafe { d.cmd_copy_buffer(cmd, s.staging.buffer, s.device.buffer, &region) };
+    }
+    barrier(d, cmd, PRIOR_WRITES, SHADER_RW);
+    dispatch();
+    let shader_write = (
+        vk::PipelineStageFlags::COMPUTE_SHADER,
+        vk::AccessFlags::SHADER_WRITE,
+    );
+    barrier(
+        d,
+        cmd,
+        shader_write,
+        transfer(vk::AccessFlags::TRANSFER_READ),
+    );
+    for s in outs {
+        let region = [vk::BufferCopy::default().size(count * s.elem)];
+        // SAFETY: recording; both buffers hold at least `count` elements.
+        unsafe { d.cmd_copy_buffer(cmd, s.device.buffer, s.staging.buffer, &region) };
+    }
+    let host_read = (vk::PipelineStageFlags::HOST, vk::AccessFlags::HOST_READ);
+    barrier(d, cmd, transfer(vk::AccessFlags::TRANSFER_WRITE), host_read);
 }
 
 impl Context {
@@ -144,38 +233,8 @@ impl Context {
     /// through reused chunk buffers. See [`ElementwiseJob`] for binding order.
     pub fn run_elementwise(&self, kernel: &Kernel, job: ElementwiseJob<'_>) -> Result<RunStats> {
         let start = Instant::now();
-        let layout = &kernel.layout;
         let n = job.n;
-        let wanted = job.inputs.len() + job.outputs.len() + job.constants.len();
-        if wanted != layout.bindings.len() {
-            return Err(Error::Argument(format!(
-                "{} inputs + {} outputs + {} constants, the layout has {} bindings",
-                job.inputs.len(),
-                job.outputs.len(),
-                job.constants.len(),
-                layout.bindings.len()
-            )));
-        }
-        if layout.local_size[1] != 1 || layout.local_size[2] != 1 {
-            return Err(Error::Layout(format!(
-                "element-wise kernels need local_size [x, 1, 1], got {:?}",
-                layout.local_size
-            )));
-        }
-        let lengths = job
-            .inputs
-            .iter()
-            .map(|(d, s)| (d.len(), *s))
-            .chain(job.outputs.iter().map(|(d, s)| (d.len(), *s)));
-        for (i, (len, size)) in lengths.enumerate() {
-            let expect = n.checked_mul(u64::from(size));
-            if size == 0 || expect != Some(len as u64) {
-                return Err(Error::Argument(format!(
-                    "array {i} (inputs first) has {len} bytes, expected n = {n} times {size} \
-                     bytes per element (which must be non-zero)"
-                )));
-            }
-        }
+        let sizes = check_job(kernel, &job)?;
         if n == 0 {
             return Ok(RunStats {
                 chunks: 0,
@@ -183,32 +242,24 @@ impl Context {
                 wall: start.elapsed(),
             });
         }
-        let sizes: Vec<u32> = job
-            .inputs
-            .iter()
-            .map(|i| i.1)
-            .chain(job.outputs.iter().map(|o| o.1))
-            .collect();
-        let local_x = layout.local_size[0];
+        let local_x = kernel.layout.local_size[0];
         let chunk = chunk_size(self, n, &sizes, local_x)?;
+        let (in_sizes, out_sizes) = sizes.split_at(job.inputs.len());
+        let mut ins = in_sizes
+            .iter()
+            .map(|&s| Stream::new(self, chunk, s, true))
+            .collect::<Result<Vec<_>>>()?;
+        let mut outs = out_sizes
+            .iter()
+            .map(|&s| Stream::new(self, chunk, s, false))
+            .collect::<Result<Vec<_>>>()?;
 
-        let mut ins = Vec::new();
-        for &(_, s) in job.inputs {
-            ins.push(Stream::new(self, chunk, s, true)?);
-        }
-        let mut outs = Vec::new();
-        for (_, s) in job.outputs.iter() {
-            outs.push(Stream::new(self, chunk, *s, false)?);
-        }
         let max_groups = self.device_info().limits.max_compute_work_group_count;
         let (mut done, mut chunks, mut gpu_ns) = (0u64, 0u64, Some(0.0));
         while done < n {
             let count = chunk.min(n - done);
             for (stream, (data, _)) in ins.iter_mut().zip(job.inputs) {
-                let (lo, len) = (
-                    (done * stream.elem) as usize,
-                    (count * stream.elem) as usize,
-                );
+                let (lo, len) = stream.span(done, count);
                 stream.staging.mapped()?[..len].copy_from_slice(&data[lo..lo + len]);
             }
             let groups = layout_groups(count, local_x, max_groups)?;
@@ -225,48 +276,9 @@ impl Context {
             let query_pool = sub.query_pool;
             sub.run("element-wise chunk", |d, cmd| {
                 write_set(d, kernel, &raws);
-                barrier(
-                    d,
-                    cmd,
-                    PRIOR_WRITES,
-                    (
-                        vk::PipelineStageFlags::TRANSFER,
-                        vk::AccessFlags::TRANSFER_WRITE,
-                    ),
-                );
-                for s in &ins {
-                    let region = [vk::BufferCopy::default().size(count * s.elem)];
-                    // SAFETY: both buffers hold at least `chunk` elements.
-                    unsafe { d.cmd_copy_buffer(cmd, s.staging.buffer, s.device.buffer, &region) };
-                }
-                barrier(d, cmd, PRIOR_WRITES, SHADER_RW);
-                record_dispatch(d, cmd, query_pool, kernel, &push, groups);
-                barrier(
-                    d,
-                    cmd,
-                    (
-                        vk::PipelineStageFlags::COMPUTE_SHADER,
-                        vk::AccessFlags::SHADER_WRITE,
-                    ),
-                    (
-                        vk::PipelineStageFlags::TRANSFER,
-                        vk::AccessFlags::TRANSFER_READ,
-                    ),
-                );
-                for s in &outs {
-                    let region = [vk::BufferCopy::default().size(count * s.elem)];
-                    // SAFETY: both buffers hold at least `chunk` elements.
-                    unsafe { d.cmd_copy_buffer(cmd, s.device.buffer, s.staging.buffer, &region) };
-                }
-                barrier(
-                    d,
-                    cmd,
-                    (
-                        vk::PipelineStageFlags::TRANSFER,
-                        vk::AccessFlags::TRANSFER_WRITE,
-                    ),
-                    (vk::PipelineStageFlags::HOST, vk::AccessFlags::HOST_READ),
-                );
+                record_chunk(d, cmd, count, &ins, &outs, || {
+                    record_dispatch(d, cmd, query_pool, kernel, &push, groups)
+                });
                 Ok(())
             })?;
             gpu_ns = match (gpu_ns, sub.elapsed_ns()?) {
@@ -278,10 +290,7 @@ impl Context {
             drop(raws);
 
             for (stream, (data, _)) in outs.iter_mut().zip(job.outputs.iter_mut()) {
-                let (lo, len) = (
-                    (done * stream.elem) as usize,
-                    (count * stream.elem) as usize,
-                );
+                let (lo, len) = stream.span(done, count);
                 data[lo..lo + len].copy_from_slice(&stream.staging.mapped()?[..len]);
             }
             done += count;

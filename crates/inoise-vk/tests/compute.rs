@@ -4,7 +4,7 @@ mod common;
 
 use std::cell::Cell;
 
-use common::{assert_clean, context, layout, options, push, spirv};
+use common::{assert_clean, context, layout, options, push, spirv, table_kernel};
 use inoise_vk::{Buffer, ContextOptions, DeviceSelector, ElementwiseJob, Error, Kernel};
 
 const SCALE_2: [(u32, [u8; 4]); 1] = [(0, 2.0f32.to_le_bytes())];
@@ -312,5 +312,44 @@ fn fence_timeout_is_reported_and_recovered_from() {
         Ok(_) => assert!(output.iter().enumerate().all(|(i, &v)| v == i as f32 * 2.0)),
     }
     drop(kernel);
+    assert_clean(&ctx);
+}
+
+#[test]
+fn constant_buffers_are_bound_after_outputs() {
+    let opts = ContextOptions {
+        memory_budget: 4 << 10,
+        ..options()
+    };
+    let ctx = context(&opts);
+    let (words, layout) = table_kernel();
+    let kernel = Kernel::new(&ctx, words, &layout, &[]).expect("kernel");
+    let table = [0.25f32, 1.0, 100.0, -3.0];
+    let table = Buffer::from_bytes(&ctx, bytemuck::cast_slice(&table)).expect("table");
+    let n = 1001;
+    let input: Vec<f32> = (0..n).map(|i| i as f32).collect();
+    let mut output = vec![0.0f32; n];
+    let stats = ctx
+        .run_elementwise(
+            &kernel,
+            ElementwiseJob {
+                n: n as u64,
+                inputs: &[(bytemuck::cast_slice(&input), 4)],
+                outputs: &mut [(bytemuck::cast_slice_mut(&mut output), 4)],
+                constants: &[&table],
+                push: &|c| c.to_le_bytes().to_vec(),
+                progress: None,
+            },
+        )
+        .expect("run_elementwise");
+    // 4 KiB at 16 bytes per element: chunks of 256 elements. The kernel's
+    // index is chunk-local, and 256 is a multiple of 4, so `i % 4` agrees
+    // with the global index.
+    assert_eq!(stats.chunks, 4);
+    let t = [0.25f32, 1.0, 100.0, -3.0];
+    for (i, &v) in output.iter().enumerate() {
+        assert_eq!(v, i as f32 + t[i % 4], "element {i}");
+    }
+    drop((kernel, table));
     assert_clean(&ctx);
 }

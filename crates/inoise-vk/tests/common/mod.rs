@@ -24,34 +24,71 @@ void main() {
 }
 "#;
 
-/// SPIR-V words of [`SHADER`], compiled with glslangValidator on first use.
+/// `out[i] = in[i] + table[i % 4]`: exercises a constant buffer bound last.
+const TABLE_SHADER: &str = r#"#version 450
+layout(local_size_x = 32) in;
+layout(set = 0, binding = 0) readonly buffer In { float v[]; } inp;
+layout(set = 0, binding = 1) writeonly buffer Out { float v[]; } outp;
+layout(set = 0, binding = 2) readonly buffer Table { float v[4]; } table;
+layout(push_constant) uniform Pc { uint count; } pc;
+void main() {
+    uint i = gl_GlobalInvocationID.y * (gl_NumWorkGroups.x * gl_WorkGroupSize.x)
+           + gl_GlobalInvocationID.x;
+    if (i >= pc.count) return;
+    outp.v[i] = inp.v[i] + table.v[i % 4];
+}
+"#;
+
+/// Compile GLSL compute source with glslangValidator into SPIR-V words.
+fn compile(name: &str, source: &str) -> Vec<u32> {
+    let dir: PathBuf =
+        std::env::temp_dir().join(format!("inoise-vk-test-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("create temp dir");
+    let src = dir.join(format!("{name}.comp"));
+    let out = dir.join(format!("{name}.spv"));
+    std::fs::write(&src, source).expect("write shader");
+    let status = Command::new("glslangValidator")
+        .args(["-V", "--target-env", "vulkan1.1", "-o"])
+        .arg(&out)
+        .arg(&src)
+        .output()
+        .expect("glslangValidator not found: install glslang-tools");
+    assert!(
+        status.status.success(),
+        "glslangValidator failed: {}",
+        String::from_utf8_lossy(&status.stdout)
+    );
+    let bytes = std::fs::read(&out).expect("read spv");
+    let _ = std::fs::remove_dir_all(&dir);
+    bytes
+        .chunks_exact(4)
+        .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+        .collect()
+}
+
+/// SPIR-V words of [`SHADER`], compiled on first use.
 pub fn spirv() -> &'static [u32] {
     static WORDS: OnceLock<Vec<u32>> = OnceLock::new();
-    WORDS.get_or_init(|| {
-        let dir: PathBuf =
-            std::env::temp_dir().join(format!("inoise-vk-test-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).expect("create temp dir");
-        let src = dir.join("scale.comp");
-        let out = dir.join("scale.spv");
-        std::fs::write(&src, SHADER).expect("write shader");
-        let status = Command::new("glslangValidator")
-            .args(["-V", "--target-env", "vulkan1.1", "-o"])
-            .arg(&out)
-            .arg(&src)
-            .output()
-            .expect("glslangValidator not found: install glslang-tools");
-        assert!(
-            status.status.success(),
-            "glslangValidator failed: {}",
-            String::from_utf8_lossy(&status.stdout)
-        );
-        let bytes = std::fs::read(&out).expect("read spv");
-        let _ = std::fs::remove_dir_all(&dir);
-        bytes
-            .chunks_exact(4)
-            .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]))
-            .collect()
-    })
+    WORDS.get_or_init(|| compile("scale", SHADER))
+}
+
+/// SPIR-V words of [`TABLE_SHADER`] and its layout.
+pub fn table_kernel() -> (&'static [u32], KernelLayout) {
+    static WORDS: OnceLock<Vec<u32>> = OnceLock::new();
+    let words = WORDS.get_or_init(|| compile("table", TABLE_SHADER));
+    let binding = |binding, readonly| BindingDesc {
+        set: 0,
+        binding,
+        readonly,
+    };
+    let layout = KernelLayout {
+        entry_point: "main".into(),
+        local_size: [32, 1, 1],
+        bindings: vec![binding(0, true), binding(1, false), binding(2, true)],
+        push_constant_size: 4,
+        spec_constants: vec![],
+    };
+    (words, layout)
 }
 
 /// The layout of [`SHADER`].
