@@ -60,7 +60,7 @@ pub(crate) struct Submitter {
     device: ash::Device,
     queue: vk::Queue,
     pool: vk::CommandPool,
-    pub(crate) cmd: vk::CommandBuffer,
+    cmd: vk::CommandBuffer,
     fence: vk::Fence,
     /// Whether a submission may still be running (set by submit, cleared by a
     /// successful wait).
