@@ -32,8 +32,11 @@ pub mod fig1 {
     pub const EXTENT: f32 = 1.15;
     /// Noise frequency on the surface (cells per object unit).
     pub const FREQ: f32 = 3.0;
-    /// Bump amplitude: how far the noise tilts the normal.
+    /// Bump amplitude for Improved Noise: how far the noise tilts the normal.
     pub const AMP: f32 = 0.09;
+    /// Bump amplitude for the classic noise: `AMP` times the ratio of the two noises'
+    /// standard deviations (0.270 / 0.181), so both surfaces are equally rough.
+    pub const AMP_CLASSIC: f32 = 0.134;
     /// Specular exponent: a tight highlight shows the normal's derivative.
     pub const SHININESS: f32 = 90.0;
     /// Light direction (normalised in the shader and here).
@@ -44,12 +47,15 @@ pub mod fig1 {
 
 /// Figure 2's constants (shared with `paper_fig2.comp`).
 pub mod fig2 {
-    /// Noise cells per pixel: 1/8, i.e. 8 pixels a cell (64 cells across 512 pixels).
-    pub const CELLS_PER_PIXEL: f32 = 0.125;
+    /// Noise cells per pixel: 1/16, i.e. 16 pixels a cell (32 cells across 512 pixels).
+    pub const CELLS_PER_PIXEL: f32 = 0.0625;
     /// The slice of the noise volume shown (off the lattice planes).
     pub const Z: f32 = 0.37;
-    /// Display mapping `0.5 + GAIN * n`.
-    pub const GAIN: f32 = 0.6;
+    /// Display mapping `0.5 + GAIN * n` for Improved Noise: +-3 standard deviations
+    /// (sigma = 0.270) span black to white.
+    pub const GAIN: f32 = 0.62;
+    /// The same for the classic noise (sigma = 0.181).
+    pub const GAIN_CLASSIC: f32 = 0.92;
 }
 
 fn dot(a: [f32; 3], b: [f32; 3]) -> f32 {
@@ -80,9 +86,10 @@ pub fn fig1_pixel(noise: &Noise, panel: Panel, px: u32, py: u32, size: u32) -> f
         Panel::Classic => noise.classic_grad(q),
         Panel::Improved => noise.noise_grad(q),
     };
+    let amp = if panel == Panel::Classic { AMP_CLASSIC } else { AMP };
     let g = [g[1] * FREQ, g[2] * FREQ, g[3] * FREQ];
     let gn = dot(g, n);
-    let nb = normalize([n[0] - AMP * (g[0] - gn * n[0]), n[1] - AMP * (g[1] - gn * n[1]), n[2] - AMP * (g[2] - gn * n[2])]);
+    let nb = normalize([n[0] - amp * (g[0] - gn * n[0]), n[1] - amp * (g[1] - gn * n[1]), n[2] - amp * (g[2] - gn * n[2])]);
     let l = normalize(LIGHT);
     let h = normalize([l[0], l[1], l[2] + 1.0]);
     let diffuse = dot(nb, l).max(0.0);
@@ -101,8 +108,9 @@ pub fn fig2_value(noise: &Noise, panel: Panel, px: u32, py: u32) -> f32 {
 }
 
 /// Figure 2's display mapping of a noise value to an intensity.
-pub fn fig2_intensity(v: f32) -> f32 {
-    (0.5 + fig2::GAIN * v).clamp(0.0, 1.0)
+pub fn fig2_intensity(panel: Panel, v: f32) -> f32 {
+    let gain = if panel == Panel::Classic { fig2::GAIN_CLASSIC } else { fig2::GAIN };
+    (0.5 + gain * v).clamp(0.0, 1.0)
 }
 
 /// An intensity in [0, 1] as an 8-bit grey level.
@@ -130,21 +138,25 @@ pub struct Defects {
     /// Largest jump across a cell face of the x-derivative of the bump-mapped normal
     /// of a plane (`normalize((0,0,1) - AMP * grad n)`), the quantity a highlight shows.
     pub normal_derivative_jump: f64,
-    /// Share of samples with |n| above [`CLUMP_THRESHOLD`].
+    /// Standard deviation of n; the statistics below are in units of it, so that
+    /// noises of different amplitude compare by the shape of their distributions.
+    pub sigma: f64,
+    /// Share of samples with |n| above [`CLUMP_SIGMAS`] standard deviations.
     pub share_high: f64,
-    /// The 99.9th percentile of |n|.
-    pub q999: f64,
-    /// Largest |n| seen.
+    /// The 99.99th percentile of |n|, in standard deviations.
+    pub q9999: f64,
+    /// Largest |n| seen, in standard deviations.
     pub max_abs: f64,
-    /// Kurtosis of n (3 for a Gaussian).
+    /// Kurtosis of n (3 for a Gaussian; higher means heavier tails: clumps).
     pub kurtosis: f64,
-    /// Mean squared directional derivative along the axes over that along the four
-    /// body diagonals (1 for an isotropic field).
+    /// Directional bias of the gradient: mean fourth power of the directional
+    /// derivative along the 3 axes over that along the 4 body diagonals (1 when the
+    /// field has no preferred direction).
     pub axis_diagonal_ratio: f64,
 }
 
-/// |n| above this counts as "anomalously high" for [`Defects::share_high`].
-pub const CLUMP_THRESHOLD: f64 = 0.6;
+/// |n| above this many standard deviations counts as "anomalously high".
+pub const CLUMP_SIGMAS: f64 = 3.0;
 
 /// Measures the defects of one panel's noise over `samples` seeded points.
 pub fn defects(noise: &Noise, panel: Panel, samples: usize, seed: u64) -> Defects {
@@ -192,20 +204,22 @@ pub fn defects(noise: &Noise, panel: Panel, samples: usize, seed: u64) -> Defect
     for _ in 0..samples {
         let g = grad(point(256.0));
         values.push(g[0]);
-        axis2 += (g[1] * g[1] + g[2] * g[2] + g[3] * g[3]) / 3.0;
-        diag2 += diagonals.iter().map(|d| (g[1] * d[0] + g[2] * d[1] + g[3] * d[2]).powi(2)).sum::<f64>() / 4.0;
+        axis2 += (g[1].powi(4) + g[2].powi(4) + g[3].powi(4)) / 3.0;
+        diag2 += diagonals.iter().map(|d| (g[1] * d[0] + g[2] * d[1] + g[3] * d[2]).powi(4)).sum::<f64>() / 4.0;
     }
     let n = values.len() as f64;
     let mean = values.iter().sum::<f64>() / n;
     let m2 = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n;
     let m4 = values.iter().map(|v| (v - mean).powi(4)).sum::<f64>() / n;
-    let mut abs: Vec<f64> = values.iter().map(|v| v.abs()).collect();
+    let sigma = m2.sqrt();
+    let mut abs: Vec<f64> = values.iter().map(|v| v.abs() / sigma).collect();
     abs.sort_by(f64::total_cmp);
     Defects {
         d2_jump,
         normal_derivative_jump: normal_jump,
-        share_high: abs.iter().filter(|&&v| v > CLUMP_THRESHOLD).count() as f64 / n,
-        q999: abs[((n * 0.999) as usize).min(abs.len() - 1)],
+        sigma,
+        share_high: abs.iter().filter(|&&v| v > CLUMP_SIGMAS).count() as f64 / n,
+        q9999: abs[((n * 0.9999) as usize).min(abs.len() - 1)],
         max_abs: *abs.last().unwrap_or(&0.0),
         kurtosis: m4 / (m2 * m2),
         axis_diagonal_ratio: axis2 / diag2,
