@@ -1,5 +1,6 @@
 //! `cargo xtask`: the project's build tasks, one module per subcommand.
 
+mod export;
 mod run;
 mod setup;
 mod shaders;
@@ -22,6 +23,8 @@ enum Cmd {
     Setup,
     /// Build and validate the SPIR-V modules from glsl/ (`--check`: fail if spirv/ is stale).
     Shaders(shaders::Args),
+    /// Translate every SPIR-V module to WGSL, MSL and HLSL through naga.
+    Export(export::Args),
     /// The main job: set up, build the modules, run the conformance check, print the table.
     Run,
     /// The whole test suite: fmt, clippy, shaders --check and every test.
@@ -33,6 +36,7 @@ fn main() {
     let result = match cli.cmd {
         Cmd::Setup => setup::run(),
         Cmd::Shaders(args) => shaders::run(&args),
+        Cmd::Export(args) => export::run(&args),
         Cmd::Run => run::run(),
         Cmd::Test => test::run(),
     };

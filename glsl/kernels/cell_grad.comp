@@ -1,0 +1,19 @@
+#version 450
+#extension GL_GOOGLE_include_directive : require
+// Point kernel (docs/SPEC.md §12). Variants differ by -D defines (see spirv/manifest.json).
+#include "inoise.glsl"
+#include "kernels/point.glsl"
+
+struct inoise_CellPoint { ivec4 cell; vec4 frac; };
+layout(std430, set = 0, binding = 0) readonly buffer inoise_Inputs { inoise_CellPoint inoise_in[]; };
+layout(std430, set = 0, binding = 1) buffer inoise_Outputs { vec4 inoise_out[]; };
+layout(push_constant) uniform inoise_Push { uint count; } inoise_push;
+
+void main()
+{
+    uint i = inoise_point_index();
+    if (i >= inoise_push.count) {
+        return;
+    }
+    inoise_out[i] = inoise_noise3_cell_grad(inoise_in[i].cell.xyz, inoise_in[i].frac.xyz);
+}

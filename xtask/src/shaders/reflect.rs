@@ -1,0 +1,210 @@
+//! Reflection of a SPIR-V module through naga's IR: entry point, bindings, push constants and
+//! specialization constants, as they land in `spirv/manifest.json`. The module is parsed and
+//! validated the way a consumer would (naga's SPIR-V front end, all capabilities that matter,
+//! push constants included), so a module naga rejects fails the build here and not later.
+
+use anyhow::{Context, Result, anyhow, bail};
+use naga::{AddressSpace, ArraySize, Literal, Module, TypeInner};
+use serde::{Deserialize, Serialize};
+
+/// One descriptor binding.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Binding {
+    pub set: u32,
+    pub binding: u32,
+    /// The block's type name (`inoise_Inputs`, ...).
+    pub name: String,
+    /// `storage` (the only kind the kernels use) or `uniform`.
+    pub kind: String,
+    pub readonly: bool,
+    pub writeonly: bool,
+    /// Type of one element of the block's array member.
+    pub element_type: String,
+    /// Stride of that array in bytes.
+    pub stride: u32,
+    /// Element count for a fixed-size array, `null` for a runtime-sized one.
+    pub length: Option<u32>,
+}
+
+/// One member of the push-constant block.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Member {
+    pub name: String,
+    pub offset: u32,
+    #[serde(rename = "type")]
+    pub ty: String,
+    pub size: u32,
+}
+
+/// The push-constant block.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PushConstants {
+    pub name: String,
+    pub size: u32,
+    pub members: Vec<Member>,
+}
+
+/// One specialization constant.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SpecConstant {
+    pub id: u16,
+    pub name: String,
+    #[serde(rename = "type")]
+    pub ty: String,
+    pub default: serde_json::Value,
+}
+
+/// What the manifest records about a module's interface.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Interface {
+    pub entry_point: String,
+    pub stage: String,
+    pub local_size: [u32; 3],
+    pub bindings: Vec<Binding>,
+    pub push_constants: Option<PushConstants>,
+    pub specialization_constants: Vec<SpecConstant>,
+}
+
+/// Parses SPIR-V with naga's front end.
+pub fn parse(spv: &[u8]) -> Result<Module> {
+    let options = naga::front::spv::Options { adjust_coordinate_space: false, ..Default::default() };
+    naga::front::spv::parse_u8_slice(spv, &options).map_err(|e| anyhow!("naga SPIR-V front end: {e}"))
+}
+
+/// Validates a module with push constants allowed.
+pub fn validate(module: &Module) -> Result<naga::valid::ModuleInfo> {
+    use naga::valid::{Capabilities, ValidationFlags, Validator};
+    Validator::new(ValidationFlags::all(), Capabilities::IMMEDIATES)
+        .validate(module)
+        .map_err(|e| anyhow::Error::new(e.into_inner()).context("naga validation"))
+}
+
+/// Parses, validates and reflects a module.
+pub fn reflect(spv: &[u8]) -> Result<Interface> {
+    let module = parse(spv)?;
+    validate(&module)?;
+    interface(&module)
+}
+
+/// The interface of a parsed module.
+pub fn interface(module: &Module) -> Result<Interface> {
+    let [ep] = &module.entry_points[..] else {
+        bail!("expected one entry point, found {}", module.entry_points.len());
+    };
+    let mut bindings = Vec::new();
+    let mut push_constants = None;
+    for (_, var) in module.global_variables.iter() {
+        match var.space {
+            AddressSpace::Storage { access } => {
+                let rb = var.binding.as_ref().context("storage buffer without a binding")?;
+                let (element_type, stride, length) = block_array(module, var.ty)?;
+                bindings.push(Binding {
+                    set: rb.group,
+                    binding: rb.binding,
+                    name: type_name(module, var.ty),
+                    kind: "storage".into(),
+                    readonly: !access.contains(naga::StorageAccess::STORE),
+                    writeonly: !access.contains(naga::StorageAccess::LOAD),
+                    element_type,
+                    stride,
+                    length,
+                });
+            }
+            AddressSpace::Immediate => {
+                let TypeInner::Struct { members, span } = &module.types[var.ty].inner else {
+                    bail!("push-constant block is not a struct");
+                };
+                let members = members
+                    .iter()
+                    .map(|m| Member {
+                        name: m.name.clone().unwrap_or_default(),
+                        offset: m.offset,
+                        ty: type_name(module, m.ty),
+                        size: module.types[m.ty].inner.size(module.to_ctx()),
+                    })
+                    .collect();
+                push_constants = Some(PushConstants { name: type_name(module, var.ty), size: *span, members });
+            }
+            AddressSpace::Uniform => bail!("uniform buffers are not part of the kernel interface"),
+            _ => {}
+        }
+    }
+    bindings.sort_by_key(|b| (b.set, b.binding));
+    let mut specialization_constants = Vec::new();
+    for (_, o) in module.overrides.iter() {
+        let id = o.id.context("specialization constant without an id")?;
+        let default = match o.init.map(|h| &module.global_expressions[h]) {
+            Some(naga::Expression::Literal(l)) => literal_json(l),
+            _ => serde_json::Value::Null,
+        };
+        specialization_constants.push(SpecConstant {
+            id,
+            name: o.name.clone().unwrap_or_default(),
+            ty: type_name(module, o.ty),
+            default,
+        });
+    }
+    specialization_constants.sort_by_key(|s| s.id);
+    Ok(Interface {
+        entry_point: ep.name.clone(),
+        stage: format!("{:?}", ep.stage).to_lowercase(),
+        local_size: ep.workgroup_size,
+        bindings,
+        push_constants,
+        specialization_constants,
+    })
+}
+
+/// The array member of a buffer block: element type, stride and fixed length.
+fn block_array(module: &Module, ty: naga::Handle<naga::Type>) -> Result<(String, u32, Option<u32>)> {
+    let inner = match &module.types[ty].inner {
+        TypeInner::Struct { members, .. } if members.len() == 1 => &module.types[members[0].ty].inner,
+        other => other,
+    };
+    match inner {
+        TypeInner::Array { base, size, stride } => {
+            let length = match size {
+                ArraySize::Constant(n) => Some(n.get()),
+                _ => None,
+            };
+            Ok((type_name(module, *base), *stride, length))
+        }
+        _ => bail!("buffer block `{}` is not one array", type_name(module, ty)),
+    }
+}
+
+fn literal_json(l: &Literal) -> serde_json::Value {
+    match *l {
+        Literal::I32(v) => v.into(),
+        Literal::U32(v) => v.into(),
+        Literal::F32(v) => serde_json::Value::from(v as f64),
+        Literal::Bool(v) => v.into(),
+        _ => serde_json::Value::Null,
+    }
+}
+
+/// A WGSL-like spelling of a type: `f32`, `vec4<f32>`, `array<u32, 256>`, or a struct's name.
+pub fn type_name(module: &Module, ty: naga::Handle<naga::Type>) -> String {
+    let t = &module.types[ty];
+    match &t.inner {
+        TypeInner::Scalar(s) => scalar_name(*s),
+        TypeInner::Vector { size, scalar } => format!("vec{}<{}>", *size as u8, scalar_name(*scalar)),
+        TypeInner::Array { base, size: ArraySize::Constant(n), .. } => {
+            format!("array<{}, {n}>", type_name(module, *base))
+        }
+        TypeInner::Array { base, .. } => format!("array<{}>", type_name(module, *base)),
+        TypeInner::Struct { .. } => t.name.clone().unwrap_or_else(|| "struct".into()),
+        other => format!("{other:?}"),
+    }
+}
+
+fn scalar_name(s: naga::Scalar) -> String {
+    let kind = match s.kind {
+        naga::ScalarKind::Sint => "i",
+        naga::ScalarKind::Uint => "u",
+        naga::ScalarKind::Float => "f",
+        naga::ScalarKind::Bool => return "bool".into(),
+        _ => "?",
+    };
+    format!("{kind}{}", s.width as u32 * 8)
+}
