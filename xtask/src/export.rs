@@ -21,12 +21,14 @@ pub struct Args {
 
 pub fn run(args: &Args) -> Result<()> {
     let root = crate::root();
-    let manifest: Manifest = serde_json::from_str(&std::fs::read_to_string(root.join("spirv/manifest.json"))?)
-        .context("reading spirv/manifest.json (run `cargo xtask shaders` first)")?;
+    let manifest: Manifest =
+        serde_json::from_str(&std::fs::read_to_string(root.join("spirv/manifest.json"))?)
+            .context("reading spirv/manifest.json (run `cargo xtask shaders` first)")?;
     std::fs::create_dir_all(&args.to)?;
     let mut failed = Vec::new();
     for m in &manifest.modules {
-        let spv = std::fs::read(root.join(&m.file)).with_context(|| format!("reading {}", m.file))?;
+        let spv =
+            std::fs::read(root.join(&m.file)).with_context(|| format!("reading {}", m.file))?;
         match export_module(&spv, &m.name, &args.to) {
             Ok(()) => println!("exported {}", m.name),
             Err(e) => {
@@ -36,9 +38,18 @@ pub fn run(args: &Args) -> Result<()> {
         }
     }
     if !failed.is_empty() {
-        bail!("{} of {} modules failed to export: {}", failed.len(), manifest.modules.len(), failed.join(", "));
+        bail!(
+            "{} of {} modules failed to export: {}",
+            failed.len(),
+            manifest.modules.len(),
+            failed.join(", ")
+        );
     }
-    println!("exported {} modules to {}", manifest.modules.len(), args.to.display());
+    println!(
+        "exported {} modules to {}",
+        manifest.modules.len(),
+        args.to.display()
+    );
     Ok(())
 }
 
@@ -47,7 +58,11 @@ pub fn export_module(spv: &[u8], name: &str, dir: &Path) -> Result<()> {
     let module = reflect::parse(spv)?;
     let info = reflect::validate(&module)?;
     let sources = translate(&module, &info)?;
-    for (ext, text) in [("wgsl", &sources.wgsl), ("metal", &sources.msl), ("hlsl", &sources.hlsl)] {
+    for (ext, text) in [
+        ("wgsl", &sources.wgsl),
+        ("metal", &sources.msl),
+        ("hlsl", &sources.hlsl),
+    ] {
         std::fs::write(dir.join(format!("{name}.{ext}")), text)?;
     }
     Ok(())
@@ -63,24 +78,39 @@ pub struct Sources {
 /// Translates a validated module and checks that the WGSL round-trips through naga.
 pub fn translate(module: &naga::Module, info: &naga::valid::ModuleInfo) -> Result<Sources> {
     use naga::back::{hlsl, msl, wgsl};
-    let wgsl = wgsl::write_string(module, info, wgsl::WriterFlags::empty()).map_err(|e| anyhow!("WGSL writer: {e}"))?;
-    let reparsed = naga::front::wgsl::parse_str(&wgsl).map_err(|e| anyhow!("WGSL re-parse: {}", e.emit_to_string(&wgsl)))?;
+    let wgsl = wgsl::write_string(module, info, wgsl::WriterFlags::empty())
+        .map_err(|e| anyhow!("WGSL writer: {e}"))?;
+    let reparsed = naga::front::wgsl::parse_str(&wgsl)
+        .map_err(|e| anyhow!("WGSL re-parse: {}", e.emit_to_string(&wgsl)))?;
     reflect::validate(&reparsed).context("WGSL re-validation")?;
 
     // MSL and HLSL have no specialization constants: bake in the defaults.
     let (module, info) =
         naga::back::pipeline_constants::process_overrides(module, info, None, &Default::default())
             .map_err(|e| anyhow!("specialization constants: {e}"))?;
-    let (msl, _) = msl::write_string(&module, &info, &msl::Options::default(), &msl::PipelineOptions::default())
-        .map_err(|e| anyhow!("MSL writer: {e}"))?;
+    let (msl, _) = msl::write_string(
+        &module,
+        &info,
+        &msl::Options::default(),
+        &msl::PipelineOptions::default(),
+    )
+    .map_err(|e| anyhow!("MSL writer: {e}"))?;
     // The HLSL writer needs an explicit home for the push constants: a cbuffer at b0, space0.
     let options = hlsl::Options {
-        immediates_target: Some(hlsl::BindTarget { space: 0, register: 0, ..Default::default() }),
+        immediates_target: Some(hlsl::BindTarget {
+            space: 0,
+            register: 0,
+            ..Default::default()
+        }),
         ..Default::default()
     };
     let mut hlsl_text = String::new();
     hlsl::Writer::new(&mut hlsl_text, &options, &hlsl::PipelineOptions::default())
         .write(&module, &info, None)
         .map_err(|e| anyhow!("HLSL writer: {e}"))?;
-    Ok(Sources { wgsl, msl, hlsl: hlsl_text })
+    Ok(Sources {
+        wgsl,
+        msl,
+        hlsl: hlsl_text,
+    })
 }

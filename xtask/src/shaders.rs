@@ -11,13 +11,13 @@ pub mod reflect;
 mod rustgen;
 pub mod tools;
 
-use reflect::Interface;
-use tools::{GLSLANG, SPIRV_VAL};
 use anyhow::{Context, Result, bail};
+use reflect::Interface;
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
+use tools::{GLSLANG, SPIRV_VAL};
 
 /// Arguments of `cargo xtask shaders`.
 #[derive(clap::Args)]
@@ -45,21 +45,81 @@ const GP: &str = "INOISE_GRADIENT_EXPANDED";
 
 /// Every module, in manifest order.
 pub const KERNELS: &[Kernel] = &[
-    Kernel { name: "noise_hash", source: "noise.comp", defines: &[NO_CLASSIC] },
-    Kernel { name: "noise_hash_const", source: "noise.comp", defines: &[NO_CLASSIC, CONST] },
-    Kernel { name: "noise_hash_buffer", source: "noise.comp", defines: &[NO_CLASSIC, BUFFER] },
-    Kernel { name: "noise_gp", source: "noise.comp", defines: &[NO_CLASSIC, GP] },
-    Kernel { name: "noise_gp_const", source: "noise.comp", defines: &[NO_CLASSIC, GP, CONST] },
-    Kernel { name: "noise_gp_buffer", source: "noise.comp", defines: &[NO_CLASSIC, GP, BUFFER] },
-    Kernel { name: "noise_grad", source: "noise_grad.comp", defines: &[NO_CLASSIC] },
-    Kernel { name: "noise_grad_const", source: "noise_grad.comp", defines: &[NO_CLASSIC, CONST] },
-    Kernel { name: "noise_grad_buffer", source: "noise_grad.comp", defines: &[NO_CLASSIC, BUFFER] },
-    Kernel { name: "noise_cell", source: "cell.comp", defines: &[NO_CLASSIC] },
-    Kernel { name: "noise_cell_grad", source: "cell_grad.comp", defines: &[NO_CLASSIC] },
-    Kernel { name: "noise_periodic", source: "periodic.comp", defines: &[NO_CLASSIC] },
-    Kernel { name: "classic", source: "classic.comp", defines: &[] },
-    Kernel { name: "classic_grad", source: "classic_grad.comp", defines: &[] },
-    Kernel { name: "fbm_grid", source: "fbm_grid.comp", defines: &[NO_CLASSIC] },
+    Kernel {
+        name: "noise_hash",
+        source: "noise.comp",
+        defines: &[NO_CLASSIC],
+    },
+    Kernel {
+        name: "noise_hash_const",
+        source: "noise.comp",
+        defines: &[NO_CLASSIC, CONST],
+    },
+    Kernel {
+        name: "noise_hash_buffer",
+        source: "noise.comp",
+        defines: &[NO_CLASSIC, BUFFER],
+    },
+    Kernel {
+        name: "noise_gp",
+        source: "noise.comp",
+        defines: &[NO_CLASSIC, GP],
+    },
+    Kernel {
+        name: "noise_gp_const",
+        source: "noise.comp",
+        defines: &[NO_CLASSIC, GP, CONST],
+    },
+    Kernel {
+        name: "noise_gp_buffer",
+        source: "noise.comp",
+        defines: &[NO_CLASSIC, GP, BUFFER],
+    },
+    Kernel {
+        name: "noise_grad",
+        source: "noise_grad.comp",
+        defines: &[NO_CLASSIC],
+    },
+    Kernel {
+        name: "noise_grad_const",
+        source: "noise_grad.comp",
+        defines: &[NO_CLASSIC, CONST],
+    },
+    Kernel {
+        name: "noise_grad_buffer",
+        source: "noise_grad.comp",
+        defines: &[NO_CLASSIC, BUFFER],
+    },
+    Kernel {
+        name: "noise_cell",
+        source: "cell.comp",
+        defines: &[NO_CLASSIC],
+    },
+    Kernel {
+        name: "noise_cell_grad",
+        source: "cell_grad.comp",
+        defines: &[NO_CLASSIC],
+    },
+    Kernel {
+        name: "noise_periodic",
+        source: "periodic.comp",
+        defines: &[NO_CLASSIC],
+    },
+    Kernel {
+        name: "classic",
+        source: "classic.comp",
+        defines: &[],
+    },
+    Kernel {
+        name: "classic_grad",
+        source: "classic_grad.comp",
+        defines: &[],
+    },
+    Kernel {
+        name: "fbm_grid",
+        source: "fbm_grid.comp",
+        defines: &[NO_CLASSIC],
+    },
 ];
 
 /// The fixed glslang flags (no `-g`: naga rejects line info and it would embed paths).
@@ -107,7 +167,11 @@ pub fn run(args: &Args) -> Result<()> {
     build(stage)?;
     if args.check {
         check(&root, stage)?;
-        println!("shaders: up to date ({} modules, {:.1?})", KERNELS.len(), start.elapsed());
+        println!(
+            "shaders: up to date ({} modules, {:.1?})",
+            KERNELS.len(),
+            start.elapsed()
+        );
     } else {
         for rel in outputs(stage)? {
             let to = root.join(&rel);
@@ -120,7 +184,11 @@ pub fn run(args: &Args) -> Result<()> {
                 std::fs::remove_file(root.join(&rel))?;
             }
         }
-        println!("shaders: built {} modules ({:.1?})", KERNELS.len(), start.elapsed());
+        println!(
+            "shaders: built {} modules ({:.1?})",
+            KERNELS.len(),
+            start.elapsed()
+        );
     }
     Ok(())
 }
@@ -141,8 +209,14 @@ fn stage_tree(root: &Path, stage: &Path) -> Result<()> {
 pub fn build(stage: &Path) -> Result<()> {
     let version = tools::glslang_version()?;
     let entries: Vec<Result<ModuleEntry>> = std::thread::scope(|s| {
-        let handles: Vec<_> = KERNELS.iter().map(|k| s.spawn(|| build_one(stage, k, &version))).collect();
-        handles.into_iter().map(|h| h.join().expect("build thread panicked")).collect()
+        let handles: Vec<_> = KERNELS
+            .iter()
+            .map(|k| s.spawn(|| build_one(stage, k, &version)))
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().expect("build thread panicked"))
+            .collect()
     });
     let mut modules = Vec::new();
     let mut errors = Vec::new();
@@ -153,9 +227,17 @@ pub fn build(stage: &Path) -> Result<()> {
         }
     }
     if !errors.is_empty() {
-        bail!("{} of {} modules failed:\n{}", errors.len(), KERNELS.len(), errors.join("\n"));
+        bail!(
+            "{} of {} modules failed:\n{}",
+            errors.len(),
+            KERNELS.len(),
+            errors.join("\n")
+        );
     }
-    let manifest = Manifest { generator: "cargo xtask shaders".into(), modules };
+    let manifest = Manifest {
+        generator: "cargo xtask shaders".into(),
+        modules,
+    };
     let mut json = serde_json::to_string_pretty(&manifest)?;
     json.push('\n');
     std::fs::write(stage.join("spirv/manifest.json"), json)?;
@@ -174,13 +256,21 @@ fn build_one(stage: &Path, k: &Kernel, version: &str) -> Result<ModuleEntry> {
     args.extend(["-o".into(), file.clone(), source.clone()]);
     let out = GLSLANG.run(stage, &args)?;
     tools::ensure_success(&out, &format!("glslangValidator on {source}"))?;
-    let val = SPIRV_VAL.run(stage, &["--target-env".into(), "vulkan1.0".into(), file.clone()])?;
+    let val = SPIRV_VAL.run(
+        stage,
+        &["--target-env".into(), "vulkan1.0".into(), file.clone()],
+    )?;
     tools::ensure_success(&val, &format!("spirv-val on {file}"))?;
     let spv = std::fs::read(stage.join(&file))?;
     let interface = reflect::reflect(&spv).with_context(|| format!("naga on {file}"))?;
     let sources = include_closure(stage, &source)?
         .into_iter()
-        .map(|path| Ok(Source { sha256: sha256_hex(&std::fs::read(stage.join(&path))?), path }))
+        .map(|path| {
+            Ok(Source {
+                sha256: sha256_hex(&std::fs::read(stage.join(&path))?),
+                path,
+            })
+        })
         .collect::<Result<_>>()?;
     Ok(ModuleEntry {
         name: k.name.into(),
@@ -204,11 +294,14 @@ fn include_closure(stage: &Path, file: &str) -> Result<Vec<String>> {
         let text = std::fs::read_to_string(stage.join(&out[i]))?;
         let dir = Path::new(&out[i]).parent().unwrap().to_path_buf();
         for line in text.lines() {
-            let Some(rest) = line.trim().strip_prefix("#include") else { continue };
+            let Some(rest) = line.trim().strip_prefix("#include") else {
+                continue;
+            };
             let name = rest.trim().trim_matches('"');
             let candidates = [dir.join(name), Path::new("glsl").join(name)];
             let found = candidates.iter().find(|c| stage.join(c).is_file());
-            let found = found.with_context(|| format!("{}: cannot resolve #include \"{name}\"", out[i]))?;
+            let found =
+                found.with_context(|| format!("{}: cannot resolve #include \"{name}\"", out[i]))?;
             let rel = found.to_string_lossy().replace('\\', "/");
             if !out.contains(&rel) {
                 out.push(rel);
@@ -220,7 +313,10 @@ fn include_closure(stage: &Path, file: &str) -> Result<Vec<String>> {
 }
 
 pub fn sha256_hex(bytes: &[u8]) -> String {
-    Sha256::digest(bytes).iter().map(|b| format!("{b:02x}")).collect()
+    Sha256::digest(bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
 }
 
 /// The files a build produces, relative to its tree.
@@ -243,7 +339,11 @@ fn list_dir(root: &Path, dir: &str) -> Result<Vec<String>> {
             if p.is_dir() {
                 stack.push(p);
             } else {
-                let rel = p.strip_prefix(root).unwrap().to_string_lossy().replace('\\', "/");
+                let rel = p
+                    .strip_prefix(root)
+                    .unwrap()
+                    .to_string_lossy()
+                    .replace('\\', "/");
                 out.insert(rel);
             }
         }
@@ -258,7 +358,9 @@ fn check(root: &Path, stage: &Path) -> Result<()> {
     for rel in &fresh {
         match std::fs::read(root.join(rel)) {
             Err(_) => problems.push(format!("{rel}: missing")),
-            Ok(have) if have != std::fs::read(stage.join(rel))? => problems.push(format!("{rel}: stale")),
+            Ok(have) if have != std::fs::read(stage.join(rel))? => {
+                problems.push(format!("{rel}: stale"))
+            }
             Ok(_) => {}
         }
     }
@@ -268,7 +370,10 @@ fn check(root: &Path, stage: &Path) -> Result<()> {
         }
     }
     if !problems.is_empty() {
-        bail!("shader outputs are out of date (run `cargo xtask shaders`):\n  {}", problems.join("\n  "));
+        bail!(
+            "shader outputs are out of date (run `cargo xtask shaders`):\n  {}",
+            problems.join("\n  ")
+        );
     }
     Ok(())
 }

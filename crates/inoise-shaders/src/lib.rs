@@ -30,8 +30,10 @@ pub const INOISE_TABLES_GLSL: &str = include_str!("../../../glsl/inoise_tables.g
 /// Both files in one text, tables first, for GLSL compilers without `#include` (the
 /// include's `#include` line is then skipped by its guard). Put it after `#version` and,
 /// for GLSL ES, after `precision highp float; precision highp int;`.
-pub const INOISE_GLSL_SINGLE: &str =
-    concat!(include_str!("../../../glsl/inoise_tables.glsl"), include_str!("../../../glsl/inoise.glsl"));
+pub const INOISE_GLSL_SINGLE: &str = concat!(
+    include_str!("../../../glsl/inoise_tables.glsl"),
+    include_str!("../../../glsl/inoise.glsl")
+);
 
 /// A prebuilt SPIR-V module and its interface (one entry of `spirv/manifest.json`).
 #[derive(Debug)]
@@ -117,7 +119,7 @@ struct Spirv<T: ?Sized>(T);
 impl<const N: usize> Spirv<[u8; N]> {
     /// The bytes as words (a SPIR-V module's size is a multiple of 4).
     const fn words(&'static self) -> &'static [u32] {
-        assert!(N % 4 == 0);
+        assert!(N.is_multiple_of(4));
         // SAFETY: `self` is 4-aligned (repr(align(4))), N is a multiple of 4, and every bit
         // pattern is a valid u32; the borrow is 'static.
         unsafe { core::slice::from_raw_parts(self.0.as_ptr().cast::<u32>(), N / 4) }

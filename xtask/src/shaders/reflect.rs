@@ -67,8 +67,12 @@ pub struct Interface {
 
 /// Parses SPIR-V with naga's front end.
 pub fn parse(spv: &[u8]) -> Result<Module> {
-    let options = naga::front::spv::Options { adjust_coordinate_space: false, ..Default::default() };
-    naga::front::spv::parse_u8_slice(spv, &options).map_err(|e| anyhow!("naga SPIR-V front end: {e}"))
+    let options = naga::front::spv::Options {
+        adjust_coordinate_space: false,
+        ..Default::default()
+    };
+    naga::front::spv::parse_u8_slice(spv, &options)
+        .map_err(|e| anyhow!("naga SPIR-V front end: {e}"))
 }
 
 /// Validates a module with push constants allowed.
@@ -89,14 +93,20 @@ pub fn reflect(spv: &[u8]) -> Result<Interface> {
 /// The interface of a parsed module.
 pub fn interface(module: &Module) -> Result<Interface> {
     let [ep] = &module.entry_points[..] else {
-        bail!("expected one entry point, found {}", module.entry_points.len());
+        bail!(
+            "expected one entry point, found {}",
+            module.entry_points.len()
+        );
     };
     let mut bindings = Vec::new();
     let mut push_constants = None;
     for (_, var) in module.global_variables.iter() {
         match var.space {
             AddressSpace::Storage { access } => {
-                let rb = var.binding.as_ref().context("storage buffer without a binding")?;
+                let rb = var
+                    .binding
+                    .as_ref()
+                    .context("storage buffer without a binding")?;
                 let (element_type, stride, length) = block_array(module, var.ty)?;
                 bindings.push(Binding {
                     set: rb.group,
@@ -123,7 +133,11 @@ pub fn interface(module: &Module) -> Result<Interface> {
                         size: module.types[m.ty].inner.size(module.to_ctx()),
                     })
                     .collect();
-                push_constants = Some(PushConstants { name: type_name(module, var.ty), size: *span, members });
+                push_constants = Some(PushConstants {
+                    name: type_name(module, var.ty),
+                    size: *span,
+                    members,
+                });
             }
             AddressSpace::Uniform => bail!("uniform buffers are not part of the kernel interface"),
             _ => {}
@@ -156,9 +170,14 @@ pub fn interface(module: &Module) -> Result<Interface> {
 }
 
 /// The array member of a buffer block: element type, stride and fixed length.
-fn block_array(module: &Module, ty: naga::Handle<naga::Type>) -> Result<(String, u32, Option<u32>)> {
+fn block_array(
+    module: &Module,
+    ty: naga::Handle<naga::Type>,
+) -> Result<(String, u32, Option<u32>)> {
     let inner = match &module.types[ty].inner {
-        TypeInner::Struct { members, .. } if members.len() == 1 => &module.types[members[0].ty].inner,
+        TypeInner::Struct { members, .. } if members.len() == 1 => {
+            &module.types[members[0].ty].inner
+        }
         other => other,
     };
     match inner {
@@ -188,8 +207,14 @@ pub fn type_name(module: &Module, ty: naga::Handle<naga::Type>) -> String {
     let t = &module.types[ty];
     match &t.inner {
         TypeInner::Scalar(s) => scalar_name(*s),
-        TypeInner::Vector { size, scalar } => format!("vec{}<{}>", *size as u8, scalar_name(*scalar)),
-        TypeInner::Array { base, size: ArraySize::Constant(n), .. } => {
+        TypeInner::Vector { size, scalar } => {
+            format!("vec{}<{}>", *size as u8, scalar_name(*scalar))
+        }
+        TypeInner::Array {
+            base,
+            size: ArraySize::Constant(n),
+            ..
+        } => {
             format!("array<{}, {n}>", type_name(module, *base))
         }
         TypeInner::Array { base, .. } => format!("array<{}>", type_name(module, *base)),

@@ -11,24 +11,34 @@ pub struct Tool {
     pub package: &'static str,
 }
 
-pub const GLSLANG: Tool = Tool { bin: "glslangValidator", package: "glslang-tools" };
-pub const SPIRV_VAL: Tool = Tool { bin: "spirv-val", package: "spirv-tools" };
+pub const GLSLANG: Tool = Tool {
+    bin: "glslangValidator",
+    package: "glslang-tools",
+};
+pub const SPIRV_VAL: Tool = Tool {
+    bin: "spirv-val",
+    package: "spirv-tools",
+};
 
 impl Tool {
     /// Runs the tool with `args` in `dir`, returning its output whatever the exit status.
     pub fn run(&self, dir: &Path, args: &[String]) -> Result<Output> {
-        Command::new(self.bin).args(args).current_dir(dir).output().map_err(|e| {
-            if e.kind() == std::io::ErrorKind::NotFound {
-                anyhow::anyhow!(
-                    "`{}` not found: install the Debian package `{}` (apt-get install {})",
-                    self.bin,
-                    self.package,
-                    self.package
-                )
-            } else {
-                anyhow::Error::new(e).context(format!("running `{}`", self.bin))
-            }
-        })
+        Command::new(self.bin)
+            .args(args)
+            .current_dir(dir)
+            .output()
+            .map_err(|e| {
+                if e.kind() == std::io::ErrorKind::NotFound {
+                    anyhow::anyhow!(
+                        "`{}` not found: install the Debian package `{}` (apt-get install {})",
+                        self.bin,
+                        self.package,
+                        self.package
+                    )
+                } else {
+                    anyhow::Error::new(e).context(format!("running `{}`", self.bin))
+                }
+            })
     }
 }
 
@@ -36,8 +46,13 @@ impl Tool {
 pub fn glslang_version() -> Result<String> {
     let out = GLSLANG.run(Path::new("."), &["--version".into()])?;
     let text = String::from_utf8_lossy(&out.stdout);
-    let line = text.lines().find_map(|l| l.strip_prefix("Glslang Version:"));
-    Ok(line.context("unexpected `glslangValidator --version` output")?.trim().to_string())
+    let line = text
+        .lines()
+        .find_map(|l| l.strip_prefix("Glslang Version:"));
+    Ok(line
+        .context("unexpected `glslangValidator --version` output")?
+        .trim()
+        .to_string())
 }
 
 /// Text of a failed run: stdout then stderr, as the tool printed them.

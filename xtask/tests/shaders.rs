@@ -1,0 +1,449 @@
+//! Tests of the shader assets: the committed outputs are fresh and reproducible, every module
+//! validates, the include compiles in every profile and stage it promises, and the generated
+//! tables decode to exactly the Rust tables.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .unwrap()
+        .to_path_buf()
+}
+
+fn xtask(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_xtask"))
+        .args(args)
+        .current_dir(root())
+        .output()
+        .unwrap()
+}
+
+fn text(out: &Output) -> String {
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    )
+}
+
+fn manifest() -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(root().join("spirv/manifest.json")).unwrap())
+        .unwrap()
+}
+
+/// Copies `glsl/` into a fresh temporary tree.
+fn copy_glsl() -> tempfile::TempDir {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut stack = vec![PathBuf::from("glsl")];
+    while let Some(d) = stack.pop() {
+        std::fs::create_dir_all(tmp.path().join(&d)).unwrap();
+        for e in std::fs::read_dir(root().join(&d)).unwrap() {
+            let rel = d.join(e.unwrap().file_name());
+            if root().join(&rel).is_dir() {
+                stack.push(rel);
+            } else {
+                std::fs::copy(root().join(&rel), tmp.path().join(&rel)).unwrap();
+            }
+        }
+    }
+    tmp
+}
+
+/// Compiles `source` as a file named `name` (its extension gives the stage) with `args`.
+fn glslang(name: &str, source: &str, args: &[&str]) -> Output {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join(name);
+    std::fs::write(&file, source).unwrap();
+    let spv = tmp.path().join("out.spv");
+    let mut cmd = Command::new("glslangValidator");
+    cmd.args(args).arg(&file);
+    if args.contains(&"-V") {
+        cmd.arg("-o").arg(&spv);
+    }
+    cmd.current_dir(root())
+        .output()
+        .expect("glslangValidator (Debian package glslang-tools)")
+}
+
+#[test]
+fn shaders_check_is_clean() {
+    let out = xtask(&["shaders", "--check"]);
+    assert!(out.status.success(), "{}", text(&out));
+}
+
+#[test]
+fn every_module_passes_spirv_val() {
+    let m = manifest();
+    let modules = m["modules"].as_array().unwrap();
+    assert!(modules.len() >= 15);
+    for module in modules {
+        let file = module["file"].as_str().unwrap();
+        let out = Command::new("spirv-val")
+            .args(["--target-env", "vulkan1.0", file])
+            .current_dir(root())
+            .output();
+        let out = out.expect("spirv-val (Debian package spirv-tools)");
+        assert!(out.status.success(), "{file}: {}", text(&out));
+    }
+}
+
+#[test]
+fn two_builds_are_byte_identical() {
+    let (a, b) = (copy_glsl(), copy_glsl());
+    for t in [&a, &b] {
+        let out = xtask(&["shaders", "--root", t.path().to_str().unwrap()]);
+        assert!(out.status.success(), "{}", text(&out));
+    }
+    let mut files: Vec<String> = vec![
+        "glsl/inoise_tables.glsl".into(),
+        "crates/inoise-shaders/src/generated.rs".into(),
+    ];
+    for e in std::fs::read_dir(root().join("spirv")).unwrap() {
+        files.push(format!(
+            "spirv/{}",
+            e.unwrap().file_name().to_string_lossy()
+        ));
+    }
+    for f in &files {
+        let (x, y) = (
+            std::fs::read(a.path().join(f)).unwrap(),
+            std::fs::read(b.path().join(f)).unwrap(),
+        );
+        assert!(x == y, "{f} differs between two builds");
+        assert!(
+            x == std::fs::read(root().join(f)).unwrap(),
+            "{f} differs from the committed one"
+        );
+    }
+}
+
+#[test]
+fn broken_glsl_fails_with_file_and_line() {
+    let t = copy_glsl();
+    let path = t.path().join("glsl/kernels/noise.comp");
+    let mut src = std::fs::read_to_string(&path).unwrap();
+    let line = src.lines().count() + 1;
+    src.push_str("this is not glsl;\n");
+    std::fs::write(&path, src).unwrap();
+    let out = xtask(&["shaders", "--root", t.path().to_str().unwrap()]);
+    assert!(!out.status.success());
+    let msg = text(&out);
+    assert!(
+        msg.contains(&format!("glsl/kernels/noise.comp:{line}")),
+        "no file:line in:\n{msg}"
+    );
+}
+
+#[test]
+fn manifest_bindings_match_naga_and_the_rust_data() {
+    for module in manifest()["modules"].as_array().unwrap() {
+        let name = module["name"].as_str().unwrap();
+        let spv = std::fs::read(root().join(module["file"].as_str().unwrap())).unwrap();
+        let ir = naga::front::spv::parse_u8_slice(&spv, &Default::default()).unwrap();
+        let mut naga_bindings: Vec<(u32, u32, bool)> = ir
+            .global_variables
+            .iter()
+            .filter_map(|(_, v)| match (v.space, &v.binding) {
+                (naga::AddressSpace::Storage { access }, Some(b)) => Some((
+                    b.group,
+                    b.binding,
+                    !access.contains(naga::StorageAccess::STORE),
+                )),
+                _ => None,
+            })
+            .collect();
+        naga_bindings.sort();
+        let listed: Vec<(u32, u32, bool)> = module["bindings"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|b| {
+                (
+                    b["set"].as_u64().unwrap() as u32,
+                    b["binding"].as_u64().unwrap() as u32,
+                    b["readonly"].as_bool().unwrap(),
+                )
+            })
+            .collect();
+        assert_eq!(listed, naga_bindings, "{name}");
+        // The point-kernel interface (docs/SPEC.md §12).
+        assert_eq!(
+            listed.contains(&(0, 0, true)),
+            name != "fbm_grid",
+            "{name}: inputs"
+        );
+        assert!(listed.contains(&(0, 1, false)), "{name}: outputs");
+        let buffer = module["defines"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|d| d == "INOISE_TABLES_BUFFER");
+        assert_eq!(
+            listed.contains(&(0, 2, true)),
+            buffer,
+            "{name}: tables buffer"
+        );
+        assert_eq!(
+            module["push_constants"]["members"][0]["name"], "count",
+            "{name}"
+        );
+        assert_eq!(
+            module["local_size"],
+            serde_json::json!([64, 1, 1]),
+            "{name}"
+        );
+
+        let rust = inoise_shaders::module(name).expect("module in inoise-shaders");
+        let rust_bindings: Vec<(u32, u32, bool)> = rust
+            .bindings
+            .iter()
+            .map(|b| (b.set, b.binding, b.readonly))
+            .collect();
+        assert_eq!(rust_bindings, listed, "{name}");
+        assert_eq!(rust.sha256, module["sha256"].as_str().unwrap());
+        let bytes: Vec<u8> = rust.spirv.iter().flat_map(|w| w.to_le_bytes()).collect();
+        assert!(
+            bytes == spv,
+            "{name}: inoise-shaders words differ from the .spv"
+        );
+    }
+}
+
+/// Calls every public function, so every profile type-checks all of them.
+const CALLS: &str = "inoise_noise3(p) + inoise_noise3_cell(ivec3(1, 2, 3), p) + inoise_noise3_grad(p).y \
+    + inoise_noise3_cell_grad(ivec3(4), p).z + inoise_noise3_periodic(p, ivec3(4, 5, 6)) + inoise_classic3(p) \
+    + inoise_classic3_grad(p).w + inoise_fbm3(p, 4, 2.0, 0.5) + inoise_turbulence3(p, 3, 2.0, 0.5) \
+    + inoise_ridged3(p, 3, 2.0, 0.5, 1.0)";
+
+fn body(stage: &str) -> String {
+    match stage {
+        "vert" => format!(
+            "layout(location = 0) in vec3 pos;\n#ifdef VULKAN\nlayout(location = 0)\n#endif\nout float v;\nvoid main() {{ vec3 p = pos; v = {CALLS}; gl_Position = vec4(pos, v); }}\n"
+        ),
+        "frag" => format!(
+            "#ifdef VULKAN\nlayout(location = 0)\n#endif\nin vec3 pos;\nlayout(location = 0) out vec4 color;\nvoid main() {{ vec3 p = pos; color = vec4({CALLS}); }}\n"
+        ),
+        _ => format!(
+            "layout(local_size_x = 64) in;\nlayout(std430, binding = 0) buffer Out {{ float o[]; }};\n\
+             void main() {{ vec3 p = vec3(gl_GlobalInvocationID); o[gl_GlobalInvocationID.x] = {CALLS}; }}\n"
+        ),
+    }
+}
+
+fn spliced() -> String {
+    let tables = std::fs::read_to_string(root().join("glsl/inoise_tables.glsl")).unwrap();
+    let include = std::fs::read_to_string(root().join("glsl/inoise.glsl")).unwrap();
+    format!("{tables}\n{include}\n")
+}
+
+#[test]
+fn include_compiles_in_every_profile_and_stage() {
+    let es = "precision highp float;\nprecision highp int;\n";
+    let mut failures = Vec::new();
+    for defines in [
+        "",
+        "#define INOISE_EMBED_CONST\n",
+        "#define INOISE_GRADIENT_EXPANDED\n",
+    ] {
+        for stage in ["vert", "frag", "comp"] {
+            // Vulkan GLSL 450 through #include and -I, as a user's build would.
+            let vk = format!(
+                "#version 450\n#extension GL_GOOGLE_include_directive : require\n{defines}#include \"inoise.glsl\"\n{}",
+                body(stage)
+            );
+            let cases = [
+                (
+                    "vulkan 450",
+                    vk,
+                    vec!["-V", "--target-env", "vulkan1.0", "-Iglsl"],
+                ),
+                (
+                    "GLSL 330 core",
+                    format!("#version 330 core\n{defines}{}{}", spliced(), body(stage)),
+                    vec![],
+                ),
+                (
+                    "GLSL ES 3.00",
+                    format!("#version 300 es\n{es}{defines}{}{}", spliced(), body(stage)),
+                    vec![],
+                ),
+                (
+                    "GLSL ES 3.10",
+                    format!("#version 310 es\n{es}{defines}{}{}", spliced(), body(stage)),
+                    vec![],
+                ),
+                (
+                    "GLSL 450 (GL)",
+                    format!("#version 450\n{defines}{}{}", spliced(), body(stage)),
+                    vec![],
+                ),
+            ];
+            for (profile, src, args) in cases {
+                // No compute stage before GLSL 4.30 / ES 3.10.
+                if stage == "comp" && (profile == "GLSL 330 core" || profile == "GLSL ES 3.00") {
+                    continue;
+                }
+                let out = glslang(&format!("user.{stage}"), &src, &args);
+                if !out.status.success() {
+                    failures.push(format!(
+                        "{profile} {stage} [{}]: {}",
+                        defines.trim(),
+                        text(&out)
+                    ));
+                }
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn tables_buffer_mode_compiles_with_chosen_binding() {
+    let src = format!(
+        "#version 450\n#extension GL_GOOGLE_include_directive : require\n#define INOISE_TABLES_BUFFER\n\
+         #define INOISE_TABLES_SET 3\n#define INOISE_TABLES_BINDING 7\n#include \"inoise.glsl\"\n{}",
+        body("frag")
+    );
+    let out = glslang(
+        "user.frag",
+        &src,
+        &["-V", "--target-env", "vulkan1.0", "-Iglsl", "-H"],
+    );
+    let t = text(&out);
+    assert!(out.status.success(), "{t}");
+    assert!(
+        t.contains("DescriptorSet 3") && t.contains("Binding 7"),
+        "{t}"
+    );
+}
+
+#[test]
+fn user_names_do_not_clash() {
+    let user = "float fade(float t) { return t; }\nfloat lerp(float t, float a, float b) { return a; }\n\
+        float grad(int h, float x, float y, float z) { return x; }\nvec3 permute(vec3 x) { return x; }\n\
+        vec3 mod289(vec3 x) { return x; }\nconst int P[4] = int[4](1, 2, 3, 4);\n\
+        float noise(vec3 p) { return p.x; }\nint perm(int i) { return i; }\n";
+    let vk = format!(
+        "#version 450\n#extension GL_GOOGLE_include_directive : require\n{user}#include \"inoise.glsl\"\n{}",
+        body("comp")
+    );
+    let out = glslang(
+        "user.comp",
+        &vk,
+        &["-V", "--target-env", "vulkan1.0", "-Iglsl"],
+    );
+    assert!(out.status.success(), "{}", text(&out));
+    let gl = format!("#version 330 core\n{user}{}{}", spliced(), body("frag"));
+    let out = glslang("user.frag", &gl, &[]);
+    assert!(out.status.success(), "{}", text(&out));
+}
+
+#[test]
+fn readme_example_compiles() {
+    let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
+    let section = readme
+        .split("## Using the GLSL include")
+        .nth(1)
+        .expect("README section");
+    let block = section
+        .split("```glsl\n")
+        .nth(1)
+        .unwrap()
+        .split("```")
+        .next()
+        .unwrap();
+    let out = glslang(
+        "example.frag",
+        block,
+        &["-V", "--target-env", "vulkan1.0", "-Iglsl"],
+    );
+    assert!(out.status.success(), "{}", text(&out));
+}
+
+#[test]
+fn export_translates_every_module() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = xtask(&["export", "--to", dir.path().to_str().unwrap()]);
+    assert!(out.status.success(), "{}", text(&out));
+    for module in manifest()["modules"].as_array().unwrap() {
+        let name = module["name"].as_str().unwrap();
+        for ext in ["wgsl", "metal", "hlsl"] {
+            let f = dir.path().join(format!("{name}.{ext}"));
+            assert!(
+                std::fs::metadata(&f).map(|m| m.len() > 0).unwrap_or(false),
+                "{}",
+                f.display()
+            );
+        }
+    }
+}
+
+/// The words of a table macro `#define NAME uint[N](0x...u, ...)` or `#define NAME 0x...u`.
+fn macro_words(tables: &str, name: &str) -> Vec<u32> {
+    let prefix = format!("#define {name} ");
+    let line = tables
+        .lines()
+        .find_map(|l| l.strip_prefix(&prefix))
+        .unwrap_or_else(|| panic!("{name}"));
+    let inner = match line.find('(') {
+        Some(i) => line[i + 1..].strip_suffix(')').unwrap(),
+        None => line,
+    };
+    inner
+        .split(',')
+        .map(|t| {
+            u32::from_str_radix(
+                t.trim()
+                    .strip_prefix("0x")
+                    .unwrap()
+                    .strip_suffix('u')
+                    .unwrap(),
+                16,
+            )
+            .unwrap()
+        })
+        .collect()
+}
+
+#[test]
+fn generated_tables_decode_to_the_rust_tables() {
+    let t = std::fs::read_to_string(root().join("glsl/inoise_tables.glsl")).unwrap();
+    assert!(t.starts_with("// generated by `cargo xtask shaders`, do not edit."));
+    let (p, gp) = (
+        macro_words(&t, "INOISE_TABLE_P_WORDS"),
+        macro_words(&t, "INOISE_TABLE_GP_WORDS"),
+    );
+    assert_eq!((p.len(), gp.len()), (128, 128));
+    // The lookups exactly as inoise.glsl spells them (inoise_perm, inoise_gp, inoise_grad16).
+    let byte = |w: &[u32], n: usize| ((w[n >> 2] >> ((n & 3) << 3)) & 255) as i32;
+    for n in 0..512 {
+        assert_eq!(byte(&p, n), inoise::tables::P[n] as i32, "P[{n}]");
+        let code = byte(&gp, n);
+        let g = [(code & 3) - 1, ((code >> 2) & 3) - 1, ((code >> 4) & 3) - 1];
+        assert_eq!(g, inoise::tables::GP[n].map(i32::from), "GP[{n}]");
+    }
+    let words: Vec<u32> = p.iter().chain(&gp).copied().collect();
+    assert_eq!(
+        words,
+        inoise::Perm::PERLIN.gpu_words().to_vec(),
+        "SPEC §11 buffer layout"
+    );
+    let axes = ["X", "Y", "Z"].map(|a| macro_words(&t, &format!("INOISE_TABLE_GRAD16_{a}"))[0]);
+    for h in 0..16 {
+        let g = axes.map(|w| ((w >> (h << 1)) & 3) as i32 - 1);
+        assert_eq!(g, inoise::tables::GRAD16[h].map(i32::from), "GRAD16[{h}]");
+    }
+    let bits = macro_words(&t, "INOISE_TABLE_CLASSIC_BITS");
+    assert_eq!(bits.len(), 768);
+    for (i, g) in inoise::tables::CLASSIC_GRAD_F32.iter().enumerate() {
+        for k in 0..3 {
+            assert_eq!(
+                f32::from_bits(bits[3 * i + k]).to_bits(),
+                g[k].to_bits(),
+                "G[{i}][{k}]"
+            );
+        }
+    }
+}
