@@ -447,3 +447,50 @@ fn generated_tables_decode_to_the_rust_tables() {
         }
     }
 }
+
+#[test]
+fn every_float_operation_is_no_contraction() {
+    for module in manifest()["modules"].as_array().unwrap() {
+        let file = module["file"].as_str().unwrap();
+        let out = Command::new("spirv-dis")
+            .args(["--raw-id", file])
+            .current_dir(root())
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", text(&out));
+        let dis = String::from_utf8(out.stdout).unwrap();
+        let marked: std::collections::HashSet<&str> = dis
+            .lines()
+            .filter_map(|l| {
+                l.trim()
+                    .strip_prefix("OpDecorate ")?
+                    .strip_suffix(" NoContraction")
+            })
+            .collect();
+        for line in dis.lines() {
+            let Some((id, op)) = line.trim().split_once(" = ") else {
+                continue;
+            };
+            let arith = ["OpFMul ", "OpFAdd ", "OpFSub ", "OpVectorTimesScalar "];
+            if arith.iter().any(|a| op.starts_with(a)) {
+                assert!(
+                    marked.contains(id),
+                    "{file}: `{}` lacks NoContraction",
+                    line.trim()
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn missing_tool_names_its_debian_package() {
+    let out = Command::new(env!("CARGO_BIN_EXE_xtask"))
+        .args(["shaders", "--check"])
+        .env("PATH", "/nonexistent")
+        .current_dir(root())
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(text(&out).contains("glslang-tools"), "{}", text(&out));
+}
