@@ -1,5 +1,6 @@
 //! `cargo xtask`: the project's build tasks, one module per subcommand.
 
+mod export;
 mod run;
 mod setup;
 mod shaders;
@@ -22,6 +23,8 @@ enum Cmd {
     Setup,
     /// Build and validate the SPIR-V modules from glsl/ (`--check`: fail if spirv/ is stale).
     Shaders(shaders::Args),
+    /// Translate every SPIR-V module to WGSL, MSL and HLSL through naga.
+    Export(export::Args),
     /// The main job: set up, build the modules, run the conformance check, print the table.
     Run,
     /// The whole test suite: fmt, clippy, shaders --check and every test.
@@ -33,6 +36,7 @@ fn main() {
     let result = match cli.cmd {
         Cmd::Setup => setup::run(),
         Cmd::Shaders(args) => shaders::run(&args),
+        Cmd::Export(args) => export::run(&args),
         Cmd::Run => run::run(),
         Cmd::Test => test::run(),
     };
@@ -44,24 +48,14 @@ fn main() {
 
 /// The workspace root (the parent of `xtask/`).
 pub fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .expect("xtask lives in the workspace")
-        .to_path_buf()
+    Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("xtask lives in the workspace").to_path_buf()
 }
 
 /// Runs `cargo` with `args` in the workspace root, failing on a non-zero exit.
 pub fn cargo(args: &[&str]) -> Result<()> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let status = std::process::Command::new(&cargo)
-        .args(args)
-        .current_dir(root())
-        .status()?;
-    anyhow::ensure!(
-        status.success(),
-        "`cargo {}` failed ({status})",
-        args.join(" ")
-    );
+    let status = std::process::Command::new(&cargo).args(args).current_dir(root()).status()?;
+    anyhow::ensure!(status.success(), "`cargo {}` failed ({status})", args.join(" "));
     Ok(())
 }
 
@@ -75,18 +69,8 @@ pub fn pipe(exe: &Path, args: &[&str], input: &str) -> Result<String> {
         .stdout(Stdio::piped())
         .spawn()
         .map_err(|e| anyhow::anyhow!("cannot run {}: {e}", exe.display()))?;
-    child
-        .stdin
-        .take()
-        .expect("stdin is piped")
-        .write_all(input.as_bytes())?;
+    child.stdin.take().expect("stdin is piped").write_all(input.as_bytes())?;
     let out = child.wait_with_output()?;
-    anyhow::ensure!(
-        out.status.success(),
-        "`{} {}` failed ({})",
-        exe.display(),
-        args.join(" "),
-        out.status
-    );
+    anyhow::ensure!(out.status.success(), "`{} {}` failed ({})", exe.display(), args.join(" "), out.status);
     Ok(String::from_utf8(out.stdout)?)
 }

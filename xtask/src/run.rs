@@ -12,14 +12,8 @@ pub fn run() -> Result<()> {
     for (imp, label) in [("ref", "f64 reference"), ("ref-f32", "f32 profile")] {
         let out = crate::pipe(&exe, &["eval", "--impl", imp], input)?;
         let vals: Vec<&str> = out.lines().collect();
-        println!(
-            "  {label:<14} noise(3.14, 42, 7) = {:<22} noise(0.5, 0.5, 0.5) = {}",
-            vals[0], vals[1]
-        );
+        println!("  {label:<14} noise(3.14, 42, 7) = {:<22} noise(0.5, 0.5, 0.5) = {}", vals[0], vals[1]);
     }
-    println!(
-        "  {:<14} noise(3.14, 42, 7) = {:<22} noise(0.5, 0.5, 0.5) = -0.25",
-        "published", "0.13691995878400012"
-    );
+    println!("  {:<14} noise(3.14, 42, 7) = {:<22} noise(0.5, 0.5, 0.5) = -0.25", "published", "0.13691995878400012");
     Ok(())
 }

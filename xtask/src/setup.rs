@@ -22,24 +22,13 @@ fn any_exists(paths: &[&str]) -> bool {
 }
 
 const NEEDS: &[Need] = &[
-    Need {
-        package: "glslang-tools",
-        what: "glslangValidator",
-        present: || on_path("glslangValidator"),
-    },
-    Need {
-        package: "spirv-tools",
-        what: "spirv-val",
-        present: || on_path("spirv-val"),
-    },
+    Need { package: "glslang-tools", what: "glslangValidator", present: || on_path("glslangValidator") },
+    Need { package: "spirv-tools", what: "spirv-val", present: || on_path("spirv-val") },
     Need {
         package: "libvulkan1",
         what: "the Vulkan loader (libvulkan.so.1)",
         present: || {
-            any_exists(&[
-                "/usr/lib/x86_64-linux-gnu/libvulkan.so.1",
-                "/usr/lib/aarch64-linux-gnu/libvulkan.so.1",
-            ])
+            any_exists(&["/usr/lib/x86_64-linux-gnu/libvulkan.so.1", "/usr/lib/aarch64-linux-gnu/libvulkan.so.1"])
         },
     },
     Need {
@@ -47,28 +36,19 @@ const NEEDS: &[Need] = &[
         what: "lavapipe (lvp_icd.*.json)",
         present: || {
             std::fs::read_dir("/usr/share/vulkan/icd.d")
-                .map(|d| {
-                    d.flatten()
-                        .any(|e| e.file_name().to_string_lossy().starts_with("lvp_icd"))
-                })
+                .map(|d| d.flatten().any(|e| e.file_name().to_string_lossy().starts_with("lvp_icd")))
                 .unwrap_or(false)
         },
     },
     Need {
         package: "vulkan-validationlayers",
         what: "the Khronos validation layer",
-        present: || {
-            any_exists(&["/usr/share/vulkan/explicit_layer.d/VkLayer_khronos_validation.json"])
-        },
+        present: || any_exists(&["/usr/share/vulkan/explicit_layer.d/VkLayer_khronos_validation.json"]),
     },
 ];
 
 fn is_root() -> bool {
-    Command::new("id")
-        .arg("-u")
-        .output()
-        .map(|o| String::from_utf8_lossy(&o.stdout).trim() == "0")
-        .unwrap_or(false)
+    Command::new("id").arg("-u").output().map(|o| String::from_utf8_lossy(&o.stdout).trim() == "0").unwrap_or(false)
 }
 
 /// Makes sure every system package is there, installing the missing ones when root.
@@ -84,27 +64,16 @@ pub fn run() -> Result<()> {
     for n in &missing {
         println!("setup: missing {} (Debian package {})", n.what, n.package);
     }
-    let command = format!(
-        "apt-get update && apt-get install -y --no-install-recommends {}",
-        packages.join(" ")
-    );
+    let command = format!("apt-get update && apt-get install -y --no-install-recommends {}", packages.join(" "));
     if !is_root() {
         bail!("install the missing packages first:\n    sudo sh -c '{command}'");
     }
     println!("setup: running as root: {command}");
-    let status = Command::new("sh")
-        .arg("-c")
-        .arg(&command)
-        .env("DEBIAN_FRONTEND", "noninteractive")
-        .status()?;
+    let status = Command::new("sh").arg("-c").arg(&command).env("DEBIAN_FRONTEND", "noninteractive").status()?;
     if !status.success() {
         bail!("`{command}` failed ({status})");
     }
-    let still: Vec<&str> = NEEDS
-        .iter()
-        .filter(|n| !(n.present)())
-        .map(|n| n.what)
-        .collect();
+    let still: Vec<&str> = NEEDS.iter().filter(|n| !(n.present)()).map(|n| n.what).collect();
     if !still.is_empty() {
         bail!("still missing after the install: {}", still.join(", "));
     }

@@ -9,21 +9,12 @@ pub fn run() -> Result<()> {
     step("cargo fmt --check");
     cargo(&["fmt", "--all", "--check"])?;
     step("cargo clippy --all-targets -- -D warnings");
-    cargo(&[
-        "clippy",
-        "--workspace",
-        "--all-targets",
-        "--",
-        "-D",
-        "warnings",
-    ])?;
+    cargo(&["clippy", "--workspace", "--all-targets", "--", "-D", "warnings"])?;
+    step("cargo xtask shaders --check");
+    crate::shaders::run(&crate::shaders::Args { check: true, root: None })?;
     // One process per test (nextest) keeps each GPU test's validation messages its own;
     // plain `cargo test` is the fallback where nextest is not installed.
-    if Command::new("cargo-nextest")
-        .arg("--version")
-        .output()
-        .is_ok()
-    {
+    if Command::new("cargo-nextest").arg("--version").output().is_ok() {
         step("cargo nextest run --workspace");
         cargo(&["nextest", "run", "--workspace", "--no-fail-fast"])?;
         step("cargo test --doc");

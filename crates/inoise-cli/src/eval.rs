@@ -69,15 +69,8 @@ fn parse_period(s: &str) -> Result<[u32; 3], String> {
         return Err(format!("expected three periods PX,PY,PZ, got {s:?}"));
     };
     let one = |t: &str| -> Result<u32, String> {
-        let v: u32 = t
-            .trim()
-            .parse()
-            .map_err(|_| format!("{t:?} is not a whole number"))?;
-        if (1..=256).contains(&v) {
-            Ok(v)
-        } else {
-            Err(format!("period {v} is outside 1..=256"))
-        }
+        let v: u32 = t.trim().parse().map_err(|_| format!("{t:?} is not a whole number"))?;
+        if (1..=256).contains(&v) { Ok(v) } else { Err(format!("period {v} is outside 1..=256")) }
     };
     Ok([one(a)?, one(b)?, one(c)?])
 }
@@ -94,23 +87,13 @@ enum Function {
 
 impl Args {
     fn function(&self) -> Function {
-        let fractal = |octaves| Fractal {
-            octaves,
-            lacunarity: self.lacunarity,
-            gain: self.gain,
-            offset: self.offset,
-        };
+        let fractal = |octaves| Fractal { octaves, lacunarity: self.lacunarity, gain: self.gain, offset: self.offset };
         match (self.classic, self.fbm, self.turbulence, self.ridged) {
-            (true, ..) => Function::Classic {
-                gradient: self.gradient,
-            },
+            (true, ..) => Function::Classic { gradient: self.gradient },
             (_, Some(o), ..) => Function::Fbm(fractal(o)),
             (_, _, Some(o), _) => Function::Turbulence(fractal(o)),
             (_, _, _, Some(o)) => Function::Ridged(fractal(o)),
-            _ => Function::Noise {
-                expanded: self.expanded,
-                gradient: self.gradient,
-            },
+            _ => Function::Noise { expanded: self.expanded, gradient: self.gradient },
         }
     }
 
@@ -124,12 +107,7 @@ impl Args {
 }
 
 /// Evaluates `f` at `p` in precision `T`, writing one output line.
-fn eval_line<T: Real>(
-    noise: &Noise,
-    f: Function,
-    p: [T; 3],
-    out: &mut impl Write,
-) -> std::io::Result<()> {
+fn eval_line<T: Real>(noise: &Noise, f: Function, p: [T; 3], out: &mut impl Write) -> std::io::Result<()> {
     let one = |v: T| [v, T::ZERO, T::ZERO, T::ZERO];
     let (vals, n) = match f {
         Function::Noise { gradient: true, .. } => (noise.noise_grad(p), 4),
@@ -158,10 +136,7 @@ pub fn parse_point(line: &str) -> Option<Result<[f64; 3], String>> {
     }
     let fields: Vec<&str> = t.split_whitespace().collect();
     if fields.len() != 3 {
-        return Some(Err(format!(
-            "expected three numbers `x y z`, found {}",
-            fields.len()
-        )));
+        return Some(Err(format!("expected three numbers `x y z`, found {}", fields.len())));
     }
     let mut p = [0.0; 3];
     for (slot, f) in p.iter_mut().zip(&fields) {

@@ -29,10 +29,6 @@ impl From<anyhow::Error> for Failure {
 
 impl From<std::io::Error> for Failure {
     fn from(e: std::io::Error) -> Self {
-        Failure {
-            code: 1,
-            error: e.into(),
-        }
+        Failure { code: 1, error: e.into() }
     }
 }
-

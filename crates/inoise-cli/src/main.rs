@@ -1,15 +1,11 @@
 //! `inoise`: evaluate Improved Noise from the command line.
 
-use inoise_cli::eval;
 use clap::{Parser, Subcommand};
+use inoise_cli::eval;
 use std::process::ExitCode;
 
 #[derive(Parser)]
-#[command(
-    name = "inoise",
-    version,
-    about = "Ken Perlin's Improved Noise: evaluate, check, measure"
-)]
+#[command(name = "inoise", version, about = "Ken Perlin's Improved Noise: evaluate, check, measure")]
 struct Cli {
     #[command(subcommand)]
     cmd: Cmd,
@@ -37,6 +33,5 @@ fn main() -> ExitCode {
 }
 
 fn is_broken_pipe(e: &anyhow::Error) -> bool {
-    e.downcast_ref::<std::io::Error>()
-        .is_some_and(|e| e.kind() == std::io::ErrorKind::BrokenPipe)
+    e.downcast_ref::<std::io::Error>().is_some_and(|e| e.kind() == std::io::ErrorKind::BrokenPipe)
 }

@@ -89,7 +89,8 @@ pub fn fig1_pixel(noise: &Noise, panel: Panel, px: u32, py: u32, size: u32) -> f
     let amp = if panel == Panel::Classic { AMP_CLASSIC } else { AMP };
     let g = [g[1] * FREQ, g[2] * FREQ, g[3] * FREQ];
     let gn = dot(g, n);
-    let nb = normalize([n[0] - amp * (g[0] - gn * n[0]), n[1] - amp * (g[1] - gn * n[1]), n[2] - amp * (g[2] - gn * n[2])]);
+    let nb =
+        normalize([n[0] - amp * (g[0] - gn * n[0]), n[1] - amp * (g[1] - gn * n[1]), n[2] - amp * (g[2] - gn * n[2])]);
     let l = normalize(LIGHT);
     let h = normalize([l[0], l[1], l[2] + 1.0]);
     let diffuse = dot(nb, l).max(0.0);

@@ -78,7 +78,15 @@ impl Tally {
     pub const KEEP: usize = 10;
 
     /// Adds one value: the device's, the f32 mirror's and the f64 reference's.
-    pub fn add(&mut self, index: u64, component: usize, input: impl FnOnce() -> String, got: f32, want: f32, reference: f64) {
+    pub fn add(
+        &mut self,
+        index: u64,
+        component: usize,
+        input: impl FnOnce() -> String,
+        got: f32,
+        want: f32,
+        reference: f64,
+    ) {
         self.values += 1;
         let err = (got as f64 - reference).abs();
         if err > self.max_err_f64 || err.is_nan() {
@@ -127,7 +135,11 @@ impl Row {
 /// Prints the table, the mismatches and the closing `N passed, M failed` line.
 pub fn print_table(rows: &[Row], out: &mut impl std::io::Write) -> std::io::Result<()> {
     let w = rows.iter().map(|r| r.module.len()).max().unwrap_or(6).max(6);
-    writeln!(out, "{:<w$}  {:>9}  {:>9}  {:>7}  {:>13}  {:>10}  result", "module", "points", "exact", "max ULP", "max |err| f64", "time")?;
+    writeln!(
+        out,
+        "{:<w$}  {:>9}  {:>9}  {:>7}  {:>13}  {:>10}  result",
+        "module", "points", "exact", "max ULP", "max |err| f64", "time"
+    )?;
     for r in rows {
         let t = &r.tally;
         let time = format!("{:.1} ms{}", r.time.as_secs_f64() * 1e3, if r.gpu_time { "" } else { "*" });
@@ -146,7 +158,14 @@ pub fn print_table(rows: &[Row], out: &mut impl std::io::Write) -> std::io::Resu
         writeln!(out, "(* wall time: the device has no timestamp queries)")?;
     }
     for r in rows.iter().filter(|r| !r.tally.mismatches.is_empty()) {
-        writeln!(out, "\n{}: {} of {} values differ; the first {}:", r.module, r.tally.values - r.tally.exact, r.tally.values, r.tally.mismatches.len())?;
+        writeln!(
+            out,
+            "\n{}: {} of {} values differ; the first {}:",
+            r.module,
+            r.tally.values - r.tally.exact,
+            r.tally.values,
+            r.tally.mismatches.len()
+        )?;
         for m in &r.tally.mismatches {
             writeln!(out, "  {m}")?;
         }
@@ -174,7 +193,8 @@ mod tests {
 
     #[test]
     fn a_mismatch_prints_both_values_in_decimal_and_hex() {
-        let m = Mismatch { index: 7, input: "(1, 2, 3)".into(), component: 0, got: 1.0, want: f32::from_bits(0x3f80_0002) };
+        let m =
+            Mismatch { index: 7, input: "(1, 2, 3)".into(), component: 0, got: 1.0, want: f32::from_bits(0x3f80_0002) };
         let s = m.to_string();
         assert!(s.contains("#7 value at (1, 2, 3)"), "{s}");
         assert!(s.contains("0x3f800000") && s.contains("0x3f800002") && s.ends_with("2 ULP"), "{s}");

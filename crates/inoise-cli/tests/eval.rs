@@ -1,9 +1,6 @@
 //! `inoise eval` end to end: the published values through the binary, the options
 //! against the library, and bad input against exit status 2.
-#![allow(
-    clippy::approx_constant,
-    reason = "3.14 is Perlin's published test input, not pi"
-)]
+#![allow(clippy::approx_constant, reason = "3.14 is Perlin's published test input, not pi")]
 
 use std::io::Write;
 use std::process::{Command, Output, Stdio};
@@ -23,11 +20,7 @@ fn eval(args: &[&str], stdin: &str) -> Output {
 }
 
 fn stdout(o: &Output) -> String {
-    assert!(
-        o.status.success(),
-        "inoise failed: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    assert!(o.status.success(), "inoise failed: {}", String::from_utf8_lossy(&o.stderr));
     String::from_utf8(o.stdout.clone()).unwrap()
 }
 
@@ -40,10 +33,7 @@ fn prints_the_published_values() {
 #[test]
 fn f32_profile_and_gradient() {
     let o = eval(&["--impl", "ref-f32"], "3.14 42 7\n");
-    assert_eq!(
-        stdout(&o),
-        format!("{}\n", inoise::noise3_f32(3.14, 42.0, 7.0))
-    );
+    assert_eq!(stdout(&o), format!("{}\n", inoise::noise3_f32(3.14, 42.0, 7.0)));
     let o = eval(&["--gradient"], "0.5 0.5 0.5\n");
     // At the cell centre every corner offset is (+-0.5, +-0.5, +-0.5) and the fade
     // weights are 1/2; the value -0.25 is published, the gradient is the library's.
@@ -59,24 +49,10 @@ fn options_select_the_library_functions() {
     let o = eval(&["--seed", "42", "--period", "16,32,256"], &line);
     assert_eq!(stdout(&o), format!("{}\n", n.noise(p)));
     let o = eval(&["--classic"], &line);
-    assert_eq!(
-        stdout(&o),
-        format!("{}\n", inoise::classic3(p[0], p[1], p[2]))
-    );
-    let f = inoise::Fractal {
-        octaves: 5,
-        lacunarity: 1.9,
-        gain: 0.45,
-        offset: 1.0,
-    };
-    let o = eval(
-        &["--fbm", "5", "--lacunarity", "1.9", "--gain", "0.45"],
-        &line,
-    );
-    assert_eq!(
-        stdout(&o),
-        format!("{}\n", inoise::Noise::PERLIN.fbm(p, &f))
-    );
+    assert_eq!(stdout(&o), format!("{}\n", inoise::classic3(p[0], p[1], p[2])));
+    let f = inoise::Fractal { octaves: 5, lacunarity: 1.9, gain: 0.45, offset: 1.0 };
+    let o = eval(&["--fbm", "5", "--lacunarity", "1.9", "--gain", "0.45"], &line);
+    assert_eq!(stdout(&o), format!("{}\n", inoise::Noise::PERLIN.fbm(p, &f)));
     let o = eval(&["--expanded"], "3.14 42 7\n");
     assert_eq!(stdout(&o), "0.13691995878400012\n");
 }
@@ -98,10 +74,7 @@ fn a_malformed_line_names_its_number_and_text() {
     for (input, why) in [
         ("1 2 3\n\n1 2\n", "line 3: expected three numbers"),
         ("# x\n1 2 zebra\n", "line 2: \"zebra\" is not a number"),
-        (
-            "1 2 3 4\n",
-            "line 1: expected three numbers `x y z`, found 4",
-        ),
+        ("1 2 3 4\n", "line 1: expected three numbers `x y z`, found 4"),
     ] {
         let o = eval(&[], input);
         assert_eq!(o.status.code(), Some(2), "{input:?}");

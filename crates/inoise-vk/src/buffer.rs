@@ -32,25 +32,15 @@ impl RawBuffer {
         name: &'static str,
     ) -> Result<Self> {
         if size == 0 {
-            return Err(Error::Argument(format!(
-                "{name}: buffer size must be at least 1 byte"
-            )));
+            return Err(Error::Argument(format!("{name}: buffer size must be at least 1 byte")));
         }
         let d = &inner.device.0;
-        let mut raw = RawBuffer {
-            inner: inner.clone(),
-            buffer: vk::Buffer::null(),
-            allocation: None,
-            size,
-        };
+        let mut raw = RawBuffer { inner: inner.clone(), buffer: vk::Buffer::null(), allocation: None, size };
         // SAFETY: valid device; on error `Drop` releases what was created.
         unsafe {
             raw.buffer = d
                 .create_buffer(
-                    &vk::BufferCreateInfo::default()
-                        .size(size)
-                        .usage(usage)
-                        .sharing_mode(vk::SharingMode::EXCLUSIVE),
+                    &vk::BufferCreateInfo::default().size(size).usage(usage).sharing_mode(vk::SharingMode::EXCLUSIVE),
                     None,
                 )
                 .vk("vkCreateBuffer")?;
@@ -67,8 +57,7 @@ impl RawBuffer {
                 .map_err(|source| Error::Alloc { what: name, source })?;
             let (memory, offset) = (allocation.memory(), allocation.offset());
             raw.allocation = Some(allocation);
-            d.bind_buffer_memory(raw.buffer, memory, offset)
-                .vk("vkBindBufferMemory")?;
+            d.bind_buffer_memory(raw.buffer, memory, offset).vk("vkBindBufferMemory")?;
         }
         Ok(raw)
     }
@@ -112,15 +101,7 @@ impl Buffer {
         let usage = vk::BufferUsageFlags::STORAGE_BUFFER
             | vk::BufferUsageFlags::TRANSFER_SRC
             | vk::BufferUsageFlags::TRANSFER_DST;
-        Ok(Buffer {
-            raw: RawBuffer::new(
-                &ctx.inner,
-                size,
-                usage,
-                MemoryLocation::GpuOnly,
-                "storage buffer",
-            )?,
-        })
+        Ok(Buffer { raw: RawBuffer::new(&ctx.inner, size, usage, MemoryLocation::GpuOnly, "storage buffer")? })
     }
 
     /// Allocate a buffer of `data.len()` bytes and upload `data` into it.
@@ -138,9 +119,7 @@ impl Buffer {
 
 impl std::fmt::Debug for Buffer {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Buffer")
-            .field("size", &self.raw.size)
-            .finish_non_exhaustive()
+        f.debug_struct("Buffer").field("size", &self.raw.size).finish_non_exhaustive()
     }
 }
 
@@ -151,20 +130,10 @@ pub(crate) fn barrier(
     src: (vk::PipelineStageFlags, vk::AccessFlags),
     dst: (vk::PipelineStageFlags, vk::AccessFlags),
 ) {
-    let mb = [vk::MemoryBarrier::default()
-        .src_access_mask(src.1)
-        .dst_access_mask(dst.1)];
+    let mb = [vk::MemoryBarrier::default().src_access_mask(src.1).dst_access_mask(dst.1)];
     // SAFETY: `cmd` is in the recording state (called from record closures).
     unsafe {
-        d.cmd_pipeline_barrier(
-            cmd,
-            src.0,
-            dst.0,
-            vk::DependencyFlags::empty(),
-            &mb,
-            &[],
-            &[],
-        );
+        d.cmd_pipeline_barrier(cmd, src.0, dst.0, vk::DependencyFlags::empty(), &mb, &[], &[]);
     }
 }
 
@@ -173,9 +142,7 @@ pub(crate) const PRIOR_WRITES: (vk::PipelineStageFlags, vk::AccessFlags) = (
     vk::PipelineStageFlags::from_raw(
         vk::PipelineStageFlags::COMPUTE_SHADER.as_raw() | vk::PipelineStageFlags::TRANSFER.as_raw(),
     ),
-    vk::AccessFlags::from_raw(
-        vk::AccessFlags::SHADER_WRITE.as_raw() | vk::AccessFlags::TRANSFER_WRITE.as_raw(),
-    ),
+    vk::AccessFlags::from_raw(vk::AccessFlags::SHADER_WRITE.as_raw() | vk::AccessFlags::TRANSFER_WRITE.as_raw()),
 );
 
 fn check_range(what: &str, buffer: &Buffer, offset: u64, len: usize) -> Result<()> {
@@ -195,9 +162,7 @@ impl Context {
         if buffer.raw.belongs_to(&self.inner) {
             Ok(())
         } else {
-            Err(Error::Argument(
-                "the buffer was created from another context".into(),
-            ))
+            Err(Error::Argument("the buffer was created from another context".into()))
         }
     }
 
@@ -214,19 +179,9 @@ impl Context {
         )?;
         // Host-coherent memory: vkQueueSubmit makes this write visible.
         staging.mapped()?.copy_from_slice(data);
-        let region = vk::BufferCopy::default()
-            .dst_offset(offset)
-            .size(data.len() as u64);
+        let region = vk::BufferCopy::default().dst_offset(offset).size(data.len() as u64);
         self.inner.submitter().run("upload", |d, cmd| {
-            barrier(
-                d,
-                cmd,
-                PRIOR_WRITES,
-                (
-                    vk::PipelineStageFlags::TRANSFER,
-                    vk::AccessFlags::TRANSFER_WRITE,
-                ),
-            );
+            barrier(d, cmd, PRIOR_WRITES, (vk::PipelineStageFlags::TRANSFER, vk::AccessFlags::TRANSFER_WRITE));
             // SAFETY: both buffers are alive and the region is in range.
             unsafe { d.cmd_copy_buffer(cmd, staging.buffer, buffer.raw.buffer, &[region]) };
             Ok(())
@@ -244,28 +199,15 @@ impl Context {
             MemoryLocation::GpuToCpu,
             "download staging",
         )?;
-        let region = vk::BufferCopy::default()
-            .src_offset(offset)
-            .size(out.len() as u64);
+        let region = vk::BufferCopy::default().src_offset(offset).size(out.len() as u64);
         self.inner.submitter().run("download", |d, cmd| {
-            barrier(
-                d,
-                cmd,
-                PRIOR_WRITES,
-                (
-                    vk::PipelineStageFlags::TRANSFER,
-                    vk::AccessFlags::TRANSFER_READ,
-                ),
-            );
+            barrier(d, cmd, PRIOR_WRITES, (vk::PipelineStageFlags::TRANSFER, vk::AccessFlags::TRANSFER_READ));
             // SAFETY: both buffers are alive and the region is in range.
             unsafe { d.cmd_copy_buffer(cmd, buffer.raw.buffer, staging.buffer, &[region]) };
             barrier(
                 d,
                 cmd,
-                (
-                    vk::PipelineStageFlags::TRANSFER,
-                    vk::AccessFlags::TRANSFER_WRITE,
-                ),
+                (vk::PipelineStageFlags::TRANSFER, vk::AccessFlags::TRANSFER_WRITE),
                 (vk::PipelineStageFlags::HOST, vk::AccessFlags::HOST_READ),
             );
             Ok(())

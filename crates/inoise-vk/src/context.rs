@@ -73,13 +73,7 @@ pub(crate) struct Submitter {
 }
 
 impl Submitter {
-    fn new(
-        device: &ash::Device,
-        queue: vk::Queue,
-        family: u32,
-        info: &DeviceInfo,
-        timeout: Duration,
-    ) -> Result<Self> {
+    fn new(device: &ash::Device, queue: vk::Queue, family: u32, info: &DeviceInfo, timeout: Duration) -> Result<Self> {
         let bits = info.timestamp_valid_bits;
         let mut s = Submitter {
             device: device.clone(),
@@ -90,11 +84,7 @@ impl Submitter {
             pending: false,
             query_pool: vk::QueryPool::null(),
             timeout,
-            timestamp_mask: if bits >= 64 {
-                u64::MAX
-            } else {
-                (1u64 << bits) - 1
-            },
+            timestamp_mask: if bits >= 64 { u64::MAX } else { (1u64 << bits) - 1 },
             timestamp_period: f64::from(info.limits.timestamp_period),
         };
         // SAFETY: valid device; on error `Drop` destroys what was created.
@@ -115,15 +105,11 @@ impl Submitter {
                         .command_buffer_count(1),
                 )
                 .vk("vkAllocateCommandBuffers")?[0];
-            s.fence = device
-                .create_fence(&vk::FenceCreateInfo::default(), None)
-                .vk("vkCreateFence")?;
+            s.fence = device.create_fence(&vk::FenceCreateInfo::default(), None).vk("vkCreateFence")?;
             if info.timestamp_supported {
                 s.query_pool = device
                     .create_query_pool(
-                        &vk::QueryPoolCreateInfo::default()
-                            .query_type(vk::QueryType::TIMESTAMP)
-                            .query_count(2),
+                        &vk::QueryPoolCreateInfo::default().query_type(vk::QueryType::TIMESTAMP).query_count(2),
                         None,
                     )
                     .vk("vkCreateQueryPool")?;
@@ -144,14 +130,8 @@ impl Submitter {
                 self.pending = false;
                 Ok(())
             }
-            Err(vk::Result::TIMEOUT) => Err(Error::Timeout {
-                what,
-                after: self.timeout,
-            }),
-            Err(r) => Err(Error::Vk {
-                call: "vkWaitForFences",
-                result: r,
-            }),
+            Err(vk::Result::TIMEOUT) => Err(Error::Timeout { what, after: self.timeout }),
+            Err(r) => Err(Error::Vk { call: "vkWaitForFences", result: r }),
         }
     }
 
@@ -184,12 +164,10 @@ impl Submitter {
         let (d, cmd) = (&self.device, self.cmd);
         // SAFETY: the command buffer is not pending (fence waited above).
         unsafe {
-            d.reset_command_buffer(cmd, vk::CommandBufferResetFlags::empty())
-                .vk("vkResetCommandBuffer")?;
+            d.reset_command_buffer(cmd, vk::CommandBufferResetFlags::empty()).vk("vkResetCommandBuffer")?;
             d.begin_command_buffer(
                 cmd,
-                &vk::CommandBufferBeginInfo::default()
-                    .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT),
+                &vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT),
             )
             .vk("vkBeginCommandBuffer")?;
             record(d, cmd)?;
@@ -197,8 +175,7 @@ impl Submitter {
             d.reset_fences(&[self.fence]).vk("vkResetFences")?;
             let cmds = [cmd];
             let submit = vk::SubmitInfo::default().command_buffers(&cmds);
-            d.queue_submit(self.queue, &[submit], self.fence)
-                .vk("vkQueueSubmit")?;
+            d.queue_submit(self.queue, &[submit], self.fence).vk("vkQueueSubmit")?;
         }
         // Only a successful submit can leave work in flight; a failed one
         // must not make every later call wait for a fence that never signals.
@@ -297,16 +274,10 @@ impl Context {
             .ok_or_else(|| Error::NoComputeQueue(info.name.clone()))?;
 
         let priorities = [1.0f32];
-        let queues = [vk::DeviceQueueCreateInfo::default()
-            .queue_family_index(family)
-            .queue_priorities(&priorities)];
+        let queues = [vk::DeviceQueueCreateInfo::default().queue_family_index(family).queue_priorities(&priorities)];
         // SAFETY: `pd` belongs to this instance; `queues` outlives the call.
         let device = unsafe {
-            instance.instance.create_device(
-                pd,
-                &vk::DeviceCreateInfo::default().queue_create_infos(&queues),
-                None,
-            )
+            instance.instance.create_device(pd, &vk::DeviceCreateInfo::default().queue_create_infos(&queues), None)
         }
         .vk("vkCreateDevice")?;
         let device = DeviceGuard(device);
@@ -321,10 +292,7 @@ impl Context {
             buffer_device_address: false,
             allocation_sizes: Default::default(),
         })
-        .map_err(|source| Error::Alloc {
-            what: "the allocator",
-            source,
-        })?;
+        .map_err(|source| Error::Alloc { what: "the allocator", source })?;
         let submit = Submitter::new(&device.0, queue, family, &info, options.fence_timeout)?;
         Ok(Context {
             inner: Arc::new(Inner {
@@ -350,22 +318,12 @@ impl Context {
 
     /// Remove and return every validation message collected so far.
     pub fn take_messages(&self) -> Vec<ValidationMessage> {
-        let mut v = self
-            .inner
-            .instance
-            .messages
-            .lock()
-            .unwrap_or_else(|e| e.into_inner());
+        let mut v = self.inner.instance.messages.lock().unwrap_or_else(|e| e.into_inner());
         std::mem::take(&mut *v)
     }
 
     /// How many validation messages are waiting in [`Context::take_messages`].
     pub fn messages_count(&self) -> usize {
-        self.inner
-            .instance
-            .messages
-            .lock()
-            .unwrap_or_else(|e| e.into_inner())
-            .len()
+        self.inner.instance.messages.lock().unwrap_or_else(|e| e.into_inner()).len()
     }
 }

@@ -98,28 +98,17 @@ impl fmt::Display for DeviceInfo {
         write!(
             f,
             "{}: {} ({}, Vulkan {}, {} {})",
-            self.index,
-            self.name,
-            self.device_type,
-            self.api_version,
-            self.driver_name,
-            self.driver_info
+            self.index, self.name, self.device_type, self.api_version, self.driver_name, self.driver_info
         )
     }
 }
 
 fn c_str(r: std::result::Result<&CStr, std::ffi::FromBytesUntilNulError>) -> String {
-    r.map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default()
+    r.map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()
 }
 
 fn version_string(v: u32) -> String {
-    format!(
-        "{}.{}.{}",
-        vk::api_version_major(v),
-        vk::api_version_minor(v),
-        vk::api_version_patch(v)
-    )
+    format!("{}.{}.{}", vk::api_version_major(v), vk::api_version_minor(v), vk::api_version_patch(v))
 }
 
 fn type_string(t: vk::PhysicalDeviceType) -> &'static str {
@@ -133,10 +122,7 @@ fn type_string(t: vk::PhysicalDeviceType) -> &'static str {
 }
 
 /// The first queue family with compute support, and its timestamp bits.
-pub(crate) fn compute_queue_family(
-    instance: &ash::Instance,
-    pd: vk::PhysicalDevice,
-) -> Option<(u32, u32)> {
+pub(crate) fn compute_queue_family(instance: &ash::Instance, pd: vk::PhysicalDevice) -> Option<(u32, u32)> {
     // SAFETY: `pd` was enumerated from `instance`.
     let families = unsafe { instance.get_physical_device_queue_family_properties(pd) };
     families
@@ -146,11 +132,7 @@ pub(crate) fn compute_queue_family(
 }
 
 /// Query everything for one physical device.
-pub(crate) fn query(
-    instance: &ash::Instance,
-    pd: vk::PhysicalDevice,
-    index: usize,
-) -> Result<DeviceInfo> {
+pub(crate) fn query(instance: &ash::Instance, pd: vk::PhysicalDevice, index: usize) -> Result<DeviceInfo> {
     // SAFETY: `pd` was enumerated from `instance`; all structs outlive the calls.
     unsafe {
         let base = instance.get_physical_device_properties(pd);
@@ -199,10 +181,7 @@ pub(crate) fn query(
             memory_heaps: mem
                 .memory_heaps_as_slice()
                 .iter()
-                .map(|h| MemoryHeap {
-                    size: h.size,
-                    device_local: h.flags.contains(vk::MemoryHeapFlags::DEVICE_LOCAL),
-                })
+                .map(|h| MemoryHeap { size: h.size, device_local: h.flags.contains(vk::MemoryHeapFlags::DEVICE_LOCAL) })
                 .collect(),
         })
     }
@@ -215,18 +194,11 @@ pub(crate) fn select(infos: &[DeviceInfo], selector: &DeviceSelector) -> Result<
         DeviceSelector::Index(i) => infos.iter().find(|d| d.index == *i).map(|d| d.index),
         DeviceSelector::Name(n) => {
             let n = n.to_lowercase();
-            infos
-                .iter()
-                .find(|d| d.name.to_lowercase().contains(&n))
-                .map(|d| d.index)
+            infos.iter().find(|d| d.name.to_lowercase().contains(&n)).map(|d| d.index)
         }
     };
     found.ok_or_else(|| Error::DeviceNotFound {
         selector: selector.to_string(),
-        available: infos
-            .iter()
-            .map(|d| format!("{}: {}", d.index, d.name))
-            .collect::<Vec<_>>()
-            .join(", "),
+        available: infos.iter().map(|d| format!("{}: {}", d.index, d.name)).collect::<Vec<_>>().join(", "),
     })
 }

@@ -22,9 +22,7 @@ pub struct Dispatch {
 /// Stage and access of a compute shader reading and writing storage buffers.
 pub(crate) const SHADER_RW: (vk::PipelineStageFlags, vk::AccessFlags) = (
     vk::PipelineStageFlags::COMPUTE_SHADER,
-    vk::AccessFlags::from_raw(
-        vk::AccessFlags::SHADER_READ.as_raw() | vk::AccessFlags::SHADER_WRITE.as_raw(),
-    ),
+    vk::AccessFlags::from_raw(vk::AccessFlags::SHADER_READ.as_raw() | vk::AccessFlags::SHADER_WRITE.as_raw()),
 );
 
 /// Check that buffers and push constants match the kernel's layout.
@@ -38,9 +36,7 @@ pub(crate) fn check_args(
     let layout = &kernel.layout;
     let limits = &ctx.device_info().limits;
     if !kernel.belongs_to(&ctx.inner) || !buffers.iter().all(|b| b.belongs_to(&ctx.inner)) {
-        return Err(Error::Argument(
-            "kernel and buffers must be created from the context that dispatches them".into(),
-        ));
+        return Err(Error::Argument("kernel and buffers must be created from the context that dispatches them".into()));
     }
     if buffers.len() != layout.bindings.len() {
         return Err(Error::Argument(format!(
@@ -49,10 +45,7 @@ pub(crate) fn check_args(
             layout.bindings.len()
         )));
     }
-    if let Some(b) = buffers
-        .iter()
-        .find(|b| b.size > u64::from(limits.max_storage_buffer_range))
-    {
+    if let Some(b) = buffers.iter().find(|b| b.size > u64::from(limits.max_storage_buffer_range)) {
         return Err(Error::Argument(format!(
             "a bound buffer has {} bytes, more than maxStorageBufferRange {}; split the work",
             b.size, limits.max_storage_buffer_range
@@ -80,12 +73,7 @@ pub(crate) fn check_args(
 pub(crate) fn write_set(d: &ash::Device, kernel: &Kernel, buffers: &[&RawBuffer]) {
     let infos: Vec<[vk::DescriptorBufferInfo; 1]> = buffers
         .iter()
-        .map(|b| {
-            [vk::DescriptorBufferInfo::default()
-                .buffer(b.buffer)
-                .offset(0)
-                .range(b.size)]
-        })
+        .map(|b| [vk::DescriptorBufferInfo::default().buffer(b.buffer).offset(0).range(b.size)])
         .collect();
     let writes: Vec<_> = kernel
         .layout
@@ -121,22 +109,9 @@ pub(crate) fn record_dispatch(
             d.cmd_write_timestamp(cmd, vk::PipelineStageFlags::BOTTOM_OF_PIPE, query_pool, 0);
         }
         d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, kernel.pipeline);
-        d.cmd_bind_descriptor_sets(
-            cmd,
-            vk::PipelineBindPoint::COMPUTE,
-            kernel.pipeline_layout,
-            0,
-            &[kernel.set],
-            &[],
-        );
+        d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::COMPUTE, kernel.pipeline_layout, 0, &[kernel.set], &[]);
         if !push.is_empty() {
-            d.cmd_push_constants(
-                cmd,
-                kernel.pipeline_layout,
-                vk::ShaderStageFlags::COMPUTE,
-                0,
-                push,
-            );
+            d.cmd_push_constants(cmd, kernel.pipeline_layout, vk::ShaderStageFlags::COMPUTE, 0, push);
         }
         d.cmd_dispatch(cmd, groups[0], groups[1], groups[2]);
         if timed {
@@ -165,8 +140,6 @@ impl Context {
             record_dispatch(d, cmd, query_pool, kernel, push_constants, groups);
             Ok(())
         })?;
-        Ok(Dispatch {
-            gpu_ns: sub.elapsed_ns()?,
-        })
+        Ok(Dispatch { gpu_ns: sub.elapsed_ns()? })
     }
 }

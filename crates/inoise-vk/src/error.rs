@@ -12,9 +12,7 @@ use ash::vk;
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
     /// `libvulkan.so.1` could not be loaded.
-    #[error(
-        "Vulkan loader not found: install libvulkan1 (Debian: apt-get install libvulkan1) ({0})"
-    )]
+    #[error("Vulkan loader not found: install libvulkan1 (Debian: apt-get install libvulkan1) ({0})")]
     LoaderNotFound(String),
 
     /// The loader found no physical device (no ICD installed or none usable).

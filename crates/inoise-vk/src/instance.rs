@@ -38,11 +38,7 @@ pub struct ValidationMessage {
 
 impl fmt::Display for ValidationMessage {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "[{:?}] {}: {}",
-            self.severity, self.id_name, self.message
-        )
+        write!(f, "[{:?}] {}: {}", self.severity, self.id_name, self.message)
     }
 }
 
@@ -66,24 +62,12 @@ unsafe extern "system" fn collect(
     // `Mutex` inside the `Messages` Arc that `InstanceGuard` keeps alive
     // until after the messenger and instance are destroyed.
     let (data, sink) = unsafe { (&*data, &*(user as *const Mutex<Vec<ValidationMessage>>)) };
-    let text = |s: Option<&CStr>| {
-        s.map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_default()
-    };
+    let text = |s: Option<&CStr>| s.map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     // SAFETY: the pointers inside `data` are valid for the callback's duration.
-    let (id_name, message) = unsafe {
-        (
-            text(data.message_id_name_as_c_str()),
-            text(data.message_as_c_str()),
-        )
-    };
+    let (id_name, message) = unsafe { (text(data.message_id_name_as_c_str()), text(data.message_as_c_str())) };
     // A poisoned lock only means a reader panicked; never panic across FFI.
     if let Ok(mut v) = sink.lock() {
-        v.push(ValidationMessage {
-            severity,
-            id_name,
-            message,
-        });
+        v.push(ValidationMessage { severity, id_name, message });
     }
     vk::FALSE
 }
@@ -100,8 +84,7 @@ impl InstanceGuard {
     /// Load Vulkan and create an instance, with validation if asked.
     pub(crate) fn new(validation: bool) -> Result<Self> {
         // SAFETY: loading the system loader library; ash checks the symbols.
-        let entry =
-            unsafe { ash::Entry::load() }.map_err(|e| Error::LoaderNotFound(e.to_string()))?;
+        let entry = unsafe { ash::Entry::load() }.map_err(|e| Error::LoaderNotFound(e.to_string()))?;
         // SAFETY: plain queries on a loaded entry.
         let loader_version = unsafe { entry.try_enumerate_instance_version() }
             .vk("vkEnumerateInstanceVersion")?
@@ -128,8 +111,7 @@ impl InstanceGuard {
             // Info and verbose are layer status and loader chatter (e.g. the
             // "Khronos Validation Layer Active" banner), never findings.
             .message_severity(
-                vk::DebugUtilsMessageSeverityFlagsEXT::WARNING
-                    | vk::DebugUtilsMessageSeverityFlagsEXT::ERROR,
+                vk::DebugUtilsMessageSeverityFlagsEXT::WARNING | vk::DebugUtilsMessageSeverityFlagsEXT::ERROR,
             )
             .message_type(
                 vk::DebugUtilsMessageTypeFlagsEXT::GENERAL
@@ -155,17 +137,9 @@ impl InstanceGuard {
             vk::Result::ERROR_INCOMPATIBLE_DRIVER | vk::Result::ERROR_INITIALIZATION_FAILED => {
                 Error::NoDevice(format!("vkCreateInstance returned {r}"))
             }
-            r => Error::Vk {
-                call: "vkCreateInstance",
-                result: r,
-            },
+            r => Error::Vk { call: "vkCreateInstance", result: r },
         })?;
-        let mut guard = InstanceGuard {
-            entry,
-            instance,
-            debug: None,
-            messages,
-        };
+        let mut guard = InstanceGuard { entry, instance, debug: None, messages };
         if validation {
             let du = ash::ext::debug_utils::Instance::new(&guard.entry, &guard.instance);
             // SAFETY: the instance was created with VK_EXT_debug_utils enabled.
@@ -183,41 +157,27 @@ impl InstanceGuard {
             Ok(pds) => pds,
             Err(vk::Result::ERROR_INITIALIZATION_FAILED) => Vec::new(),
             Err(r) => {
-                return Err(Error::Vk {
-                    call: "vkEnumeratePhysicalDevices",
-                    result: r,
-                });
+                return Err(Error::Vk { call: "vkEnumeratePhysicalDevices", result: r });
             }
         };
         if pds.is_empty() {
-            return Err(Error::NoDevice(
-                "vkEnumeratePhysicalDevices found none".into(),
-            ));
+            return Err(Error::NoDevice("vkEnumeratePhysicalDevices found none".into()));
         }
-        pds.into_iter()
-            .enumerate()
-            .map(|(i, pd)| Ok((pd, device::query(&self.instance, pd, i)?)))
-            .collect()
+        pds.into_iter().enumerate().map(|(i, pd)| Ok((pd, device::query(&self.instance, pd, i)?))).collect()
     }
 }
 
 fn check_validation_support(entry: &ash::Entry) -> Result<()> {
     // SAFETY: plain queries on a loaded entry.
-    let layers = unsafe { entry.enumerate_instance_layer_properties() }
-        .vk("vkEnumerateInstanceLayerProperties")?;
-    if !layers
-        .iter()
-        .any(|l| l.layer_name_as_c_str() == Ok(VALIDATION_LAYER))
-    {
+    let layers = unsafe { entry.enumerate_instance_layer_properties() }.vk("vkEnumerateInstanceLayerProperties")?;
+    if !layers.iter().any(|l| l.layer_name_as_c_str() == Ok(VALIDATION_LAYER)) {
         return Err(Error::ValidationUnavailable("VK_LAYER_KHRONOS_validation"));
     }
     let has_debug_utils = |layer: Option<&CStr>| -> Result<bool> {
         // SAFETY: plain query; `layer` is a valid C string if present.
         let exts = unsafe { entry.enumerate_instance_extension_properties(layer) }
             .vk("vkEnumerateInstanceExtensionProperties")?;
-        Ok(exts
-            .iter()
-            .any(|e| e.extension_name_as_c_str() == Ok(ash::ext::debug_utils::NAME)))
+        Ok(exts.iter().any(|e| e.extension_name_as_c_str() == Ok(ash::ext::debug_utils::NAME)))
     };
     if !(has_debug_utils(None)? || has_debug_utils(Some(VALIDATION_LAYER))?) {
         return Err(Error::ValidationUnavailable("VK_EXT_debug_utils"));

@@ -65,33 +65,25 @@ pub struct Kernel {
 fn check_spirv(words: &[u32]) -> Result<()> {
     match words.first() {
         None => Err(Error::BadSpirv("no words".into())),
-        Some(&w) if w == SPIRV_MAGIC.swap_bytes() => Err(Error::BadSpirv(
-            "byte-swapped magic number; the words were read with the wrong endianness".into(),
-        )),
-        Some(&w) if w != SPIRV_MAGIC => Err(Error::BadSpirv(format!(
-            "magic number {w:#010x}, expected {SPIRV_MAGIC:#010x}"
-        ))),
+        Some(&w) if w == SPIRV_MAGIC.swap_bytes() => {
+            Err(Error::BadSpirv("byte-swapped magic number; the words were read with the wrong endianness".into()))
+        }
+        Some(&w) if w != SPIRV_MAGIC => {
+            Err(Error::BadSpirv(format!("magic number {w:#010x}, expected {SPIRV_MAGIC:#010x}")))
+        }
         // The header is five words; anything shorter has no instructions.
-        _ if words.len() < 5 => Err(Error::BadSpirv(format!(
-            "{} words, a module has at least a 5-word header",
-            words.len()
-        ))),
+        _ if words.len() < 5 => {
+            Err(Error::BadSpirv(format!("{} words, a module has at least a 5-word header", words.len())))
+        }
         _ => Ok(()),
     }
 }
 
-fn check_layout(
-    ctx: &Context,
-    layout: &KernelLayout,
-    spec_values: &[(u32, [u8; 4])],
-) -> Result<()> {
+fn check_layout(ctx: &Context, layout: &KernelLayout, spec_values: &[(u32, [u8; 4])]) -> Result<()> {
     let limits = &ctx.device_info().limits;
     let bad = |m: String| Err(Error::Layout(m));
     if layout.entry_point.is_empty() || layout.entry_point.contains('\0') {
-        return bad(format!(
-            "entry point {:?} is not a valid name",
-            layout.entry_point
-        ));
+        return bad(format!("entry point {:?} is not a valid name", layout.entry_point));
     }
     let ls = layout.local_size;
     let invocations = u64::from(ls[0]) * u64::from(ls[1]) * u64::from(ls[2]);
@@ -106,10 +98,7 @@ fn check_layout(
     }
     for (i, b) in layout.bindings.iter().enumerate() {
         if b.set != 0 {
-            return bad(format!(
-                "binding {} uses set {}; only set 0 is supported",
-                b.binding, b.set
-            ));
+            return bad(format!("binding {} uses set {}; only set 0 is supported", b.binding, b.set));
         }
         if layout.bindings[..i].iter().any(|o| o.binding == b.binding) {
             return bad(format!("binding {} is listed twice", b.binding));
@@ -123,26 +112,17 @@ fn check_layout(
         ));
     }
     if let Some(s) = layout.spec_constants.iter().find(|s| s.size != 4) {
-        return bad(format!(
-            "spec constant {} has size {}; only 4 is supported",
-            s.id, s.size
-        ));
+        return bad(format!("spec constant {} has size {}; only 4 is supported", s.id, s.size));
     }
     for (i, (id, _)) in spec_values.iter().enumerate() {
         if !layout.spec_constants.iter().any(|s| s.id == *id) {
             return Err(Error::Argument(format!(
                 "spec constant id {id} is not declared in the layout (declared: {:?})",
-                layout
-                    .spec_constants
-                    .iter()
-                    .map(|s| s.id)
-                    .collect::<Vec<_>>()
+                layout.spec_constants.iter().map(|s| s.id).collect::<Vec<_>>()
             )));
         }
         if spec_values[..i].iter().any(|(o, _)| o == id) {
-            return Err(Error::Argument(format!(
-                "spec constant id {id} is given twice"
-            )));
+            return Err(Error::Argument(format!("spec constant id {id} is given twice")));
         }
     }
     Ok(())
@@ -152,12 +132,7 @@ impl Kernel {
     /// Build the pipeline for SPIR-V `words` described by `layout`, with
     /// specialization constants `spec_values` (id, 4 bytes); unset ones keep
     /// the shader's defaults.
-    pub fn new(
-        ctx: &Context,
-        words: &[u32],
-        layout: &KernelLayout,
-        spec_values: &[(u32, [u8; 4])],
-    ) -> Result<Kernel> {
+    pub fn new(ctx: &Context, words: &[u32], layout: &KernelLayout, spec_values: &[(u32, [u8; 4])]) -> Result<Kernel> {
         check_spirv(words)?;
         check_layout(ctx, layout, spec_values)?;
         let inner = &ctx.inner;
@@ -185,44 +160,27 @@ impl Kernel {
         let ranges = [vk::PushConstantRange::default()
             .stage_flags(vk::ShaderStageFlags::COMPUTE)
             .size(layout.push_constant_size)];
-        let ranges = if layout.push_constant_size > 0 {
-            &ranges[..]
-        } else {
-            &[]
-        };
+        let ranges = if layout.push_constant_size > 0 { &ranges[..] } else { &[] };
         let entries: Vec<_> = spec_values
             .iter()
             .enumerate()
-            .map(|(i, (id, _))| {
-                vk::SpecializationMapEntry::default()
-                    .constant_id(*id)
-                    .offset(4 * i as u32)
-                    .size(4)
-            })
+            .map(|(i, (id, _))| vk::SpecializationMapEntry::default().constant_id(*id).offset(4 * i as u32).size(4))
             .collect();
         let spec_data: Vec<u8> = spec_values.iter().flat_map(|(_, v)| *v).collect();
-        let spec = vk::SpecializationInfo::default()
-            .map_entries(&entries)
-            .data(&spec_data);
+        let spec = vk::SpecializationInfo::default().map_entries(&entries).data(&spec_data);
         // Checked in check_layout: no interior NUL.
-        let entry = std::ffi::CString::new(layout.entry_point.as_str())
-            .map_err(|e| Error::Layout(e.to_string()))?;
+        let entry = std::ffi::CString::new(layout.entry_point.as_str()).map_err(|e| Error::Layout(e.to_string()))?;
 
         // SAFETY: valid device; every create-info outlives its call; on error
         // `Drop` destroys what was created (null handles are ignored).
         unsafe {
             k.set_layout = d
-                .create_descriptor_set_layout(
-                    &vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings),
-                    None,
-                )
+                .create_descriptor_set_layout(&vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings), None)
                 .vk("vkCreateDescriptorSetLayout")?;
             let set_layouts = [k.set_layout];
             k.pipeline_layout = d
                 .create_pipeline_layout(
-                    &vk::PipelineLayoutCreateInfo::default()
-                        .set_layouts(&set_layouts)
-                        .push_constant_ranges(ranges),
+                    &vk::PipelineLayoutCreateInfo::default().set_layouts(&set_layouts).push_constant_ranges(ranges),
                     None,
                 )
                 .vk("vkCreatePipelineLayout")?;
@@ -234,34 +192,22 @@ impl Kernel {
                 .module(module)
                 .name(&entry)
                 .specialization_info(&spec);
-            let info = vk::ComputePipelineCreateInfo::default()
-                .stage(stage)
-                .layout(k.pipeline_layout);
+            let info = vk::ComputePipelineCreateInfo::default().stage(stage).layout(k.pipeline_layout);
             let pipeline = d.create_compute_pipelines(vk::PipelineCache::null(), &[info], None);
             // The module is only needed while the pipeline is created.
             d.destroy_shader_module(module, None);
-            k.pipeline = pipeline.map_err(|(_, r)| Error::Vk {
-                call: "vkCreateComputePipelines",
-                result: r,
-            })?[0];
+            k.pipeline = pipeline.map_err(|(_, r)| Error::Vk { call: "vkCreateComputePipelines", result: r })?[0];
 
             // A pool of size 0 is invalid, so always reserve one descriptor.
             let sizes = [vk::DescriptorPoolSize::default()
                 .ty(vk::DescriptorType::STORAGE_BUFFER)
                 .descriptor_count(layout.bindings.len().max(1) as u32)];
             k.pool = d
-                .create_descriptor_pool(
-                    &vk::DescriptorPoolCreateInfo::default()
-                        .max_sets(1)
-                        .pool_sizes(&sizes),
-                    None,
-                )
+                .create_descriptor_pool(&vk::DescriptorPoolCreateInfo::default().max_sets(1).pool_sizes(&sizes), None)
                 .vk("vkCreateDescriptorPool")?;
             k.set = d
                 .allocate_descriptor_sets(
-                    &vk::DescriptorSetAllocateInfo::default()
-                        .descriptor_pool(k.pool)
-                        .set_layouts(&set_layouts),
+                    &vk::DescriptorSetAllocateInfo::default().descriptor_pool(k.pool).set_layouts(&set_layouts),
                 )
                 .vk("vkAllocateDescriptorSets")?[0];
         }
@@ -280,9 +226,7 @@ impl Kernel {
 
 impl std::fmt::Debug for Kernel {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Kernel")
-            .field("layout", &self.layout)
-            .finish_non_exhaustive()
+        f.debug_struct("Kernel").field("layout", &self.layout).finish_non_exhaustive()
     }
 }
 

@@ -62,10 +62,9 @@ fn layout_groups(count: u64, local_x: u32, max: [u32; 3]) -> Result<[u32; 3]> {
     let y = groups.div_ceil(x);
     match u32::try_from(y) {
         Ok(y) if y <= max[1] => Ok([x as u32, y, 1]),
-        _ => Err(Error::Argument(format!(
-            "{count} elements need {groups} workgroups, more than {}x{}",
-            max[0], max[1]
-        ))),
+        _ => {
+            Err(Error::Argument(format!("{count} elements need {groups} workgroups, more than {}x{}", max[0], max[1])))
+        }
     }
 }
 
@@ -81,10 +80,7 @@ fn chunk_size(ctx: &Context, n: u64, sizes: &[u32], local_x: u32) -> Result<u64>
     }
     let max = limits.max_compute_work_group_count;
     let max_groups = u64::from(max[0]) * u64::from(max[1]);
-    chunk = chunk
-        .min(max_groups * u64::from(local_x))
-        .min(u64::from(u32::MAX))
-        .min(n);
+    chunk = chunk.min(max_groups * u64::from(local_x)).min(u64::from(u32::MAX)).min(n);
     // Whole workgroups per chunk, unless the chunk is the whole job.
     if chunk < n && chunk >= u64::from(local_x) {
         chunk -= chunk % u64::from(local_x);
@@ -110,29 +106,15 @@ impl Stream {
     fn new(ctx: &Context, chunk: u64, elem: u32, input: bool) -> Result<Stream> {
         let elem = u64::from(elem);
         let (usage, location, name) = if input {
-            (
-                vk::BufferUsageFlags::TRANSFER_SRC,
-                MemoryLocation::CpuToGpu,
-                "input staging",
-            )
+            (vk::BufferUsageFlags::TRANSFER_SRC, MemoryLocation::CpuToGpu, "input staging")
         } else {
-            (
-                vk::BufferUsageFlags::TRANSFER_DST,
-                MemoryLocation::GpuToCpu,
-                "output staging",
-            )
+            (vk::BufferUsageFlags::TRANSFER_DST, MemoryLocation::GpuToCpu, "output staging")
         };
         let device_usage = vk::BufferUsageFlags::STORAGE_BUFFER
             | vk::BufferUsageFlags::TRANSFER_SRC
             | vk::BufferUsageFlags::TRANSFER_DST;
         Ok(Stream {
-            device: RawBuffer::new(
-                &ctx.inner,
-                chunk * elem,
-                device_usage,
-                MemoryLocation::GpuOnly,
-                "chunk buffer",
-            )?,
+            device: RawBuffer::new(&ctx.inner, chunk * elem, device_usage, MemoryLocation::GpuOnly, "chunk buffer")?,
             staging: RawBuffer::new(&ctx.inner, chunk * elem, usage, location, name)?,
             elem,
         })
@@ -165,11 +147,7 @@ fn check_job(kernel: &Kernel, job: &ElementwiseJob<'_>) -> Result<Vec<u32>> {
             layout.local_size
         )));
     }
-    let lengths = job
-        .inputs
-        .iter()
-        .map(|(d, s)| (d.len(), *s))
-        .chain(job.outputs.iter().map(|(d, s)| (d.len(), *s)));
+    let lengths = job.inputs.iter().map(|(d, s)| (d.len(), *s)).chain(job.outputs.iter().map(|(d, s)| (d.len(), *s)));
     let mut sizes = Vec::new();
     for (i, (len, size)) in lengths.enumerate() {
         let expect = job.n.checked_mul(u64::from(size));
@@ -196,12 +174,7 @@ fn record_chunk(
     dispatch: impl FnOnce(),
 ) {
     let transfer = |access| (vk::PipelineStageFlags::TRANSFER, access);
-    barrier(
-        d,
-        cmd,
-        PRIOR_WRITES,
-        transfer(vk::AccessFlags::TRANSFER_WRITE),
-    );
+    barrier(d, cmd, PRIOR_WRITES, transfer(vk::AccessFlags::TRANSFER_WRITE));
     for s in ins {
         let region = [vk::BufferCopy::default().size(count * s.elem)];
         // SAFETY: recording; both buffers hold at least `count` elements.
@@ -209,16 +182,8 @@ fn record_chunk(
     }
     barrier(d, cmd, PRIOR_WRITES, SHADER_RW);
     dispatch();
-    let shader_write = (
-        vk::PipelineStageFlags::COMPUTE_SHADER,
-        vk::AccessFlags::SHADER_WRITE,
-    );
-    barrier(
-        d,
-        cmd,
-        shader_write,
-        transfer(vk::AccessFlags::TRANSFER_READ),
-    );
+    let shader_write = (vk::PipelineStageFlags::COMPUTE_SHADER, vk::AccessFlags::SHADER_WRITE);
+    barrier(d, cmd, shader_write, transfer(vk::AccessFlags::TRANSFER_READ));
     for s in outs {
         let region = [vk::BufferCopy::default().size(count * s.elem)];
         // SAFETY: recording; both buffers hold at least `count` elements.
@@ -236,23 +201,13 @@ impl Context {
         let n = job.n;
         let sizes = check_job(kernel, &job)?;
         if n == 0 {
-            return Ok(RunStats {
-                chunks: 0,
-                gpu_ns_total: None,
-                wall: start.elapsed(),
-            });
+            return Ok(RunStats { chunks: 0, gpu_ns_total: None, wall: start.elapsed() });
         }
         let local_x = kernel.layout.local_size[0];
         let chunk = chunk_size(self, n, &sizes, local_x)?;
         let (in_sizes, out_sizes) = sizes.split_at(job.inputs.len());
-        let mut ins = in_sizes
-            .iter()
-            .map(|&s| Stream::new(self, chunk, s, true))
-            .collect::<Result<Vec<_>>>()?;
-        let mut outs = out_sizes
-            .iter()
-            .map(|&s| Stream::new(self, chunk, s, false))
-            .collect::<Result<Vec<_>>>()?;
+        let mut ins = in_sizes.iter().map(|&s| Stream::new(self, chunk, s, true)).collect::<Result<Vec<_>>>()?;
+        let mut outs = out_sizes.iter().map(|&s| Stream::new(self, chunk, s, false)).collect::<Result<Vec<_>>>()?;
 
         let max_groups = self.device_info().limits.max_compute_work_group_count;
         let (mut done, mut chunks, mut gpu_ns) = (0u64, 0u64, Some(0.0));
@@ -264,21 +219,15 @@ impl Context {
             }
             let groups = layout_groups(count, local_x, max_groups)?;
             let push = (job.push)(count as u32);
-            let raws: Vec<&RawBuffer> = ins
-                .iter()
-                .chain(&outs)
-                .map(|s| &s.device)
-                .chain(job.constants.iter().map(|b| &b.raw))
-                .collect();
+            let raws: Vec<&RawBuffer> =
+                ins.iter().chain(&outs).map(|s| &s.device).chain(job.constants.iter().map(|b| &b.raw)).collect();
             check_args(self, kernel, &raws, &push, groups)?;
 
             let mut sub = self.inner.submitter();
             let query_pool = sub.query_pool;
             sub.run("element-wise chunk", |d, cmd| {
                 write_set(d, kernel, &raws);
-                record_chunk(d, cmd, count, &ins, &outs, || {
-                    record_dispatch(d, cmd, query_pool, kernel, &push, groups)
-                });
+                record_chunk(d, cmd, count, &ins, &outs, || record_dispatch(d, cmd, query_pool, kernel, &push, groups));
                 Ok(())
             })?;
             gpu_ns = match (gpu_ns, sub.elapsed_ns()?) {
@@ -299,11 +248,7 @@ impl Context {
                 p(done, n);
             }
         }
-        Ok(RunStats {
-            chunks,
-            gpu_ns_total: gpu_ns,
-            wall: start.elapsed(),
-        })
+        Ok(RunStats { chunks, gpu_ns_total: gpu_ns, wall: start.elapsed() })
     }
 }
 
@@ -316,10 +261,7 @@ mod tests {
         let max = [65535, 65535, 65535];
         assert_eq!(layout_groups(100, 64, max).unwrap(), [2, 1, 1]);
         assert_eq!(layout_groups(65535 * 64, 64, max).unwrap(), [65535, 1, 1]);
-        assert_eq!(
-            layout_groups(65535 * 64 + 1, 64, max).unwrap(),
-            [65535, 2, 1]
-        );
+        assert_eq!(layout_groups(65535 * 64 + 1, 64, max).unwrap(), [65535, 2, 1]);
         assert!(layout_groups(u64::MAX / 2, 1, max).is_err());
     }
 }

@@ -10,23 +10,13 @@ const CHILD: &str = "INOISE_VK_NO_DEVICE_CHILD";
 #[test]
 fn no_driver_gives_actionable_error() {
     let out = Command::new(std::env::current_exe().expect("current exe"))
-        .args([
-            "--exact",
-            "child_reports_error",
-            "--ignored",
-            "--nocapture",
-            "--test-threads=1",
-        ])
+        .args(["--exact", "child_reports_error", "--ignored", "--nocapture", "--test-threads=1"])
         .env(CHILD, "1")
         .env("VK_DRIVER_FILES", "/nonexistent")
         .env("VK_ICD_FILENAMES", "/nonexistent")
         .output()
         .expect("spawn child test");
-    let text = format!(
-        "{}{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let text = format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
     assert!(out.status.success(), "child failed:\n{text}");
     assert!(text.contains("mesa-vulkan-drivers"), "{text}");
 }
@@ -37,10 +27,7 @@ fn child_reports_error() {
     if std::env::var_os(CHILD).is_none() {
         return;
     }
-    let opts = inoise_vk::ContextOptions {
-        validation: true,
-        ..Default::default()
-    };
+    let opts = inoise_vk::ContextOptions { validation: true, ..Default::default() };
     let err = inoise_vk::Context::new(&opts).expect_err("a context without drivers");
     println!("error: {err}");
     assert!(matches!(err, inoise_vk::Error::NoDevice(_)), "{err}");

@@ -52,26 +52,14 @@ pub fn corpora(seed: u64, n: usize) -> Vec<Corpus> {
     for i in 0..n {
         let k = g.int(-300, 300) as f32;
         let on = [k, next_up(k), next_down(k)][i % 3];
-        let mut p = [
-            g.range(-300.0, 300.0),
-            g.range(-300.0, 300.0),
-            g.range(-300.0, 300.0),
-        ];
+        let mut p = [g.range(-300.0, 300.0), g.range(-300.0, 300.0), g.range(-300.0, 300.0)];
         p[(i / 3) % 3] = on;
         faces.push(p);
     }
-    sets.push(Corpus {
-        name: "faces",
-        points: faces,
-    });
+    sets.push(Corpus { name: "faces", points: faces });
 
-    let lattice = (0..n)
-        .map(|_| [0; 3].map(|_: i32| g.int(-1000, 1000) as f32))
-        .collect();
-    sets.push(Corpus {
-        name: "lattice",
-        points: lattice,
-    });
+    let lattice = (0..n).map(|_| [0; 3].map(|_: i32| g.int(-1000, 1000) as f32)).collect();
+    sets.push(Corpus { name: "lattice", points: lattice });
 
     // Fractions that make the fade's intermediates tiny: 2^-k offsets from a lattice
     // point, down to subnormal inputs at the origin.
@@ -86,10 +74,7 @@ pub fn corpora(seed: u64, n: usize) -> Vec<Corpus> {
             })
         })
         .collect();
-    sets.push(Corpus {
-        name: "tiny",
-        points: tiny,
-    });
+    sets.push(Corpus { name: "tiny", points: tiny });
 
     let near_one = (0..n)
         .map(|_| {
@@ -100,18 +85,10 @@ pub fn corpora(seed: u64, n: usize) -> Vec<Corpus> {
             })
         })
         .collect();
-    sets.push(Corpus {
-        name: "near_one",
-        points: near_one,
-    });
+    sets.push(Corpus { name: "near_one", points: near_one });
 
-    let negative = (0..n)
-        .map(|_| [0; 3].map(|_: i32| g.range(-1000.0, 0.0)))
-        .collect();
-    sets.push(Corpus {
-        name: "negative",
-        points: negative,
-    });
+    let negative = (0..n).map(|_| [0; 3].map(|_: i32| g.range(-1000.0, 0.0))).collect();
+    sets.push(Corpus { name: "negative", points: negative });
 
     let large = (0..n)
         .map(|_| {
@@ -121,18 +98,10 @@ pub fn corpora(seed: u64, n: usize) -> Vec<Corpus> {
             })
         })
         .collect();
-    sets.push(Corpus {
-        name: "large",
-        points: large,
-    });
+    sets.push(Corpus { name: "large", points: large });
 
-    let random = (0..n)
-        .map(|_| [0; 3].map(|_: i32| g.range(-256.0, 256.0)))
-        .collect();
-    sets.push(Corpus {
-        name: "random",
-        points: random,
-    });
+    let random = (0..n).map(|_| [0; 3].map(|_: i32| g.range(-256.0, 256.0))).collect();
+    sets.push(Corpus { name: "random", points: random });
     sets
 }
 
@@ -150,19 +119,12 @@ pub fn cell_corpus(seed: u64, n: usize) -> CellCorpus {
             (cell, frac)
         })
         .collect();
-    CellCorpus {
-        name: "cell_1e9",
-        points,
-    }
+    CellCorpus { name: "cell_1e9", points }
 }
 
 /// `2^-k` for `k` in `1..=149`, subnormal from `k = 127` on.
 fn pow2_neg(k: i32) -> f32 {
-    if k <= 126 {
-        f32::from_bits(((127 - k) as u32) << 23)
-    } else {
-        f32::from_bits(1 << (149 - k))
-    }
+    if k <= 126 { f32::from_bits(((127 - k) as u32) << 23) } else { f32::from_bits(1 << (149 - k)) }
 }
 
 /// The next f32 above `x` (finite `x`).

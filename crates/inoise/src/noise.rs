@@ -115,10 +115,7 @@ impl Default for Noise {
 
 impl Noise {
     /// Perlin's reference noise: the standard table, period 256.
-    pub const PERLIN: Noise = Noise {
-        perm: Perm::PERLIN,
-        period: [256; 3],
-    };
+    pub const PERLIN: Noise = Noise { perm: Perm::PERLIN, period: [256; 3] };
 
     /// Noise over the permutation selected by `seed` (0 is Perlin's).
     pub fn seeded(seed: u64) -> Noise {
@@ -127,10 +124,7 @@ impl Noise {
 
     /// Noise over a given permutation.
     pub fn with_perm(perm: Perm) -> Noise {
-        Noise {
-            perm,
-            period: [256; 3],
-        }
+        Noise { perm, period: [256; 3] }
     }
 
     /// The same noise, tiling with `period[a]` cells along axis `a` (each `1..=256`).
@@ -163,12 +157,7 @@ impl Noise {
 
     fn value_at<T: Real>(&self, axes: [Axis<T>; 3]) -> T {
         let p = &self.perm;
-        walk(
-            p,
-            axes,
-            |_, t| Fade::Quintic.value(t),
-            |n, d| grad(p.table()[n], d[0], d[1], d[2]),
-        )
+        walk(p, axes, |_, t| Fade::Quintic.value(t), |n, d| grad(p.table()[n], d[0], d[1], d[2]))
     }
 
     fn grad_at<T: Real>(&self, axes: [Axis<T>; 3]) -> [T; 4] {
@@ -179,10 +168,7 @@ impl Noise {
             |a, t| weight_dual(Fade::Quintic, a, t),
             |n, d| {
                 let h = p.table()[n];
-                Dual {
-                    v: grad(h, d[0], d[1], d[2]),
-                    d: i8v(GRAD16[(h & 15) as usize]),
-                }
+                Dual { v: grad(h, d[0], d[1], d[2]), d: i8v(GRAD16[(h & 15) as usize]) }
             },
         );
         [r.v, r.d[0], r.d[1], r.d[2]]
@@ -197,12 +183,7 @@ impl Noise {
     /// function as [`Noise::noise`]: equal values, up to the sign of a zero.
     pub fn noise_gp<T: Real>(&self, p: [T; 3]) -> T {
         let gp = self.perm.expanded();
-        walk(
-            &self.perm,
-            self.axes(p),
-            |_, t| Fade::Quintic.value(t),
-            |n, d| dot_i8(gp[n], d),
-        )
+        walk(&self.perm, self.axes(p), |_, t| Fade::Quintic.value(t), |n, d| dot_i8(gp[n], d))
     }
 
     /// Improved Noise at the point `cell + frac`, exact at any world position.
@@ -224,12 +205,7 @@ impl Noise {
     /// Classic (1985) noise at `p`: cubic fade, random unit gradients `G[P[P[P[i]+j]+k]]`.
     pub fn classic<T: Real>(&self, p: [T; 3]) -> T {
         let perm = &self.perm;
-        walk(
-            perm,
-            self.axes(p),
-            |_, t| Fade::Cubic.value(t),
-            |n, d| dot(T::classic_grad(perm.table()[n] as usize), d),
-        )
+        walk(perm, self.axes(p), |_, t| Fade::Cubic.value(t), |n, d| dot(T::classic_grad(perm.table()[n] as usize), d))
     }
 
     /// Classic noise and its analytic gradient: `[value, d/dx, d/dy, d/dz]`.
@@ -268,11 +244,7 @@ impl Noise {
                 Basis::Improved => i8v(GRAD16[(perm.table()[n] & 15) as usize]),
                 Basis::Classic => T::classic_grad(perm.table()[n] as usize),
             };
-            Jet {
-                v: dot(g, d),
-                d1: g[axis],
-                d2: T::ZERO,
-            }
+            Jet { v: dot(g, d), d1: g[axis], d2: T::ZERO }
         });
         [r.v, r.d1, r.d2]
     }
@@ -282,10 +254,7 @@ impl Noise {
 fn weight_dual<T: Real>(fade: Fade, axis: usize, t: T) -> Dual<T> {
     let mut d = [T::ZERO; 3];
     d[axis] = fade.d1(t);
-    Dual {
-        v: fade.value(t),
-        d,
-    }
+    Dual { v: fade.value(t), d }
 }
 
 impl core::error::Error for PeriodError {}

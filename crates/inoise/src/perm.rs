@@ -26,11 +26,7 @@ pub struct NotAPermutation {
 
 impl core::fmt::Display for NotAPermutation {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        write!(
-            f,
-            "not a permutation of 0..=255: {} occurs more than once",
-            self.repeated
-        )
+        write!(f, "not a permutation of 0..=255: {} occurs more than once", self.repeated)
     }
 }
 
@@ -45,10 +41,7 @@ impl Perm {
             p[i] = t[i & 255];
             i += 1;
         }
-        Perm {
-            gp: tables::expand(&p),
-            p,
-        }
+        Perm { gp: tables::expand(&p), p }
     }
 
     /// A permutation from its 256 entries; every value `0..=255` must occur once.

@@ -19,11 +19,7 @@ fn analytic_gradient_matches_central_differences() {
         let p = rand_point(&mut r, 50.0);
         let g = Noise::PERLIN.noise_grad(p);
         let gc = Noise::PERLIN.classic_grad(p);
-        assert_eq!(
-            g[0].to_bits(),
-            noise3(p[0], p[1], p[2]).to_bits(),
-            "value part is noise3"
-        );
+        assert_eq!(g[0].to_bits(), noise3(p[0], p[1], p[2]).to_bits(), "value part is noise3");
         let pf = p.map(|v| v as f32);
         let gf = Noise::PERLIN.noise_grad(pf);
         let gfw = Noise::PERLIN.noise_grad(pf.map(|v| v as f64));
@@ -42,9 +38,7 @@ fn analytic_gradient_matches_central_differences() {
             worst_f32 = worst_f32.max((gf[a + 1] as f64 - gfw[a + 1]).abs());
         }
     }
-    println!(
-        "gradient vs central differences (h = 1e-5): improved {worst:.3e}, classic {worst_classic:.3e}"
-    );
+    println!("gradient vs central differences (h = 1e-5): improved {worst:.3e}, classic {worst_classic:.3e}");
     println!("f32 gradient vs f64 gradient at the same points: {worst_f32:.3e}");
     assert!(worst < 1e-8, "{worst}");
     assert!(worst_classic < 1e-8, "{worst_classic}");
@@ -62,11 +56,7 @@ fn second_derivative_jump(basis: Basis, samples: usize) -> (f64, f64) {
         let mut p = rand_point(&mut r, 100.0);
         p[a] = p[a].floor();
         let mut left = p;
-        left[a] = f64::from_bits(if p[a] > 0.0 {
-            p[a].to_bits() - 1
-        } else {
-            (-p[a]).to_bits() + 1
-        });
+        left[a] = f64::from_bits(if p[a] > 0.0 { p[a].to_bits() - 1 } else { (-p[a]).to_bits() + 1 });
         if p[a] == 0.0 {
             left[a] = -f64::MIN_POSITIVE;
         } else if p[a] < 0.0 {
@@ -90,10 +80,7 @@ fn c2_continuity_improved_at_rounding_level_classic_not() {
     // The left sample sits one ulp inside the face, where the quintic's second derivative
     // is 60 * ulp ~ 1e-12: the jump is the size of that offset, not of a discontinuity.
     assert!(imp2 < 1e-10, "improved noise is C2: {imp2}");
-    assert!(
-        cls2 > 1.0,
-        "classic noise's second derivative jumps: {cls2}"
-    );
+    assert!(cls2 > 1.0, "classic noise's second derivative jumps: {cls2}");
     assert!(imp1 < 1e-12 && cls1 < 1e-12, "both are C1");
 }
 
@@ -110,10 +97,7 @@ fn f32_profile_stays_within_the_measured_bound_of_the_reference() {
                 worst = (e, p);
             }
         }
-        println!(
-            "f32 vs f64 on {:>9}: max |diff| {:.3e} at {:?}",
-            c.name, worst.0, worst.1
-        );
+        println!("f32 vs f64 on {:>9}: max |diff| {:.3e} at {:?}", c.name, worst.0, worst.1);
         worst_all = worst_all.max(worst.0);
     }
     let cells = cell_corpus(1, 200_000);
@@ -123,10 +107,7 @@ fn f32_profile_stays_within_the_measured_bound_of_the_reference() {
         let b = noise3_cell(c, f.map(|v| v as f64));
         worst_cell = worst_cell.max((a - b).abs());
     }
-    println!(
-        "f32 vs f64 on {:>9}: max |diff| {worst_cell:.3e}",
-        cells.name
-    );
+    println!("f32 vs f64 on {:>9}: max |diff| {worst_cell:.3e}", cells.name);
     // SPEC §10: |f32 - f64| <= 2^-18 (measured: 1.5e-6 plain, 2.4e-6 cell path).
     let bound = 2f64.powi(-18);
     assert!(worst_all < bound, "{worst_all}");
@@ -176,11 +157,7 @@ fn range_stays_within_the_published_maximum() {
         for _ in 0..400 {
             let g = Noise::PERLIN.noise_grad(p);
             let s = g[0].signum();
-            let q = [
-                p[0] + step * s * g[1],
-                p[1] + step * s * g[2],
-                p[2] + step * s * g[3],
-            ];
+            let q = [p[0] + step * s * g[1], p[1] + step * s * g[2], p[2] + step * s * g[3]];
             if noise3(q[0], q[1], q[2]).abs() > g[0].abs() {
                 p = q;
             } else {
@@ -209,9 +186,7 @@ fn exhaustive_gradient_choice_confirms_the_published_maximum() {
         for c in 0..8 {
             let o = [c & 1, (c >> 1) & 1, (c >> 2) & 1].map(|b| b as f64);
             let d = [p[0] - o[0], p[1] - o[1], p[2] - o[2]];
-            let weight: f64 = (0..3)
-                .map(|k| if o[k] == 1.0 { w[k] } else { 1.0 - w[k] })
-                .product();
+            let weight: f64 = (0..3).map(|k| if o[k] == 1.0 { w[k] } else { 1.0 - w[k] }).product();
             let best = grads
                 .iter()
                 .map(|g| g[0] as f64 * d[0] + g[1] as f64 * d[1] + g[2] as f64 * d[2])
@@ -254,13 +229,6 @@ fn exhaustive_gradient_choice_confirms_the_published_maximum() {
             best = (v, p);
         }
     }
-    println!(
-        "max over all 12^8 gradient choices: {:.7} at {:?}",
-        best.0, best.1
-    );
-    assert!(
-        (best.0 - 1.03635).abs() < 5e-5,
-        "published: about 1.03635; found {}",
-        best.0
-    );
+    println!("max over all 12^8 gradient choices: {:.7} at {:?}", best.0, best.1);
+    assert!((best.0 - 1.03635).abs() < 5e-5, "published: about 1.03635; found {}", best.0);
 }

@@ -1,10 +1,7 @@
 //! The f64 reference against Perlin's published values and against a literal
 //! transcription of his 2002 Java reference code (an independent path: it shares
 //! nothing with the crate but the permutation table, which the published values pin).
-#![allow(
-    clippy::approx_constant,
-    reason = "3.14 is Perlin's published test input, not pi"
-)]
+#![allow(clippy::approx_constant, reason = "3.14 is Perlin's published test input, not pi")]
 
 use inoise::prng::SplitMix64;
 use inoise::tables::{P, PERM};
@@ -50,24 +47,12 @@ fn java_noise(mut x: f64, mut y: f64, mut z: f64) -> f64 {
         lerp(
             v,
             lerp(u, grad(p(aa), x, y, z), grad(p(ba), x - 1.0, y, z)),
-            lerp(
-                u,
-                grad(p(ab), x, y - 1.0, z),
-                grad(p(bb), x - 1.0, y - 1.0, z),
-            ),
+            lerp(u, grad(p(ab), x, y - 1.0, z), grad(p(bb), x - 1.0, y - 1.0, z)),
         ),
         lerp(
             v,
-            lerp(
-                u,
-                grad(p(aa + 1), x, y, z - 1.0),
-                grad(p(ba + 1), x - 1.0, y, z - 1.0),
-            ),
-            lerp(
-                u,
-                grad(p(ab + 1), x, y - 1.0, z - 1.0),
-                grad(p(bb + 1), x - 1.0, y - 1.0, z - 1.0),
-            ),
+            lerp(u, grad(p(aa + 1), x, y, z - 1.0), grad(p(ba + 1), x - 1.0, y, z - 1.0)),
+            lerp(u, grad(p(ab + 1), x, y - 1.0, z - 1.0), grad(p(bb + 1), x - 1.0, y - 1.0, z - 1.0)),
         ),
     )
 }
@@ -91,10 +76,7 @@ fn permutation_is_the_standard_one() {
     let mut seen = [false; 256];
     PERM.iter().for_each(|&v| seen[v as usize] = true);
     assert!(seen.iter().all(|&s| s));
-    assert_eq!(
-        (PERM[0], PERM[1], PERM[254], PERM[255]),
-        (151, 160, 156, 180)
-    );
+    assert_eq!((PERM[0], PERM[1], PERM[254], PERM[255]), (151, 160, 156, 180));
     assert!((0..256).all(|i| P[i] == P[i + 256]));
 }
 
@@ -104,11 +86,7 @@ fn bit_identical_to_the_java_reference() {
     let scales = [1.0, 10.0, 300.0, 1e4, 1e6, 2e9];
     for i in 0..400_000 {
         let s = scales[i % scales.len()];
-        let (x, y, z) = (
-            uniform(&mut r, -s, s),
-            uniform(&mut r, -s, s),
-            uniform(&mut r, -s, s),
-        );
+        let (x, y, z) = (uniform(&mut r, -s, s), uniform(&mut r, -s, s), uniform(&mut r, -s, s));
         let (a, b) = (noise3(x, y, z), java_noise(x, y, z));
         assert!(same_bits(a, b), "({x}, {y}, {z}): {a:e} vs reference {b:e}");
     }
@@ -117,10 +95,7 @@ fn bit_identical_to_the_java_reference() {
         for f in [0.0, 0.5, 1e-300, 1.0 - f64::EPSILON / 2.0, 0.999_999_999] {
             let x = k as f64 + f;
             for (y, z) in [(0.25, 0.75), (-3.5, 100.125), (x, x)] {
-                assert!(
-                    same_bits(noise3(x, y, z), java_noise(x, y, z)),
-                    "({x}, {y}, {z})"
-                );
+                assert!(same_bits(noise3(x, y, z), java_noise(x, y, z)), "({x}, {y}, {z})");
             }
         }
     }
@@ -132,11 +107,7 @@ fn zero_at_every_lattice_point() {
     for _ in 0..10_000 {
         let c = [0; 3].map(|_: i32| (r.next_u64() % 4001) as f64 - 2000.0);
         assert_eq!(noise3(c[0], c[1], c[2]), 0.0, "{c:?}");
-        assert_eq!(
-            noise3_f32(c[0] as f32, c[1] as f32, c[2] as f32),
-            0.0,
-            "{c:?}"
-        );
+        assert_eq!(noise3_f32(c[0] as f32, c[1] as f32, c[2] as f32), 0.0, "{c:?}");
     }
 }
 
@@ -154,10 +125,7 @@ fn period_256_on_every_axis() {
             let cell = [0, 1, 2].map(|k: usize| q[k].floor() as i32);
             let frac = [0, 1, 2].map(|k: usize| q[k] - q[k].floor());
             let base = noise3_cell(cell, frac);
-            let back = noise3_cell(
-                [0, 1, 2].map(|k: usize| cell[k] - if k == a { 256 * 1000 } else { 0 }),
-                frac,
-            );
+            let back = noise3_cell([0, 1, 2].map(|k: usize| cell[k] - if k == a { 256 * 1000 } else { 0 }), frac);
             assert!(same_bits(base, back));
             assert!((base - n).abs() < 1e-9, "{p:?} axis {a}: {base} vs {n}");
         }
@@ -169,18 +137,12 @@ fn cell_entry_point_equals_the_plain_one() {
     let mut r = SplitMix64::new(5);
     for _ in 0..100_000 {
         let p = [0; 3].map(|_: i32| uniform(&mut r, -1e5, 1e5));
-        assert!(same_bits(
-            Noise::PERLIN.noise_cell([0; 3], p),
-            noise3(p[0], p[1], p[2])
-        ));
+        assert!(same_bits(Noise::PERLIN.noise_cell([0; 3], p), noise3(p[0], p[1], p[2])));
         let c = [0, 1, 2].map(|k: usize| p[k].floor() as i32);
         let f = [0, 1, 2].map(|k: usize| p[k] - p[k].floor());
         assert!(same_bits(noise3_cell(c, f), noise3(p[0], p[1], p[2])));
         // An integer part carried in the fraction moves to the cell.
-        assert!(same_bits(
-            noise3_cell([c[0] - 3, c[1], c[2]], [f[0] + 3.0, f[1], f[2]]),
-            noise3_cell(c, f)
-        ));
+        assert!(same_bits(noise3_cell([c[0] - 3, c[1], c[2]], [f[0] + 3.0, f[1], f[2]]), noise3_cell(c, f)));
     }
     // At 10^9 the cell form keeps the fraction that the plain f32 form loses.
     let frac = [0.3f32, 0.6, 0.9];
@@ -207,14 +169,8 @@ fn edge_cases_where_the_reference_is_silent() {
     // |x| >= 2^31: exact wrapping keeps the period (Java's saturating cast would not).
     for k in [31, 40, 51] {
         let big = 2f64.powi(k);
-        assert!(
-            same_bits(noise3(big + 0.5, 0.3, 0.7), noise3(0.5, 0.3, 0.7)),
-            "2^{k}"
-        );
-        assert!(
-            same_bits(noise3(-big + 3.25, 0.3, 0.7), noise3(3.25, 0.3, 0.7)),
-            "-2^{k}"
-        );
+        assert!(same_bits(noise3(big + 0.5, 0.3, 0.7), noise3(0.5, 0.3, 0.7)), "2^{k}");
+        assert!(same_bits(noise3(-big + 3.25, 0.3, 0.7), noise3(3.25, 0.3, 0.7)), "-2^{k}");
     }
     // 2^31 + 5.5: cell 5, where Java's cast would give cell 255.
     let x = 2f64.powi(31) + 5.5;
@@ -226,10 +182,7 @@ fn edge_cases_where_the_reference_is_silent() {
     assert_ne!(on_plane, 0.0);
     assert!(same_bits(noise3(1e300, 0.3, 0.7), on_plane));
     assert!(same_bits(n.noise([f64::MAX, 0.3, 0.7]), on_plane));
-    assert_eq!(
-        noise3_f32(3e38, 0.3, 0.7).to_bits(),
-        noise3_f32(0.0, 0.3, 0.7).to_bits()
-    );
+    assert_eq!(noise3_f32(3e38, 0.3, 0.7).to_bits(), noise3_f32(0.0, 0.3, 0.7).to_bits());
     // The largest values the f64 cell computation meets: beyond 2^63, 2^k mod 256 = 0.
     let periodic = Noise::PERLIN.periodic([3, 256, 256]).unwrap();
     assert!(same_bits(

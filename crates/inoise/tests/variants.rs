@@ -1,9 +1,6 @@
 //! Seeds, periods, the expanded table and the classic noise, each against values
 //! computed independently (a Python transcription of `docs/SPEC.md` §5 and §7).
-#![allow(
-    clippy::approx_constant,
-    reason = "3.14 is Perlin's published test input, not pi"
-)]
+#![allow(clippy::approx_constant, reason = "3.14 is Perlin's published test input, not pi")]
 
 use inoise::prng::SplitMix64;
 use inoise::tables::{CLASSIC_GRAD, GP, GRAD16, P};
@@ -17,10 +14,7 @@ fn grad16_is_what_the_reference_grad_picks() {
         assert_eq!(grad(h, x, y, z), g[0] * x + g[1] * y + g[2] * z, "slot {h}");
         assert_eq!(grad(h + 16, x, y, z), grad(h, x, y, z));
     }
-    assert_eq!(
-        &GRAD16[12..],
-        &[[1, 1, 0], [0, -1, 1], [-1, 1, 0], [0, -1, -1]]
-    );
+    assert_eq!(&GRAD16[12..], &[[1, 1, 0], [0, -1, 1], [-1, 1, 0], [0, -1, -1]]);
 }
 
 #[test]
@@ -37,14 +31,8 @@ fn expanded_table_path_is_bit_identical_in_f32_over_millions_of_points() {
     for i in 0..3_000_000u64 {
         let s = [1.0f32, 16.0, 256.0, 65536.0][(i % 4) as usize];
         let p = [0; 3].map(|_: i32| (r.next_f64() as f32 * 2.0 - 1.0) * s);
-        let (a, b) = (
-            noise3_f32(p[0], p[1], p[2]),
-            noise3_gp_f32(p[0], p[1], p[2]),
-        );
-        assert!(
-            a == b && (a.to_bits() == b.to_bits() || a == 0.0),
-            "{p:?}: {a:e} vs {b:e}"
-        );
+        let (a, b) = (noise3_f32(p[0], p[1], p[2]), noise3_gp_f32(p[0], p[1], p[2]));
+        assert!(a == b && (a.to_bits() == b.to_bits() || a == 0.0), "{p:?}: {a:e} vs {b:e}");
         checked += 1;
     }
     let (a, b) = (noise3(3.14, 42.0, 7.0), noise3_gp(3.14, 42.0, 7.0));
@@ -56,42 +44,15 @@ fn expanded_table_path_is_bit_identical_in_f32_over_millions_of_points() {
 fn seeded_permutations_match_an_independent_transcription() {
     // First 16 entries and sum(i * t[i]) from the Python transcription of SPEC §5.
     let cases: [(u64, [u8; 16], u64); 3] = [
-        (
-            1,
-            [
-                52, 74, 69, 87, 54, 16, 242, 158, 182, 44, 104, 76, 164, 43, 238, 41,
-            ],
-            4290647,
-        ),
-        (
-            42,
-            [
-                104, 89, 155, 1, 39, 36, 128, 92, 131, 57, 148, 18, 69, 130, 10, 91,
-            ],
-            4320194,
-        ),
-        (
-            0xdeadbeef,
-            [
-                51, 35, 162, 125, 121, 219, 227, 132, 233, 85, 32, 241, 106, 69, 242, 50,
-            ],
-            4189823,
-        ),
+        (1, [52, 74, 69, 87, 54, 16, 242, 158, 182, 44, 104, 76, 164, 43, 238, 41], 4290647),
+        (42, [104, 89, 155, 1, 39, 36, 128, 92, 131, 57, 148, 18, 69, 130, 10, 91], 4320194),
+        (0xdeadbeef, [51, 35, 162, 125, 121, 219, 227, 132, 233, 85, 32, 241, 106, 69, 242, 50], 4189823),
     ];
     for (seed, head, weighted) in cases {
         let t = Perm::seeded(seed).table256();
         assert_eq!(&t[..16], &head, "seed {seed}");
-        assert_eq!(
-            t.iter()
-                .enumerate()
-                .map(|(i, &v)| i as u64 * v as u64)
-                .sum::<u64>(),
-            weighted
-        );
-        assert!(
-            Perm::from_table(&t).is_ok(),
-            "seed {seed} gives a permutation"
-        );
+        assert_eq!(t.iter().enumerate().map(|(i, &v)| i as u64 * v as u64).sum::<u64>(), weighted);
+        assert!(Perm::from_table(&t).is_ok(), "seed {seed} gives a permutation");
     }
     assert_eq!(Perm::seeded(0), Perm::PERLIN);
     let n = Noise::seeded(42);
@@ -119,11 +80,7 @@ fn periodic_noise_repeats_with_its_period() {
             for a in 0..3 {
                 let mut c2 = c;
                 c2[a] += period[a] as i32 * 7;
-                assert_eq!(
-                    base.to_bits(),
-                    n.noise_cell(c2, f).to_bits(),
-                    "{period:?} axis {a}"
-                );
+                assert_eq!(base.to_bits(), n.noise_cell(c2, f).to_bits(), "{period:?} axis {a}");
             }
             assert_eq!(base.to_bits(), n.noise(p).to_bits());
         }
@@ -134,35 +91,16 @@ fn periodic_noise_repeats_with_its_period() {
     assert_eq!(Noise::PERLIN.periodic([4, 257, 4]).unwrap_err().period, 257);
     // Period 256 is the plain function, and a period that divides 256 agrees with it.
     let p16 = Noise::PERLIN.periodic([256, 256, 256]).unwrap();
-    assert_eq!(
-        p16.noise([-7.3f64, 400.1, 9.9]).to_bits(),
-        noise3(-7.3, 400.1, 9.9).to_bits()
-    );
+    assert_eq!(p16.noise([-7.3f64, 400.1, 9.9]).to_bits(), noise3(-7.3, 400.1, 9.9).to_bits());
 }
 
 #[test]
 fn classic_gradients_match_an_independent_transcription() {
     // From Python's math.sqrt over the SplitMix64 draws of SPEC §7.
-    assert_eq!(
-        CLASSIC_GRAD[0],
-        [
-            0.8358007777332419,
-            -0.5283998517768533,
-            -0.14909948552126967
-        ]
-    );
-    assert_eq!(
-        CLASSIC_GRAD[1],
-        [0.3889504781369327, 0.6891207882720616, 0.6114164413297569]
-    );
-    assert_eq!(
-        CLASSIC_GRAD[255],
-        [-0.2841980376100127, 0.6912103521421425, 0.6644243557472536]
-    );
-    assert_eq!(
-        CLASSIC_GRAD.iter().map(|g| g[0]).sum::<f64>(),
-        9.660954667829305
-    );
+    assert_eq!(CLASSIC_GRAD[0], [0.8358007777332419, -0.5283998517768533, -0.14909948552126967]);
+    assert_eq!(CLASSIC_GRAD[1], [0.3889504781369327, 0.6891207882720616, 0.6114164413297569]);
+    assert_eq!(CLASSIC_GRAD[255], [-0.2841980376100127, 0.6912103521421425, 0.6644243557472536]);
+    assert_eq!(CLASSIC_GRAD.iter().map(|g| g[0]).sum::<f64>(), 9.660954667829305);
     for g in CLASSIC_GRAD {
         assert!((g[0] * g[0] + g[1] * g[1] + g[2] * g[2] - 1.0).abs() < 1e-15);
     }
@@ -183,9 +121,7 @@ fn classic_noise_is_the_1985_construction() {
             let idx = |k: usize| ((c[k] as i64 + o[k] as i64).rem_euclid(256)) as usize;
             let g = CLASSIC_GRAD[P[P[P[idx(0)] as usize + idx(1)] as usize + idx(2)] as usize];
             let d = [f[0] - o[0] as f64, f[1] - o[1] as f64, f[2] - o[2] as f64];
-            let wgt: f64 = (0..3)
-                .map(|k| if o[k] == 1 { s(f[k]) } else { 1.0 - s(f[k]) })
-                .product();
+            let wgt: f64 = (0..3).map(|k| if o[k] == 1 { s(f[k]) } else { 1.0 - s(f[k]) }).product();
             expect += wgt * (g[0] * d[0] + g[1] * d[1] + g[2] * d[2]);
         }
         let got = Noise::PERLIN.classic(p);
@@ -196,24 +132,13 @@ fn classic_noise_is_the_1985_construction() {
 #[test]
 fn fractals_sum_their_octaves() {
     let n = Noise::PERLIN;
-    let f = Fractal {
-        octaves: 3,
-        lacunarity: 2.0,
-        gain: 0.5,
-        offset: 1.0,
-    };
+    let f = Fractal { octaves: 3, lacunarity: 2.0, gain: 0.5, offset: 1.0 };
     let p = [1.3, -2.7, 0.4];
     let o = |k: f64| n.noise([p[0] * k, p[1] * k, p[2] * k]);
     assert_eq!(n.fbm(p, &f), o(1.0) + 0.5 * o(2.0) + 0.25 * o(4.0));
-    assert_eq!(
-        n.turbulence(p, &f),
-        o(1.0).abs() + 0.5 * o(2.0).abs() + 0.25 * o(4.0).abs()
-    );
+    assert_eq!(n.turbulence(p, &f), o(1.0).abs() + 0.5 * o(2.0).abs() + 0.25 * o(4.0).abs());
     let r = |v: f64| (1.0 - v.abs()) * (1.0 - v.abs());
-    assert_eq!(
-        n.ridged(p, &f),
-        r(o(1.0)) + 0.5 * r(o(2.0)) + 0.25 * r(o(4.0))
-    );
+    assert_eq!(n.ridged(p, &f), r(o(1.0)) + 0.5 * r(o(2.0)) + 0.25 * r(o(4.0)));
     assert_eq!(n.fbm(p, &Fractal { octaves: 0, ..f }), 0.0);
     assert_eq!(n.fbm(p, &Fractal { octaves: 1, ..f }), o(1.0));
 }

@@ -41,8 +41,7 @@ void main() {
 
 /// Compile GLSL compute source with glslangValidator into SPIR-V words.
 fn compile(name: &str, source: &str) -> Vec<u32> {
-    let dir: PathBuf =
-        std::env::temp_dir().join(format!("inoise-vk-test-{}-{name}", std::process::id()));
+    let dir: PathBuf = std::env::temp_dir().join(format!("inoise-vk-test-{}-{name}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("create temp dir");
     let src = dir.join(format!("{name}.comp"));
     let out = dir.join(format!("{name}.spv"));
@@ -53,17 +52,10 @@ fn compile(name: &str, source: &str) -> Vec<u32> {
         .arg(&src)
         .output()
         .expect("glslangValidator not found: install glslang-tools");
-    assert!(
-        status.status.success(),
-        "glslangValidator failed: {}",
-        String::from_utf8_lossy(&status.stdout)
-    );
+    assert!(status.status.success(), "glslangValidator failed: {}", String::from_utf8_lossy(&status.stdout));
     let bytes = std::fs::read(&out).expect("read spv");
     let _ = std::fs::remove_dir_all(&dir);
-    bytes
-        .chunks_exact(4)
-        .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]))
-        .collect()
+    bytes.chunks_exact(4).map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect()
 }
 
 /// SPIR-V words of [`SHADER`], compiled on first use.
@@ -76,11 +68,7 @@ pub fn spirv() -> &'static [u32] {
 pub fn table_kernel() -> (&'static [u32], KernelLayout) {
     static WORDS: OnceLock<Vec<u32>> = OnceLock::new();
     let words = WORDS.get_or_init(|| compile("table", TABLE_SHADER));
-    let binding = |binding, readonly| BindingDesc {
-        set: 0,
-        binding,
-        readonly,
-    };
+    let binding = |binding, readonly| BindingDesc { set: 0, binding, readonly };
     let layout = KernelLayout {
         entry_point: "main".into(),
         local_size: [32, 1, 1],
@@ -97,16 +85,8 @@ pub fn layout() -> KernelLayout {
         entry_point: "main".into(),
         local_size: [64, 1, 1],
         bindings: vec![
-            BindingDesc {
-                set: 0,
-                binding: 0,
-                readonly: true,
-            },
-            BindingDesc {
-                set: 0,
-                binding: 1,
-                readonly: false,
-            },
+            BindingDesc { set: 0, binding: 0, readonly: true },
+            BindingDesc { set: 0, binding: 1, readonly: false },
         ],
         push_constant_size: 8,
         spec_constants: vec![SpecDesc { id: 0, size: 4 }],
@@ -120,10 +100,7 @@ pub fn push(count: u32, offset: u32) -> Vec<u8> {
 
 /// Options with validation on.
 pub fn options() -> ContextOptions {
-    ContextOptions {
-        validation: true,
-        ..Default::default()
-    }
+    ContextOptions { validation: true, ..Default::default() }
 }
 
 /// Open a context or fail the test with the error's advice.
@@ -137,10 +114,6 @@ pub fn assert_clean(ctx: &Context) {
     assert!(
         messages.is_empty(),
         "validation messages:\n{}",
-        messages
-            .iter()
-            .map(|m| m.to_string())
-            .collect::<Vec<_>>()
-            .join("\n")
+        messages.iter().map(|m| m.to_string()).collect::<Vec<_>>().join("\n")
     );
 }
