@@ -7,7 +7,7 @@
 //! temporary directory and compares, instead of writing.
 
 pub mod glsl_tables;
-pub mod reflect;
+pub use inoise_vk::reflect;
 mod rustgen;
 pub mod tools;
 

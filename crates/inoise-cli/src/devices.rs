@@ -25,7 +25,10 @@ pub fn run() -> Result<(), Failure> {
     for d in &devices {
         let l = &d.limits;
         println!("{d}");
-        println!("    vendor 0x{:04x} device 0x{:04x}, driver version 0x{:08x}", d.vendor_id, d.device_id, d.driver_version);
+        println!(
+            "    vendor 0x{:04x} device 0x{:04x}, driver version 0x{:08x}",
+            d.vendor_id, d.device_id, d.driver_version
+        );
         println!(
             "    maxStorageBufferRange {} MiB, maxComputeWorkGroupCount {:?}, maxComputeWorkGroupInvocations {}",
             l.max_storage_buffer_range >> 20,

@@ -1,7 +1,10 @@
 //! The `inoise` command's library: each subcommand as a module, so the conformance
 //! suite and the xtask can call the same code the binary runs.
 
+pub mod check;
+pub mod devices;
 pub mod eval;
+pub mod kernels;
 pub mod paper;
 pub mod report;
 

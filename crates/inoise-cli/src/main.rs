@@ -1,7 +1,7 @@
 //! `inoise`: evaluate Improved Noise from the command line.
 
 use clap::{Parser, Subcommand};
-use inoise_cli::eval;
+use inoise_cli::{check, devices, eval};
 use std::process::ExitCode;
 
 #[derive(Parser)]
@@ -15,12 +15,18 @@ struct Cli {
 enum Cmd {
     /// Evaluate noise at points read from stdin or a file, one `x y z` per line.
     Eval(eval::Args),
+    /// List the Vulkan devices with the properties and limits that matter here.
+    Devices,
+    /// Run every module (or one) on a device and compare with the reference, bit for bit.
+    Check(check::Args),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.cmd {
         Cmd::Eval(args) => eval::run(&args),
+        Cmd::Devices => devices::run(),
+        Cmd::Check(args) => check::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -15,6 +15,7 @@ mod dispatch;
 mod error;
 mod instance;
 mod kernel;
+pub mod reflect;
 mod stream;
 
 pub use buffer::Buffer;

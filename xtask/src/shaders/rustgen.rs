@@ -2,8 +2,8 @@
 //! gets every module's interface without a JSON parser. The SPIR-V itself is pulled in with
 //! `include_bytes!` from `spirv/` (not spelled out as numbers), which keeps the file small.
 
-use super::reflect::{Binding, PushConstants, SpecConstant};
 use super::{Manifest, ModuleEntry};
+use inoise_vk::reflect::{Binding, PushConstants, SpecConstant};
 use std::fmt::Write;
 
 /// The Rust text for `manifest`.

@@ -3,20 +3,39 @@
 //! validated the way a consumer would (naga's SPIR-V front end, all capabilities that matter,
 //! push constants included), so a module naga rejects fails the build here and not later.
 
-use anyhow::{Context, Result, anyhow, bail};
 use naga::{AddressSpace, ArraySize, Literal, Module, TypeInner};
 use serde::{Deserialize, Serialize};
+
+/// A module that naga cannot parse, validate or reflect, or that does not have the
+/// shape of a kernel interface.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct ReflectError(pub String);
+
+type Result<T> = std::result::Result<T, ReflectError>;
+
+macro_rules! bail {
+    ($($t:tt)*) => { return Err(ReflectError(format!($($t)*))) };
+}
+
+fn context<T>(o: Option<T>, what: &str) -> Result<T> {
+    o.ok_or_else(|| ReflectError(what.to_string()))
+}
 
 /// One descriptor binding.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Binding {
+    /// Descriptor set.
     pub set: u32,
+    /// Binding number.
     pub binding: u32,
     /// The block's type name (`inoise_Inputs`, ...).
     pub name: String,
     /// `storage` (the only kind the kernels use) or `uniform`.
     pub kind: String,
+    /// No store reaches it.
     pub readonly: bool,
+    /// No load reads it.
     pub writeonly: bool,
     /// Type of one element of the block's array member.
     pub element_type: String,
@@ -29,46 +48,63 @@ pub struct Binding {
 /// One member of the push-constant block.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Member {
+    /// Name.
     pub name: String,
+    /// Byte offset in the block.
     pub offset: u32,
+    /// Type (WGSL-like spelling).
     #[serde(rename = "type")]
     pub ty: String,
+    /// Size in bytes.
     pub size: u32,
 }
 
 /// The push-constant block.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PushConstants {
+    /// Name.
     pub name: String,
+    /// Size in bytes.
     pub size: u32,
+    /// Members in offset order.
     pub members: Vec<Member>,
 }
 
 /// One specialization constant.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SpecConstant {
+    /// `SpecId`.
     pub id: u16,
+    /// Name.
     pub name: String,
+    /// Type (WGSL-like spelling).
     #[serde(rename = "type")]
     pub ty: String,
+    /// Default value, `null` where it is not a literal.
     pub default: serde_json::Value,
 }
 
 /// What the manifest records about a module's interface.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Interface {
+    /// Entry point name.
     pub entry_point: String,
+    /// Shader stage (`compute`).
     pub stage: String,
+    /// Workgroup size.
     pub local_size: [u32; 3],
+    /// Descriptor bindings, by set and binding.
     pub bindings: Vec<Binding>,
+    /// The push-constant block, if any.
     pub push_constants: Option<PushConstants>,
+    /// Specialization constants, by id.
     pub specialization_constants: Vec<SpecConstant>,
 }
 
 /// Parses SPIR-V with naga's front end.
 pub fn parse(spv: &[u8]) -> Result<Module> {
     let options = naga::front::spv::Options { adjust_coordinate_space: false, ..Default::default() };
-    naga::front::spv::parse_u8_slice(spv, &options).map_err(|e| anyhow!("naga SPIR-V front end: {e}"))
+    naga::front::spv::parse_u8_slice(spv, &options).map_err(|e| ReflectError(format!("naga SPIR-V front end: {e}")))
 }
 
 /// Validates a module with push constants allowed.
@@ -76,7 +112,7 @@ pub fn validate(module: &Module) -> Result<naga::valid::ModuleInfo> {
     use naga::valid::{Capabilities, ValidationFlags, Validator};
     Validator::new(ValidationFlags::all(), Capabilities::IMMEDIATES)
         .validate(module)
-        .map_err(|e| anyhow::Error::new(e.into_inner()).context("naga validation"))
+        .map_err(|e| ReflectError(format!("naga validation: {}", error_chain(&e.into_inner()))))
 }
 
 /// Parses, validates and reflects a module.
@@ -96,7 +132,7 @@ pub fn interface(module: &Module) -> Result<Interface> {
     for (_, var) in module.global_variables.iter() {
         match var.space {
             AddressSpace::Storage { access } => {
-                let rb = var.binding.as_ref().context("storage buffer without a binding")?;
+                let rb = context(var.binding.as_ref(), "storage buffer without a binding")?;
                 let (element_type, stride, length) = block_array(module, var.ty)?;
                 bindings.push(Binding {
                     set: rb.group,
@@ -132,7 +168,7 @@ pub fn interface(module: &Module) -> Result<Interface> {
     bindings.sort_by_key(|b| (b.set, b.binding));
     let mut specialization_constants = Vec::new();
     for (_, o) in module.overrides.iter() {
-        let id = o.id.context("specialization constant without an id")?;
+        let id = context(o.id, "specialization constant without an id")?;
         let default = match o.init.map(|h| &module.global_expressions[h]) {
             Some(naga::Expression::Literal(l)) => literal_json(l),
             _ => serde_json::Value::Null,
@@ -209,4 +245,15 @@ fn scalar_name(s: naga::Scalar) -> String {
         _ => "?",
     };
     format!("{kind}{}", s.width as u32 * 8)
+}
+
+fn error_chain(e: &dyn std::error::Error) -> String {
+    let mut s = e.to_string();
+    let mut src = e.source();
+    while let Some(inner) = src {
+        s.push_str(": ");
+        s.push_str(&inner.to_string());
+        src = inner.source();
+    }
+    s
 }

@@ -1,0 +1,246 @@
+//! `inoise check`: run every module on a Vulkan device over the golden and adversarial
+//! corpora and compare each output, bit for bit, with the Rust f32 mirror (and, for the
+//! record, with the f64 reference).
+
+use crate::Failure;
+use crate::devices::parse_selector;
+use crate::kernels::{self, Function, Grid, Target};
+use crate::report::{self, Row, Tally};
+use anyhow::{Context as _, anyhow};
+use indicatif::{ProgressBar, ProgressStyle};
+use inoise::corpus::{cell_corpus, corpora};
+use inoise_vk::{Buffer, Context, ContextOptions, DeviceSelector, ElementwiseJob, Kernel};
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Device: an index from `inoise devices`, a name substring, or `default`.
+    #[arg(long, value_parser = parse_selector, default_value = "default")]
+    pub device: DeviceSelector,
+    /// One module: a manifest name (`noise_hash`, ...) or a `.spv` file implementing the
+    /// point-kernel interface of docs/SPEC.md §12.
+    #[arg(long, value_name = "NAME|FILE.spv")]
+    pub module: Option<String>,
+    /// Points in each generated corpus (there are 7, plus the cell corpus).
+    #[arg(long, default_value_t = 20_000, value_parser = clap::value_parser!(u64).range(1..=10_000_000))]
+    pub points: u64,
+    /// Seed of the generated corpora.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Also write the results as JSON.
+    #[arg(long, value_name = "FILE")]
+    pub json: Option<PathBuf>,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+    /// Run without the Khronos validation layer (faster; messages cannot be checked).
+    #[arg(long)]
+    pub no_validation: bool,
+}
+
+/// The point sets every module is checked on.
+pub struct Corpora {
+    points: Vec<([f32; 3], &'static str)>,
+    cells: Vec<([i32; 3], [f32; 3])>,
+}
+
+/// Published and hand-picked points, always first.
+const GOLDEN: [[f32; 3]; 6] = [
+    [3.14, 42.0, 7.0],
+    [0.5, 0.5, 0.5],
+    [-0.5, -0.5, -0.5],
+    [255.5, 256.5, -256.5],
+    [1e-3, 0.999, 12.25],
+    [0.0, 0.0, 0.0],
+];
+
+impl Corpora {
+    /// The golden points, the adversarial corpora and the cell corpus.
+    pub fn new(seed: u64, n: usize) -> Corpora {
+        let mut points: Vec<([f32; 3], &'static str)> = GOLDEN.iter().map(|&p| (p, "golden")).collect();
+        for c in corpora(seed, n) {
+            points.extend(c.points.into_iter().map(|p| (p, c.name)));
+        }
+        // The cell kernels see the cell corpus (|cell| up to 2^31) and every vec3 point split.
+        let mut cells = cell_corpus(seed, n).points;
+        cells.extend(points.iter().map(|(p, _)| {
+            let c = p.map(|v| v.floor());
+            ([c[0] as i32, c[1] as i32, c[2] as i32], [p[0] - c[0], p[1] - c[1], p[2] - c[2]])
+        }));
+        Corpora { points, cells }
+    }
+
+    fn len(&self, f: Function) -> u64 {
+        match f {
+            Function::FbmGrid => (GRID.width * GRID.height * 3) as u64,
+            f if f.cells() => self.cells.len() as u64,
+            _ => self.points.len() as u64,
+        }
+    }
+}
+
+/// The image `fbm_grid` is checked on (one chunk; three modes).
+const GRID: Grid = Grid { width: 192, height: 160, z: 0.37, origin: [-3.7, 5.1], scale: [0.0371, 0.0413] };
+
+fn as_bytes(words: &[u32]) -> Vec<u8> {
+    words.iter().flat_map(|w| w.to_le_bytes()).collect()
+}
+
+fn f32s(bytes: &[u8]) -> Vec<f32> {
+    bytes.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect()
+}
+
+/// Runs one module over the corpora and compares it with the reference.
+pub fn check_target(ctx: &Context, t: &Target, c: &Corpora, progress: &dyn Fn(u64)) -> anyhow::Result<Row> {
+    let noise = t.noise();
+    let mut tally = Tally::default();
+    let mut time = Duration::ZERO;
+    let mut gpu_time = true;
+    let tables = t.table_words().map(|w| Buffer::from_bytes(ctx, &as_bytes(&w))).transpose()?;
+    let constants: Vec<&Buffer> = tables.iter().collect();
+    let mut account = |stats: inoise_vk::RunStats| match stats.gpu_ns_total {
+        Some(ns) => time += Duration::from_nanos(ns as u64),
+        None => {
+            gpu_time = false;
+            time += stats.wall;
+        }
+    };
+    let outs = t.function.outputs();
+
+    if t.function == Function::FbmGrid {
+        let n = GRID.width * GRID.height;
+        for (mode, fractal) in kernels::grid_fractals() {
+            let kernel = Kernel::new(ctx, &t.words, &t.layout, &kernels::grid_spec(mode, &fractal))?;
+            let mut out = vec![0u8; n as usize * 4];
+            let push = GRID.push();
+            let stats = ctx.run_elementwise(
+                &kernel,
+                ElementwiseJob {
+                    n: n as u64,
+                    inputs: &[],
+                    outputs: &mut [(&mut out, 4)],
+                    constants: &constants,
+                    push: &|_| push.clone(),
+                    progress: None,
+                },
+            )?;
+            anyhow::ensure!(stats.chunks == 1, "fbm_grid must run in one chunk (the pixel index restarts per chunk)");
+            account(stats);
+            for (i, got) in f32s(&out).into_iter().enumerate() {
+                let p = GRID.point(i as u32);
+                let (want, reference) = kernels::reference_grid(&noise, mode, &fractal, p);
+                let input = || format!("mode {mode} pixel {i} {p:?}");
+                tally.add(i as u64, 0, input, got, want, reference);
+            }
+            progress(n as u64);
+        }
+    } else {
+        let kernel = Kernel::new(ctx, &t.words, &t.layout, &[])?;
+        let n = c.len(t.function);
+        let input: Vec<u8> = if t.function.cells() {
+            c.cells
+                .iter()
+                .flat_map(|(cell, f)| {
+                    let mut b = Vec::with_capacity(32);
+                    for v in [cell[0], cell[1], cell[2], 0] {
+                        b.extend_from_slice(&v.to_le_bytes());
+                    }
+                    for v in [f[0], f[1], f[2], 0.0] {
+                        b.extend_from_slice(&v.to_le_bytes());
+                    }
+                    b
+                })
+                .collect()
+        } else {
+            c.points.iter().flat_map(|(p, _)| [p[0], p[1], p[2], 0.0].into_iter().flat_map(f32::to_le_bytes)).collect()
+        };
+        let mut out = vec![0u8; n as usize * 4 * outs];
+        let stride = t.function.input_stride();
+        let report = |done: u64, _total: u64| progress(done);
+        let last = std::cell::Cell::new(0u64);
+        let step = |done: u64, total: u64| {
+            report(done - last.get(), total);
+            last.set(done);
+        };
+        let stats = ctx.run_elementwise(
+            &kernel,
+            ElementwiseJob {
+                n,
+                inputs: &[(&input, stride)],
+                outputs: &mut [(&mut out, 4 * outs as u32)],
+                constants: &constants,
+                push: &|count| t.push(count),
+                progress: Some(&step),
+            },
+        )?;
+        account(stats);
+        let got = f32s(&out);
+        for i in 0..n as usize {
+            let (want, reference, input): ([f32; 4], [f64; 4], Box<dyn Fn() -> String>) = if t.function.cells() {
+                let (cell, frac) = c.cells[i];
+                let (w, r) = kernels::reference_cell(&noise, t.function, cell, frac);
+                (w, r, Box::new(move || format!("cell {cell:?} + frac {frac:?}")))
+            } else {
+                let (p, set) = c.points[i];
+                let (w, r) = kernels::reference(&noise, t.function, p);
+                (w, r, Box::new(move || format!("{p:?} ({set})")))
+            };
+            for k in 0..outs {
+                tally.add(i as u64, k, &input, got[i * outs + k], want[k], reference[k]);
+            }
+        }
+    }
+    let validation_messages = ctx.take_messages();
+    for m in &validation_messages {
+        eprintln!("validation ({}): {m}", t.name);
+    }
+    let points = c.len(t.function);
+    Ok(Row { module: t.name.clone(), points, tally, time, gpu_time, validation_messages: validation_messages.len() })
+}
+
+/// The modules to check: all of the manifest, or the one named.
+pub fn targets(module: Option<&str>) -> anyhow::Result<Vec<Target>> {
+    match module {
+        None => inoise_shaders::MODULES.iter().map(|m| Target::shipped(m)).collect(),
+        Some(m) if m.ends_with(".spv") || Path::new(m).is_file() => Ok(vec![Target::user_file(Path::new(m))?]),
+        Some(name) => {
+            let m = inoise_shaders::module(name).ok_or_else(|| {
+                let names: Vec<&str> = inoise_shaders::MODULES.iter().map(|m| m.name).collect();
+                anyhow!("no module {name:?} in the manifest; modules: {}", names.join(", "))
+            })?;
+            Ok(vec![Target::shipped(m)?])
+        }
+    }
+}
+
+pub fn run(args: &Args) -> Result<(), Failure> {
+    let targets = targets(args.module.as_deref()).map_err(Failure::input)?;
+    let options = ContextOptions { validation: !args.no_validation, device: args.device.clone(), ..Default::default() };
+    let ctx = Context::new(&options).map_err(|e| Failure::from(anyhow::Error::new(e)))?;
+    let info = ctx.device_info();
+    println!("device: {info}");
+    let corpora = Corpora::new(args.seed, args.points as usize);
+    let total: u64 = targets.iter().map(|t| corpora.len(t.function)).sum();
+    let bar = if args.quiet { ProgressBar::hidden() } else { ProgressBar::new(total) };
+    bar.set_style(
+        ProgressStyle::with_template("{msg:>18} [{bar:30}] {pos}/{len} points ({eta})")
+            .expect("static template")
+            .progress_chars("=> "),
+    );
+    let mut rows = Vec::new();
+    for t in &targets {
+        bar.set_message(t.name.clone());
+        let row = check_target(&ctx, t, &corpora, &|n| bar.inc(n)).with_context(|| format!("module {}", t.name))?;
+        rows.push(row);
+    }
+    bar.finish_and_clear();
+    let mut out = std::io::stdout().lock();
+    report::print_table(&rows, &mut out)?;
+    if let Some(path) = &args.json {
+        let json = report::to_json(info, &rows);
+        std::fs::write(path, serde_json::to_string_pretty(&json).map_err(anyhow::Error::from)?)
+            .with_context(|| format!("cannot write {}", path.display()))?;
+    }
+    if rows.iter().all(Row::passed) { Ok(()) } else { Err(Failure { code: 1, error: anyhow!("not conformant") }) }
+}
