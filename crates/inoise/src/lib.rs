@@ -14,6 +14,7 @@
 #![cfg_attr(not(feature = "std"), no_std)]
 #![warn(missing_docs)]
 
+pub mod batch;
 #[cfg(feature = "std")]
 pub mod corpus;
 mod fractal;
@@ -24,6 +25,7 @@ pub mod prng;
 mod real;
 pub mod tables;
 
+pub use batch::{BatchError, noise3_batch_f32, noise3_batch_soa_f32};
 pub use fractal::Fractal;
 pub use noise::{Basis, Fade, Noise, PeriodError, grad};
 pub use perm::{GPU_WORDS, NotAPermutation, Perm};

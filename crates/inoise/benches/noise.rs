@@ -1,0 +1,120 @@
+//! CPU throughput, one thread unless the name says `par`: every benchmark evaluates the
+//! same `N` points (uniform in `[-256, 256)^3`, f32, widened exactly for the f64 ones)
+//! into an output slice. Criterion reports elements/s = samples/s.
+//!
+//! `cargo bench -p inoise` (add `--features rayon` for the parallel batch);
+//! `INOISE_BENCH_N=1048576 cargo bench -p inoise` for a smaller set.
+
+use std::hint::black_box;
+use std::time::Duration;
+
+use criterion::{BenchmarkGroup, Criterion, SamplingMode, Throughput, measurement::WallTime};
+use fastnoise_lite::{FastNoiseLite, NoiseType};
+use inoise::prng::SplitMix64;
+use inoise::{Noise, noise3_batch_f32, noise3_batch_soa_f32};
+use noise::NoiseFn;
+
+fn points(n: usize) -> Vec<[f32; 3]> {
+    let mut r = SplitMix64::new(2002);
+    (0..n)
+        .map(|_| [0; 3].map(|_: i32| (r.next_f64() as f32 * 2.0 - 1.0) * 256.0))
+        .collect()
+}
+
+fn scalar<T: Copy, R>(
+    g: &mut BenchmarkGroup<WallTime>,
+    name: &str,
+    pts: &[[T; 3]],
+    f: impl Fn([T; 3]) -> R,
+) where
+    R: Default + Clone,
+{
+    let mut out = vec![R::default(); pts.len()];
+    g.bench_function(name, |b| {
+        b.iter(|| {
+            for (o, p) in out.iter_mut().zip(pts) {
+                *o = f(black_box(*p));
+            }
+            black_box(&out);
+        })
+    });
+}
+
+fn bench(c: &mut Criterion) {
+    let n = std::env::var("INOISE_BENCH_N")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(4_194_304usize);
+    let p32 = points(n);
+    let p64: Vec<[f64; 3]> = p32.iter().map(|p| p.map(f64::from)).collect();
+    let (xs, ys, zs): (Vec<f32>, Vec<f32>, Vec<f32>) = (
+        p32.iter().map(|p| p[0]).collect(),
+        p32.iter().map(|p| p[1]).collect(),
+        p32.iter().map(|p| p[2]).collect(),
+    );
+
+    let mut g = c.benchmark_group("noise3");
+    g.throughput(Throughput::Elements(n as u64))
+        .sample_size(10)
+        .sampling_mode(SamplingMode::Flat)
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(3));
+
+    let perlin = Noise::PERLIN;
+    scalar(&mut g, "inoise_f64", &p64, |p| {
+        inoise::noise3(p[0], p[1], p[2])
+    });
+    scalar(&mut g, "inoise_f32", &p32, |p| {
+        inoise::noise3_f32(p[0], p[1], p[2])
+    });
+    scalar(&mut g, "inoise_gp_f64", &p64, |p| {
+        inoise::noise3_gp(p[0], p[1], p[2])
+    });
+    scalar(&mut g, "inoise_gp_f32", &p32, |p| {
+        inoise::noise3_gp_f32(p[0], p[1], p[2])
+    });
+    scalar(&mut g, "inoise_classic_f64", &p64, |p| {
+        inoise::classic3(p[0], p[1], p[2])
+    });
+    scalar(&mut g, "inoise_classic_f32", &p32, |p| {
+        inoise::classic3_f32(p[0], p[1], p[2])
+    });
+
+    let mut out = vec![0.0f32; n];
+    g.bench_function("inoise_batch_f32", |b| {
+        b.iter(|| {
+            noise3_batch_f32(&perlin, black_box(&p32), &mut out).unwrap();
+            black_box(&out);
+        })
+    });
+    g.bench_function("inoise_batch_soa_f32", |b| {
+        b.iter(|| {
+            noise3_batch_soa_f32(&perlin, black_box(&xs), &ys, &zs, &mut out).unwrap();
+            black_box(&out);
+        })
+    });
+    #[cfg(feature = "rayon")]
+    g.bench_function("inoise_batch_f32_par", |b| {
+        b.iter(|| {
+            inoise::batch::noise3_batch_f32_par(&perlin, black_box(&p32), &mut out).unwrap();
+            black_box(&out);
+        })
+    });
+
+    let np = noise::Perlin::new(0);
+    scalar(&mut g, "noise_0.9_perlin_f64", &p64, |p| np.get(p));
+
+    let mut fnl = FastNoiseLite::new();
+    fnl.set_noise_type(Some(NoiseType::Perlin));
+    fnl.set_frequency(Some(1.0));
+    scalar(&mut g, "fastnoise_lite_perlin_f32", &p32, |p| {
+        fnl.get_noise_3d(p[0], p[1], p[2])
+    });
+    g.finish();
+}
+
+fn main() {
+    let mut c = Criterion::default().configure_from_args();
+    bench(&mut c);
+    c.final_summary();
+}

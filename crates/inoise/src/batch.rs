@@ -1,0 +1,392 @@
+//! Batch evaluation of Improved Noise in the f32 profile: many points into a slice,
+//! bit-identical to [`Noise::noise`]`::<f32>` (and so to [`crate::noise3_f32`]).
+//!
+//! The points are processed in chunks of [`LANES`] (8) with every step written lane-wise
+//! over `[_; 8]` arrays (cells, fractions, fades, the fourteen table lookups, gradients,
+//! lerps), so the compiler turns each step into 8-lane vector code. It is the same
+//! sequence of IEEE-754 operations as the scalar walk, in the same order, never fused
+//! (Rust does not contract `a * b + c`, and nothing here asks for `mul_add`), so every
+//! lane gives the scalar's bits, signed zeros and NaNs included.
+//!
+//! With the `std` feature (the default) on x86/x86-64, a copy of the kernel compiled
+//! for AVX2 is chosen at run time when the processor has it; otherwise the portable
+//! copy runs (SSE2 on baseline x86-64). FMA is never enabled.
+//!
+//! Cells are computed exactly as [`Noise::noise`] does for every input: the vector path
+//! handles lanes with `|x| < 2^31` (an exact floor, then `as i32`), and a chunk with any
+//! lane outside that range (huge, infinite, NaN) evaluates those lanes with the scalar
+//! function.
+//!
+//! ```
+//! use inoise::{Noise, noise3_batch_f32, noise3_f32};
+//! let points = [[3.14f32, 42.0, 7.0], [0.5, 0.5, 0.5], [-1.25, 7.5, 1e9]];
+//! let mut out = [0.0f32; 3];
+//! noise3_batch_f32(&Noise::PERLIN, &points, &mut out).unwrap();
+//! for (p, v) in points.iter().zip(out) {
+//!     assert_eq!(v.to_bits(), noise3_f32(p[0], p[1], p[2]).to_bits());
+//! }
+//! assert!(noise3_batch_f32(&Noise::PERLIN, &points, &mut [0.0; 2]).is_err());
+//! ```
+
+use crate::noise::{Fade, Noise};
+
+/// Points per vector chunk.
+pub const LANES: usize = 8;
+
+/// Points per task of [`noise3_batch_f32_par`].
+#[cfg(feature = "rayon")]
+pub const PAR_CHUNK: usize = 16 * 1024;
+
+/// The inputs and the output of a batch call have different lengths; nothing was written.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct BatchError {
+    /// Length of the (first mismatching) input slice.
+    pub input: usize,
+    /// Length of the output slice.
+    pub output: usize,
+}
+
+impl core::fmt::Display for BatchError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(
+            f,
+            "batch length mismatch: {} input points, {} output slots",
+            self.input, self.output
+        )
+    }
+}
+
+impl core::error::Error for BatchError {}
+
+/// Improved Noise in the f32 profile at each of `points`, written to `out`
+/// (`out[i]` gets the bits of `noise.noise(points[i])`).
+///
+/// Returns [`BatchError`] without writing anything if the lengths differ.
+pub fn noise3_batch_f32(
+    noise: &Noise,
+    points: &[[f32; 3]],
+    out: &mut [f32],
+) -> Result<(), BatchError> {
+    if points.len() != out.len() {
+        return Err(BatchError {
+            input: points.len(),
+            output: out.len(),
+        });
+    }
+    let k = Kernel::new(noise);
+    dispatch(&k, Input::Aos(points), out);
+    Ok(())
+}
+
+/// [`noise3_batch_f32`] with the coordinates in separate slices (structure of arrays):
+/// `out[i]` gets the bits of `noise.noise([xs[i], ys[i], zs[i]])`.
+///
+/// Returns [`BatchError`] without writing anything unless all four lengths are equal.
+pub fn noise3_batch_soa_f32(
+    noise: &Noise,
+    xs: &[f32],
+    ys: &[f32],
+    zs: &[f32],
+    out: &mut [f32],
+) -> Result<(), BatchError> {
+    for len in [xs.len(), ys.len(), zs.len()] {
+        if len != out.len() {
+            return Err(BatchError {
+                input: len,
+                output: out.len(),
+            });
+        }
+    }
+    let k = Kernel::new(noise);
+    dispatch(&k, Input::Soa(xs, ys, zs), out);
+    Ok(())
+}
+
+/// [`noise3_batch_f32`] on rayon's thread pool, [`PAR_CHUNK`] points per task. Same bits.
+#[cfg(feature = "rayon")]
+pub fn noise3_batch_f32_par(
+    noise: &Noise,
+    points: &[[f32; 3]],
+    out: &mut [f32],
+) -> Result<(), BatchError> {
+    use rayon::prelude::*;
+    if points.len() != out.len() {
+        return Err(BatchError {
+            input: points.len(),
+            output: out.len(),
+        });
+    }
+    let k = Kernel::new(noise);
+    out.par_chunks_mut(PAR_CHUNK)
+        .zip(points.par_chunks(PAR_CHUNK))
+        .for_each(|(o, p)| dispatch(&k, Input::Aos(p), o));
+    Ok(())
+}
+
+/// [`noise3_batch_soa_f32`] on rayon's thread pool, [`PAR_CHUNK`] points per task. Same bits.
+#[cfg(feature = "rayon")]
+pub fn noise3_batch_soa_f32_par(
+    noise: &Noise,
+    xs: &[f32],
+    ys: &[f32],
+    zs: &[f32],
+    out: &mut [f32],
+) -> Result<(), BatchError> {
+    use rayon::prelude::*;
+    for len in [xs.len(), ys.len(), zs.len()] {
+        if len != out.len() {
+            return Err(BatchError {
+                input: len,
+                output: out.len(),
+            });
+        }
+    }
+    let k = Kernel::new(noise);
+    out.par_chunks_mut(PAR_CHUNK)
+        .enumerate()
+        .for_each(|(i, o)| {
+            let r = i * PAR_CHUNK..i * PAR_CHUNK + o.len();
+            dispatch(&k, Input::Soa(&xs[r.clone()], &ys[r.clone()], &zs[r]), o)
+        });
+    Ok(())
+}
+
+#[derive(Clone, Copy)]
+enum Input<'a> {
+    Aos(&'a [[f32; 3]]),
+    Soa(&'a [f32], &'a [f32], &'a [f32]),
+}
+
+/// What a chunk needs: the permutation widened to `u32` (so lookups can be 32-bit
+/// gathers) and the period per axis.
+struct Kernel<'a> {
+    noise: &'a Noise,
+    p: [u32; 512],
+    period: [u32; 3],
+    /// Every period is a power of two (256 included): wrap by masking.
+    pow2: bool,
+}
+
+impl<'a> Kernel<'a> {
+    fn new(noise: &'a Noise) -> Self {
+        let mut p = [0u32; 512];
+        for (d, &s) in p.iter_mut().zip(noise.perm().table()) {
+            *d = s as u32;
+        }
+        let period = noise.period();
+        Kernel {
+            noise,
+            p,
+            period,
+            pow2: period.iter().all(|p| p.is_power_of_two()),
+        }
+    }
+}
+
+type F8 = [f32; LANES];
+type U8 = [u32; LANES];
+
+fn dispatch(k: &Kernel, input: Input, out: &mut [f32]) {
+    #[cfg(all(feature = "std", any(target_arch = "x86_64", target_arch = "x86")))]
+    if std::is_x86_feature_detected!("avx2") {
+        // SAFETY: the processor has AVX2, checked just above.
+        unsafe { run_avx2(k, input, out) };
+        return;
+    }
+    run(k, input, out);
+}
+
+#[cfg(all(feature = "std", any(target_arch = "x86_64", target_arch = "x86")))]
+#[target_feature(enable = "avx2")]
+fn run_avx2(k: &Kernel, input: Input, out: &mut [f32]) {
+    run(k, input, out)
+}
+
+#[inline(always)]
+fn run(k: &Kernel, input: Input, out: &mut [f32]) {
+    if k.pow2 {
+        run_as::<true>(k, input, out)
+    } else {
+        run_as::<false>(k, input, out)
+    }
+}
+
+#[inline(always)]
+fn run_as<const POW2: bool>(k: &Kernel, input: Input, out: &mut [f32]) {
+    let n = out.len();
+    let full = n - n % LANES;
+    match input {
+        Input::Aos(points) => {
+            for (o, p) in out[..full]
+                .chunks_exact_mut(LANES)
+                .zip(points[..full].chunks_exact(LANES))
+            {
+                let (x, y, z) = split(p);
+                let o: &mut F8 = o.try_into().unwrap();
+                *o = chunk::<POW2>(k, &x, &y, &z);
+            }
+        }
+        Input::Soa(xs, ys, zs) => {
+            for (i, o) in out[..full].chunks_exact_mut(LANES).enumerate() {
+                let r = i * LANES..(i + 1) * LANES;
+                let x: &F8 = xs[r.clone()].try_into().unwrap();
+                let y: &F8 = ys[r.clone()].try_into().unwrap();
+                let z: &F8 = zs[r].try_into().unwrap();
+                let o: &mut F8 = o.try_into().unwrap();
+                *o = chunk::<POW2>(k, x, y, z);
+            }
+        }
+    }
+    if full < n {
+        // The tail: pad with zeros, evaluate one chunk, keep the real lanes.
+        let (mut x, mut y, mut z) = ([0.0f32; LANES], [0.0f32; LANES], [0.0f32; LANES]);
+        for l in 0..n - full {
+            let p = match input {
+                Input::Aos(points) => points[full + l],
+                Input::Soa(xs, ys, zs) => [xs[full + l], ys[full + l], zs[full + l]],
+            };
+            (x[l], y[l], z[l]) = (p[0], p[1], p[2]);
+        }
+        let v = chunk::<POW2>(k, &x, &y, &z);
+        out[full..].copy_from_slice(&v[..n - full]);
+    }
+}
+
+#[inline(always)]
+fn split(p: &[[f32; 3]]) -> (F8, F8, F8) {
+    let (mut x, mut y, mut z) = ([0.0f32; LANES], [0.0f32; LANES], [0.0f32; LANES]);
+    for l in 0..LANES {
+        (x[l], y[l], z[l]) = (p[l][0], p[l][1], p[l][2]);
+    }
+    (x, y, z)
+}
+
+/// One axis of 8 lanes: both wrapped cells, the fraction, and whether the lane is in
+/// the vector path's range (`|x| < 2^31`; false for NaN and infinities).
+struct Axis8 {
+    c0: U8,
+    c1: U8,
+    f: F8,
+    ok: [bool; LANES],
+}
+
+/// `floor` and the cell exactly as [`crate::real::floor_mod`] and `Axis::of` give them
+/// for `|x| < 2^31`; other lanes get in-range garbage and `ok = false`.
+#[inline(always)]
+fn axis8<const POW2: bool>(x: &F8, period: u32) -> Axis8 {
+    let mut a = Axis8 {
+        c0: [0; LANES],
+        c1: [0; LANES],
+        f: [0.0; LANES],
+        ok: [false; LANES],
+    };
+    for l in 0..LANES {
+        let v = x[l];
+        let ok = v.abs() < 2_147_483_648.0;
+        let vc = if ok { v } else { 0.0 };
+        // SAFETY: `vc` is finite with |vc| < 2^31, so its truncation fits an i32.
+        let t = unsafe { vc.to_int_unchecked::<i32>() };
+        // Truncation rounds negative non-integers up: step down one (exact: |t| < 2^31
+        // and, for |v| >= 2^23, v is an integer so `t as f32 == v`).
+        let fi = t - ((t as f32) > vc) as i32;
+        // floor(±0) = ±0 keeps the sign of zero (so the fraction is +0, as the scalar).
+        let fl = if vc != 0.0 { fi as f32 } else { v };
+        a.f[l] = v - fl;
+        a.ok[l] = ok;
+        let (c0, c1) = if POW2 {
+            let m = period - 1;
+            let c0 = fi as u32 & m;
+            (c0, (c0 + 1) & m)
+        } else {
+            let c0 = fi.rem_euclid(period as i32) as u32;
+            (c0, if c0 + 1 == period { 0 } else { c0 + 1 })
+        };
+        a.c0[l] = c0;
+        a.c1[l] = c1;
+    }
+    a
+}
+
+/// The reference `grad` on a 32-bit hash: the same selections and sign flips.
+#[inline(always)]
+fn grad(hash: u32, x: f32, y: f32, z: f32) -> f32 {
+    let h = hash & 15;
+    let u = if h < 8 { x } else { y };
+    let v = if h < 4 {
+        y
+    } else if h == 12 || h == 14 {
+        x
+    } else {
+        z
+    };
+    (if h & 1 == 0 { u } else { -u }) + (if h & 2 == 0 { v } else { -v })
+}
+
+#[inline(always)]
+fn lerp(t: f32, a: f32, b: f32) -> f32 {
+    a + t * (b - a)
+}
+
+#[inline(always)]
+fn gather(p: &[u32; 512], base: &U8, add: &U8) -> U8 {
+    let mut r = [0u32; LANES];
+    for l in 0..LANES {
+        r[l] = p[((base[l] + add[l]) & 511) as usize];
+    }
+    r
+}
+
+/// Eight points: the lattice walk of `crate::lattice::walk` with the Improved Noise
+/// corner and weight, lane by lane.
+#[inline(always)]
+fn chunk<const POW2: bool>(k: &Kernel, x: &F8, y: &F8, z: &F8) -> F8 {
+    let ax = axis8::<POW2>(x, k.period[0]);
+    let ay = axis8::<POW2>(y, k.period[1]);
+    let az = axis8::<POW2>(z, k.period[2]);
+    let p = &k.p;
+    let zero = [0u32; LANES];
+    let pa = gather(p, &ax.c0, &zero);
+    let pb = gather(p, &ax.c1, &zero);
+    let a0 = gather(p, &pa, &ay.c0);
+    let a1 = gather(p, &pa, &ay.c1);
+    let b0 = gather(p, &pb, &ay.c0);
+    let b1 = gather(p, &pb, &ay.c1);
+    let h000 = gather(p, &a0, &az.c0);
+    let h100 = gather(p, &b0, &az.c0);
+    let h010 = gather(p, &a1, &az.c0);
+    let h110 = gather(p, &b1, &az.c0);
+    let h001 = gather(p, &a0, &az.c1);
+    let h101 = gather(p, &b0, &az.c1);
+    let h011 = gather(p, &a1, &az.c1);
+    let h111 = gather(p, &b1, &az.c1);
+    let mut out = [0.0f32; LANES];
+    for l in 0..LANES {
+        let (x0, y0, z0) = (ax.f[l], ay.f[l], az.f[l]);
+        let (x1, y1, z1) = (x0 - 1.0, y0 - 1.0, z0 - 1.0);
+        let u = Fade::Quintic.value(x0);
+        let v = Fade::Quintic.value(y0);
+        let w = Fade::Quintic.value(z0);
+        out[l] = lerp(
+            w,
+            lerp(
+                v,
+                lerp(u, grad(h000[l], x0, y0, z0), grad(h100[l], x1, y0, z0)),
+                lerp(u, grad(h010[l], x0, y1, z0), grad(h110[l], x1, y1, z0)),
+            ),
+            lerp(
+                v,
+                lerp(u, grad(h001[l], x0, y0, z1), grad(h101[l], x1, y0, z1)),
+                lerp(u, grad(h011[l], x0, y1, z1), grad(h111[l], x1, y1, z1)),
+            ),
+        );
+    }
+    let ok = (0..LANES).all(|l| ax.ok[l] & ay.ok[l] & az.ok[l]);
+    if !ok {
+        for l in 0..LANES {
+            if !(ax.ok[l] & ay.ok[l] & az.ok[l]) {
+                out[l] = k.noise.noise([x[l], y[l], z[l]]);
+            }
+        }
+    }
+    out
+}

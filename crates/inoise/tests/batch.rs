@@ -1,0 +1,228 @@
+//! The batch API against the scalar f32 profile: the same bits at every point.
+
+use inoise::corpus::{corpora, next_down, next_up};
+use inoise::prng::SplitMix64;
+use inoise::{BatchError, Noise, noise3_batch_f32, noise3_batch_soa_f32, noise3_f32};
+
+/// Equal bits, or both NaN.
+fn same(a: f32, b: f32) -> bool {
+    a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan())
+}
+
+/// Both entry points (AoS and SoA) at `points` equal `noise.noise` bit for bit.
+fn check(noise: &Noise, points: &[[f32; 3]], what: &str) {
+    let mut out = vec![f32::from_bits(0x7fc0_dead); points.len()];
+    noise3_batch_f32(noise, points, &mut out).unwrap();
+    let (xs, ys, zs): (Vec<f32>, Vec<f32>, Vec<f32>) = (
+        points.iter().map(|p| p[0]).collect(),
+        points.iter().map(|p| p[1]).collect(),
+        points.iter().map(|p| p[2]).collect(),
+    );
+    let mut soa = vec![f32::from_bits(0x7fc0_dead); points.len()];
+    noise3_batch_soa_f32(noise, &xs, &ys, &zs, &mut soa).unwrap();
+    for (i, p) in points.iter().enumerate() {
+        let s = noise.noise(*p);
+        assert!(
+            same(out[i], s),
+            "{what} #{i} {p:?}: batch {:e} vs scalar {s:e}",
+            out[i]
+        );
+        assert!(
+            same(soa[i], s),
+            "{what} #{i} {p:?}: soa {:e} vs scalar {s:e}",
+            soa[i]
+        );
+    }
+    #[cfg(feature = "rayon")]
+    {
+        let mut par = vec![0.0f32; points.len()];
+        inoise::batch::noise3_batch_f32_par(noise, points, &mut par).unwrap();
+        let mut par_soa = vec![0.0f32; points.len()];
+        inoise::batch::noise3_batch_soa_f32_par(noise, &xs, &ys, &zs, &mut par_soa).unwrap();
+        for (i, p) in points.iter().enumerate() {
+            assert!(same(par[i], out[i]), "{what} #{i} {p:?}: par");
+            assert!(same(par_soa[i], out[i]), "{what} #{i} {p:?}: par soa");
+        }
+    }
+}
+
+fn uniform(r: &mut SplitMix64, n: usize) -> Vec<[f32; 3]> {
+    (0..n)
+        .map(|i| {
+            let s = [1.0f32, 16.0, 256.0, 65536.0, 1e7][i % 5];
+            [0; 3].map(|_: i32| (r.next_f64() as f32 * 2.0 - 1.0) * s)
+        })
+        .collect()
+}
+
+#[test]
+fn bit_identical_over_the_corpora_and_uniform_points() {
+    let mut total = 0;
+    for c in corpora(1, 400_000) {
+        check(&Noise::PERLIN, &c.points, c.name);
+        total += c.points.len();
+    }
+    let mut r = SplitMix64::new(6);
+    let points = uniform(&mut r, 4_194_304 - total.min(2_000_000));
+    check(&Noise::PERLIN, &points, "uniform");
+    total += points.len();
+    assert!(total >= 4_000_000, "{total}");
+    // Also the free function, on a slice of them.
+    let mut out = vec![0.0; 1000];
+    noise3_batch_f32(&Noise::PERLIN, &points[..1000], &mut out).unwrap();
+    for (p, v) in points.iter().zip(out) {
+        assert!(same(v, noise3_f32(p[0], p[1], p[2])));
+    }
+}
+
+#[test]
+fn seeded_and_periodic_noise() {
+    let mut r = SplitMix64::new(7);
+    let points = uniform(&mut r, 300_000);
+    let faces = &corpora(2, 50_000)[0].points;
+    for noise in [
+        Noise::seeded(1),
+        Noise::seeded(0xdead_beef),
+        Noise::PERLIN.periodic([16, 32, 256]).unwrap(),
+        Noise::PERLIN.periodic([5, 7, 256]).unwrap(),
+        Noise::seeded(3).periodic([1, 255, 100]).unwrap(),
+        Noise::seeded(4).periodic([128, 3, 1]).unwrap(),
+    ] {
+        check(&noise, &points, "uniform");
+        check(&noise, faces, "faces");
+    }
+}
+
+#[test]
+fn every_length_and_every_lane() {
+    let mut r = SplitMix64::new(8);
+    let points = uniform(&mut r, 100);
+    for n in 0..=points.len() {
+        check(&Noise::PERLIN, &points[..n], "prefix");
+        check(&Noise::PERLIN, &points[points.len() - n..], "suffix");
+    }
+}
+
+#[test]
+fn nan_infinities_huge_and_signed_zeros() {
+    let specials = [
+        0.0f32,
+        -0.0,
+        f32::NAN,
+        -f32::NAN,
+        f32::INFINITY,
+        f32::NEG_INFINITY,
+        f32::MAX,
+        f32::MIN,
+        f32::MIN_POSITIVE,
+        -f32::MIN_POSITIVE,
+        f32::from_bits(1),
+        -f32::from_bits(1),
+        2_147_483_648.0,
+        -2_147_483_648.0,
+        next_down(2_147_483_648.0),
+        next_up(-2_147_483_648.0),
+        16_777_216.0,
+        8_388_608.0,
+        next_down(8_388_608.0),
+        -next_down(8_388_608.0),
+        -8_388_607.5,
+        1e9,
+        -1e9,
+        3e38,
+        0.5,
+        -0.5,
+        next_down(1.0),
+        -next_down(1.0),
+        next_down(0.0),
+        -256.0,
+        255.99998,
+        1e-30,
+        -1e-30,
+    ];
+    let mut points = Vec::new();
+    for &a in &specials {
+        for &b in &specials {
+            points.push([a, b, 0.25]);
+            points.push([0.7, a, b]);
+            points.push([b, -3.3, a]);
+        }
+    }
+    // One special lane among ordinary ones, at every lane position.
+    let mut r = SplitMix64::new(9);
+    for &s in &specials {
+        for lane in 0..8 {
+            for axis in 0..3 {
+                let mut chunk = uniform(&mut r, 8);
+                chunk[lane][axis] = s;
+                points.extend(chunk);
+            }
+        }
+    }
+    for noise in [
+        Noise::PERLIN,
+        Noise::seeded(5).periodic([7, 256, 3]).unwrap(),
+        Noise::PERLIN.periodic([64, 64, 64]).unwrap(),
+    ] {
+        check(&noise, &points, "specials");
+    }
+    let mut out = [0.0f32; 1];
+    noise3_batch_f32(&Noise::PERLIN, &[[f32::NAN, 0.0, 0.0]], &mut out).unwrap();
+    assert!(out[0].is_nan());
+}
+
+#[test]
+fn length_mismatch_is_an_error_and_writes_nothing() {
+    let points = [[0.5f32; 3]; 10];
+    let mut out = [7.0f32; 9];
+    let e = noise3_batch_f32(&Noise::PERLIN, &points, &mut out).unwrap_err();
+    assert_eq!(
+        e,
+        BatchError {
+            input: 10,
+            output: 9
+        }
+    );
+    assert_eq!(out, [7.0; 9]);
+    assert_eq!(
+        e.to_string(),
+        "batch length mismatch: 10 input points, 9 output slots"
+    );
+    let err: &dyn std::error::Error = &e;
+    assert!(err.source().is_none());
+
+    let xs = [0.5f32; 9];
+    let ys = [0.5f32; 8];
+    let e = noise3_batch_soa_f32(&Noise::PERLIN, &xs, &ys, &xs, &mut out).unwrap_err();
+    assert_eq!(
+        e,
+        BatchError {
+            input: 8,
+            output: 9
+        }
+    );
+    assert_eq!(out, [7.0; 9]);
+    #[cfg(feature = "rayon")]
+    {
+        let e = inoise::batch::noise3_batch_f32_par(&Noise::PERLIN, &points, &mut out);
+        assert_eq!(e.unwrap_err().input, 10);
+        let e = inoise::batch::noise3_batch_soa_f32_par(&Noise::PERLIN, &xs, &ys, &xs, &mut out);
+        assert_eq!(e.unwrap_err().input, 8);
+        assert_eq!(out, [7.0; 9]);
+    }
+    // Empty is fine.
+    noise3_batch_f32(&Noise::PERLIN, &[], &mut []).unwrap();
+}
+
+#[cfg(feature = "rayon")]
+#[test]
+fn parallel_path_over_several_tasks() {
+    let mut r = SplitMix64::new(10);
+    let points = uniform(&mut r, 3 * inoise::batch::PAR_CHUNK + 13);
+    check(&Noise::PERLIN, &points, "par");
+    check(
+        &Noise::seeded(2).periodic([9, 256, 12]).unwrap(),
+        &points,
+        "par periodic",
+    );
+}
