@@ -7,7 +7,7 @@
 //! one walk, and the value part of each is bit-identical to plain `noise3`.
 
 use crate::perm::Perm;
-use crate::real::{Real, floor_mod};
+use crate::real::{Real, floor_mod, floor_mod_of_integer};
 
 /// One axis of a lookup: the two cell indices (already wrapped by the period) and the
 /// fraction `x - floor(x)`.
@@ -20,12 +20,18 @@ pub(crate) struct Axis<T> {
 
 impl<T: Real> Axis<T> {
     /// The axis of coordinate `x` for a lattice of `period` cells (`1..=256`).
+    #[inline(always)]
     pub fn of(x: T, period: u32) -> Self {
-        let c0 = floor_mod(x.to_f64(), period);
+        // `x.floor()` is exact, so its widening is `floor(x.to_f64())`: the cell is
+        // `floor_mod(x.to_f64(), period)`, computed from the one floor.
+        let fl = x.floor();
+        let c0 = floor_mod_of_integer(fl.to_f64(), period);
+        // `(c0 + 1) % period` for `c0 < period`, without a division.
+        let c1 = if c0 + 1 == period { 0 } else { c0 + 1 };
         Axis {
             c0: c0 as usize,
-            c1: ((c0 + 1) % period) as usize,
-            f: x - x.floor(),
+            c1: c1 as usize,
+            f: x - fl,
         }
     }
 
@@ -104,12 +110,15 @@ pub(crate) fn walk<T: Real, V: Lerp>(
     weight: impl Fn(usize, T) -> V,
     corner: impl Fn(usize, [T; 3]) -> V,
 ) -> V {
+    // Every table index is a permutation entry (<= 255) plus a cell (<= 255), so the
+    // `& 511` masks change nothing but drop the bounds checks.
     let [ax, ay, az] = axes;
     let (x0, y0, z0) = (ax.f, ay.f, az.f);
     let (x1, y1, z1) = (x0 - T::ONE, y0 - T::ONE, z0 - T::ONE);
-    let (pa, pb) = (perm.at(ax.c0), perm.at(ax.c1));
-    let (a0, a1) = (perm.at(pa + ay.c0), perm.at(pa + ay.c1));
-    let (b0, b1) = (perm.at(pb + ay.c0), perm.at(pb + ay.c1));
+    let at = |i: usize| perm.at(i & 511);
+    let (pa, pb) = (at(ax.c0), at(ax.c1));
+    let (a0, a1) = (at(pa + ay.c0), at(pa + ay.c1));
+    let (b0, b1) = (at(pb + ay.c0), at(pb + ay.c1));
     let (k0, k1) = (az.c0, az.c1);
     let w = [weight(0, x0), weight(1, y0), weight(2, z0)];
     let l = V::lerp;
@@ -119,26 +128,26 @@ pub(crate) fn walk<T: Real, V: Lerp>(
             w[1],
             l(
                 w[0],
-                corner(a0 + k0, [x0, y0, z0]),
-                corner(b0 + k0, [x1, y0, z0]),
+                corner((a0 + k0) & 511, [x0, y0, z0]),
+                corner((b0 + k0) & 511, [x1, y0, z0]),
             ),
             l(
                 w[0],
-                corner(a1 + k0, [x0, y1, z0]),
-                corner(b1 + k0, [x1, y1, z0]),
+                corner((a1 + k0) & 511, [x0, y1, z0]),
+                corner((b1 + k0) & 511, [x1, y1, z0]),
             ),
         ),
         l(
             w[1],
             l(
                 w[0],
-                corner(a0 + k1, [x0, y0, z1]),
-                corner(b0 + k1, [x1, y0, z1]),
+                corner((a0 + k1) & 511, [x0, y0, z1]),
+                corner((b0 + k1) & 511, [x1, y0, z1]),
             ),
             l(
                 w[0],
-                corner(a1 + k1, [x0, y1, z1]),
-                corner(b1 + k1, [x1, y1, z1]),
+                corner((a1 + k1) & 511, [x0, y1, z1]),
+                corner((b1 + k1) & 511, [x1, y1, z1]),
             ),
         ),
     )

@@ -50,16 +50,15 @@ impl Fade {
 /// with the reference's choice of `u`, `v` and signs.
 #[inline(always)]
 pub fn grad<T: Real>(hash: u8, x: T, y: T, z: T) -> T {
-    let h = hash & 15;
-    let u = if h < 8 { x } else { y };
-    let v = if h < 4 {
-        y
-    } else if h == 12 || h == 14 {
-        x
-    } else {
-        z
-    };
-    (if h & 1 == 0 { u } else { -u }) + (if h & 2 == 0 { v } else { -v })
+    // `u = h < 8 ? x : y; v = h < 4 ? y : (h == 12 || h == 14 ? x : z)`, picked by
+    // table (0 = x, 1 = y, 2 = z) instead of by branches on the unpredictable hash.
+    const U: [u8; 16] = [0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1, 1, 1];
+    const V: [u8; 16] = [1, 1, 1, 1, 2, 2, 2, 2, 2, 2, 2, 2, 0, 2, 0, 2];
+    let h = (hash & 15) as usize;
+    let d = [x, y, z];
+    let (u, v) = (d[U[h] as usize], d[V[h] as usize]);
+    // `(h & 1 ? -u : u) + (h & 2 ? -v : v)`, the negations as sign-bit flips.
+    u.neg_if(h & 1 != 0) + v.neg_if(h & 2 != 0)
 }
 
 /// `g . d` for an integer gradient, summed x, y, z in that order (the expanded-table path).
@@ -153,8 +152,14 @@ impl Noise {
         self.period
     }
 
+    #[inline(always)]
     fn axes<T: Real>(&self, p: [T; 3]) -> [Axis<T>; 3] {
-        [0, 1, 2].map(|a| Axis::of(p[a], self.period[a]))
+        let q = self.period;
+        [
+            Axis::of(p[0], q[0]),
+            Axis::of(p[1], q[1]),
+            Axis::of(p[2], q[2]),
+        ]
     }
 
     fn cell_axes<T: Real>(&self, cell: [i32; 3], frac: [T; 3]) -> [Axis<T>; 3] {

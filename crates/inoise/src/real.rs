@@ -35,10 +35,25 @@ pub trait Real:
     fn classic_grad(i: usize) -> [Self; 3];
 }
 
-mod sealed {
-    pub trait Sealed {}
-    impl Sealed for f32 {}
-    impl Sealed for f64 {}
+pub(crate) mod sealed {
+    /// Keeps [`super::Real`] to f32 and f64; also carries crate-internal bit operations.
+    pub trait Sealed {
+        /// `-self` if `neg`, else `self`: the negation's sign-bit flip done by an xor
+        /// (the same bits as `-self`, NaNs included), so it compiles without a branch.
+        fn neg_if(self, neg: bool) -> Self;
+    }
+    impl Sealed for f32 {
+        #[inline(always)]
+        fn neg_if(self, neg: bool) -> Self {
+            f32::from_bits(self.to_bits() ^ ((neg as u32) << 31))
+        }
+    }
+    impl Sealed for f64 {
+        #[inline(always)]
+        fn neg_if(self, neg: bool) -> Self {
+            f64::from_bits(self.to_bits() ^ ((neg as u64) << 63))
+        }
+    }
 }
 
 impl Real for f64 {
@@ -50,6 +65,7 @@ impl Real for f64 {
     fn to_f64(self) -> f64 {
         self
     }
+    #[inline]
     fn floor(self) -> Self {
         floor_f64(self)
     }
@@ -70,9 +86,18 @@ impl Real for f32 {
     fn to_f64(self) -> f64 {
         self as f64
     }
+    #[inline]
     fn floor(self) -> Self {
-        // The floor of an f32 is an f32; computing it in f64 is exact.
-        floor_f64(self as f64) as f32
+        // The same exact floor as `floor_f64(self as f64) as f32`, in f32: every f32
+        // with |x| >= 2^23 is an integer, and NaN, infinities and both zeros are their
+        // own floor; below that the truncation fits an i32.
+        if self.abs() < 8_388_608.0 && self != 0.0 {
+            let t = self as i32 as f32;
+            // `t - 0.0 == t` (t is an integer, never -0): a select, not a branch.
+            t - if t > self { 1.0 } else { 0.0 }
+        } else {
+            self
+        }
     }
     fn abs(self) -> Self {
         f32::abs(self)
@@ -83,19 +108,43 @@ impl Real for f32 {
 }
 
 /// `floor(x)` without `std`: exact for every input; `floor(-0.0) = -0.0` as in IEEE.
+#[inline]
 pub(crate) fn floor_f64(x: f64) -> f64 {
     // NaN, infinities, |x| >= 2^52 (already integers) and both zeros are their own floor.
     if x.is_nan() || x.abs() >= 4_503_599_627_370_496.0 || x == 0.0 {
         return x;
     }
     let t = x as i64 as f64;
-    if t > x { t - 1.0 } else { t }
+    // `t - 0.0 == t` (t is an integer, never -0): a select, not a branch.
+    t - if t > x { 1.0 } else { 0.0 }
 }
 
 /// `floor(x) mod n` in `0..n`, exact for every finite `x` (the mathematical integer
 /// `floor(x)`, not a saturated cast); `0` for NaN and infinities.
+#[inline]
 pub(crate) fn floor_mod(x: f64, n: u32) -> u32 {
-    let f = floor_f64(x);
+    floor_mod_of_integer(floor_f64(x), n)
+}
+
+/// [`floor_mod`] of a value that is already its own floor (an integer, NaN or an
+/// infinity), so `floor_mod(x, n) == floor_mod_of_integer(floor_f64(x), n)`.
+#[inline]
+pub(crate) fn floor_mod_of_integer(f: f64, n: u32) -> u32 {
+    // Fast path: an exact i32, wrapped by a mask for a power of two (period 256), without
+    // a division (the same mathematical `floor(x) mod n`).
+    if f.abs() < 2_147_483_648.0 {
+        let i = f as i32;
+        return if n.is_power_of_two() {
+            i as u32 & (n - 1)
+        } else {
+            i.rem_euclid(n as i32) as u32
+        };
+    }
+    floor_mod_wide(f, n)
+}
+
+#[cold]
+fn floor_mod_wide(f: f64, n: u32) -> u32 {
     let n64 = n as u64;
     if f.abs() < 9_223_372_036_854_775_808.0 {
         return (f as i64).rem_euclid(n as i64) as u32;
