@@ -199,20 +199,26 @@ fn dispatch(k: &Kernel, input: Input, out: &mut [f32]) {
 #[cfg(all(feature = "std", any(target_arch = "x86_64", target_arch = "x86")))]
 #[target_feature(enable = "avx2")]
 fn run_avx2(k: &Kernel, input: Input, out: &mut [f32]) {
-    run(k, input, out)
-}
-
-#[inline(always)]
-fn run(k: &Kernel, input: Input, out: &mut [f32]) {
     if k.pow2 {
-        run_as::<true>(k, input, out)
+        run_as::<true, true>(k, input, out)
     } else {
-        run_as::<false>(k, input, out)
+        run_as::<true, false>(k, input, out)
     }
 }
 
+/// The portable copy (SSE2 on baseline x86-64).
+fn run(k: &Kernel, input: Input, out: &mut [f32]) {
+    if k.pow2 {
+        run_as::<false, true>(k, input, out)
+    } else {
+        run_as::<false, false>(k, input, out)
+    }
+}
+
+/// `AVX2`: this copy runs only where the processor has AVX2 (its lookups are AVX2
+/// gathers); `POW2`: every period is a power of two.
 #[inline(always)]
-fn run_as<const POW2: bool>(k: &Kernel, input: Input, out: &mut [f32]) {
+fn run_as<const AVX2: bool, const POW2: bool>(k: &Kernel, input: Input, out: &mut [f32]) {
     let n = out.len();
     let full = n - n % LANES;
     match input {
@@ -223,7 +229,7 @@ fn run_as<const POW2: bool>(k: &Kernel, input: Input, out: &mut [f32]) {
             {
                 let (x, y, z) = split(p);
                 let o: &mut F8 = o.try_into().unwrap();
-                *o = chunk::<POW2>(k, &x, &y, &z);
+                *o = chunk::<AVX2, POW2>(k, &x, &y, &z);
             }
         }
         Input::Soa(xs, ys, zs) => {
@@ -233,7 +239,7 @@ fn run_as<const POW2: bool>(k: &Kernel, input: Input, out: &mut [f32]) {
                 let y: &F8 = ys[r.clone()].try_into().unwrap();
                 let z: &F8 = zs[r].try_into().unwrap();
                 let o: &mut F8 = o.try_into().unwrap();
-                *o = chunk::<POW2>(k, x, y, z);
+                *o = chunk::<AVX2, POW2>(k, x, y, z);
             }
         }
     }
@@ -247,7 +253,7 @@ fn run_as<const POW2: bool>(k: &Kernel, input: Input, out: &mut [f32]) {
             };
             (x[l], y[l], z[l]) = (p[0], p[1], p[2]);
         }
-        let v = chunk::<POW2>(k, &x, &y, &z);
+        let v = chunk::<AVX2, POW2>(k, &x, &y, &z);
         out[full..].copy_from_slice(&v[..n - full]);
     }
 }
@@ -327,8 +333,15 @@ fn lerp(t: f32, a: f32, b: f32) -> f32 {
     a + t * (b - a)
 }
 
+/// `p[(base + add) & 511]` lane-wise (the mask changes nothing: every index is a
+/// permutation entry plus a cell, at most 510; it only drops the bounds checks).
 #[inline(always)]
-fn gather(p: &[u32; 512], base: &U8, add: &U8) -> U8 {
+fn gather<const AVX2: bool>(p: &[u32; 512], base: &U8, add: &U8) -> U8 {
+    #[cfg(target_arch = "x86_64")]
+    if AVX2 {
+        // SAFETY: the AVX2 copy of the kernel runs only on processors with AVX2.
+        return unsafe { gather_avx2(p, base, add) };
+    }
     let mut r = [0u32; LANES];
     for l in 0..LANES {
         r[l] = p[((base[l] + add[l]) & 511) as usize];
@@ -336,29 +349,47 @@ fn gather(p: &[u32; 512], base: &U8, add: &U8) -> U8 {
     r
 }
 
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+fn gather_avx2(p: &[u32; 512], base: &U8, add: &U8) -> U8 {
+    use core::arch::x86_64::*;
+    // SAFETY: the loads and the store are of 8 u32s from/to `[u32; 8]`s, and every
+    // gathered index is masked to 0..512, inside `p`.
+    unsafe {
+        let b = _mm256_loadu_si256(base.as_ptr().cast());
+        let a = _mm256_loadu_si256(add.as_ptr().cast());
+        let i = _mm256_and_si256(_mm256_add_epi32(b, a), _mm256_set1_epi32(511));
+        let v = _mm256_i32gather_epi32::<4>(p.as_ptr().cast(), i);
+        let mut r = [0u32; LANES];
+        _mm256_storeu_si256(r.as_mut_ptr().cast(), v);
+        r
+    }
+}
+
 /// Eight points: the lattice walk of `crate::lattice::walk` with the Improved Noise
 /// corner and weight, lane by lane.
 #[inline(always)]
-fn chunk<const POW2: bool>(k: &Kernel, x: &F8, y: &F8, z: &F8) -> F8 {
+fn chunk<const AVX2: bool, const POW2: bool>(k: &Kernel, x: &F8, y: &F8, z: &F8) -> F8 {
     let ax = axis8::<POW2>(x, k.period[0]);
     let ay = axis8::<POW2>(y, k.period[1]);
     let az = axis8::<POW2>(z, k.period[2]);
     let p = &k.p;
     let zero = [0u32; LANES];
-    let pa = gather(p, &ax.c0, &zero);
-    let pb = gather(p, &ax.c1, &zero);
-    let a0 = gather(p, &pa, &ay.c0);
-    let a1 = gather(p, &pa, &ay.c1);
-    let b0 = gather(p, &pb, &ay.c0);
-    let b1 = gather(p, &pb, &ay.c1);
-    let h000 = gather(p, &a0, &az.c0);
-    let h100 = gather(p, &b0, &az.c0);
-    let h010 = gather(p, &a1, &az.c0);
-    let h110 = gather(p, &b1, &az.c0);
-    let h001 = gather(p, &a0, &az.c1);
-    let h101 = gather(p, &b0, &az.c1);
-    let h011 = gather(p, &a1, &az.c1);
-    let h111 = gather(p, &b1, &az.c1);
+    let pa = gather::<AVX2>(p, &ax.c0, &zero);
+    let pb = gather::<AVX2>(p, &ax.c1, &zero);
+    let a0 = gather::<AVX2>(p, &pa, &ay.c0);
+    let a1 = gather::<AVX2>(p, &pa, &ay.c1);
+    let b0 = gather::<AVX2>(p, &pb, &ay.c0);
+    let b1 = gather::<AVX2>(p, &pb, &ay.c1);
+    let h000 = gather::<AVX2>(p, &a0, &az.c0);
+    let h100 = gather::<AVX2>(p, &b0, &az.c0);
+    let h010 = gather::<AVX2>(p, &a1, &az.c0);
+    let h110 = gather::<AVX2>(p, &b1, &az.c0);
+    let h001 = gather::<AVX2>(p, &a0, &az.c1);
+    let h101 = gather::<AVX2>(p, &b0, &az.c1);
+    let h011 = gather::<AVX2>(p, &a1, &az.c1);
+    let h111 = gather::<AVX2>(p, &b1, &az.c1);
     let mut out = [0.0f32; LANES];
     for l in 0..LANES {
         let (x0, y0, z0) = (ax.f[l], ay.f[l], az.f[l]);
