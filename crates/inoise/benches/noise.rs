@@ -10,6 +10,7 @@ use std::time::Duration;
 
 use criterion::{BenchmarkGroup, Criterion, SamplingMode, Throughput, measurement::WallTime};
 use fastnoise_lite::{FastNoiseLite, NoiseType};
+use inoise::batch::{Isa, noise3_batch_f32_with};
 use inoise::prng::SplitMix64;
 use inoise::{Noise, noise3_batch_f32, noise3_batch_soa_f32};
 use noise::NoiseFn;
@@ -93,6 +94,17 @@ fn bench(c: &mut Criterion) {
             black_box(&out);
         })
     });
+    for (name, isa) in [
+        ("inoise_batch_f32_avx2", Isa::Avx2),
+        ("inoise_batch_f32_portable", Isa::Portable),
+    ] {
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                noise3_batch_f32_with(isa, &perlin, black_box(&p32), &mut out).unwrap();
+                black_box(&out);
+            })
+        });
+    }
     #[cfg(feature = "rayon")]
     g.bench_function("inoise_batch_f32_par", |b| {
         b.iter(|| {

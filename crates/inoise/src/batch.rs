@@ -1,16 +1,18 @@
 //! Batch evaluation of Improved Noise in the f32 profile: many points into a slice,
 //! bit-identical to [`Noise::noise`]`::<f32>` (and so to [`crate::noise3_f32`]).
 //!
-//! The points are processed in chunks of [`LANES`] (8) with every step written lane-wise
-//! over `[_; 8]` arrays (cells, fractions, fades, the fourteen table lookups, gradients,
-//! lerps), so the compiler turns each step into 8-lane vector code. It is the same
+//! The points are processed in chunks of [`LANES`] (16) with every step written lane-wise
+//! over `[_; 16]` arrays (cells, fractions, fades, the fourteen table lookups, gradients,
+//! lerps), so the compiler turns each step into vector code: two interleaved 8-lane
+//! vectors with AVX2, one 16-lane vector with AVX-512, four with SSE2. It is the same
 //! sequence of IEEE-754 operations as the scalar walk, in the same order, never fused
 //! (Rust does not contract `a * b + c`, and nothing here asks for `mul_add`), so every
 //! lane gives the scalar's bits, signed zeros and NaNs included.
 //!
-//! With the `std` feature (the default) on x86/x86-64, a copy of the kernel compiled
-//! for AVX2 is chosen at run time when the processor has it; otherwise the portable
-//! copy runs (SSE2 on baseline x86-64). FMA is never enabled.
+//! With the `std` feature (the default) on x86-64, a copy of the kernel compiled for
+//! AVX-512F or for AVX2 (with the table lookups as gathers) is chosen at run time when
+//! the processor has it ([`Isa::best`]); otherwise the portable copy runs (SSE2 on
+//! baseline x86-64). FMA is never enabled.
 //!
 //! Cells are computed exactly as [`Noise::noise`] does for every input: the vector path
 //! handles lanes with `|x| < 2^31` (an exact floor, then `as i32`), and a chunk with any
@@ -28,10 +30,15 @@
 //! assert!(noise3_batch_f32(&Noise::PERLIN, &points, &mut [0.0; 2]).is_err());
 //! ```
 
+#![allow(
+    clippy::needless_range_loop,
+    reason = "lane-wise loops index several arrays by the same lane"
+)]
+
 use crate::noise::{Fade, Noise};
 
-/// Points per vector chunk.
-pub const LANES: usize = 8;
+/// Points per chunk (each step is written over `[_; LANES]` arrays).
+pub const LANES: usize = 16;
 
 /// Points per task of [`noise3_batch_f32_par`].
 #[cfg(feature = "rayon")]
@@ -183,42 +190,121 @@ impl<'a> Kernel<'a> {
     }
 }
 
-type F8 = [f32; LANES];
-type U8 = [u32; LANES];
+type FL = [f32; LANES];
+type UL = [u32; LANES];
+
+const PORTABLE: u8 = 0;
+const AVX2: u8 = 1;
+const AVX512: u8 = 2;
+
+/// A copy of the batch kernel. All give the same bits; they differ in speed only.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Isa {
+    /// Plain Rust, vectorised for the compilation target (SSE2 on baseline x86-64).
+    Portable,
+    /// Compiled for AVX2, with AVX2 gathers (chosen at run time; needs `std`).
+    Avx2,
+    /// Compiled for AVX-512F, with 16-lane gathers (chosen at run time; needs `std`).
+    Avx512,
+}
+
+impl Isa {
+    /// Whether this processor can run `self` (in this build).
+    pub fn available(self) -> bool {
+        match self {
+            Isa::Portable => true,
+            #[cfg(all(feature = "std", target_arch = "x86_64"))]
+            Isa::Avx2 => std::is_x86_feature_detected!("avx2"),
+            #[cfg(all(feature = "std", target_arch = "x86_64"))]
+            Isa::Avx512 => std::is_x86_feature_detected!("avx512f"),
+            #[cfg(not(all(feature = "std", target_arch = "x86_64")))]
+            _ => false,
+        }
+    }
+
+    /// The fastest copy this processor can run: what [`noise3_batch_f32`] uses.
+    pub fn best() -> Isa {
+        [Isa::Avx512, Isa::Avx2]
+            .into_iter()
+            .find(|i| i.available())
+            .unwrap_or(Isa::Portable)
+    }
+}
+
+/// [`noise3_batch_f32`] with a chosen kernel copy (for testing and benchmarking each):
+/// `isa` if the processor can run it, otherwise the best one below it that it can.
+pub fn noise3_batch_f32_with(
+    isa: Isa,
+    noise: &Noise,
+    points: &[[f32; 3]],
+    out: &mut [f32],
+) -> Result<(), BatchError> {
+    if points.len() != out.len() {
+        return Err(BatchError {
+            input: points.len(),
+            output: out.len(),
+        });
+    }
+    let k = Kernel::new(noise);
+    dispatch_to(isa, &k, Input::Aos(points), out);
+    Ok(())
+}
 
 fn dispatch(k: &Kernel, input: Input, out: &mut [f32]) {
-    #[cfg(all(feature = "std", any(target_arch = "x86_64", target_arch = "x86")))]
-    if std::is_x86_feature_detected!("avx2") {
+    dispatch_to(Isa::Avx512, k, input, out)
+}
+
+fn dispatch_to(isa: Isa, k: &Kernel, input: Input, out: &mut [f32]) {
+    #[cfg(all(feature = "std", target_arch = "x86_64"))]
+    if isa >= Isa::Avx512 && Isa::Avx512.available() {
+        // SAFETY: the processor has AVX-512F, checked just above.
+        unsafe { run_avx512(k, input, out) };
+        return;
+    }
+    #[cfg(all(feature = "std", target_arch = "x86_64"))]
+    if isa >= Isa::Avx2 && Isa::Avx2.available() {
         // SAFETY: the processor has AVX2, checked just above.
         unsafe { run_avx2(k, input, out) };
         return;
     }
+    let _ = isa;
     run(k, input, out);
 }
 
-#[cfg(all(feature = "std", any(target_arch = "x86_64", target_arch = "x86")))]
+#[cfg(all(feature = "std", target_arch = "x86_64"))]
 #[target_feature(enable = "avx2")]
 fn run_avx2(k: &Kernel, input: Input, out: &mut [f32]) {
     if k.pow2 {
-        run_as::<true, true>(k, input, out)
+        run_as::<AVX2, true>(k, input, out)
     } else {
-        run_as::<true, false>(k, input, out)
+        run_as::<AVX2, false>(k, input, out)
+    }
+}
+
+#[cfg(all(feature = "std", target_arch = "x86_64"))]
+#[target_feature(enable = "avx512f")]
+fn run_avx512(k: &Kernel, input: Input, out: &mut [f32]) {
+    if k.pow2 {
+        run_as::<AVX512, true>(k, input, out)
+    } else {
+        run_as::<AVX512, false>(k, input, out)
     }
 }
 
 /// The portable copy (SSE2 on baseline x86-64).
 fn run(k: &Kernel, input: Input, out: &mut [f32]) {
     if k.pow2 {
-        run_as::<false, true>(k, input, out)
+        run_as::<PORTABLE, true>(k, input, out)
     } else {
-        run_as::<false, false>(k, input, out)
+        run_as::<PORTABLE, false>(k, input, out)
     }
 }
 
-/// `AVX2`: this copy runs only where the processor has AVX2 (its lookups are AVX2
-/// gathers); `POW2`: every period is a power of two.
+/// `ISA`: which copy ([`PORTABLE`], [`AVX2`], [`AVX512`]); the AVX2 and AVX-512 copies
+/// run only where the processor has those (their lookups are gathers). `POW2`: every
+/// period is a power of two.
 #[inline(always)]
-fn run_as<const AVX2: bool, const POW2: bool>(k: &Kernel, input: Input, out: &mut [f32]) {
+fn run_as<const ISA: u8, const POW2: bool>(k: &Kernel, input: Input, out: &mut [f32]) {
     let n = out.len();
     let full = n - n % LANES;
     match input {
@@ -228,18 +314,18 @@ fn run_as<const AVX2: bool, const POW2: bool>(k: &Kernel, input: Input, out: &mu
                 .zip(points[..full].chunks_exact(LANES))
             {
                 let (x, y, z) = split(p);
-                let o: &mut F8 = o.try_into().unwrap();
-                *o = chunk::<AVX2, POW2>(k, &x, &y, &z);
+                let o: &mut FL = o.try_into().unwrap();
+                *o = chunk::<ISA, POW2>(k, &x, &y, &z);
             }
         }
         Input::Soa(xs, ys, zs) => {
             for (i, o) in out[..full].chunks_exact_mut(LANES).enumerate() {
                 let r = i * LANES..(i + 1) * LANES;
-                let x: &F8 = xs[r.clone()].try_into().unwrap();
-                let y: &F8 = ys[r.clone()].try_into().unwrap();
-                let z: &F8 = zs[r].try_into().unwrap();
-                let o: &mut F8 = o.try_into().unwrap();
-                *o = chunk::<AVX2, POW2>(k, x, y, z);
+                let x: &FL = xs[r.clone()].try_into().unwrap();
+                let y: &FL = ys[r.clone()].try_into().unwrap();
+                let z: &FL = zs[r].try_into().unwrap();
+                let o: &mut FL = o.try_into().unwrap();
+                *o = chunk::<ISA, POW2>(k, x, y, z);
             }
         }
     }
@@ -253,13 +339,13 @@ fn run_as<const AVX2: bool, const POW2: bool>(k: &Kernel, input: Input, out: &mu
             };
             (x[l], y[l], z[l]) = (p[0], p[1], p[2]);
         }
-        let v = chunk::<AVX2, POW2>(k, &x, &y, &z);
+        let v = chunk::<ISA, POW2>(k, &x, &y, &z);
         out[full..].copy_from_slice(&v[..n - full]);
     }
 }
 
 #[inline(always)]
-fn split(p: &[[f32; 3]]) -> (F8, F8, F8) {
+fn split(p: &[[f32; 3]]) -> (FL, FL, FL) {
     let (mut x, mut y, mut z) = ([0.0f32; LANES], [0.0f32; LANES], [0.0f32; LANES]);
     for l in 0..LANES {
         (x[l], y[l], z[l]) = (p[l][0], p[l][1], p[l][2]);
@@ -267,19 +353,19 @@ fn split(p: &[[f32; 3]]) -> (F8, F8, F8) {
     (x, y, z)
 }
 
-/// One axis of 8 lanes: both wrapped cells, the fraction, and whether the lane is in
+/// One axis of a chunk: both wrapped cells, the fraction, and whether the lane is in
 /// the vector path's range (`|x| < 2^31`; false for NaN and infinities).
 struct Axis8 {
-    c0: U8,
-    c1: U8,
-    f: F8,
+    c0: UL,
+    c1: UL,
+    f: FL,
     ok: [bool; LANES],
 }
 
 /// `floor` and the cell exactly as [`crate::real::floor_mod`] and `Axis::of` give them
 /// for `|x| < 2^31`; other lanes get in-range garbage and `ok = false`.
 #[inline(always)]
-fn axis8<const POW2: bool>(x: &F8, period: u32) -> Axis8 {
+fn axis8<const POW2: bool>(x: &FL, period: u32) -> Axis8 {
     let mut a = Axis8 {
         c0: [0; LANES],
         c1: [0; LANES],
@@ -336,9 +422,14 @@ fn lerp(t: f32, a: f32, b: f32) -> f32 {
 /// `p[(base + add) & 511]` lane-wise (the mask changes nothing: every index is a
 /// permutation entry plus a cell, at most 510; it only drops the bounds checks).
 #[inline(always)]
-fn gather<const AVX2: bool>(p: &[u32; 512], base: &U8, add: &U8) -> U8 {
+fn gather<const ISA: u8>(p: &[u32; 512], base: &UL, add: &UL) -> UL {
     #[cfg(target_arch = "x86_64")]
-    if AVX2 {
+    if ISA == AVX512 {
+        // SAFETY: the AVX-512 copy of the kernel runs only on processors with AVX-512F.
+        return unsafe { gather_avx512(p, base, add) };
+    }
+    #[cfg(target_arch = "x86_64")]
+    if ISA == AVX2 {
         // SAFETY: the AVX2 copy of the kernel runs only on processors with AVX2.
         return unsafe { gather_avx2(p, base, add) };
     }
@@ -352,44 +443,64 @@ fn gather<const AVX2: bool>(p: &[u32; 512], base: &U8, add: &U8) -> U8 {
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 #[inline]
-fn gather_avx2(p: &[u32; 512], base: &U8, add: &U8) -> U8 {
+fn gather_avx2(p: &[u32; 512], base: &UL, add: &UL) -> UL {
     use core::arch::x86_64::*;
     // SAFETY: the loads and the store are of 8 u32s from/to `[u32; 8]`s, and every
     // gathered index is masked to 0..512, inside `p`.
-    unsafe {
-        let b = _mm256_loadu_si256(base.as_ptr().cast());
-        let a = _mm256_loadu_si256(add.as_ptr().cast());
-        let i = _mm256_and_si256(_mm256_add_epi32(b, a), _mm256_set1_epi32(511));
-        let v = _mm256_i32gather_epi32::<4>(p.as_ptr().cast(), i);
-        let mut r = [0u32; LANES];
-        _mm256_storeu_si256(r.as_mut_ptr().cast(), v);
-        r
+    let mut r = [0u32; LANES];
+    for h in 0..LANES / 8 {
+        unsafe {
+            let b = _mm256_loadu_si256(base[8 * h..].as_ptr().cast());
+            let a = _mm256_loadu_si256(add[8 * h..].as_ptr().cast());
+            let i = _mm256_and_si256(_mm256_add_epi32(b, a), _mm256_set1_epi32(511));
+            let v = _mm256_i32gather_epi32::<4>(p.as_ptr().cast(), i);
+            _mm256_storeu_si256(r[8 * h..].as_mut_ptr().cast(), v);
+        }
     }
+    r
 }
 
-/// Eight points: the lattice walk of `crate::lattice::walk` with the Improved Noise
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+#[inline]
+fn gather_avx512(p: &[u32; 512], base: &UL, add: &UL) -> UL {
+    use core::arch::x86_64::*;
+    let mut r = [0u32; LANES];
+    // SAFETY: the loads and the store are of 16 u32s from/to `[u32; 16]`s, and every
+    // gathered index is masked to 0..512, inside `p`.
+    unsafe {
+        let b = _mm512_loadu_si512(base.as_ptr().cast());
+        let a = _mm512_loadu_si512(add.as_ptr().cast());
+        let i = _mm512_and_si512(_mm512_add_epi32(b, a), _mm512_set1_epi32(511));
+        let v = _mm512_i32gather_epi32::<4>(i, p.as_ptr().cast());
+        _mm512_storeu_si512(r.as_mut_ptr().cast(), v);
+    }
+    r
+}
+
+/// One chunk of points: the lattice walk of `crate::lattice::walk` with the Improved Noise
 /// corner and weight, lane by lane.
 #[inline(always)]
-fn chunk<const AVX2: bool, const POW2: bool>(k: &Kernel, x: &F8, y: &F8, z: &F8) -> F8 {
+fn chunk<const ISA: u8, const POW2: bool>(k: &Kernel, x: &FL, y: &FL, z: &FL) -> FL {
     let ax = axis8::<POW2>(x, k.period[0]);
     let ay = axis8::<POW2>(y, k.period[1]);
     let az = axis8::<POW2>(z, k.period[2]);
     let p = &k.p;
     let zero = [0u32; LANES];
-    let pa = gather::<AVX2>(p, &ax.c0, &zero);
-    let pb = gather::<AVX2>(p, &ax.c1, &zero);
-    let a0 = gather::<AVX2>(p, &pa, &ay.c0);
-    let a1 = gather::<AVX2>(p, &pa, &ay.c1);
-    let b0 = gather::<AVX2>(p, &pb, &ay.c0);
-    let b1 = gather::<AVX2>(p, &pb, &ay.c1);
-    let h000 = gather::<AVX2>(p, &a0, &az.c0);
-    let h100 = gather::<AVX2>(p, &b0, &az.c0);
-    let h010 = gather::<AVX2>(p, &a1, &az.c0);
-    let h110 = gather::<AVX2>(p, &b1, &az.c0);
-    let h001 = gather::<AVX2>(p, &a0, &az.c1);
-    let h101 = gather::<AVX2>(p, &b0, &az.c1);
-    let h011 = gather::<AVX2>(p, &a1, &az.c1);
-    let h111 = gather::<AVX2>(p, &b1, &az.c1);
+    let pa = gather::<ISA>(p, &ax.c0, &zero);
+    let pb = gather::<ISA>(p, &ax.c1, &zero);
+    let a0 = gather::<ISA>(p, &pa, &ay.c0);
+    let a1 = gather::<ISA>(p, &pa, &ay.c1);
+    let b0 = gather::<ISA>(p, &pb, &ay.c0);
+    let b1 = gather::<ISA>(p, &pb, &ay.c1);
+    let h000 = gather::<ISA>(p, &a0, &az.c0);
+    let h100 = gather::<ISA>(p, &b0, &az.c0);
+    let h010 = gather::<ISA>(p, &a1, &az.c0);
+    let h110 = gather::<ISA>(p, &b1, &az.c0);
+    let h001 = gather::<ISA>(p, &a0, &az.c1);
+    let h101 = gather::<ISA>(p, &b0, &az.c1);
+    let h011 = gather::<ISA>(p, &a1, &az.c1);
+    let h111 = gather::<ISA>(p, &b1, &az.c1);
     let mut out = [0.0f32; LANES];
     for l in 0..LANES {
         let (x0, y0, z0) = (ax.f[l], ay.f[l], az.f[l]);

@@ -1,5 +1,6 @@
 //! The batch API against the scalar f32 profile: the same bits at every point.
 
+use inoise::batch::{Isa, noise3_batch_f32_with};
 use inoise::corpus::{corpora, next_down, next_up};
 use inoise::prng::SplitMix64;
 use inoise::{BatchError, Noise, noise3_batch_f32, noise3_batch_soa_f32, noise3_f32};
@@ -20,8 +21,24 @@ fn check(noise: &Noise, points: &[[f32; 3]], what: &str) {
     );
     let mut soa = vec![f32::from_bits(0x7fc0_dead); points.len()];
     noise3_batch_soa_f32(noise, &xs, &ys, &zs, &mut soa).unwrap();
+    // Each kernel copy this processor can run (the others fall back to one it can).
+    let copies: Vec<Vec<f32>> = [Isa::Portable, Isa::Avx2, Isa::Avx512]
+        .into_iter()
+        .map(|isa| {
+            let mut o = vec![f32::from_bits(0x7fc0_dead); points.len()];
+            noise3_batch_f32_with(isa, noise, points, &mut o).unwrap();
+            o
+        })
+        .collect();
     for (i, p) in points.iter().enumerate() {
         let s = noise.noise(*p);
+        for (c, o) in copies.iter().enumerate() {
+            assert!(
+                same(o[i], s),
+                "{what} #{i} {p:?}: copy {c} {:e} vs {s:e}",
+                o[i]
+            );
+        }
         assert!(
             same(out[i], s),
             "{what} #{i} {p:?}: batch {:e} vs scalar {s:e}",
@@ -212,6 +229,21 @@ fn length_mismatch_is_an_error_and_writes_nothing() {
     }
     // Empty is fine.
     noise3_batch_f32(&Noise::PERLIN, &[], &mut []).unwrap();
+}
+
+#[test]
+fn kernel_copies() {
+    assert!(Isa::Portable.available());
+    assert!(Isa::best().available());
+    eprintln!(
+        "batch kernel here: {:?} (avx2 {}, avx512f {})",
+        Isa::best(),
+        Isa::Avx2.available(),
+        Isa::Avx512.available()
+    );
+    let mut out = [0.0f32; 2];
+    let e = noise3_batch_f32_with(Isa::Avx2, &Noise::PERLIN, &[[0.5; 3]], &mut out);
+    assert_eq!(e.unwrap_err().input, 1);
 }
 
 #[cfg(feature = "rayon")]
