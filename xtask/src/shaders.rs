@@ -39,20 +39,16 @@ pub struct Kernel {
 }
 
 const NO_CLASSIC: &str = "INOISE_NO_CLASSIC";
-const CONST: &str = "INOISE_EMBED_CONST";
 const BUFFER: &str = "INOISE_TABLES_BUFFER";
 const GP: &str = "INOISE_GRADIENT_EXPANDED";
 
 /// Every module, in manifest order.
 pub const KERNELS: &[Kernel] = &[
     Kernel { name: "noise_hash", source: "noise.comp", defines: &[NO_CLASSIC] },
-    Kernel { name: "noise_hash_const", source: "noise.comp", defines: &[NO_CLASSIC, CONST] },
     Kernel { name: "noise_hash_buffer", source: "noise.comp", defines: &[NO_CLASSIC, BUFFER] },
     Kernel { name: "noise_gp", source: "noise.comp", defines: &[NO_CLASSIC, GP] },
-    Kernel { name: "noise_gp_const", source: "noise.comp", defines: &[NO_CLASSIC, GP, CONST] },
     Kernel { name: "noise_gp_buffer", source: "noise.comp", defines: &[NO_CLASSIC, GP, BUFFER] },
     Kernel { name: "noise_grad", source: "noise_grad.comp", defines: &[NO_CLASSIC] },
-    Kernel { name: "noise_grad_const", source: "noise_grad.comp", defines: &[NO_CLASSIC, CONST] },
     Kernel { name: "noise_grad_buffer", source: "noise_grad.comp", defines: &[NO_CLASSIC, BUFFER] },
     Kernel { name: "noise_cell", source: "cell.comp", defines: &[NO_CLASSIC] },
     Kernel { name: "noise_cell_grad", source: "cell_grad.comp", defines: &[NO_CLASSIC] },

@@ -46,6 +46,7 @@ pub struct Corpora {
 }
 
 /// Published and hand-picked points, always first.
+#[allow(clippy::approx_constant, reason = "3.14 is Perlin's published test input, not pi")]
 const GOLDEN: [[f32; 3]; 6] = [
     [3.14, 42.0, 7.0],
     [0.5, 0.5, 0.5],
@@ -83,11 +84,11 @@ impl Corpora {
 /// The image `fbm_grid` is checked on (one chunk; three modes).
 const GRID: Grid = Grid { width: 192, height: 160, z: 0.37, origin: [-3.7, 5.1], scale: [0.0371, 0.0413] };
 
-fn as_bytes(words: &[u32]) -> Vec<u8> {
+pub(crate) fn as_bytes(words: &[u32]) -> Vec<u8> {
     words.iter().flat_map(|w| w.to_le_bytes()).collect()
 }
 
-fn f32s(bytes: &[u8]) -> Vec<f32> {
+pub(crate) fn f32s(bytes: &[u8]) -> Vec<f32> {
     bytes.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect()
 }
 

@@ -1,7 +1,7 @@
 //! `inoise`: evaluate Improved Noise from the command line.
 
 use clap::{Parser, Subcommand};
-use inoise_cli::{check, devices, eval};
+use inoise_cli::{bench, check, devices, eval};
 use std::process::ExitCode;
 
 #[derive(Parser)]
@@ -19,6 +19,8 @@ enum Cmd {
     Devices,
     /// Run every module (or one) on a device and compare with the reference, bit for bit.
     Check(check::Args),
+    /// Throughput of every kernel and of the CPU paths, as ratios to a baseline.
+    Bench(bench::Args),
 }
 
 fn main() -> ExitCode {
@@ -27,6 +29,7 @@ fn main() -> ExitCode {
         Cmd::Eval(args) => eval::run(&args),
         Cmd::Devices => devices::run(),
         Cmd::Check(args) => check::run(&args),
+        Cmd::Bench(args) => bench::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -174,6 +174,40 @@ pub fn print_table(rows: &[Row], out: &mut impl std::io::Write) -> std::io::Resu
     writeln!(out, "\n{} passed, {} failed", passed, rows.len() - passed)
 }
 
+/// The table as JSON, with the device it ran on.
+pub fn to_json(device: &inoise_vk::DeviceInfo, rows: &[Row]) -> serde_json::Value {
+    let modules: Vec<serde_json::Value> = rows
+        .iter()
+        .map(|r| {
+            serde_json::json!({
+                "module": r.module,
+                "points": r.points,
+                "values": r.tally.values,
+                "exact": r.tally.exact,
+                "max_ulp": r.tally.max_ulp,
+                "max_err_f64": r.tally.max_err_f64,
+                "time_ms": r.time.as_secs_f64() * 1e3,
+                "timestamps": r.gpu_time,
+                "validation_messages": r.validation_messages,
+                "passed": r.passed(),
+                "mismatches": r.tally.mismatches.iter().map(|m| serde_json::json!({
+                    "index": m.index, "input": m.input, "component": m.component,
+                    "got": m.got, "got_bits": format!("0x{:08x}", m.got.to_bits()),
+                    "want": m.want, "want_bits": format!("0x{:08x}", m.want.to_bits()),
+                    "ulp": ulp_distance(m.got, m.want),
+                })).collect::<Vec<_>>(),
+            })
+        })
+        .collect();
+    serde_json::json!({
+        "device": { "name": device.name, "type": device.device_type, "driver": device.driver_name,
+                    "driver_info": device.driver_info, "api_version": device.api_version },
+        "modules": modules,
+        "passed": rows.iter().filter(|r| r.passed()).count(),
+        "failed": rows.iter().filter(|r| !r.passed()).count(),
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -220,38 +254,4 @@ mod tests {
         assert!(s.trim_end().ends_with("1 passed, 1 failed"), "{s}");
         assert!(s.contains("#3 d/dx at p"), "{s}");
     }
-}
-
-/// The table as JSON, with the device it ran on.
-pub fn to_json(device: &inoise_vk::DeviceInfo, rows: &[Row]) -> serde_json::Value {
-    let modules: Vec<serde_json::Value> = rows
-        .iter()
-        .map(|r| {
-            serde_json::json!({
-                "module": r.module,
-                "points": r.points,
-                "values": r.tally.values,
-                "exact": r.tally.exact,
-                "max_ulp": r.tally.max_ulp,
-                "max_err_f64": r.tally.max_err_f64,
-                "time_ms": r.time.as_secs_f64() * 1e3,
-                "timestamps": r.gpu_time,
-                "validation_messages": r.validation_messages,
-                "passed": r.passed(),
-                "mismatches": r.tally.mismatches.iter().map(|m| serde_json::json!({
-                    "index": m.index, "input": m.input, "component": m.component,
-                    "got": m.got, "got_bits": format!("0x{:08x}", m.got.to_bits()),
-                    "want": m.want, "want_bits": format!("0x{:08x}", m.want.to_bits()),
-                    "ulp": ulp_distance(m.got, m.want),
-                })).collect::<Vec<_>>(),
-            })
-        })
-        .collect();
-    serde_json::json!({
-        "device": { "name": device.name, "type": device.device_type, "driver": device.driver_name,
-                    "driver_info": device.driver_info, "api_version": device.api_version },
-        "modules": modules,
-        "passed": rows.iter().filter(|r| r.passed()).count(),
-        "failed": rows.iter().filter(|r| !r.passed()).count(),
-    })
 }

@@ -4,13 +4,10 @@
 use crate::{Binding, Member, Module, PushConstants, SpecConstant, SpecValue, Spirv};
 
 static NOISE_HASH_SPV: Spirv<[u8; 16852]> = Spirv(*include_bytes!("../../../spirv/noise_hash.spv"));
-static NOISE_HASH_CONST_SPV: Spirv<[u8; 16780]> = Spirv(*include_bytes!("../../../spirv/noise_hash_const.spv"));
 static NOISE_HASH_BUFFER_SPV: Spirv<[u8; 13852]> = Spirv(*include_bytes!("../../../spirv/noise_hash_buffer.spv"));
 static NOISE_GP_SPV: Spirv<[u8; 16844]> = Spirv(*include_bytes!("../../../spirv/noise_gp.spv"));
-static NOISE_GP_CONST_SPV: Spirv<[u8; 16820]> = Spirv(*include_bytes!("../../../spirv/noise_gp_const.spv"));
 static NOISE_GP_BUFFER_SPV: Spirv<[u8; 13884]> = Spirv(*include_bytes!("../../../spirv/noise_gp_buffer.spv"));
 static NOISE_GRAD_SPV: Spirv<[u8; 19192]> = Spirv(*include_bytes!("../../../spirv/noise_grad.spv"));
-static NOISE_GRAD_CONST_SPV: Spirv<[u8; 19120]> = Spirv(*include_bytes!("../../../spirv/noise_grad_const.spv"));
 static NOISE_GRAD_BUFFER_SPV: Spirv<[u8; 16192]> = Spirv(*include_bytes!("../../../spirv/noise_grad_buffer.spv"));
 static NOISE_CELL_SPV: Spirv<[u8; 17468]> = Spirv(*include_bytes!("../../../spirv/noise_cell.spv"));
 static NOISE_CELL_GRAD_SPV: Spirv<[u8; 19812]> = Spirv(*include_bytes!("../../../spirv/noise_cell_grad.spv"));
@@ -26,26 +23,6 @@ pub static NOISE_HASH: Module = Module {
     sha256: "a8e650e7c2d6e49abc285a38d0c9bfb42460a8ea742eb7b9a37bca80696215cb",
     source: "glsl/kernels/noise.comp",
     defines: &["INOISE_NO_CLASSIC"],
-    entry_point: "main",
-    local_size: [64, 1, 1],
-    bindings: &[
-        Binding { set: 0, binding: 0, name: "inoise_Inputs", readonly: true, writeonly: false, element_type: "vec4<f32>", stride: 16, length: None },
-        Binding { set: 0, binding: 1, name: "inoise_Outputs", readonly: false, writeonly: false, element_type: "f32", stride: 4, length: None },
-    ],
-    push_constants: Some(PushConstants { name: "inoise_Push", size: 4, members: &[
-        Member { name: "count", offset: 0, ty: "u32", size: 4 },
-    ] }),
-    spec_constants: &[
-    ],
-};
-
-/// `noise_hash_const`: `glsl/kernels/noise.comp` with ["INOISE_NO_CLASSIC", "INOISE_EMBED_CONST"].
-pub static NOISE_HASH_CONST: Module = Module {
-    name: "noise_hash_const",
-    spirv: NOISE_HASH_CONST_SPV.words(),
-    sha256: "df2a0015892134c08cd9634ac2155e11ce72b024d257e3fa41669b18238295b1",
-    source: "glsl/kernels/noise.comp",
-    defines: &["INOISE_NO_CLASSIC", "INOISE_EMBED_CONST"],
     entry_point: "main",
     local_size: [64, 1, 1],
     bindings: &[
@@ -100,26 +77,6 @@ pub static NOISE_GP: Module = Module {
     ],
 };
 
-/// `noise_gp_const`: `glsl/kernels/noise.comp` with ["INOISE_NO_CLASSIC", "INOISE_GRADIENT_EXPANDED", "INOISE_EMBED_CONST"].
-pub static NOISE_GP_CONST: Module = Module {
-    name: "noise_gp_const",
-    spirv: NOISE_GP_CONST_SPV.words(),
-    sha256: "1083ecacee5d3efa24208f1e190a1b8aa5ea9e9d9b5061bf105f51a1204aa7bb",
-    source: "glsl/kernels/noise.comp",
-    defines: &["INOISE_NO_CLASSIC", "INOISE_GRADIENT_EXPANDED", "INOISE_EMBED_CONST"],
-    entry_point: "main",
-    local_size: [64, 1, 1],
-    bindings: &[
-        Binding { set: 0, binding: 0, name: "inoise_Inputs", readonly: true, writeonly: false, element_type: "vec4<f32>", stride: 16, length: None },
-        Binding { set: 0, binding: 1, name: "inoise_Outputs", readonly: false, writeonly: false, element_type: "f32", stride: 4, length: None },
-    ],
-    push_constants: Some(PushConstants { name: "inoise_Push", size: 4, members: &[
-        Member { name: "count", offset: 0, ty: "u32", size: 4 },
-    ] }),
-    spec_constants: &[
-    ],
-};
-
 /// `noise_gp_buffer`: `glsl/kernels/noise.comp` with ["INOISE_NO_CLASSIC", "INOISE_GRADIENT_EXPANDED", "INOISE_TABLES_BUFFER"].
 pub static NOISE_GP_BUFFER: Module = Module {
     name: "noise_gp_buffer",
@@ -148,26 +105,6 @@ pub static NOISE_GRAD: Module = Module {
     sha256: "e046ccf94d85ef16e06b40934e74995eabb9565fbde18fc79cec73d13c86d5c8",
     source: "glsl/kernels/noise_grad.comp",
     defines: &["INOISE_NO_CLASSIC"],
-    entry_point: "main",
-    local_size: [64, 1, 1],
-    bindings: &[
-        Binding { set: 0, binding: 0, name: "inoise_Inputs", readonly: true, writeonly: false, element_type: "vec4<f32>", stride: 16, length: None },
-        Binding { set: 0, binding: 1, name: "inoise_Outputs", readonly: false, writeonly: false, element_type: "vec4<f32>", stride: 16, length: None },
-    ],
-    push_constants: Some(PushConstants { name: "inoise_Push", size: 4, members: &[
-        Member { name: "count", offset: 0, ty: "u32", size: 4 },
-    ] }),
-    spec_constants: &[
-    ],
-};
-
-/// `noise_grad_const`: `glsl/kernels/noise_grad.comp` with ["INOISE_NO_CLASSIC", "INOISE_EMBED_CONST"].
-pub static NOISE_GRAD_CONST: Module = Module {
-    name: "noise_grad_const",
-    spirv: NOISE_GRAD_CONST_SPV.words(),
-    sha256: "6d48af7c6e48d920001d13f2d10346f31182e081dc5c45bc989a64da4029afba",
-    source: "glsl/kernels/noise_grad.comp",
-    defines: &["INOISE_NO_CLASSIC", "INOISE_EMBED_CONST"],
     entry_point: "main",
     local_size: [64, 1, 1],
     bindings: &[
@@ -338,13 +275,10 @@ pub static FBM_GRID: Module = Module {
 /// Every module, in manifest order.
 pub static MODULES: &[&Module] = &[
     &NOISE_HASH,
-    &NOISE_HASH_CONST,
     &NOISE_HASH_BUFFER,
     &NOISE_GP,
-    &NOISE_GP_CONST,
     &NOISE_GP_BUFFER,
     &NOISE_GRAD,
-    &NOISE_GRAD_CONST,
     &NOISE_GRAD_BUFFER,
     &NOISE_CELL,
     &NOISE_CELL_GRAD,
