@@ -1,13 +1,17 @@
-//! `cargo xtask run`: the main job, end to end on this machine.
+//! `cargo xtask run`: the main job, end to end on this machine: tools, modules, the
+//! conformance check on the default Vulkan device, the table.
 
 use crate::cargo;
-use anyhow::Result;
+use anyhow::{Result, ensure};
 
 pub fn run() -> Result<()> {
     crate::setup::run()?;
-    println!("\n==> the reference: published values and facts of docs/SPEC.md");
+    step("build and validate the SPIR-V modules (glslangValidator, spirv-val, naga)");
+    crate::shaders::run(&crate::shaders::Args { check: false, root: None })?;
     cargo(&["build", "--release", "--quiet", "-p", "inoise-cli"])?;
     let exe = crate::root().join("target/release/inoise");
+
+    step("the reference: published values");
     let input = "3.14 42 7\n0.5 0.5 0.5\n";
     for (imp, label) in [("ref", "f64 reference"), ("ref-f32", "f32 profile")] {
         let out = crate::pipe(&exe, &["eval", "--impl", imp], input)?;
@@ -15,5 +19,17 @@ pub fn run() -> Result<()> {
         println!("  {label:<14} noise(3.14, 42, 7) = {:<22} noise(0.5, 0.5, 0.5) = {}", vals[0], vals[1]);
     }
     println!("  {:<14} noise(3.14, 42, 7) = {:<22} noise(0.5, 0.5, 0.5) = -0.25", "published", "0.13691995878400012");
+
+    step("conformance: every module on the default Vulkan device, validation on (inoise check)");
+    let json = crate::root().join("target/inoise/check.json");
+    std::fs::create_dir_all(json.parent().expect("has a parent"))?;
+    let status =
+        std::process::Command::new(&exe).args(["check", "--json"]).arg(&json).current_dir(crate::root()).status()?;
+    ensure!(status.success(), "inoise check failed ({status}); the table above names the modules");
+    println!("  (JSON: {})", json.display());
     Ok(())
+}
+
+fn step(what: &str) {
+    println!("\n==> {what}");
 }

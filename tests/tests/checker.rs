@@ -1,0 +1,88 @@
+//! The checker itself: it must fail a wrong kernel, and it must refuse a malformed or
+//! mismatched module before the driver sees it.
+
+use inoise_cli::kernels::Target;
+use inoise_conformance::check;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("tests/ is in the workspace").to_path_buf()
+}
+
+/// Builds `glsl/kernels/noise.comp` as `noise_hash` is built, from a copy of `glsl/`
+/// in which `edit` has changed the include.
+fn build_noise_kernel(dir: &Path, edit: impl Fn(String) -> String) -> PathBuf {
+    let glsl = dir.join("glsl");
+    std::fs::create_dir_all(glsl.join("kernels")).unwrap();
+    for f in ["inoise.glsl", "inoise_tables.glsl", "kernels/noise.comp", "kernels/point.glsl"] {
+        let text = std::fs::read_to_string(root().join("glsl").join(f)).unwrap();
+        let text = if f == "inoise.glsl" { edit(text) } else { text };
+        std::fs::write(glsl.join(f), text).unwrap();
+    }
+    let out = dir.join("kernel.spv");
+    let m = inoise_shaders::module("noise_hash").unwrap();
+    let mut cmd = Command::new("glslangValidator");
+    cmd.args(["-V", "--target-env", "vulkan1.0"]).arg(format!("-I{}", glsl.display()));
+    for d in m.defines {
+        cmd.arg(format!("-D{d}"));
+    }
+    let status = cmd
+        .arg("-o")
+        .arg(&out)
+        .arg(glsl.join("kernels/noise.comp"))
+        .status()
+        .expect("glslangValidator (glslang-tools)");
+    assert!(status.success());
+    out
+}
+
+#[test]
+fn a_kernel_with_the_cubic_fade_is_not_conformant() {
+    let dir = tempfile::tempdir().unwrap();
+    let quintic = "t * t * t * (t * (t * 6.0 - 15.0) + 10.0)";
+    let spv = build_noise_kernel(dir.path(), |s| {
+        assert!(s.contains(quintic), "the include's fade changed: update this test");
+        s.replacen(quintic, "t * t * (3.0 - 2.0 * t)", 1)
+    });
+    let row = check(&Target::user_file(&spv).expect("a valid point kernel"));
+    assert_eq!(row.validation_messages, 0);
+    assert!(!row.passed(), "a cubic fade must fail the check");
+    // Only lattice-plane points (fade 0 or 1 either way) can agree.
+    assert!(row.tally.exact * 2 < row.tally.values, "{} of {} exact", row.tally.exact, row.tally.values);
+    assert!(row.tally.max_ulp > 1000 && row.tally.max_err_f64 > 0.01, "{:?}", row.tally);
+    assert_eq!(row.tally.mismatches.len(), inoise_cli::report::Tally::KEEP);
+}
+
+#[test]
+fn an_unmodified_copy_built_by_hand_is_conformant() {
+    let dir = tempfile::tempdir().unwrap();
+    let spv = build_noise_kernel(dir.path(), |s| s);
+    let row = check(&Target::user_file(&spv).expect("a valid point kernel"));
+    assert!(row.passed(), "{:?}", row.tally);
+}
+
+#[test]
+fn malformed_and_mismatched_modules_are_refused_before_the_driver() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = std::fs::read(root().join("spirv/noise_hash.spv")).unwrap();
+    let case = |name: &str, bytes: &[u8], expect: &str| {
+        let p = dir.path().join(name);
+        std::fs::write(&p, bytes).unwrap();
+        let err = format!("{:#}", Target::user_file(&p).expect_err(name));
+        assert!(err.contains(expect), "{name}: {err}");
+    };
+    case("empty.spv", &[], "not a whole number of SPIR-V words");
+    case("odd.spv", &good[..good.len() - 3], "not a whole number of SPIR-V words");
+    case("text.spv", b"#version 450\nvoid main() {}\n", "not a SPIR-V module");
+    case("truncated.spv", &good[..(good.len() / 8) * 4], "spirv-val rejects the module");
+    let mut flipped = good.clone();
+    flipped[40..48].copy_from_slice(&[0xff; 8]);
+    case("corrupt.spv", &flipped, "rejects");
+    let grid = std::fs::read(root().join("spirv/fbm_grid.spv")).unwrap();
+    case("grid.spv", &grid, "not the point-kernel interface");
+    let periodic = std::fs::read(root().join("spirv/noise_periodic.spv")).unwrap();
+    case("periodic.spv", &periodic, "push constants must be exactly { uint count; }");
+    let missing = format!("{:#}", Target::user_file(&dir.path().join("missing.spv")).unwrap_err());
+    assert!(missing.contains("cannot read"), "{missing}");
+}
