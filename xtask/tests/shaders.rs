@@ -63,7 +63,10 @@ fn shaders_check_is_clean() {
 fn every_module_passes_spirv_val() {
     let m = manifest();
     let modules = m["modules"].as_array().unwrap();
-    assert!(modules.len() >= 15);
+    let names: Vec<&str> = modules.iter().map(|m| m["name"].as_str().unwrap()).collect();
+    for want in ["noise_hash", "noise_hash_buffer", "noise_gp", "noise_grad", "noise_cell", "classic", "fbm_grid"] {
+        assert!(names.contains(&want), "{want} missing from {names:?}");
+    }
     for module in modules {
         let file = module["file"].as_str().unwrap();
         let out = Command::new("spirv-val").args(["--target-env", "vulkan1.0", file]).current_dir(root()).output();

@@ -10,7 +10,7 @@ use crate::kernels::{self, Function, Target};
 use anyhow::{Context as _, anyhow, ensure};
 use indicatif::{ProgressBar, ProgressStyle};
 use inoise::prng::SplitMix64;
-use inoise_vk::{Buffer, Context, ContextOptions, DeviceSelector, ElementwiseJob, Kernel};
+use inoise_vk::{Context, ContextOptions, DeviceSelector};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -65,32 +65,17 @@ fn points(n: u64) -> Vec<[f32; 3]> {
 /// Times one kernel: a warm-up run, then `repeat` timed runs; checks a sample.
 fn time_kernel(ctx: &Context, t: &Target, pts: &[[f32; 3]], repeat: u64) -> anyhow::Result<f64> {
     ensure!(!t.function.cells() && t.function != Function::FbmGrid, "only vec3 point kernels are benchmarked");
-    let kernel = Kernel::new(ctx, &t.words, &t.layout, &[])?;
-    let tables = t.table_words().map(|w| Buffer::from_bytes(ctx, &crate::check::as_bytes(&w))).transpose()?;
-    let constants: Vec<&Buffer> = tables.iter().collect();
-    let input: Vec<u8> =
-        pts.iter().flat_map(|p| [p[0], p[1], p[2], 0.0].into_iter().flat_map(f32::to_le_bytes)).collect();
     let outs = t.function.outputs();
-    let mut out = vec![0u8; pts.len() * 4 * outs];
     let mut times = Vec::new();
+    let mut got = Vec::new();
     for run in 0..=repeat {
-        let stats = ctx.run_elementwise(
-            &kernel,
-            ElementwiseJob {
-                n: pts.len() as u64,
-                inputs: &[(&input, 16)],
-                outputs: &mut [(&mut out, 4 * outs as u32)],
-                constants: &constants,
-                push: &|count| t.push(count),
-                progress: None,
-            },
-        )?;
+        let (values, stats) = kernels::run_points(ctx, t, kernels::Points::Vec3(pts), &|_| {})?;
         let ns = stats.gpu_ns_total.unwrap_or(stats.wall.as_nanos() as f64);
         if run > 0 {
             times.push(pts.len() as f64 / ns * 1e3);
         }
+        got = values;
     }
-    let got = crate::check::f32s(&out);
     let noise = t.noise();
     for i in (0..pts.len()).step_by((pts.len() / 997).max(1)) {
         let (want, _) = kernels::reference(&noise, t.function, pts[i]);

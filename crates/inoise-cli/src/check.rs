@@ -4,7 +4,7 @@
 
 use crate::Failure;
 use crate::devices::parse_selector;
-use crate::kernels::{self, Function, Grid, Target};
+use crate::kernels::{self, Function, Grid, Points, Target};
 use crate::report::{self, Row, Tally};
 use anyhow::{Context as _, anyhow};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -137,46 +137,16 @@ pub fn check_target(ctx: &Context, t: &Target, c: &Corpora, progress: &dyn Fn(u6
             progress(n as u64);
         }
     } else {
-        let kernel = Kernel::new(ctx, &t.words, &t.layout, &[])?;
         let n = c.len(t.function);
-        let input: Vec<u8> = if t.function.cells() {
-            c.cells
-                .iter()
-                .flat_map(|(cell, f)| {
-                    let mut b = Vec::with_capacity(32);
-                    for v in [cell[0], cell[1], cell[2], 0] {
-                        b.extend_from_slice(&v.to_le_bytes());
-                    }
-                    for v in [f[0], f[1], f[2], 0.0] {
-                        b.extend_from_slice(&v.to_le_bytes());
-                    }
-                    b
-                })
-                .collect()
+        let vec3: Vec<[f32; 3]>;
+        let points = if t.function.cells() {
+            Points::Cells(&c.cells)
         } else {
-            c.points.iter().flat_map(|(p, _)| [p[0], p[1], p[2], 0.0].into_iter().flat_map(f32::to_le_bytes)).collect()
+            vec3 = c.points.iter().map(|(p, _)| *p).collect();
+            Points::Vec3(&vec3)
         };
-        let mut out = vec![0u8; n as usize * 4 * outs];
-        let stride = t.function.input_stride();
-        let report = |done: u64, _total: u64| progress(done);
-        let last = std::cell::Cell::new(0u64);
-        let step = |done: u64, total: u64| {
-            report(done - last.get(), total);
-            last.set(done);
-        };
-        let stats = ctx.run_elementwise(
-            &kernel,
-            ElementwiseJob {
-                n,
-                inputs: &[(&input, stride)],
-                outputs: &mut [(&mut out, 4 * outs as u32)],
-                constants: &constants,
-                push: &|count| t.push(count),
-                progress: Some(&step),
-            },
-        )?;
+        let (got, stats) = kernels::run_points(ctx, t, points, progress)?;
         account(stats);
-        let got = f32s(&out);
         for i in 0..n as usize {
             let (want, reference, input): ([f32; 4], [f64; 4], Box<dyn Fn() -> String>) = if t.function.cells() {
                 let (cell, frac) = c.cells[i];

@@ -15,6 +15,8 @@ pub enum Impl {
     /// The f32 profile on the CPU (what the GPU computes).
     #[value(name = "ref-f32")]
     RefF32,
+    /// A shipped kernel on a Vulkan device (f32).
+    Vk,
 }
 
 #[derive(clap::Args, Debug)]
@@ -25,6 +27,12 @@ pub struct Args {
     /// Implementation.
     #[arg(long = "impl", value_enum, default_value_t = Impl::Ref)]
     imp: Impl,
+    /// With `--impl vk`: the device (index, name substring or `default`).
+    #[arg(long, value_parser = crate::devices::parse_selector, default_value = "default")]
+    device: inoise_vk::DeviceSelector,
+    /// With `--impl vk`: the module to run (default: the one the other options select).
+    #[arg(long, value_name = "NAME")]
+    kernel: Option<String>,
     /// Print `value dx dy dz` (the analytic gradient).
     #[arg(long)]
     gradient: bool,
@@ -86,6 +94,71 @@ enum Function {
 }
 
 impl Args {
+    /// The shipped kernel that computes `function` with these options on a device.
+    fn device_target(&self, function: Function) -> Result<crate::kernels::Target, Failure> {
+        use crate::kernels::Function as K;
+        let seeded = self.seed != 0;
+        let name = match (&self.kernel, function) {
+            (Some(k), _) => k.clone(),
+            (None, Function::Noise { gradient, expanded }) => {
+                let base = match (gradient, expanded, self.period.is_some()) {
+                    (true, true, _) => return Err(unsupported("--gradient with --expanded")),
+                    (false, false, true) => "noise_periodic",
+                    (_, _, true) => return Err(unsupported("--period with --gradient or --expanded")),
+                    (true, false, false) => "noise_grad",
+                    (false, true, false) => "noise_gp",
+                    (false, false, false) => "noise_hash",
+                };
+                if seeded && base == "noise_periodic" {
+                    return Err(unsupported("--seed with --period"));
+                }
+                if seeded { format!("{base}_buffer") } else { base.to_string() }
+            }
+            (None, Function::Classic { gradient }) => {
+                if seeded {
+                    return Err(unsupported("--seed with --classic"));
+                }
+                if self.period.is_some() {
+                    return Err(unsupported("--period with --classic"));
+                }
+                (if gradient { "classic_grad" } else { "classic" }).to_string()
+            }
+            (None, _) => {
+                return Err(unsupported("fractal sums (the device's fbm_grid kernel renders images, not points)"));
+            }
+        };
+        let module = inoise_shaders::module(&name).ok_or_else(|| {
+            let names: Vec<&str> = inoise_shaders::MODULES.iter().map(|m| m.name).collect();
+            Failure::input(anyhow!("no module {name:?}; modules: {}", names.join(", ")))
+        })?;
+        let mut t = crate::kernels::Target::shipped(module)?;
+        // What the CPU path would compute with these options must be what the kernel computes.
+        let wanted = match function {
+            Function::Noise { gradient: true, .. } => Some(K::NoiseGrad),
+            Function::Noise { expanded: true, .. } => Some(K::NoiseGp),
+            Function::Noise { .. } if self.period.is_some() => Some(K::Periodic),
+            Function::Noise { .. } => Some(K::Noise),
+            Function::Classic { gradient: true } => Some(K::ClassicGrad),
+            Function::Classic { gradient: false } => Some(K::Classic),
+            _ => None,
+        };
+        if wanted != Some(t.function)
+            || (seeded && !t.tables_buffer)
+            || (self.period.is_some() && t.function != K::Periodic)
+        {
+            return Err(Failure::input(anyhow!(
+                "kernel {name} computes {:?}{}, not what the options ask for",
+                t.function,
+                if t.tables_buffer { " with a table buffer" } else { " with Perlin's embedded table" }
+            )));
+        }
+        t.seed = self.seed;
+        if let Some(p) = self.period {
+            t.period = p;
+        }
+        Ok(t)
+    }
+
     fn function(&self) -> Function {
         let fractal = |octaves| Fractal { octaves, lacunarity: self.lacunarity, gain: self.gain, offset: self.offset };
         match (self.classic, self.fbm, self.turbulence, self.ridged) {
@@ -104,6 +177,10 @@ impl Args {
             None => Ok(n),
         }
     }
+}
+
+fn unsupported(what: &str) -> Failure {
+    Failure::input(anyhow!("--impl vk: no shipped kernel computes {what}; use --impl ref-f32"))
 }
 
 /// Evaluates `f` at `p` in precision `T`, writing one output line.
@@ -160,6 +237,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         None => Box::new(std::io::stdin().lock()),
     };
     let mut out = BufWriter::new(std::io::stdout().lock());
+    let mut device_points = Vec::new();
     for (i, line) in reader.lines().enumerate() {
         let line = line.with_context(|| format!("reading line {}", i + 1))?;
         let p = match parse_point(&line) {
@@ -175,6 +253,18 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             // for every decimal (no double rounding can change the result here: Rust's
             // f64 -> f32 `as` rounds to nearest, and shortest f32 output round-trips).
             Impl::RefF32 => eval_line(&noise, function, p.map(|v| v as f32), &mut out)?,
+            Impl::Vk => device_points.push(p.map(|v| v as f32)),
+        }
+    }
+    if args.imp == Impl::Vk {
+        let target = args.device_target(function)?;
+        let options = inoise_vk::ContextOptions { device: args.device.clone(), ..Default::default() };
+        let ctx = inoise_vk::Context::new(&options).map_err(|e| Failure::from(anyhow::Error::new(e)))?;
+        let (values, _) =
+            crate::kernels::run_points(&ctx, &target, crate::kernels::Points::Vec3(&device_points), &|_| {})?;
+        for row in values.chunks_exact(target.function.outputs()) {
+            let text: Vec<String> = row.iter().map(|v| v.to_string()).collect();
+            writeln!(out, "{}", text.join(" "))?;
         }
     }
     out.flush()?;

@@ -90,6 +90,10 @@ pub struct Target {
     pub function: Function,
     /// Whether it reads its tables from binding 2.
     pub tables_buffer: bool,
+    /// Permutation seed of the table buffer (`*_buffer` kernels only).
+    pub seed: u64,
+    /// Period pushed to `noise_periodic`.
+    pub period: [u32; 3],
 }
 
 impl Target {
@@ -113,6 +117,8 @@ impl Target {
             layout,
             function,
             tables_buffer: m.bindings.iter().any(|b| b.binding == 2),
+            seed: CHECK_PERM_SEED,
+            period: CHECK_PERIOD,
         })
     }
 
@@ -150,21 +156,21 @@ impl Target {
             spec_constants: Vec::new(),
         };
         let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "module".into());
-        Ok(Target { name, words, layout, function, tables_buffer })
+        Ok(Target { name, words, layout, function, tables_buffer, seed: CHECK_PERM_SEED, period: CHECK_PERIOD })
     }
 
     /// The noise the reference evaluates for this kernel.
     pub fn noise(&self) -> Noise {
-        let base = if self.tables_buffer { Noise::seeded(CHECK_PERM_SEED) } else { Noise::PERLIN };
+        let base = if self.tables_buffer { Noise::seeded(self.seed) } else { Noise::PERLIN };
         match self.function {
-            Function::Periodic => base.periodic(CHECK_PERIOD).expect("CHECK_PERIOD is in range"),
+            Function::Periodic => base.periodic(self.period).expect("periods are checked when set"),
             _ => base,
         }
     }
 
     /// The table buffer to bind, for `*_buffer` kernels.
     pub fn table_words(&self) -> Option<[u32; inoise::GPU_WORDS]> {
-        self.tables_buffer.then(|| Perm::seeded(CHECK_PERM_SEED).gpu_words())
+        self.tables_buffer.then(|| Perm::seeded(self.seed).gpu_words())
     }
 
     /// Push constants for a chunk of `count` points.
@@ -172,7 +178,7 @@ impl Target {
         let mut p = count.to_le_bytes().to_vec();
         if self.function == Function::Periodic {
             p.extend_from_slice(&[0u8; 12]);
-            for v in CHECK_PERIOD {
+            for v in self.period {
                 p.extend_from_slice(&v.to_le_bytes());
             }
             p.extend_from_slice(&0u32.to_le_bytes());
@@ -324,4 +330,77 @@ pub fn reference_grid(noise: &Noise, mode: u32, f: &Fractal, p: [f32; 3]) -> (f3
         1 => (noise.turbulence(p, &f32s), noise.turbulence(w, &f32s)),
         _ => (noise.ridged(p, &f32s), noise.ridged(w, &f32s)),
     }
+}
+
+/// The points a point kernel is run on.
+#[derive(Clone, Copy, Debug)]
+pub enum Points<'a> {
+    /// `vec3` points (sent as `vec4`).
+    Vec3(&'a [[f32; 3]]),
+    /// Cell + fraction points.
+    Cells(&'a [([i32; 3], [f32; 3])]),
+}
+
+impl Points<'_> {
+    fn len(&self) -> usize {
+        match self {
+            Points::Vec3(p) => p.len(),
+            Points::Cells(c) => c.len(),
+        }
+    }
+
+    /// The input buffer's bytes (SPEC §12).
+    fn bytes(&self) -> Vec<u8> {
+        match self {
+            Points::Vec3(p) => {
+                p.iter().flat_map(|p| [p[0], p[1], p[2], 0.0].into_iter().flat_map(f32::to_le_bytes)).collect()
+            }
+            Points::Cells(c) => c
+                .iter()
+                .flat_map(|(cell, f)| {
+                    let ints = [cell[0], cell[1], cell[2], 0].into_iter().flat_map(i32::to_le_bytes);
+                    ints.chain([f[0], f[1], f[2], 0.0].into_iter().flat_map(f32::to_le_bytes))
+                })
+                .collect(),
+        }
+    }
+}
+
+/// Runs a point kernel over `points`: its outputs (`outputs()` floats per point) and the
+/// run's statistics. `progress` gets the number of points each chunk completed.
+pub fn run_points(
+    ctx: &inoise_vk::Context,
+    t: &Target,
+    points: Points<'_>,
+    progress: &dyn Fn(u64),
+) -> Result<(Vec<f32>, inoise_vk::RunStats)> {
+    ensure!(t.function != Function::FbmGrid, "{} makes its own points", t.name);
+    ensure!(t.function.cells() == matches!(points, Points::Cells(_)), "{}: wrong kind of input points", t.name);
+    let kernel = inoise_vk::Kernel::new(ctx, &t.words, &t.layout, &[])?;
+    let tables = t
+        .table_words()
+        .map(|w| inoise_vk::Buffer::from_bytes(ctx, &w.iter().flat_map(|v| v.to_le_bytes()).collect::<Vec<u8>>()))
+        .transpose()?;
+    let constants: Vec<&inoise_vk::Buffer> = tables.iter().collect();
+    let input = points.bytes();
+    let outs = t.function.outputs();
+    let mut out = vec![0u8; points.len() * 4 * outs];
+    let last = std::cell::Cell::new(0u64);
+    let step = |done: u64, _total: u64| {
+        progress(done - last.get());
+        last.set(done);
+    };
+    let stats = ctx.run_elementwise(
+        &kernel,
+        inoise_vk::ElementwiseJob {
+            n: points.len() as u64,
+            inputs: &[(&input, t.function.input_stride())],
+            outputs: &mut [(&mut out, 4 * outs as u32)],
+            constants: &constants,
+            push: &|count| t.push(count),
+            progress: Some(&step),
+        },
+    )?;
+    let values = out.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect();
+    Ok((values, stats))
 }

@@ -93,3 +93,45 @@ fn nan_and_huge_inputs_give_defined_answers() {
     let expected = format!("NaN\nNaN\n{}\n", inoise::noise3(0.0, 0.3, 0.7));
     assert_eq!(stdout(&o), expected);
 }
+
+/// `--impl vk` on the default Vulkan device (lavapipe here) prints exactly what the CPU's
+/// f32 profile prints, for every option a point kernel supports. Fails without a device.
+#[test]
+fn device_values_equal_the_f32_profile() {
+    let input = "3.14 42 7\n0.5 0.5 0.5\n-7.25 100.5 3.3\n1e6 -2.5e5 0.001\n";
+    for opts in [
+        &[][..],
+        &["--gradient"],
+        &["--expanded"],
+        &["--seed", "9"],
+        &["--seed", "9", "--gradient"],
+        &["--seed", "9", "--expanded"],
+        &["--period", "5,6,7"],
+        &["--classic"],
+        &["--classic", "--gradient"],
+        &["--kernel", "noise_hash_buffer"],
+    ] {
+        let vk = eval(&[&["--impl", "vk"], opts].concat(), input);
+        assert!(
+            vk.status.success(),
+            "--impl vk {opts:?} failed (a Vulkan device is needed: apt-get install mesa-vulkan-drivers libvulkan1): {}",
+            String::from_utf8_lossy(&vk.stderr)
+        );
+        let cpu = eval(&[&["--impl", "ref-f32"], opts].concat(), input);
+        assert_eq!(stdout(&vk), stdout(&cpu), "{opts:?}");
+    }
+}
+
+#[test]
+fn device_eval_refuses_what_no_kernel_computes() {
+    for (opts, why) in [
+        (&["--fbm", "3"][..], "fractal sums"),
+        (&["--kernel", "classic"], "not what the options ask for"),
+        (&["--kernel", "no_such_kernel"], "no module"),
+        (&["--seed", "3", "--period", "4,4,4"], "--seed with --period"),
+    ] {
+        let o = eval(&[&["--impl", "vk"], opts].concat(), "1 2 3\n");
+        assert_eq!(o.status.code(), Some(2), "{opts:?}");
+        assert!(String::from_utf8_lossy(&o.stderr).contains(why), "{opts:?}: {}", String::from_utf8_lossy(&o.stderr));
+    }
+}

@@ -1,0 +1,48 @@
+//! `inoise check` and `inoise devices` end to end on the default Vulkan device.
+
+use std::process::{Command, Output};
+
+fn inoise(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_inoise")).args(args).output().expect("run inoise")
+}
+
+fn text(o: &Output) -> String {
+    format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr))
+}
+
+#[test]
+fn check_prints_a_row_per_module_and_the_count_line() {
+    let json = std::env::temp_dir().join(format!("inoise-check-{}.json", std::process::id()));
+    let o =
+        inoise(&["check", "--quiet", "--points", "500", "--module", "noise_grad", "--json", json.to_str().unwrap()]);
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    assert!(t.contains("noise_grad") && t.trim_end().ends_with("1 passed, 0 failed"), "{t}");
+    let j = std::fs::read_to_string(&json).unwrap();
+    std::fs::remove_file(&json).ok();
+    assert!(j.contains("\"passed\": 1") && j.contains("\"max_ulp\": 0"), "{j}");
+}
+
+#[test]
+fn check_refuses_bad_modules_with_exit_status_2() {
+    let bad = std::env::temp_dir().join(format!("inoise-bad-{}.spv", std::process::id()));
+    std::fs::write(&bad, [3u8, 2, 0x23, 7, 0, 0]).unwrap();
+    let o = inoise(&["check", "--quiet", "--module", bad.to_str().unwrap()]);
+    std::fs::remove_file(&bad).ok();
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("not a whole number of SPIR-V words"), "{}", text(&o));
+    let o = inoise(&["check", "--module", "no_such_module"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o).contains("noise_hash"), "lists the modules: {}", text(&o));
+    let o = inoise(&["check", "--device", "no-such-device", "--module", "noise_hash"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(text(&o).contains("no Vulkan device matches"), "{}", text(&o));
+}
+
+#[test]
+fn devices_lists_the_default_device_with_its_limits() {
+    let o = inoise(&["devices"]);
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    assert!(t.starts_with("0: ") && t.contains("maxStorageBufferRange") && t.contains("timestamps"), "{t}");
+}
