@@ -33,10 +33,16 @@ modules!(
     classic,
     classic_grad,
     fbm_grid,
+    paper_fig2,
 );
+
+/// Figure 1 shades with sqrt and pow (not correctly rounded in Vulkan): tests/paper.rs
+/// compares it with the CPU within a bound instead.
+const COMPARED_WITH_A_BOUND: &[&str] = &["paper_fig1"];
 
 #[test]
 fn every_shipped_module_has_a_test() {
-    let shipped: Vec<&str> = inoise_shaders::MODULES.iter().map(|m| m.name).collect();
+    let shipped: Vec<&str> =
+        inoise_shaders::MODULES.iter().map(|m| m.name).filter(|n| !COMPARED_WITH_A_BOUND.contains(n)).collect();
     assert_eq!(shipped, TESTED, "add the new module to the list in tests/tests/modules.rs");
 }

@@ -27,6 +27,12 @@ pub fn run() -> Result<()> {
         std::process::Command::new(&exe).args(["check", "--json"]).arg(&json).current_dir(crate::root()).status()?;
     ensure!(status.success(), "inoise check failed ({status}); the table above names the modules");
     println!("  (JSON: {})", json.display());
+
+    step("the paper: Figures 1 and 2 rendered on the device, the defects measured (inoise paper)");
+    let out = crate::root().join("target/inoise");
+    let status =
+        std::process::Command::new(&exe).args(["paper", "--out"]).arg(&out).current_dir(crate::root()).status()?;
+    ensure!(status.success(), "inoise paper failed ({status})");
     Ok(())
 }
 

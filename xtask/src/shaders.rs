@@ -56,6 +56,8 @@ pub const KERNELS: &[Kernel] = &[
     Kernel { name: "classic", source: "classic.comp", defines: &[] },
     Kernel { name: "classic_grad", source: "classic_grad.comp", defines: &[] },
     Kernel { name: "fbm_grid", source: "fbm_grid.comp", defines: &[NO_CLASSIC] },
+    Kernel { name: "paper_fig1", source: "paper_fig1.comp", defines: &[] },
+    Kernel { name: "paper_fig2", source: "paper_fig2.comp", defines: &[] },
 ];
 
 /// The fixed glslang flags (no `-g`: naga rejects line info and it would embed paths).

@@ -6,7 +6,7 @@
 use crate::Failure;
 use crate::check::targets;
 use crate::devices::parse_selector;
-use crate::kernels::{self, Function, Target};
+use crate::kernels::{self, Target};
 use anyhow::{Context as _, anyhow, ensure};
 use indicatif::{ProgressBar, ProgressStyle};
 use inoise::prng::SplitMix64;
@@ -57,14 +57,14 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
-fn points(n: u64) -> Vec<[f32; 3]> {
+pub(crate) fn points(n: u64) -> Vec<[f32; 3]> {
     let mut r = SplitMix64::new(0xbe_c4);
     (0..n).map(|_| [0; 3].map(|_: i32| (r.next_f64() * 512.0 - 256.0) as f32)).collect()
 }
 
 /// Times one kernel: a warm-up run, then `repeat` timed runs; checks a sample.
-fn time_kernel(ctx: &Context, t: &Target, pts: &[[f32; 3]], repeat: u64) -> anyhow::Result<f64> {
-    ensure!(!t.function.cells() && t.function != Function::FbmGrid, "only vec3 point kernels are benchmarked");
+pub(crate) fn time_kernel(ctx: &Context, t: &Target, pts: &[[f32; 3]], repeat: u64) -> anyhow::Result<f64> {
+    ensure!(!t.function.cells() && !t.function.image(), "only vec3 point kernels are benchmarked");
     let outs = t.function.outputs();
     let mut times = Vec::new();
     let mut got = Vec::new();
@@ -92,7 +92,7 @@ fn time_kernel(ctx: &Context, t: &Target, pts: &[[f32; 3]], repeat: u64) -> anyh
     Ok(median(times))
 }
 
-fn time_cpu(repeat: u64, mut f: impl FnMut() -> u64) -> f64 {
+pub(crate) fn time_cpu(repeat: u64, mut f: impl FnMut() -> u64) -> f64 {
     let mut v = Vec::new();
     for run in 0..=repeat {
         let t = Instant::now();
@@ -146,8 +146,7 @@ fn cpu_paths(pts: &[[f32; 3]], repeat: u64) -> Vec<Measure> {
 
 pub fn run(args: &Args) -> Result<(), Failure> {
     let all = targets(args.module.as_deref()).map_err(Failure::input)?;
-    let targets: Vec<Target> =
-        all.into_iter().filter(|t| !t.function.cells() && t.function != Function::FbmGrid).collect();
+    let targets: Vec<Target> = all.into_iter().filter(|t| !t.function.cells() && !t.function.image()).collect();
     let options = ContextOptions { validation: false, device: args.device.clone(), ..Default::default() };
     let ctx = Context::new(&options).map_err(|e| Failure::from(anyhow::Error::new(e)))?;
     println!("device: {}", ctx.device_info());

@@ -5,11 +5,12 @@
 use crate::Failure;
 use crate::devices::parse_selector;
 use crate::kernels::{self, Function, Grid, Points, Target};
+use crate::paper::{self, Panel};
 use crate::report::{self, Row, Tally};
 use anyhow::{Context as _, anyhow};
 use indicatif::{ProgressBar, ProgressStyle};
 use inoise::corpus::{cell_corpus, corpora};
-use inoise_vk::{Buffer, Context, ContextOptions, DeviceSelector, ElementwiseJob, Kernel};
+use inoise_vk::{Context, ContextOptions, DeviceSelector};
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
@@ -75,22 +76,18 @@ impl Corpora {
     fn len(&self, f: Function) -> u64 {
         match f {
             Function::FbmGrid => (GRID.width * GRID.height * 3) as u64,
+            Function::Fig2 | Function::Fig1 => (FIG2_SIZE * FIG2_SIZE * 2) as u64,
             f if f.cells() => self.cells.len() as u64,
             _ => self.points.len() as u64,
         }
     }
 }
 
+/// The side of the Figure 2 image `paper_fig2` is checked on (both panels).
+const FIG2_SIZE: u32 = 128;
+
 /// The image `fbm_grid` is checked on (one chunk; three modes).
 const GRID: Grid = Grid { width: 192, height: 160, z: 0.37, origin: [-3.7, 5.1], scale: [0.0371, 0.0413] };
-
-pub(crate) fn as_bytes(words: &[u32]) -> Vec<u8> {
-    words.iter().flat_map(|w| w.to_le_bytes()).collect()
-}
-
-pub(crate) fn f32s(bytes: &[u8]) -> Vec<f32> {
-    bytes.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect()
-}
 
 /// Runs one module over the corpora and compares it with the reference.
 pub fn check_target(ctx: &Context, t: &Target, c: &Corpora, progress: &dyn Fn(u64)) -> anyhow::Result<Row> {
@@ -98,8 +95,6 @@ pub fn check_target(ctx: &Context, t: &Target, c: &Corpora, progress: &dyn Fn(u6
     let mut tally = Tally::default();
     let mut time = Duration::ZERO;
     let mut gpu_time = true;
-    let tables = t.table_words().map(|w| Buffer::from_bytes(ctx, &as_bytes(&w))).transpose()?;
-    let constants: Vec<&Buffer> = tables.iter().collect();
     let mut account = |stats: inoise_vk::RunStats| match stats.gpu_ns_total {
         Some(ns) => time += Duration::from_nanos(ns as u64),
         None => {
@@ -112,29 +107,28 @@ pub fn check_target(ctx: &Context, t: &Target, c: &Corpora, progress: &dyn Fn(u6
     if t.function == Function::FbmGrid {
         let n = GRID.width * GRID.height;
         for (mode, fractal) in kernels::grid_fractals() {
-            let kernel = Kernel::new(ctx, &t.words, &t.layout, &kernels::grid_spec(mode, &fractal))?;
-            let mut out = vec![0u8; n as usize * 4];
-            let push = GRID.push();
-            let stats = ctx.run_elementwise(
-                &kernel,
-                ElementwiseJob {
-                    n: n as u64,
-                    inputs: &[],
-                    outputs: &mut [(&mut out, 4)],
-                    constants: &constants,
-                    push: &|_| push.clone(),
-                    progress: None,
-                },
-            )?;
-            anyhow::ensure!(stats.chunks == 1, "fbm_grid must run in one chunk (the pixel index restarts per chunk)");
+            let (got, stats) = kernels::run_image(ctx, t, n, &GRID.push(), &kernels::grid_spec(mode, &fractal))?;
             account(stats);
-            for (i, got) in f32s(&out).into_iter().enumerate() {
+            for (i, got) in got.into_iter().enumerate() {
                 let p = GRID.point(i as u32);
                 let (want, reference) = kernels::reference_grid(&noise, mode, &fractal, p);
                 let input = || format!("mode {mode} pixel {i} {p:?}");
                 tally.add(i as u64, 0, input, got, want, reference);
             }
             progress(n as u64);
+        }
+    } else if t.function == Function::Fig2 {
+        let size = FIG2_SIZE;
+        for (basis, panel) in [(0, Panel::Classic), (1, Panel::Improved)] {
+            let (got, stats) = kernels::run_image(ctx, t, size * size, &kernels::figure_push(size, basis), &[])?;
+            account(stats);
+            for (i, got) in got.into_iter().enumerate() {
+                let (px, py) = (i as u32 % size, i as u32 / size);
+                let want = paper::fig2_value(&noise, panel, px, py);
+                let reference = paper::fig2_value_f64(&noise, panel, px, py);
+                tally.add(i as u64, 0, || format!("panel {} pixel ({px}, {py})", panel.letter()), got, want, reference);
+            }
+            progress((size * size) as u64);
         }
     } else {
         let n = c.len(t.function);
@@ -173,7 +167,13 @@ pub fn check_target(ctx: &Context, t: &Target, c: &Corpora, progress: &dyn Fn(u6
 /// The modules to check: all of the manifest, or the one named.
 pub fn targets(module: Option<&str>) -> anyhow::Result<Vec<Target>> {
     match module {
-        None => inoise_shaders::MODULES.iter().map(|m| Target::shipped(m)).collect(),
+        // Figure 1 shades with sqrt and pow, which Vulkan does not round correctly: it is
+        // compared with the CPU within a bound by `inoise paper`, not checked for bits.
+        None => inoise_shaders::MODULES
+            .iter()
+            .map(|m| Target::shipped(m))
+            .filter(|t| !matches!(t, Ok(t) if t.function == Function::Fig1))
+            .collect(),
         Some(m) if m.ends_with(".spv") || Path::new(m).is_file() => Ok(vec![Target::user_file(Path::new(m))?]),
         Some(name) => {
             let m = inoise_shaders::module(name).ok_or_else(|| {

@@ -35,6 +35,10 @@ pub enum Function {
     ClassicGrad,
     /// The fBm/turbulence/ridged image kernel.
     FbmGrid,
+    /// Figure 1 of the paper (shaded superquadric; sqrt and pow, so compared with a bound).
+    Fig1,
+    /// Figure 2 of the paper (noise values on a slice; exact).
+    Fig2,
 }
 
 impl Function {
@@ -50,9 +54,14 @@ impl Function {
     pub fn input_stride(self) -> u32 {
         match self {
             Function::Cell | Function::CellGrad => 32,
-            Function::FbmGrid => 0,
+            Function::FbmGrid | Function::Fig1 | Function::Fig2 => 0,
             _ => 16,
         }
+    }
+
+    /// Whether the kernel makes its own points (an image).
+    pub fn image(self) -> bool {
+        matches!(self, Function::FbmGrid | Function::Fig1 | Function::Fig2)
     }
 
     /// Whether the kernel takes cell + fraction points.
@@ -72,6 +81,8 @@ impl Function {
             "classic" => Function::Classic,
             "classic_grad" => Function::ClassicGrad,
             "fbm_grid" => Function::FbmGrid,
+            "paper_fig1" => Function::Fig1,
+            "paper_fig2" => Function::Fig2,
             other => bail!("no reference is known for kernel source {other:?}"),
         })
     }
@@ -300,8 +311,8 @@ pub fn reference(noise: &Noise, function: Function, p: [f32; 3]) -> ([f32; 4], [
         Function::NoiseGrad => (noise.noise_grad(p), noise.noise_grad(w)),
         Function::Classic => (one32(noise.classic(p)), one64(noise.classic(w))),
         Function::ClassicGrad => (noise.classic_grad(p), noise.classic_grad(w)),
-        Function::Cell | Function::CellGrad | Function::FbmGrid => {
-            unreachable!("cell and grid kernels have their own reference paths")
+        Function::Cell | Function::CellGrad | Function::FbmGrid | Function::Fig1 | Function::Fig2 => {
+            unreachable!("cell and image kernels have their own reference paths")
         }
     }
 }
@@ -374,7 +385,7 @@ pub fn run_points(
     points: Points<'_>,
     progress: &dyn Fn(u64),
 ) -> Result<(Vec<f32>, inoise_vk::RunStats)> {
-    ensure!(t.function != Function::FbmGrid, "{} makes its own points", t.name);
+    ensure!(!t.function.image(), "{} makes its own points", t.name);
     ensure!(t.function.cells() == matches!(points, Points::Cells(_)), "{}: wrong kind of input points", t.name);
     let kernel = inoise_vk::Kernel::new(ctx, &t.words, &t.layout, &[])?;
     let tables = t
@@ -403,4 +414,38 @@ pub fn run_points(
     )?;
     let values = out.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect();
     Ok((values, stats))
+}
+
+/// Runs an image kernel (`fbm_grid`, `paper_fig*`) that writes `n` floats, in one chunk
+/// (its pixel index would restart in a second one).
+pub fn run_image(
+    ctx: &inoise_vk::Context,
+    t: &Target,
+    n: u32,
+    push: &[u8],
+    spec: &[(u32, [u8; 4])],
+) -> Result<(Vec<f32>, inoise_vk::RunStats)> {
+    ensure!(t.function.image(), "{} is a point kernel", t.name);
+    let kernel = inoise_vk::Kernel::new(ctx, &t.words, &t.layout, spec)?;
+    let mut out = vec![0u8; n as usize * 4];
+    let stats = ctx.run_elementwise(
+        &kernel,
+        inoise_vk::ElementwiseJob {
+            n: n as u64,
+            inputs: &[],
+            outputs: &mut [(&mut out, 4)],
+            constants: &[],
+            push: &|_| push.to_vec(),
+            progress: None,
+        },
+    )?;
+    ensure!(stats.chunks == 1, "{}: {n} pixels do not fit one chunk of the memory budget", t.name);
+    let values = out.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect();
+    Ok((values, stats))
+}
+
+/// Push constants of the `paper_fig*` kernels: `{ count, size, 1/size, basis }`.
+pub fn figure_push(size: u32, basis: u32) -> Vec<u8> {
+    let words = [size * size, size, (1.0 / size as f32).to_bits(), basis];
+    words.iter().flat_map(|w| w.to_le_bytes()).collect()
 }

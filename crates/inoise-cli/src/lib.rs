@@ -7,6 +7,7 @@ pub mod devices;
 pub mod eval;
 pub mod kernels;
 pub mod paper;
+pub mod paper_cmd;
 pub mod report;
 
 /// An error with the exit status it should end the process with.

@@ -1,7 +1,7 @@
 //! `inoise`: evaluate Improved Noise from the command line.
 
 use clap::{Parser, Subcommand};
-use inoise_cli::{bench, check, devices, eval};
+use inoise_cli::{bench, check, devices, eval, paper_cmd};
 use std::process::ExitCode;
 
 #[derive(Parser)]
@@ -21,6 +21,8 @@ enum Cmd {
     Check(check::Args),
     /// Throughput of every kernel and of the CPU paths, as ratios to a baseline.
     Bench(bench::Args),
+    /// The paper's Figures 1 and 2 as PNG, rendered on the device, and its defects measured.
+    Paper(paper_cmd::Args),
 }
 
 fn main() -> ExitCode {
@@ -30,6 +32,7 @@ fn main() -> ExitCode {
         Cmd::Devices => devices::run(),
         Cmd::Check(args) => check::run(&args),
         Cmd::Bench(args) => bench::run(&args),
+        Cmd::Paper(args) => paper_cmd::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -72,9 +72,10 @@ fn normalize(a: [f32; 3]) -> [f32; 3] {
 /// (bump mapping) and lit with a tight specular highlight. Returns intensity in [0, 1].
 pub fn fig1_pixel(noise: &Noise, panel: Panel, px: u32, py: u32, size: u32) -> f32 {
     use fig1::*;
-    let s = size as f32;
-    let x = ((px as f32 + 0.5) / s * 2.0 - 1.0) * EXTENT;
-    let y = (1.0 - (py as f32 + 0.5) / s * 2.0) * EXTENT;
+    // 1/size once, as the kernel receives it (a division there would not be exact).
+    let inv = 1.0 / size as f32;
+    let x = ((px as f32 + 0.5) * inv * 2.0 - 1.0) * EXTENT;
+    let y = (1.0 - (py as f32 + 0.5) * inv * 2.0) * EXTENT;
     let r = 1.0 - x * x * x * x - y * y * y * y;
     if r <= 0.0 {
         return BACKGROUND;
@@ -93,6 +94,7 @@ pub fn fig1_pixel(noise: &Noise, panel: Panel, px: u32, py: u32, size: u32) -> f
         normalize([n[0] - amp * (g[0] - gn * n[0]), n[1] - amp * (g[1] - gn * n[1]), n[2] - amp * (g[2] - gn * n[2])]);
     let l = normalize(LIGHT);
     let h = normalize([l[0], l[1], l[2] + 1.0]);
+    // `pow` in the kernel; Rust's powf is more accurate, hence the comparison bound.
     let diffuse = dot(nb, l).max(0.0);
     let spec = dot(nb, h).max(0.0).powf(SHININESS);
     (0.05 + 0.55 * diffuse + 0.9 * spec).min(1.0)
@@ -102,6 +104,16 @@ pub fn fig1_pixel(noise: &Noise, panel: Panel, px: u32, py: u32, size: u32) -> f
 pub fn fig2_value(noise: &Noise, panel: Panel, px: u32, py: u32) -> f32 {
     use fig2::*;
     let p = [(px as f32 + 0.5) * CELLS_PER_PIXEL, (py as f32 + 0.5) * CELLS_PER_PIXEL, Z];
+    match panel {
+        Panel::Classic => noise.classic(p),
+        Panel::Improved => noise.noise(p),
+    }
+}
+
+/// [`fig2_value`] in f64 at the same point (the reference, for the record).
+pub fn fig2_value_f64(noise: &Noise, panel: Panel, px: u32, py: u32) -> f64 {
+    use fig2::*;
+    let p = [(px as f32 + 0.5) * CELLS_PER_PIXEL, (py as f32 + 0.5) * CELLS_PER_PIXEL, Z].map(|v| v as f64);
     match panel {
         Panel::Classic => noise.classic(p),
         Panel::Improved => noise.noise(p),
@@ -119,8 +131,8 @@ pub fn to_u8(v: f32) -> u8 {
     (v.clamp(0.0, 1.0) * 255.0 + 0.5) as u8
 }
 
-/// Renders a `size`-pixel square with `pixel`, rows in parallel chunks reported to `progress`.
-pub fn render(size: u32, pixel: impl Fn(u32, u32) -> f32 + Sync, progress: &dyn Fn(u64)) -> Vec<f32> {
+/// Renders a `size`-pixel square with `pixel`, row by row, reporting pixels to `progress`.
+pub fn render(size: u32, pixel: impl Fn(u32, u32) -> f32, progress: &dyn Fn(u64)) -> Vec<f32> {
     let mut out = vec![0f32; (size * size) as usize];
     for (py, row) in out.chunks_mut(size as usize).enumerate() {
         for (px, v) in row.iter_mut().enumerate() {

@@ -46,3 +46,31 @@ fn devices_lists_the_default_device_with_its_limits() {
     assert!(o.status.success(), "{t}");
     assert!(t.starts_with("0: ") && t.contains("maxStorageBufferRange") && t.contains("timestamps"), "{t}");
 }
+
+#[test]
+fn paper_refuses_bad_arguments() {
+    for (args, why) in [
+        (&["paper", "--size", "0"][..], "--size"),
+        (&["paper", "--size", "100000"], "--size"),
+        (&["paper", "--figure", "3"], "--figure"),
+        (&["paper", "--samples", "5"], "--samples"),
+    ] {
+        let o = inoise(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        assert!(text(&o).contains(why), "{args:?}: {}", text(&o));
+    }
+}
+
+#[test]
+fn paper_writes_four_pngs() {
+    let dir = std::env::temp_dir().join(format!("inoise-paper-{}", std::process::id()));
+    let o = inoise(&["paper", "--quiet", "--size", "64", "--samples", "20000", "--out", dir.to_str().unwrap()]);
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    for f in ["fig1a.png", "fig1b.png", "fig2a.png", "fig2b.png"] {
+        let bytes = std::fs::read(dir.join(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
+        assert_eq!(&bytes[1..4], b"PNG", "{f}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+    assert!(t.contains("largest jump of d2n/dx2") && t.contains("ratio"), "{t}");
+}

@@ -15,6 +15,8 @@ static NOISE_PERIODIC_SPV: Spirv<[u8; 18376]> = Spirv(*include_bytes!("../../../
 static CLASSIC_SPV: Spirv<[u8; 31520]> = Spirv(*include_bytes!("../../../spirv/classic.spv"));
 static CLASSIC_GRAD_SPV: Spirv<[u8; 33020]> = Spirv(*include_bytes!("../../../spirv/classic_grad.spv"));
 static FBM_GRID_SPV: Spirv<[u8; 19672]> = Spirv(*include_bytes!("../../../spirv/fbm_grid.spv"));
+static PAPER_FIG1_SPV: Spirv<[u8; 49112]> = Spirv(*include_bytes!("../../../spirv/paper_fig1.spv"));
+static PAPER_FIG2_SPV: Spirv<[u8; 40132]> = Spirv(*include_bytes!("../../../spirv/paper_fig2.spv"));
 
 /// `noise_hash`: `glsl/kernels/noise.comp` with ["INOISE_NO_CLASSIC"].
 pub static NOISE_HASH: Module = Module {
@@ -272,6 +274,50 @@ pub static FBM_GRID: Module = Module {
     ],
 };
 
+/// `paper_fig1`: `glsl/kernels/paper_fig1.comp` with [].
+pub static PAPER_FIG1: Module = Module {
+    name: "paper_fig1",
+    spirv: PAPER_FIG1_SPV.words(),
+    sha256: "a7e9b4c68b518e8c8eeb9dcdde8558f07a974e07c9b016799ba4ba82e42ce50f",
+    source: "glsl/kernels/paper_fig1.comp",
+    defines: &[],
+    entry_point: "main",
+    local_size: [64, 1, 1],
+    bindings: &[
+        Binding { set: 0, binding: 1, name: "inoise_Outputs", readonly: false, writeonly: false, element_type: "f32", stride: 4, length: None },
+    ],
+    push_constants: Some(PushConstants { name: "inoise_Push", size: 16, members: &[
+        Member { name: "count", offset: 0, ty: "u32", size: 4 },
+        Member { name: "size", offset: 4, ty: "u32", size: 4 },
+        Member { name: "inv_size", offset: 8, ty: "f32", size: 4 },
+        Member { name: "basis", offset: 12, ty: "u32", size: 4 },
+    ] }),
+    spec_constants: &[
+    ],
+};
+
+/// `paper_fig2`: `glsl/kernels/paper_fig2.comp` with [].
+pub static PAPER_FIG2: Module = Module {
+    name: "paper_fig2",
+    spirv: PAPER_FIG2_SPV.words(),
+    sha256: "618fe341837e845d9a48780604d832341785f6d4b4b18da48643f1326e51e8ae",
+    source: "glsl/kernels/paper_fig2.comp",
+    defines: &[],
+    entry_point: "main",
+    local_size: [64, 1, 1],
+    bindings: &[
+        Binding { set: 0, binding: 1, name: "inoise_Outputs", readonly: false, writeonly: false, element_type: "f32", stride: 4, length: None },
+    ],
+    push_constants: Some(PushConstants { name: "inoise_Push", size: 16, members: &[
+        Member { name: "count", offset: 0, ty: "u32", size: 4 },
+        Member { name: "size", offset: 4, ty: "u32", size: 4 },
+        Member { name: "inv_size", offset: 8, ty: "f32", size: 4 },
+        Member { name: "basis", offset: 12, ty: "u32", size: 4 },
+    ] }),
+    spec_constants: &[
+    ],
+};
+
 /// Every module, in manifest order.
 pub static MODULES: &[&Module] = &[
     &NOISE_HASH,
@@ -286,4 +332,6 @@ pub static MODULES: &[&Module] = &[
     &CLASSIC,
     &CLASSIC_GRAD,
     &FBM_GRID,
+    &PAPER_FIG1,
+    &PAPER_FIG2,
 ];

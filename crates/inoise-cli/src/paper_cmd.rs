@@ -1,0 +1,248 @@
+//! `inoise paper`: the paper's Figures 1 and 2 rendered by the kernels built from the
+//! include (or on the CPU with `--impl ref`), written as PNG, and its defects measured.
+
+use crate::Failure;
+use crate::devices::parse_selector;
+use crate::kernels::{self, Target};
+use crate::paper::{self, Defects, Panel};
+use anyhow::{Context as _, anyhow};
+use indicatif::{ProgressBar, ProgressStyle};
+use inoise::Noise;
+use inoise_vk::{Context, ContextOptions, DeviceSelector};
+use std::path::{Path, PathBuf};
+
+/// Largest image side: 4096^2 floats are 64 MiB, the most one chunk of the default
+/// memory budget holds with its staging copy.
+pub const MAX_SIZE: u32 = 4096;
+
+/// Where the figures are rendered.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Impl {
+    /// On the Vulkan device, by `paper_fig1` / `paper_fig2` (and compared with the CPU).
+    Vk,
+    /// On the CPU, from the Rust reference.
+    Ref,
+}
+
+/// Which figures.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Figure {
+    /// Figure 1: the interpolants (creases on a shaded surface).
+    #[value(name = "1")]
+    One,
+    /// Figure 2: the gradients (clumping in high-frequency noise).
+    #[value(name = "2")]
+    Two,
+    /// Both.
+    All,
+}
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Device: an index from `inoise devices`, a name substring, or `default`.
+    #[arg(long, value_parser = parse_selector, default_value = "default")]
+    pub device: DeviceSelector,
+    /// Output directory for fig1a.png, fig1b.png, fig2a.png, fig2b.png.
+    #[arg(long, default_value = "target/inoise")]
+    pub out: PathBuf,
+    /// Image side in pixels.
+    #[arg(long, default_value_t = 512, value_parser = clap::value_parser!(u32).range(16..=MAX_SIZE as i64))]
+    pub size: u32,
+    /// Render on the device (default) or on the CPU.
+    #[arg(long = "impl", value_enum, default_value_t = Impl::Vk)]
+    pub imp: Impl,
+    /// Which figures to render.
+    #[arg(long, value_enum, default_value_t = Figure::All)]
+    pub figure: Figure,
+    /// Samples for the distribution statistics.
+    #[arg(long, default_value_t = 2_000_000, value_parser = clap::value_parser!(u64).range(10_000..=100_000_000))]
+    pub samples: u64,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// How a device render compares with the CPU render of the same figure.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ImageDiff {
+    /// Pixels compared.
+    pub pixels: usize,
+    /// Pixels whose float value is bit-identical.
+    pub exact: usize,
+    /// Largest |device - cpu| of the float values.
+    pub max_abs: f32,
+    /// Largest difference of the 8-bit grey levels written to the PNG.
+    pub max_levels: u8,
+}
+
+/// Per-pixel bound between device and CPU renders of Figure 1 (sqrt and pow are not
+/// correctly rounded in Vulkan): one 8-bit grey level.
+pub const FIG1_LEVELS_BOUND: u8 = 1;
+
+fn grey(fig: u32, panel: Panel, v: f32) -> u8 {
+    paper::to_u8(if fig == 1 { v } else { paper::fig2_intensity(panel, v) })
+}
+
+/// Renders one panel of a figure on the CPU.
+pub fn render_cpu(noise: &Noise, fig: u32, panel: Panel, size: u32, progress: &dyn Fn(u64)) -> Vec<f32> {
+    if fig == 1 {
+        paper::render(size, |x, y| paper::fig1_pixel(noise, panel, x, y, size), progress)
+    } else {
+        paper::render(size, |x, y| paper::fig2_value(noise, panel, x, y), progress)
+    }
+}
+
+/// Renders one panel of a figure on the device.
+pub fn render_device(ctx: &Context, fig: u32, panel: Panel, size: u32) -> anyhow::Result<Vec<f32>> {
+    let name = if fig == 1 { "paper_fig1" } else { "paper_fig2" };
+    let module = inoise_shaders::module(name).ok_or_else(|| anyhow!("{name} is missing from the manifest"))?;
+    let t = Target::shipped(module)?;
+    let basis = if panel == Panel::Classic { 0 } else { 1 };
+    let (values, _) = kernels::run_image(ctx, &t, size * size, &kernels::figure_push(size, basis), &[])?;
+    Ok(values)
+}
+
+/// Compares a device render with the CPU render.
+pub fn compare(fig: u32, panel: Panel, device: &[f32], cpu: &[f32]) -> ImageDiff {
+    let mut d = ImageDiff { pixels: device.len(), ..Default::default() };
+    for (&a, &b) in device.iter().zip(cpu) {
+        d.exact += usize::from(a.to_bits() == b.to_bits());
+        d.max_abs = d.max_abs.max((a - b).abs());
+        d.max_levels = d.max_levels.max(grey(fig, panel, a).abs_diff(grey(fig, panel, b)));
+    }
+    d
+}
+
+fn save(path: &Path, size: u32, fig: u32, panel: Panel, values: &[f32]) -> anyhow::Result<()> {
+    let pixels: Vec<u8> = values.iter().map(|&v| grey(fig, panel, v)).collect();
+    image::save_buffer(path, &pixels, size, size, image::ColorType::L8)
+        .with_context(|| format!("cannot write {}", path.display()))
+}
+
+fn print_defects(a: &Defects, b: &Defects) {
+    println!("\n{:<58} {:>14} {:>14}", "defect (same points for both)", "(a) classic", "(b) improved");
+    let row = |what: &str, x: f64, y: f64, prec: usize| println!("{what:<58} {x:>14.prec$e} {y:>14.prec$e}");
+    row("largest jump of d2n/dx2 across a cell face", a.d2_jump, b.d2_jump, 2);
+    row("largest jump of d(bump normal)/dx across a cell face", a.normal_derivative_jump, b.normal_derivative_jump, 2);
+    let row = |what: &str, x: f64, y: f64, prec: usize| println!("{what:<58} {x:>14.prec$} {y:>14.prec$}");
+    row("standard deviation of n", a.sigma, b.sigma, 4);
+    row("share of samples with |n| > 3 sigma (Gaussian: 0.0027)", a.share_high, b.share_high, 6);
+    row("99.99th percentile of |n| / sigma", a.q9999, b.q9999, 3);
+    row("largest |n| / sigma", a.max_abs, b.max_abs, 3);
+    row("kurtosis of n (Gaussian: 3)", a.kurtosis, b.kurtosis, 3);
+    row(
+        "directional bias: E[(grad . axis)^4] / E[(grad . diagonal)^4]",
+        a.axis_diagonal_ratio,
+        b.axis_diagonal_ratio,
+        3,
+    );
+}
+
+pub fn run(args: &Args) -> Result<(), Failure> {
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("cannot create {}", args.out.display()))
+        .map_err(Failure::input)?;
+    let figs: &[u32] = match args.figure {
+        Figure::One => &[1],
+        Figure::Two => &[2],
+        Figure::All => &[1, 2],
+    };
+    let ctx = match args.imp {
+        Impl::Vk => {
+            let options = ContextOptions { validation: false, device: args.device.clone(), ..Default::default() };
+            Some(Context::new(&options).map_err(|e| Failure::from(anyhow::Error::new(e)))?)
+        }
+        Impl::Ref => None,
+    };
+    let noise = Noise::PERLIN;
+    let pixels = (args.size as u64).pow(2);
+    let cpu_work = figs.len() as u64 * 2 * pixels;
+    let bar = if args.quiet { ProgressBar::hidden() } else { ProgressBar::new(cpu_work) };
+    bar.set_style(
+        ProgressStyle::with_template("{msg:>22} [{bar:30}] {percent}% ({eta})").expect("static").progress_chars("=> "),
+    );
+    let mut written = Vec::new();
+    let mut diffs = Vec::new();
+    for &fig in figs {
+        for panel in Panel::BOTH {
+            bar.set_message(format!("figure {fig}{}", panel.letter()));
+            let cpu = render_cpu(&noise, fig, panel, args.size, &|n| bar.inc(n));
+            let image = match &ctx {
+                Some(ctx) => {
+                    let device = render_device(ctx, fig, panel, args.size)?;
+                    diffs.push((fig, panel, compare(fig, panel, &device, &cpu)));
+                    device
+                }
+                None => cpu,
+            };
+            let path = args.out.join(format!("fig{fig}{}.png", panel.letter()));
+            save(&path, args.size, fig, panel, &image)?;
+            written.push(path);
+        }
+    }
+    bar.set_message("defects");
+    let a = paper::defects(&noise, Panel::Classic, args.samples as usize, 2002);
+    let b = paper::defects(&noise, Panel::Improved, args.samples as usize, 2002);
+    bar.finish_and_clear();
+
+    let on = match &ctx {
+        Some(c) => format!("rendered on {}", c.device_info().name),
+        None => "rendered on the CPU (--impl ref)".to_string(),
+    };
+    println!("{on}, {0}x{0}:", args.size);
+    for p in &written {
+        println!("  {}", p.display());
+    }
+    for (fig, panel, d) in &diffs {
+        println!(
+            "  device vs CPU, figure {fig}{}: {} of {} pixels bit-identical, max |diff| {:.2e}, max {} grey level(s){}",
+            panel.letter(),
+            d.exact,
+            d.pixels,
+            d.max_abs,
+            d.max_levels,
+            if *fig == 1 { format!(" (bound {FIG1_LEVELS_BOUND})") } else { " (bound: exact)".into() }
+        );
+    }
+    print_defects(&a, &b);
+    speed(ctx.as_ref())?;
+    let bad =
+        diffs.iter().any(|(fig, _, d)| if *fig == 1 { d.max_levels > FIG1_LEVELS_BOUND } else { d.exact != d.pixels });
+    if bad {
+        return Err(Failure {
+            code: 1,
+            error: anyhow!("the device's figures differ from the CPU's beyond the bounds above"),
+        });
+    }
+    Ok(())
+}
+
+/// Paper §4: "the new algorithm runs approximately ten percent faster than the original",
+/// as a ratio of throughputs measured in this run, on the CPU and (if any) on the device.
+fn speed(ctx: Option<&Context>) -> anyhow::Result<()> {
+    let pts = crate::bench::points(1 << 20);
+    let mut sink = 0f32;
+    let improved = crate::bench::time_cpu(5, || {
+        sink += pts.iter().map(|p| inoise::noise3_f32(p[0], p[1], p[2])).sum::<f32>();
+        pts.len() as u64
+    });
+    let classic = crate::bench::time_cpu(5, || {
+        sink += pts.iter().map(|p| inoise::classic3_f32(p[0], p[1], p[2])).sum::<f32>();
+        pts.len() as u64
+    });
+    std::hint::black_box(sink);
+    println!("\npaper §4, improved vs classic speed (1,048,576 points, median of 5):");
+    println!("  CPU scalar f32: improved {improved:.1} M/s, classic {classic:.1} M/s, ratio {:.2}", improved / classic);
+    if let Some(ctx) = ctx {
+        let t = |name: &str| -> anyhow::Result<f64> {
+            let m = inoise_shaders::module(name).ok_or_else(|| anyhow!("{name} missing"))?;
+            crate::bench::time_kernel(ctx, &Target::shipped(m)?, &pts, 5)
+        };
+        let (i, c) = (t("noise_hash")?, t("classic")?);
+        println!(
+            "  device (noise_hash vs classic, embedded tables): improved {i:.1} M/s, classic {c:.1} M/s, ratio {:.2}",
+            i / c
+        );
+    }
+    Ok(())
+}
