@@ -139,7 +139,9 @@ fn manifest_bindings_match_naga_and_the_rust_data() {
             .collect();
         assert_eq!(listed, naga_bindings, "{name}");
         // The point-kernel interface (docs/SPEC.md §12).
-        assert_eq!(listed.contains(&(0, 0, true)), name != "fbm_grid", "{name}: inputs");
+        // Image kernels (`*_grid`, the paper's figures) make their own points.
+        let image = name.ends_with("_grid") || name.starts_with("paper_");
+        assert_eq!(listed.contains(&(0, 0, true)), !image, "{name}: inputs");
         assert!(listed.contains(&(0, 1, false)), "{name}: outputs");
         let buffer = module["defines"].as_array().unwrap().iter().any(|d| d == "INOISE_TABLES_BUFFER");
         assert_eq!(listed.contains(&(0, 2, true)), buffer, "{name}: tables buffer");
