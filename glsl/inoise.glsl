@@ -14,6 +14,11 @@
 //                             needs GLSL 4.30+ / ES 3.10+. Default: tables embedded in the shader.
 //   INOISE_EMBED_CONST        embedded tables as `const` arrays instead of private globals
 //   INOISE_NO_CLASSIC         leave out classic (1985) noise and its 768-word gradient table
+//   INOISE_TABLES_SHARED      compute shaders only: the value walk reads pair tables that every
+//                             workgroup builds in shared memory from P/GP (7 lookups a point
+//                             instead of 14); call inoise_tables_shared_init() first in main,
+//                             in uniform control flow (it holds a barrier); define
+//                             INOISE_TABLES_SHARED_INVOCATIONS as the workgroup's invocation count
 //   INOISE_PRECISE            the no-contraction qualifier; default `precise` on GLSL >= 4.00 and
 //                             ES >= 3.20, empty below (those profiles lose the guarantee)
 //
@@ -102,6 +107,37 @@ vec3 inoise_grad16(int h)
     return vec3(float(int((INOISE_TABLE_GRAD16_X >> s) & 3u) - 1), float(int((INOISE_TABLE_GRAD16_Y >> s) & 3u) - 1),
                 float(int((INOISE_TABLE_GRAD16_Z >> s) & 3u) - 1));
 }
+
+#if defined(INOISE_TABLES_SHARED)
+// Pair tables, one entry per uint: inoise_shared_p2[n] = P[n] | P[n + 1] << 8 and (with
+// INOISE_GRADIENT_EXPANDED) inoise_shared_gp2[n] = code(GP[n]) | code(GP[n + 1]) << 8, for n in
+// 0..512 (P[512] = P[0]). Because P repeats with period 256, P[a + c1] = P[a + c0 + 1] for every
+// index the walk forms (c1 = (c0 + 1) & 255), so one read gives both neighbours.
+#ifndef INOISE_TABLES_SHARED_INVOCATIONS
+#error "INOISE_TABLES_SHARED needs INOISE_TABLES_SHARED_INVOCATIONS (the workgroup's invocation count)"
+#endif
+shared uint inoise_shared_p2[512];
+#if defined(INOISE_GRADIENT_EXPANDED)
+shared uint inoise_shared_gp2[512];
+#endif
+
+uint inoise_byte(uint w, int n) { return (w >> uint((n & 3) << 3)) & 255u; }
+
+// Every invocation of the workgroup must call this before the first noise call. The stride is
+// a literal: with gl_WorkGroupSize in the loop, lavapipe ran the kernel 30x slower (measured).
+void inoise_tables_shared_init()
+{
+    for (uint k = gl_LocalInvocationIndex; k < 512u; k += uint(INOISE_TABLES_SHARED_INVOCATIONS)) {
+        int n = int(k);
+        int m = (n + 1) & 511;
+        inoise_shared_p2[k] = inoise_byte(inoise_p_word(n >> 2), n) | (inoise_byte(inoise_p_word(m >> 2), m) << 8);
+#if defined(INOISE_GRADIENT_EXPANDED)
+        inoise_shared_gp2[k] = inoise_byte(inoise_gp_word(n >> 2), n) | (inoise_byte(inoise_gp_word(m >> 2), m) << 8);
+#endif
+    }
+    barrier();
+}
+#endif
 
 // ---------------------------------------------------------------------------------------
 // Scalar building blocks, each result `precise` so no multiply-add is fused.
@@ -237,10 +273,41 @@ void inoise_corners(ivec3 c0, ivec3 c1, out ivec4 n0, out ivec4 n1)
 // ---------------------------------------------------------------------------------------
 // The lattice walk, in the reference's nesting (x innermost, then y, then z).
 
+#if defined(INOISE_TABLES_SHARED)
+// A corner from its table byte: the hash (hash & 15 path) or the GP code (expanded path).
+float inoise_corner_code(uint code, float x, float y, float z)
+{
+#if defined(INOISE_GRADIENT_EXPANDED)
+    int c = int(code);
+    return inoise_dot3(vec3(float((c & 3) - 1), float(((c >> 2) & 3) - 1), float(((c >> 4) & 3) - 1)), x, y, z);
+#else
+    return inoise_grad(int(code), x, y, z);
+#endif
+}
+#endif
+
 float inoise_value_at(ivec3 c0, ivec3 c1, vec3 f)
 {
+#if defined(INOISE_TABLES_SHARED)
+    // P[X0], P[X1]; then P[A0], P[A1] and P[B0], P[B1]; then both z neighbours of each.
+    uint qx = inoise_shared_p2[c0.x];
+    uint qa = inoise_shared_p2[int(qx & 255u) + c0.y];
+    uint qb = inoise_shared_p2[int(qx >> 8) + c0.y];
+    ivec4 n0 = ivec4(qa & 255u, qb & 255u, qa >> 8, qb >> 8) + c0.z;
+#if defined(INOISE_GRADIENT_EXPANDED)
+    uvec4 h = uvec4(inoise_shared_gp2[n0.x], inoise_shared_gp2[n0.y], inoise_shared_gp2[n0.z], inoise_shared_gp2[n0.w]);
+#else
+    uvec4 h = uvec4(inoise_shared_p2[n0.x], inoise_shared_p2[n0.y], inoise_shared_p2[n0.z], inoise_shared_p2[n0.w]);
+#endif
+    uvec4 h0 = h & 255u, h1 = h >> 8;
+#define INOISE_CORNER0(k, x, y, z) inoise_corner_code(h0.k, x, y, z)
+#define INOISE_CORNER1(k, x, y, z) inoise_corner_code(h1.k, x, y, z)
+#else
     ivec4 n0, n1;
     inoise_corners(c0, c1, n0, n1);
+#define INOISE_CORNER0(k, x, y, z) inoise_corner(n0.k, x, y, z)
+#define INOISE_CORNER1(k, x, y, z) inoise_corner(n1.k, x, y, z)
+#endif
     float x0 = f.x, y0 = f.y, z0 = f.z;
     INOISE_PRECISE float x1 = x0 - 1.0;
     INOISE_PRECISE float y1 = y0 - 1.0;
@@ -248,10 +315,12 @@ float inoise_value_at(ivec3 c0, ivec3 c1, vec3 f)
     float u = inoise_fade(x0), v = inoise_fade(y0), w = inoise_fade(z0);
     return inoise_lerp(
         w,
-        inoise_lerp(v, inoise_lerp(u, inoise_corner(n0.x, x0, y0, z0), inoise_corner(n0.y, x1, y0, z0)),
-                    inoise_lerp(u, inoise_corner(n0.z, x0, y1, z0), inoise_corner(n0.w, x1, y1, z0))),
-        inoise_lerp(v, inoise_lerp(u, inoise_corner(n1.x, x0, y0, z1), inoise_corner(n1.y, x1, y0, z1)),
-                    inoise_lerp(u, inoise_corner(n1.z, x0, y1, z1), inoise_corner(n1.w, x1, y1, z1))));
+        inoise_lerp(v, inoise_lerp(u, INOISE_CORNER0(x, x0, y0, z0), INOISE_CORNER0(y, x1, y0, z0)),
+                    inoise_lerp(u, INOISE_CORNER0(z, x0, y1, z0), INOISE_CORNER0(w, x1, y1, z0))),
+        inoise_lerp(v, inoise_lerp(u, INOISE_CORNER1(x, x0, y0, z1), INOISE_CORNER1(y, x1, y0, z1)),
+                    inoise_lerp(u, INOISE_CORNER1(z, x0, y1, z1), INOISE_CORNER1(w, x1, y1, z1))));
+#undef INOISE_CORNER0
+#undef INOISE_CORNER1
 }
 
 // A corner of the gradient walk: (grad(h, d), GRAD16[h & 15]).

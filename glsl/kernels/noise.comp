@@ -10,6 +10,9 @@ layout(push_constant) uniform inoise_Push { uint count; } inoise_push;
 
 void main()
 {
+#if defined(INOISE_TABLES_SHARED)
+    inoise_tables_shared_init();
+#endif
     uint i = inoise_point_index();
     if (i >= inoise_push.count) {
         return;

@@ -34,15 +34,25 @@ modules!(
     classic_grad,
     fbm_grid,
     paper_fig2,
+    noise_hash_shared,
+    noise_gp_shared,
+    noise_grid,
+    noise_gp_grid,
 );
 
 /// Figure 1 shades with sqrt and pow (not correctly rounded in Vulkan): tests/paper.rs
 /// compares it with the CPU within a bound instead.
 const COMPARED_WITH_A_BOUND: &[&str] = &["paper_fig1"];
 
+/// Peers are not Perlin's function: `inoise bench` times them, nothing checks them.
+const PEERS: &[&str] = &["peer_mod289"];
+
 #[test]
 fn every_shipped_module_has_a_test() {
-    let shipped: Vec<&str> =
-        inoise_shaders::MODULES.iter().map(|m| m.name).filter(|n| !COMPARED_WITH_A_BOUND.contains(n)).collect();
+    let shipped: Vec<&str> = inoise_shaders::MODULES
+        .iter()
+        .map(|m| m.name)
+        .filter(|n| !COMPARED_WITH_A_BOUND.contains(n) && !PEERS.contains(n))
+        .collect();
     assert_eq!(shipped, TESTED, "add the new module to the list in tests/tests/modules.rs");
 }

@@ -41,6 +41,10 @@ pub struct Kernel {
 const NO_CLASSIC: &str = "INOISE_NO_CLASSIC";
 const BUFFER: &str = "INOISE_TABLES_BUFFER";
 const GP: &str = "INOISE_GRADIENT_EXPANDED";
+const SHARED: &str = "INOISE_TABLES_SHARED";
+/// The shared-table kernels run 512 invocations a workgroup (measured fastest; docs/BENCHMARKS.md).
+const LOCAL_512: &str = "INOISE_POINT_LOCAL_SIZE=512";
+const SHARED_512: &str = "INOISE_TABLES_SHARED_INVOCATIONS=512";
 
 /// Every module, in manifest order.
 pub const KERNELS: &[Kernel] = &[
@@ -58,6 +62,27 @@ pub const KERNELS: &[Kernel] = &[
     Kernel { name: "fbm_grid", source: "fbm_grid.comp", defines: &[NO_CLASSIC] },
     Kernel { name: "paper_fig1", source: "paper_fig1.comp", defines: &[] },
     Kernel { name: "paper_fig2", source: "paper_fig2.comp", defines: &[] },
+    Kernel {
+        name: "noise_hash_shared",
+        source: "noise.comp",
+        defines: &[NO_CLASSIC, BUFFER, SHARED, LOCAL_512, SHARED_512],
+    },
+    Kernel {
+        name: "noise_gp_shared",
+        source: "noise.comp",
+        defines: &[NO_CLASSIC, GP, BUFFER, SHARED, LOCAL_512, SHARED_512],
+    },
+    Kernel {
+        name: "noise_grid",
+        source: "noise_grid.comp",
+        defines: &[NO_CLASSIC, BUFFER, SHARED, LOCAL_512, SHARED_512],
+    },
+    Kernel {
+        name: "noise_gp_grid",
+        source: "noise_grid.comp",
+        defines: &[NO_CLASSIC, GP, BUFFER, SHARED, LOCAL_512, SHARED_512],
+    },
+    Kernel { name: "peer_mod289", source: "peer_mod289.comp", defines: &[] },
 ];
 
 /// The fixed glslang flags (no `-g`: naga rejects line info and it would embed paths).

@@ -1,12 +1,13 @@
 //! `inoise bench`: throughput of every kernel from timestamp queries (median of R runs
 //! after a warm-up that absorbs the JIT), next to the CPU paths, in one run, as ratios to
 //! a named baseline. Each kernel's output is checked on a sample so a fast wrong kernel
-//! cannot win.
+//! cannot win (a peer, which is not Perlin's function, is timed but not checked). Grid
+//! kernels make their own points: they are timed on an image of the same size.
 
 use crate::Failure;
 use crate::check::targets;
 use crate::devices::parse_selector;
-use crate::kernels::{self, Target};
+use crate::kernels::{self, Function, Grid, Target};
 use anyhow::{Context as _, anyhow, ensure};
 use indicatif::{ProgressBar, ProgressStyle};
 use inoise::prng::SplitMix64;
@@ -28,9 +29,18 @@ pub struct Args {
     /// Timed runs per kernel (after one warm-up); the median is reported.
     #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u64).range(1..=100))]
     pub repeat: u64,
-    /// Only this module (a manifest name).
+    /// Only this module (a manifest name or a `.spv` file implementing SPEC §12).
     #[arg(long)]
     pub module: Option<String>,
+    /// Also time these `.spv` files (point-kernel interface, SPEC §12), in the same run.
+    #[arg(long, value_name = "FILE.spv")]
+    pub also: Vec<PathBuf>,
+    /// Report the fastest timed run instead of the median (other load only slows runs down).
+    #[arg(long)]
+    pub best: bool,
+    /// Leave out the CPU paths.
+    #[arg(long)]
+    pub no_cpu: bool,
     /// Also write the results as JSON.
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
@@ -57,6 +67,11 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
+/// The statistic reported over the timed runs (throughputs).
+fn summary(v: Vec<f64>, best: bool) -> f64 {
+    if best { v.into_iter().fold(0.0, f64::max) } else { median(v) }
+}
+
 pub(crate) fn points(n: u64) -> Vec<[f32; 3]> {
     let mut r = SplitMix64::new(0xbe_c4);
     (0..n).map(|_| [0; 3].map(|_: i32| (r.next_f64() * 512.0 - 256.0) as f32)).collect()
@@ -64,6 +79,46 @@ pub(crate) fn points(n: u64) -> Vec<[f32; 3]> {
 
 /// Times one kernel: a warm-up run, then `repeat` timed runs; checks a sample.
 pub(crate) fn time_kernel(ctx: &Context, t: &Target, pts: &[[f32; 3]], repeat: u64) -> anyhow::Result<f64> {
+    time_kernel_runs(ctx, t, pts, repeat).map(median)
+}
+
+/// The image every grid kernel is timed on: `n` pixels, 1024 a row, across the whole period.
+fn bench_grid(n: u64) -> Grid {
+    let width = 1024;
+    let height = (n / 1024) as u32;
+    Grid { width, height, z: 17.37, origin: [-256.71, -255.93], scale: [0.5011, 512.0 / height as f32] }
+}
+
+/// Times a grid kernel (`noise_grid`, ...) on [`bench_grid`]: throughputs of the timed runs.
+fn time_grid_runs(ctx: &Context, t: &Target, n: u64, repeat: u64) -> anyhow::Result<Vec<f64>> {
+    let grid = bench_grid(n);
+    let n = grid.width * grid.height;
+    let mut times = Vec::new();
+    let mut got = Vec::new();
+    for run in 0..=repeat {
+        let (values, stats) = kernels::run_image(ctx, t, n, &grid.push(), &[])?;
+        let ns = stats.gpu_ns_total.unwrap_or(stats.wall.as_nanos() as f64);
+        if run > 0 {
+            times.push(n as f64 / ns * 1e3);
+        }
+        got = values;
+    }
+    let noise = t.noise();
+    for i in (0..n).step_by((n as usize / 997).max(1)) {
+        let (want, _) = kernels::reference_noise_grid(&noise, t.function, grid.point(i));
+        ensure!(
+            crate::report::same(got[i as usize], want),
+            "{}: pixel {i} is {} but the reference gives {want}: a wrong kernel is not benchmarked",
+            t.name,
+            got[i as usize]
+        );
+    }
+    Ok(times)
+}
+
+/// Throughputs of the timed runs of a vec3 point kernel (a peer's outputs are not checked:
+/// it has no reference).
+fn time_kernel_runs(ctx: &Context, t: &Target, pts: &[[f32; 3]], repeat: u64) -> anyhow::Result<Vec<f64>> {
     ensure!(!t.function.cells() && !t.function.image(), "only vec3 point kernels are benchmarked");
     let outs = t.function.outputs();
     let mut times = Vec::new();
@@ -75,6 +130,9 @@ pub(crate) fn time_kernel(ctx: &Context, t: &Target, pts: &[[f32; 3]], repeat: u
             times.push(pts.len() as f64 / ns * 1e3);
         }
         got = values;
+    }
+    if t.function == Function::Peer {
+        return Ok(times);
     }
     let noise = t.noise();
     for i in (0..pts.len()).step_by((pts.len() / 997).max(1)) {
@@ -89,10 +147,14 @@ pub(crate) fn time_kernel(ctx: &Context, t: &Target, pts: &[[f32; 3]], repeat: u
             );
         }
     }
-    Ok(median(times))
+    Ok(times)
 }
 
-pub(crate) fn time_cpu(repeat: u64, mut f: impl FnMut() -> u64) -> f64 {
+pub(crate) fn time_cpu(repeat: u64, f: impl FnMut() -> u64) -> f64 {
+    median(time_cpu_runs(repeat, f))
+}
+
+fn time_cpu_runs(repeat: u64, mut f: impl FnMut() -> u64) -> Vec<f64> {
     let mut v = Vec::new();
     for run in 0..=repeat {
         let t = Instant::now();
@@ -101,12 +163,16 @@ pub(crate) fn time_cpu(repeat: u64, mut f: impl FnMut() -> u64) -> f64 {
             v.push(n as f64 / t.elapsed().as_secs_f64() / 1e6);
         }
     }
-    median(v)
+    v
+}
+
+fn summary_cpu(repeat: u64, best: bool, f: impl FnMut() -> u64) -> f64 {
+    summary(time_cpu_runs(repeat, f), best)
 }
 
 /// The CPU paths on the same points: scalar f64 and f32, batch f32 (one thread, and
 /// all threads with the `rayon` path).
-fn cpu_paths(pts: &[[f32; 3]], repeat: u64) -> Vec<Measure> {
+fn cpu_paths(pts: &[[f32; 3]], repeat: u64, best: bool) -> Vec<Measure> {
     let n = inoise::Noise::PERLIN;
     let mut out = vec![0f32; pts.len()];
     let mut sink = 0f64;
@@ -114,28 +180,28 @@ fn cpu_paths(pts: &[[f32; 3]], repeat: u64) -> Vec<Measure> {
     let mut add = |name: &str, msps: f64| m.push(Measure { name: name.into(), on: "cpu", msps, peer: false });
     add(
         "cpu scalar f64",
-        time_cpu(repeat, || {
+        summary_cpu(repeat, best, || {
             sink += pts.iter().map(|p| inoise::noise3(p[0] as f64, p[1] as f64, p[2] as f64)).sum::<f64>();
             pts.len() as u64
         }),
     );
     add(
         "cpu scalar f32",
-        time_cpu(repeat, || {
+        summary_cpu(repeat, best, || {
             sink += pts.iter().map(|p| inoise::noise3_f32(p[0], p[1], p[2]) as f64).sum::<f64>();
             pts.len() as u64
         }),
     );
     add(
         "cpu batch f32 (1 thread)",
-        time_cpu(repeat, || {
+        summary_cpu(repeat, best, || {
             inoise::noise3_batch_f32(&n, pts, &mut out).expect("same lengths");
             pts.len() as u64
         }),
     );
     add(
         "cpu batch f32 (all threads)",
-        time_cpu(repeat, || {
+        summary_cpu(repeat, best, || {
             inoise::batch::noise3_batch_f32_par(&n, pts, &mut out).expect("same lengths");
             pts.len() as u64
         }),
@@ -145,12 +211,27 @@ fn cpu_paths(pts: &[[f32; 3]], repeat: u64) -> Vec<Measure> {
 }
 
 pub fn run(args: &Args) -> Result<(), Failure> {
-    let all = targets(args.module.as_deref()).map_err(Failure::input)?;
-    let targets: Vec<Target> = all.into_iter().filter(|t| !t.function.cells() && !t.function.image()).collect();
+    let mut all = targets(args.module.as_deref()).map_err(Failure::input)?;
+    if args.module.is_none() {
+        // `targets` leaves the peers out (nothing to check them against); bench times them.
+        for m in inoise_shaders::MODULES {
+            let t = Target::shipped(m).map_err(Failure::input)?;
+            if t.function == Function::Peer {
+                all.push(t);
+            }
+        }
+    }
+    // Every vec3 point kernel, the grid kernels that evaluate plain noise, and the peers.
+    let mut targets: Vec<Target> =
+        all.into_iter().filter(|t| !t.function.cells() && (!t.function.image() || t.function.noise_grid())).collect();
+    for path in &args.also {
+        targets.push(Target::user_file(path).map_err(Failure::input)?);
+    }
     let options = ContextOptions { validation: false, device: args.device.clone(), ..Default::default() };
     let ctx = Context::new(&options).map_err(|e| Failure::from(anyhow::Error::new(e)))?;
     println!("device: {}", ctx.device_info());
-    println!("N = {} points, median of {} runs after a warm-up", args.n, args.repeat);
+    let stat = if args.best { "fastest" } else { "median" };
+    println!("N = {} points, {stat} of {} runs after a warm-up", args.n, args.repeat);
     let pts = points(args.n);
     let bar = if args.quiet { ProgressBar::hidden() } else { ProgressBar::new(targets.len() as u64 + 1) };
     bar.set_style(
@@ -159,12 +240,19 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     let mut rows = Vec::new();
     for t in &targets {
         bar.set_message(t.name.clone());
-        let msps = time_kernel(&ctx, t, &pts, args.repeat).with_context(|| format!("module {}", t.name))?;
-        rows.push(Measure { name: t.name.clone(), on: "device", msps, peer: false });
+        let runs = if t.function.noise_grid() {
+            time_grid_runs(&ctx, t, args.n, args.repeat)
+        } else {
+            time_kernel_runs(&ctx, t, &pts, args.repeat)
+        };
+        let msps = summary(runs.with_context(|| format!("module {}", t.name))?, args.best);
+        rows.push(Measure { name: t.name.clone(), on: "device", msps, peer: t.function == Function::Peer });
         bar.inc(1);
     }
-    bar.set_message("cpu paths");
-    rows.extend(cpu_paths(&pts, args.repeat));
+    if !args.no_cpu {
+        bar.set_message("cpu paths");
+        rows.extend(cpu_paths(&pts, args.repeat, args.best));
+    }
     bar.finish_and_clear();
     let base = rows.iter().find(|r| r.name == BASELINE).map(|r| r.msps);
     println!("{:<28} {:>7} {:>12} {:>10}", "path", "on", "M samples/s", "ratio");

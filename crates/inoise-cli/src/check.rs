@@ -76,6 +76,7 @@ impl Corpora {
     fn len(&self, f: Function) -> u64 {
         match f {
             Function::FbmGrid => (GRID.width * GRID.height * 3) as u64,
+            f if f.noise_grid() => NOISE_GRIDS.iter().map(|g| (g.width * g.height) as u64).sum(),
             Function::Fig2 | Function::Fig1 => (FIG2_SIZE * FIG2_SIZE * 2) as u64,
             f if f.cells() => self.cells.len() as u64,
             _ => self.points.len() as u64,
@@ -88,6 +89,11 @@ const FIG2_SIZE: u32 = 128;
 
 /// The image `fbm_grid` is checked on (one chunk; three modes).
 const GRID: Grid = Grid { width: 192, height: 160, z: 0.37, origin: [-3.7, 5.1], scale: [0.0371, 0.0413] };
+
+/// The images `noise_grid` / `noise_gp_grid` are checked on: `GRID`, and one across the whole
+/// period (every cell index along x and y, fractions everywhere in the cell).
+const NOISE_GRIDS: [Grid; 2] =
+    [GRID, Grid { width: 512, height: 384, z: -91.37, origin: [-300.71, -255.93], scale: [1.1713, 1.3391] }];
 
 /// Runs one module over the corpora and compares it with the reference.
 pub fn check_target(ctx: &Context, t: &Target, c: &Corpora, progress: &dyn Fn(u64)) -> anyhow::Result<Row> {
@@ -104,7 +110,22 @@ pub fn check_target(ctx: &Context, t: &Target, c: &Corpora, progress: &dyn Fn(u6
     };
     let outs = t.function.outputs();
 
-    if t.function == Function::FbmGrid {
+    anyhow::ensure!(t.function != Function::Peer, "{} is a peer, not Perlin's function: there is no reference", t.name);
+    if t.function.noise_grid() {
+        let mut base = 0u64;
+        for (g, grid) in NOISE_GRIDS.iter().enumerate() {
+            let n = grid.width * grid.height;
+            let (got, stats) = kernels::run_image(ctx, t, n, &grid.push(), &[])?;
+            account(stats);
+            for (i, got) in got.into_iter().enumerate() {
+                let p = grid.point(i as u32);
+                let (want, reference) = kernels::reference_noise_grid(&noise, t.function, p);
+                tally.add(base + i as u64, 0, || format!("grid {g} pixel {i} {p:?}"), got, want, reference);
+            }
+            base += n as u64;
+            progress(n as u64);
+        }
+    } else if t.function == Function::FbmGrid {
         let n = GRID.width * GRID.height;
         for (mode, fractal) in kernels::grid_fractals() {
             let (got, stats) = kernels::run_image(ctx, t, n, &GRID.push(), &kernels::grid_spec(mode, &fractal))?;
@@ -168,11 +189,12 @@ pub fn check_target(ctx: &Context, t: &Target, c: &Corpora, progress: &dyn Fn(u6
 pub fn targets(module: Option<&str>) -> anyhow::Result<Vec<Target>> {
     match module {
         // Figure 1 shades with sqrt and pow, which Vulkan does not round correctly: it is
-        // compared with the CPU within a bound by `inoise paper`, not checked for bits.
+        // compared with the CPU within a bound by `inoise paper`, not checked for bits. A
+        // peer is not Perlin's function: it has no reference.
         None => inoise_shaders::MODULES
             .iter()
             .map(|m| Target::shipped(m))
-            .filter(|t| !matches!(t, Ok(t) if t.function == Function::Fig1))
+            .filter(|t| !matches!(t, Ok(t) if matches!(t.function, Function::Fig1 | Function::Peer)))
             .collect(),
         Some(m) if m.ends_with(".spv") || Path::new(m).is_file() => Ok(vec![Target::user_file(Path::new(m))?]),
         Some(name) => {

@@ -39,6 +39,12 @@ pub enum Function {
     Fig1,
     /// Figure 2 of the paper (noise values on a slice; exact).
     Fig2,
+    /// `noise` on a grid the kernel makes itself (`noise_grid`).
+    NoiseGrid,
+    /// `noise_gp` on such a grid (`noise_gp_grid`).
+    NoiseGpGrid,
+    /// A peer that is not Perlin's function (timed by `inoise bench`, no reference).
+    Peer,
 }
 
 impl Function {
@@ -54,14 +60,22 @@ impl Function {
     pub fn input_stride(self) -> u32 {
         match self {
             Function::Cell | Function::CellGrad => 32,
-            Function::FbmGrid | Function::Fig1 | Function::Fig2 => 0,
+            Function::FbmGrid | Function::Fig1 | Function::Fig2 | Function::NoiseGrid | Function::NoiseGpGrid => 0,
             _ => 16,
         }
     }
 
     /// Whether the kernel makes its own points (an image).
     pub fn image(self) -> bool {
-        matches!(self, Function::FbmGrid | Function::Fig1 | Function::Fig2)
+        matches!(
+            self,
+            Function::FbmGrid | Function::Fig1 | Function::Fig2 | Function::NoiseGrid | Function::NoiseGpGrid
+        )
+    }
+
+    /// Whether the kernel computes `noise` / `noise_gp` over a [`Grid`] (push constants as `fbm_grid`).
+    pub fn noise_grid(self) -> bool {
+        matches!(self, Function::NoiseGrid | Function::NoiseGpGrid)
     }
 
     /// Whether the kernel takes cell + fraction points.
@@ -83,6 +97,9 @@ impl Function {
             "fbm_grid" => Function::FbmGrid,
             "paper_fig1" => Function::Fig1,
             "paper_fig2" => Function::Fig2,
+            "noise_grid" if defines.contains(&"INOISE_GRADIENT_EXPANDED") => Function::NoiseGpGrid,
+            "noise_grid" => Function::NoiseGrid,
+            "peer_mod289" => Function::Peer,
             other => bail!("no reference is known for kernel source {other:?}"),
         })
     }
@@ -245,6 +262,12 @@ fn point_interface(i: &Interface) -> Result<(Function, bool)> {
     Ok((function, tables))
 }
 
+/// The f32 mirror and f64 reference of `noise_grid` / `noise_gp_grid` at `p`.
+pub fn reference_noise_grid(noise: &Noise, function: Function, p: [f32; 3]) -> (f32, f64) {
+    let v = if function == Function::NoiseGpGrid { noise.noise_gp(p) } else { noise.noise(p) };
+    (v, noise.noise(p.map(|v| v as f64)))
+}
+
 /// A grid the `fbm_grid` kernel is checked on: its push constants and the point of each pixel.
 #[derive(Clone, Copy, Debug)]
 pub struct Grid {
@@ -311,8 +334,15 @@ pub fn reference(noise: &Noise, function: Function, p: [f32; 3]) -> ([f32; 4], [
         Function::NoiseGrad => (noise.noise_grad(p), noise.noise_grad(w)),
         Function::Classic => (one32(noise.classic(p)), one64(noise.classic(w))),
         Function::ClassicGrad => (noise.classic_grad(p), noise.classic_grad(w)),
-        Function::Cell | Function::CellGrad | Function::FbmGrid | Function::Fig1 | Function::Fig2 => {
-            unreachable!("cell and image kernels have their own reference paths")
+        Function::Cell
+        | Function::CellGrad
+        | Function::FbmGrid
+        | Function::Fig1
+        | Function::Fig2
+        | Function::NoiseGrid
+        | Function::NoiseGpGrid
+        | Function::Peer => {
+            unreachable!("cell and image kernels have their own reference paths; a peer has none")
         }
     }
 }
@@ -427,6 +457,11 @@ pub fn run_image(
 ) -> Result<(Vec<f32>, inoise_vk::RunStats)> {
     ensure!(t.function.image(), "{} is a point kernel", t.name);
     let kernel = inoise_vk::Kernel::new(ctx, &t.words, &t.layout, spec)?;
+    let tables = t
+        .table_words()
+        .map(|w| inoise_vk::Buffer::from_bytes(ctx, &w.iter().flat_map(|v| v.to_le_bytes()).collect::<Vec<u8>>()))
+        .transpose()?;
+    let constants: Vec<&inoise_vk::Buffer> = tables.iter().collect();
     let mut out = vec![0u8; n as usize * 4];
     let stats = ctx.run_elementwise(
         &kernel,
@@ -434,7 +469,7 @@ pub fn run_image(
             n: n as u64,
             inputs: &[],
             outputs: &mut [(&mut out, 4)],
-            constants: &[],
+            constants: &constants,
             push: &|_| push.to_vec(),
             progress: None,
         },

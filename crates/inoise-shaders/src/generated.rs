@@ -17,6 +17,11 @@ static CLASSIC_GRAD_SPV: Spirv<[u8; 33020]> = Spirv(*include_bytes!("../../../sp
 static FBM_GRID_SPV: Spirv<[u8; 19672]> = Spirv(*include_bytes!("../../../spirv/fbm_grid.spv"));
 static PAPER_FIG1_SPV: Spirv<[u8; 49112]> = Spirv(*include_bytes!("../../../spirv/paper_fig1.spv"));
 static PAPER_FIG2_SPV: Spirv<[u8; 40132]> = Spirv(*include_bytes!("../../../spirv/paper_fig2.spv"));
+static NOISE_HASH_SHARED_SPV: Spirv<[u8; 14816]> = Spirv(*include_bytes!("../../../spirv/noise_hash_shared.spv"));
+static NOISE_GP_SHARED_SPV: Spirv<[u8; 15088]> = Spirv(*include_bytes!("../../../spirv/noise_gp_shared.spv"));
+static NOISE_GRID_SPV: Spirv<[u8; 15404]> = Spirv(*include_bytes!("../../../spirv/noise_grid.spv"));
+static NOISE_GP_GRID_SPV: Spirv<[u8; 15676]> = Spirv(*include_bytes!("../../../spirv/noise_gp_grid.spv"));
+static PEER_MOD289_SPV: Spirv<[u8; 8636]> = Spirv(*include_bytes!("../../../spirv/peer_mod289.spv"));
 
 /// `noise_hash`: `glsl/kernels/noise.comp` with ["INOISE_NO_CLASSIC"].
 pub static NOISE_HASH: Module = Module {
@@ -318,6 +323,118 @@ pub static PAPER_FIG2: Module = Module {
     ],
 };
 
+/// `noise_hash_shared`: `glsl/kernels/noise.comp` with ["INOISE_NO_CLASSIC", "INOISE_TABLES_BUFFER", "INOISE_TABLES_SHARED", "INOISE_POINT_LOCAL_SIZE=512", "INOISE_TABLES_SHARED_INVOCATIONS=512"].
+pub static NOISE_HASH_SHARED: Module = Module {
+    name: "noise_hash_shared",
+    spirv: NOISE_HASH_SHARED_SPV.words(),
+    sha256: "38f7ad0e12d5fb2c538a720e6a4f393b5dae09ade03742cb8d3a7e3defe1b5d0",
+    source: "glsl/kernels/noise.comp",
+    defines: &["INOISE_NO_CLASSIC", "INOISE_TABLES_BUFFER", "INOISE_TABLES_SHARED", "INOISE_POINT_LOCAL_SIZE=512", "INOISE_TABLES_SHARED_INVOCATIONS=512"],
+    entry_point: "main",
+    local_size: [512, 1, 1],
+    bindings: &[
+        Binding { set: 0, binding: 0, name: "inoise_Inputs", readonly: true, writeonly: false, element_type: "vec4<f32>", stride: 16, length: None },
+        Binding { set: 0, binding: 1, name: "inoise_Outputs", readonly: false, writeonly: false, element_type: "f32", stride: 4, length: None },
+        Binding { set: 0, binding: 2, name: "inoise_TablesBuffer", readonly: true, writeonly: false, element_type: "u32", stride: 4, length: Some(256) },
+    ],
+    push_constants: Some(PushConstants { name: "inoise_Push", size: 4, members: &[
+        Member { name: "count", offset: 0, ty: "u32", size: 4 },
+    ] }),
+    spec_constants: &[
+    ],
+};
+
+/// `noise_gp_shared`: `glsl/kernels/noise.comp` with ["INOISE_NO_CLASSIC", "INOISE_GRADIENT_EXPANDED", "INOISE_TABLES_BUFFER", "INOISE_TABLES_SHARED", "INOISE_POINT_LOCAL_SIZE=512", "INOISE_TABLES_SHARED_INVOCATIONS=512"].
+pub static NOISE_GP_SHARED: Module = Module {
+    name: "noise_gp_shared",
+    spirv: NOISE_GP_SHARED_SPV.words(),
+    sha256: "523c2cb999075590712113eb4cf124a9349e6066f5688faf78ba5e17ecf94196",
+    source: "glsl/kernels/noise.comp",
+    defines: &["INOISE_NO_CLASSIC", "INOISE_GRADIENT_EXPANDED", "INOISE_TABLES_BUFFER", "INOISE_TABLES_SHARED", "INOISE_POINT_LOCAL_SIZE=512", "INOISE_TABLES_SHARED_INVOCATIONS=512"],
+    entry_point: "main",
+    local_size: [512, 1, 1],
+    bindings: &[
+        Binding { set: 0, binding: 0, name: "inoise_Inputs", readonly: true, writeonly: false, element_type: "vec4<f32>", stride: 16, length: None },
+        Binding { set: 0, binding: 1, name: "inoise_Outputs", readonly: false, writeonly: false, element_type: "f32", stride: 4, length: None },
+        Binding { set: 0, binding: 2, name: "inoise_TablesBuffer", readonly: true, writeonly: false, element_type: "u32", stride: 4, length: Some(256) },
+    ],
+    push_constants: Some(PushConstants { name: "inoise_Push", size: 4, members: &[
+        Member { name: "count", offset: 0, ty: "u32", size: 4 },
+    ] }),
+    spec_constants: &[
+    ],
+};
+
+/// `noise_grid`: `glsl/kernels/noise_grid.comp` with ["INOISE_NO_CLASSIC", "INOISE_TABLES_BUFFER", "INOISE_TABLES_SHARED", "INOISE_POINT_LOCAL_SIZE=512", "INOISE_TABLES_SHARED_INVOCATIONS=512"].
+pub static NOISE_GRID: Module = Module {
+    name: "noise_grid",
+    spirv: NOISE_GRID_SPV.words(),
+    sha256: "e994e19a203a0b9fb71d40422d7c8c0b3a181a04142e698dcff4e9cbf2bf1540",
+    source: "glsl/kernels/noise_grid.comp",
+    defines: &["INOISE_NO_CLASSIC", "INOISE_TABLES_BUFFER", "INOISE_TABLES_SHARED", "INOISE_POINT_LOCAL_SIZE=512", "INOISE_TABLES_SHARED_INVOCATIONS=512"],
+    entry_point: "main",
+    local_size: [512, 1, 1],
+    bindings: &[
+        Binding { set: 0, binding: 1, name: "inoise_Outputs", readonly: false, writeonly: false, element_type: "f32", stride: 4, length: None },
+        Binding { set: 0, binding: 2, name: "inoise_TablesBuffer", readonly: true, writeonly: false, element_type: "u32", stride: 4, length: Some(256) },
+    ],
+    push_constants: Some(PushConstants { name: "inoise_Push", size: 32, members: &[
+        Member { name: "count", offset: 0, ty: "u32", size: 4 },
+        Member { name: "width", offset: 4, ty: "u32", size: 4 },
+        Member { name: "height", offset: 8, ty: "u32", size: 4 },
+        Member { name: "z", offset: 12, ty: "f32", size: 4 },
+        Member { name: "origin", offset: 16, ty: "vec2<f32>", size: 8 },
+        Member { name: "scale", offset: 24, ty: "vec2<f32>", size: 8 },
+    ] }),
+    spec_constants: &[
+    ],
+};
+
+/// `noise_gp_grid`: `glsl/kernels/noise_grid.comp` with ["INOISE_NO_CLASSIC", "INOISE_GRADIENT_EXPANDED", "INOISE_TABLES_BUFFER", "INOISE_TABLES_SHARED", "INOISE_POINT_LOCAL_SIZE=512", "INOISE_TABLES_SHARED_INVOCATIONS=512"].
+pub static NOISE_GP_GRID: Module = Module {
+    name: "noise_gp_grid",
+    spirv: NOISE_GP_GRID_SPV.words(),
+    sha256: "bb942c962ec84b7e8f954db99f99c22373563acfad927ca0eaa4b5f12e34928f",
+    source: "glsl/kernels/noise_grid.comp",
+    defines: &["INOISE_NO_CLASSIC", "INOISE_GRADIENT_EXPANDED", "INOISE_TABLES_BUFFER", "INOISE_TABLES_SHARED", "INOISE_POINT_LOCAL_SIZE=512", "INOISE_TABLES_SHARED_INVOCATIONS=512"],
+    entry_point: "main",
+    local_size: [512, 1, 1],
+    bindings: &[
+        Binding { set: 0, binding: 1, name: "inoise_Outputs", readonly: false, writeonly: false, element_type: "f32", stride: 4, length: None },
+        Binding { set: 0, binding: 2, name: "inoise_TablesBuffer", readonly: true, writeonly: false, element_type: "u32", stride: 4, length: Some(256) },
+    ],
+    push_constants: Some(PushConstants { name: "inoise_Push", size: 32, members: &[
+        Member { name: "count", offset: 0, ty: "u32", size: 4 },
+        Member { name: "width", offset: 4, ty: "u32", size: 4 },
+        Member { name: "height", offset: 8, ty: "u32", size: 4 },
+        Member { name: "z", offset: 12, ty: "f32", size: 4 },
+        Member { name: "origin", offset: 16, ty: "vec2<f32>", size: 8 },
+        Member { name: "scale", offset: 24, ty: "vec2<f32>", size: 8 },
+    ] }),
+    spec_constants: &[
+    ],
+};
+
+/// `peer_mod289`: `glsl/kernels/peer_mod289.comp` with [].
+pub static PEER_MOD289: Module = Module {
+    name: "peer_mod289",
+    spirv: PEER_MOD289_SPV.words(),
+    sha256: "f4d323d68258937a585ae2c454095e75f45f83db11da9c185829e508a3029651",
+    source: "glsl/kernels/peer_mod289.comp",
+    defines: &[],
+    entry_point: "main",
+    local_size: [64, 1, 1],
+    bindings: &[
+        Binding { set: 0, binding: 0, name: "inoise_Inputs", readonly: true, writeonly: false, element_type: "vec4<f32>", stride: 16, length: None },
+        Binding { set: 0, binding: 1, name: "inoise_Outputs", readonly: false, writeonly: false, element_type: "f32", stride: 4, length: None },
+    ],
+    push_constants: Some(PushConstants { name: "inoise_Push", size: 4, members: &[
+        Member { name: "count", offset: 0, ty: "u32", size: 4 },
+    ] }),
+    spec_constants: &[
+    ],
+};
+
 /// Every module, in manifest order.
 pub static MODULES: &[&Module] = &[
     &NOISE_HASH,
@@ -334,4 +451,9 @@ pub static MODULES: &[&Module] = &[
     &FBM_GRID,
     &PAPER_FIG1,
     &PAPER_FIG2,
+    &NOISE_HASH_SHARED,
+    &NOISE_GP_SHARED,
+    &NOISE_GRID,
+    &NOISE_GP_GRID,
+    &PEER_MOD289,
 ];
