@@ -139,12 +139,16 @@ fn manifest_bindings_match_naga_and_the_rust_data() {
             .collect();
         assert_eq!(listed, naga_bindings, "{name}");
         // The point-kernel interface (docs/SPEC.md §12).
-        assert_eq!(listed.contains(&(0, 0, true)), name != "fbm_grid", "{name}: inputs");
+        let makes_points = ["fbm_grid", "noise_grid", "noise_gp_grid", "paper_fig1", "paper_fig2"].contains(&name);
+        assert_eq!(listed.contains(&(0, 0, true)), !makes_points, "{name}: inputs");
         assert!(listed.contains(&(0, 1, false)), "{name}: outputs");
         let buffer = module["defines"].as_array().unwrap().iter().any(|d| d == "INOISE_TABLES_BUFFER");
         assert_eq!(listed.contains(&(0, 2, true)), buffer, "{name}: tables buffer");
         assert_eq!(module["push_constants"]["members"][0]["name"], "count", "{name}");
-        assert_eq!(module["local_size"], serde_json::json!([64, 1, 1]), "{name}");
+        // 64 invocations, except the shared-table kernels (512, docs/SPEC.md §12).
+        let shared = module["defines"].as_array().unwrap().iter().any(|d| d == "INOISE_TABLES_SHARED");
+        let local = if shared { 512 } else { 64 };
+        assert_eq!(module["local_size"], serde_json::json!([local, 1, 1]), "{name}");
 
         let rust = inoise_shaders::module(name).expect("module in inoise-shaders");
         let rust_bindings: Vec<(u32, u32, bool)> =
@@ -316,6 +320,10 @@ fn generated_tables_decode_to_the_rust_tables() {
 #[test]
 fn every_float_operation_is_no_contraction() {
     for module in manifest()["modules"].as_array().unwrap() {
+        // A peer is not Perlin's function and claims no bit-exactness (docs/SPEC.md §12).
+        if module["name"].as_str().unwrap().starts_with("peer_") {
+            continue;
+        }
         let file = module["file"].as_str().unwrap();
         let out = Command::new("spirv-dis").args(["--raw-id", file]).current_dir(root()).output().unwrap();
         assert!(out.status.success(), "{}", text(&out));
