@@ -116,15 +116,26 @@ fn time_grid_runs(ctx: &Context, t: &Target, n: u64, repeat: u64) -> anyhow::Res
     Ok(times)
 }
 
-/// Throughputs of the timed runs of a vec3 point kernel (a peer's outputs are not checked:
-/// it has no reference).
+/// Throughputs of the timed runs of a point kernel (a peer's outputs are not checked:
+/// it has no reference). Cell kernels get the same points split into cell + fraction.
 fn time_kernel_runs(ctx: &Context, t: &Target, pts: &[[f32; 3]], repeat: u64) -> anyhow::Result<Vec<f64>> {
-    ensure!(!t.function.cells() && !t.function.image(), "only vec3 point kernels are benchmarked");
+    ensure!(!t.function.image(), "image kernels are timed by time_grid_runs");
     let outs = t.function.outputs();
+    let cells: Vec<([i32; 3], [f32; 3])> = if t.function.cells() {
+        pts.iter()
+            .map(|p| {
+                let c = p.map(f32::floor);
+                ([c[0] as i32, c[1] as i32, c[2] as i32], [p[0] - c[0], p[1] - c[1], p[2] - c[2]])
+            })
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let input = if t.function.cells() { kernels::Points::Cells(&cells) } else { kernels::Points::Vec3(pts) };
     let mut times = Vec::new();
     let mut got = Vec::new();
     for run in 0..=repeat {
-        let (values, stats) = kernels::run_points(ctx, t, kernels::Points::Vec3(pts), &|_| {})?;
+        let (values, stats) = kernels::run_points(ctx, t, input, &|_| {})?;
         let ns = stats.gpu_ns_total.unwrap_or(stats.wall.as_nanos() as f64);
         if run > 0 {
             times.push(pts.len() as f64 / ns * 1e3);
@@ -136,7 +147,11 @@ fn time_kernel_runs(ctx: &Context, t: &Target, pts: &[[f32; 3]], repeat: u64) ->
     }
     let noise = t.noise();
     for i in (0..pts.len()).step_by((pts.len() / 997).max(1)) {
-        let (want, _) = kernels::reference(&noise, t.function, pts[i]);
+        let (want, _) = if t.function.cells() {
+            kernels::reference_cell(&noise, t.function, cells[i].0, cells[i].1)
+        } else {
+            kernels::reference(&noise, t.function, pts[i])
+        };
         for k in 0..outs {
             ensure!(
                 crate::report::same(got[i * outs + k], want[k]),
@@ -221,9 +236,9 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             }
         }
     }
-    // Every vec3 point kernel, the grid kernels that evaluate plain noise, and the peers.
-    let mut targets: Vec<Target> =
-        all.into_iter().filter(|t| !t.function.cells() && (!t.function.image() || t.function.noise_grid())).collect();
+    // Every point kernel (vec3 and cell), the grid kernels that evaluate plain noise, and the
+    // peers. `fbm_grid` and the figure kernels are not per-point noise and are not timed.
+    let mut targets: Vec<Target> = all.into_iter().filter(|t| !t.function.image() || t.function.noise_grid()).collect();
     for path in &args.also {
         targets.push(Target::user_file(path).map_err(Failure::input)?);
     }
