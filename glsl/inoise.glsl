@@ -208,6 +208,12 @@ vec4 inoise_lerp_dual(vec4 t, vec4 a, vec4 b)
     return vec4(v, d);
 }
 
+// The reference's nesting of the eight corners, shared by every walk: x innermost, then y,
+// then z. LERP(t, a, b) interpolates; C(n, x, y, z) is the corner with hash index n at offset
+// (x, y, z); S0/S1 hold the four z0 / z1 corner indices in the order (000, 100, 010, 110).
+// The caller defines x0, y0, z0, x1, y1, z1. (One line: GLSL 330 has no line continuation.)
+#define INOISE_TRILINEAR(LERP, C, S0, S1, u, v, w) LERP(w, LERP(v, LERP(u, C(S0.x, x0, y0, z0), C(S0.y, x1, y0, z0)), LERP(u, C(S0.z, x0, y1, z0), C(S0.w, x1, y1, z0))), LERP(v, LERP(u, C(S1.x, x0, y0, z1), C(S1.y, x1, y0, z1)), LERP(u, C(S1.z, x0, y1, z1), C(S1.w, x1, y1, z1))))
+
 // ---------------------------------------------------------------------------------------
 // Cells. floor(x) mod 256 in float (every step exact; 2^-8 instead of a division, which
 // Vulkan only bounds to 2.5 ULP), then int, then & 255 so indices stay in range even for
@@ -300,27 +306,25 @@ float inoise_value_at(ivec3 c0, ivec3 c1, vec3 f)
     uvec4 h = uvec4(inoise_shared_p2[n0.x], inoise_shared_p2[n0.y], inoise_shared_p2[n0.z], inoise_shared_p2[n0.w]);
 #endif
     uvec4 h0 = h & 255u, h1 = h >> 8;
-#define INOISE_CORNER0(k, x, y, z) inoise_corner_code(h0.k, x, y, z)
-#define INOISE_CORNER1(k, x, y, z) inoise_corner_code(h1.k, x, y, z)
+#define INOISE_CORNER inoise_corner_code
+#define INOISE_SET0 h0
+#define INOISE_SET1 h1
 #else
     ivec4 n0, n1;
     inoise_corners(c0, c1, n0, n1);
-#define INOISE_CORNER0(k, x, y, z) inoise_corner(n0.k, x, y, z)
-#define INOISE_CORNER1(k, x, y, z) inoise_corner(n1.k, x, y, z)
+#define INOISE_CORNER inoise_corner
+#define INOISE_SET0 n0
+#define INOISE_SET1 n1
 #endif
     float x0 = f.x, y0 = f.y, z0 = f.z;
     INOISE_PRECISE float x1 = x0 - 1.0;
     INOISE_PRECISE float y1 = y0 - 1.0;
     INOISE_PRECISE float z1 = z0 - 1.0;
     float u = inoise_fade(x0), v = inoise_fade(y0), w = inoise_fade(z0);
-    return inoise_lerp(
-        w,
-        inoise_lerp(v, inoise_lerp(u, INOISE_CORNER0(x, x0, y0, z0), INOISE_CORNER0(y, x1, y0, z0)),
-                    inoise_lerp(u, INOISE_CORNER0(z, x0, y1, z0), INOISE_CORNER0(w, x1, y1, z0))),
-        inoise_lerp(v, inoise_lerp(u, INOISE_CORNER1(x, x0, y0, z1), INOISE_CORNER1(y, x1, y0, z1)),
-                    inoise_lerp(u, INOISE_CORNER1(z, x0, y1, z1), INOISE_CORNER1(w, x1, y1, z1))));
-#undef INOISE_CORNER0
-#undef INOISE_CORNER1
+    return INOISE_TRILINEAR(inoise_lerp, INOISE_CORNER, INOISE_SET0, INOISE_SET1, u, v, w);
+#undef INOISE_CORNER
+#undef INOISE_SET0
+#undef INOISE_SET1
 }
 
 // A corner of the gradient walk: (grad(h, d), GRAD16[h & 15]).
@@ -341,14 +345,7 @@ vec4 inoise_grad_at(ivec3 c0, ivec3 c1, vec3 f)
     vec4 u = vec4(inoise_fade(x0), inoise_fade_d1(x0), 0.0, 0.0);
     vec4 v = vec4(inoise_fade(y0), 0.0, inoise_fade_d1(y0), 0.0);
     vec4 w = vec4(inoise_fade(z0), 0.0, 0.0, inoise_fade_d1(z0));
-    return inoise_lerp_dual(
-        w,
-        inoise_lerp_dual(v,
-                         inoise_lerp_dual(u, inoise_corner_dual(n0.x, x0, y0, z0), inoise_corner_dual(n0.y, x1, y0, z0)),
-                         inoise_lerp_dual(u, inoise_corner_dual(n0.z, x0, y1, z0), inoise_corner_dual(n0.w, x1, y1, z0))),
-        inoise_lerp_dual(v,
-                         inoise_lerp_dual(u, inoise_corner_dual(n1.x, x0, y0, z1), inoise_corner_dual(n1.y, x1, y0, z1)),
-                         inoise_lerp_dual(u, inoise_corner_dual(n1.z, x0, y1, z1), inoise_corner_dual(n1.w, x1, y1, z1))));
+    return INOISE_TRILINEAR(inoise_lerp_dual, inoise_corner_dual, n0, n1, u, v, w);
 }
 
 // ---------------------------------------------------------------------------------------
@@ -427,14 +424,7 @@ float inoise_classic3(vec3 p)
     INOISE_PRECISE float y1 = y0 - 1.0;
     INOISE_PRECISE float z1 = z0 - 1.0;
     float u = inoise_fade_cubic(x0), v = inoise_fade_cubic(y0), w = inoise_fade_cubic(z0);
-    return inoise_lerp(
-        w,
-        inoise_lerp(v,
-                    inoise_lerp(u, inoise_classic_corner(n0.x, x0, y0, z0), inoise_classic_corner(n0.y, x1, y0, z0)),
-                    inoise_lerp(u, inoise_classic_corner(n0.z, x0, y1, z0), inoise_classic_corner(n0.w, x1, y1, z0))),
-        inoise_lerp(v,
-                    inoise_lerp(u, inoise_classic_corner(n1.x, x0, y0, z1), inoise_classic_corner(n1.y, x1, y0, z1)),
-                    inoise_lerp(u, inoise_classic_corner(n1.z, x0, y1, z1), inoise_classic_corner(n1.w, x1, y1, z1))));
+    return INOISE_TRILINEAR(inoise_lerp, inoise_classic_corner, n0, n1, u, v, w);
 }
 
 // Classic noise and its analytic gradient: (value, d/dx, d/dy, d/dz).
@@ -452,18 +442,7 @@ vec4 inoise_classic3_grad(vec3 p)
     vec4 u = vec4(inoise_fade_cubic(x0), inoise_fade_cubic_d1(x0), 0.0, 0.0);
     vec4 v = vec4(inoise_fade_cubic(y0), 0.0, inoise_fade_cubic_d1(y0), 0.0);
     vec4 w = vec4(inoise_fade_cubic(z0), 0.0, 0.0, inoise_fade_cubic_d1(z0));
-    return inoise_lerp_dual(
-        w,
-        inoise_lerp_dual(v,
-                         inoise_lerp_dual(u, inoise_classic_corner_dual(n0.x, x0, y0, z0),
-                                          inoise_classic_corner_dual(n0.y, x1, y0, z0)),
-                         inoise_lerp_dual(u, inoise_classic_corner_dual(n0.z, x0, y1, z0),
-                                          inoise_classic_corner_dual(n0.w, x1, y1, z0))),
-        inoise_lerp_dual(v,
-                         inoise_lerp_dual(u, inoise_classic_corner_dual(n1.x, x0, y0, z1),
-                                          inoise_classic_corner_dual(n1.y, x1, y0, z1)),
-                         inoise_lerp_dual(u, inoise_classic_corner_dual(n1.z, x0, y1, z1),
-                                          inoise_classic_corner_dual(n1.w, x1, y1, z1))));
+    return INOISE_TRILINEAR(inoise_lerp_dual, inoise_classic_corner_dual, n0, n1, u, v, w);
 }
 #endif
 
