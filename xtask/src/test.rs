@@ -15,10 +15,11 @@ pub fn run() -> Result<()> {
     // One process per test (nextest) keeps each GPU test's validation messages its own;
     // plain `cargo test` is the fallback where nextest is not installed.
     if Command::new("cargo-nextest").arg("--version").output().is_ok() {
-        step("cargo nextest run --workspace");
-        cargo(&["nextest", "run", "--workspace", "--no-fail-fast"])?;
+        // Doc tests first, so the run ends with nextest's summary of the whole suite.
         step("cargo test --doc");
         cargo(&["test", "--workspace", "--doc"])?;
+        step("cargo nextest run --workspace");
+        cargo(&["nextest", "run", "--workspace", "--no-fail-fast"])?;
     } else {
         step("cargo test --workspace");
         cargo(&["test", "--workspace", "--no-fail-fast"])?;
