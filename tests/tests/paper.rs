@@ -34,8 +34,8 @@ fn the_two_defects_as_numbers() {
         paper::defects(&Noise::PERLIN, Panel::Improved, 1_000_000, 2002),
     );
     println!("classic {a:?}\nimproved {b:?}");
-    // Second-order discontinuity (measured: classic 12.2, improved 1.5e-12; the bump
-    // normal's derivative 1.05 against 7e-6, the finite-difference resolution).
+    // Second-order discontinuity (measured: classic 12.4, improved 1.7e-12; the bump
+    // normal's derivative 1.11 against 7.5e-6, the finite-difference resolution).
     assert!(a.d2_jump > 5.0 && b.d2_jump < 1e-10, "{} {}", a.d2_jump, b.d2_jump);
     assert!(a.normal_derivative_jump > 0.3 && b.normal_derivative_jump < 1e-4);
     // Clumping: heavier tails for the random gradients, in units of each noise's own

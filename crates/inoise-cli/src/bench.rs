@@ -121,16 +121,8 @@ fn time_grid_runs(ctx: &Context, t: &Target, n: u64, repeat: u64) -> anyhow::Res
 fn time_kernel_runs(ctx: &Context, t: &Target, pts: &[[f32; 3]], repeat: u64) -> anyhow::Result<Vec<f64>> {
     ensure!(!t.function.image(), "image kernels are timed by time_grid_runs");
     let outs = t.function.outputs();
-    let cells: Vec<([i32; 3], [f32; 3])> = if t.function.cells() {
-        pts.iter()
-            .map(|p| {
-                let c = p.map(f32::floor);
-                ([c[0] as i32, c[1] as i32, c[2] as i32], [p[0] - c[0], p[1] - c[1], p[2] - c[2]])
-            })
-            .collect()
-    } else {
-        Vec::new()
-    };
+    let cells: Vec<([i32; 3], [f32; 3])> =
+        if t.function.cells() { pts.iter().map(|&p| kernels::split_cell(p)).collect() } else { Vec::new() };
     let input = if t.function.cells() { kernels::Points::Cells(&cells) } else { kernels::Points::Vec3(pts) };
     let mut times = Vec::new();
     let mut got = Vec::new();

@@ -66,10 +66,7 @@ impl Corpora {
         }
         // The cell kernels see the cell corpus (|cell| up to 2^31) and every vec3 point split.
         let mut cells = cell_corpus(seed, n).points;
-        cells.extend(points.iter().map(|(p, _)| {
-            let c = p.map(|v| v.floor());
-            ([c[0] as i32, c[1] as i32, c[2] as i32], [p[0] - c[0], p[1] - c[1], p[2] - c[2]])
-        }));
+        cells.extend(points.iter().map(|(p, _)| kernels::split_cell(*p)));
         Corpora { points, cells }
     }
 

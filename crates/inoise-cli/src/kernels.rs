@@ -373,6 +373,13 @@ pub fn reference_grid(noise: &Noise, mode: u32, f: &Fractal, p: [f32; 3]) -> (f3
     }
 }
 
+/// A vec3 point as the cell + fraction input of the cell kernels (`floor` and the exact
+/// remainder, so `cell + frac` is the same point).
+pub fn split_cell(p: [f32; 3]) -> ([i32; 3], [f32; 3]) {
+    let c = p.map(f32::floor);
+    ([c[0] as i32, c[1] as i32, c[2] as i32], [p[0] - c[0], p[1] - c[1], p[2] - c[2]])
+}
+
 /// The points a point kernel is run on.
 #[derive(Clone, Copy, Debug)]
 pub enum Points<'a> {

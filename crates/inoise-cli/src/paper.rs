@@ -184,15 +184,10 @@ pub fn defects(noise: &Noise, panel: Panel, samples: usize, seed: u64) -> Defect
         Panel::Improved => noise.noise_grad(p),
     };
 
-    // Continuity across faces: at the face and one ulp to its left.
+    // Continuity across faces: at the face and one ulp below it.
     let (mut d2_jump, mut normal_jump) = (0f64, 0f64);
-    let faces = (samples / 20).max(1000);
-    for i in 0..faces {
-        let a = i % 3;
-        let mut p = point(64.0);
-        p[a] = p[a].floor();
-        let mut left = p;
-        left[a] = next_down(p[a]);
+    for f in inoise::corpus::face_pairs(seed ^ 0xface, (samples / 20).max(1000), 64.0) {
+        let (p, left, a) = (f.on, f.below, f.axis);
         let (r, l) = (noise.axis_derivatives(basis, p, a), noise.axis_derivatives(basis, left, a));
         d2_jump = d2_jump.max((r[2] - l[2]).abs());
         if a == 0 {
@@ -245,14 +240,4 @@ fn bump_normal(g: [f64; 4]) -> [f64; 3] {
     let v = [-a * g[1], -a * g[2], 1.0];
     let len = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
     v.map(|c| c / len)
-}
-
-fn next_down(x: f64) -> f64 {
-    if x == 0.0 {
-        -f64::from_bits(1)
-    } else if x > 0.0 {
-        f64::from_bits(x.to_bits() - 1)
-    } else {
-        f64::from_bits(x.to_bits() + 1)
-    }
 }

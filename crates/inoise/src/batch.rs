@@ -71,6 +71,14 @@ pub fn noise3_batch_f32(noise: &Noise, points: &[[f32; 3]], out: &mut [f32]) -> 
     Ok(())
 }
 
+/// The SoA entry points' length check: every coordinate slice as long as `out`.
+fn soa_lengths(xs: &[f32], ys: &[f32], zs: &[f32], out: &[f32]) -> Result<(), BatchError> {
+    match [xs.len(), ys.len(), zs.len()].into_iter().find(|&len| len != out.len()) {
+        Some(input) => Err(BatchError { input, output: out.len() }),
+        None => Ok(()),
+    }
+}
+
 /// [`noise3_batch_f32`] with the coordinates in separate slices (structure of arrays):
 /// `out[i]` gets the bits of `noise.noise([xs[i], ys[i], zs[i]])`.
 ///
@@ -82,11 +90,7 @@ pub fn noise3_batch_soa_f32(
     zs: &[f32],
     out: &mut [f32],
 ) -> Result<(), BatchError> {
-    for len in [xs.len(), ys.len(), zs.len()] {
-        if len != out.len() {
-            return Err(BatchError { input: len, output: out.len() });
-        }
-    }
+    soa_lengths(xs, ys, zs, out)?;
     let k = Kernel::new(noise);
     dispatch(&k, Input::Soa(xs, ys, zs), out);
     Ok(())
@@ -114,11 +118,7 @@ pub fn noise3_batch_soa_f32_par(
     out: &mut [f32],
 ) -> Result<(), BatchError> {
     use rayon::prelude::*;
-    for len in [xs.len(), ys.len(), zs.len()] {
-        if len != out.len() {
-            return Err(BatchError { input: len, output: out.len() });
-        }
-    }
+    soa_lengths(xs, ys, zs, out)?;
     let k = Kernel::new(noise);
     out.par_chunks_mut(PAR_CHUNK).enumerate().for_each(|(i, o)| {
         let r = i * PAR_CHUNK..i * PAR_CHUNK + o.len();
@@ -332,7 +332,9 @@ fn axis8<const POW2: bool>(x: &FL, period: u32) -> Axis8 {
     a
 }
 
-/// The reference `grad` on a 32-bit hash: the same selections and sign flips.
+/// The reference `grad` on a 32-bit hash: the same selections and sign flips. Written
+/// with selects rather than the scalar path's index tables (`noise::grad`) so that it
+/// vectorizes lane-wise; the tests hold the two to the same bits.
 #[inline(always)]
 fn grad(hash: u32, x: f32, y: f32, z: f32) -> f32 {
     let h = hash & 15;

@@ -51,7 +51,7 @@ pub fn corpora(seed: u64, n: usize) -> Vec<Corpus> {
     let mut faces = Vec::with_capacity(n);
     for i in 0..n {
         let k = g.int(-300, 300) as f32;
-        let on = [k, next_up(k), next_down(k)][i % 3];
+        let on = [k, k.next_up(), k.next_down()][i % 3];
         let mut p = [g.range(-300.0, 300.0), g.range(-300.0, 300.0), g.range(-300.0, 300.0)];
         p[(i / 3) % 3] = on;
         faces.push(p);
@@ -108,7 +108,7 @@ pub fn corpora(seed: u64, n: usize) -> Vec<Corpus> {
 /// Cell + fraction points around `|cell| = 10^9`, fractions random and at the edges.
 pub fn cell_corpus(seed: u64, n: usize) -> CellCorpus {
     let mut g = Gen(SplitMix64::new(seed ^ 0x1_0e09));
-    let edges = [0.0f32, next_up(0.0), 0.5, next_down(1.0)];
+    let edges = [0.0f32, 0.0f32.next_up(), 0.5, 1.0f32.next_down()];
     let points = (0..n)
         .map(|i| {
             let cell = [0; 3].map(|_: i32| {
@@ -127,16 +127,29 @@ fn pow2_neg(k: i32) -> f32 {
     if k <= 126 { f32::from_bits(((127 - k) as u32) << 23) } else { f32::from_bits(1 << (149 - k)) }
 }
 
-/// The next f32 above `x` (finite `x`).
-pub fn next_up(x: f32) -> f32 {
-    if x == 0.0 {
-        return f32::from_bits(1);
-    }
-    let b = x.to_bits();
-    f32::from_bits(if x > 0.0 { b + 1 } else { b - 1 })
+/// A point on a cell face and its mirror across the face.
+#[derive(Clone, Copy, Debug)]
+pub struct FacePair {
+    /// The axis the face is normal to.
+    pub axis: usize,
+    /// On the face (`p[axis]` an integer: the cell to the right).
+    pub on: [f64; 3],
+    /// The same point one ulp below the face (the cell to the left).
+    pub below: [f64; 3],
 }
 
-/// The next f32 below `x` (finite `x`).
-pub fn next_down(x: f32) -> f32 {
-    -next_up(-x)
+/// `n` points on cell faces (the axis cycling x, y, z) in `[-extent, extent)^3`, each with
+/// its twin one ulp below the face: comparing a derivative at the two measures its jump.
+pub fn face_pairs(seed: u64, n: usize, extent: f64) -> Vec<FacePair> {
+    let mut r = SplitMix64::new(seed);
+    (0..n)
+        .map(|i| {
+            let axis = i % 3;
+            let mut on = [0; 3].map(|_: i32| (r.next_f64() * 2.0 - 1.0) * extent);
+            on[axis] = on[axis].floor();
+            let mut below = on;
+            below[axis] = on[axis].next_down();
+            FacePair { axis, on, below }
+        })
+        .collect()
 }

@@ -1,7 +1,7 @@
 //! The batch API against the scalar f32 profile: the same bits at every point.
 
 use inoise::batch::{Isa, noise3_batch_f32_with};
-use inoise::corpus::{corpora, next_down, next_up};
+use inoise::corpus::corpora;
 use inoise::prng::SplitMix64;
 use inoise::{BatchError, Noise, noise3_batch_f32, noise3_batch_soa_f32, noise3_f32};
 
@@ -125,21 +125,21 @@ fn nan_infinities_huge_and_signed_zeros() {
         -f32::from_bits(1),
         2_147_483_648.0,
         -2_147_483_648.0,
-        next_down(2_147_483_648.0),
-        next_up(-2_147_483_648.0),
+        (2_147_483_648.0f32).next_down(),
+        (-2_147_483_648.0f32).next_up(),
         16_777_216.0,
         8_388_608.0,
-        next_down(8_388_608.0),
-        -next_down(8_388_608.0),
+        (8_388_608.0f32).next_down(),
+        -(8_388_608.0f32).next_down(),
         -8_388_607.5,
         1e9,
         -1e9,
         3e38,
         0.5,
         -0.5,
-        next_down(1.0),
-        -next_down(1.0),
-        next_down(0.0),
+        (1.0f32).next_down(),
+        -(1.0f32).next_down(),
+        (0.0f32).next_down(),
         -256.0,
         255.99998,
         1e-30,

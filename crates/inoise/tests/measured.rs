@@ -2,7 +2,7 @@
 //! (`cargo test -p inoise --test measured -- --nocapture`), and `docs/SPEC.md` §10
 //! quotes them.
 
-use inoise::corpus::{cell_corpus, corpora};
+use inoise::corpus::{cell_corpus, corpora, face_pairs};
 use inoise::prng::SplitMix64;
 use inoise::{Basis, Noise, noise3, noise3_cell, noise3_cell_f32, noise3_f32};
 
@@ -45,26 +45,15 @@ fn analytic_gradient_matches_central_differences() {
     assert!(worst_f32 < 2e-5, "{worst_f32}");
 }
 
-/// Largest jump of the second derivative along each axis across the cell face at `k`,
-/// comparing the analytic value at `k` (the cell to the right) with the one at the
-/// largest double below `k` (the cell to the left).
+/// Largest jumps of the second and first derivative along the face normal across cell
+/// faces: the analytic derivatives at the face (the cell to the right) against one ulp
+/// below it (the cell to the left).
 fn second_derivative_jump(basis: Basis, samples: usize) -> (f64, f64) {
-    let mut r = SplitMix64::new(22);
     let (mut d2_jump, mut d1_jump) = (0f64, 0f64);
-    for i in 0..samples {
-        let a = i % 3;
-        let mut p = rand_point(&mut r, 100.0);
-        p[a] = p[a].floor();
-        let mut left = p;
-        left[a] = f64::from_bits(if p[a] > 0.0 { p[a].to_bits() - 1 } else { (-p[a]).to_bits() + 1 });
-        if p[a] == 0.0 {
-            left[a] = -f64::MIN_POSITIVE;
-        } else if p[a] < 0.0 {
-            left[a] = -left[a];
-        }
-        assert!(left[a] < p[a] && left[a].floor() == p[a] - 1.0);
-        let rj = Noise::PERLIN.axis_derivatives(basis, p, a);
-        let lj = Noise::PERLIN.axis_derivatives(basis, left, a);
+    for f in face_pairs(22, samples, 100.0) {
+        assert!(f.below[f.axis] < f.on[f.axis] && f.below[f.axis].floor() == f.on[f.axis] - 1.0);
+        let rj = Noise::PERLIN.axis_derivatives(basis, f.on, f.axis);
+        let lj = Noise::PERLIN.axis_derivatives(basis, f.below, f.axis);
         d1_jump = d1_jump.max((rj[1] - lj[1]).abs());
         d2_jump = d2_jump.max((rj[2] - lj[2]).abs());
     }
