@@ -2,8 +2,8 @@
 //! on the default Vulkan device, with the Khronos validation layer on, against the Rust f32
 //! mirror bit for bit. The tests live in `tests/`; this library holds what they share.
 
-use inoise_cli::check::{Corpora, check_target};
-use inoise_cli::kernels::Target;
+use inoise_cli::check::{Corpora, check_module};
+use inoise_cli::modules::{Module, Source};
 use inoise_cli::report::Row;
 use inoise_vk::{Context, ContextOptions};
 
@@ -23,11 +23,16 @@ pub fn context() -> Context {
     })
 }
 
-/// Checks one target on a fresh context and returns its row, printing its mismatches.
-pub fn check(t: &Target) -> Row {
+/// The shipped module called `name`.
+pub fn shipped(name: &str) -> Module {
+    Source::Shipped.module(name).unwrap_or_else(|e| panic!("{e:#}"))
+}
+
+/// Checks one module on a fresh context and returns its row, printing its mismatches.
+pub fn check(t: &Module) -> Row {
     let ctx = context();
     let corpora = Corpora::new(7, POINTS);
-    let row = check_target(&ctx, t, &corpora, &|_| {}).unwrap_or_else(|e| panic!("{}: {e:#}", t.name));
+    let row = check_module(&ctx, t, &corpora, &|_| {}).unwrap_or_else(|e| panic!("{}: {e:#}", t.name));
     for m in &row.tally.mismatches {
         eprintln!("{}: {m}", t.name);
     }

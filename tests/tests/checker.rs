@@ -1,8 +1,9 @@
 //! The checker itself: it must fail a wrong kernel, and it must refuse a malformed or
 //! mismatched module before the driver sees it.
 
-use inoise_cli::kernels::Target;
+use inoise_cli::modules::Module;
 use inoise_conformance::check;
+use inoise_shaders::{GridFn, Kind, PointFn, Tables};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -10,8 +11,13 @@ fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("tests/ is in the workspace").to_path_buf()
 }
 
-/// Builds `glsl/kernels/noise.comp` as `noise_hash` is built, from a copy of `glsl/`
-/// in which `edit` has changed the include.
+/// The first shipped module of `kind` with `tables`.
+fn shipped(kind: Kind, tables: Tables) -> &'static inoise_shaders::Module {
+    inoise_shaders::MODULES.iter().copied().find(|m| m.kind == kind && m.tables == tables).expect("shipped")
+}
+
+/// Builds `glsl/kernels/noise.comp` as the embedded-table `noise` module is built, from a
+/// copy of `glsl/` in which `edit` has changed the include.
 fn build_noise_kernel(dir: &Path, edit: impl Fn(String) -> String) -> PathBuf {
     let glsl = dir.join("glsl");
     std::fs::create_dir_all(glsl.join("kernels")).unwrap();
@@ -21,7 +27,7 @@ fn build_noise_kernel(dir: &Path, edit: impl Fn(String) -> String) -> PathBuf {
         std::fs::write(glsl.join(f), text).unwrap();
     }
     let out = dir.join("kernel.spv");
-    let m = inoise_shaders::module("noise_hash").unwrap();
+    let m = shipped(Kind::Point(PointFn::Noise), Tables::Embedded);
     let mut cmd = Command::new("glslangValidator");
     cmd.args(["-V", "--target-env", "vulkan1.0"]).arg(format!("-I{}", glsl.display()));
     for d in m.defines {
@@ -45,7 +51,7 @@ fn a_kernel_with_the_cubic_fade_is_not_conformant() {
         assert!(s.contains(quintic), "the include's fade changed: update this test");
         s.replacen(quintic, "t * t * (3.0 - 2.0 * t)", 1)
     });
-    let row = check(&Target::user_file(&spv).expect("a valid point kernel"));
+    let row = check(&Module::user_file(&spv).expect("a valid point kernel"));
     assert_eq!(row.validation_messages, 0);
     assert!(!row.passed(), "a cubic fade must fail the check");
     // Only lattice-plane points (fade 0 or 1 either way) can agree.
@@ -58,18 +64,19 @@ fn a_kernel_with_the_cubic_fade_is_not_conformant() {
 fn an_unmodified_copy_built_by_hand_is_conformant() {
     let dir = tempfile::tempdir().unwrap();
     let spv = build_noise_kernel(dir.path(), |s| s);
-    let row = check(&Target::user_file(&spv).expect("a valid point kernel"));
+    let row = check(&Module::user_file(&spv).expect("a valid point kernel"));
     assert!(row.passed(), "{:?}", row.tally);
 }
 
 #[test]
 fn malformed_and_mismatched_modules_are_refused_before_the_driver() {
     let dir = tempfile::tempdir().unwrap();
-    let good = std::fs::read(root().join("spirv/noise_hash.spv")).unwrap();
+    let spv = |m: &inoise_shaders::Module| m.spirv.iter().flat_map(|w| w.to_le_bytes()).collect::<Vec<u8>>();
+    let good = spv(shipped(Kind::Point(PointFn::Noise), Tables::Embedded));
     let case = |name: &str, bytes: &[u8], expect: &str| {
         let p = dir.path().join(name);
         std::fs::write(&p, bytes).unwrap();
-        let err = format!("{:#}", Target::user_file(&p).expect_err(name));
+        let err = format!("{:#}", Module::user_file(&p).expect_err(name));
         assert!(err.contains(expect), "{name}: {err}");
     };
     case("empty.spv", &[], "not a whole number of SPIR-V words");
@@ -79,10 +86,10 @@ fn malformed_and_mismatched_modules_are_refused_before_the_driver() {
     let mut flipped = good.clone();
     flipped[40..48].copy_from_slice(&[0xff; 8]);
     case("corrupt.spv", &flipped, "rejects");
-    let grid = std::fs::read(root().join("spirv/fbm_grid.spv")).unwrap();
+    let grid = spv(shipped(Kind::Grid(GridFn::Fractal), Tables::Embedded));
     case("grid.spv", &grid, "not the point-kernel interface");
-    let periodic = std::fs::read(root().join("spirv/noise_periodic.spv")).unwrap();
+    let periodic = spv(shipped(Kind::Point(PointFn::NoisePeriodic), Tables::Embedded));
     case("periodic.spv", &periodic, "push constants must be exactly { uint count; }");
-    let missing = format!("{:#}", Target::user_file(&dir.path().join("missing.spv")).unwrap_err());
+    let missing = format!("{:#}", Module::user_file(&dir.path().join("missing.spv")).unwrap_err());
     assert!(missing.contains("cannot read"), "{missing}");
 }

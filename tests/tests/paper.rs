@@ -5,17 +5,18 @@ use inoise::Noise;
 use inoise_cli::paper::{self, Panel};
 use inoise_cli::paper_cmd::{FIG1_LEVELS_BOUND, compare, render_cpu, render_device};
 use inoise_conformance::context;
+use inoise_shaders::Figure;
 
 #[test]
 fn device_figures_match_the_cpu_figures() {
     let ctx = context();
     let size = 160;
     for panel in Panel::BOTH {
-        for fig in [1, 2] {
+        for fig in [Figure::Fig1, Figure::Fig2] {
             let cpu = render_cpu(&Noise::PERLIN, fig, panel, size, &|_| {});
             let dev = render_device(&ctx, fig, panel, size).expect("render on the device");
             let d = compare(fig, panel, &dev, &cpu);
-            if fig == 2 {
+            if fig == Figure::Fig2 {
                 assert_eq!(d.exact, d.pixels, "figure 2{}: noise values are exact", panel.letter());
             } else {
                 // sqrt and pow are not correctly rounded in Vulkan: measured 4.3e-6, 1 grey level.

@@ -7,19 +7,13 @@
 //! no-contraction guarantee; they also keep push constants (WGSL `var<immediate>`), which
 //! plain WebGPU does not offer.
 
-use crate::shaders::{Manifest, reflect};
+use crate::ExportArgs;
 use anyhow::{Context, Result, anyhow, bail};
-use std::path::{Path, PathBuf};
+use inoise_reflect as reflect;
+use inoise_reflect::manifest::Manifest;
+use std::path::Path;
 
-/// Arguments of `cargo xtask export`.
-#[derive(clap::Args)]
-pub struct Args {
-    /// Output directory (created if missing).
-    #[arg(long)]
-    pub to: PathBuf,
-}
-
-pub fn run(args: &Args) -> Result<()> {
+pub fn run(args: &ExportArgs) -> Result<()> {
     let root = crate::root();
     let manifest: Manifest = serde_json::from_str(&std::fs::read_to_string(root.join("spirv/manifest.json"))?)
         .context("reading spirv/manifest.json (run `cargo xtask shaders` first)")?;
@@ -27,11 +21,11 @@ pub fn run(args: &Args) -> Result<()> {
     let mut failed = Vec::new();
     for m in &manifest.modules {
         let spv = std::fs::read(root.join(&m.file)).with_context(|| format!("reading {}", m.file))?;
-        match export_module(&spv, &m.name, &args.to) {
-            Ok(()) => println!("exported {}", m.name),
+        match export_module(&spv, m.name(), &args.to) {
+            Ok(()) => println!("exported {}", m.name()),
             Err(e) => {
-                eprintln!("error: module `{}`: {e:#}", m.name);
-                failed.push(m.name.clone());
+                eprintln!("error: module `{}`: {e:#}", m.name());
+                failed.push(m.name().to_string());
             }
         }
     }

@@ -1,5 +1,6 @@
 //! `cargo xtask`: the project's build tasks, one module per subcommand.
 
+#[cfg(feature = "export")]
 mod export;
 mod run;
 mod setup;
@@ -24,7 +25,7 @@ enum Cmd {
     /// Build and validate the SPIR-V modules from glsl/ (`--check`: fail if spirv/ is stale).
     Shaders(shaders::Args),
     /// Translate every SPIR-V module to WGSL, MSL and HLSL through naga.
-    Export(export::Args),
+    Export(ExportArgs),
     /// The main job: set up, build the modules, run the conformance check, print the table.
     Run,
     /// The whole test suite: fmt, clippy, shaders --check and every test.
@@ -36,13 +37,33 @@ fn main() {
     let result = match cli.cmd {
         Cmd::Setup => setup::run(),
         Cmd::Shaders(args) => shaders::run(&args),
-        Cmd::Export(args) => export::run(&args),
+        Cmd::Export(args) => export(&args),
         Cmd::Run => run::run(),
         Cmd::Test => test::run(),
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");
         std::process::exit(1);
+    }
+}
+
+/// Arguments of `cargo xtask export`.
+#[derive(clap::Args)]
+pub struct ExportArgs {
+    /// Output directory (created if missing).
+    #[arg(long)]
+    pub to: PathBuf,
+}
+
+/// The export needs naga's back ends, which the build does not: compiled with the `export`
+/// feature, it runs here; without, the xtask runs itself again with the feature.
+fn export(args: &ExportArgs) -> Result<()> {
+    #[cfg(feature = "export")]
+    return export::run(args);
+    #[cfg(not(feature = "export"))]
+    {
+        let to = args.to.to_str().ok_or_else(|| anyhow::anyhow!("{}: not UTF-8", args.to.display()))?;
+        cargo(&["run", "--quiet", "--package", "xtask", "--features", "export", "--", "export", "--to", to])
     }
 }
 

@@ -7,14 +7,11 @@
 //! temporary directory and compares, instead of writing.
 
 pub mod glsl_tables;
-pub use inoise_vk::reflect;
 mod rustgen;
 pub mod tools;
 
 use anyhow::{Context, Result, bail};
-use reflect::Interface;
-use serde::{Deserialize, Serialize};
-use sha2::{Digest, Sha256};
+use inoise_reflect::manifest::{Catalogue, CatalogueEntry, Manifest, ModuleEntry, Source, conforms, sha256_hex};
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use tools::{GLSLANG, SPIRV_VAL};
@@ -30,60 +27,8 @@ pub struct Args {
     pub root: Option<PathBuf>,
 }
 
-/// One SPIR-V module: a kernel source compiled with a set of defines.
-pub struct Kernel {
-    pub name: &'static str,
-    /// Under `glsl/kernels/`.
-    pub source: &'static str,
-    pub defines: &'static [&'static str],
-}
-
-const NO_CLASSIC: &str = "INOISE_NO_CLASSIC";
-const BUFFER: &str = "INOISE_TABLES_BUFFER";
-const GP: &str = "INOISE_GRADIENT_EXPANDED";
-const SHARED: &str = "INOISE_TABLES_SHARED";
-/// The shared-table kernels run 512 invocations a workgroup (measured fastest; docs/BENCHMARKS.md).
-const LOCAL_512: &str = "INOISE_POINT_LOCAL_SIZE=512";
-const SHARED_512: &str = "INOISE_TABLES_SHARED_INVOCATIONS=512";
-
-/// Every module, in manifest order.
-pub const KERNELS: &[Kernel] = &[
-    Kernel { name: "noise_hash", source: "noise.comp", defines: &[NO_CLASSIC] },
-    Kernel { name: "noise_hash_buffer", source: "noise.comp", defines: &[NO_CLASSIC, BUFFER] },
-    Kernel { name: "noise_gp", source: "noise.comp", defines: &[NO_CLASSIC, GP] },
-    Kernel { name: "noise_gp_buffer", source: "noise.comp", defines: &[NO_CLASSIC, GP, BUFFER] },
-    Kernel { name: "noise_grad", source: "noise_grad.comp", defines: &[NO_CLASSIC] },
-    Kernel { name: "noise_grad_buffer", source: "noise_grad.comp", defines: &[NO_CLASSIC, BUFFER] },
-    Kernel { name: "noise_cell", source: "cell.comp", defines: &[NO_CLASSIC] },
-    Kernel { name: "noise_cell_grad", source: "cell_grad.comp", defines: &[NO_CLASSIC] },
-    Kernel { name: "noise_periodic", source: "periodic.comp", defines: &[NO_CLASSIC] },
-    Kernel { name: "classic", source: "classic.comp", defines: &[] },
-    Kernel { name: "classic_grad", source: "classic_grad.comp", defines: &[] },
-    Kernel { name: "fbm_grid", source: "fbm_grid.comp", defines: &[NO_CLASSIC] },
-    Kernel { name: "paper_fig1", source: "paper_fig1.comp", defines: &[] },
-    Kernel { name: "paper_fig2", source: "paper_fig2.comp", defines: &[] },
-    Kernel {
-        name: "noise_hash_shared",
-        source: "noise.comp",
-        defines: &[NO_CLASSIC, BUFFER, SHARED, LOCAL_512, SHARED_512],
-    },
-    Kernel {
-        name: "noise_gp_shared",
-        source: "noise.comp",
-        defines: &[NO_CLASSIC, GP, BUFFER, SHARED, LOCAL_512, SHARED_512],
-    },
-    Kernel {
-        name: "noise_grid",
-        source: "noise_grid.comp",
-        defines: &[NO_CLASSIC, BUFFER, SHARED, LOCAL_512, SHARED_512],
-    },
-    Kernel {
-        name: "noise_gp_grid",
-        source: "noise_grid.comp",
-        defines: &[NO_CLASSIC, GP, BUFFER, SHARED, LOCAL_512, SHARED_512],
-    },
-    Kernel { name: "peer_mod289", source: "peer_mod289.comp", defines: &[] },
-];
+/// The kernel catalogue, relative to a tree's root: the one place that names the modules.
+pub const CATALOGUE: &str = "glsl/kernels/catalogue.toml";
 
 /// The fixed glslang flags (no `-g`: naga rejects line info and it would embed paths).
 pub const FLAGS: &[&str] = &["-V", "--target-env", "vulkan1.0", "-Iglsl"];
@@ -91,34 +36,28 @@ pub const FLAGS: &[&str] = &["-V", "--target-env", "vulkan1.0", "-Iglsl"];
 /// The generated Rust data of `crates/inoise-shaders`.
 pub const GENERATED_RS: &str = "crates/inoise-shaders/src/generated.rs";
 
-/// `spirv/manifest.json`.
-#[derive(Debug, Serialize, Deserialize)]
-pub struct Manifest {
-    pub generator: String,
-    pub modules: Vec<ModuleEntry>,
-}
-
-/// One module of the manifest.
-#[derive(Debug, Serialize, Deserialize)]
-pub struct ModuleEntry {
-    pub name: String,
-    pub file: String,
-    /// Size of the `.spv` in bytes.
-    pub size: usize,
-    pub sha256: String,
-    pub sources: Vec<Source>,
-    pub glslang: String,
-    pub flags: Vec<String>,
-    pub defines: Vec<String>,
-    #[serde(flatten)]
-    pub interface: Interface,
-}
-
-/// A source file that went into a module.
-#[derive(Debug, Serialize, Deserialize)]
-pub struct Source {
-    pub path: String,
-    pub sha256: String,
+/// Reads and checks the catalogue of the tree at `root`: known keys only, unique names,
+/// each entry consistent with its defines.
+pub fn catalogue(root: &Path) -> Result<Vec<CatalogueEntry>> {
+    let path = root.join(CATALOGUE);
+    let text = std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+    let table: toml::Table = toml::from_str(&text).with_context(|| format!("{CATALOGUE}: not TOML"))?;
+    let cat: Catalogue = table.clone().try_into().with_context(|| format!("{CATALOGUE}: not a catalogue"))?;
+    // serde cannot refuse unknown keys of a flattened struct: compare with what the entry
+    // serialises back to, so a misspelt key is an error and not a silent default.
+    let given = table.get("module").and_then(|m| m.as_array()).map_or(&[][..], |a| &a[..]);
+    let mut names = BTreeSet::new();
+    for (entry, raw) in cat.modules.iter().zip(given) {
+        let known = toml::Table::try_from(entry)?;
+        if let Some(key) = raw.as_table().and_then(|t| t.keys().find(|k| !known.contains_key(*k))) {
+            bail!("{CATALOGUE}: module `{}`: unknown key `{key}`", entry.name);
+        }
+        if !names.insert(entry.name.as_str()) {
+            bail!("{CATALOGUE}: module `{}` is listed twice", entry.name);
+        }
+        entry.consistent().map_err(|e| anyhow::anyhow!("{CATALOGUE}: module `{}`: {e}", entry.name))?;
+    }
+    Ok(cat.modules)
 }
 
 pub fn run(args: &Args) -> Result<()> {
@@ -127,10 +66,10 @@ pub fn run(args: &Args) -> Result<()> {
     let tmp = tempfile::tempdir()?;
     let stage = tmp.path();
     stage_tree(&root, stage)?;
-    build(stage)?;
+    let n = build(stage)?;
     if args.check {
         check(&root, stage)?;
-        println!("shaders: up to date ({} modules, {:.1?})", KERNELS.len(), start.elapsed());
+        println!("shaders: up to date ({n} modules, {:.1?})", start.elapsed());
     } else {
         for rel in outputs(stage)? {
             let to = root.join(&rel);
@@ -143,7 +82,7 @@ pub fn run(args: &Args) -> Result<()> {
                 std::fs::remove_file(root.join(&rel))?;
             }
         }
-        println!("shaders: built {} modules ({:.1?})", KERNELS.len(), start.elapsed());
+        println!("shaders: built {n} modules ({:.1?})", start.elapsed());
     }
     Ok(())
 }
@@ -160,23 +99,25 @@ fn stage_tree(root: &Path, stage: &Path) -> Result<()> {
     Ok(())
 }
 
-/// Builds every module in `stage` (a tree holding `glsl/`), writing `spirv/` and the Rust data.
-pub fn build(stage: &Path) -> Result<()> {
+/// Builds every module of the catalogue in `stage` (a tree holding `glsl/`), writing
+/// `spirv/` and the Rust data; returns the number of modules.
+pub fn build(stage: &Path) -> Result<usize> {
+    let kernels = catalogue(stage)?;
     let version = tools::glslang_version()?;
     let entries: Vec<Result<ModuleEntry>> = std::thread::scope(|s| {
-        let handles: Vec<_> = KERNELS.iter().map(|k| s.spawn(|| build_one(stage, k, &version))).collect();
+        let handles: Vec<_> = kernels.iter().map(|k| s.spawn(|| build_one(stage, k, &version))).collect();
         handles.into_iter().map(|h| h.join().expect("build thread panicked")).collect()
     });
     let mut modules = Vec::new();
     let mut errors = Vec::new();
-    for (k, e) in KERNELS.iter().zip(entries) {
+    for (k, e) in kernels.iter().zip(entries) {
         match e {
             Ok(m) => modules.push(m),
             Err(e) => errors.push(format!("module `{}`: {e:#}", k.name)),
         }
     }
     if !errors.is_empty() {
-        bail!("{} of {} modules failed:\n{}", errors.len(), KERNELS.len(), errors.join("\n"));
+        bail!("{} of {} modules failed:\n{}", errors.len(), kernels.len(), errors.join("\n"));
     }
     let manifest = Manifest { generator: "cargo xtask shaders".into(), modules };
     let mut json = serde_json::to_string_pretty(&manifest)?;
@@ -186,10 +127,10 @@ pub fn build(stage: &Path) -> Result<()> {
     let path = stage.join(GENERATED_RS);
     std::fs::create_dir_all(path.parent().unwrap())?;
     std::fs::write(path, rs)?;
-    Ok(())
+    Ok(manifest.modules.len())
 }
 
-fn build_one(stage: &Path, k: &Kernel, version: &str) -> Result<ModuleEntry> {
+fn build_one(stage: &Path, k: &CatalogueEntry, version: &str) -> Result<ModuleEntry> {
     let source = format!("glsl/kernels/{}", k.source);
     let file = format!("spirv/{}.spv", k.name);
     let mut args: Vec<String> = FLAGS.iter().map(|s| s.to_string()).collect();
@@ -200,20 +141,21 @@ fn build_one(stage: &Path, k: &Kernel, version: &str) -> Result<ModuleEntry> {
     let val = SPIRV_VAL.run(stage, &["--target-env".into(), "vulkan1.0".into(), file.clone()])?;
     tools::ensure_success(&val, &format!("spirv-val on {file}"))?;
     let spv = std::fs::read(stage.join(&file))?;
-    let interface = reflect::reflect(&spv).with_context(|| format!("naga on {file}"))?;
+    let interface = inoise_reflect::reflect(&spv).with_context(|| format!("naga on {file}"))?;
+    conforms(k.kind, k.tables, &interface)
+        .map_err(|e| anyhow::anyhow!("{file} is not the interface of {:?} with {:?} tables: {e}", k.kind, k.tables))?;
     let sources = include_closure(stage, &source)?
         .into_iter()
         .map(|path| Ok(Source { sha256: sha256_hex(&std::fs::read(stage.join(&path))?), path }))
         .collect::<Result<_>>()?;
     Ok(ModuleEntry {
-        name: k.name.into(),
+        catalogue: k.clone(),
         file,
         size: spv.len(),
         sha256: sha256_hex(&spv),
         sources,
         glslang: version.into(),
         flags: FLAGS.iter().map(|s| s.to_string()).collect(),
-        defines: k.defines.iter().map(|s| s.to_string()).collect(),
         interface,
     })
 }
@@ -242,10 +184,6 @@ fn include_closure(stage: &Path, file: &str) -> Result<Vec<String>> {
         i += 1;
     }
     Ok(out)
-}
-
-pub fn sha256_hex(bytes: &[u8]) -> String {
-    Sha256::digest(bytes).iter().map(|b| format!("{b:02x}")).collect()
 }
 
 /// The files a build produces, relative to its tree.

@@ -64,9 +64,12 @@ fn every_module_passes_spirv_val() {
     let m = manifest();
     let modules = m["modules"].as_array().unwrap();
     let names: Vec<&str> = modules.iter().map(|m| m["name"].as_str().unwrap()).collect();
-    for want in ["noise_hash", "noise_hash_buffer", "noise_gp", "noise_grad", "noise_cell", "classic", "fbm_grid"] {
-        assert!(names.contains(&want), "{want} missing from {names:?}");
-    }
+    // The manifest is the catalogue, in its order, built.
+    let catalogue: toml::Table =
+        toml::from_str(&std::fs::read_to_string(root().join("glsl/kernels/catalogue.toml")).unwrap()).unwrap();
+    let listed: Vec<&str> =
+        catalogue["module"].as_array().unwrap().iter().map(|m| m["name"].as_str().unwrap()).collect();
+    assert_eq!(names, listed);
     for module in modules {
         let file = module["file"].as_str().unwrap();
         let out = Command::new("spirv-val").args(["--target-env", "vulkan1.0", file]).current_dir(root()).output();
@@ -139,19 +142,23 @@ fn manifest_bindings_match_naga_and_the_rust_data() {
             .collect();
         assert_eq!(listed, naga_bindings, "{name}");
         // The point-kernel interface (docs/SPEC.md §12).
-        // Image kernels (`*_grid`, the paper's figures) make their own points.
-        let image = name.ends_with("_grid") || name.starts_with("paper_");
+        // Image kernels (grids, the paper's figures) make their own points.
+        let image = module["kind"].get("grid").is_some() || module["kind"].get("figure").is_some();
         assert_eq!(listed.contains(&(0, 0, true)), !image, "{name}: inputs");
         assert!(listed.contains(&(0, 1, false)), "{name}: outputs");
         let buffer = module["defines"].as_array().unwrap().iter().any(|d| d == "INOISE_TABLES_BUFFER");
         assert_eq!(listed.contains(&(0, 2, true)), buffer, "{name}: tables buffer");
+        assert_eq!(buffer, module["tables"] != "embedded", "{name}: catalogue tables");
         assert_eq!(module["push_constants"]["members"][0]["name"], "count", "{name}");
         // 64 invocations, except the shared-table kernels (512, docs/SPEC.md §12).
         let shared = module["defines"].as_array().unwrap().iter().any(|d| d == "INOISE_TABLES_SHARED");
+        assert_eq!(shared, module["tables"] == "shared", "{name}: catalogue tables");
         let local = if shared { 512 } else { 64 };
         assert_eq!(module["local_size"], serde_json::json!([local, 1, 1]), "{name}");
 
         let rust = inoise_shaders::module(name).expect("module in inoise-shaders");
+        let kind: inoise_shaders::Kind = serde_json::from_value(module["kind"].clone()).unwrap();
+        assert_eq!(rust.kind, kind, "{name}: inoise-shaders and the manifest agree on the kind");
         let rust_bindings: Vec<(u32, u32, bool)> =
             rust.bindings.iter().map(|b| (b.set, b.binding, b.readonly)).collect();
         assert_eq!(rust_bindings, listed, "{name}");
@@ -353,4 +360,54 @@ fn missing_tool_names_its_debian_package() {
         .unwrap();
     assert!(!out.status.success());
     assert!(text(&out).contains("glslang-tools"), "{}", text(&out));
+}
+
+/// Adding a module is one catalogue entry: a copy of the tree with one more entry (a
+/// 128-invocation variant with a table buffer, which nothing ships) builds it, describes it
+/// in the manifest, and `inoise check` runs and passes it, with no other edit.
+#[test]
+fn a_new_catalogue_entry_is_built_described_and_checked() {
+    let t = copy_glsl();
+    let catalogue = t.path().join("glsl/kernels/catalogue.toml");
+    let mut entries = std::fs::read_to_string(&catalogue).unwrap();
+    entries.push_str(
+        "\n[[module]]\nname = \"added_by_a_test\"\nsource = \"noise.comp\"\n\
+         defines = [\"INOISE_NO_CLASSIC\", \"INOISE_TABLES_BUFFER\", \"INOISE_POINT_LOCAL_SIZE=128\"]\n\
+         kind = { point = \"noise\" }\ntables = \"buffer\"\ncheck = \"exact\"\ntimed = true\n",
+    );
+    std::fs::write(&catalogue, entries).unwrap();
+    let out = xtask(&["shaders", "--root", t.path().to_str().unwrap()]);
+    assert!(out.status.success(), "{}", text(&out));
+    let path = t.path().join("spirv/manifest.json");
+    let manifest: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let entry = manifest["modules"].as_array().unwrap().iter().find(|m| m["name"] == "added_by_a_test").unwrap();
+    assert_eq!(entry["local_size"], serde_json::json!([128, 1, 1]));
+    assert_eq!(entry["kind"], serde_json::json!({ "point": "noise" }));
+    assert!(t.path().join("spirv/added_by_a_test.spv").is_file());
+
+    use clap::Parser;
+    #[derive(Parser)]
+    struct Check {
+        #[command(flatten)]
+        args: inoise_cli::check::Args,
+    }
+    let manifest = path.to_str().unwrap();
+    let args = ["check", "--quiet", "--points", "300", "--manifest", manifest, "--module", "added_by_a_test"];
+    let check = Check::try_parse_from(args).unwrap();
+    inoise_cli::check::run(&check.args).unwrap_or_else(|f| panic!("inoise check: {:#}", f.error));
+}
+
+/// A catalogue entry whose kind is not what its SPIR-V has is refused by the build.
+#[test]
+fn a_catalogue_entry_that_lies_about_its_kind_is_refused() {
+    let t = copy_glsl();
+    let catalogue = t.path().join("glsl/kernels/catalogue.toml");
+    let entries = std::fs::read_to_string(&catalogue).unwrap();
+    // The first value kernel claims to return value + gradient (four floats a point).
+    let lie = entries.replacen("kind = { point = \"noise\" }", "kind = { point = \"noise_grad\" }", 1);
+    assert_ne!(lie, entries);
+    std::fs::write(&catalogue, lie).unwrap();
+    let out = xtask(&["shaders", "--root", t.path().to_str().unwrap()]);
+    assert!(!out.status.success());
+    assert!(text(&out).contains("binding 1 must be a runtime array of 16 bytes"), "{}", text(&out));
 }

@@ -2,21 +2,27 @@
 //! after a warm-up that absorbs the JIT), next to the CPU paths, in one run, as ratios to
 //! a named baseline. Each kernel's output is checked on a sample so a fast wrong kernel
 //! cannot win (a peer, which is not Perlin's function, is timed but not checked). Grid
-//! kernels make their own points: they are timed on an image of the same size.
+//! kernels make their own points: they are timed on an image of the same size. Which
+//! modules are timed is the catalogue's `timed`; how, their kind's (`crate::kinds`).
 
 use crate::Failure;
-use crate::check::targets;
+use crate::check::{select, source};
 use crate::devices::parse_selector;
-use crate::kernels::{self, Function, Grid, Target};
-use anyhow::{Context as _, anyhow, ensure};
+use crate::kinds;
+use crate::modules::Module;
+use anyhow::{Context as _, anyhow};
 use indicatif::{ProgressBar, ProgressStyle};
 use inoise::prng::SplitMix64;
+use inoise_shaders::{Kind, PointFn, Tables};
 use inoise_vk::{Context, ContextOptions, DeviceSelector};
 use std::path::PathBuf;
 use std::time::Instant;
 
-/// The kernel every ratio is taken against.
-pub const BASELINE: &str = "noise_hash_buffer";
+/// What every ratio is taken against: the first module computing `noise` at vec3 points
+/// with its tables in a plain storage buffer (the simplest device path).
+fn is_baseline(m: &Module) -> bool {
+    m.kind == Kind::Point(PointFn::Noise) && m.tables == Tables::Buffer
+}
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -32,6 +38,9 @@ pub struct Args {
     /// Only this module (a manifest name or a `.spv` file implementing SPEC §12).
     #[arg(long)]
     pub module: Option<String>,
+    /// The modules of another tree's manifest (`DIR/spirv/manifest.json`).
+    #[arg(long, value_name = "FILE")]
+    pub manifest: Option<PathBuf>,
     /// Also time these `.spv` files (point-kernel interface, SPEC §12), in the same run.
     #[arg(long, value_name = "FILE.spv")]
     pub also: Vec<PathBuf>,
@@ -60,9 +69,11 @@ pub struct Measure {
     pub msps: f64,
     /// Not Perlin's function (a peer timed for comparison).
     pub peer: bool,
+    /// The path the ratios are taken against.
+    pub baseline: bool,
 }
 
-fn median(mut v: Vec<f64>) -> f64 {
+pub(crate) fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
     v[v.len() / 2]
 }
@@ -75,86 +86,6 @@ fn summary(v: Vec<f64>, best: bool) -> f64 {
 pub(crate) fn points(n: u64) -> Vec<[f32; 3]> {
     let mut r = SplitMix64::new(0xbe_c4);
     (0..n).map(|_| [0; 3].map(|_: i32| (r.next_f64() * 512.0 - 256.0) as f32)).collect()
-}
-
-/// Times one kernel: a warm-up run, then `repeat` timed runs; checks a sample.
-pub(crate) fn time_kernel(ctx: &Context, t: &Target, pts: &[[f32; 3]], repeat: u64) -> anyhow::Result<f64> {
-    time_kernel_runs(ctx, t, pts, repeat).map(median)
-}
-
-/// The image every grid kernel is timed on: `n` pixels, 1024 a row, across the whole period.
-fn bench_grid(n: u64) -> Grid {
-    let width = 1024;
-    let height = (n / 1024) as u32;
-    Grid { width, height, z: 17.37, origin: [-256.71, -255.93], scale: [0.5011, 512.0 / height as f32] }
-}
-
-/// Times a grid kernel (`noise_grid`, ...) on [`bench_grid`]: throughputs of the timed runs.
-fn time_grid_runs(ctx: &Context, t: &Target, n: u64, repeat: u64) -> anyhow::Result<Vec<f64>> {
-    let grid = bench_grid(n);
-    let n = grid.width * grid.height;
-    let mut times = Vec::new();
-    let mut got = Vec::new();
-    for run in 0..=repeat {
-        let (values, stats) = kernels::run_image(ctx, t, n, &grid.push(), &[])?;
-        let ns = stats.gpu_ns_total.unwrap_or(stats.wall.as_nanos() as f64);
-        if run > 0 {
-            times.push(n as f64 / ns * 1e3);
-        }
-        got = values;
-    }
-    let noise = t.noise();
-    for i in (0..n).step_by((n as usize / 997).max(1)) {
-        let (want, _) = kernels::reference_noise_grid(&noise, t.function, grid.point(i));
-        ensure!(
-            crate::report::same(got[i as usize], want),
-            "{}: pixel {i} is {} but the reference gives {want}: a wrong kernel is not benchmarked",
-            t.name,
-            got[i as usize]
-        );
-    }
-    Ok(times)
-}
-
-/// Throughputs of the timed runs of a point kernel (a peer's outputs are not checked:
-/// it has no reference). Cell kernels get the same points split into cell + fraction.
-fn time_kernel_runs(ctx: &Context, t: &Target, pts: &[[f32; 3]], repeat: u64) -> anyhow::Result<Vec<f64>> {
-    ensure!(!t.function.image(), "image kernels are timed by time_grid_runs");
-    let outs = t.function.outputs();
-    let cells: Vec<([i32; 3], [f32; 3])> =
-        if t.function.cells() { pts.iter().map(|&p| kernels::split_cell(p)).collect() } else { Vec::new() };
-    let input = if t.function.cells() { kernels::Points::Cells(&cells) } else { kernels::Points::Vec3(pts) };
-    let mut times = Vec::new();
-    let mut got = Vec::new();
-    for run in 0..=repeat {
-        let (values, stats) = kernels::run_points(ctx, t, input, &|_| {})?;
-        let ns = stats.gpu_ns_total.unwrap_or(stats.wall.as_nanos() as f64);
-        if run > 0 {
-            times.push(pts.len() as f64 / ns * 1e3);
-        }
-        got = values;
-    }
-    if t.function == Function::Peer {
-        return Ok(times);
-    }
-    let noise = t.noise();
-    for i in (0..pts.len()).step_by((pts.len() / 997).max(1)) {
-        let (want, _) = if t.function.cells() {
-            kernels::reference_cell(&noise, t.function, cells[i].0, cells[i].1)
-        } else {
-            kernels::reference(&noise, t.function, pts[i])
-        };
-        for k in 0..outs {
-            ensure!(
-                crate::report::same(got[i * outs + k], want[k]),
-                "{}: output {i}.{k} is {} but the reference gives {}: a wrong kernel is not benchmarked",
-                t.name,
-                got[i * outs + k],
-                want[k]
-            );
-        }
-    }
-    Ok(times)
 }
 
 pub(crate) fn time_cpu(repeat: u64, f: impl FnMut() -> u64) -> f64 {
@@ -184,7 +115,8 @@ fn cpu_paths(pts: &[[f32; 3]], repeat: u64, best: bool) -> Vec<Measure> {
     let mut out = vec![0f32; pts.len()];
     let mut sink = 0f64;
     let mut m = Vec::new();
-    let mut add = |name: &str, msps: f64| m.push(Measure { name: name.into(), on: "cpu", msps, peer: false });
+    let mut add =
+        |name: &str, msps: f64| m.push(Measure { name: name.into(), on: "cpu", msps, peer: false, baseline: false });
     add(
         "cpu scalar f64",
         summary_cpu(repeat, best, || {
@@ -218,21 +150,10 @@ fn cpu_paths(pts: &[[f32; 3]], repeat: u64, best: bool) -> Vec<Measure> {
 }
 
 pub fn run(args: &Args) -> Result<(), Failure> {
-    let mut all = targets(args.module.as_deref()).map_err(Failure::input)?;
-    if args.module.is_none() {
-        // `targets` leaves the peers out (nothing to check them against); bench times them.
-        for m in inoise_shaders::MODULES {
-            let t = Target::shipped(m).map_err(Failure::input)?;
-            if t.function == Function::Peer {
-                all.push(t);
-            }
-        }
-    }
-    // Every point kernel (vec3 and cell), the grid kernels that evaluate plain noise, and the
-    // peers. `fbm_grid` and the figure kernels are not per-point noise and are not timed.
-    let mut targets: Vec<Target> = all.into_iter().filter(|t| !t.function.image() || t.function.noise_grid()).collect();
+    let source = source(args.manifest.as_deref());
+    let mut targets = select(&source, args.module.as_deref(), |m| m.timed).map_err(Failure::input)?;
     for path in &args.also {
-        targets.push(Target::user_file(path).map_err(Failure::input)?);
+        targets.push(Module::user_file(path).map_err(Failure::input)?);
     }
     let options = ContextOptions { validation: false, device: args.device.clone(), ..Default::default() };
     let ctx = Context::new(&options).map_err(|e| Failure::from(anyhow::Error::new(e)))?;
@@ -247,13 +168,15 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     let mut rows = Vec::new();
     for t in &targets {
         bar.set_message(t.name.clone());
-        let runs = if t.function.noise_grid() {
-            time_grid_runs(&ctx, t, args.n, args.repeat)
-        } else {
-            time_kernel_runs(&ctx, t, &pts, args.repeat)
-        };
-        let msps = summary(runs.with_context(|| format!("module {}", t.name))?, args.best);
-        rows.push(Measure { name: t.name.clone(), on: "device", msps, peer: t.function == Function::Peer });
+        let runs = kinds::time(&ctx, t, &pts, args.repeat).with_context(|| format!("module {}", t.name))?;
+        let msps = summary(runs, args.best);
+        rows.push(Measure {
+            name: t.name.clone(),
+            on: "device",
+            msps,
+            peer: t.kind == Kind::Peer,
+            baseline: is_baseline(t),
+        });
         bar.inc(1);
     }
     if !args.no_cpu {
@@ -261,7 +184,8 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         rows.extend(cpu_paths(&pts, args.repeat, args.best));
     }
     bar.finish_and_clear();
-    let base = rows.iter().find(|r| r.name == BASELINE).map(|r| r.msps);
+    let baseline = rows.iter().find(|r| r.baseline).map(|r| r.name.clone());
+    let base = rows.iter().find(|r| r.baseline).map(|r| r.msps);
     println!("{:<28} {:>7} {:>12} {:>10}", "path", "on", "M samples/s", "ratio");
     for r in &rows {
         let ratio = base.map_or("-".to_string(), |b| format!("{:.2}x", r.msps / b));
@@ -274,13 +198,13 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             if r.peer { "  (peer: not Perlin's function)" } else { "" }
         );
     }
-    match base {
-        Some(_) => println!("ratios are to {BASELINE} (the `hash & 15` kernel with the table in a storage buffer)"),
-        None => println!("(baseline {BASELINE} not run: no ratios)"),
+    match &baseline {
+        Some(b) => println!("ratios are to {b} (the `hash & 15` kernel with the table in a storage buffer)"),
+        None => println!("(no baseline, a `noise` kernel with a table buffer, was run: no ratios)"),
     }
     if let Some(path) = &args.json {
         let json = serde_json::json!({
-            "device": ctx.device_info().name, "n": args.n, "repeat": args.repeat, "baseline": BASELINE,
+            "device": ctx.device_info().name, "n": args.n, "repeat": args.repeat, "baseline": baseline,
             "results": rows.iter().map(|r| serde_json::json!({"name": r.name, "on": r.on, "msps": r.msps, "peer": r.peer,
                 "ratio": base.map(|b| r.msps / b)})).collect::<Vec<_>>(),
         });

@@ -2,8 +2,11 @@
 //! round-trip form so that another implementation can be compared bit for bit.
 
 use crate::Failure;
+use crate::kinds::{Params, point};
+use crate::modules::{Module, Source};
 use anyhow::{Context, anyhow};
 use inoise::{Fractal, Noise, Real};
+use inoise_shaders::{Kind, PointFn, Tables};
 use std::io::{BufRead, BufWriter, Write};
 use std::path::PathBuf;
 
@@ -94,69 +97,47 @@ enum Function {
 }
 
 impl Args {
-    /// The shipped kernel that computes `function` with these options on a device.
-    fn device_target(&self, function: Function) -> Result<crate::kernels::Target, Failure> {
-        use crate::kernels::Function as K;
+    /// The shipped module that computes `function` with these options on a device: the one
+    /// `--kernel` names, or the first of the catalogue whose kind and tables fit.
+    fn device_module(&self, function: Function) -> Result<Module, Failure> {
         let seeded = self.seed != 0;
-        let name = match (&self.kernel, function) {
-            (Some(k), _) => k.clone(),
-            (None, Function::Noise { gradient, expanded }) => {
-                let base = match (gradient, expanded, self.period.is_some()) {
-                    (true, true, _) => return Err(unsupported("--gradient with --expanded")),
-                    (false, false, true) => "noise_periodic",
-                    (_, _, true) => return Err(unsupported("--period with --gradient or --expanded")),
-                    (true, false, false) => "noise_grad",
-                    (false, true, false) => "noise_gp",
-                    (false, false, false) => "noise_hash",
-                };
-                if seeded && base == "noise_periodic" {
-                    return Err(unsupported("--seed with --period"));
-                }
-                if seeded { format!("{base}_buffer") } else { base.to_string() }
+        let kind = match function {
+            Function::Noise { gradient: true, expanded: true } => {
+                return Err(unsupported("--gradient with --expanded"));
             }
-            (None, Function::Classic { gradient }) => {
-                if seeded {
-                    return Err(unsupported("--seed with --classic"));
-                }
-                if self.period.is_some() {
-                    return Err(unsupported("--period with --classic"));
-                }
-                (if gradient { "classic_grad" } else { "classic" }).to_string()
-            }
-            (None, _) => {
-                return Err(unsupported("fractal sums (the device's fbm_grid kernel renders images, not points)"));
-            }
+            Function::Noise { gradient: true, .. } => Kind::Point(PointFn::NoiseGrad),
+            Function::Noise { expanded: true, .. } => Kind::Point(PointFn::NoiseGp),
+            Function::Noise { .. } if self.period.is_some() => Kind::Point(PointFn::NoisePeriodic),
+            Function::Noise { .. } => Kind::Point(PointFn::Noise),
+            Function::Classic { gradient: true } => Kind::Point(PointFn::ClassicGrad),
+            Function::Classic { gradient: false } => Kind::Point(PointFn::Classic),
+            _ => return Err(unsupported("fractal sums (the device's fractal grid kernel renders images, not points)")),
         };
-        let module = inoise_shaders::module(&name).ok_or_else(|| {
-            let names: Vec<&str> = inoise_shaders::MODULES.iter().map(|m| m.name).collect();
-            Failure::input(anyhow!("no module {name:?}; modules: {}", names.join(", ")))
-        })?;
-        let mut t = crate::kernels::Target::shipped(module)?;
-        // What the CPU path would compute with these options must be what the kernel computes.
-        let wanted = match function {
-            Function::Noise { gradient: true, .. } => Some(K::NoiseGrad),
-            Function::Noise { expanded: true, .. } => Some(K::NoiseGp),
-            Function::Noise { .. } if self.period.is_some() => Some(K::Periodic),
-            Function::Noise { .. } => Some(K::Noise),
-            Function::Classic { gradient: true } => Some(K::ClassicGrad),
-            Function::Classic { gradient: false } => Some(K::Classic),
-            _ => None,
+        if self.period.is_some() && kind != Kind::Point(PointFn::NoisePeriodic) {
+            return Err(unsupported("--period with --gradient, --expanded or --classic"));
+        }
+        // A seeded permutation needs a table buffer; Perlin's is in every kind of table.
+        let tables_fit = |t: Tables| !seeded || t.buffer();
+        let m = match &self.kernel {
+            Some(name) => Source::Shipped.module(name).map_err(Failure::input)?,
+            None => Source::Shipped
+                .first(kind, |t| if seeded { t.buffer() } else { t == Tables::Embedded })?
+                .ok_or_else(|| match seeded {
+                    true if self.period.is_some() => unsupported("--seed with --period"),
+                    true => unsupported("--seed with this function (no kernel reads a table buffer)"),
+                    false => unsupported("this function with Perlin's embedded table"),
+                })?,
         };
-        if wanted != Some(t.function)
-            || (seeded && !t.tables_buffer)
-            || (self.period.is_some() && t.function != K::Periodic)
-        {
+        if m.kind != kind || !tables_fit(m.tables) {
             return Err(Failure::input(anyhow!(
-                "kernel {name} computes {:?}{}, not what the options ask for",
-                t.function,
-                if t.tables_buffer { " with a table buffer" } else { " with Perlin's embedded table" }
+                "kernel {} computes {:?} with {:?} tables, not what the options ask for ({kind:?}{})",
+                m.name,
+                m.kind,
+                m.tables,
+                if seeded { " with a seeded table" } else { "" }
             )));
         }
-        t.seed = self.seed;
-        if let Some(p) = self.period {
-            t.period = p;
-        }
-        Ok(t)
+        Ok(m)
     }
 
     fn function(&self) -> Function {
@@ -257,12 +238,12 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         }
     }
     if args.imp == Impl::Vk {
-        let target = args.device_target(function)?;
+        let module = args.device_module(function)?;
+        let params = Params { seed: args.seed, period: args.period.unwrap_or([256; 3]) };
         let options = inoise_vk::ContextOptions { device: args.device.clone(), ..Default::default() };
         let ctx = inoise_vk::Context::new(&options).map_err(|e| Failure::from(anyhow::Error::new(e)))?;
-        let (values, _) =
-            crate::kernels::run_points(&ctx, &target, crate::kernels::Points::Vec3(&device_points), &|_| {})?;
-        for row in values.chunks_exact(target.function.outputs()) {
+        let (values, _) = point::run(&ctx, &module, &params, point::Points::Vec3(&device_points), &|_| {})?;
+        for row in values.chunks_exact(module.kind.outputs() as usize) {
             let text: Vec<String> = row.iter().map(|v| v.to_string()).collect();
             writeln!(out, "{}", text.join(" "))?;
         }

@@ -3,11 +3,13 @@
 
 use crate::Failure;
 use crate::devices::parse_selector;
-use crate::kernels::{self, Target};
+use crate::kinds::figure;
+use crate::modules::Source;
 use crate::paper::{self, Defects, Panel};
 use anyhow::{Context as _, anyhow};
 use indicatif::{ProgressBar, ProgressStyle};
 use inoise::Noise;
+use inoise_shaders::{Figure, Kind, PointFn, Tables};
 use inoise_vk::{Context, ContextOptions, DeviceSelector};
 use std::path::{Path, PathBuf};
 
@@ -17,16 +19,16 @@ pub const MAX_SIZE: u32 = 4096;
 
 /// Where the figures are rendered.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum Impl {
-    /// On the Vulkan device, by `paper_fig1` / `paper_fig2` (and compared with the CPU).
+pub enum Renderer {
+    /// On the Vulkan device, by the figure kernels (and compared with the CPU).
     Vk,
     /// On the CPU, from the Rust reference.
     Ref,
 }
 
-/// Which figures.
+/// Which figures (`--figure`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum Figure {
+pub enum Figures {
     /// Figure 1: the interpolants (creases on a shaded surface).
     #[value(name = "1")]
     One,
@@ -49,11 +51,11 @@ pub struct Args {
     #[arg(long, default_value_t = 512, value_parser = clap::value_parser!(u32).range(16..=MAX_SIZE as i64))]
     pub size: u32,
     /// Render on the device (default) or on the CPU.
-    #[arg(long = "impl", value_enum, default_value_t = Impl::Vk)]
-    pub imp: Impl,
+    #[arg(long = "impl", value_enum, default_value_t = Renderer::Vk)]
+    pub imp: Renderer,
     /// Which figures to render.
-    #[arg(long, value_enum, default_value_t = Figure::All)]
-    pub figure: Figure,
+    #[arg(long, value_enum, default_value_t = Figures::All)]
+    pub figure: Figures,
     /// Samples for the distribution statistics.
     #[arg(long, default_value_t = 2_000_000, value_parser = clap::value_parser!(u64).range(10_000..=100_000_000))]
     pub samples: u64,
@@ -79,31 +81,38 @@ pub struct ImageDiff {
 /// correctly rounded in Vulkan): one 8-bit grey level.
 pub const FIG1_LEVELS_BOUND: u8 = 1;
 
-fn grey(fig: u32, panel: Panel, v: f32) -> u8 {
-    paper::to_u8(if fig == 1 { v } else { paper::fig2_intensity(panel, v) })
+fn grey(fig: Figure, panel: Panel, v: f32) -> u8 {
+    paper::to_u8(match fig {
+        Figure::Fig1 => v,
+        Figure::Fig2 => paper::fig2_intensity(panel, v),
+    })
+}
+
+/// 1 or 2.
+fn number(fig: Figure) -> u8 {
+    match fig {
+        Figure::Fig1 => 1,
+        Figure::Fig2 => 2,
+    }
 }
 
 /// Renders one panel of a figure on the CPU.
-pub fn render_cpu(noise: &Noise, fig: u32, panel: Panel, size: u32, progress: &dyn Fn(u64)) -> Vec<f32> {
-    if fig == 1 {
-        paper::render(size, |x, y| paper::fig1_pixel(noise, panel, x, y, size), progress)
-    } else {
-        paper::render(size, |x, y| paper::fig2_value(noise, panel, x, y), progress)
+pub fn render_cpu(noise: &Noise, fig: Figure, panel: Panel, size: u32, progress: &dyn Fn(u64)) -> Vec<f32> {
+    match fig {
+        Figure::Fig1 => paper::render(size, |x, y| paper::fig1_pixel(noise, panel, x, y, size), progress),
+        Figure::Fig2 => paper::render(size, |x, y| paper::fig2_value(noise, panel, x, y), progress),
     }
 }
 
 /// Renders one panel of a figure on the device.
-pub fn render_device(ctx: &Context, fig: u32, panel: Panel, size: u32) -> anyhow::Result<Vec<f32>> {
-    let name = if fig == 1 { "paper_fig1" } else { "paper_fig2" };
-    let module = inoise_shaders::module(name).ok_or_else(|| anyhow!("{name} is missing from the manifest"))?;
-    let t = Target::shipped(module)?;
-    let basis = if panel == Panel::Classic { 0 } else { 1 };
-    let (values, _) = kernels::run_image(ctx, &t, size * size, &kernels::figure_push(size, basis), &[])?;
-    Ok(values)
+pub fn render_device(ctx: &Context, fig: Figure, panel: Panel, size: u32) -> anyhow::Result<Vec<f32>> {
+    let m =
+        Source::Shipped.first(Kind::Figure(fig), |_| true)?.ok_or_else(|| anyhow!("no {fig:?} kernel is shipped"))?;
+    Ok(figure::render(ctx, &m, panel, size)?.0)
 }
 
 /// Compares a device render with the CPU render.
-pub fn compare(fig: u32, panel: Panel, device: &[f32], cpu: &[f32]) -> ImageDiff {
+pub fn compare(fig: Figure, panel: Panel, device: &[f32], cpu: &[f32]) -> ImageDiff {
     let mut d = ImageDiff { pixels: device.len(), ..Default::default() };
     for (&a, &b) in device.iter().zip(cpu) {
         d.exact += usize::from(a.to_bits() == b.to_bits());
@@ -113,7 +122,7 @@ pub fn compare(fig: u32, panel: Panel, device: &[f32], cpu: &[f32]) -> ImageDiff
     d
 }
 
-fn save(path: &Path, size: u32, fig: u32, panel: Panel, values: &[f32]) -> anyhow::Result<()> {
+fn save(path: &Path, size: u32, fig: Figure, panel: Panel, values: &[f32]) -> anyhow::Result<()> {
     let pixels: Vec<u8> = values.iter().map(|&v| grey(fig, panel, v)).collect();
     image::save_buffer(path, &pixels, size, size, image::ColorType::L8)
         .with_context(|| format!("cannot write {}", path.display()))
@@ -142,17 +151,17 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create {}", args.out.display()))
         .map_err(Failure::input)?;
-    let figs: &[u32] = match args.figure {
-        Figure::One => &[1],
-        Figure::Two => &[2],
-        Figure::All => &[1, 2],
+    let figs: &[Figure] = match args.figure {
+        Figures::One => &[Figure::Fig1],
+        Figures::Two => &[Figure::Fig2],
+        Figures::All => &[Figure::Fig1, Figure::Fig2],
     };
     let ctx = match args.imp {
-        Impl::Vk => {
+        Renderer::Vk => {
             let options = ContextOptions { validation: false, device: args.device.clone(), ..Default::default() };
             Some(Context::new(&options).map_err(|e| Failure::from(anyhow::Error::new(e)))?)
         }
-        Impl::Ref => None,
+        Renderer::Ref => None,
     };
     let noise = Noise::PERLIN;
     let pixels = (args.size as u64).pow(2);
@@ -165,7 +174,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     let mut diffs = Vec::new();
     for &fig in figs {
         for panel in Panel::BOTH {
-            bar.set_message(format!("figure {fig}{}", panel.letter()));
+            bar.set_message(format!("figure {}{}", number(fig), panel.letter()));
             let cpu = render_cpu(&noise, fig, panel, args.size, &|n| bar.inc(n));
             let image = match &ctx {
                 Some(ctx) => {
@@ -175,7 +184,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
                 }
                 None => cpu,
             };
-            let path = args.out.join(format!("fig{fig}{}.png", panel.letter()));
+            let path = args.out.join(format!("fig{}{}.png", number(fig), panel.letter()));
             save(&path, args.size, fig, panel, &image)?;
             written.push(path);
         }
@@ -195,19 +204,22 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     }
     for (fig, panel, d) in &diffs {
         println!(
-            "  device vs CPU, figure {fig}{}: {} of {} pixels bit-identical, max |diff| {:.2e}, max {} grey level(s){}",
+            "  device vs CPU, figure {}{}: {} of {} pixels bit-identical, max |diff| {:.2e}, max {} grey level(s){}",
+            number(*fig),
             panel.letter(),
             d.exact,
             d.pixels,
             d.max_abs,
             d.max_levels,
-            if *fig == 1 { format!(" (bound {FIG1_LEVELS_BOUND})") } else { " (bound: exact)".into() }
+            if *fig == Figure::Fig1 { format!(" (bound {FIG1_LEVELS_BOUND})") } else { " (bound: exact)".into() }
         );
     }
     print_defects(&a, &b);
     speed(ctx.as_ref())?;
-    let bad =
-        diffs.iter().any(|(fig, _, d)| if *fig == 1 { d.max_levels > FIG1_LEVELS_BOUND } else { d.exact != d.pixels });
+    let bad = diffs.iter().any(|(fig, _, d)| match fig {
+        Figure::Fig1 => d.max_levels > FIG1_LEVELS_BOUND,
+        Figure::Fig2 => d.exact != d.pixels,
+    });
     if bad {
         return Err(Failure {
             code: 1,
@@ -234,13 +246,17 @@ fn speed(ctx: Option<&Context>) -> anyhow::Result<()> {
     println!("\npaper §4, improved vs classic speed (1,048,576 points, median of 5):");
     println!("  CPU scalar f32: improved {improved:.1} M/s, classic {classic:.1} M/s, ratio {:.2}", improved / classic);
     if let Some(ctx) = ctx {
-        let t = |name: &str| -> anyhow::Result<f64> {
-            let m = inoise_shaders::module(name).ok_or_else(|| anyhow!("{name} missing"))?;
-            crate::bench::time_kernel(ctx, &Target::shipped(m)?, &pts, 5)
+        // The two embedded-table point kernels, so the tables cost the same.
+        let t = |f: PointFn| -> anyhow::Result<(String, f64)> {
+            let m = Source::Shipped
+                .first(Kind::Point(f), |t| t == Tables::Embedded)?
+                .ok_or_else(|| anyhow!("no {f:?} kernel with embedded tables is shipped"))?;
+            let runs = crate::kinds::time(ctx, &m, &pts, 5)?;
+            Ok((m.name, crate::bench::median(runs)))
         };
-        let (i, c) = (t("noise_hash")?, t("classic")?);
+        let ((ni, i), (nc, c)) = (t(PointFn::Noise)?, t(PointFn::Classic)?);
         println!(
-            "  device (noise_hash vs classic, embedded tables): improved {i:.1} M/s, classic {c:.1} M/s, ratio {:.2}",
+            "  device ({ni} vs {nc}, embedded tables): improved {i:.1} M/s, classic {c:.1} M/s, ratio {:.2}",
             i / c
         );
     }

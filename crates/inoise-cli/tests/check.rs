@@ -6,6 +6,11 @@ fn inoise(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_inoise")).args(args).output().expect("run inoise")
 }
 
+/// The name of the first shipped module of `kind` (the tests name no module themselves).
+fn first(kind: inoise_shaders::Kind) -> &'static str {
+    inoise_shaders::MODULES.iter().find(|m| m.kind == kind).expect("a shipped module of that kind").name
+}
+
 fn text(o: &Output) -> String {
     format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr))
 }
@@ -13,11 +18,11 @@ fn text(o: &Output) -> String {
 #[test]
 fn check_prints_a_row_per_module_and_the_count_line() {
     let json = std::env::temp_dir().join(format!("inoise-check-{}.json", std::process::id()));
-    let o =
-        inoise(&["check", "--quiet", "--points", "500", "--module", "noise_grad", "--json", json.to_str().unwrap()]);
+    let grad = first(inoise_shaders::Kind::Point(inoise_shaders::PointFn::NoiseGrad));
+    let o = inoise(&["check", "--quiet", "--points", "500", "--module", grad, "--json", json.to_str().unwrap()]);
     let t = text(&o);
     assert!(o.status.success(), "{t}");
-    assert!(t.contains("noise_grad") && t.trim_end().ends_with("1 passed, 0 failed"), "{t}");
+    assert!(t.contains(grad) && t.trim_end().ends_with("1 passed, 0 failed"), "{t}");
     let j = std::fs::read_to_string(&json).unwrap();
     std::fs::remove_file(&json).ok();
     assert!(j.contains("\"passed\": 1") && j.contains("\"max_ulp\": 0"), "{j}");
@@ -33,8 +38,9 @@ fn check_refuses_bad_modules_with_exit_status_2() {
     assert!(text(&o).contains("not a whole number of SPIR-V words"), "{}", text(&o));
     let o = inoise(&["check", "--module", "no_such_module"]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(text(&o).contains("noise_hash"), "lists the modules: {}", text(&o));
-    let o = inoise(&["check", "--device", "no-such-device", "--module", "noise_hash"]);
+    let noise = first(inoise_shaders::Kind::Point(inoise_shaders::PointFn::Noise));
+    assert!(text(&o).contains(noise), "lists the modules: {}", text(&o));
+    let o = inoise(&["check", "--device", "no-such-device", "--module", noise]);
     assert_eq!(o.status.code(), Some(1));
     assert!(text(&o).contains("no Vulkan device matches"), "{}", text(&o));
 }

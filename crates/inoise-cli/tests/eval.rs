@@ -96,9 +96,16 @@ fn nan_and_huge_inputs_give_defined_answers() {
 
 /// `--impl vk` on the default Vulkan device (lavapipe here) prints exactly what the CPU's
 /// f32 profile prints, for every option a point kernel supports. Fails without a device.
+/// The name of the first shipped module of `kind` with `tables` (the tests name no module).
+fn first(kind: inoise_shaders::Kind, tables: inoise_shaders::Tables) -> &'static str {
+    inoise_shaders::MODULES.iter().find(|m| m.kind == kind && m.tables == tables).expect("shipped").name
+}
+
 #[test]
 fn device_values_equal_the_f32_profile() {
+    use inoise_shaders::{Kind, PointFn, Tables};
     let input = "3.14 42 7\n0.5 0.5 0.5\n-7.25 100.5 3.3\n1e6 -2.5e5 0.001\n";
+    let buffer = first(Kind::Point(PointFn::Noise), Tables::Buffer);
     for opts in [
         &[][..],
         &["--gradient"],
@@ -109,7 +116,7 @@ fn device_values_equal_the_f32_profile() {
         &["--period", "5,6,7"],
         &["--classic"],
         &["--classic", "--gradient"],
-        &["--kernel", "noise_hash_buffer"],
+        &["--kernel", buffer],
     ] {
         let vk = eval(&[&["--impl", "vk"], opts].concat(), input);
         assert!(
@@ -124,9 +131,11 @@ fn device_values_equal_the_f32_profile() {
 
 #[test]
 fn device_eval_refuses_what_no_kernel_computes() {
+    use inoise_shaders::{Kind, PointFn, Tables};
+    let classic = first(Kind::Point(PointFn::Classic), Tables::Embedded);
     for (opts, why) in [
         (&["--fbm", "3"][..], "fractal sums"),
-        (&["--kernel", "classic"], "not what the options ask for"),
+        (&["--kernel", classic], "not what the options ask for"),
         (&["--kernel", "no_such_kernel"], "no module"),
         (&["--seed", "3", "--period", "4,4,4"], "--seed with --period"),
     ] {

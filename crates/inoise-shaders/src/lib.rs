@@ -16,10 +16,21 @@
 #[cfg(target_endian = "big")]
 compile_error!("the SPIR-V words are stored little-endian");
 
+mod kind;
+pub use kind::*;
+
+/// The modules themselves (the `modules` feature, on by default; without it the crate is
+/// only the catalogue's vocabulary, which the build uses before any module exists).
+#[cfg(feature = "modules")]
 #[rustfmt::skip]
 mod generated;
 
+#[cfg(feature = "modules")]
 pub use generated::*;
+
+/// `spirv/manifest.json`: every module's catalogue entry, build facts and interface, as JSON.
+#[cfg(feature = "modules")]
+pub const MANIFEST_JSON: &str = include_str!("../../../spirv/manifest.json");
 
 /// `glsl/inoise.glsl`: the include (it `#include`s `inoise_tables.glsl`).
 pub const INOISE_GLSL: &str = include_str!("../../../glsl/inoise.glsl");
@@ -45,6 +56,14 @@ pub struct Module {
     pub source: &'static str,
     /// The `-D` defines it was compiled with.
     pub defines: &'static [&'static str],
+    /// What it computes and how its points arrive.
+    pub kind: Kind,
+    /// Where it reads its tables from.
+    pub tables: Tables,
+    /// How it is checked against the reference.
+    pub check: Check,
+    /// Whether `inoise bench` times it.
+    pub timed: bool,
     pub entry_point: &'static str,
     pub local_size: [u32; 3],
     pub bindings: &'static [Binding],
@@ -106,14 +125,17 @@ pub enum SpecValue {
 }
 
 /// The module called `name`.
+#[cfg(feature = "modules")]
 pub fn module(name: &str) -> Option<&'static Module> {
     MODULES.iter().copied().find(|m| m.name == name)
 }
 
 /// Bytes aligned for reading as `u32` words.
+#[cfg(feature = "modules")]
 #[repr(C, align(4))]
 struct Spirv<T: ?Sized>(T);
 
+#[cfg(feature = "modules")]
 impl<const N: usize> Spirv<[u8; N]> {
     /// The bytes as words (a SPIR-V module's size is a multiple of 4).
     const fn words(&'static self) -> &'static [u32] {

@@ -15,7 +15,6 @@ mod dispatch;
 mod error;
 mod instance;
 mod kernel;
-pub mod reflect;
 mod stream;
 
 pub use buffer::Buffer;

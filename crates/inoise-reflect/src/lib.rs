@@ -1,26 +1,70 @@
-//! Reflection of a SPIR-V module through naga's IR: entry point, bindings, push constants and
-//! specialization constants, as they land in `spirv/manifest.json`. The module is parsed and
-//! validated the way a consumer would (naga's SPIR-V front end, all capabilities that matter,
-//! push constants included), so a module naga rejects fails the build here and not later.
+//! SPIR-V reflection through naga's IR: entry point, bindings, push constants and
+//! specialization constants, as they land in `spirv/manifest.json`, and the manifest's own
+//! model ([`manifest`]). The module is parsed and validated the way a consumer would (naga's
+//! SPIR-V front end and validator, push constants allowed), so a module naga rejects fails
+//! the build here and not later. Only naga's SPIR-V front end is compiled: the build and the
+//! checker need no back end.
+//!
+//! With the `vk` feature, [`Interface::kernel_layout`] turns an interface into the Vulkan
+//! harness's plain `KernelLayout`, so shipped and user modules reach the harness the same way.
+
+pub mod manifest;
+#[cfg(feature = "vk")]
+mod vk;
 
 use naga::{AddressSpace, ArraySize, Literal, Module, TypeInner};
 use serde::{Deserialize, Serialize};
 
-/// A module that naga cannot parse, validate or reflect, or that does not have the
-/// shape of a kernel interface.
+/// A module that naga cannot parse or validate, or that does not have the shape of a kernel
+/// interface. Each variant says where; naga's own errors are kept as sources.
 #[derive(Debug, thiserror::Error)]
-#[error("{0}")]
-pub struct ReflectError(pub String);
+#[non_exhaustive]
+pub enum ReflectError {
+    /// naga's SPIR-V front end refused the module.
+    #[error("naga SPIR-V front end")]
+    Parse(#[source] naga::front::spv::Error),
+    /// naga's validator refused the module.
+    #[error("naga validation")]
+    Invalid(#[source] Box<naga::WithSpan<naga::valid::ValidationError>>),
+    /// Not exactly one entry point.
+    #[error("expected one entry point, found {found}")]
+    EntryPoints {
+        /// How many there are.
+        found: usize,
+    },
+    /// A storage buffer without a descriptor binding.
+    #[error("storage buffer `{variable}` has no binding")]
+    Unbound {
+        /// The variable's name (or its type's).
+        variable: String,
+    },
+    /// A buffer block that is not a single array.
+    #[error("buffer block `{block}` is not one array")]
+    NotOneArray {
+        /// The block's type name.
+        block: String,
+    },
+    /// A push-constant block that is not a struct.
+    #[error("push-constant block `{block}` is not a struct")]
+    PushNotStruct {
+        /// Its type name.
+        block: String,
+    },
+    /// A uniform buffer (not part of the kernel interface).
+    #[error("uniform buffer `{block}`: uniform buffers are not part of the kernel interface")]
+    Uniform {
+        /// Its type name.
+        block: String,
+    },
+    /// A specialization constant without a `SpecId`.
+    #[error("specialization constant `{name}` has no id")]
+    SpecWithoutId {
+        /// Its name.
+        name: String,
+    },
+}
 
 type Result<T> = std::result::Result<T, ReflectError>;
-
-macro_rules! bail {
-    ($($t:tt)*) => { return Err(ReflectError(format!($($t)*))) };
-}
-
-fn context<T>(o: Option<T>, what: &str) -> Result<T> {
-    o.ok_or_else(|| ReflectError(what.to_string()))
-}
 
 /// One descriptor binding.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -104,15 +148,13 @@ pub struct Interface {
 /// Parses SPIR-V with naga's front end.
 pub fn parse(spv: &[u8]) -> Result<Module> {
     let options = naga::front::spv::Options { adjust_coordinate_space: false, ..Default::default() };
-    naga::front::spv::parse_u8_slice(spv, &options).map_err(|e| ReflectError(format!("naga SPIR-V front end: {e}")))
+    naga::front::spv::parse_u8_slice(spv, &options).map_err(ReflectError::Parse)
 }
 
 /// Validates a module with push constants allowed.
 pub fn validate(module: &Module) -> Result<naga::valid::ModuleInfo> {
     use naga::valid::{Capabilities, ValidationFlags, Validator};
-    Validator::new(ValidationFlags::all(), Capabilities::IMMEDIATES)
-        .validate(module)
-        .map_err(|e| ReflectError(format!("naga validation: {}", error_chain(&e.into_inner()))))
+    Validator::new(ValidationFlags::all(), Capabilities::IMMEDIATES).validate(module).map_err(ReflectError::Invalid)
 }
 
 /// Parses, validates and reflects a module.
@@ -125,14 +167,16 @@ pub fn reflect(spv: &[u8]) -> Result<Interface> {
 /// The interface of a parsed module.
 pub fn interface(module: &Module) -> Result<Interface> {
     let [ep] = &module.entry_points[..] else {
-        bail!("expected one entry point, found {}", module.entry_points.len());
+        return Err(ReflectError::EntryPoints { found: module.entry_points.len() });
     };
     let mut bindings = Vec::new();
     let mut push_constants = None;
     for (_, var) in module.global_variables.iter() {
         match var.space {
             AddressSpace::Storage { access } => {
-                let rb = context(var.binding.as_ref(), "storage buffer without a binding")?;
+                let rb = var.binding.as_ref().ok_or_else(|| ReflectError::Unbound {
+                    variable: var.name.clone().unwrap_or_else(|| type_name(module, var.ty)),
+                })?;
                 let (element_type, stride, length) = block_array(module, var.ty)?;
                 bindings.push(Binding {
                     set: rb.group,
@@ -148,7 +192,7 @@ pub fn interface(module: &Module) -> Result<Interface> {
             }
             AddressSpace::Immediate => {
                 let TypeInner::Struct { members, span } = &module.types[var.ty].inner else {
-                    bail!("push-constant block is not a struct");
+                    return Err(ReflectError::PushNotStruct { block: type_name(module, var.ty) });
                 };
                 let members = members
                     .iter()
@@ -161,14 +205,14 @@ pub fn interface(module: &Module) -> Result<Interface> {
                     .collect();
                 push_constants = Some(PushConstants { name: type_name(module, var.ty), size: *span, members });
             }
-            AddressSpace::Uniform => bail!("uniform buffers are not part of the kernel interface"),
+            AddressSpace::Uniform => return Err(ReflectError::Uniform { block: type_name(module, var.ty) }),
             _ => {}
         }
     }
     bindings.sort_by_key(|b| (b.set, b.binding));
     let mut specialization_constants = Vec::new();
     for (_, o) in module.overrides.iter() {
-        let id = context(o.id, "specialization constant without an id")?;
+        let id = o.id.ok_or_else(|| ReflectError::SpecWithoutId { name: o.name.clone().unwrap_or_default() })?;
         let default = match o.init.map(|h| &module.global_expressions[h]) {
             Some(naga::Expression::Literal(l)) => literal_json(l),
             _ => serde_json::Value::Null,
@@ -205,7 +249,7 @@ fn block_array(module: &Module, ty: naga::Handle<naga::Type>) -> Result<(String,
             };
             Ok((type_name(module, *base), *stride, length))
         }
-        _ => bail!("buffer block `{}` is not one array", type_name(module, ty)),
+        _ => Err(ReflectError::NotOneArray { block: type_name(module, ty) }),
     }
 }
 
@@ -245,15 +289,4 @@ fn scalar_name(s: naga::Scalar) -> String {
         _ => "?",
     };
     format!("{kind}{}", s.width as u32 * 8)
-}
-
-fn error_chain(e: &dyn std::error::Error) -> String {
-    let mut s = e.to_string();
-    let mut src = e.source();
-    while let Some(inner) = src {
-        s.push_str(": ");
-        s.push_str(&inner.to_string());
-        src = inner.source();
-    }
-    s
 }

@@ -1,0 +1,86 @@
+//! Figure kernels (`Kind::Figure`): no input; pixel `i` of a `size`-pixel square, one panel
+//! (classic or improved noise) a run, with the scene of `crate::paper`. Figure 2 is checked
+//! bit for bit; Figure 1 shades with `sqrt` and `pow`, which Vulkan does not round correctly,
+//! so `inoise paper` compares it within a bound.
+
+use super::Checked;
+use crate::modules::Module;
+use crate::paper::{self, Panel};
+use anyhow::{Result, ensure};
+use inoise::Noise;
+use inoise_shaders::Figure;
+
+/// The side of the image Figure 2 is checked on (both panels).
+pub const CHECK_SIZE: u32 = 128;
+
+/// The push constants: `count`, `size`, `inv_size` (1/size, as the CPU render uses it) and
+/// `basis` (0 classic, 1 improved).
+fn push(m: &Module, size: u32, panel: Panel) -> Result<Vec<u8>> {
+    let mut p = m.push();
+    p.u32("count", size * size)?.u32("size", size)?.f32("inv_size", 1.0 / size as f32)?;
+    p.u32("basis", if panel == Panel::Classic { 0 } else { 1 })?;
+    Ok(p.bytes().to_vec())
+}
+
+/// Renders one panel of `m` on the device, in one chunk (its pixel index would restart in a
+/// second one).
+pub fn render(
+    ctx: &inoise_vk::Context,
+    m: &Module,
+    panel: Panel,
+    size: u32,
+) -> Result<(Vec<f32>, inoise_vk::RunStats)> {
+    let kernel = m.kernel(ctx, &[])?;
+    let push = push(m, size, panel)?;
+    let n = size * size;
+    let mut out = vec![0u8; n as usize * 4];
+    let stats = ctx.run_elementwise(
+        &kernel,
+        inoise_vk::ElementwiseJob {
+            n: n as u64,
+            inputs: &[],
+            outputs: &mut [(&mut out, 4)],
+            constants: &[],
+            push: &|_| push.clone(),
+            progress: None,
+        },
+    )?;
+    ensure!(stats.chunks == 1, "{}: {n} pixels do not fit one chunk of the memory budget", m.name);
+    Ok((out.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect(), stats))
+}
+
+/// The f32 mirror and the f64 reference of a figure's pixel.
+fn reference(noise: &Noise, f: Figure, panel: Panel, px: u32, py: u32, size: u32) -> (f32, f64) {
+    match f {
+        Figure::Fig1 => {
+            let v = paper::fig1_pixel(noise, panel, px, py, size);
+            (v, v as f64)
+        }
+        Figure::Fig2 => (paper::fig2_value(noise, panel, px, py), paper::fig2_value_f64(noise, panel, px, py)),
+    }
+}
+
+/// How many pixels [`check`] evaluates.
+pub fn check_len() -> u64 {
+    (CHECK_SIZE * CHECK_SIZE * 2) as u64
+}
+
+/// Renders both panels of `m` and compares every pixel with the CPU render.
+pub fn check(ctx: &inoise_vk::Context, m: &Module, f: Figure, progress: &dyn Fn(u64)) -> Result<Checked> {
+    let noise = Noise::PERLIN;
+    let size = CHECK_SIZE;
+    let mut r = Checked::new();
+    for panel in Panel::BOTH {
+        let (got, stats) = render(ctx, m, panel, size)?;
+        r.account(&stats);
+        for (i, got) in got.into_iter().enumerate() {
+            let (px, py) = (i as u32 % size, i as u32 / size);
+            let (want, reference) = reference(&noise, f, panel, px, py, size);
+            let input = || format!("panel {} pixel ({px}, {py})", panel.letter());
+            r.tally.add(i as u64, 0, input, got, want, reference);
+        }
+        r.points += (size * size) as u64;
+        progress((size * size) as u64);
+    }
+    Ok(r)
+}

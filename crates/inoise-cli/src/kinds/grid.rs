@@ -1,0 +1,236 @@
+//! Grid kernels (`Kind::Grid`): no input buffer; the kernel walks an image whose pixel `i`
+//! is at `origin + (i % width, i / width) * scale` on the slice `z` (SPEC §12). The fractal
+//! grid takes its shape and parameters as specialization constants. An image runs in one
+//! chunk: its pixel index would restart in a second one.
+
+use super::{Checked, Params};
+use crate::modules::Module;
+use crate::report::same;
+use anyhow::{Result, ensure};
+use inoise::{Fractal, Noise};
+use inoise_shaders::GridFn;
+
+/// An image a grid kernel walks: its push constants and the point of each pixel.
+#[derive(Clone, Copy, Debug)]
+pub struct Grid {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// Slice.
+    pub z: f32,
+    /// Position of pixel (0, 0).
+    pub origin: [f32; 2],
+    /// Step per pixel.
+    pub scale: [f32; 2],
+}
+
+impl Grid {
+    /// Pixels.
+    pub fn pixels(&self) -> u32 {
+        self.width * self.height
+    }
+
+    /// The push constants of `m` for this grid, by member name.
+    fn push(&self, m: &Module) -> Result<Vec<u8>> {
+        let mut p = m.push();
+        p.u32("count", self.pixels())?.u32("width", self.width)?.u32("height", self.height)?;
+        p.f32("z", self.z)?.vec2("origin", self.origin)?.vec2("scale", self.scale)?;
+        Ok(p.bytes().to_vec())
+    }
+
+    /// The point of pixel `i`, as the kernel computes it.
+    pub fn point(&self, i: u32) -> [f32; 3] {
+        let (px, py) = (i % self.width, i / self.width);
+        [self.origin[0] + px as f32 * self.scale[0], self.origin[1] + py as f32 * self.scale[1], self.z]
+    }
+}
+
+/// The fractal sums of `inoise::Fractal`, as the fractal grid's `mode` constant selects them
+/// (the GLSL include's `INOISE_FRACTAL_*` values).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FractalShape {
+    /// fBm: the sum of the octaves.
+    Fbm,
+    /// Turbulence: the sum of their absolute values.
+    Turbulence,
+    /// Ridged: the sum of `(offset - |v|)^2`.
+    Ridged,
+}
+
+impl FractalShape {
+    /// The value of the kernel's `mode` specialization constant.
+    pub fn mode(self) -> i32 {
+        match self {
+            FractalShape::Fbm => 0,
+            FractalShape::Turbulence => 1,
+            FractalShape::Ridged => 2,
+        }
+    }
+
+    /// The f32 mirror and the f64 reference at `p`.
+    pub fn reference(self, noise: &Noise, f: &Fractal, p: [f32; 3]) -> (f32, f64) {
+        // The device sees the parameters as f32: round them once, as the spec values are.
+        let f = Fractal {
+            lacunarity: f.lacunarity as f32 as f64,
+            gain: f.gain as f32 as f64,
+            offset: f.offset as f32 as f64,
+            ..*f
+        };
+        let w = p.map(|v| v as f64);
+        match self {
+            FractalShape::Fbm => (noise.fbm(p, &f), noise.fbm(w, &f)),
+            FractalShape::Turbulence => (noise.turbulence(p, &f), noise.turbulence(w, &f)),
+            FractalShape::Ridged => (noise.ridged(p, &f), noise.ridged(w, &f)),
+        }
+    }
+
+    /// The specialization values (ids 0..=4: octaves, lacunarity, gain, offset, mode).
+    pub fn spec(self, f: &Fractal) -> Vec<(u32, [u8; 4])> {
+        vec![
+            (0, (f.octaves as i32).to_le_bytes()),
+            (1, (f.lacunarity as f32).to_le_bytes()),
+            (2, (f.gain as f32).to_le_bytes()),
+            (3, (f.offset as f32).to_le_bytes()),
+            (4, self.mode().to_le_bytes()),
+        ]
+    }
+}
+
+/// The fractal settings a fractal grid is checked with, one per shape.
+pub const CHECK_FRACTALS: [(FractalShape, Fractal); 3] = [
+    (FractalShape::Fbm, Fractal { octaves: 5, lacunarity: 2.0, gain: 0.5, offset: 1.0 }),
+    (FractalShape::Turbulence, Fractal { octaves: 4, lacunarity: 1.9, gain: 0.55, offset: 1.0 }),
+    (FractalShape::Ridged, Fractal { octaves: 6, lacunarity: 2.1, gain: 0.45, offset: 0.9 }),
+];
+
+/// The image a fractal grid is checked on (three shapes).
+pub const CHECK_GRID: Grid = Grid { width: 192, height: 160, z: 0.37, origin: [-3.7, 5.1], scale: [0.0371, 0.0413] };
+
+/// The images a noise grid is checked on: [`CHECK_GRID`], and one across the whole period
+/// (every cell index along x and y, fractions everywhere in the cell).
+pub const CHECK_NOISE_GRIDS: [Grid; 2] =
+    [CHECK_GRID, Grid { width: 512, height: 384, z: -91.37, origin: [-300.71, -255.93], scale: [1.1713, 1.3391] }];
+
+/// What a grid kernel computes at each pixel in one run.
+#[derive(Clone, Copy, Debug)]
+enum Work {
+    /// `noise` or `noise_gp`.
+    Noise { expanded: bool },
+    /// A fractal sum.
+    Fractal(FractalShape, Fractal),
+}
+
+impl Work {
+    fn reference(&self, noise: &Noise, p: [f32; 3]) -> (f32, f64) {
+        let f64_noise = || noise.noise(p.map(|v| v as f64));
+        match self {
+            Work::Noise { expanded: true } => (noise.noise_gp(p), f64_noise()),
+            Work::Noise { expanded: false } => (noise.noise(p), f64_noise()),
+            Work::Fractal(shape, f) => shape.reference(noise, f, p),
+        }
+    }
+
+    fn spec(&self) -> Vec<(u32, [u8; 4])> {
+        match self {
+            Work::Noise { .. } => Vec::new(),
+            Work::Fractal(shape, f) => shape.spec(f),
+        }
+    }
+}
+
+/// The runs a check makes: each grid with each piece of work.
+fn check_runs(f: GridFn) -> Vec<(Grid, Work)> {
+    match f {
+        GridFn::Noise | GridFn::NoiseGp => {
+            let w = Work::Noise { expanded: f == GridFn::NoiseGp };
+            CHECK_NOISE_GRIDS.iter().map(|&g| (g, w)).collect()
+        }
+        GridFn::Fractal => CHECK_FRACTALS.iter().map(|&(s, fr)| (CHECK_GRID, Work::Fractal(s, fr))).collect(),
+    }
+}
+
+/// Runs `m` once over `grid`: the pixels' values and the run's statistics.
+fn run(
+    ctx: &inoise_vk::Context,
+    m: &Module,
+    grid: &Grid,
+    spec: &[(u32, [u8; 4])],
+) -> Result<(Vec<f32>, inoise_vk::RunStats)> {
+    let kernel = m.kernel(ctx, spec)?;
+    let tables = Params::CHECK.table_bytes(m).map(|b| inoise_vk::Buffer::from_bytes(ctx, &b)).transpose()?;
+    let bound: Vec<&inoise_vk::Buffer> = tables.iter().collect();
+    let push = grid.push(m)?;
+    let n = grid.pixels();
+    let mut out = vec![0u8; n as usize * 4];
+    let stats = ctx.run_elementwise(
+        &kernel,
+        inoise_vk::ElementwiseJob {
+            n: n as u64,
+            inputs: &[],
+            outputs: &mut [(&mut out, 4)],
+            constants: &bound,
+            push: &|_| push.clone(),
+            progress: None,
+        },
+    )?;
+    ensure!(stats.chunks == 1, "{}: {n} pixels do not fit one chunk of the memory budget", m.name);
+    Ok((out.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect(), stats))
+}
+
+/// How many pixels [`check`] evaluates.
+pub fn check_len(f: GridFn) -> u64 {
+    check_runs(f).iter().map(|(g, _)| g.pixels() as u64).sum()
+}
+
+/// Runs `m` over its check images and compares every pixel with the reference.
+pub fn check(ctx: &inoise_vk::Context, m: &Module, f: GridFn, progress: &dyn Fn(u64)) -> Result<Checked> {
+    let noise = Params::CHECK.noise(m);
+    let mut r = Checked::new();
+    for (k, (grid, work)) in check_runs(f).into_iter().enumerate() {
+        let (got, stats) = run(ctx, m, &grid, &work.spec())?;
+        r.account(&stats);
+        for (i, got) in got.into_iter().enumerate() {
+            let p = grid.point(i as u32);
+            let (want, reference) = work.reference(&noise, p);
+            r.tally.add(r.points + i as u64, 0, || format!("run {k} ({work:?}) pixel {i} {p:?}"), got, want, reference);
+        }
+        r.points += grid.pixels() as u64;
+        progress(grid.pixels() as u64);
+    }
+    Ok(r)
+}
+
+/// The image a grid kernel is timed on: `n` pixels, 1024 a row, across the whole period.
+fn bench_grid(n: u64) -> Grid {
+    let height = (n / 1024).max(1) as u32;
+    Grid { width: 1024, height, z: 17.37, origin: [-256.71, -255.93], scale: [0.5011, 512.0 / height as f32] }
+}
+
+/// Throughputs of the timed runs of a noise grid on an image of about `n` pixels.
+pub fn time(ctx: &inoise_vk::Context, m: &Module, f: GridFn, n: u64, repeat: u64) -> Result<Vec<f64>> {
+    ensure!(f != GridFn::Fractal, "{}: a fractal grid is not per-point noise and has no timing loop", m.name);
+    let grid = bench_grid(n);
+    let work = Work::Noise { expanded: f == GridFn::NoiseGp };
+    let mut times = Vec::new();
+    let mut got = Vec::new();
+    for run_index in 0..=repeat {
+        let (values, stats) = run(ctx, m, &grid, &[])?;
+        let ns = stats.gpu_ns_total.unwrap_or(stats.wall.as_nanos() as f64);
+        if run_index > 0 {
+            times.push(grid.pixels() as f64 / ns * 1e3);
+        }
+        got = values;
+    }
+    let noise = Params::CHECK.noise(m);
+    for i in (0..grid.pixels()).step_by((grid.pixels() as usize / 997).max(1)) {
+        let (want, _) = work.reference(&noise, grid.point(i));
+        ensure!(
+            same(got[i as usize], want),
+            "{}: pixel {i} is {} but the reference gives {want}: a wrong kernel is not benchmarked",
+            m.name,
+            got[i as usize]
+        );
+    }
+    Ok(times)
+}

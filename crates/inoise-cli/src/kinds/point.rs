@@ -1,0 +1,216 @@
+//! Point kernels (`Kind::Point`, `Kind::Cell`, `Kind::Peer`): points streamed from the input
+//! buffer at binding 0 (SPEC §12), `outputs()` floats per point out, the chunks sized by the
+//! harness. The vec3 and the cell + fraction layouts share one run loop.
+
+use super::{Checked, Params};
+use crate::check::Corpora;
+use crate::modules::Module;
+use crate::report::same;
+use anyhow::{Result, ensure};
+use inoise::Noise;
+use inoise_shaders::{CellFn, Input, Kind, PointFn};
+
+/// The points a point kernel is run on.
+#[derive(Clone, Copy, Debug)]
+pub enum Points<'a> {
+    /// `vec3` points (sent as `vec4`).
+    Vec3(&'a [[f32; 3]]),
+    /// Cell + fraction points.
+    Cells(&'a [([i32; 3], [f32; 3])]),
+}
+
+impl Points<'_> {
+    /// How many.
+    pub fn len(&self) -> usize {
+        match self {
+            Points::Vec3(p) => p.len(),
+            Points::Cells(c) => c.len(),
+        }
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    fn input(&self) -> Input {
+        match self {
+            Points::Vec3(_) => Input::Vec3,
+            Points::Cells(_) => Input::Cell,
+        }
+    }
+
+    /// The input buffer's bytes (SPEC §12).
+    fn bytes(&self) -> Vec<u8> {
+        match self {
+            Points::Vec3(p) => {
+                p.iter().flat_map(|p| [p[0], p[1], p[2], 0.0].into_iter().flat_map(f32::to_le_bytes)).collect()
+            }
+            Points::Cells(c) => c
+                .iter()
+                .flat_map(|(cell, f)| {
+                    let ints = [cell[0], cell[1], cell[2], 0].into_iter().flat_map(i32::to_le_bytes);
+                    ints.chain([f[0], f[1], f[2], 0.0].into_iter().flat_map(f32::to_le_bytes))
+                })
+                .collect(),
+        }
+    }
+}
+
+/// A vec3 point as the cell + fraction input of the cell kernels (`floor` and the exact
+/// remainder, so `cell + frac` is the same point).
+pub fn split_cell(p: [f32; 3]) -> ([i32; 3], [f32; 3]) {
+    let c = p.map(f32::floor);
+    ([c[0] as i32, c[1] as i32, c[2] as i32], [p[0] - c[0], p[1] - c[1], p[2] - c[2]])
+}
+
+/// The f32 mirror and the f64 reference of a point function at `p` (unused components 0).
+pub fn reference(noise: &Noise, f: PointFn, p: [f32; 3]) -> ([f32; 4], [f64; 4]) {
+    let w = p.map(|v| v as f64);
+    let one32 = |v: f32| [v, 0.0, 0.0, 0.0];
+    let one64 = |v: f64| [v, 0.0, 0.0, 0.0];
+    match f {
+        PointFn::Noise | PointFn::NoisePeriodic => (one32(noise.noise(p)), one64(noise.noise(w))),
+        PointFn::NoiseGp => (one32(noise.noise_gp(p)), one64(noise.noise(w))),
+        PointFn::NoiseGrad => (noise.noise_grad(p), noise.noise_grad(w)),
+        PointFn::Classic => (one32(noise.classic(p)), one64(noise.classic(w))),
+        PointFn::ClassicGrad => (noise.classic_grad(p), noise.classic_grad(w)),
+    }
+}
+
+/// The f32 mirror and the f64 reference of a cell function at `cell + frac`.
+pub fn reference_cell(noise: &Noise, f: CellFn, cell: [i32; 3], frac: [f32; 3]) -> ([f32; 4], [f64; 4]) {
+    let w = frac.map(|v| v as f64);
+    match f {
+        CellFn::Noise => ([noise.noise_cell(cell, frac), 0.0, 0.0, 0.0], [noise.noise_cell(cell, w), 0.0, 0.0, 0.0]),
+        CellFn::NoiseGrad => (noise.noise_cell_grad(cell, frac), noise.noise_cell_grad(cell, w)),
+    }
+}
+
+/// The reference of `m` at point `i` of `points`, `None` for a peer.
+fn reference_at(noise: &Noise, m: &Module, points: Points<'_>, i: usize) -> Option<([f32; 4], [f64; 4])> {
+    match (m.kind, points) {
+        (Kind::Point(f), Points::Vec3(p)) => Some(reference(noise, f, p[i])),
+        (Kind::Cell(f), Points::Cells(c)) => Some(reference_cell(noise, f, c[i].0, c[i].1)),
+        _ => None,
+    }
+}
+
+/// Runs a point kernel over `points`: its outputs (`outputs()` floats per point) and the
+/// run's statistics. `progress` gets the number of points each chunk completed.
+pub fn run(
+    ctx: &inoise_vk::Context,
+    m: &Module,
+    params: &Params,
+    points: Points<'_>,
+    progress: &dyn Fn(u64),
+) -> Result<(Vec<f32>, inoise_vk::RunStats)> {
+    ensure!(m.kind.input() == points.input(), "{}: {:?} takes {:?} points", m.name, m.kind, m.kind.input());
+    let mut push = m.push();
+    if m.kind == Kind::Point(PointFn::NoisePeriodic) {
+        let p = params.period.map(|v| v as i32);
+        push.ivec4("period", [p[0], p[1], p[2], 0])?;
+    }
+    let push = push.checked_count()?;
+    let kernel = m.kernel(ctx, &[])?;
+    let tables = params.table_bytes(m).map(|b| inoise_vk::Buffer::from_bytes(ctx, &b)).transpose()?;
+    let bound: Vec<&inoise_vk::Buffer> = tables.iter().collect();
+    let input = points.bytes();
+    let outs = m.kind.outputs();
+    let mut out = vec![0u8; points.len() * 4 * outs as usize];
+    let last = std::cell::Cell::new(0u64);
+    let step = |done: u64, _total: u64| {
+        progress(done - last.get());
+        last.set(done);
+    };
+    let stats = ctx.run_elementwise(
+        &kernel,
+        inoise_vk::ElementwiseJob {
+            n: points.len() as u64,
+            inputs: &[(&input, m.kind.input().stride())],
+            outputs: &mut [(&mut out, 4 * outs)],
+            constants: &bound,
+            push: &|count| push.with_count(count).expect("checked_count"),
+            progress: Some(&step),
+        },
+    )?;
+    let values = out.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect();
+    Ok((values, stats))
+}
+
+/// The points `m` is checked on: the vec3 corpora, or the cell corpus.
+fn corpus<'a>(m: &Module, c: &'a Corpora, vec3: &'a mut Vec<[f32; 3]>) -> Points<'a> {
+    match m.kind.input() {
+        Input::Cell => Points::Cells(&c.cells),
+        _ => {
+            *vec3 = c.points.iter().map(|(p, _)| *p).collect();
+            Points::Vec3(vec3)
+        }
+    }
+}
+
+/// How many points [`check`] evaluates.
+pub fn check_len(m: &Module, c: &Corpora) -> u64 {
+    match m.kind.input() {
+        Input::Cell => c.cells.len() as u64,
+        _ => c.points.len() as u64,
+    }
+}
+
+/// Runs `m` over the corpora and compares each output with the reference.
+pub fn check(ctx: &inoise_vk::Context, m: &Module, c: &Corpora, progress: &dyn Fn(u64)) -> Result<Checked> {
+    let params = Params::CHECK;
+    let noise = params.noise(m);
+    let mut vec3 = Vec::new();
+    let points = corpus(m, c, &mut vec3);
+    let (got, stats) = run(ctx, m, &params, points, progress)?;
+    let mut r = Checked::new();
+    r.account(&stats);
+    r.points = points.len() as u64;
+    let outs = m.kind.outputs() as usize;
+    for i in 0..points.len() {
+        let (want, reference) = reference_at(&noise, m, points, i).expect("a checked module has a reference");
+        let input = || match points {
+            Points::Cells(cells) => format!("cell {:?} + frac {:?}", cells[i].0, cells[i].1),
+            Points::Vec3(_) => format!("{:?} ({})", c.points[i].0, c.points[i].1),
+        };
+        for k in 0..outs {
+            r.tally.add(i as u64, k, input, got[i * outs + k], want[k], reference[k]);
+        }
+    }
+    Ok(r)
+}
+
+/// Throughputs of the timed runs of `m` on `pts` (cell kernels get the same points split
+/// into cell + fraction); a sample of the output is checked, except a peer's.
+pub fn time(ctx: &inoise_vk::Context, m: &Module, pts: &[[f32; 3]], repeat: u64) -> Result<Vec<f64>> {
+    let params = Params::CHECK;
+    let cells: Vec<([i32; 3], [f32; 3])> =
+        if m.kind.input() == Input::Cell { pts.iter().map(|&p| split_cell(p)).collect() } else { Vec::new() };
+    let input = if m.kind.input() == Input::Cell { Points::Cells(&cells) } else { Points::Vec3(pts) };
+    let mut times = Vec::new();
+    let mut got = Vec::new();
+    for run_index in 0..=repeat {
+        let (values, stats) = run(ctx, m, &params, input, &|_| {})?;
+        let ns = stats.gpu_ns_total.unwrap_or(stats.wall.as_nanos() as f64);
+        if run_index > 0 {
+            times.push(pts.len() as f64 / ns * 1e3);
+        }
+        got = values;
+    }
+    let noise = params.noise(m);
+    let outs = m.kind.outputs() as usize;
+    for i in (0..pts.len()).step_by((pts.len() / 997).max(1)) {
+        let Some((want, _)) = reference_at(&noise, m, input, i) else { break };
+        for k in 0..outs {
+            ensure!(
+                same(got[i * outs + k], want[k]),
+                "{}: output {i}.{k} is {} but the reference gives {}: a wrong kernel is not benchmarked",
+                m.name,
+                got[i * outs + k],
+                want[k]
+            );
+        }
+    }
+    Ok(times)
+}

@@ -1,0 +1,249 @@
+//! The modules the CLI runs, loaded from a manifest: the shipped one (built into
+//! `inoise-shaders`), another tree's (`--manifest`), or a user's own `.spv` implementing the
+//! point-kernel interface. Whatever the source, a [`Module`] carries its SPIR-V, its reflected
+//! interface and the catalogue's typed meaning; nothing here knows a module by its name.
+
+use anyhow::{Context as _, Result, anyhow, bail, ensure};
+use inoise_reflect::Interface;
+use inoise_reflect::manifest::{Manifest, conforms};
+use inoise_shaders::{CellFn, Check, Kind, PointFn, Tables};
+use std::path::{Path, PathBuf};
+
+/// A module ready to run.
+#[derive(Clone, Debug)]
+pub struct Module {
+    /// Its name in the manifest, or a user file's name.
+    pub name: String,
+    /// SPIR-V words.
+    pub words: Vec<u32>,
+    /// What reflection found.
+    pub interface: Interface,
+    /// What it computes and how its points arrive.
+    pub kind: Kind,
+    /// Where it reads its tables from.
+    pub tables: Tables,
+    /// How it is checked.
+    pub check: Check,
+    /// Whether `inoise bench` times it.
+    pub timed: bool,
+}
+
+/// Where the modules come from: the shipped manifest or another tree's.
+#[derive(Clone, Debug, Default)]
+pub enum Source {
+    /// `inoise-shaders`' manifest and words.
+    #[default]
+    Shipped,
+    /// `DIR/spirv/manifest.json` and the `.spv` files it names, as `cargo xtask shaders`
+    /// writes them into the tree `DIR`.
+    Manifest(PathBuf),
+}
+
+impl Source {
+    /// Every module of the manifest, in catalogue order.
+    pub fn modules(&self) -> Result<Vec<Module>> {
+        match self {
+            Source::Shipped => {
+                let manifest = Manifest::parse(inoise_shaders::MANIFEST_JSON).context("the shipped manifest")?;
+                manifest
+                    .modules
+                    .into_iter()
+                    .map(|e| {
+                        let words = inoise_shaders::module(e.name())
+                            .with_context(|| format!("{} is in the manifest but not in inoise-shaders", e.name()))?
+                            .spirv
+                            .to_vec();
+                        Ok(Module::from_entry(e, words))
+                    })
+                    .collect()
+            }
+            Source::Manifest(path) => {
+                let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+                let manifest = Manifest::parse(&text).with_context(|| format!("{}", path.display()))?;
+                // `file` is relative to the tree the manifest was built in: spirv/manifest.json's grandparent.
+                let root = path.parent().and_then(Path::parent).unwrap_or(Path::new("."));
+                manifest
+                    .modules
+                    .into_iter()
+                    .map(|e| {
+                        let file = root.join(&e.file);
+                        let words = read_words(&file)?;
+                        let sha = inoise_reflect::manifest::sha256_hex(&std::fs::read(&file)?);
+                        ensure!(sha == e.sha256, "{}: sha256 {sha} is not the manifest's {}", file.display(), e.sha256);
+                        Ok(Module::from_entry(e, words))
+                    })
+                    .collect()
+            }
+        }
+    }
+
+    /// The module called `name`.
+    pub fn module(&self, name: &str) -> Result<Module> {
+        let all = self.modules()?;
+        let names: Vec<String> = all.iter().map(|m| m.name.clone()).collect();
+        all.into_iter()
+            .find(|m| m.name == name)
+            .ok_or_else(|| anyhow!("no module {name:?} in the manifest; modules: {}", names.join(", ")))
+    }
+
+    /// The first module (in catalogue order) of `kind` whose tables satisfy `want`.
+    pub fn first(&self, kind: Kind, want: impl Fn(Tables) -> bool) -> Result<Option<Module>> {
+        Ok(self.modules()?.into_iter().find(|m| m.kind == kind && want(m.tables)))
+    }
+}
+
+impl Module {
+    fn from_entry(e: inoise_reflect::manifest::ModuleEntry, words: Vec<u32>) -> Module {
+        let c = e.catalogue;
+        Module {
+            name: c.name,
+            words,
+            interface: e.interface,
+            kind: c.kind,
+            tables: c.tables,
+            check: c.check,
+            timed: c.timed,
+        }
+    }
+
+    /// A user's own module implementing the point-kernel interface (SPEC §12): checked with
+    /// `spirv-val` and naga before anything reaches the driver. Its kind follows from its
+    /// strides (16 or 32 bytes in, 4 or 16 out), its tables from binding 2.
+    pub fn user_file(path: &Path) -> Result<Module> {
+        let words = read_words(path)?;
+        spirv_val(path)?;
+        let bytes: Vec<u8> = words.iter().flat_map(|w| w.to_le_bytes()).collect();
+        let interface =
+            inoise_reflect::reflect(&bytes).with_context(|| format!("{}: naga rejects the module", path.display()))?;
+        let stride = |n: u32| interface.bindings.iter().find(|b| b.set == 0 && b.binding == n).map(|b| b.stride);
+        let kind = match (stride(0), stride(1)) {
+            (Some(16), Some(4)) => Kind::Point(PointFn::Noise),
+            (Some(16), Some(16)) => Kind::Point(PointFn::NoiseGrad),
+            (Some(32), Some(4)) => Kind::Cell(CellFn::Noise),
+            (Some(32), Some(16)) => Kind::Cell(CellFn::NoiseGrad),
+            (a, b) => bail!(
+                "{}: not the point-kernel interface of docs/SPEC.md §12: input stride {a:?} and output stride \
+                 {b:?}, want 16 or 32 in, 4 or 16 out",
+                path.display()
+            ),
+        };
+        let tables = if stride(2).is_some() { Tables::Buffer } else { Tables::Embedded };
+        let exact_push = interface.push_constants.as_ref().is_some_and(|p| p.size == 4);
+        conforms(kind, tables, &interface)
+            .and_then(
+                |()| if exact_push { Ok(()) } else { Err("push constants must be exactly { uint count; }".into()) },
+            )
+            .map_err(|e| anyhow!("{}: not the point-kernel interface of docs/SPEC.md §12: {e}", path.display()))?;
+        let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "module".into());
+        Ok(Module { name, words, interface, kind, tables, check: Check::Exact, timed: true })
+    }
+
+    /// The harness's layout for this module.
+    pub fn layout(&self) -> inoise_vk::KernelLayout {
+        self.interface.kernel_layout()
+    }
+
+    /// A pipeline for this module on `ctx`, with specialization values.
+    pub fn kernel(&self, ctx: &inoise_vk::Context, spec: &[(u32, [u8; 4])]) -> Result<inoise_vk::Kernel> {
+        Ok(inoise_vk::Kernel::new(ctx, &self.words, &self.layout(), spec)?)
+    }
+
+    /// An empty push-constant block of this module, to fill by member name.
+    pub fn push(&self) -> Push<'_> {
+        let size = self.interface.push_constants.as_ref().map_or(0, |p| p.size);
+        Push { module: self, bytes: vec![0; size as usize] }
+    }
+}
+
+/// A push-constant block written by member name at the offsets reflection found, so no
+/// caller spells an offset or a padding.
+#[derive(Clone, Debug)]
+pub struct Push<'a> {
+    module: &'a Module,
+    bytes: Vec<u8>,
+}
+
+impl Push<'_> {
+    /// Writes `words` (4-byte values) into member `name`, which must be of type `ty`.
+    fn put(&mut self, name: &str, ty: &str, words: &[[u8; 4]]) -> Result<&mut Self> {
+        let block = self.module.interface.push_constants.as_ref();
+        let m = block
+            .and_then(|b| b.members.iter().find(|m| m.name == name))
+            .with_context(|| format!("{}: no push constant `{name}`", self.module.name))?;
+        ensure!(m.ty == ty, "{}: push constant `{name}` is {}, not {ty}", self.module.name, m.ty);
+        ensure!(words.len() * 4 == m.size as usize, "{}: `{name}` is {} bytes", self.module.name, m.size);
+        for (k, w) in words.iter().enumerate() {
+            let at = m.offset as usize + 4 * k;
+            self.bytes[at..at + 4].copy_from_slice(w);
+        }
+        Ok(self)
+    }
+
+    /// Sets a `u32` member.
+    pub fn u32(&mut self, name: &str, v: u32) -> Result<&mut Self> {
+        self.put(name, "u32", &[v.to_le_bytes()])
+    }
+
+    /// Sets an `f32` member.
+    pub fn f32(&mut self, name: &str, v: f32) -> Result<&mut Self> {
+        self.put(name, "f32", &[v.to_le_bytes()])
+    }
+
+    /// Sets a `vec2<f32>` member.
+    pub fn vec2(&mut self, name: &str, v: [f32; 2]) -> Result<&mut Self> {
+        self.put(name, "vec2<f32>", &v.map(f32::to_le_bytes))
+    }
+
+    /// Sets an `ivec4` member.
+    pub fn ivec4(&mut self, name: &str, v: [i32; 4]) -> Result<&mut Self> {
+        self.put(name, "vec4<i32>", &v.map(i32::to_le_bytes))
+    }
+
+    /// A copy with `count` set: the block of one chunk. Fails only if the module has no
+    /// `count: u32` member, which [`Push::checked_count`] tells up front.
+    pub fn with_count(&self, count: u32) -> Result<Vec<u8>> {
+        let mut p = self.clone();
+        p.u32("count", count)?;
+        Ok(p.bytes)
+    }
+
+    /// Checks that `count` can be set, so the per-chunk [`Push::with_count`] cannot fail.
+    pub fn checked_count(&self) -> Result<&Self> {
+        self.with_count(0)?;
+        Ok(self)
+    }
+
+    /// The block's bytes.
+    pub fn bytes(&self) -> &[u8] {
+        &self.bytes
+    }
+}
+
+/// A module's words from a file, refusing what cannot be SPIR-V before anything else reads it.
+fn read_words(path: &Path) -> Result<Vec<u32>> {
+    let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
+    ensure!(
+        !bytes.is_empty() && bytes.len() % 4 == 0,
+        "{}: {} bytes is not a whole number of SPIR-V words",
+        path.display(),
+        bytes.len()
+    );
+    ensure!(
+        bytes[..4] == 0x0723_0203u32.to_le_bytes(),
+        "{}: not a SPIR-V module (magic number 0x{:08x}, want 0x07230203 little-endian)",
+        path.display(),
+        u32::from_le_bytes([bytes[0], bytes[1], bytes[2], bytes[3]])
+    );
+    Ok(bytes.chunks_exact(4).map(|w| u32::from_le_bytes([w[0], w[1], w[2], w[3]])).collect())
+}
+
+/// Runs `spirv-val` on a file; a missing tool names its Debian package.
+fn spirv_val(path: &Path) -> Result<()> {
+    let out = std::process::Command::new("spirv-val").args(["--target-env", "vulkan1.0"]).arg(path).output().map_err(
+        |e| anyhow!("cannot run spirv-val ({e}): install spirv-tools (Debian: apt-get install spirv-tools)"),
+    )?;
+    if !out.status.success() {
+        bail!("{}: spirv-val rejects the module:\n{}", path.display(), String::from_utf8_lossy(&out.stderr).trim());
+    }
+    Ok(())
+}

@@ -1,0 +1,232 @@
+//! The kernel catalogue and the manifest, as data. The catalogue
+//! (`glsl/kernels/catalogue.toml`) is the one hand-written place that says what each module
+//! is; `cargo xtask shaders` builds every entry and writes `spirv/manifest.json`, which is the
+//! entry plus what the build measured (hashes, tool version) and reflected (the interface).
+//! [`conforms`] is the rule that ties the two together: the xtask refuses a build whose SPIR-V
+//! does not have the interface its entry's kind promises, and `inoise check` refuses to load
+//! such a manifest.
+
+use crate::Interface;
+use inoise_shaders::{Check, GridFn, Input, Kind, PointFn, Tables};
+use serde::{Deserialize, Serialize};
+
+/// One module of the catalogue. (Unknown keys cannot be refused by serde here, because the
+/// manifest flattens this struct; the xtask's catalogue reader refuses them.)
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CatalogueEntry {
+    /// Module name: `spirv/<name>.spv`.
+    pub name: String,
+    /// Kernel source under `glsl/kernels/`.
+    pub source: String,
+    /// `-D` defines, in order.
+    #[serde(default)]
+    pub defines: Vec<String>,
+    /// What it computes and how its points arrive.
+    pub kind: Kind,
+    /// Where it reads its tables from.
+    pub tables: Tables,
+    /// How it is checked.
+    pub check: Check,
+    /// Whether `inoise bench` times it.
+    pub timed: bool,
+}
+
+/// The catalogue file: `[[module]]` entries, in manifest order.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Catalogue {
+    /// The modules.
+    #[serde(rename = "module")]
+    pub modules: Vec<CatalogueEntry>,
+}
+
+/// `spirv/manifest.json`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Manifest {
+    /// What wrote it.
+    pub generator: String,
+    /// One entry per module, in catalogue order.
+    pub modules: Vec<ModuleEntry>,
+}
+
+/// One module of the manifest: its catalogue entry, build facts and reflected interface.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ModuleEntry {
+    /// What the catalogue says.
+    #[serde(flatten)]
+    pub catalogue: CatalogueEntry,
+    /// The `.spv`, relative to the tree root.
+    pub file: String,
+    /// Size of the `.spv` in bytes.
+    pub size: usize,
+    /// sha256 of the `.spv`.
+    pub sha256: String,
+    /// The source files that went in (the kernel first), with their hashes.
+    pub sources: Vec<Source>,
+    /// `glslangValidator --version`'s first line.
+    pub glslang: String,
+    /// The fixed glslang flags (the defines come on top).
+    pub flags: Vec<String>,
+    /// What reflection found.
+    #[serde(flatten)]
+    pub interface: Interface,
+}
+
+/// A source file that went into a module.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Source {
+    /// Relative to the tree root.
+    pub path: String,
+    /// sha256 of its bytes.
+    pub sha256: String,
+}
+
+/// sha256 of `bytes` as lowercase hex, as the manifest records it.
+pub fn sha256_hex(bytes: &[u8]) -> String {
+    use sha2::{Digest, Sha256};
+    Sha256::digest(bytes).iter().map(|b| format!("{b:02x}")).collect()
+}
+
+impl ModuleEntry {
+    /// The module's name.
+    pub fn name(&self) -> &str {
+        &self.catalogue.name
+    }
+}
+
+const BUFFER: &str = "INOISE_TABLES_BUFFER";
+const SHARED: &str = "INOISE_TABLES_SHARED";
+const EXPANDED: &str = "INOISE_GRADIENT_EXPANDED";
+
+impl CatalogueEntry {
+    /// Checks the entry against itself: its defines build what its typed fields say.
+    pub fn consistent(&self) -> Result<(), String> {
+        let has = |d: &str| self.defines.iter().any(|x| x == d);
+        let expanded = matches!(self.kind, Kind::Point(PointFn::NoiseGp) | Kind::Grid(GridFn::NoiseGp));
+        let problems = [
+            (
+                has(BUFFER) != self.tables.buffer(),
+                format!("tables {:?} but {BUFFER} is {}", self.tables, on(has(BUFFER))),
+            ),
+            (
+                has(SHARED) != (self.tables == Tables::Shared),
+                format!("tables {:?} but {SHARED} is {}", self.tables, on(has(SHARED))),
+            ),
+            (has(EXPANDED) != expanded, format!("kind {:?} but {EXPANDED} is {}", self.kind, on(has(EXPANDED)))),
+            (
+                self.timed && matches!(self.kind, Kind::Grid(GridFn::Fractal) | Kind::Figure(_)),
+                format!("kind {:?} is not per-point noise: `inoise bench` has no loop to time it", self.kind),
+            ),
+            (
+                (self.kind == Kind::Peer) != (self.check == Check::None),
+                format!("kind {:?} with check {:?}: exactly the peers go unchecked", self.kind, self.check),
+            ),
+        ];
+        let problems: Vec<String> = problems.into_iter().filter(|(bad, _)| *bad).map(|(_, m)| m).collect();
+        if problems.is_empty() { Ok(()) } else { Err(problems.join("; ")) }
+    }
+}
+
+fn on(b: bool) -> &'static str {
+    if b { "defined" } else { "not defined" }
+}
+
+/// Checks that a reflected interface is the one `kind` and `tables` promise (`docs/SPEC.md`
+/// §12): input and output strides, the table buffer, push-constant members and
+/// specialization constants. Returns every problem found.
+pub fn conforms(kind: Kind, tables: Tables, i: &Interface) -> Result<(), String> {
+    let mut p = Vec::new();
+    if i.stage != "compute" {
+        p.push(format!("stage is {}, want compute", i.stage));
+    }
+    if i.local_size[1] != 1 || i.local_size[2] != 1 {
+        p.push(format!("local size {:?}, want (x, 1, 1)", i.local_size));
+    }
+    if let Some(b) = i.bindings.iter().find(|b| b.set != 0 || b.binding > 2) {
+        p.push(format!("binding (set {}, binding {}): want set 0, bindings 0..=2", b.set, b.binding));
+    }
+    let find = |n: u32| i.bindings.iter().find(|b| b.set == 0 && b.binding == n);
+    match (kind.input(), find(0)) {
+        (Input::None, None) => {}
+        (Input::None, Some(_)) => p.push(format!("{kind:?} makes its own points but has an input at binding 0")),
+        (want, None) => p.push(format!("no input buffer at binding 0 (want {} bytes a point)", want.stride())),
+        (want, Some(b)) => {
+            if !b.readonly || b.length.is_some() || b.stride != want.stride() {
+                p.push(format!(
+                    "binding 0 must be a readonly runtime array of {} bytes an element (readonly {}, stride {}, length {:?})",
+                    want.stride(), b.readonly, b.stride, b.length
+                ));
+            }
+        }
+    }
+    match find(1) {
+        None => p.push("no output buffer at binding 1".into()),
+        Some(b) if b.length.is_some() || b.stride != 4 * kind.outputs() => p.push(format!(
+            "binding 1 must be a runtime array of {} bytes an element (stride {}, length {:?})",
+            4 * kind.outputs(),
+            b.stride,
+            b.length
+        )),
+        Some(_) => {}
+    }
+    match (tables.buffer(), find(2)) {
+        (false, None) => {}
+        (false, Some(_)) => p.push(format!("tables {tables:?} but a buffer at binding 2")),
+        (true, None) => p.push(format!("tables {tables:?} but no table buffer at binding 2")),
+        (true, Some(b)) => {
+            if !b.readonly || b.stride != 4 || b.length != Some(256) {
+                p.push("binding 2 must be the readonly table buffer of SPEC §11 (256 uint words)".into());
+            }
+        }
+    }
+    let members = i.push_constants.as_ref().map_or(&[][..], |b| &b.members[..]);
+    for &(name, ty) in kind.push_members() {
+        if !members.iter().any(|m| m.name == name && m.ty == ty) {
+            p.push(format!("no push constant `{name}: {ty}`"));
+        }
+    }
+    if !members.first().is_some_and(|m| m.name == "count" && m.offset == 0) {
+        p.push("the first push constant must be `count` at offset 0".into());
+    }
+    let spec: Vec<(u32, &str, &str)> =
+        i.specialization_constants.iter().map(|s| (s.id as u32, s.name.as_str(), s.ty.as_str())).collect();
+    if spec != kind.spec_constants() {
+        p.push(format!("specialization constants {spec:?}, want {:?}", kind.spec_constants()));
+    }
+    if p.is_empty() { Ok(()) } else { Err(p.join("; ")) }
+}
+
+/// A manifest that cannot be read or does not describe its modules truthfully.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ManifestError {
+    /// Not the manifest's JSON shape.
+    #[error("not a manifest")]
+    Json(#[source] serde_json::Error),
+    /// An entry contradicts itself or its reflected interface.
+    #[error("module `{module}`: {problem}")]
+    Entry {
+        /// The module.
+        module: String,
+        /// What is wrong.
+        problem: String,
+    },
+}
+
+impl Manifest {
+    /// Parses a manifest and checks every entry ([`CatalogueEntry::consistent`], [`conforms`]).
+    pub fn parse(json: &str) -> Result<Manifest, ManifestError> {
+        let m: Manifest = serde_json::from_str(json).map_err(ManifestError::Json)?;
+        for e in &m.modules {
+            let c = &e.catalogue;
+            c.consistent()
+                .and_then(|()| conforms(c.kind, c.tables, &e.interface))
+                .map_err(|problem| ManifestError::Entry { module: c.name.clone(), problem })?;
+        }
+        Ok(m)
+    }
+
+    /// The module called `name`.
+    pub fn module(&self, name: &str) -> Option<&ModuleEntry> {
+        self.modules.iter().find(|m| m.name() == name)
+    }
+}

@@ -1,0 +1,182 @@
+//! What a module is, as typed values: the vocabulary of the kernel catalogue
+//! (`glsl/kernels/catalogue.toml`). The catalogue names every module once and gives each a
+//! [`Kind`] (what it computes in terms of the reference, and so how its points arrive and its
+//! results leave), a [`Tables`] source, a [`Check`] and whether `inoise bench` times it.
+//! `cargo xtask shaders` verifies each entry against the module's reflected interface, so
+//! these values are facts about the SPIR-V, not labels inferred from names.
+
+/// What a module computes and how its points arrive (`docs/SPEC.md` §12).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(rename_all = "snake_case"))]
+pub enum Kind {
+    /// `vec3` points (as `vec4`, 16 bytes) at binding 0, results at binding 1.
+    Point(PointFn),
+    /// Cell + fraction points (`ivec4` + `vec4`, 32 bytes) at binding 0.
+    Cell(CellFn),
+    /// No input: the kernel walks a grid given by its push constants (an image).
+    Grid(GridFn),
+    /// No input: one of the paper's figures, pixel by pixel.
+    Figure(Figure),
+    /// The point interface, but not Perlin's function: timed next to the others, never checked.
+    Peer,
+}
+
+/// The reference function of a [`Kind::Point`] kernel (methods of `inoise::Noise`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(rename_all = "snake_case"))]
+pub enum PointFn {
+    /// `noise`: Improved Noise, corner gradients from `hash & 15`.
+    Noise,
+    /// `noise_gp`: the same function through the expanded table GP (paper §4).
+    NoiseGp,
+    /// `noise_grad`: value and analytic gradient.
+    NoiseGrad,
+    /// `noise` of `Noise::periodic`, the period taken from the push constants.
+    NoisePeriodic,
+    /// `classic`: Perlin's 1985 noise.
+    Classic,
+    /// `classic_grad`: classic noise with its gradient.
+    ClassicGrad,
+}
+
+/// The reference function of a [`Kind::Cell`] kernel.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(rename_all = "snake_case"))]
+pub enum CellFn {
+    /// `noise_cell`.
+    Noise,
+    /// `noise_cell_grad`.
+    NoiseGrad,
+}
+
+/// The reference function of a [`Kind::Grid`] kernel, at each pixel's point.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(rename_all = "snake_case"))]
+pub enum GridFn {
+    /// `noise`.
+    Noise,
+    /// `noise_gp`.
+    NoiseGp,
+    /// A fractal sum (fBm, turbulence or ridged) chosen by specialization constants.
+    Fractal,
+}
+
+/// One of the paper's two figures.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(rename_all = "snake_case"))]
+pub enum Figure {
+    /// Figure 1: a noise-bump-mapped superquadric (shaded with `sqrt` and `pow`).
+    Fig1,
+    /// Figure 2: a high-frequency slice of noise values.
+    Fig2,
+}
+
+/// Where a module reads its permutation and gradient tables from (`docs/SPEC.md` §11).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(rename_all = "snake_case"))]
+pub enum Tables {
+    /// Embedded in the module (Perlin's permutation, or none for a peer).
+    Embedded,
+    /// A storage buffer at set 0, binding 2 (any seeded permutation).
+    Buffer,
+    /// That buffer, copied by each workgroup into shared-memory pair tables.
+    Shared,
+}
+
+impl Tables {
+    /// Whether the tables come from the buffer at binding 2 (so any permutation can be bound).
+    pub const fn buffer(self) -> bool {
+        !matches!(self, Tables::Embedded)
+    }
+}
+
+/// How a module is checked against the reference.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(rename_all = "snake_case"))]
+pub enum Check {
+    /// Bit for bit against the f32 mirror (zero sign aside), by `inoise check`.
+    Exact,
+    /// Within a stated bound (it uses operations Vulkan does not round correctly), by
+    /// `inoise paper` and its test; `inoise check` leaves it out.
+    Bound,
+    /// Not at all: a peer has no reference.
+    None,
+}
+
+/// How the input buffer at binding 0 is laid out, if there is one.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Input {
+    /// `vec4` per point (x, y, z, unused): 16 bytes.
+    Vec3,
+    /// `ivec4` cell then `vec4` fraction per point: 32 bytes.
+    Cell,
+    /// No input buffer: the kernel makes its own points.
+    None,
+}
+
+impl Input {
+    /// Bytes per input element (0 without an input buffer).
+    pub const fn stride(self) -> u32 {
+        match self {
+            Input::Vec3 => 16,
+            Input::Cell => 32,
+            Input::None => 0,
+        }
+    }
+}
+
+/// A push-constant member a kind requires: name and type (as the manifest spells it).
+pub type PushMember = (&'static str, &'static str);
+
+const COUNT: &[PushMember] = &[("count", "u32")];
+const PERIODIC: &[PushMember] = &[("count", "u32"), ("period", "vec4<i32>")];
+const GRID: &[PushMember] = &[
+    ("count", "u32"),
+    ("width", "u32"),
+    ("height", "u32"),
+    ("z", "f32"),
+    ("origin", "vec2<f32>"),
+    ("scale", "vec2<f32>"),
+];
+const FIGURE: &[PushMember] = &[("count", "u32"), ("size", "u32"), ("inv_size", "f32"), ("basis", "u32")];
+
+/// The specialization constants of a fractal grid kernel: id, name, type.
+pub const FRACTAL_SPEC: &[(u32, &str, &str)] =
+    &[(0, "octaves", "i32"), (1, "lacunarity", "f32"), (2, "gain", "f32"), (3, "offset", "f32"), (4, "mode", "i32")];
+
+impl Kind {
+    /// The input layout at binding 0.
+    pub const fn input(self) -> Input {
+        match self {
+            Kind::Point(_) | Kind::Peer => Input::Vec3,
+            Kind::Cell(_) => Input::Cell,
+            Kind::Grid(_) | Kind::Figure(_) => Input::None,
+        }
+    }
+
+    /// Floats written per point at binding 1: 4 for value + gradient, else 1.
+    pub const fn outputs(self) -> u32 {
+        match self {
+            Kind::Point(PointFn::NoiseGrad | PointFn::ClassicGrad) | Kind::Cell(CellFn::NoiseGrad) => 4,
+            _ => 1,
+        }
+    }
+
+    /// The push-constant members the kind needs (others may exist, e.g. padding).
+    pub const fn push_members(self) -> &'static [PushMember] {
+        match self {
+            Kind::Point(PointFn::NoisePeriodic) => PERIODIC,
+            Kind::Point(_) | Kind::Cell(_) | Kind::Peer => COUNT,
+            Kind::Grid(_) => GRID,
+            Kind::Figure(_) => FIGURE,
+        }
+    }
+
+    /// The specialization constants the kind needs: id, name, type.
+    pub const fn spec_constants(self) -> &'static [(u32, &'static str, &'static str)] {
+        match self {
+            Kind::Grid(GridFn::Fractal) => FRACTAL_SPEC,
+            _ => &[],
+        }
+    }
+}
