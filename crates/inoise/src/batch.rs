@@ -32,6 +32,7 @@
 
 #![allow(clippy::needless_range_loop, reason = "lane-wise loops index several arrays by the same lane")]
 
+use crate::lattice::{Index, corner_indices, corner_offsets, trilinear};
 use crate::noise::{Fade, Noise};
 
 /// Points per chunk (each step is written over `[_; LANES]` arrays).
@@ -291,9 +292,10 @@ fn split(p: &[[f32; 3]]) -> (FL, FL, FL) {
     (x, y, z)
 }
 
-/// One axis of a chunk: both wrapped cells, the fraction, and whether the lane is in
-/// the vector path's range (`|x| < 2^31`; false for NaN and infinities).
-struct Axis8 {
+/// One axis of a chunk of [`LANES`] (16) points, the lane-wise `lattice::Axis`: both
+/// wrapped cells, the fraction, and whether the lane is in the vector path's range
+/// (`|x| < 2^31`; false for NaN and infinities).
+struct Axis16 {
     c0: UL,
     c1: UL,
     f: FL,
@@ -303,8 +305,8 @@ struct Axis8 {
 /// `floor` and the cell exactly as [`crate::real::floor_mod`] and `Axis::of` give them
 /// for `|x| < 2^31`; other lanes get in-range garbage and `ok = false`.
 #[inline(always)]
-fn axis8<const POW2: bool>(x: &FL, period: u32) -> Axis8 {
-    let mut a = Axis8 { c0: [0; LANES], c1: [0; LANES], f: [0.0; LANES], ok: [false; LANES] };
+fn axis16<const POW2: bool>(x: &FL, period: u32) -> Axis16 {
+    let mut a = Axis16 { c0: [0; LANES], c1: [0; LANES], f: [0.0; LANES], ok: [false; LANES] };
     for l in 0..LANES {
         let v = x[l];
         let ok = v.abs() < 2_147_483_648.0;
@@ -349,28 +351,35 @@ fn grad(hash: u32, x: f32, y: f32, z: f32) -> f32 {
     (if h & 1 == 0 { u } else { -u }) + (if h & 2 == 0 { v } else { -v })
 }
 
-#[inline(always)]
-fn lerp(t: f32, a: f32, b: f32) -> f32 {
-    a + t * (b - a)
+/// A chunk's table indices are formed as one point's are ([`Index::plus`]), lane-wise.
+impl Index for UL {
+    #[inline(always)]
+    fn plus(self, cell: UL) -> UL {
+        let mut r = [0u32; LANES];
+        for l in 0..LANES {
+            r[l] = (self[l] + cell[l]) & 511;
+        }
+        r
+    }
 }
 
-/// `p[(base + add) & 511]` lane-wise (the mask changes nothing: every index is a
-/// permutation entry plus a cell, at most 510; it only drops the bounds checks).
+/// `p[i & 511]` lane-wise (the mask changes nothing: every index is a cell or an
+/// [`Index::plus`], at most 511; it only drops the bounds checks).
 #[inline(always)]
-fn gather<const ISA: u8>(p: &[u32; 512], base: &UL, add: &UL) -> UL {
+fn gather<const ISA: u8>(p: &[u32; 512], i: &UL) -> UL {
     #[cfg(target_arch = "x86_64")]
     if ISA == AVX512 {
         // SAFETY: the AVX-512 copy of the kernel runs only on processors with AVX-512F.
-        return unsafe { gather_avx512(p, base, add) };
+        return unsafe { gather_avx512(p, i) };
     }
     #[cfg(target_arch = "x86_64")]
     if ISA == AVX2 {
         // SAFETY: the AVX2 copy of the kernel runs only on processors with AVX2.
-        return unsafe { gather_avx2(p, base, add) };
+        return unsafe { gather_avx2(p, i) };
     }
     let mut r = [0u32; LANES];
     for l in 0..LANES {
-        r[l] = p[((base[l] + add[l]) & 511) as usize];
+        r[l] = p[(i[l] & 511) as usize];
     }
     r
 }
@@ -378,16 +387,15 @@ fn gather<const ISA: u8>(p: &[u32; 512], base: &UL, add: &UL) -> UL {
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 #[inline]
-fn gather_avx2(p: &[u32; 512], base: &UL, add: &UL) -> UL {
+fn gather_avx2(p: &[u32; 512], idx: &UL) -> UL {
     use core::arch::x86_64::*;
     // SAFETY: the loads and the store are of 8 u32s from/to `[u32; 8]`s, and every
     // gathered index is masked to 0..512, inside `p`.
     let mut r = [0u32; LANES];
     for h in 0..LANES / 8 {
         unsafe {
-            let b = _mm256_loadu_si256(base[8 * h..].as_ptr().cast());
-            let a = _mm256_loadu_si256(add[8 * h..].as_ptr().cast());
-            let i = _mm256_and_si256(_mm256_add_epi32(b, a), _mm256_set1_epi32(511));
+            let i = _mm256_loadu_si256(idx[8 * h..].as_ptr().cast());
+            let i = _mm256_and_si256(i, _mm256_set1_epi32(511));
             let v = _mm256_i32gather_epi32::<4>(p.as_ptr().cast(), i);
             _mm256_storeu_si256(r[8 * h..].as_mut_ptr().cast(), v);
         }
@@ -398,64 +406,40 @@ fn gather_avx2(p: &[u32; 512], base: &UL, add: &UL) -> UL {
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 #[inline]
-fn gather_avx512(p: &[u32; 512], base: &UL, add: &UL) -> UL {
+fn gather_avx512(p: &[u32; 512], idx: &UL) -> UL {
     use core::arch::x86_64::*;
     let mut r = [0u32; LANES];
-    // SAFETY: the loads and the store are of 16 u32s from/to `[u32; 16]`s, and every
+    // SAFETY: the load and the store are of 16 u32s from/to `[u32; 16]`s, and every
     // gathered index is masked to 0..512, inside `p`.
     unsafe {
-        let b = _mm512_loadu_si512(base.as_ptr().cast());
-        let a = _mm512_loadu_si512(add.as_ptr().cast());
-        let i = _mm512_and_si512(_mm512_add_epi32(b, a), _mm512_set1_epi32(511));
+        let i = _mm512_loadu_si512(idx.as_ptr().cast());
+        let i = _mm512_and_si512(i, _mm512_set1_epi32(511));
         let v = _mm512_i32gather_epi32::<4>(i, p.as_ptr().cast());
         _mm512_storeu_si512(r.as_mut_ptr().cast(), v);
     }
     r
 }
 
-/// One chunk of points: the lattice walk of `crate::lattice::walk` with the Improved Noise
-/// corner and weight, lane by lane.
+/// One chunk of points: the scalar walk's two halves ([`corner_indices`] over lanes,
+/// then per lane [`corner_offsets`] and [`trilinear`]) with the Improved Noise weight
+/// and corner.
 #[inline(always)]
 fn chunk<const ISA: u8, const POW2: bool>(k: &Kernel, x: &FL, y: &FL, z: &FL) -> FL {
-    let ax = axis8::<POW2>(x, k.period[0]);
-    let ay = axis8::<POW2>(y, k.period[1]);
-    let az = axis8::<POW2>(z, k.period[2]);
+    let ax = axis16::<POW2>(x, k.period[0]);
+    let ay = axis16::<POW2>(y, k.period[1]);
+    let az = axis16::<POW2>(z, k.period[2]);
     let p = &k.p;
-    let zero = [0u32; LANES];
-    let pa = gather::<ISA>(p, &ax.c0, &zero);
-    let pb = gather::<ISA>(p, &ax.c1, &zero);
-    let a0 = gather::<ISA>(p, &pa, &ay.c0);
-    let a1 = gather::<ISA>(p, &pa, &ay.c1);
-    let b0 = gather::<ISA>(p, &pb, &ay.c0);
-    let b1 = gather::<ISA>(p, &pb, &ay.c1);
-    let h000 = gather::<ISA>(p, &a0, &az.c0);
-    let h100 = gather::<ISA>(p, &b0, &az.c0);
-    let h010 = gather::<ISA>(p, &a1, &az.c0);
-    let h110 = gather::<ISA>(p, &b1, &az.c0);
-    let h001 = gather::<ISA>(p, &a0, &az.c1);
-    let h101 = gather::<ISA>(p, &b0, &az.c1);
-    let h011 = gather::<ISA>(p, &a1, &az.c1);
-    let h111 = gather::<ISA>(p, &b1, &az.c1);
+    let n = corner_indices(|i: UL| gather::<ISA>(p, &i), [[ax.c0, ax.c1], [ay.c0, ay.c1], [az.c0, az.c1]]);
+    let g = |k: usize| gather::<ISA>(p, &n[k]);
+    // The last lookups all before any arithmetic, so that their latencies overlap.
+    let h = [g(0), g(1), g(2), g(3), g(4), g(5), g(6), g(7)];
     let mut out = [0.0f32; LANES];
     for l in 0..LANES {
-        let (x0, y0, z0) = (ax.f[l], ay.f[l], az.f[l]);
-        let (x1, y1, z1) = (x0 - 1.0, y0 - 1.0, z0 - 1.0);
-        let u = Fade::Quintic.value(x0);
-        let v = Fade::Quintic.value(y0);
-        let w = Fade::Quintic.value(z0);
-        out[l] = lerp(
-            w,
-            lerp(
-                v,
-                lerp(u, grad(h000[l], x0, y0, z0), grad(h100[l], x1, y0, z0)),
-                lerp(u, grad(h010[l], x0, y1, z0), grad(h110[l], x1, y1, z0)),
-            ),
-            lerp(
-                v,
-                lerp(u, grad(h001[l], x0, y0, z1), grad(h101[l], x1, y0, z1)),
-                lerp(u, grad(h011[l], x0, y1, z1), grad(h111[l], x1, y1, z1)),
-            ),
-        );
+        let f = [ax.f[l], ay.f[l], az.f[l]];
+        let d = corner_offsets(f);
+        let w = [Fade::Quintic.value(f[0]), Fade::Quintic.value(f[1]), Fade::Quintic.value(f[2])];
+        let c = |k: usize| grad(h[k][l], d[k][0], d[k][1], d[k][2]);
+        out[l] = trilinear(w, [c(0), c(1), c(2), c(3), c(4), c(5), c(6), c(7)]);
     }
     let ok = (0..LANES).all(|l| ax.ok[l] & ay.ok[l] & az.ok[l]);
     if !ok {

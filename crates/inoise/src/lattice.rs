@@ -88,6 +88,50 @@ impl<T: Real> Lerp for Jet<T> {
     }
 }
 
+/// A table index: one (`usize`), or one per lane (`[u32; 16]` in `batch.rs`).
+pub(crate) trait Index: Copy {
+    /// `(self + cell) & 511`: the index of permutation entry `self` plus a cell. Both
+    /// are <= 255, so the mask changes nothing but lets a lookup drop its bounds check.
+    fn plus(self, cell: Self) -> Self;
+}
+
+impl Index for usize {
+    #[inline(always)]
+    fn plus(self, cell: usize) -> usize {
+        (self + cell) & 511
+    }
+}
+
+/// The hashing half of the walk: from the wrapped cells `[c0, c1]` of each axis and
+/// the permutation lookup `perm(i) = P[i & 511]`, the table index of each corner's
+/// hash, `P[P[P[x] + y] + z]` without its last lookup, corners in [`trilinear`]'s order.
+#[inline(always)]
+pub(crate) fn corner_indices<I: Index>(perm: impl Fn(I) -> I, cells: [[I; 2]; 3]) -> [I; 8] {
+    let [[x0, x1], [y0, y1], [z0, z1]] = cells;
+    let (pa, pb) = (perm(x0), perm(x1));
+    let (a0, a1) = (perm(pa.plus(y0)), perm(pa.plus(y1)));
+    let (b0, b1) = (perm(pb.plus(y0)), perm(pb.plus(y1)));
+    [a0.plus(z0), b0.plus(z0), a1.plus(z0), b1.plus(z0), a0.plus(z1), b0.plus(z1), a1.plus(z1), b1.plus(z1)]
+}
+
+/// The offset of the point from each corner, corners in [`trilinear`]'s order: the
+/// fraction `f`, less one along each axis where the corner is the far one.
+#[inline(always)]
+pub(crate) fn corner_offsets<T: Real>(f: [T; 3]) -> [[T; 3]; 8] {
+    let [x0, y0, z0] = f;
+    let (x1, y1, z1) = (x0 - T::ONE, y0 - T::ONE, z0 - T::ONE);
+    [[x0, y0, z0], [x1, y0, z0], [x0, y1, z0], [x1, y1, z0], [x0, y0, z1], [x1, y0, z1], [x0, y1, z1], [x1, y1, z1]]
+}
+
+/// The interpolating half of the walk, in the reference's nesting: corner `k` is the
+/// far one along x if bit 0 of `k` is set, along y if bit 1, along z if bit 2; x is
+/// interpolated innermost, then y, then z, each `lerp(w[axis], near, far)`.
+#[inline(always)]
+pub(crate) fn trilinear<V: Lerp>(w: [V; 3], c: [V; 8]) -> V {
+    let l = V::lerp;
+    l(w[2], l(w[1], l(w[0], c[0], c[1]), l(w[0], c[2], c[3])), l(w[1], l(w[0], c[4], c[5]), l(w[0], c[6], c[7])))
+}
+
 /// Walks the lattice around the point given by `axes`. `weight(axis, f)` gives the
 /// interpolation weight of an axis from its fraction; `corner(n, d)` the contribution
 /// of the corner whose hash is `perm[n]`, at offset `d` from it.
@@ -98,29 +142,10 @@ pub(crate) fn walk<T: Real, V: Lerp>(
     weight: impl Fn(usize, T) -> V,
     corner: impl Fn(usize, [T; 3]) -> V,
 ) -> V {
-    // Every table index is a permutation entry (<= 255) plus a cell (<= 255), so the
-    // `& 511` masks change nothing but drop the bounds checks.
     let [ax, ay, az] = axes;
-    let (x0, y0, z0) = (ax.f, ay.f, az.f);
-    let (x1, y1, z1) = (x0 - T::ONE, y0 - T::ONE, z0 - T::ONE);
-    let at = |i: usize| perm.at(i & 511);
-    let (pa, pb) = (at(ax.c0), at(ax.c1));
-    let (a0, a1) = (at(pa + ay.c0), at(pa + ay.c1));
-    let (b0, b1) = (at(pb + ay.c0), at(pb + ay.c1));
-    let (k0, k1) = (az.c0, az.c1);
-    let w = [weight(0, x0), weight(1, y0), weight(2, z0)];
-    let l = V::lerp;
-    l(
-        w[2],
-        l(
-            w[1],
-            l(w[0], corner((a0 + k0) & 511, [x0, y0, z0]), corner((b0 + k0) & 511, [x1, y0, z0])),
-            l(w[0], corner((a1 + k0) & 511, [x0, y1, z0]), corner((b1 + k0) & 511, [x1, y1, z0])),
-        ),
-        l(
-            w[1],
-            l(w[0], corner((a0 + k1) & 511, [x0, y0, z1]), corner((b0 + k1) & 511, [x1, y0, z1])),
-            l(w[0], corner((a1 + k1) & 511, [x0, y1, z1]), corner((b1 + k1) & 511, [x1, y1, z1])),
-        ),
-    )
+    let n = corner_indices(|i| perm.at(i & 511), [[ax.c0, ax.c1], [ay.c0, ay.c1], [az.c0, az.c1]]);
+    let d = corner_offsets([ax.f, ay.f, az.f]);
+    let w = [weight(0, ax.f), weight(1, ay.f), weight(2, az.f)];
+    let c = |k: usize| corner(n[k], d[k]);
+    trilinear(w, [c(0), c(1), c(2), c(3), c(4), c(5), c(6), c(7)])
 }
