@@ -80,6 +80,95 @@ fn bit_identical_over_the_corpora_and_uniform_points() {
     }
 }
 
+/// A way of writing the reference walk in f32 (Perlin's Java code transcribed, as
+/// `tests/reference.rs` does in f64, period 256): `order[0]` is the axis interpolated
+/// innermost; `flip` negates the corner contribution of one gradient slot; `lerp`
+/// interpolates. Only the reference's own way is Improved Noise's f32 profile.
+struct Walk {
+    order: [usize; 3],
+    flip: Option<u8>,
+    lerp: fn(f32, f32, f32) -> f32,
+}
+
+const REFERENCE: Walk = Walk { order: [0, 1, 2], flip: None, lerp: |t, a, b| a + t * (b - a) };
+
+impl Walk {
+    fn at(&self, p: [f32; 3]) -> f32 {
+        fn grad(h: u8, x: f32, y: f32, z: f32) -> f32 {
+            let h = h & 15;
+            let u = if h < 8 { x } else { y };
+            let v = if h < 4 {
+                y
+            } else if h == 12 || h == 14 {
+                x
+            } else {
+                z
+            };
+            (if h & 1 == 0 { u } else { -u }) + (if h & 2 == 0 { v } else { -v })
+        }
+        let perm = |i: usize| inoise::tables::P[i] as usize;
+        let cell = p.map(|v| (v.floor() as i32 & 255) as usize);
+        let f = p.map(|v| v - v.floor());
+        let w = f.map(|t| t * t * t * (t * (t * 6.0 - 15.0) + 10.0));
+        // Corner k is the far one along axis a where bit a of k is set.
+        let mut c = [0.0f32; 8];
+        for (k, c) in c.iter_mut().enumerate() {
+            let far = |a: usize| (k >> a) & 1;
+            let h = perm(perm(perm(cell[0] + far(0)) + cell[1] + far(1)) + cell[2] + far(2)) as u8;
+            let d = [0, 1, 2].map(|a| f[a] - far(a) as f32);
+            let g = grad(h, d[0], d[1], d[2]);
+            *c = if self.flip == Some(h & 15) { -g } else { g };
+        }
+        let mut done = 0;
+        for &a in &self.order {
+            for k in 0..8 {
+                if k & (1 << a) == 0 && k & done == 0 {
+                    c[k] = (self.lerp)(w[a], c[k], c[k | 1 << a]);
+                }
+            }
+            done |= 1 << a;
+        }
+        c[0]
+    }
+}
+
+/// Both f32 walks (the batch's and `Noise::noise`'s) against an independent
+/// transcription of the reference, on points where a change of interpolation order, of
+/// the lerp's formula or of any one gradient slot changes some results (checked here).
+/// So a change to what the batch writes again (its `grad`, its cell split, the order in
+/// which it hands corners to `trilinear`) or to the walk both share fails this test.
+#[test]
+fn both_walks_equal_a_transcription_that_notices_a_changed_nesting_or_grad() {
+    let mut r = SplitMix64::new(11);
+    let mut points: Vec<[f32; 3]> = corpora(3, 50_000)
+        .into_iter()
+        .flat_map(|c| c.points)
+        .filter(|p| p.iter().all(|v| v.abs() < 16_777_216.0))
+        .collect();
+    points.extend(uniform(&mut r, 200_000));
+    let mut out = vec![0.0f32; points.len()];
+    noise3_batch_f32(&Noise::PERLIN, &points, &mut out).unwrap();
+    for (i, (p, &v)) in points.iter().zip(&out).enumerate() {
+        let t = REFERENCE.at(*p);
+        assert!(same(v, t), "#{i} {p:?}: batch {v:e} vs transcription {t:e}");
+        assert!(same(noise3_f32(p[0], p[1], p[2]), t), "#{i} {p:?}: scalar vs transcription {t:e}");
+    }
+    let mut changes: Vec<(String, Walk)> = [[0, 2, 1], [1, 0, 2], [1, 2, 0], [2, 0, 1], [2, 1, 0]]
+        .into_iter()
+        .map(|order| (format!("order {order:?}"), Walk { order, ..REFERENCE }))
+        .collect();
+    changes.push(("lerp (1-t)a + tb".into(), Walk { lerp: |t, a, b| (1.0 - t) * a + t * b, ..REFERENCE }));
+    changes.push(("lerp b - (1-t)(b-a)".into(), Walk { lerp: |t, a, b| b - (1.0 - t) * (b - a), ..REFERENCE }));
+    for h in 0..16 {
+        changes.push((format!("grad slot {h} negated"), Walk { flip: Some(h), ..REFERENCE }));
+    }
+    for (what, walk) in &changes {
+        let differ = points.iter().zip(&out).filter(|(p, v)| !same(walk.at(**p), **v)).count();
+        eprintln!("{what}: {differ} of {} points differ", points.len());
+        assert!(differ >= 100, "{what}: only {differ} points tell it from the reference");
+    }
+}
+
 #[test]
 fn seeded_and_periodic_noise() {
     let mut r = SplitMix64::new(7);
