@@ -5,6 +5,12 @@
 //! The interpolated quantity is generic ([`Lerp`]), so the value, the value with its
 //! gradient ([`Dual`]) and the second directional derivative ([`Jet`]) all come from
 //! one walk, and the value part of each is bit-identical to plain `noise3`.
+//!
+//! [`walk`] is two halves, [`corner_indices`] (the hashing, generic over the [`Index`]
+//! type) and [`corner_offsets`] + [`trilinear`] (the interpolation), because the batch
+//! kernel (`batch.rs`) calls them separately: the hashing over 16 lanes at a time, the
+//! interpolation per lane. What the batch writes again, its cell split and its `grad`,
+//! is listed (with the measured reasons) in its module docs.
 
 use crate::perm::Perm;
 use crate::real::{Real, floor_mod, floor_mod_of_integer};
