@@ -17,9 +17,10 @@
 //! machine's width: two interleaved 8-lane vectors with AVX2, one 16-lane vector with
 //! AVX-512, four with SSE2. (The whole walk over `[f32; 16]` values kept the bits but
 //! ran the AVX-512F and AVX2 copies at 0.74-0.91x: every value then takes two or four
-//! registers, and they spill.) It is the scalar walk's sequence of IEEE-754 operations, in the same order,
-//! never fused (Rust does not contract `a * b + c`, and nothing here asks for
-//! `mul_add`), so every lane gives the scalar's bits, signed zeros and NaNs included.
+//! registers, and they spill.) It is the scalar walk's sequence of IEEE-754 operations,
+//! in the same order, never fused (Rust does not contract `a * b + c`, and nothing here
+//! asks for `mul_add`), so every lane gives the scalar's bits, signed zeros and NaNs
+//! included.
 //!
 //! With the `std` feature (the default) on x86-64, a copy of the kernel compiled for
 //! AVX-512F or for AVX2 (with the table lookups as gathers) is chosen at run time when
@@ -443,7 +444,8 @@ fn chunk<const ISA: u8, const POW2: bool>(k: &Kernel, x: &FL, y: &FL, z: &FL) ->
     let p = &k.p;
     let n = corner_indices(|i: UL| gather::<ISA>(p, &i), [[ax.c0, ax.c1], [ay.c0, ay.c1], [az.c0, az.c1]]);
     let g = |k: usize| gather::<ISA>(p, &n[k]);
-    // The last lookups all before any arithmetic, so that their latencies overlap.
+    // The eight last lookups here, 16 lanes wide, so that the lane loop below is plain
+    // f32 arithmetic, which is what the compiler vectorises at the machine's width.
     let h = [g(0), g(1), g(2), g(3), g(4), g(5), g(6), g(7)];
     let mut out = [0.0f32; LANES];
     for l in 0..LANES {
