@@ -429,7 +429,7 @@ pub fn run_points(
         .table_words()
         .map(|w| inoise_vk::Buffer::from_bytes(ctx, &w.iter().flat_map(|v| v.to_le_bytes()).collect::<Vec<u8>>()))
         .transpose()?;
-    let constants: Vec<&inoise_vk::Buffer> = tables.iter().collect();
+    let resident: Vec<&inoise_vk::Buffer> = tables.iter().collect();
     let input = points.bytes();
     let outs = t.function.outputs();
     let mut out = vec![0u8; points.len() * 4 * outs];
@@ -444,7 +444,7 @@ pub fn run_points(
             n: points.len() as u64,
             inputs: &[(&input, t.function.input_stride())],
             outputs: &mut [(&mut out, 4 * outs as u32)],
-            constants: &constants,
+            resident_buffers: &resident,
             push: &|count| t.push(count),
             progress: Some(&step),
         },
@@ -468,7 +468,7 @@ pub fn run_image(
         .table_words()
         .map(|w| inoise_vk::Buffer::from_bytes(ctx, &w.iter().flat_map(|v| v.to_le_bytes()).collect::<Vec<u8>>()))
         .transpose()?;
-    let constants: Vec<&inoise_vk::Buffer> = tables.iter().collect();
+    let resident: Vec<&inoise_vk::Buffer> = tables.iter().collect();
     let mut out = vec![0u8; n as usize * 4];
     let stats = ctx.run_elementwise(
         &kernel,
@@ -476,7 +476,7 @@ pub fn run_image(
             n: n as u64,
             inputs: &[],
             outputs: &mut [(&mut out, 4)],
-            constants: &constants,
+            resident_buffers: &resident,
             push: &|_| push.to_vec(),
             progress: None,
         },

@@ -4,7 +4,9 @@
 //! downloads through a `GpuToCpu` one with `vkCmdCopyBuffer`, which is the
 //! path a discrete GPU needs (on lavapipe all memory is one type anyway).
 //! Each copy starts with a barrier against all earlier compute and transfer
-//! writes, so submissions never need to know about each other.
+//! writes, so submissions never need to know about each other. Dropping a
+//! buffer never waits: see "Why `Drop` never takes the submit lock" in
+//! `context.rs`.
 
 use std::sync::Arc;
 
@@ -12,12 +14,14 @@ use ash::vk;
 use gpu_allocator::MemoryLocation;
 use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
 
-use crate::context::{Context, Inner};
+use crate::context::{self, Context, Inner};
 use crate::error::{Error, Result, VkContext};
 
 /// A `vk::Buffer` with its memory; freed on drop.
 pub(crate) struct RawBuffer {
     inner: Arc<Inner>,
+    /// What the buffer is for, e.g. `upload staging` (for errors).
+    name: &'static str,
     pub(crate) buffer: vk::Buffer,
     allocation: Option<Allocation>,
     pub(crate) size: u64,
@@ -32,10 +36,10 @@ impl RawBuffer {
         name: &'static str,
     ) -> Result<Self> {
         if size == 0 {
-            return Err(Error::Argument(format!("{name}: buffer size must be at least 1 byte")));
+            return Err(Error::ZeroSizedBuffer { what: name });
         }
         let d = &inner.device.0;
-        let mut raw = RawBuffer { inner: inner.clone(), buffer: vk::Buffer::null(), allocation: None, size };
+        let mut raw = RawBuffer { inner: inner.clone(), name, buffer: vk::Buffer::null(), allocation: None, size };
         // SAFETY: valid device; on error `Drop` releases what was created.
         unsafe {
             raw.buffer = d
@@ -46,7 +50,6 @@ impl RawBuffer {
                 .vk("vkCreateBuffer")?;
             let requirements = d.get_buffer_memory_requirements(raw.buffer);
             let allocation = inner
-                .allocator()
                 .allocate(&AllocationCreateDesc {
                     name,
                     requirements,
@@ -54,7 +57,7 @@ impl RawBuffer {
                     linear: true,
                     allocation_scheme: AllocationScheme::GpuAllocatorManaged,
                 })
-                .map_err(|source| Error::Alloc { what: name, source })?;
+                .map_err(|source| Error::Alloc { what: name, size, source })?;
             let (memory, offset) = (allocation.memory(), allocation.offset());
             raw.allocation = Some(allocation);
             d.bind_buffer_memory(raw.buffer, memory, offset).vk("vkBindBufferMemory")?;
@@ -73,20 +76,22 @@ impl RawBuffer {
             .as_mut()
             .and_then(|a| a.mapped_slice_mut())
             .map(|s| &mut s[..size])
-            .ok_or(Error::Argument("staging buffer is not host-mapped".into()))
+            .ok_or(Error::NotHostMapped { what: self.name })
     }
 }
 
 impl Drop for RawBuffer {
     fn drop(&mut self) {
-        // A timed-out submission may still use this buffer: let it finish
-        // before freeing. Errors are ignored because drop cannot report them.
-        self.inner.submitter().idle_for_drop();
-        // SAFETY: the buffer is no longer in use; null handles are ignored.
-        unsafe { self.inner.device.0.destroy_buffer(self.buffer, None) };
-        if let Some(a) = self.allocation.take() {
-            let _ = self.inner.allocator().free(a);
-        }
+        let (buffer, allocation) = (self.buffer, self.allocation.take());
+        // Now, or after a timed-out submission that may still use the buffer.
+        self.inner.destroy_when_unused(move |d, allocator| {
+            // SAFETY: no submission uses the buffer any more
+            // (`destroy_when_unused`); null handles are ignored.
+            unsafe { d.destroy_buffer(buffer, None) };
+            if let Some(a) = allocation {
+                context::free(allocator, a);
+            }
+        });
     }
 }
 
@@ -145,25 +150,17 @@ pub(crate) const PRIOR_WRITES: (vk::PipelineStageFlags, vk::AccessFlags) = (
     vk::AccessFlags::from_raw(vk::AccessFlags::SHADER_WRITE.as_raw() | vk::AccessFlags::TRANSFER_WRITE.as_raw()),
 );
 
-fn check_range(what: &str, buffer: &Buffer, offset: u64, len: usize) -> Result<()> {
+fn check_range(op: &'static str, buffer: &Buffer, offset: u64, len: usize) -> Result<()> {
     let end = offset.checked_add(len as u64);
     if len == 0 || end.is_none_or(|e| e > buffer.size()) {
-        return Err(Error::Argument(format!(
-            "{what} of {len} bytes at offset {offset} does not fit a buffer of {} bytes \
-             (length must be at least 1)",
-            buffer.size()
-        )));
+        return Err(Error::CopyRange { op, offset, len, size: buffer.size() });
     }
     Ok(())
 }
 
 impl Context {
     fn check_own(&self, buffer: &Buffer) -> Result<()> {
-        if buffer.raw.belongs_to(&self.inner) {
-            Ok(())
-        } else {
-            Err(Error::Argument("the buffer was created from another context".into()))
-        }
+        if buffer.raw.belongs_to(&self.inner) { Ok(()) } else { Err(Error::ForeignObject { what: "buffer" }) }
     }
 
     /// Copy `data` into `buffer` at byte `offset`, through a staging buffer.
@@ -180,7 +177,9 @@ impl Context {
         // Host-coherent memory: vkQueueSubmit makes this write visible.
         staging.mapped()?.copy_from_slice(data);
         let region = vk::BufferCopy::default().dst_offset(offset).size(data.len() as u64);
-        self.inner.submitter().run("upload", |d, cmd| {
+        // `staging` may drop before or after the submit lock is released:
+        // its drop takes no lock that `run` holds (module docs).
+        self.inner.run("upload", |d, cmd| {
             barrier(d, cmd, PRIOR_WRITES, (vk::PipelineStageFlags::TRANSFER, vk::AccessFlags::TRANSFER_WRITE));
             // SAFETY: both buffers are alive and the region is in range.
             unsafe { d.cmd_copy_buffer(cmd, staging.buffer, buffer.raw.buffer, &[region]) };
@@ -200,7 +199,7 @@ impl Context {
             "download staging",
         )?;
         let region = vk::BufferCopy::default().src_offset(offset).size(out.len() as u64);
-        self.inner.submitter().run("download", |d, cmd| {
+        self.inner.run("download", |d, cmd| {
             barrier(d, cmd, PRIOR_WRITES, (vk::PipelineStageFlags::TRANSFER, vk::AccessFlags::TRANSFER_READ));
             // SAFETY: both buffers are alive and the region is in range.
             unsafe { d.cmd_copy_buffer(cmd, buffer.raw.buffer, staging.buffer, &[region]) };

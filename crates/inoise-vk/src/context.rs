@@ -1,20 +1,54 @@
 //! The `Context`: instance, one device, one compute queue, the allocator.
 //!
-//! All GPU work goes through one command buffer and one fence behind a mutex:
-//! every operation records, submits and waits (with a timeout) before
-//! returning, which keeps synchronisation trivial and is plenty for batch
-//! compute. Vulkan objects live in `Inner`, shared by `Arc` with buffers and
-//! kernels, and its field order is the reverse of creation order.
+//! All GPU work goes through one command buffer and one fence behind a mutex
+//! (the submit lock): every operation records, submits and waits (with a
+//! timeout) before returning, which keeps synchronisation trivial and is
+//! plenty for batch compute. Vulkan objects live in `Inner`, shared by `Arc`
+//! with buffers and kernels, and its field order is the reverse of creation
+//! order.
+//!
+//! # Why `Drop` never takes the submit lock
+//!
+//! Vulkan forbids destroying a buffer, pipeline or descriptor pool while a
+//! submission that uses it is still executing (e.g.
+//! `VUID-vkDestroyBuffer-buffer-00922`), but `vkDestroy*` needs external
+//! synchronisation of the destroyed object only, not of the queue. A
+//! `Buffer` or `Kernel` drops only when nothing borrows it, so no submission
+//! can start using it meanwhile; the one that may still use it is an earlier
+//! submission whose fence wait timed out ([`Error::Timeout`]). The submitter
+//! publishes "a submission may be in flight" in an atomic flag, set after
+//! `vkQueueSubmit` and cleared after a successful fence wait. A drop reads
+//! it: clear, the object is destroyed at once; set, its handles go over a
+//! channel to the submitter, which destroys them after its next successful
+//! wait, or `Inner::drop` after `vkDeviceWaitIdle`. So a drop never waits
+//! for the GPU or the queue, any thread may drop while another submits, and
+//! the order in which a submit guard and a staging buffer drop does not
+//! matter. The only lock a drop takes is the allocator's (gpu-allocator
+//! frees through `&mut Allocator`); it is a leaf lock, held around single
+//! gpu-allocator calls and never while taking another lock or running
+//! caller code, so it cannot deadlock. Lock order: submit, then allocator.
 
-use std::sync::{Arc, Mutex, MutexGuard};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::{Receiver, Sender};
+use std::sync::{Arc, Mutex, MutexGuard, PoisonError};
 use std::time::Duration;
 
 use ash::vk;
-use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
+use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, Allocator, AllocatorCreateDesc};
 
 use crate::device::{self, DeviceInfo, DeviceSelector};
 use crate::error::{Error, Result, VkContext};
 use crate::instance::{InstanceGuard, ValidationMessage};
+
+/// Destroys Vulkan objects once no submission uses them (see the module docs).
+pub(crate) type Destroy = Box<dyn FnOnce(&ash::Device, &Mutex<Allocator>) + Send>;
+
+fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
+    // Both mutexes guard state a panic cannot leave half-updated in a way
+    // that matters: every `run` starts by waiting on the fence, and
+    // gpu-allocator's calls do not unwind halfway through a block list.
+    m.lock().unwrap_or_else(PoisonError::into_inner)
+}
 
 /// How to open a [`Context`].
 #[derive(Clone, Debug)]
@@ -62,9 +96,13 @@ pub(crate) struct Submitter {
     pool: vk::CommandPool,
     cmd: vk::CommandBuffer,
     fence: vk::Fence,
-    /// Whether a submission may still be running (set by submit, cleared by a
-    /// successful wait).
-    pending: bool,
+    /// Whether a submission may still be running: set after a successful
+    /// submit, cleared by a successful wait. Written only under the submit
+    /// lock; read without it by drops (module docs).
+    pending: Arc<AtomicBool>,
+    /// Destructors that drops handed over while `pending` was set.
+    retired: Receiver<Destroy>,
+    allocator: Arc<Mutex<Allocator>>,
     /// Two timestamp queries, present when the queue supports timestamps.
     pub(crate) query_pool: vk::QueryPool,
     timeout: Duration,
@@ -73,15 +111,26 @@ pub(crate) struct Submitter {
 }
 
 impl Submitter {
-    fn new(device: &ash::Device, queue: vk::Queue, family: u32, info: &DeviceInfo, timeout: Duration) -> Result<Self> {
+    /// The submitter, and the sending end of its channel for retired objects.
+    fn new(
+        device: &ash::Device,
+        queue: vk::Queue,
+        family: u32,
+        info: &DeviceInfo,
+        timeout: Duration,
+        allocator: Arc<Mutex<Allocator>>,
+    ) -> Result<(Self, Sender<Destroy>)> {
         let bits = info.timestamp_valid_bits;
+        let (retire, retired) = std::sync::mpsc::channel();
         let mut s = Submitter {
             device: device.clone(),
             queue,
             pool: vk::CommandPool::null(),
             cmd: vk::CommandBuffer::null(),
             fence: vk::Fence::null(),
-            pending: false,
+            pending: Arc::default(),
+            retired,
+            allocator,
             query_pool: vk::QueryPool::null(),
             timeout,
             timestamp_mask: if bits >= 64 { u64::MAX } else { (1u64 << bits) - 1 },
@@ -115,41 +164,38 @@ impl Submitter {
                     .vk("vkCreateQueryPool")?;
             }
         }
-        Ok(s)
+        Ok((s, retire))
     }
 
-    /// Wait for the submitted work, if any; clears `pending` once it is done.
+    /// Wait for the submitted work, if any; once nothing is in flight, clear
+    /// `pending` and destroy what drops handed over meanwhile.
     fn wait(&mut self, what: &'static str) -> Result<()> {
-        if !self.pending {
-            return Ok(());
-        }
-        let ns = u64::try_from(self.timeout.as_nanos()).unwrap_or(u64::MAX);
-        // SAFETY: valid fence.
-        match unsafe { self.device.wait_for_fences(&[self.fence], true, ns) } {
-            Ok(()) => {
-                self.pending = false;
-                Ok(())
+        if self.pending.load(Ordering::Relaxed) {
+            let ns = u64::try_from(self.timeout.as_nanos()).unwrap_or(u64::MAX);
+            // SAFETY: valid fence.
+            match unsafe { self.device.wait_for_fences(&[self.fence], true, ns) } {
+                // Release: a drop that reads `false` sees the work finished.
+                Ok(()) => self.pending.store(false, Ordering::Release),
+                Err(vk::Result::TIMEOUT) => return Err(Error::Timeout { what, after: self.timeout }),
+                Err(r) => return Err(Error::Vk { call: "vkWaitForFences", result: r }),
             }
-            Err(vk::Result::TIMEOUT) => Err(Error::Timeout { what, after: self.timeout }),
-            Err(r) => Err(Error::Vk { call: "vkWaitForFences", result: r }),
+        }
+        self.destroy_retired();
+        Ok(())
+    }
+
+    /// Run the destructors drops handed over. Call only when nothing is in
+    /// flight: every submission they could refer to was made before their
+    /// drop, and the one fence has signalled since.
+    fn destroy_retired(&mut self) {
+        for destroy in self.retired.try_iter() {
+            destroy(&self.device, &self.allocator);
         }
     }
 
     /// Wait for any earlier submission (one that timed out) to finish.
     pub(crate) fn idle(&mut self) -> Result<()> {
         self.wait("an earlier submission")
-    }
-
-    /// For destructors: wait like [`Submitter::idle`], and if that times out
-    /// wait for the whole device, because destroying objects a pending
-    /// submission still uses is worse than blocking.
-    pub(crate) fn idle_for_drop(&mut self) {
-        if self.idle().is_err() {
-            // SAFETY: the queue is externally synchronised by the submit lock
-            // that the caller holds through `&mut self`.
-            let _ = unsafe { self.device.device_wait_idle() };
-            self.pending = false;
-        }
     }
 
     /// Record with `record`, submit, and wait for completion.
@@ -179,7 +225,7 @@ impl Submitter {
         }
         // Only a successful submit can leave work in flight; a failed one
         // must not make every later call wait for a fence that never signals.
-        self.pending = true;
+        self.pending.store(true, Ordering::Release);
         self.wait(what)
     }
 
@@ -216,7 +262,14 @@ impl Drop for Submitter {
 /// Shared Vulkan state. Fields drop top to bottom: reverse creation order.
 pub(crate) struct Inner {
     pub(crate) submit: Mutex<Submitter>,
-    pub(crate) allocator: Mutex<Allocator>,
+    /// The submitter's `pending` flag, for drops.
+    pub(crate) pending: Arc<AtomicBool>,
+    /// Where drops send destructors while `pending` is set.
+    retire: Sender<Destroy>,
+    /// Shared with the submitter, which frees retired buffers; this is the
+    /// last reference once the submitter has dropped, so the allocator frees
+    /// its memory blocks after the submitter and before the device.
+    allocator: Arc<Mutex<Allocator>>,
     pub(crate) device: DeviceGuard,
     pub(crate) instance: InstanceGuard,
     pub(crate) info: DeviceInfo,
@@ -224,26 +277,70 @@ pub(crate) struct Inner {
 }
 
 impl Inner {
+    /// The submit lock.
     pub(crate) fn submitter(&self) -> MutexGuard<'_, Submitter> {
-        // A panic elsewhere cannot leave the submitter half-updated in a way
-        // that matters: every `run` starts by waiting on the fence.
-        self.submit.lock().unwrap_or_else(|e| e.into_inner())
+        lock(&self.submit)
     }
 
-    pub(crate) fn allocator(&self) -> MutexGuard<'_, Allocator> {
-        self.allocator.lock().unwrap_or_else(|e| e.into_inner())
+    /// Record with `record`, submit and wait, under the submit lock, which is
+    /// released before this returns.
+    pub(crate) fn run(
+        &self,
+        what: &'static str,
+        record: impl FnOnce(&ash::Device, vk::CommandBuffer) -> Result<()>,
+    ) -> Result<()> {
+        let mut submitter = self.submitter();
+        submitter.run(what, record)
     }
+
+    /// What the allocator holds, for tests.
+    #[cfg(test)]
+    pub(crate) fn allocate_report(&self) -> gpu_allocator::AllocatorReport {
+        lock(&self.allocator).generate_report()
+    }
+
+    /// Allocate memory; the allocator lock is held for this call only.
+    pub(crate) fn allocate(
+        &self,
+        desc: &AllocationCreateDesc<'_>,
+    ) -> std::result::Result<Allocation, gpu_allocator::AllocationError> {
+        let mut allocator = lock(&self.allocator);
+        allocator.allocate(desc)
+    }
+
+    /// For `Drop`: run `destroy` now if no submission is in flight, else hand
+    /// it to the submitter for after its next successful wait. Never blocks
+    /// on the GPU or the submit lock (module docs).
+    pub(crate) fn destroy_when_unused(&self, destroy: impl FnOnce(&ash::Device, &Mutex<Allocator>) + Send + 'static) {
+        // Acquire: pairs with the submitter's Release stores, so `false`
+        // means every earlier submission has finished.
+        if self.pending.load(Ordering::Acquire) {
+            // The receiver lives in this `Inner`, so sending cannot fail; if
+            // it did, leaking the handles would be the safe outcome.
+            let _ = self.retire.send(Box::new(destroy));
+        } else {
+            destroy(&self.device.0, &self.allocator);
+        }
+    }
+}
+
+/// Free an allocation, for destructors (errors cannot be reported from drop).
+pub(crate) fn free(allocator: &Mutex<Allocator>, allocation: Allocation) {
+    let _ = lock(allocator).free(allocation);
 }
 
 impl Drop for Inner {
     fn drop(&mut self) {
-        // SAFETY: no buffer or kernel is alive (they hold this Arc), so the
-        // only possibly pending work is a timed-out submission.
-        // The allocator frees its memory blocks when its field drops, which
-        // is after the submitter and before the device.
+        // No buffer or kernel is alive (they hold this Arc), so the only work
+        // that may still run is a timed-out submission, and `&mut self` makes
+        // the queue ours: wait for the device, then destroy what was retired.
+        // SAFETY: the queue is not used by anyone else (see above).
         unsafe {
             let _ = self.device.0.device_wait_idle();
         }
+        let submitter = self.submit.get_mut().unwrap_or_else(PoisonError::into_inner);
+        submitter.pending.store(false, Ordering::Release);
+        submitter.destroy_retired();
     }
 }
 
@@ -271,7 +368,7 @@ impl Context {
         let index = device::select(&infos, &options.device)?;
         let (pd, info) = devices[index].clone();
         let (family, _) = device::compute_queue_family(&instance.instance, pd)
-            .ok_or_else(|| Error::NoComputeQueue(info.name.clone()))?;
+            .ok_or_else(|| Error::NoComputeQueue { device: info.name.clone() })?;
 
         let priorities = [1.0f32];
         let queues = [vk::DeviceQueueCreateInfo::default().queue_family_index(family).queue_priorities(&priorities)];
@@ -292,12 +389,16 @@ impl Context {
             buffer_device_address: false,
             allocation_sizes: Default::default(),
         })
-        .map_err(|source| Error::Alloc { what: "the allocator", source })?;
-        let submit = Submitter::new(&device.0, queue, family, &info, options.fence_timeout)?;
+        .map_err(Error::AllocatorCreation)?;
+        let allocator = Arc::new(Mutex::new(allocator));
+        let (submit, retire) =
+            Submitter::new(&device.0, queue, family, &info, options.fence_timeout, allocator.clone())?;
         Ok(Context {
             inner: Arc::new(Inner {
+                pending: submit.pending.clone(),
                 submit: Mutex::new(submit),
-                allocator: Mutex::new(allocator),
+                retire,
+                allocator,
                 device,
                 instance,
                 info,
@@ -318,12 +419,11 @@ impl Context {
 
     /// Remove and return every validation message collected so far.
     pub fn take_messages(&self) -> Vec<ValidationMessage> {
-        let mut v = self.inner.instance.messages.lock().unwrap_or_else(|e| e.into_inner());
-        std::mem::take(&mut *v)
+        std::mem::take(&mut *lock(&self.inner.instance.messages))
     }
 
     /// How many validation messages are waiting in [`Context::take_messages`].
     pub fn messages_count(&self) -> usize {
-        self.inner.instance.messages.lock().unwrap_or_else(|e| e.into_inner()).len()
+        lock(&self.inner.instance.messages).len()
     }
 }

@@ -198,7 +198,7 @@ pub(crate) fn select(infos: &[DeviceInfo], selector: &DeviceSelector) -> Result<
         }
     };
     found.ok_or_else(|| Error::DeviceNotFound {
-        selector: selector.to_string(),
-        available: infos.iter().map(|d| format!("{}: {}", d.index, d.name)).collect::<Vec<_>>().join(", "),
+        selector: selector.clone(),
+        available: infos.iter().map(|d| format!("{}: {}", d.index, d.name)).collect(),
     })
 }

@@ -10,7 +10,7 @@ use ash::vk;
 use crate::buffer::{Buffer, PRIOR_WRITES, RawBuffer, barrier};
 use crate::context::Context;
 use crate::error::{Error, Result};
-use crate::kernel::Kernel;
+use crate::kernel::{Kernel, within};
 
 /// Result of [`Context::dispatch`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -35,35 +35,26 @@ pub(crate) fn check_args(
 ) -> Result<()> {
     let layout = &kernel.layout;
     let limits = &ctx.device_info().limits;
-    if !kernel.belongs_to(&ctx.inner) || !buffers.iter().all(|b| b.belongs_to(&ctx.inner)) {
-        return Err(Error::Argument("kernel and buffers must be created from the context that dispatches them".into()));
+    if !kernel.belongs_to(&ctx.inner) {
+        return Err(Error::ForeignObject { what: "kernel" });
+    }
+    if !buffers.iter().all(|b| b.belongs_to(&ctx.inner)) {
+        return Err(Error::ForeignObject { what: "buffer" });
     }
     if buffers.len() != layout.bindings.len() {
-        return Err(Error::Argument(format!(
-            "{} buffers given, the layout has {} bindings",
-            buffers.len(),
-            layout.bindings.len()
-        )));
+        return Err(Error::BufferCount { given: buffers.len(), bindings: layout.bindings.len() });
     }
-    if let Some(b) = buffers.iter().find(|b| b.size > u64::from(limits.max_storage_buffer_range)) {
-        return Err(Error::Argument(format!(
-            "a bound buffer has {} bytes, more than maxStorageBufferRange {}; split the work",
-            b.size, limits.max_storage_buffer_range
-        )));
+    for b in buffers {
+        within("maxStorageBufferRange", "a bound buffer's size", b.size, limits.max_storage_buffer_range)?;
     }
     if push.len() != layout.push_constant_size as usize {
-        return Err(Error::Argument(format!(
-            "{} push-constant bytes given, the layout declares {}",
-            push.len(),
-            layout.push_constant_size
-        )));
+        return Err(Error::PushConstantSize { given: push.len(), declared: layout.push_constant_size });
     }
-    let max = limits.max_compute_work_group_count;
-    if (0..3).any(|i| groups[i] > max[i]) {
-        return Err(Error::Argument(format!(
-            "workgroup count {groups:?} exceeds maxComputeWorkGroupCount {max:?}; \
-             lay the work out in 2D or split it"
-        )));
+    const COUNT: [&str; 3] =
+        ["maxComputeWorkGroupCount[0]", "maxComputeWorkGroupCount[1]", "maxComputeWorkGroupCount[2]"];
+    const WHAT: [&str; 3] = ["workgroup count x", "workgroup count y", "workgroup count z"];
+    for i in 0..3 {
+        within(COUNT[i], WHAT[i], u64::from(groups[i]), limits.max_compute_work_group_count[i])?;
     }
     Ok(())
 }
@@ -140,6 +131,8 @@ impl Context {
             record_dispatch(d, cmd, query_pool, kernel, push_constants, groups);
             Ok(())
         })?;
-        Ok(Dispatch { gpu_ns: sub.elapsed_ns()? })
+        let gpu_ns = sub.elapsed_ns()?;
+        drop(sub);
+        Ok(Dispatch { gpu_ns })
     }
 }

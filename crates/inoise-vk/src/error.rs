@@ -1,67 +1,108 @@
 //! One error enum for the whole harness.
 //!
-//! Every message names the failing step and what to do about it, because the
-//! usual reader is someone whose CI machine lacks a Vulkan driver, not a
-//! Vulkan expert. Raw `vk::Result`s always carry the name of the call.
+//! Every variant carries what failed and where as data (the Vulkan call and
+//! its `vk::Result`, the limit with both numbers, the buffer and its size), so
+//! callers can match on it, and its message names the failing step and what
+//! to do about it, because the usual reader is someone whose CI machine lacks
+//! a Vulkan driver, not a Vulkan expert. Underlying errors stay reachable
+//! through [`std::error::Error::source`] and are not repeated in the message
+//! (print the chain, e.g. anyhow's `{:#}`, to see them).
 
+use std::fmt;
 use std::time::Duration;
 
 use ash::vk;
 
+use crate::device::DeviceSelector;
+
 /// Everything that can go wrong in this crate.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum Error {
-    /// `libvulkan.so.1` could not be loaded.
-    #[error("Vulkan loader not found: install libvulkan1 (Debian: apt-get install libvulkan1) ({0})")]
-    LoaderNotFound(String),
+    /// `libvulkan.so.1` could not be loaded; the source is ash's loading error.
+    #[error("Vulkan loader not found: install libvulkan1 (Debian: apt-get install libvulkan1)")]
+    LoaderNotFound(#[source] ash::LoadingError),
+
+    /// The loader implements only Vulkan 1.0; this crate needs 1.1.
+    #[error(
+        "the Vulkan loader supports only Vulkan {}.{}, 1.1 is required: upgrade libvulkan1",
+        vk::api_version_major(*.version),
+        vk::api_version_minor(*.version)
+    )]
+    LoaderTooOld {
+        /// The loader's `vkEnumerateInstanceVersion`, packed as `VK_MAKE_API_VERSION`.
+        version: u32,
+    },
 
     /// The loader found no physical device (no ICD installed or none usable).
     #[error(
-        "no Vulkan device: install mesa-vulkan-drivers for lavapipe, or set \
-         VK_DRIVER_FILES=/usr/share/vulkan/icd.d/lvp_icd.x86_64.json ({0})"
+        "no Vulkan device ({call} {}): install mesa-vulkan-drivers for lavapipe, or set \
+         VK_DRIVER_FILES=/usr/share/vulkan/icd.d/lvp_icd.x86_64.json",
+        .result.map_or("found none".to_string(), |r| format!("returned {r:?}"))
     )]
-    NoDevice(String),
+    NoDevice {
+        /// The call that found no device: `vkCreateInstance` or `vkEnumeratePhysicalDevices`.
+        call: &'static str,
+        /// What it returned, where it failed rather than returning an empty list.
+        #[source]
+        result: Option<vk::Result>,
+    },
 
     /// Validation was requested but `VK_LAYER_KHRONOS_validation` or
     /// `VK_EXT_debug_utils` is not available.
     #[error(
-        "validation requested but {0} is not available: install vulkan-validationlayers \
+        "validation requested but {missing} is not available: install vulkan-validationlayers \
          (Debian: apt-get install vulkan-validationlayers) or set validation: false"
     )]
-    ValidationUnavailable(&'static str),
+    ValidationUnavailable {
+        /// The missing layer or extension.
+        missing: &'static str,
+    },
 
-    /// The [`DeviceSelector`](crate::DeviceSelector) matched no device.
-    #[error("no Vulkan device matches {selector}; available devices: {available}")]
+    /// The [`DeviceSelector`] matched no device.
+    #[error("no Vulkan device matches {selector}; available devices: {}", .available.join(", "))]
     DeviceNotFound {
-        /// The selector, rendered for humans.
-        selector: String,
-        /// `index: name` of every device, comma separated.
-        available: String,
+        /// The selector that matched nothing.
+        selector: DeviceSelector,
+        /// `index: name` of every device, in loader order.
+        available: Vec<String>,
     },
 
     /// The selected device has no queue family with compute support.
-    #[error("device {0} has no compute queue; select another device")]
-    NoComputeQueue(String),
+    #[error("device {device} has no compute queue; select another device")]
+    NoComputeQueue {
+        /// The device's name.
+        device: String,
+    },
 
-    /// A Vulkan call returned an error code.
-    #[error("{call} failed: {result} (rerun with validation: true for details)")]
+    /// A Vulkan call returned an error code (the source, whose message is the spec's description).
+    #[error("{call} failed with {result:?} (rerun with validation: true for details)")]
     Vk {
         /// The Vulkan entry point that failed.
         call: &'static str,
         /// The code it returned.
+        #[source]
         result: vk::Result,
     },
 
-    /// gpu-allocator could not provide memory.
-    #[error("allocating {what} failed: {source} (lower memory_budget or free buffers)")]
+    /// gpu-allocator could not be set up for the device.
+    #[error("creating the memory allocator failed")]
+    AllocatorCreation(#[source] gpu_allocator::AllocationError),
+
+    /// gpu-allocator could not provide memory for a buffer.
+    #[error("allocating {size} bytes for the {what} failed (lower memory_budget or free buffers)")]
     Alloc {
-        /// What was being allocated.
+        /// Which buffer was being allocated, e.g. `upload staging`.
         what: &'static str,
+        /// Its size in bytes.
+        size: u64,
         /// The allocator's error.
+        #[source]
         source: gpu_allocator::AllocationError,
     },
 
-    /// A fence did not signal within `ContextOptions::fence_timeout`.
+    /// A fence did not signal within `ContextOptions::fence_timeout`. The work
+    /// may still be running; the next call waits for it first.
     #[error(
         "{what} did not finish within {after:?}: raise ContextOptions::fence_timeout \
          or dispatch less work per call"
@@ -73,17 +114,246 @@ pub enum Error {
         after: Duration,
     },
 
-    /// The SPIR-V words are not a SPIR-V module; rejected before the driver sees them.
-    #[error("bad SPIR-V: {0}; pass the words of a module compiled with glslangValidator -V")]
-    BadSpirv(String),
+    /// The words are not a SPIR-V module; rejected before the driver sees them.
+    #[error("bad SPIR-V: {defect}; pass the words of a module compiled with glslangValidator -V")]
+    BadSpirv {
+        /// What is wrong with the words.
+        defect: SpirvDefect,
+    },
 
-    /// The kernel layout does not fit this crate or the device.
-    #[error("invalid kernel layout: {0}")]
-    Layout(String),
+    /// A request exceeds a limit of the device (`VkPhysicalDeviceLimits`).
+    #[error("{what} is {requested}, more than the device's {limit} of {max}{}", hint(.limit))]
+    DeviceLimit {
+        /// The limit's name in the Vulkan spec, with the dimension where it has
+        /// three, e.g. `maxComputeWorkGroupCount[0]`.
+        limit: &'static str,
+        /// What was measured against it, e.g. `workgroup count x`.
+        what: &'static str,
+        /// The requested value.
+        requested: u64,
+        /// The device's limit.
+        max: u64,
+    },
 
-    /// A call argument is inconsistent (sizes, counts, limits).
-    #[error("invalid argument: {0}")]
-    Argument(String),
+    /// The kernel layout's entry point is empty or contains a NUL byte.
+    #[error("invalid kernel layout: entry point {name:?} is not a valid name")]
+    EntryPointName {
+        /// The name as given.
+        name: String,
+    },
+
+    /// A `local_size` component is 0.
+    #[error("invalid kernel layout: local_size {local_size:?} has a 0 component")]
+    LocalSizeZero {
+        /// The layout's `local_size`.
+        local_size: [u32; 3],
+    },
+
+    /// A binding uses a descriptor set other than 0.
+    #[error("invalid kernel layout: binding {binding} uses set {set}; only set 0 is supported")]
+    UnsupportedSet {
+        /// The binding number.
+        binding: u32,
+        /// Its set.
+        set: u32,
+    },
+
+    /// A binding number appears twice in the layout.
+    #[error("invalid kernel layout: binding {binding} is listed twice")]
+    DuplicateBinding {
+        /// The binding number.
+        binding: u32,
+    },
+
+    /// The push-constant block size is not a multiple of 4.
+    #[error("invalid kernel layout: push_constant_size {size} is not a multiple of 4")]
+    PushConstantAlignment {
+        /// The layout's `push_constant_size`.
+        size: u32,
+    },
+
+    /// A specialization constant has a size other than 4 bytes.
+    #[error("invalid kernel layout: spec constant {id} has size {size}; only 4 is supported")]
+    SpecConstantSize {
+        /// `constant_id`.
+        id: u32,
+        /// Its declared size.
+        size: u32,
+    },
+
+    /// A specialization value names an id the layout does not declare.
+    #[error("spec constant id {id} is not declared in the layout (declared: {declared:?})")]
+    UnknownSpecConstant {
+        /// The id given.
+        id: u32,
+        /// The ids the layout declares.
+        declared: Vec<u32>,
+    },
+
+    /// A specialization value is given twice.
+    #[error("spec constant id {id} is given twice")]
+    DuplicateSpecConstant {
+        /// The id given twice.
+        id: u32,
+    },
+
+    /// A kernel or buffer was created from a different [`Context`](crate::Context).
+    #[error("the {what} was created from another context than the one it is used with")]
+    ForeignObject {
+        /// `kernel` or `buffer`.
+        what: &'static str,
+    },
+
+    /// The number of buffers does not match the kernel's bindings.
+    #[error("{given} buffers given, the kernel layout has {bindings} bindings")]
+    BufferCount {
+        /// Buffers passed.
+        given: usize,
+        /// Bindings in the layout.
+        bindings: usize,
+    },
+
+    /// An element-wise job's arrays and buffers do not add up to the kernel's bindings.
+    #[error(
+        "{inputs} inputs + {outputs} outputs + {resident} resident buffers, \
+         the kernel layout has {bindings} bindings"
+    )]
+    JobBindingCount {
+        /// `ElementwiseJob::inputs.len()`.
+        inputs: usize,
+        /// `ElementwiseJob::outputs.len()`.
+        outputs: usize,
+        /// `ElementwiseJob::resident_buffers.len()`.
+        resident: usize,
+        /// Bindings in the layout.
+        bindings: usize,
+    },
+
+    /// An element-wise job would read an output back from a binding the
+    /// layout declares `readonly`: the kernel cannot have written it.
+    #[error(
+        "output {output} is bound to binding {binding}, which the kernel layout declares readonly; \
+         fix the layout or the order of inputs and outputs"
+    )]
+    ReadonlyOutput {
+        /// Index into `ElementwiseJob::outputs`.
+        output: usize,
+        /// The binding number.
+        binding: u32,
+    },
+
+    /// The push-constant bytes do not match the layout's block size.
+    #[error("{given} push-constant bytes given, the kernel layout declares {declared}")]
+    PushConstantSize {
+        /// Bytes given.
+        given: usize,
+        /// `KernelLayout::push_constant_size`.
+        declared: u32,
+    },
+
+    /// Element-wise kernels must have `local_size` `[x, 1, 1]`.
+    #[error("element-wise kernels need local_size [x, 1, 1], got {local_size:?}")]
+    NotElementwise {
+        /// The layout's `local_size`.
+        local_size: [u32; 3],
+    },
+
+    /// A host array of an element-wise job has the wrong length.
+    #[error(
+        "{direction} array {index} has {len} bytes, expected n = {n} elements of {element_size} bytes \
+         (which must be non-zero)"
+    )]
+    ArrayLength {
+        /// `input` or `output`.
+        direction: &'static str,
+        /// Index into the job's inputs or outputs.
+        index: usize,
+        /// The array's length in bytes.
+        len: usize,
+        /// `ElementwiseJob::n`.
+        n: u64,
+        /// Bytes per element as given.
+        element_size: u32,
+    },
+
+    /// `memory_budget` cannot hold the chunk buffers of a single element.
+    #[error(
+        "memory_budget {budget} bytes is too small for one element ({per_element} bytes with staging); \
+         raise ContextOptions::memory_budget"
+    )]
+    MemoryBudget {
+        /// `ContextOptions::memory_budget`.
+        budget: u64,
+        /// Device plus staging bytes one element needs.
+        per_element: u64,
+    },
+
+    /// A buffer of 0 bytes was requested.
+    #[error("the {what} must be at least 1 byte")]
+    ZeroSizedBuffer {
+        /// Which buffer, e.g. `storage buffer`.
+        what: &'static str,
+    },
+
+    /// An upload or download of 0 bytes, or one past the end of the buffer.
+    #[error(
+        "{op} of {len} bytes at offset {offset} does not fit a buffer of {size} bytes \
+         (length must be at least 1)"
+    )]
+    CopyRange {
+        /// `upload` or `download`.
+        op: &'static str,
+        /// Byte offset into the buffer.
+        offset: u64,
+        /// Bytes to copy.
+        len: usize,
+        /// The buffer's size.
+        size: u64,
+    },
+
+    /// A staging buffer came back from the allocator without a host mapping
+    /// (an allocator or driver bug; the memory type should be host-visible).
+    #[error("the {what} is not host-mapped")]
+    NotHostMapped {
+        /// Which staging buffer.
+        what: &'static str,
+    },
+}
+
+/// What is wrong with words passed as SPIR-V, in [`Error::BadSpirv`].
+#[derive(Clone, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum SpirvDefect {
+    /// No words at all.
+    Empty,
+    /// The magic number is byte-swapped: the words were read with the wrong endianness.
+    ByteSwapped,
+    /// The first word is not the SPIR-V magic number.
+    Magic(u32),
+    /// Fewer words than the 5-word header.
+    TooShort(usize),
+}
+
+impl fmt::Display for SpirvDefect {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            SpirvDefect::Empty => write!(f, "no words"),
+            SpirvDefect::ByteSwapped => {
+                write!(f, "byte-swapped magic number; the words were read with the wrong endianness")
+            }
+            SpirvDefect::Magic(w) => write!(f, "magic number {w:#010x}, expected 0x07230203"),
+            SpirvDefect::TooShort(n) => write!(f, "{n} words, a module has at least a 5-word header"),
+        }
+    }
+}
+
+/// What to do about an exceeded device limit, for [`Error::DeviceLimit`].
+fn hint(limit: &str) -> &'static str {
+    match limit {
+        l if l.starts_with("maxComputeWorkGroupCount") => "; lay the work out in 2D or split it",
+        "maxStorageBufferRange" => "; split the work",
+        _ => "",
+    }
 }
 
 /// Short for `Result<T, inoise_vk::Error>`.
@@ -97,5 +367,58 @@ pub(crate) trait VkContext<T> {
 impl<T> VkContext<T> for std::result::Result<T, vk::Result> {
     fn vk(self, call: &'static str) -> Result<T> {
         self.map_err(|result| Error::Vk { call, result })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::error::Error as _;
+
+    use super::*;
+
+    #[test]
+    fn vk_errors_keep_the_result_as_source() {
+        let e = Err::<(), _>(vk::Result::ERROR_OUT_OF_DEVICE_MEMORY).vk("vkAllocateMemory").unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "vkAllocateMemory failed with ERROR_OUT_OF_DEVICE_MEMORY (rerun with validation: true for details)"
+        );
+        let source = e.source().and_then(|s| s.downcast_ref::<vk::Result>());
+        assert_eq!(source, Some(&vk::Result::ERROR_OUT_OF_DEVICE_MEMORY));
+    }
+
+    #[test]
+    fn no_device_names_the_package_and_the_call() {
+        let e = Error::NoDevice { call: "vkEnumeratePhysicalDevices", result: None };
+        let msg = e.to_string();
+        assert!(msg.contains("mesa-vulkan-drivers") && msg.contains("vkEnumeratePhysicalDevices found none"), "{msg}");
+        assert!(e.source().is_none());
+        let e = Error::NoDevice { call: "vkCreateInstance", result: Some(vk::Result::ERROR_INCOMPATIBLE_DRIVER) };
+        assert!(e.to_string().contains("vkCreateInstance returned ERROR_INCOMPATIBLE_DRIVER"), "{e}");
+        assert!(e.source().is_some());
+    }
+
+    #[test]
+    fn limit_errors_carry_both_numbers_and_advice() {
+        let e = Error::DeviceLimit {
+            limit: "maxComputeWorkGroupCount[0]",
+            what: "workgroup count x",
+            requested: 70000,
+            max: 65535,
+        };
+        assert_eq!(
+            e.to_string(),
+            "workgroup count x is 70000, more than the device's maxComputeWorkGroupCount[0] of 65535; \
+             lay the work out in 2D or split it"
+        );
+    }
+
+    #[test]
+    fn device_not_found_lists_devices() {
+        let e = Error::DeviceNotFound {
+            selector: DeviceSelector::Index(3),
+            available: vec!["0: llvmpipe".into(), "1: other".into()],
+        };
+        assert_eq!(e.to_string(), "no Vulkan device matches device index 3; available devices: 0: llvmpipe, 1: other");
     }
 }

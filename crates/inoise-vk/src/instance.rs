@@ -7,7 +7,8 @@
 
 use std::ffi::{CStr, c_void};
 use std::fmt;
-use std::sync::{Arc, Mutex};
+use std::panic::AssertUnwindSafe;
+use std::sync::{Arc, Mutex, PoisonError};
 
 use ash::vk;
 
@@ -44,17 +45,17 @@ impl fmt::Display for ValidationMessage {
 
 pub(crate) type Messages = Arc<Mutex<Vec<ValidationMessage>>>;
 
+/// The debug-utils callback. Unwinding out of an `extern "system"` function
+/// aborts the process, so the body runs under `catch_unwind` and a panic (an
+/// allocation failure while copying the strings, say) drops the message; a
+/// poisoned lock only means some thread panicked while holding it, and a
+/// `Vec` push or take cannot be left half done, so messages keep coming.
 unsafe extern "system" fn collect(
     severity: vk::DebugUtilsMessageSeverityFlagsEXT,
     _types: vk::DebugUtilsMessageTypeFlagsEXT,
     data: *const vk::DebugUtilsMessengerCallbackDataEXT<'_>,
     user: *mut c_void,
 ) -> vk::Bool32 {
-    let severity = if severity.contains(vk::DebugUtilsMessageSeverityFlagsEXT::ERROR) {
-        Severity::Error
-    } else {
-        Severity::Warning
-    };
     if data.is_null() || user.is_null() {
         return vk::FALSE;
     }
@@ -62,14 +63,39 @@ unsafe extern "system" fn collect(
     // `Mutex` inside the `Messages` Arc that `InstanceGuard` keeps alive
     // until after the messenger and instance are destroyed.
     let (data, sink) = unsafe { (&*data, &*(user as *const Mutex<Vec<ValidationMessage>>)) };
-    let text = |s: Option<&CStr>| s.map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-    // SAFETY: the pointers inside `data` are valid for the callback's duration.
-    let (id_name, message) = unsafe { (text(data.message_id_name_as_c_str()), text(data.message_as_c_str())) };
-    // A poisoned lock only means a reader panicked; never panic across FFI.
-    if let Ok(mut v) = sink.lock() {
-        v.push(ValidationMessage { severity, id_name, message });
-    }
+    never_unwind(|| {
+        let severity = if severity.contains(vk::DebugUtilsMessageSeverityFlagsEXT::ERROR) {
+            Severity::Error
+        } else {
+            Severity::Warning
+        };
+        let text = |s: Option<&CStr>| s.map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+        // SAFETY: the pointers inside `data` are valid for the callback's duration.
+        let (id_name, message) = unsafe { (text(data.message_id_name_as_c_str()), text(data.message_as_c_str())) };
+        sink.lock().unwrap_or_else(PoisonError::into_inner).push(ValidationMessage { severity, id_name, message });
+    });
+    // VK_FALSE: never abort the Vulkan call that triggered the message.
     vk::FALSE
+}
+
+/// Run `f`, swallowing a panic instead of letting it unwind into C.
+fn never_unwind(f: impl FnOnce()) {
+    // AssertUnwindSafe: after a panic nothing `f` touched is looked at again
+    // except the mutex, whose poisoning is handled by its users.
+    let _ = std::panic::catch_unwind(AssertUnwindSafe(f));
+}
+
+/// Load the Vulkan loader library: `libvulkan.so.1` (`None`) or a given path.
+pub(crate) fn load_entry(path: Option<&std::ffi::OsStr>) -> Result<ash::Entry> {
+    // SAFETY: loading the loader library runs its initialisers, which is what
+    // every Vulkan application does; ash checks the entry-point symbols.
+    let entry = unsafe {
+        match path {
+            None => ash::Entry::load(),
+            Some(p) => ash::Entry::load_from(p),
+        }
+    };
+    entry.map_err(Error::LoaderNotFound)
 }
 
 /// Owns the loader, the instance and the messenger; destroys them on drop.
@@ -83,18 +109,13 @@ pub(crate) struct InstanceGuard {
 impl InstanceGuard {
     /// Load Vulkan and create an instance, with validation if asked.
     pub(crate) fn new(validation: bool) -> Result<Self> {
-        // SAFETY: loading the system loader library; ash checks the symbols.
-        let entry = unsafe { ash::Entry::load() }.map_err(|e| Error::LoaderNotFound(e.to_string()))?;
+        let entry = load_entry(None)?;
         // SAFETY: plain queries on a loaded entry.
         let loader_version = unsafe { entry.try_enumerate_instance_version() }
             .vk("vkEnumerateInstanceVersion")?
             .unwrap_or(vk::API_VERSION_1_0);
         if loader_version < vk::API_VERSION_1_1 {
-            return Err(Error::NoDevice(format!(
-                "the loader only supports Vulkan {}.{}, 1.1 is required",
-                vk::api_version_major(loader_version),
-                vk::api_version_minor(loader_version)
-            )));
+            return Err(Error::LoaderTooOld { version: loader_version });
         }
         let api_version = loader_version.min(vk::API_VERSION_1_3);
 
@@ -135,7 +156,7 @@ impl InstanceGuard {
         // SAFETY: all pointers in `info` outlive the call.
         let instance = unsafe { entry.create_instance(&info, None) }.map_err(|r| match r {
             vk::Result::ERROR_INCOMPATIBLE_DRIVER | vk::Result::ERROR_INITIALIZATION_FAILED => {
-                Error::NoDevice(format!("vkCreateInstance returned {r}"))
+                Error::NoDevice { call: "vkCreateInstance", result: Some(r) }
             }
             r => Error::Vk { call: "vkCreateInstance", result: r },
         })?;
@@ -152,17 +173,16 @@ impl InstanceGuard {
 
     /// All physical devices with their descriptions, in loader order.
     pub(crate) fn devices(&self) -> Result<Vec<(vk::PhysicalDevice, DeviceInfo)>> {
+        const CALL: &str = "vkEnumeratePhysicalDevices";
         // SAFETY: valid instance.
         let pds = match unsafe { self.instance.enumerate_physical_devices() } {
+            Ok(pds) if pds.is_empty() => return Err(Error::NoDevice { call: CALL, result: None }),
             Ok(pds) => pds,
-            Err(vk::Result::ERROR_INITIALIZATION_FAILED) => Vec::new(),
-            Err(r) => {
-                return Err(Error::Vk { call: "vkEnumeratePhysicalDevices", result: r });
+            Err(r @ vk::Result::ERROR_INITIALIZATION_FAILED) => {
+                return Err(Error::NoDevice { call: CALL, result: Some(r) });
             }
+            Err(r) => return Err(Error::Vk { call: CALL, result: r }),
         };
-        if pds.is_empty() {
-            return Err(Error::NoDevice("vkEnumeratePhysicalDevices found none".into()));
-        }
         pds.into_iter().enumerate().map(|(i, pd)| Ok((pd, device::query(&self.instance, pd, i)?))).collect()
     }
 }
@@ -171,7 +191,7 @@ fn check_validation_support(entry: &ash::Entry) -> Result<()> {
     // SAFETY: plain queries on a loaded entry.
     let layers = unsafe { entry.enumerate_instance_layer_properties() }.vk("vkEnumerateInstanceLayerProperties")?;
     if !layers.iter().any(|l| l.layer_name_as_c_str() == Ok(VALIDATION_LAYER)) {
-        return Err(Error::ValidationUnavailable("VK_LAYER_KHRONOS_validation"));
+        return Err(Error::ValidationUnavailable { missing: "VK_LAYER_KHRONOS_validation" });
     }
     let has_debug_utils = |layer: Option<&CStr>| -> Result<bool> {
         // SAFETY: plain query; `layer` is a valid C string if present.
@@ -180,7 +200,7 @@ fn check_validation_support(entry: &ash::Entry) -> Result<()> {
         Ok(exts.iter().any(|e| e.extension_name_as_c_str() == Ok(ash::ext::debug_utils::NAME)))
     };
     if !(has_debug_utils(None)? || has_debug_utils(Some(VALIDATION_LAYER))?) {
-        return Err(Error::ValidationUnavailable("VK_EXT_debug_utils"));
+        return Err(Error::ValidationUnavailable { missing: "VK_EXT_debug_utils" });
     }
     Ok(())
 }
@@ -202,4 +222,84 @@ impl Drop for InstanceGuard {
 pub fn list_devices() -> Result<Vec<DeviceInfo>> {
     let guard = InstanceGuard::new(false)?;
     Ok(guard.devices()?.into_iter().map(|(_, i)| i).collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use std::error::Error as _;
+    use std::sync::{Arc, Mutex};
+
+    use ash::vk;
+
+    use super::*;
+
+    #[test]
+    fn missing_loader_keeps_ash_error_as_source() {
+        let Err(err) = load_entry(Some("/nonexistent/libvulkan.so.1".as_ref())) else {
+            panic!("a loader at /nonexistent");
+        };
+        assert!(matches!(err, Error::LoaderNotFound(_)), "{err}");
+        assert!(err.to_string().contains("apt-get install libvulkan1"), "{err}");
+        let source = err.source().expect("a source");
+        assert!(source.downcast_ref::<ash::LoadingError>().is_some(), "{source:?}");
+        // ash's error in turn names what libloading said.
+        assert!(source.to_string().contains("/nonexistent"), "{source}");
+    }
+
+    /// Call the callback the way the loader does, with `message` as text.
+    fn deliver(sink: &Mutex<Vec<ValidationMessage>>, message: &std::ffi::CStr) -> vk::Bool32 {
+        let data = vk::DebugUtilsMessengerCallbackDataEXT::default().message_id_name(c"VUID-test").message(message);
+        // SAFETY: `data` and `sink` outlive the call, as the loader guarantees.
+        unsafe {
+            collect(
+                vk::DebugUtilsMessageSeverityFlagsEXT::ERROR,
+                vk::DebugUtilsMessageTypeFlagsEXT::VALIDATION,
+                &data,
+                sink as *const _ as *mut c_void,
+            )
+        }
+    }
+
+    #[test]
+    fn callback_collects_even_after_the_lock_was_poisoned() {
+        let messages: Messages = Arc::default();
+        let poisoner = messages.clone();
+        let _ = std::thread::spawn(move || {
+            let _guard = poisoner.lock().unwrap();
+            panic!("poison the message lock (expected in this test)");
+        })
+        .join();
+        assert!(messages.is_poisoned());
+        assert_eq!(deliver(&messages, c"first"), vk::FALSE);
+        let got = messages.lock().unwrap_or_else(PoisonError::into_inner);
+        assert_eq!(got.len(), 1);
+        assert_eq!(
+            (got[0].severity, got[0].id_name.as_str(), got[0].message.as_str()),
+            (Severity::Error, "VUID-test", "first")
+        );
+    }
+
+    #[test]
+    fn callback_ignores_null_pointers() {
+        // SAFETY: the callback must check both pointers before using them.
+        let r = unsafe {
+            collect(
+                vk::DebugUtilsMessageSeverityFlagsEXT::WARNING,
+                vk::DebugUtilsMessageTypeFlagsEXT::GENERAL,
+                std::ptr::null(),
+                std::ptr::null_mut(),
+            )
+        };
+        assert_eq!(r, vk::FALSE);
+    }
+
+    #[test]
+    fn a_panic_inside_the_callback_body_does_not_unwind() {
+        let mut reached = false;
+        never_unwind(|| {
+            reached = true;
+            panic!("inside the debug callback (expected in this test)");
+        });
+        assert!(reached);
+    }
 }

@@ -1,16 +1,19 @@
 //! Compute kernels: SPIR-V module plus the layout the caller describes.
 //!
-//! The layout is plain data (no reflection): the caller already has a
-//! manifest for its shaders and converts it into a `KernelLayout`. Each
-//! kernel owns one descriptor set that every dispatch rewrites; this is safe
-//! because dispatches are serialised and waited for under the submit lock.
+//! The layout is plain data the caller supplies, from its shader manifest or
+//! from reflection (`inoise_vk::reflect` today); `Kernel::new` checks it
+//! against the device limits, not against the module, whose mismatches the
+//! validation layer reports. Each kernel owns one descriptor set that every
+//! dispatch rewrites; this is safe because dispatches are serialised and
+//! waited for under the submit lock. Dropping a kernel never waits: see
+//! "Why `Drop` never takes the submit lock" in `context.rs`.
 
 use std::sync::Arc;
 
 use ash::vk;
 
 use crate::context::{Context, Inner};
-use crate::error::{Error, Result, VkContext};
+use crate::error::{Error, Result, SpirvDefect, VkContext};
 
 const SPIRV_MAGIC: u32 = 0x0723_0203;
 
@@ -21,8 +24,15 @@ pub struct BindingDesc {
     pub set: u32,
     /// Binding number inside the set.
     pub binding: u32,
-    /// Whether the shader only reads the buffer (documentation for callers;
-    /// the descriptor type is the same).
+    /// Whether the shader declares the buffer `readonly` (`NonWritable`).
+    ///
+    /// The descriptor type is the same either way; what it changes is that
+    /// [`Context::run_elementwise`](crate::Context::run_elementwise) refuses
+    /// to read an output back from a readonly binding
+    /// ([`Error::ReadonlyOutput`]), because the kernel cannot have written it
+    /// and the result would be whatever the chunk buffer held. `false` is
+    /// always safe (naga's reflection, for one, reports read-write unless the
+    /// module targets `vulkan1.0`).
     pub readonly: bool,
 }
 
@@ -50,7 +60,8 @@ pub struct KernelLayout {
     pub spec_constants: Vec<SpecDesc>,
 }
 
-/// A compute pipeline with its layouts and descriptor set. Freed on drop.
+/// A compute pipeline with its layouts and descriptor set. Freed on drop
+/// (after the submission, if one that uses it timed out and may still run).
 pub struct Kernel {
     inner: Arc<Inner>,
     pub(crate) layout: KernelLayout,
@@ -63,66 +74,67 @@ pub struct Kernel {
 
 /// Reject what is obviously not a SPIR-V module before the driver sees it.
 fn check_spirv(words: &[u32]) -> Result<()> {
-    match words.first() {
-        None => Err(Error::BadSpirv("no words".into())),
-        Some(&w) if w == SPIRV_MAGIC.swap_bytes() => {
-            Err(Error::BadSpirv("byte-swapped magic number; the words were read with the wrong endianness".into()))
-        }
-        Some(&w) if w != SPIRV_MAGIC => {
-            Err(Error::BadSpirv(format!("magic number {w:#010x}, expected {SPIRV_MAGIC:#010x}")))
-        }
+    let defect = match words.first() {
+        None => SpirvDefect::Empty,
+        Some(&w) if w == SPIRV_MAGIC.swap_bytes() => SpirvDefect::ByteSwapped,
+        Some(&w) if w != SPIRV_MAGIC => SpirvDefect::Magic(w),
         // The header is five words; anything shorter has no instructions.
-        _ if words.len() < 5 => {
-            Err(Error::BadSpirv(format!("{} words, a module has at least a 5-word header", words.len())))
-        }
-        _ => Ok(()),
-    }
+        _ if words.len() < 5 => SpirvDefect::TooShort(words.len()),
+        _ => return Ok(()),
+    };
+    Err(Error::BadSpirv { defect })
+}
+
+/// `Err(DeviceLimit)` when `requested` exceeds `max`.
+pub(crate) fn within(limit: &'static str, what: &'static str, requested: u64, max: impl Into<u64>) -> Result<()> {
+    let max = max.into();
+    if requested > max { Err(Error::DeviceLimit { limit, what, requested, max }) } else { Ok(()) }
 }
 
 fn check_layout(ctx: &Context, layout: &KernelLayout, spec_values: &[(u32, [u8; 4])]) -> Result<()> {
     let limits = &ctx.device_info().limits;
-    let bad = |m: String| Err(Error::Layout(m));
     if layout.entry_point.is_empty() || layout.entry_point.contains('\0') {
-        return bad(format!("entry point {:?} is not a valid name", layout.entry_point));
+        return Err(Error::EntryPointName { name: layout.entry_point.clone() });
     }
     let ls = layout.local_size;
-    let invocations = u64::from(ls[0]) * u64::from(ls[1]) * u64::from(ls[2]);
-    if ls.contains(&0)
-        || (0..3).any(|i| ls[i] > limits.max_compute_work_group_size[i])
-        || invocations > u64::from(limits.max_compute_work_group_invocations)
-    {
-        return bad(format!(
-            "local_size {ls:?} exceeds the device limits {:?} / {} invocations (or is 0)",
-            limits.max_compute_work_group_size, limits.max_compute_work_group_invocations
-        ));
+    if ls.contains(&0) {
+        return Err(Error::LocalSizeZero { local_size: ls });
     }
+    const SIZE: [&str; 3] = ["maxComputeWorkGroupSize[0]", "maxComputeWorkGroupSize[1]", "maxComputeWorkGroupSize[2]"];
+    const WHAT: [&str; 3] = ["local_size x", "local_size y", "local_size z"];
+    for i in 0..3 {
+        within(SIZE[i], WHAT[i], u64::from(ls[i]), limits.max_compute_work_group_size[i])?;
+    }
+    let invocations = u64::from(ls[0]) * u64::from(ls[1]) * u64::from(ls[2]);
+    within(
+        "maxComputeWorkGroupInvocations",
+        "local_size x*y*z",
+        invocations,
+        limits.max_compute_work_group_invocations,
+    )?;
     for (i, b) in layout.bindings.iter().enumerate() {
         if b.set != 0 {
-            return bad(format!("binding {} uses set {}; only set 0 is supported", b.binding, b.set));
+            return Err(Error::UnsupportedSet { binding: b.binding, set: b.set });
         }
         if layout.bindings[..i].iter().any(|o| o.binding == b.binding) {
-            return bad(format!("binding {} is listed twice", b.binding));
+            return Err(Error::DuplicateBinding { binding: b.binding });
         }
     }
     let pc = layout.push_constant_size;
-    if !pc.is_multiple_of(4) || pc > limits.max_push_constants_size {
-        return bad(format!(
-            "push_constant_size {pc} must be a multiple of 4 and at most the device limit {}",
-            limits.max_push_constants_size
-        ));
+    if !pc.is_multiple_of(4) {
+        return Err(Error::PushConstantAlignment { size: pc });
     }
+    within("maxPushConstantsSize", "push_constant_size", u64::from(pc), limits.max_push_constants_size)?;
     if let Some(s) = layout.spec_constants.iter().find(|s| s.size != 4) {
-        return bad(format!("spec constant {} has size {}; only 4 is supported", s.id, s.size));
+        return Err(Error::SpecConstantSize { id: s.id, size: s.size });
     }
     for (i, (id, _)) in spec_values.iter().enumerate() {
         if !layout.spec_constants.iter().any(|s| s.id == *id) {
-            return Err(Error::Argument(format!(
-                "spec constant id {id} is not declared in the layout (declared: {:?})",
-                layout.spec_constants.iter().map(|s| s.id).collect::<Vec<_>>()
-            )));
+            let declared = layout.spec_constants.iter().map(|s| s.id).collect();
+            return Err(Error::UnknownSpecConstant { id: *id, declared });
         }
         if spec_values[..i].iter().any(|(o, _)| o == id) {
-            return Err(Error::Argument(format!("spec constant id {id} is given twice")));
+            return Err(Error::DuplicateSpecConstant { id: *id });
         }
     }
     Ok(())
@@ -168,8 +180,9 @@ impl Kernel {
             .collect();
         let spec_data: Vec<u8> = spec_values.iter().flat_map(|(_, v)| *v).collect();
         let spec = vk::SpecializationInfo::default().map_entries(&entries).data(&spec_data);
-        // Checked in check_layout: no interior NUL.
-        let entry = std::ffi::CString::new(layout.entry_point.as_str()).map_err(|e| Error::Layout(e.to_string()))?;
+        // check_layout ruled out interior NULs; map the error anyway.
+        let entry = std::ffi::CString::new(layout.entry_point.as_str())
+            .map_err(|_| Error::EntryPointName { name: layout.entry_point.clone() })?;
 
         // SAFETY: valid device; every create-info outlives its call; on error
         // `Drop` destroys what was created (null handles are ignored).
@@ -232,16 +245,19 @@ impl std::fmt::Debug for Kernel {
 
 impl Drop for Kernel {
     fn drop(&mut self) {
-        // Let a timed-out submission that uses this pipeline finish first.
-        self.inner.submitter().idle_for_drop();
-        let d = &self.inner.device.0;
-        // SAFETY: not in use any more; reverse creation order; null handles
-        // from partial construction are ignored.
-        unsafe {
-            d.destroy_descriptor_pool(self.pool, None);
-            d.destroy_pipeline(self.pipeline, None);
-            d.destroy_pipeline_layout(self.pipeline_layout, None);
-            d.destroy_descriptor_set_layout(self.set_layout, None);
-        }
+        let (pool, pipeline, pipeline_layout, set_layout) =
+            (self.pool, self.pipeline, self.pipeline_layout, self.set_layout);
+        // Now, or after a timed-out submission that may still use the pipeline.
+        self.inner.destroy_when_unused(move |d, _| {
+            // SAFETY: no submission uses these any more
+            // (`destroy_when_unused`); reverse creation order; null handles
+            // from partial construction are ignored.
+            unsafe {
+                d.destroy_descriptor_pool(pool, None);
+                d.destroy_pipeline(pipeline, None);
+                d.destroy_pipeline_layout(pipeline_layout, None);
+                d.destroy_descriptor_set_layout(set_layout, None);
+            }
+        });
     }
 }

@@ -22,13 +22,29 @@ pub use buffer::Buffer;
 pub use context::{Context, ContextOptions};
 pub use device::{DeviceInfo, DeviceLimits, DeviceSelector, MemoryHeap};
 pub use dispatch::Dispatch;
-pub use error::{Error, Result};
+pub use error::{Error, Result, SpirvDefect};
 pub use instance::{Severity, ValidationMessage, list_devices};
 pub use kernel::{BindingDesc, Kernel, KernelLayout, SpecDesc};
 pub use stream::{ElementwiseJob, RunStats};
 
+// The unit tests below share the integration tests' helpers, which name
+// this crate `inoise_vk`.
+#[cfg(test)]
+extern crate self as inoise_vk;
+
+#[cfg(test)]
+#[path = "../tests/common/mod.rs"]
+mod common;
+
 #[cfg(test)]
 mod tests {
+    use std::sync::atomic::Ordering;
+    use std::sync::mpsc;
+    use std::time::Duration;
+
+    use crate::common::{assert_clean, context, layout, options, spirv};
+    use crate::{Buffer, Context, Kernel};
+
     /// Contexts, buffers and kernels may be shared across threads: all
     /// queue access goes through the submit lock.
     #[test]
@@ -37,5 +53,70 @@ mod tests {
         check::<crate::Context>();
         check::<crate::Buffer>();
         check::<crate::Kernel>();
+    }
+
+    fn live_allocations(ctx: &Context) -> usize {
+        ctx.inner.allocate_report().allocations.len()
+    }
+
+    #[test]
+    fn drops_do_not_wait_for_the_submit_lock() {
+        let ctx = context(&options());
+        let kernel = Kernel::new(&ctx, spirv(), &layout(), &[]).expect("kernel");
+        let buffer = Buffer::new(&ctx, 256).expect("buffer");
+        // As if another thread were in the middle of a submission.
+        let held = ctx.inner.submitter();
+        let (tx, rx) = mpsc::channel();
+        std::thread::spawn(move || {
+            drop((kernel, buffer));
+            let _ = tx.send(());
+        });
+        // Bounded: a drop that takes the lock would block until `held` goes.
+        let dropped = rx.recv_timeout(Duration::from_secs(60));
+        drop(held);
+        assert!(dropped.is_ok(), "dropping a Buffer and a Kernel waited for the submit lock");
+        assert_eq!(live_allocations(&ctx), 0);
+        assert_clean(&ctx);
+    }
+
+    #[test]
+    fn drops_while_a_submission_may_run_are_deferred_to_the_next_wait() {
+        let ctx = context(&options());
+        let buffer = Buffer::new(&ctx, 256).expect("buffer");
+        let kernel = Kernel::new(&ctx, spirv(), &layout(), &[]).expect("kernel");
+        assert_eq!(live_allocations(&ctx), 1);
+        {
+            // What a timed-out submission leaves behind, without one: under
+            // the lock so no `run` waits on the fence meanwhile.
+            let _held = ctx.inner.submitter();
+            ctx.inner.pending.store(true, Ordering::Release);
+            drop((buffer, kernel));
+            assert_eq!(live_allocations(&ctx), 1, "destroyed while a submission might use it");
+            ctx.inner.pending.store(false, Ordering::Release);
+        }
+        // The next operation's wait destroys what was retired, first thing.
+        let other = Buffer::from_bytes(&ctx, &[1, 2, 3, 4]).expect("upload");
+        assert_eq!(live_allocations(&ctx), 1, "retired buffer freed, new one alive");
+        drop(other);
+        assert_eq!(live_allocations(&ctx), 0);
+        assert_clean(&ctx);
+    }
+
+    #[test]
+    fn retired_objects_are_destroyed_with_the_context() {
+        let ctx = context(&options());
+        let buffer = Buffer::new(&ctx, 256).expect("buffer");
+        {
+            let _held = ctx.inner.submitter();
+            ctx.inner.pending.store(true, Ordering::Release);
+            drop(buffer);
+            ctx.inner.pending.store(false, Ordering::Release);
+        }
+        // Inner::drop must destroy the retired buffer before the allocator
+        // and device go; gpu-allocator and the layer would report a leak.
+        let messages = ctx.inner.instance.messages.clone();
+        drop(ctx);
+        let messages = messages.lock().unwrap();
+        assert!(messages.is_empty(), "{messages:?}");
     }
 }

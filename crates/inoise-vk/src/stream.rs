@@ -25,8 +25,10 @@ pub struct ElementwiseJob<'a> {
     pub inputs: &'a [(&'a [u8], u32)],
     /// Output arrays with their bytes per element; bound after the inputs.
     pub outputs: &'a mut [(&'a mut [u8], u32)],
-    /// Extra buffers (tables, ...) bound after the outputs.
-    pub constants: &'a [&'a Buffer],
+    /// Device buffers the caller owns (lookup tables, say), bound as they
+    /// are after the outputs for every chunk: not streamed, not chunked, and
+    /// not read back, so anything the kernel writes to them stays on the device.
+    pub resident_buffers: &'a [&'a Buffer],
     /// Push-constant bytes for a chunk of the given element count.
     pub push: &'a dyn Fn(u32) -> Vec<u8>,
     /// Called after each chunk with (elements done, total).
@@ -39,7 +41,7 @@ impl std::fmt::Debug for ElementwiseJob<'_> {
             .field("n", &self.n)
             .field("inputs", &self.inputs.len())
             .field("outputs", &self.outputs.len())
-            .field("constants", &self.constants.len())
+            .field("resident_buffers", &self.resident_buffers.len())
             .finish_non_exhaustive()
     }
 }
@@ -62,9 +64,12 @@ fn layout_groups(count: u64, local_x: u32, max: [u32; 3]) -> Result<[u32; 3]> {
     let y = groups.div_ceil(x);
     match u32::try_from(y) {
         Ok(y) if y <= max[1] => Ok([x as u32, y, 1]),
-        _ => {
-            Err(Error::Argument(format!("{count} elements need {groups} workgroups, more than {}x{}", max[0], max[1])))
-        }
+        _ => Err(Error::DeviceLimit {
+            limit: "maxComputeWorkGroupCount[0] * maxComputeWorkGroupCount[1]",
+            what: "workgroups for the elements of one chunk",
+            requested: groups,
+            max: u64::from(max[0]) * u64::from(max[1]),
+        }),
     }
 }
 
@@ -86,11 +91,7 @@ fn chunk_size(ctx: &Context, n: u64, sizes: &[u32], local_x: u32) -> Result<u64>
         chunk -= chunk % u64::from(local_x);
     }
     if chunk == 0 {
-        return Err(Error::Argument(format!(
-            "memory_budget {budget} bytes is too small for one element ({} bytes with staging); \
-             raise ContextOptions::memory_budget",
-            2 * per_elem
-        )));
+        return Err(Error::MemoryBudget { budget, per_element: 2 * per_elem });
     }
     Ok(chunk)
 }
@@ -131,34 +132,26 @@ impl Stream {
 /// of every array, inputs first.
 fn check_job(kernel: &Kernel, job: &ElementwiseJob<'_>) -> Result<Vec<u32>> {
     let layout = &kernel.layout;
-    let wanted = job.inputs.len() + job.outputs.len() + job.constants.len();
-    if wanted != layout.bindings.len() {
-        return Err(Error::Argument(format!(
-            "{} inputs + {} outputs + {} constants, the layout has {} bindings",
-            job.inputs.len(),
-            job.outputs.len(),
-            job.constants.len(),
-            layout.bindings.len()
-        )));
+    let (inputs, outputs, resident) = (job.inputs.len(), job.outputs.len(), job.resident_buffers.len());
+    if inputs + outputs + resident != layout.bindings.len() {
+        return Err(Error::JobBindingCount { inputs, outputs, resident, bindings: layout.bindings.len() });
+    }
+    if let Some((output, b)) = layout.bindings[inputs..inputs + outputs].iter().enumerate().find(|(_, b)| b.readonly) {
+        return Err(Error::ReadonlyOutput { output, binding: b.binding });
     }
     if layout.local_size[1] != 1 || layout.local_size[2] != 1 {
-        return Err(Error::Layout(format!(
-            "element-wise kernels need local_size [x, 1, 1], got {:?}",
-            layout.local_size
-        )));
+        return Err(Error::NotElementwise { local_size: layout.local_size });
     }
-    let lengths = job.inputs.iter().map(|(d, s)| (d.len(), *s)).chain(job.outputs.iter().map(|(d, s)| (d.len(), *s)));
+    let arrays = job.inputs.iter().map(|(d, s)| ("input", d.len(), *s));
+    let arrays = arrays.chain(job.outputs.iter().map(|(d, s)| ("output", d.len(), *s)));
     let mut sizes = Vec::new();
-    for (i, (len, size)) in lengths.enumerate() {
-        let expect = job.n.checked_mul(u64::from(size));
-        if size == 0 || expect != Some(len as u64) {
-            return Err(Error::Argument(format!(
-                "array {i} (inputs first) has {len} bytes, expected n = {} times {size} \
-                 bytes per element (which must be non-zero)",
-                job.n
-            )));
+    for (i, (direction, len, element_size)) in arrays.enumerate() {
+        let expect = job.n.checked_mul(u64::from(element_size));
+        if element_size == 0 || expect != Some(len as u64) {
+            let index = if i < inputs { i } else { i - inputs };
+            return Err(Error::ArrayLength { direction, index, len, n: job.n, element_size });
         }
-        sizes.push(size);
+        sizes.push(element_size);
     }
     Ok(sizes)
 }
@@ -220,7 +213,7 @@ impl Context {
             let groups = layout_groups(count, local_x, max_groups)?;
             let push = (job.push)(count as u32);
             let raws: Vec<&RawBuffer> =
-                ins.iter().chain(&outs).map(|s| &s.device).chain(job.constants.iter().map(|b| &b.raw)).collect();
+                ins.iter().chain(&outs).map(|s| &s.device).chain(job.resident_buffers.iter().map(|b| &b.raw)).collect();
             check_args(self, kernel, &raws, &push, groups)?;
 
             let mut sub = self.inner.submitter();

@@ -27,7 +27,7 @@ fn run_scale(opts: &ContextOptions, n: usize, offset: u32) -> inoise_vk::RunStat
                 n: n as u64,
                 inputs: &[(bytemuck::cast_slice(&input), 4)],
                 outputs: &mut [(bytemuck::cast_slice_mut(&mut output), 4)],
-                constants: &[],
+                resident_buffers: &[],
                 push: &|count| push(count, offset),
                 progress: Some(&progress),
             },
@@ -78,7 +78,7 @@ fn budget_too_small_for_one_element_is_an_error() {
                 n: 4,
                 inputs: &[(bytemuck::cast_slice(&input), 4)],
                 outputs: &mut [(bytemuck::cast_slice_mut(&mut output), 4)],
-                constants: &[],
+                resident_buffers: &[],
                 push: &|c| push(c, 0),
                 progress: None,
             },
@@ -101,22 +101,54 @@ fn wrong_lengths_and_counts_are_errors() {
                 n: 4,
                 inputs: &[(bytemuck::cast_slice(&input), 4)],
                 outputs: &mut [(bytemuck::cast_slice_mut(&mut output), 4)],
-                constants: &[],
+                resident_buffers: &[],
                 push: &|c| push(c, 0),
                 progress: None,
             },
         )
         .expect_err("input too short");
-    assert!(matches!(err, Error::Argument(_)), "{err}");
+    assert!(
+        matches!(err, Error::ArrayLength { direction: "input", index: 0, len: 12, n: 4, element_size: 4 }),
+        "{err}"
+    );
 
     let a = Buffer::new(&ctx, 256).expect("buffer");
     let b = Buffer::new(&ctx, 256).expect("buffer");
     // Push block of the wrong size, too many groups, too few buffers.
-    assert!(ctx.dispatch(&kernel, &[&a, &b], &[0; 4], [1, 1, 1]).is_err());
-    assert!(ctx.dispatch(&kernel, &[&a, &b], &push(64, 0), [u32::MAX, 1, 1]).is_err());
-    assert!(ctx.dispatch(&kernel, &[&a], &push(64, 0), [1, 1, 1]).is_err());
+    let err = ctx.dispatch(&kernel, &[&a, &b], &[0; 4], [1, 1, 1]).expect_err("4 push bytes");
+    assert!(matches!(err, Error::PushConstantSize { given: 4, declared: 8 }), "{err}");
+    let err = ctx.dispatch(&kernel, &[&a], &push(64, 0), [1, 1, 1]).expect_err("one buffer");
+    assert!(matches!(err, Error::BufferCount { given: 1, bindings: 2 }), "{err}");
     // Spec constant not in the layout.
-    assert!(Kernel::new(&ctx, spirv(), &layout(), &[(9, [0; 4])]).is_err());
+    let err = Kernel::new(&ctx, spirv(), &layout(), &[(9, [0; 4])]).expect_err("spec id 9");
+    assert!(matches!(&err, Error::UnknownSpecConstant { id: 9, declared } if declared == &[0]), "{err}");
+    drop((a, b, kernel));
+    assert_clean(&ctx);
+}
+
+#[test]
+fn limit_errors_name_the_limit_and_both_numbers() {
+    let ctx = context(&options());
+    let limits = ctx.device_info().limits.clone();
+    let kernel = Kernel::new(&ctx, spirv(), &layout(), &SCALE_2).expect("kernel");
+    let a = Buffer::new(&ctx, 256).expect("buffer");
+    let b = Buffer::new(&ctx, 256).expect("buffer");
+    let err = ctx.dispatch(&kernel, &[&a, &b], &push(64, 0), [1, u32::MAX, 1]).expect_err("too many groups");
+    match &err {
+        Error::DeviceLimit { limit, requested, max, .. } => {
+            assert_eq!(*limit, "maxComputeWorkGroupCount[1]");
+            assert_eq!(*requested, u64::from(u32::MAX));
+            assert_eq!(*max, u64::from(limits.max_compute_work_group_count[1]));
+        }
+        e => panic!("unexpected error: {e}"),
+    }
+    let msg = err.to_string();
+    assert!(msg.contains(&u32::MAX.to_string()) && msg.contains(&limits.max_compute_work_group_count[1].to_string()));
+
+    let mut big = layout();
+    big.local_size[0] = limits.max_compute_work_group_invocations + 1;
+    let err = Kernel::new(&ctx, spirv(), &big, &SCALE_2).expect_err("local size over the limit");
+    assert!(matches!(err, Error::DeviceLimit { .. }), "{err}");
     drop((a, b, kernel));
     assert_clean(&ctx);
 }
@@ -168,11 +200,14 @@ fn bad_spirv_is_rejected_before_the_driver() {
     let ctx = context(&options());
     for words in [&[][..], &[0xdead_beef; 16][..], &[0x0302_2307, 0, 0, 0, 0][..], &[0x0723_0203, 0][..]] {
         let err = Kernel::new(&ctx, words, &layout(), &[]).expect_err("bad SPIR-V accepted");
-        assert!(matches!(err, Error::BadSpirv(_)), "{err}");
+        assert!(matches!(err, Error::BadSpirv { .. }), "{err}");
     }
+    let err = Kernel::new(&ctx, &[0x0302_2307, 0, 0, 0, 0], &layout(), &[]).expect_err("byte-swapped");
+    assert!(matches!(err, Error::BadSpirv { defect: inoise_vk::SpirvDefect::ByteSwapped }), "{err}");
     let mut bad = layout();
     bad.bindings[1].set = 1;
-    assert!(matches!(Kernel::new(&ctx, spirv(), &bad, &[]), Err(Error::Layout(_))));
+    let err = Kernel::new(&ctx, spirv(), &bad, &[]).expect_err("set 1");
+    assert!(matches!(err, Error::UnsupportedSet { binding: 1, set: 1 }), "{err}");
     assert_clean(&ctx);
 }
 
@@ -191,7 +226,11 @@ fn select_device_by_name() {
     let opts = ContextOptions { device: DeviceSelector::Name("no-such-gpu".into()), ..options() };
     let err = inoise_vk::Context::new(&opts).expect_err("unknown name accepted");
     let msg = err.to_string();
-    assert!(matches!(err, Error::DeviceNotFound { .. }), "{msg}");
+    assert!(
+        matches!(&err, Error::DeviceNotFound { selector: DeviceSelector::Name(n), available }
+            if n == "no-such-gpu" && !available.is_empty()),
+        "{msg}"
+    );
     assert!(msg.to_lowercase().contains("llvmpipe"), "lists devices: {msg}");
     assert!(inoise_vk::Context::new(&ContextOptions { device: DeviceSelector::Index(99), ..options() }).is_err());
 }
@@ -241,7 +280,7 @@ fn fence_timeout_is_reported_and_recovered_from() {
             n: n as u64,
             inputs: &[(bytemuck::cast_slice(&input), 4)],
             outputs: &mut [(bytemuck::cast_slice_mut(&mut output), 4)],
-            constants: &[],
+            resident_buffers: &[],
             push: &|c| push(c, 0),
             progress: None,
         },
@@ -274,7 +313,7 @@ fn constant_buffers_are_bound_after_outputs() {
                 n: n as u64,
                 inputs: &[(bytemuck::cast_slice(&input), 4)],
                 outputs: &mut [(bytemuck::cast_slice_mut(&mut output), 4)],
-                constants: &[&table],
+                resident_buffers: &[&table],
                 push: &|c| c.to_le_bytes().to_vec(),
                 progress: None,
             },
@@ -289,5 +328,71 @@ fn constant_buffers_are_bound_after_outputs() {
         assert_eq!(v, i as f32 + t[i % 4], "element {i}");
     }
     drop((kernel, table));
+    assert_clean(&ctx);
+}
+
+#[test]
+fn readonly_output_binding_is_refused() {
+    let ctx = context(&options());
+    let mut ro = layout();
+    ro.bindings[1].readonly = true;
+    // The layout now disagrees with the module, which the layer does not
+    // check; run_elementwise refuses before any GPU work.
+    let kernel = Kernel::new(&ctx, spirv(), &ro, &SCALE_2).expect("kernel");
+    let input = [0.0f32; 4];
+    let mut output = [0.0f32; 4];
+    let err = ctx
+        .run_elementwise(
+            &kernel,
+            ElementwiseJob {
+                n: 4,
+                inputs: &[(bytemuck::cast_slice(&input), 4)],
+                outputs: &mut [(bytemuck::cast_slice_mut(&mut output), 4)],
+                resident_buffers: &[],
+                push: &|c| push(c, 0),
+                progress: None,
+            },
+        )
+        .expect_err("output bound to a readonly binding");
+    assert!(matches!(err, Error::ReadonlyOutput { output: 0, binding: 1 }), "{err}");
+    drop(kernel);
+    assert_clean(&ctx);
+}
+
+#[test]
+fn buffers_and_kernels_drop_on_other_threads_while_the_context_is_busy() {
+    // No Drop takes the submit lock (it used to): two workers keep the queue
+    // busy while a third thread drops each worker's buffers and kernel, and
+    // staging buffers drop around every upload and download. A deadlock
+    // shows up as the bounded wait running out; plain (not scoped) threads,
+    // so a stuck one cannot keep the test from failing.
+    let ctx = std::sync::Arc::new(context(&options()));
+    let n = 4096usize;
+    let (done_tx, done_rx) = std::sync::mpsc::channel();
+    for worker in 0..2u32 {
+        let (ctx, done) = (ctx.clone(), done_tx.clone());
+        std::thread::spawn(move || {
+            let input: Vec<f32> = (0..n).map(|i| i as f32).collect();
+            for round in 0..8u32 {
+                let kernel = Kernel::new(&ctx, spirv(), &layout(), &SCALE_2).expect("kernel");
+                let inb = Buffer::from_bytes(&ctx, bytemuck::cast_slice(&input)).expect("input");
+                let outb = Buffer::new(&ctx, (n * 4) as u64).expect("output");
+                let groups = [(n / 64) as u32, 1, 1];
+                ctx.dispatch(&kernel, &[&inb, &outb], &push(n as u32, round), groups).expect("dispatch");
+                let mut out = vec![0.0f32; n];
+                ctx.download(&outb, 0, bytemuck::cast_slice_mut(&mut out)).expect("download");
+                let exact = out.iter().enumerate().all(|(i, &v)| v == i as f32 * 2.0 + round as f32);
+                assert!(exact, "worker {worker}, round {round}");
+                std::thread::spawn(move || drop((kernel, inb, outb))).join().expect("dropping thread");
+            }
+            done.send(worker).expect("main thread waits");
+        });
+    }
+    // A worker that panics drops its sender, so the wait ends early then.
+    drop(done_tx);
+    for _ in 0..2 {
+        let r = done_rx.recv_timeout(std::time::Duration::from_secs(300));
+        assert!(r.is_ok(), "a worker failed or is stuck: {r:?}");
+    }
     assert_clean(&ctx);
 }

@@ -30,7 +30,7 @@ fn child_reports_error() {
     let opts = inoise_vk::ContextOptions { validation: true, ..Default::default() };
     let err = inoise_vk::Context::new(&opts).expect_err("a context without drivers");
     println!("error: {err}");
-    assert!(matches!(err, inoise_vk::Error::NoDevice(_)), "{err}");
+    assert!(matches!(err, inoise_vk::Error::NoDevice { .. }), "{err}");
     let err = inoise_vk::list_devices().expect_err("devices without drivers");
     assert!(err.to_string().contains("mesa-vulkan-drivers"), "{err}");
 }
