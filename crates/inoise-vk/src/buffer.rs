@@ -95,7 +95,8 @@ impl Drop for RawBuffer {
     }
 }
 
-/// A device-local storage buffer, bindable to kernels. Freed on drop.
+/// A device-local storage buffer, bindable to kernels. Freed on drop (after
+/// the submission, if one that uses it timed out and may still run).
 pub struct Buffer {
     pub(crate) raw: RawBuffer,
 }
