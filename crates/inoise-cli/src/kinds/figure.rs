@@ -40,7 +40,7 @@ pub fn render(
             n: n as u64,
             inputs: &[],
             outputs: &mut [(&mut out, 4)],
-            constants: &[],
+            resident_buffers: &[],
             push: &|_| push.clone(),
             progress: None,
         },

@@ -169,7 +169,7 @@ fn run(
             n: n as u64,
             inputs: &[],
             outputs: &mut [(&mut out, 4)],
-            constants: &bound,
+            resident_buffers: &bound,
             push: &|_| push.clone(),
             progress: None,
         },

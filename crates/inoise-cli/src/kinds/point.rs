@@ -129,7 +129,7 @@ pub fn run(
             n: points.len() as u64,
             inputs: &[(&input, m.kind.input().stride())],
             outputs: &mut [(&mut out, 4 * outs)],
-            constants: &bound,
+            resident_buffers: &bound,
             push: &|count| push.with_count(count).expect("checked_count"),
             progress: Some(&step),
         },
