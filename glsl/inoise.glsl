@@ -41,6 +41,77 @@
 #endif
 #endif
 
+// =======================================================================================
+// Public API. Prototypes here, definitions at the end of the file (GLSL needs helpers
+// declared before use). Every function is the f32 profile (docs/SPEC.md §3) of the Rust
+// function named, with Perlin's permutation (or the buffer's, with INOISE_TABLES_BUFFER):
+// bit-identical on a device that honours NoContraction, where `precise` exists (GLSL >= 4.00,
+// ES >= 3.20; see INOISE_PRECISE). A zero result may come back as +0 or -0 (compare with ==);
+// NaN and infinite inputs give an unspecified value (indices stay in range, SPEC §9).
+
+// Improved Noise at p, period 256 (SPEC §2, §3): inoise::Noise::noise, or noise_gp with
+// INOISE_GRADIENT_EXPANDED (same value up to the sign of a zero). Range |v| <= 1.0363538
+// (SPEC §10); |f32 - f64| <= 2^-18. The input is a float: at |x| ~ 10^4 it resolves only
+// 2^-10 of a cell (error up to 3.1e-3 against the exact point); use inoise_noise3_cell for
+// world coordinates (SPEC §4). 0 at every lattice point.
+float inoise_noise3(vec3 p);
+
+// Improved Noise at the exact point cell + frac (SPEC §4): inoise::Noise::noise_cell. Full
+// fraction precision at any cell (frac in [0, 1) is used as given; other fracs move the cell
+// by floor(frac)). inoise_noise3_cell(ivec3(0), p) == inoise_noise3(p).
+float inoise_noise3_cell(ivec3 cell, vec3 frac);
+
+// Improved Noise and its analytic gradient, (v, dv/dx, dv/dy, dv/dz), by forward
+// differentiation of the same walk (SPEC §3): inoise::Noise::noise_grad. Always the
+// `hash & 15` path; .x is bit-identical to inoise_noise3 (hash path). Gradient within 4.2e-6
+// of the f64 gradient (SPEC §10).
+vec4 inoise_noise3_grad(vec3 p);
+
+// inoise_noise3_grad at the exact point cell + frac: inoise::Noise::noise_cell_grad.
+vec4 inoise_noise3_cell_grad(ivec3 cell, vec3 frac);
+
+// Improved Noise tiling with period[a] cells along axis a (SPEC §6), each in 1..=256:
+// inoise::Noise::periodic(period).noise; noise(p + period * e_a) == noise(p). Needs
+// |p| < 2^31 (an int conversion); beyond that the cell is undefined. Period 256 equals
+// inoise_noise3.
+float inoise_noise3_periodic(vec3 p, ivec3 period);
+
+#if !defined(INOISE_NO_CLASSIC)
+// Classic (1985) noise (SPEC §7): cubic fade, 256 random unit gradients G[P[N]]:
+// inoise::Noise::classic. For comparison with Improved Noise; not C2 across cell faces.
+float inoise_classic3(vec3 p);
+
+// Classic noise and its analytic gradient, (v, dv/dx, dv/dy, dv/dz): inoise::Noise::classic_grad.
+vec4 inoise_classic3_grad(vec3 p);
+#endif
+
+// Fractal sums of inoise_noise3 (SPEC §8): sum = 0, amp = 1, freq = 1; per octave
+// sum = sum + amp * shape(inoise_noise3(p * freq)); freq = freq * lacunarity; amp = amp * gain.
+// octaves <= 0 gives 0. The range grows with the octaves (fBm: up to 1.0363538 * sum of amp).
+const int INOISE_FRACTAL_FBM = 0;        // shape(v) = v
+const int INOISE_FRACTAL_TURBULENCE = 1; // shape(v) = |v| (Perlin 1985)
+const int INOISE_FRACTAL_RIDGED = 2;     // shape(v) = (offset - |v|)^2
+
+// The fractal sum with one of the INOISE_FRACTAL_* shapes (offset is used by RIDGED only;
+// any other shape value counts as FBM): inoise::Fractal with that shape.
+float inoise_fractal3(vec3 p, int octaves, float lacunarity, float gain, float offset, int shape);
+// fBm: inoise::Noise::fbm.
+float inoise_fbm3(vec3 p, int octaves, float lacunarity, float gain);
+// Turbulence: inoise::Noise::turbulence.
+float inoise_turbulence3(vec3 p, int octaves, float lacunarity, float gain);
+// Ridged: inoise::Noise::ridged.
+float inoise_ridged3(vec3 p, int octaves, float lacunarity, float gain, float offset);
+
+#if defined(INOISE_TABLES_SHARED)
+// Compute shaders only (glsl/inoise_shared.glsl): builds this workgroup's shared pair tables.
+// Every invocation must call it once, first in main, in uniform control flow (it holds a
+// barrier()), before any noise call.
+void inoise_tables_shared_init();
+#endif
+
+// =======================================================================================
+// Internals.
+
 #ifndef INOISE_TABLES_GLSL
 #include "inoise_tables.glsl"
 #endif
@@ -450,7 +521,6 @@ vec4 inoise_classic3_grad(vec3 p)
 // Fractal sums (docs/SPEC.md §8): sum = 0, amp = 1, freq = 1; per octave
 // sum = sum + amp * shape(noise(p * freq)); freq = freq * lacunarity; amp = amp * gain.
 
-// shape: 0 = fBm (v), 1 = turbulence (|v|), 2 = ridged ((offset - |v|)^2).
 float inoise_fractal3(vec3 p, int octaves, float lacunarity, float gain, float offset, int shape)
 {
     INOISE_PRECISE float sum = 0.0;
@@ -460,9 +530,9 @@ float inoise_fractal3(vec3 p, int octaves, float lacunarity, float gain, float o
         INOISE_PRECISE vec3 q = p * freq;
         float n = inoise_noise3(q);
         float s = n;
-        if (shape == 1) {
+        if (shape == INOISE_FRACTAL_TURBULENCE) {
             s = abs(n);
-        } else if (shape == 2) {
+        } else if (shape == INOISE_FRACTAL_RIDGED) {
             INOISE_PRECISE float r = offset - abs(n);
             INOISE_PRECISE float rr = r * r;
             s = rr;
@@ -476,17 +546,17 @@ float inoise_fractal3(vec3 p, int octaves, float lacunarity, float gain, float o
 
 float inoise_fbm3(vec3 p, int octaves, float lacunarity, float gain)
 {
-    return inoise_fractal3(p, octaves, lacunarity, gain, 0.0, 0);
+    return inoise_fractal3(p, octaves, lacunarity, gain, 0.0, INOISE_FRACTAL_FBM);
 }
 
 float inoise_turbulence3(vec3 p, int octaves, float lacunarity, float gain)
 {
-    return inoise_fractal3(p, octaves, lacunarity, gain, 0.0, 1);
+    return inoise_fractal3(p, octaves, lacunarity, gain, 0.0, INOISE_FRACTAL_TURBULENCE);
 }
 
 float inoise_ridged3(vec3 p, int octaves, float lacunarity, float gain, float offset)
 {
-    return inoise_fractal3(p, octaves, lacunarity, gain, offset, 2);
+    return inoise_fractal3(p, octaves, lacunarity, gain, offset, INOISE_FRACTAL_RIDGED);
 }
 
 #endif // INOISE_GLSL

@@ -9,8 +9,8 @@ layout(constant_id = 0) const int octaves = 4;
 layout(constant_id = 1) const float lacunarity = 2.0;
 layout(constant_id = 2) const float gain = 0.5;
 layout(constant_id = 3) const float offset = 1.0;
-// 0 = fBm, 1 = turbulence, 2 = ridged.
-layout(constant_id = 4) const int mode = 0;
+// The fractal shape: INOISE_FRACTAL_FBM, _TURBULENCE or _RIDGED (0, 1, 2).
+layout(constant_id = 4) const int mode = INOISE_FRACTAL_FBM;
 
 layout(std430, set = 0, binding = 1) buffer inoise_Outputs { float inoise_out[]; };
 layout(push_constant) uniform inoise_Push {
