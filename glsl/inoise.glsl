@@ -4,7 +4,14 @@
 // reference (crates/inoise), so a Vulkan device that honours NoContraction returns the
 // bits of `inoise::Noise::noise::<f32>`. Usage, macros and caveats: docs/SHADERS.md.
 //
-// Public names: functions `inoise_*`, macros `INOISE_*`; nothing else is global.
+// Layout: configuration, then the Public API (documented prototypes), then the internals,
+// then the public definitions last.
+//
+// Names: every global name starts with `inoise_`, every macro with `INOISE_`. Internal
+// helpers, tables and macros are `inoise_i_*` / `INOISE_I_*` ("i" for internal): not a
+// stable interface, they may change in any release. Everything else declared here (the
+// Public API block, the INOISE_* configuration macros, the INOISE_TABLE_* macros of
+// inoise_tables.glsl and the inoise_TablesBuffer block of INOISE_TABLES_BUFFER) is public.
 //
 // Configuration macros (define before the include):
 //   INOISE_GRADIENT_EXPANDED  corner gradients from the expanded table GP (paper §4)
@@ -15,9 +22,9 @@
 //   INOISE_EMBED_CONST        embedded tables as `const` arrays instead of private globals
 //   INOISE_NO_CLASSIC         leave out classic (1985) noise and its 768-word gradient table
 //   INOISE_TABLES_SHARED      compute shaders only: the value walk reads pair tables that every
-//                             workgroup builds in shared memory from P/GP (7 lookups a point
-//                             instead of 14); call inoise_tables_shared_init() first in main,
-//                             in uniform control flow (it holds a barrier); define
+//                             workgroup builds in shared memory (glsl/inoise_shared.glsl, which
+//                             this file includes; needs #include support); call
+//                             inoise_tables_shared_init() first in main and define
 //                             INOISE_TABLES_SHARED_INVOCATIONS as the workgroup's invocation count
 //   INOISE_PRECISE            the no-contraction qualifier; default `precise` on GLSL >= 4.00 and
 //                             ES >= 3.20, empty below (those profiles lose the guarantee)
@@ -121,9 +128,9 @@ void inoise_tables_shared_init();
 // words, each byte (gx + 1) | (gy + 1) << 2 | (gz + 1) << 4 (docs/SPEC.md §11).
 
 #if defined(INOISE_EMBED_CONST)
-#define INOISE_TABLE_STORAGE const
+#define INOISE_I_TABLE_STORAGE const
 #else
-#define INOISE_TABLE_STORAGE
+#define INOISE_I_TABLE_STORAGE
 #endif
 
 #if defined(INOISE_TABLES_BUFFER)
@@ -141,38 +148,38 @@ layout(std430, binding = INOISE_TABLES_BINDING)
 readonly buffer inoise_TablesBuffer {
     uint inoise_tables_words[256];
 };
-uint inoise_p_word(int i) { return inoise_tables_words[i]; }
-uint inoise_gp_word(int i) { return inoise_tables_words[128 + i]; }
+uint inoise_i_p_word(int i) { return inoise_tables_words[i]; }
+uint inoise_i_gp_word(int i) { return inoise_tables_words[128 + i]; }
 #else
-INOISE_TABLE_STORAGE uint inoise_p_words[128] = INOISE_TABLE_P_WORDS;
-INOISE_TABLE_STORAGE uint inoise_gp_words[128] = INOISE_TABLE_GP_WORDS;
-uint inoise_p_word(int i) { return inoise_p_words[i]; }
-uint inoise_gp_word(int i) { return inoise_gp_words[i]; }
+INOISE_I_TABLE_STORAGE uint inoise_i_p_words[128] = INOISE_TABLE_P_WORDS;
+INOISE_I_TABLE_STORAGE uint inoise_i_gp_words[128] = INOISE_TABLE_GP_WORDS;
+uint inoise_i_p_word(int i) { return inoise_i_p_words[i]; }
+uint inoise_i_gp_word(int i) { return inoise_i_gp_words[i]; }
 #endif
 
 #if !defined(INOISE_NO_CLASSIC)
 // Classic gradients: 256 x (x, y, z) as f32 bit patterns, exact by construction.
-INOISE_TABLE_STORAGE uint inoise_classic_bits[768] = INOISE_TABLE_CLASSIC_BITS;
-vec3 inoise_classic_gradient(int i)
+INOISE_I_TABLE_STORAGE uint inoise_i_classic_bits[768] = INOISE_TABLE_CLASSIC_BITS;
+vec3 inoise_i_classic_gradient(int i)
 {
     int k = 3 * i;
-    return vec3(uintBitsToFloat(inoise_classic_bits[k]), uintBitsToFloat(inoise_classic_bits[k + 1]),
-                uintBitsToFloat(inoise_classic_bits[k + 2]));
+    return vec3(uintBitsToFloat(inoise_i_classic_bits[k]), uintBitsToFloat(inoise_i_classic_bits[k + 1]),
+                uintBitsToFloat(inoise_i_classic_bits[k + 2]));
 }
 #endif
 
 // P[n] for n in 0..512.
-int inoise_perm(int n) { return int((inoise_p_word(n >> 2) >> uint((n & 3) << 3)) & 255u); }
+int inoise_i_perm(int n) { return int((inoise_i_p_word(n >> 2) >> uint((n & 3) << 3)) & 255u); }
 
 // GP[n] for n in 0..512, as floats -1, 0, 1.
-vec3 inoise_gp(int n)
+vec3 inoise_i_gp(int n)
 {
-    int code = int((inoise_gp_word(n >> 2) >> uint((n & 3) << 3)) & 255u);
+    int code = int((inoise_i_gp_word(n >> 2) >> uint((n & 3) << 3)) & 255u);
     return vec3(float((code & 3) - 1), float(((code >> 2) & 3) - 1), float(((code >> 4) & 3) - 1));
 }
 
 // GRAD16[h & 15] as floats: per axis 16 two-bit fields (g + 1) in one constant word.
-vec3 inoise_grad16(int h)
+vec3 inoise_i_grad16(int h)
 {
     uint s = uint((h & 15) << 1);
     return vec3(float(int((INOISE_TABLE_GRAD16_X >> s) & 3u) - 1), float(int((INOISE_TABLE_GRAD16_Y >> s) & 3u) - 1),
@@ -180,19 +187,19 @@ vec3 inoise_grad16(int h)
 }
 
 #if defined(INOISE_TABLES_SHARED)
-// Pair tables, one entry per uint: inoise_shared_p2[n] = P[n] | P[n + 1] << 8 and (with
-// INOISE_GRADIENT_EXPANDED) inoise_shared_gp2[n] = code(GP[n]) | code(GP[n + 1]) << 8, for n in
+// Pair tables, one entry per uint: inoise_i_shared_p2[n] = P[n] | P[n + 1] << 8 and (with
+// INOISE_GRADIENT_EXPANDED) inoise_i_shared_gp2[n] = code(GP[n]) | code(GP[n + 1]) << 8, for n in
 // 0..512 (P[512] = P[0]). Because P repeats with period 256, P[a + c1] = P[a + c0 + 1] for every
 // index the walk forms (c1 = (c0 + 1) & 255), so one read gives both neighbours.
 #ifndef INOISE_TABLES_SHARED_INVOCATIONS
 #error "INOISE_TABLES_SHARED needs INOISE_TABLES_SHARED_INVOCATIONS (the workgroup's invocation count)"
 #endif
-shared uint inoise_shared_p2[512];
+shared uint inoise_i_shared_p2[512];
 #if defined(INOISE_GRADIENT_EXPANDED)
-shared uint inoise_shared_gp2[512];
+shared uint inoise_i_shared_gp2[512];
 #endif
 
-uint inoise_byte(uint w, int n) { return (w >> uint((n & 3) << 3)) & 255u; }
+uint inoise_i_byte(uint w, int n) { return (w >> uint((n & 3) << 3)) & 255u; }
 
 // Every invocation of the workgroup must call this before the first noise call. The stride is
 // a literal: with gl_WorkGroupSize in the loop, lavapipe ran the kernel 30x slower (measured).
@@ -201,9 +208,9 @@ void inoise_tables_shared_init()
     for (uint k = gl_LocalInvocationIndex; k < 512u; k += uint(INOISE_TABLES_SHARED_INVOCATIONS)) {
         int n = int(k);
         int m = (n + 1) & 511;
-        inoise_shared_p2[k] = inoise_byte(inoise_p_word(n >> 2), n) | (inoise_byte(inoise_p_word(m >> 2), m) << 8);
+        inoise_i_shared_p2[k] = inoise_i_byte(inoise_i_p_word(n >> 2), n) | (inoise_i_byte(inoise_i_p_word(m >> 2), m) << 8);
 #if defined(INOISE_GRADIENT_EXPANDED)
-        inoise_shared_gp2[k] = inoise_byte(inoise_gp_word(n >> 2), n) | (inoise_byte(inoise_gp_word(m >> 2), m) << 8);
+        inoise_i_shared_gp2[k] = inoise_i_byte(inoise_i_gp_word(n >> 2), n) | (inoise_i_byte(inoise_i_gp_word(m >> 2), m) << 8);
 #endif
     }
     barrier();
@@ -213,38 +220,38 @@ void inoise_tables_shared_init()
 // ---------------------------------------------------------------------------------------
 // Scalar building blocks, each result `precise` so no multiply-add is fused.
 
-float inoise_fade(float t)
+float inoise_i_fade(float t)
 {
     INOISE_PRECISE float r = t * t * t * (t * (t * 6.0 - 15.0) + 10.0);
     return r;
 }
 
-float inoise_fade_d1(float t)
+float inoise_i_fade_d1(float t)
 {
     INOISE_PRECISE float r = t * t * (t * (t * 30.0 - 60.0) + 30.0);
     return r;
 }
 
-float inoise_fade_cubic(float t)
+float inoise_i_fade_cubic(float t)
 {
     INOISE_PRECISE float r = t * t * (3.0 - 2.0 * t);
     return r;
 }
 
-float inoise_fade_cubic_d1(float t)
+float inoise_i_fade_cubic_d1(float t)
 {
     INOISE_PRECISE float r = t * (6.0 - 6.0 * t);
     return r;
 }
 
-float inoise_lerp(float t, float a, float b)
+float inoise_i_lerp(float t, float a, float b)
 {
     INOISE_PRECISE float r = a + t * (b - a);
     return r;
 }
 
 // The reference grad(hash, x, y, z).
-float inoise_grad(int hash, float x, float y, float z)
+float inoise_i_grad(int hash, float x, float y, float z)
 {
     int h = hash & 15;
     float u = h < 8 ? x : y;
@@ -254,24 +261,24 @@ float inoise_grad(int hash, float x, float y, float z)
 }
 
 // g . d summed x, y, z left to right (expanded-table and classic corners).
-float inoise_dot3(vec3 g, float x, float y, float z)
+float inoise_i_dot3(vec3 g, float x, float y, float z)
 {
     INOISE_PRECISE float r = g.x * x + g.y * y + g.z * z;
     return r;
 }
 
 // The contribution of the corner whose hash is P[n], at offset (x, y, z) from it.
-float inoise_corner(int n, float x, float y, float z)
+float inoise_i_corner(int n, float x, float y, float z)
 {
 #if defined(INOISE_GRADIENT_EXPANDED)
-    return inoise_dot3(inoise_gp(n), x, y, z);
+    return inoise_i_dot3(inoise_i_gp(n), x, y, z);
 #else
-    return inoise_grad(inoise_perm(n), x, y, z);
+    return inoise_i_grad(inoise_i_perm(n), x, y, z);
 #endif
 }
 
 // A value with its gradient, (v, dv/dx, dv/dy, dv/dz), interpolated by forward-mode rules.
-vec4 inoise_lerp_dual(vec4 t, vec4 a, vec4 b)
+vec4 inoise_i_lerp_dual(vec4 t, vec4 a, vec4 b)
 {
     INOISE_PRECISE float dv = b.x - a.x;
     INOISE_PRECISE float v = a.x + t.x * dv;
@@ -290,27 +297,27 @@ vec4 inoise_lerp_dual(vec4 t, vec4 a, vec4 b)
 // Vulkan only bounds to 2.5 ULP), then int, then & 255 so indices stay in range even for
 // NaN and infinities (docs/SPEC.md §3, §9).
 
-int inoise_wrap256(float fx)
+int inoise_i_wrap256(float fx)
 {
     INOISE_PRECISE float m = fx - 256.0 * floor(fx * 0.00390625);
     return int(m) & 255;
 }
 
 // The wrapped cell c0, the next cell c1 and the fraction of p, period 256.
-void inoise_axes(vec3 p, out ivec3 c0, out ivec3 c1, out vec3 f)
+void inoise_i_axes(vec3 p, out ivec3 c0, out ivec3 c1, out vec3 f)
 {
     vec3 fl = floor(p);
-    c0 = ivec3(inoise_wrap256(fl.x), inoise_wrap256(fl.y), inoise_wrap256(fl.z));
+    c0 = ivec3(inoise_i_wrap256(fl.x), inoise_i_wrap256(fl.y), inoise_i_wrap256(fl.z));
     c1 = (c0 + 1) & 255;
     INOISE_PRECISE vec3 r = p - fl;
     f = r;
 }
 
 // The same for the exact point cell + frac (docs/SPEC.md §4).
-void inoise_cell_axes(ivec3 cell, vec3 frac, out ivec3 c0, out ivec3 c1, out vec3 f)
+void inoise_i_cell_axes(ivec3 cell, vec3 frac, out ivec3 c0, out ivec3 c1, out vec3 f)
 {
     vec3 fl = floor(frac);
-    ivec3 w = ivec3(inoise_wrap256(fl.x), inoise_wrap256(fl.y), inoise_wrap256(fl.z));
+    ivec3 w = ivec3(inoise_i_wrap256(fl.x), inoise_i_wrap256(fl.y), inoise_i_wrap256(fl.z));
     c0 = ((cell & 255) + w) & 255;
     c1 = (c0 + 1) & 255;
     INOISE_PRECISE vec3 r = frac - fl;
@@ -320,29 +327,29 @@ void inoise_cell_axes(ivec3 cell, vec3 frac, out ivec3 c0, out ivec3 c1, out vec
 // a mod p in 0..p for p >= 1: the truncated remainder (integer division rounds toward zero),
 // moved up by p when negative. Equal to ((a % p) + p) % p, spelled without `%` because naga's
 // SPIR-V front end mistranslates OpSMod.
-int inoise_imod(int a, int p)
+int inoise_i_imod(int a, int p)
 {
     int r = a - (a / p) * p;
     return r < 0 ? r + p : r;
 }
 
 // The same with a period in 1..=256 per axis: floor(x) mod p as an int, for |x| < 2^31.
-void inoise_periodic_axes(vec3 p, ivec3 period, out ivec3 c0, out ivec3 c1, out vec3 f)
+void inoise_i_periodic_axes(vec3 p, ivec3 period, out ivec3 c0, out ivec3 c1, out vec3 f)
 {
     vec3 fl = floor(p);
-    c0 = ivec3(inoise_imod(int(fl.x), period.x), inoise_imod(int(fl.y), period.y), inoise_imod(int(fl.z), period.z)) & 255;
-    c1 = ivec3(inoise_imod(c0.x + 1, period.x), inoise_imod(c0.y + 1, period.y), inoise_imod(c0.z + 1, period.z)) & 255;
+    c0 = ivec3(inoise_i_imod(int(fl.x), period.x), inoise_i_imod(int(fl.y), period.y), inoise_i_imod(int(fl.z), period.z)) & 255;
+    c1 = ivec3(inoise_i_imod(c0.x + 1, period.x), inoise_i_imod(c0.y + 1, period.y), inoise_i_imod(c0.z + 1, period.z)) & 255;
     INOISE_PRECISE vec3 r = p - fl;
     f = r;
 }
 
 // Corner indices: the hash of corner (i, j, k) is P[N]; n0 holds the corners with k = 0 in
 // the order (0,0), (1,0), (0,1), (1,1) of (i, j), n1 those with k = 1.
-void inoise_corners(ivec3 c0, ivec3 c1, out ivec4 n0, out ivec4 n1)
+void inoise_i_corners(ivec3 c0, ivec3 c1, out ivec4 n0, out ivec4 n1)
 {
-    int pa = inoise_perm(c0.x);
-    int pb = inoise_perm(c1.x);
-    ivec4 ab = ivec4(inoise_perm(pa + c0.y), inoise_perm(pb + c0.y), inoise_perm(pa + c1.y), inoise_perm(pb + c1.y));
+    int pa = inoise_i_perm(c0.x);
+    int pb = inoise_i_perm(c1.x);
+    ivec4 ab = ivec4(inoise_i_perm(pa + c0.y), inoise_i_perm(pb + c0.y), inoise_i_perm(pa + c1.y), inoise_i_perm(pb + c1.y));
     n0 = ab + c0.z;
     n1 = ab + c1.z;
 }
@@ -352,38 +359,38 @@ void inoise_corners(ivec3 c0, ivec3 c1, out ivec4 n0, out ivec4 n1)
 
 #if defined(INOISE_TABLES_SHARED)
 // A corner from its table byte: the hash (hash & 15 path) or the GP code (expanded path).
-float inoise_corner_code(uint code, float x, float y, float z)
+float inoise_i_corner_code(uint code, float x, float y, float z)
 {
 #if defined(INOISE_GRADIENT_EXPANDED)
     int c = int(code);
-    return inoise_dot3(vec3(float((c & 3) - 1), float(((c >> 2) & 3) - 1), float(((c >> 4) & 3) - 1)), x, y, z);
+    return inoise_i_dot3(vec3(float((c & 3) - 1), float(((c >> 2) & 3) - 1), float(((c >> 4) & 3) - 1)), x, y, z);
 #else
-    return inoise_grad(int(code), x, y, z);
+    return inoise_i_grad(int(code), x, y, z);
 #endif
 }
 #endif
 
-float inoise_value_at(ivec3 c0, ivec3 c1, vec3 f)
+float inoise_i_value_at(ivec3 c0, ivec3 c1, vec3 f)
 {
 #if defined(INOISE_TABLES_SHARED)
     // P[X0], P[X1]; then P[A0], P[A1] and P[B0], P[B1]; then both z neighbours of each.
-    uint qx = inoise_shared_p2[c0.x];
-    uint qa = inoise_shared_p2[int(qx & 255u) + c0.y];
-    uint qb = inoise_shared_p2[int(qx >> 8) + c0.y];
+    uint qx = inoise_i_shared_p2[c0.x];
+    uint qa = inoise_i_shared_p2[int(qx & 255u) + c0.y];
+    uint qb = inoise_i_shared_p2[int(qx >> 8) + c0.y];
     ivec4 n0 = ivec4(qa & 255u, qb & 255u, qa >> 8, qb >> 8) + c0.z;
 #if defined(INOISE_GRADIENT_EXPANDED)
-    uvec4 h = uvec4(inoise_shared_gp2[n0.x], inoise_shared_gp2[n0.y], inoise_shared_gp2[n0.z], inoise_shared_gp2[n0.w]);
+    uvec4 h = uvec4(inoise_i_shared_gp2[n0.x], inoise_i_shared_gp2[n0.y], inoise_i_shared_gp2[n0.z], inoise_i_shared_gp2[n0.w]);
 #else
-    uvec4 h = uvec4(inoise_shared_p2[n0.x], inoise_shared_p2[n0.y], inoise_shared_p2[n0.z], inoise_shared_p2[n0.w]);
+    uvec4 h = uvec4(inoise_i_shared_p2[n0.x], inoise_i_shared_p2[n0.y], inoise_i_shared_p2[n0.z], inoise_i_shared_p2[n0.w]);
 #endif
     uvec4 h0 = h & 255u, h1 = h >> 8;
-#define INOISE_CORNER inoise_corner_code
+#define INOISE_CORNER inoise_i_corner_code
 #define INOISE_SET0 h0
 #define INOISE_SET1 h1
 #else
     ivec4 n0, n1;
-    inoise_corners(c0, c1, n0, n1);
-#define INOISE_CORNER inoise_corner
+    inoise_i_corners(c0, c1, n0, n1);
+#define INOISE_CORNER inoise_i_corner
 #define INOISE_SET0 n0
 #define INOISE_SET1 n1
 #endif
@@ -391,32 +398,32 @@ float inoise_value_at(ivec3 c0, ivec3 c1, vec3 f)
     INOISE_PRECISE float x1 = x0 - 1.0;
     INOISE_PRECISE float y1 = y0 - 1.0;
     INOISE_PRECISE float z1 = z0 - 1.0;
-    float u = inoise_fade(x0), v = inoise_fade(y0), w = inoise_fade(z0);
-    return INOISE_TRILINEAR(inoise_lerp, INOISE_CORNER, INOISE_SET0, INOISE_SET1, u, v, w);
+    float u = inoise_i_fade(x0), v = inoise_i_fade(y0), w = inoise_i_fade(z0);
+    return INOISE_TRILINEAR(inoise_i_lerp, INOISE_CORNER, INOISE_SET0, INOISE_SET1, u, v, w);
 #undef INOISE_CORNER
 #undef INOISE_SET0
 #undef INOISE_SET1
 }
 
 // A corner of the gradient walk: (grad(h, d), GRAD16[h & 15]).
-vec4 inoise_corner_dual(int n, float x, float y, float z)
+vec4 inoise_i_corner_dual(int n, float x, float y, float z)
 {
-    int h = inoise_perm(n);
-    return vec4(inoise_grad(h, x, y, z), inoise_grad16(h));
+    int h = inoise_i_perm(n);
+    return vec4(inoise_i_grad(h, x, y, z), inoise_i_grad16(h));
 }
 
-vec4 inoise_grad_at(ivec3 c0, ivec3 c1, vec3 f)
+vec4 inoise_i_grad_at(ivec3 c0, ivec3 c1, vec3 f)
 {
     ivec4 n0, n1;
-    inoise_corners(c0, c1, n0, n1);
+    inoise_i_corners(c0, c1, n0, n1);
     float x0 = f.x, y0 = f.y, z0 = f.z;
     INOISE_PRECISE float x1 = x0 - 1.0;
     INOISE_PRECISE float y1 = y0 - 1.0;
     INOISE_PRECISE float z1 = z0 - 1.0;
-    vec4 u = vec4(inoise_fade(x0), inoise_fade_d1(x0), 0.0, 0.0);
-    vec4 v = vec4(inoise_fade(y0), 0.0, inoise_fade_d1(y0), 0.0);
-    vec4 w = vec4(inoise_fade(z0), 0.0, 0.0, inoise_fade_d1(z0));
-    return INOISE_TRILINEAR(inoise_lerp_dual, inoise_corner_dual, n0, n1, u, v, w);
+    vec4 u = vec4(inoise_i_fade(x0), inoise_i_fade_d1(x0), 0.0, 0.0);
+    vec4 v = vec4(inoise_i_fade(y0), 0.0, inoise_i_fade_d1(y0), 0.0);
+    vec4 w = vec4(inoise_i_fade(z0), 0.0, 0.0, inoise_i_fade_d1(z0));
+    return INOISE_TRILINEAR(inoise_i_lerp_dual, inoise_i_corner_dual, n0, n1, u, v, w);
 }
 
 // ---------------------------------------------------------------------------------------
@@ -427,8 +434,8 @@ float inoise_noise3(vec3 p)
 {
     ivec3 c0, c1;
     vec3 f;
-    inoise_axes(p, c0, c1, f);
-    return inoise_value_at(c0, c1, f);
+    inoise_i_axes(p, c0, c1, f);
+    return inoise_i_value_at(c0, c1, f);
 }
 
 // Improved Noise at the exact point cell + frac: full fraction precision at any position.
@@ -436,8 +443,8 @@ float inoise_noise3_cell(ivec3 cell, vec3 frac)
 {
     ivec3 c0, c1;
     vec3 f;
-    inoise_cell_axes(cell, frac, c0, c1, f);
-    return inoise_value_at(c0, c1, f);
+    inoise_i_cell_axes(cell, frac, c0, c1, f);
+    return inoise_i_value_at(c0, c1, f);
 }
 
 // Improved Noise and its analytic gradient: (value, d/dx, d/dy, d/dz). The value is
@@ -446,8 +453,8 @@ vec4 inoise_noise3_grad(vec3 p)
 {
     ivec3 c0, c1;
     vec3 f;
-    inoise_axes(p, c0, c1, f);
-    return inoise_grad_at(c0, c1, f);
+    inoise_i_axes(p, c0, c1, f);
+    return inoise_i_grad_at(c0, c1, f);
 }
 
 // inoise_noise3_grad at the point cell + frac.
@@ -455,8 +462,8 @@ vec4 inoise_noise3_cell_grad(ivec3 cell, vec3 frac)
 {
     ivec3 c0, c1;
     vec3 f;
-    inoise_cell_axes(cell, frac, c0, c1, f);
-    return inoise_grad_at(c0, c1, f);
+    inoise_i_cell_axes(cell, frac, c0, c1, f);
+    return inoise_i_grad_at(c0, c1, f);
 }
 
 // Improved Noise tiling with period[a] cells along axis a, each in 1..=256 (|p| < 2^31).
@@ -464,38 +471,38 @@ float inoise_noise3_periodic(vec3 p, ivec3 period)
 {
     ivec3 c0, c1;
     vec3 f;
-    inoise_periodic_axes(p, period, c0, c1, f);
-    return inoise_value_at(c0, c1, f);
+    inoise_i_periodic_axes(p, period, c0, c1, f);
+    return inoise_i_value_at(c0, c1, f);
 }
 
 // ---------------------------------------------------------------------------------------
 // Classic (1985) noise: cubic fade, random unit gradients G[P[N]] (docs/SPEC.md §7).
 
 #if !defined(INOISE_NO_CLASSIC)
-float inoise_classic_corner(int n, float x, float y, float z)
+float inoise_i_classic_corner(int n, float x, float y, float z)
 {
-    return inoise_dot3(inoise_classic_gradient(inoise_perm(n)), x, y, z);
+    return inoise_i_dot3(inoise_i_classic_gradient(inoise_i_perm(n)), x, y, z);
 }
 
-vec4 inoise_classic_corner_dual(int n, float x, float y, float z)
+vec4 inoise_i_classic_corner_dual(int n, float x, float y, float z)
 {
-    vec3 g = inoise_classic_gradient(inoise_perm(n));
-    return vec4(inoise_dot3(g, x, y, z), g);
+    vec3 g = inoise_i_classic_gradient(inoise_i_perm(n));
+    return vec4(inoise_i_dot3(g, x, y, z), g);
 }
 
 float inoise_classic3(vec3 p)
 {
     ivec3 c0, c1;
     vec3 f;
-    inoise_axes(p, c0, c1, f);
+    inoise_i_axes(p, c0, c1, f);
     ivec4 n0, n1;
-    inoise_corners(c0, c1, n0, n1);
+    inoise_i_corners(c0, c1, n0, n1);
     float x0 = f.x, y0 = f.y, z0 = f.z;
     INOISE_PRECISE float x1 = x0 - 1.0;
     INOISE_PRECISE float y1 = y0 - 1.0;
     INOISE_PRECISE float z1 = z0 - 1.0;
-    float u = inoise_fade_cubic(x0), v = inoise_fade_cubic(y0), w = inoise_fade_cubic(z0);
-    return INOISE_TRILINEAR(inoise_lerp, inoise_classic_corner, n0, n1, u, v, w);
+    float u = inoise_i_fade_cubic(x0), v = inoise_i_fade_cubic(y0), w = inoise_i_fade_cubic(z0);
+    return INOISE_TRILINEAR(inoise_i_lerp, inoise_i_classic_corner, n0, n1, u, v, w);
 }
 
 // Classic noise and its analytic gradient: (value, d/dx, d/dy, d/dz).
@@ -503,17 +510,17 @@ vec4 inoise_classic3_grad(vec3 p)
 {
     ivec3 c0, c1;
     vec3 f;
-    inoise_axes(p, c0, c1, f);
+    inoise_i_axes(p, c0, c1, f);
     ivec4 n0, n1;
-    inoise_corners(c0, c1, n0, n1);
+    inoise_i_corners(c0, c1, n0, n1);
     float x0 = f.x, y0 = f.y, z0 = f.z;
     INOISE_PRECISE float x1 = x0 - 1.0;
     INOISE_PRECISE float y1 = y0 - 1.0;
     INOISE_PRECISE float z1 = z0 - 1.0;
-    vec4 u = vec4(inoise_fade_cubic(x0), inoise_fade_cubic_d1(x0), 0.0, 0.0);
-    vec4 v = vec4(inoise_fade_cubic(y0), 0.0, inoise_fade_cubic_d1(y0), 0.0);
-    vec4 w = vec4(inoise_fade_cubic(z0), 0.0, 0.0, inoise_fade_cubic_d1(z0));
-    return INOISE_TRILINEAR(inoise_lerp_dual, inoise_classic_corner_dual, n0, n1, u, v, w);
+    vec4 u = vec4(inoise_i_fade_cubic(x0), inoise_i_fade_cubic_d1(x0), 0.0, 0.0);
+    vec4 v = vec4(inoise_i_fade_cubic(y0), 0.0, inoise_i_fade_cubic_d1(y0), 0.0);
+    vec4 w = vec4(inoise_i_fade_cubic(z0), 0.0, 0.0, inoise_i_fade_cubic_d1(z0));
+    return INOISE_TRILINEAR(inoise_i_lerp_dual, inoise_i_classic_corner_dual, n0, n1, u, v, w);
 }
 #endif
 
