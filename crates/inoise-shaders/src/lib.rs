@@ -27,8 +27,13 @@ pub const INOISE_GLSL: &str = include_str!("../../../glsl/inoise.glsl");
 /// `glsl/inoise_tables.glsl`: the generated tables.
 pub const INOISE_TABLES_GLSL: &str = include_str!("../../../glsl/inoise_tables.glsl");
 
+/// `glsl/inoise_shared.glsl`: the `INOISE_TABLES_SHARED` mode (compute only), which
+/// `inoise.glsl` `#include`s when that macro is defined; write it next to the other two.
+pub const INOISE_SHARED_GLSL: &str = include_str!("../../../glsl/inoise_shared.glsl");
+
 /// Both files in one text, tables first, for GLSL compilers without `#include` (the
-/// include's `#include` line is then skipped by its guard). Put it after `#version` and,
+/// include's `#include` line is then skipped by its guard; the `INOISE_TABLES_SHARED` mode
+/// is not in it, it needs `#include`). Put it after `#version` and,
 /// for GLSL ES, after `precision highp float; precision highp int;`.
 pub const INOISE_GLSL_SINGLE: &str =
     concat!(include_str!("../../../glsl/inoise_tables.glsl"), include_str!("../../../glsl/inoise.glsl"));

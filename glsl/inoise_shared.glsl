@@ -1,0 +1,51 @@
+// inoise_shared.glsl: the INOISE_TABLES_SHARED mode of inoise.glsl (compute shaders only).
+//
+// Not included directly: inoise.glsl includes it where the tables are defined when
+// INOISE_TABLES_SHARED is defined, so a kernel only sets the macros. Every workgroup
+// copies P (and, with INOISE_GRADIENT_EXPANDED, the GP codes) from the embedded or buffer
+// tables into shared memory once, as pair tables, and the value walk (inoise_noise3,
+// _cell, _periodic, the fractals) then reads one entry for both neighbours: 7 table reads a
+// point instead of 14 (docs/SHADERS.md, docs/BENCHMARKS.md). The gradient walks keep the
+// plain tables. Needs 4 KiB of shared memory (8 KiB with INOISE_GRADIENT_EXPANDED).
+//
+// Contract: define INOISE_TABLES_SHARED_INVOCATIONS as the workgroup's invocation count (a
+// literal), and call inoise_tables_shared_init() in every invocation, first in main, in
+// uniform control flow (it holds a barrier()).
+
+#ifndef INOISE_SHARED_GLSL
+#define INOISE_SHARED_GLSL
+
+#if !defined(INOISE_GLSL)
+#error "inoise_shared.glsl is included by inoise.glsl (define INOISE_TABLES_SHARED before including that)"
+#endif
+
+// Pair tables, one entry per uint: inoise_i_shared_p2[n] = P[n] | P[n + 1] << 8 and (with
+// INOISE_GRADIENT_EXPANDED) inoise_i_shared_gp2[n] = code(GP[n]) | code(GP[n + 1]) << 8, for n in
+// 0..512 (P[512] = P[0]). Because P repeats with period 256, P[a + c1] = P[a + c0 + 1] for every
+// index the walk forms (c1 = (c0 + 1) & 255), so one read gives both neighbours.
+#ifndef INOISE_TABLES_SHARED_INVOCATIONS
+#error "INOISE_TABLES_SHARED needs INOISE_TABLES_SHARED_INVOCATIONS (the workgroup's invocation count)"
+#endif
+shared uint inoise_i_shared_p2[512];
+#if defined(INOISE_GRADIENT_EXPANDED)
+shared uint inoise_i_shared_gp2[512];
+#endif
+
+uint inoise_i_byte(uint w, int n) { return (w >> uint((n & 3) << 3)) & 255u; }
+
+// Every invocation of the workgroup must call this before the first noise call. The stride is
+// a literal: with gl_WorkGroupSize in the loop, lavapipe ran the kernel 30x slower (measured).
+void inoise_tables_shared_init()
+{
+    for (uint k = gl_LocalInvocationIndex; k < 512u; k += uint(INOISE_TABLES_SHARED_INVOCATIONS)) {
+        int n = int(k);
+        int m = (n + 1) & 511;
+        inoise_i_shared_p2[k] = inoise_i_byte(inoise_i_p_word(n >> 2), n) | (inoise_i_byte(inoise_i_p_word(m >> 2), m) << 8);
+#if defined(INOISE_GRADIENT_EXPANDED)
+        inoise_i_shared_gp2[k] = inoise_i_byte(inoise_i_gp_word(n >> 2), n) | (inoise_i_byte(inoise_i_gp_word(m >> 2), m) << 8);
+#endif
+    }
+    barrier();
+}
+
+#endif // INOISE_SHARED_GLSL
