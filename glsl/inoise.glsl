@@ -171,10 +171,12 @@ vec3 inoise_i_classic_gradient(int i)
 // P[n] for n in 0..512.
 int inoise_i_perm(int n) { return int((inoise_i_p_word(n >> 2) >> uint((n & 3) << 3)) & 255u); }
 
-// GP[n] for n in 0..512, as floats -1, 0, 1.
-vec3 inoise_i_gp(int n)
+// The code of GP[n] for n in 0..512: (gx + 1) | (gy + 1) << 2 | (gz + 1) << 4.
+int inoise_i_gp_code(int n) { return int((inoise_i_gp_word(n >> 2) >> uint((n & 3) << 3)) & 255u); }
+
+// A GP code as its gradient, floats -1, 0, 1.
+vec3 inoise_i_gp_gradient(int code)
 {
-    int code = int((inoise_i_gp_word(n >> 2) >> uint((n & 3) << 3)) & 255u);
     return vec3(float((code & 3) - 1), float(((code >> 2) & 3) - 1), float(((code >> 4) & 3) - 1));
 }
 
@@ -241,13 +243,14 @@ float inoise_i_dot3(vec3 g, float x, float y, float z)
     return r;
 }
 
-// The contribution of the corner whose hash is P[n], at offset (x, y, z) from it.
-float inoise_i_corner(int n, float x, float y, float z)
+// The contribution of a corner at offset (x, y, z) from it, given its table code (see
+// inoise_i_corner_codes): grad(P[N], x, y, z), or GP[N] . (x, y, z) with INOISE_GRADIENT_EXPANDED.
+float inoise_i_corner(int code, float x, float y, float z)
 {
 #if defined(INOISE_GRADIENT_EXPANDED)
-    return inoise_i_dot3(inoise_i_gp(n), x, y, z);
+    return inoise_i_dot3(inoise_i_gp_gradient(code), x, y, z);
 #else
-    return inoise_i_grad(inoise_i_perm(n), x, y, z);
+    return inoise_i_grad(code, x, y, z);
 #endif
 }
 
@@ -260,11 +263,25 @@ vec4 inoise_i_lerp_dual(vec4 t, vec4 a, vec4 b)
     return vec4(v, d);
 }
 
-// The reference's nesting of the eight corners, shared by every walk: x innermost, then y,
-// then z. LERP(t, a, b) interpolates; C(n, x, y, z) is the corner with hash index n at offset
-// (x, y, z); S0/S1 hold the four z0 / z1 corner indices in the order (000, 100, 010, 110).
-// The caller defines x0, y0, z0, x1, y1, z1. (One line: GLSL 330 has no line continuation.)
-#define INOISE_TRILINEAR(LERP, C, S0, S1, u, v, w) LERP(w, LERP(v, LERP(u, C(S0.x, x0, y0, z0), C(S0.y, x1, y0, z0)), LERP(u, C(S0.z, x0, y1, z0), C(S0.w, x1, y1, z0))), LERP(v, LERP(u, C(S1.x, x0, y0, z1), C(S1.y, x1, y0, z1)), LERP(u, C(S1.z, x0, y1, z1), C(S1.w, x1, y1, z1))))
+// The reference's interpolation of the eight corner values, shared by every walk: c_ijk is
+// the value at corner (i, j, k) of the cell; interpolated over x first (weight t.x), then
+// y (t.y), then z (t.z), in the reference's nesting (docs/SPEC.md §2).
+float inoise_i_trilinear(float c000, float c100, float c010, float c110, float c001, float c101, float c011,
+                         float c111, vec3 t)
+{
+    return inoise_i_lerp(t.z, inoise_i_lerp(t.y, inoise_i_lerp(t.x, c000, c100), inoise_i_lerp(t.x, c010, c110)),
+                         inoise_i_lerp(t.y, inoise_i_lerp(t.x, c001, c101), inoise_i_lerp(t.x, c011, c111)));
+}
+
+// The same nesting for values with their gradients (inoise_i_lerp_dual), with the dual
+// weights u, v, w of the x, y and z axes.
+vec4 inoise_i_trilinear_dual(vec4 c000, vec4 c100, vec4 c010, vec4 c110, vec4 c001, vec4 c101, vec4 c011,
+                             vec4 c111, vec4 u, vec4 v, vec4 w)
+{
+    return inoise_i_lerp_dual(
+        w, inoise_i_lerp_dual(v, inoise_i_lerp_dual(u, c000, c100), inoise_i_lerp_dual(u, c010, c110)),
+        inoise_i_lerp_dual(v, inoise_i_lerp_dual(u, c001, c101), inoise_i_lerp_dual(u, c011, c111)));
+}
 
 // ---------------------------------------------------------------------------------------
 // Cells. floor(x) mod 256 in float (every step exact; 2^-8 instead of a division, which
@@ -331,52 +348,42 @@ void inoise_i_corners(ivec3 c0, ivec3 c1, out ivec4 n0, out ivec4 n1)
 // ---------------------------------------------------------------------------------------
 // The lattice walk, in the reference's nesting (x innermost, then y, then z).
 
-#if defined(INOISE_TABLES_SHARED)
-// A corner from its table byte: the hash (hash & 15 path) or the GP code (expanded path).
-float inoise_i_corner_code(uint code, float x, float y, float z)
-{
-#if defined(INOISE_GRADIENT_EXPANDED)
-    int c = int(code);
-    return inoise_i_dot3(vec3(float((c & 3) - 1), float(((c >> 2) & 3) - 1), float(((c >> 4) & 3) - 1)), x, y, z);
-#else
-    return inoise_i_grad(int(code), x, y, z);
-#endif
-}
-#endif
-
-float inoise_i_value_at(ivec3 c0, ivec3 c1, vec3 f)
+// The table codes of the eight corners (inoise_i_corner): P[N], or the code of GP[N] with
+// INOISE_GRADIENT_EXPANDED; h0 holds the corners with k = 0 in the order (i, j) = (0,0),
+// (1,0), (0,1), (1,1), h1 those with k = 1. With INOISE_TABLES_SHARED, from the pair tables.
+void inoise_i_corner_codes(ivec3 c0, ivec3 c1, out ivec4 h0, out ivec4 h1)
 {
 #if defined(INOISE_TABLES_SHARED)
-    // P[X0], P[X1]; then P[A0], P[A1] and P[B0], P[B1]; then both z neighbours of each.
-    uint qx = inoise_i_shared_p2[c0.x];
-    uint qa = inoise_i_shared_p2[int(qx & 255u) + c0.y];
-    uint qb = inoise_i_shared_p2[int(qx >> 8) + c0.y];
-    ivec4 n0 = ivec4(qa & 255u, qb & 255u, qa >> 8, qb >> 8) + c0.z;
-#if defined(INOISE_GRADIENT_EXPANDED)
-    uvec4 h = uvec4(inoise_i_shared_gp2[n0.x], inoise_i_shared_gp2[n0.y], inoise_i_shared_gp2[n0.z], inoise_i_shared_gp2[n0.w]);
-#else
-    uvec4 h = uvec4(inoise_i_shared_p2[n0.x], inoise_i_shared_p2[n0.y], inoise_i_shared_p2[n0.z], inoise_i_shared_p2[n0.w]);
-#endif
-    uvec4 h0 = h & 255u, h1 = h >> 8;
-#define INOISE_CORNER inoise_i_corner_code
-#define INOISE_SET0 h0
-#define INOISE_SET1 h1
+    inoise_i_shared_corner_codes(c0, h0, h1);
 #else
     ivec4 n0, n1;
     inoise_i_corners(c0, c1, n0, n1);
-#define INOISE_CORNER inoise_i_corner
-#define INOISE_SET0 n0
-#define INOISE_SET1 n1
+#if defined(INOISE_GRADIENT_EXPANDED)
+    h0 = ivec4(inoise_i_gp_code(n0.x), inoise_i_gp_code(n0.y), inoise_i_gp_code(n0.z), inoise_i_gp_code(n0.w));
+    h1 = ivec4(inoise_i_gp_code(n1.x), inoise_i_gp_code(n1.y), inoise_i_gp_code(n1.z), inoise_i_gp_code(n1.w));
+#else
+    h0 = ivec4(inoise_i_perm(n0.x), inoise_i_perm(n0.y), inoise_i_perm(n0.z), inoise_i_perm(n0.w));
+    h1 = ivec4(inoise_i_perm(n1.x), inoise_i_perm(n1.y), inoise_i_perm(n1.z), inoise_i_perm(n1.w));
 #endif
+#endif
+}
+
+// The value walk: Improved Noise in the cell c0 (next cell c1) at the fraction f.
+float inoise_i_value_at(ivec3 c0, ivec3 c1, vec3 f)
+{
+    ivec4 h0, h1;
+    inoise_i_corner_codes(c0, c1, h0, h1);
     float x0 = f.x, y0 = f.y, z0 = f.z;
     INOISE_PRECISE float x1 = x0 - 1.0;
     INOISE_PRECISE float y1 = y0 - 1.0;
     INOISE_PRECISE float z1 = z0 - 1.0;
-    float u = inoise_i_fade(x0), v = inoise_i_fade(y0), w = inoise_i_fade(z0);
-    return INOISE_TRILINEAR(inoise_i_lerp, INOISE_CORNER, INOISE_SET0, INOISE_SET1, u, v, w);
-#undef INOISE_CORNER
-#undef INOISE_SET0
-#undef INOISE_SET1
+    vec3 t = vec3(inoise_i_fade(x0), inoise_i_fade(y0), inoise_i_fade(z0));
+    return inoise_i_trilinear(
+        inoise_i_corner(h0.x, x0, y0, z0), inoise_i_corner(h0.y, x1, y0, z0),
+        inoise_i_corner(h0.z, x0, y1, z0), inoise_i_corner(h0.w, x1, y1, z0),
+        inoise_i_corner(h1.x, x0, y0, z1), inoise_i_corner(h1.y, x1, y0, z1),
+        inoise_i_corner(h1.z, x0, y1, z1), inoise_i_corner(h1.w, x1, y1, z1),
+        t);
 }
 
 // A corner of the gradient walk: (grad(h, d), GRAD16[h & 15]).
@@ -397,11 +404,20 @@ vec4 inoise_i_grad_at(ivec3 c0, ivec3 c1, vec3 f)
     vec4 u = vec4(inoise_i_fade(x0), inoise_i_fade_d1(x0), 0.0, 0.0);
     vec4 v = vec4(inoise_i_fade(y0), 0.0, inoise_i_fade_d1(y0), 0.0);
     vec4 w = vec4(inoise_i_fade(z0), 0.0, 0.0, inoise_i_fade_d1(z0));
-    return INOISE_TRILINEAR(inoise_i_lerp_dual, inoise_i_corner_dual, n0, n1, u, v, w);
+    return inoise_i_trilinear_dual(
+        inoise_i_corner_dual(n0.x, x0, y0, z0), inoise_i_corner_dual(n0.y, x1, y0, z0),
+        inoise_i_corner_dual(n0.z, x0, y1, z0), inoise_i_corner_dual(n0.w, x1, y1, z0),
+        inoise_i_corner_dual(n1.x, x0, y0, z1), inoise_i_corner_dual(n1.y, x1, y0, z1),
+        inoise_i_corner_dual(n1.z, x0, y1, z1), inoise_i_corner_dual(n1.w, x1, y1, z1),
+        u, v, w);
 }
 
+// =======================================================================================
+// Public definitions (and the classic walk's helpers); the contracts are in the Public API
+// block at the top.
+
 // ---------------------------------------------------------------------------------------
-// Improved Noise entry points.
+// Improved Noise.
 
 // Improved Noise at p (period 256): the f32 profile of inoise::Noise::noise.
 float inoise_noise3(vec3 p)
@@ -475,8 +491,13 @@ float inoise_classic3(vec3 p)
     INOISE_PRECISE float x1 = x0 - 1.0;
     INOISE_PRECISE float y1 = y0 - 1.0;
     INOISE_PRECISE float z1 = z0 - 1.0;
-    float u = inoise_i_fade_cubic(x0), v = inoise_i_fade_cubic(y0), w = inoise_i_fade_cubic(z0);
-    return INOISE_TRILINEAR(inoise_i_lerp, inoise_i_classic_corner, n0, n1, u, v, w);
+    vec3 t = vec3(inoise_i_fade_cubic(x0), inoise_i_fade_cubic(y0), inoise_i_fade_cubic(z0));
+    return inoise_i_trilinear(
+        inoise_i_classic_corner(n0.x, x0, y0, z0), inoise_i_classic_corner(n0.y, x1, y0, z0),
+        inoise_i_classic_corner(n0.z, x0, y1, z0), inoise_i_classic_corner(n0.w, x1, y1, z0),
+        inoise_i_classic_corner(n1.x, x0, y0, z1), inoise_i_classic_corner(n1.y, x1, y0, z1),
+        inoise_i_classic_corner(n1.z, x0, y1, z1), inoise_i_classic_corner(n1.w, x1, y1, z1),
+        t);
 }
 
 // Classic noise and its analytic gradient: (value, d/dx, d/dy, d/dz).
@@ -494,7 +515,12 @@ vec4 inoise_classic3_grad(vec3 p)
     vec4 u = vec4(inoise_i_fade_cubic(x0), inoise_i_fade_cubic_d1(x0), 0.0, 0.0);
     vec4 v = vec4(inoise_i_fade_cubic(y0), 0.0, inoise_i_fade_cubic_d1(y0), 0.0);
     vec4 w = vec4(inoise_i_fade_cubic(z0), 0.0, 0.0, inoise_i_fade_cubic_d1(z0));
-    return INOISE_TRILINEAR(inoise_i_lerp_dual, inoise_i_classic_corner_dual, n0, n1, u, v, w);
+    return inoise_i_trilinear_dual(
+        inoise_i_classic_corner_dual(n0.x, x0, y0, z0), inoise_i_classic_corner_dual(n0.y, x1, y0, z0),
+        inoise_i_classic_corner_dual(n0.z, x0, y1, z0), inoise_i_classic_corner_dual(n0.w, x1, y1, z0),
+        inoise_i_classic_corner_dual(n1.x, x0, y0, z1), inoise_i_classic_corner_dual(n1.y, x1, y0, z1),
+        inoise_i_classic_corner_dual(n1.z, x0, y1, z1), inoise_i_classic_corner_dual(n1.w, x1, y1, z1),
+        u, v, w);
 }
 #endif
 

@@ -48,4 +48,22 @@ void inoise_tables_shared_init()
     barrier();
 }
 
+// inoise_i_corner_codes from the pair tables (c1 is implied: each entry holds both
+// neighbours). P[X0], P[X1]; then P[A0], P[A1] and P[B0], P[B1]; then both z neighbours of
+// each corner's table entry.
+void inoise_i_shared_corner_codes(ivec3 c0, out ivec4 h0, out ivec4 h1)
+{
+    uint qx = inoise_i_shared_p2[c0.x];
+    uint qa = inoise_i_shared_p2[int(qx & 255u) + c0.y];
+    uint qb = inoise_i_shared_p2[int(qx >> 8) + c0.y];
+    ivec4 n0 = ivec4(qa & 255u, qb & 255u, qa >> 8, qb >> 8) + c0.z;
+#if defined(INOISE_GRADIENT_EXPANDED)
+    uvec4 h = uvec4(inoise_i_shared_gp2[n0.x], inoise_i_shared_gp2[n0.y], inoise_i_shared_gp2[n0.z], inoise_i_shared_gp2[n0.w]);
+#else
+    uvec4 h = uvec4(inoise_i_shared_p2[n0.x], inoise_i_shared_p2[n0.y], inoise_i_shared_p2[n0.z], inoise_i_shared_p2[n0.w]);
+#endif
+    h0 = ivec4(h & 255u);
+    h1 = ivec4(h >> 8);
+}
+
 #endif // INOISE_SHARED_GLSL

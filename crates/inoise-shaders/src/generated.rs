@@ -3,31 +3,31 @@
 
 use crate::{Binding, Member, Module, PushConstants, SpecConstant, SpecValue, Spirv};
 
-static NOISE_HASH_SPV: Spirv<[u8; 16852]> = Spirv(*include_bytes!("../../../spirv/noise_hash.spv"));
-static NOISE_HASH_BUFFER_SPV: Spirv<[u8; 13852]> = Spirv(*include_bytes!("../../../spirv/noise_hash_buffer.spv"));
-static NOISE_GP_SPV: Spirv<[u8; 16844]> = Spirv(*include_bytes!("../../../spirv/noise_gp.spv"));
-static NOISE_GP_BUFFER_SPV: Spirv<[u8; 13884]> = Spirv(*include_bytes!("../../../spirv/noise_gp_buffer.spv"));
-static NOISE_GRAD_SPV: Spirv<[u8; 19192]> = Spirv(*include_bytes!("../../../spirv/noise_grad.spv"));
-static NOISE_GRAD_BUFFER_SPV: Spirv<[u8; 16192]> = Spirv(*include_bytes!("../../../spirv/noise_grad_buffer.spv"));
-static NOISE_CELL_SPV: Spirv<[u8; 17468]> = Spirv(*include_bytes!("../../../spirv/noise_cell.spv"));
-static NOISE_CELL_GRAD_SPV: Spirv<[u8; 19812]> = Spirv(*include_bytes!("../../../spirv/noise_cell_grad.spv"));
-static NOISE_PERIODIC_SPV: Spirv<[u8; 18376]> = Spirv(*include_bytes!("../../../spirv/noise_periodic.spv"));
-static CLASSIC_SPV: Spirv<[u8; 31520]> = Spirv(*include_bytes!("../../../spirv/classic.spv"));
-static CLASSIC_GRAD_SPV: Spirv<[u8; 33020]> = Spirv(*include_bytes!("../../../spirv/classic_grad.spv"));
-static FBM_GRID_SPV: Spirv<[u8; 19672]> = Spirv(*include_bytes!("../../../spirv/fbm_grid.spv"));
-static PAPER_FIG1_SPV: Spirv<[u8; 49112]> = Spirv(*include_bytes!("../../../spirv/paper_fig1.spv"));
-static PAPER_FIG2_SPV: Spirv<[u8; 40132]> = Spirv(*include_bytes!("../../../spirv/paper_fig2.spv"));
-static NOISE_HASH_SHARED_SPV: Spirv<[u8; 14816]> = Spirv(*include_bytes!("../../../spirv/noise_hash_shared.spv"));
-static NOISE_GP_SHARED_SPV: Spirv<[u8; 15088]> = Spirv(*include_bytes!("../../../spirv/noise_gp_shared.spv"));
-static NOISE_GRID_SPV: Spirv<[u8; 15404]> = Spirv(*include_bytes!("../../../spirv/noise_grid.spv"));
-static NOISE_GP_GRID_SPV: Spirv<[u8; 15676]> = Spirv(*include_bytes!("../../../spirv/noise_gp_grid.spv"));
+static NOISE_HASH_SPV: Spirv<[u8; 19276]> = Spirv(*include_bytes!("../../../spirv/noise_hash.spv"));
+static NOISE_HASH_BUFFER_SPV: Spirv<[u8; 16268]> = Spirv(*include_bytes!("../../../spirv/noise_hash_buffer.spv"));
+static NOISE_GP_SPV: Spirv<[u8; 19404]> = Spirv(*include_bytes!("../../../spirv/noise_gp.spv"));
+static NOISE_GP_BUFFER_SPV: Spirv<[u8; 16436]> = Spirv(*include_bytes!("../../../spirv/noise_gp_buffer.spv"));
+static NOISE_GRAD_SPV: Spirv<[u8; 20420]> = Spirv(*include_bytes!("../../../spirv/noise_grad.spv"));
+static NOISE_GRAD_BUFFER_SPV: Spirv<[u8; 17412]> = Spirv(*include_bytes!("../../../spirv/noise_grad_buffer.spv"));
+static NOISE_CELL_SPV: Spirv<[u8; 19892]> = Spirv(*include_bytes!("../../../spirv/noise_cell.spv"));
+static NOISE_CELL_GRAD_SPV: Spirv<[u8; 21040]> = Spirv(*include_bytes!("../../../spirv/noise_cell_grad.spv"));
+static NOISE_PERIODIC_SPV: Spirv<[u8; 20800]> = Spirv(*include_bytes!("../../../spirv/noise_periodic.spv"));
+static CLASSIC_SPV: Spirv<[u8; 32620]> = Spirv(*include_bytes!("../../../spirv/classic.spv"));
+static CLASSIC_GRAD_SPV: Spirv<[u8; 34244]> = Spirv(*include_bytes!("../../../spirv/classic_grad.spv"));
+static FBM_GRID_SPV: Spirv<[u8; 22096]> = Spirv(*include_bytes!("../../../spirv/fbm_grid.spv"));
+static PAPER_FIG1_SPV: Spirv<[u8; 49712]> = Spirv(*include_bytes!("../../../spirv/paper_fig1.spv"));
+static PAPER_FIG2_SPV: Spirv<[u8; 41744]> = Spirv(*include_bytes!("../../../spirv/paper_fig2.spv"));
+static NOISE_HASH_SHARED_SPV: Spirv<[u8; 16756]> = Spirv(*include_bytes!("../../../spirv/noise_hash_shared.spv"));
+static NOISE_GP_SHARED_SPV: Spirv<[u8; 17204]> = Spirv(*include_bytes!("../../../spirv/noise_gp_shared.spv"));
+static NOISE_GRID_SPV: Spirv<[u8; 17344]> = Spirv(*include_bytes!("../../../spirv/noise_grid.spv"));
+static NOISE_GP_GRID_SPV: Spirv<[u8; 17792]> = Spirv(*include_bytes!("../../../spirv/noise_gp_grid.spv"));
 static PEER_MOD289_SPV: Spirv<[u8; 8636]> = Spirv(*include_bytes!("../../../spirv/peer_mod289.spv"));
 
 /// `noise_hash`: `glsl/kernels/noise.comp` with ["INOISE_NO_CLASSIC"].
 pub static NOISE_HASH: Module = Module {
     name: "noise_hash",
     spirv: NOISE_HASH_SPV.words(),
-    sha256: "a8e650e7c2d6e49abc285a38d0c9bfb42460a8ea742eb7b9a37bca80696215cb",
+    sha256: "b3473ed0b9bba7655802806f884776314ee549f45d850e64060a06dedc3dfa53",
     source: "glsl/kernels/noise.comp",
     defines: &["INOISE_NO_CLASSIC"],
     entry_point: "main",
@@ -47,7 +47,7 @@ pub static NOISE_HASH: Module = Module {
 pub static NOISE_HASH_BUFFER: Module = Module {
     name: "noise_hash_buffer",
     spirv: NOISE_HASH_BUFFER_SPV.words(),
-    sha256: "41102e3d8ce215d83d7098fb5d66ad38d4ebb5ddecfa15b2958220975fdc6152",
+    sha256: "2f0b58211241c145dfca10407b082db21b47146bc48119fd6110a928db27081d",
     source: "glsl/kernels/noise.comp",
     defines: &["INOISE_NO_CLASSIC", "INOISE_TABLES_BUFFER"],
     entry_point: "main",
@@ -68,7 +68,7 @@ pub static NOISE_HASH_BUFFER: Module = Module {
 pub static NOISE_GP: Module = Module {
     name: "noise_gp",
     spirv: NOISE_GP_SPV.words(),
-    sha256: "604c2c5dafd18f35baae29b29aecc1f4cef15fd7fb3d3974f6072dc1a9334b60",
+    sha256: "013b2e9626cc4d93978fbcf08fb4046c747d74e283f98e145ca78892dca731b1",
     source: "glsl/kernels/noise.comp",
     defines: &["INOISE_NO_CLASSIC", "INOISE_GRADIENT_EXPANDED"],
     entry_point: "main",
@@ -88,7 +88,7 @@ pub static NOISE_GP: Module = Module {
 pub static NOISE_GP_BUFFER: Module = Module {
     name: "noise_gp_buffer",
     spirv: NOISE_GP_BUFFER_SPV.words(),
-    sha256: "e96a8874d6f6f83e9300623019bb51aa384b460b0a07ca91730f1bc753f949a2",
+    sha256: "85304b7ce058f0e49f1a2d9dd7d70e87aeee26a81f73777912cab83ba441151e",
     source: "glsl/kernels/noise.comp",
     defines: &["INOISE_NO_CLASSIC", "INOISE_GRADIENT_EXPANDED", "INOISE_TABLES_BUFFER"],
     entry_point: "main",
@@ -109,7 +109,7 @@ pub static NOISE_GP_BUFFER: Module = Module {
 pub static NOISE_GRAD: Module = Module {
     name: "noise_grad",
     spirv: NOISE_GRAD_SPV.words(),
-    sha256: "e046ccf94d85ef16e06b40934e74995eabb9565fbde18fc79cec73d13c86d5c8",
+    sha256: "f754cf6e9925236915c28487c9ced47ec7dd78102edca799263327c7b1d7a935",
     source: "glsl/kernels/noise_grad.comp",
     defines: &["INOISE_NO_CLASSIC"],
     entry_point: "main",
@@ -129,7 +129,7 @@ pub static NOISE_GRAD: Module = Module {
 pub static NOISE_GRAD_BUFFER: Module = Module {
     name: "noise_grad_buffer",
     spirv: NOISE_GRAD_BUFFER_SPV.words(),
-    sha256: "1c5c220a9173465ec3a8cb81c32e7c9cec16cb010cca853d221d43d3842b3b4e",
+    sha256: "8d59e433f0294e4ef271e3891497a407cf4c77b1283c36bef3338453ed064c6c",
     source: "glsl/kernels/noise_grad.comp",
     defines: &["INOISE_NO_CLASSIC", "INOISE_TABLES_BUFFER"],
     entry_point: "main",
@@ -150,7 +150,7 @@ pub static NOISE_GRAD_BUFFER: Module = Module {
 pub static NOISE_CELL: Module = Module {
     name: "noise_cell",
     spirv: NOISE_CELL_SPV.words(),
-    sha256: "34ffb162a3746d2619d11de1a6a1bc6654f86d4e041a4a0a8384820e60e1d41d",
+    sha256: "6eaa9507ba90a829297614b417361aa64f005c453ccfe411e4e7d5efe11eaeba",
     source: "glsl/kernels/cell.comp",
     defines: &["INOISE_NO_CLASSIC"],
     entry_point: "main",
@@ -170,7 +170,7 @@ pub static NOISE_CELL: Module = Module {
 pub static NOISE_CELL_GRAD: Module = Module {
     name: "noise_cell_grad",
     spirv: NOISE_CELL_GRAD_SPV.words(),
-    sha256: "34f28ace54dcdf97e827fd2149dff120962accbd33dae744ed8200455921a79a",
+    sha256: "88c7ba996984c1cc854bc9ebb52d2eb2c57af3b120740c55cad46b7124d3b5c7",
     source: "glsl/kernels/cell_grad.comp",
     defines: &["INOISE_NO_CLASSIC"],
     entry_point: "main",
@@ -190,7 +190,7 @@ pub static NOISE_CELL_GRAD: Module = Module {
 pub static NOISE_PERIODIC: Module = Module {
     name: "noise_periodic",
     spirv: NOISE_PERIODIC_SPV.words(),
-    sha256: "f1cfc848190ab2179b0625b1e2e2b66ce0a78d86992d052fb7116252e80d2b29",
+    sha256: "d11d66238e403b5ba563d57ce5a7ff5936f6971121d69776707337a411817997",
     source: "glsl/kernels/periodic.comp",
     defines: &["INOISE_NO_CLASSIC"],
     entry_point: "main",
@@ -214,7 +214,7 @@ pub static NOISE_PERIODIC: Module = Module {
 pub static CLASSIC: Module = Module {
     name: "classic",
     spirv: CLASSIC_SPV.words(),
-    sha256: "83b09cc8e6c14985ae62932bff218bce09ea19a45c0a7b44e80e77a28cc33114",
+    sha256: "857d507368a168444feedf3f86fce582f81418a8ee500b1470dad63486e625cf",
     source: "glsl/kernels/classic.comp",
     defines: &[],
     entry_point: "main",
@@ -234,7 +234,7 @@ pub static CLASSIC: Module = Module {
 pub static CLASSIC_GRAD: Module = Module {
     name: "classic_grad",
     spirv: CLASSIC_GRAD_SPV.words(),
-    sha256: "02e498b5a8170ebb0ff0433033f051b76598f27c45fa980f7cd80701b75f2932",
+    sha256: "d2917eb6cb4c5c21412bd80d35c061b988cc7540104efb44c7e9ed8b9d350401",
     source: "glsl/kernels/classic_grad.comp",
     defines: &[],
     entry_point: "main",
@@ -254,7 +254,7 @@ pub static CLASSIC_GRAD: Module = Module {
 pub static FBM_GRID: Module = Module {
     name: "fbm_grid",
     spirv: FBM_GRID_SPV.words(),
-    sha256: "0b9ec58d30eaa3411ebcf27ff9c7ab05759bd715a5893633484ed951d20d3ec9",
+    sha256: "8198afaff0249a37f8e8161ad8eefd2076ce2410d39054e55d0fabe7e5e8669d",
     source: "glsl/kernels/fbm_grid.comp",
     defines: &["INOISE_NO_CLASSIC"],
     entry_point: "main",
@@ -283,7 +283,7 @@ pub static FBM_GRID: Module = Module {
 pub static PAPER_FIG1: Module = Module {
     name: "paper_fig1",
     spirv: PAPER_FIG1_SPV.words(),
-    sha256: "a7e9b4c68b518e8c8eeb9dcdde8558f07a974e07c9b016799ba4ba82e42ce50f",
+    sha256: "72d3bb6fc96848f61e95233ab030b0c0a00d67f401f1b38d8ec51651fc7316b7",
     source: "glsl/kernels/paper_fig1.comp",
     defines: &[],
     entry_point: "main",
@@ -305,7 +305,7 @@ pub static PAPER_FIG1: Module = Module {
 pub static PAPER_FIG2: Module = Module {
     name: "paper_fig2",
     spirv: PAPER_FIG2_SPV.words(),
-    sha256: "618fe341837e845d9a48780604d832341785f6d4b4b18da48643f1326e51e8ae",
+    sha256: "eab4459631bac0abd4193cccc032aac19529b23b2100ab282bfe186f372826f0",
     source: "glsl/kernels/paper_fig2.comp",
     defines: &[],
     entry_point: "main",
@@ -327,7 +327,7 @@ pub static PAPER_FIG2: Module = Module {
 pub static NOISE_HASH_SHARED: Module = Module {
     name: "noise_hash_shared",
     spirv: NOISE_HASH_SHARED_SPV.words(),
-    sha256: "38f7ad0e12d5fb2c538a720e6a4f393b5dae09ade03742cb8d3a7e3defe1b5d0",
+    sha256: "da5ea451707f46243e6508d255b1c03ecd0170df5ccd15328ce1737c012dcbd4",
     source: "glsl/kernels/noise.comp",
     defines: &["INOISE_NO_CLASSIC", "INOISE_TABLES_BUFFER", "INOISE_TABLES_SHARED", "INOISE_POINT_LOCAL_SIZE=512", "INOISE_TABLES_SHARED_INVOCATIONS=512"],
     entry_point: "main",
@@ -348,7 +348,7 @@ pub static NOISE_HASH_SHARED: Module = Module {
 pub static NOISE_GP_SHARED: Module = Module {
     name: "noise_gp_shared",
     spirv: NOISE_GP_SHARED_SPV.words(),
-    sha256: "523c2cb999075590712113eb4cf124a9349e6066f5688faf78ba5e17ecf94196",
+    sha256: "690408a3f5d53ca450595394ae1f8ce72f1ebe430cff0f815656829e10dfb142",
     source: "glsl/kernels/noise.comp",
     defines: &["INOISE_NO_CLASSIC", "INOISE_GRADIENT_EXPANDED", "INOISE_TABLES_BUFFER", "INOISE_TABLES_SHARED", "INOISE_POINT_LOCAL_SIZE=512", "INOISE_TABLES_SHARED_INVOCATIONS=512"],
     entry_point: "main",
@@ -369,7 +369,7 @@ pub static NOISE_GP_SHARED: Module = Module {
 pub static NOISE_GRID: Module = Module {
     name: "noise_grid",
     spirv: NOISE_GRID_SPV.words(),
-    sha256: "e994e19a203a0b9fb71d40422d7c8c0b3a181a04142e698dcff4e9cbf2bf1540",
+    sha256: "6f76c61b11ffc91cdd80bf610fd5a8aa1759edbcf19528e545a58f3a79c42313",
     source: "glsl/kernels/noise_grid.comp",
     defines: &["INOISE_NO_CLASSIC", "INOISE_TABLES_BUFFER", "INOISE_TABLES_SHARED", "INOISE_POINT_LOCAL_SIZE=512", "INOISE_TABLES_SHARED_INVOCATIONS=512"],
     entry_point: "main",
@@ -394,7 +394,7 @@ pub static NOISE_GRID: Module = Module {
 pub static NOISE_GP_GRID: Module = Module {
     name: "noise_gp_grid",
     spirv: NOISE_GP_GRID_SPV.words(),
-    sha256: "bb942c962ec84b7e8f954db99f99c22373563acfad927ca0eaa4b5f12e34928f",
+    sha256: "72dae358a1f623ef7fd56e35422313cd507cd7fa19f28d5b55ad7cbf1a9351f1",
     source: "glsl/kernels/noise_grid.comp",
     defines: &["INOISE_NO_CLASSIC", "INOISE_GRADIENT_EXPANDED", "INOISE_TABLES_BUFFER", "INOISE_TABLES_SHARED", "INOISE_POINT_LOCAL_SIZE=512", "INOISE_TABLES_SHARED_INVOCATIONS=512"],
     entry_point: "main",
