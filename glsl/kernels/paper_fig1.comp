@@ -6,6 +6,9 @@
 // sqrt and pow are not correctly rounded in Vulkan, so the image is compared with a bound.
 #include "inoise.glsl"
 #include "kernels/point.glsl"
+// The scene constants INOISE_FIG1_*, generated from inoise::figures::fig1.
+#define INOISE_PAPER_FIG1
+#include "kernels/paper_scene.glsl"
 
 layout(std430, set = 0, binding = 1) buffer inoise_Outputs { float inoise_out[]; };
 layout(push_constant) uniform inoise_Push {
@@ -14,14 +17,6 @@ layout(push_constant) uniform inoise_Push {
     float inv_size; // 1 / size, computed on the CPU (a division here would not be exact)
     uint basis;     // 0: panel (a), classic 1985 noise; 1: panel (b), Improved Noise
 } inoise_push;
-
-const float INOISE_FIG1_EXTENT = 1.15;
-const float INOISE_FIG1_FREQ = 3.0;
-const float INOISE_FIG1_AMP = 0.09;
-const float INOISE_FIG1_AMP_CLASSIC = 0.134;
-const float INOISE_FIG1_SHININESS = 90.0;
-const vec3 INOISE_FIG1_LIGHT = vec3(-0.45, 0.55, 0.70);
-const float INOISE_FIG1_BACKGROUND = 0.06;
 
 float inoise_fig1_dot(vec3 a, vec3 b)
 {

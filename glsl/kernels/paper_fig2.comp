@@ -5,6 +5,9 @@
 // the f32 profile, so the values are bit-identical to the CPU's.
 #include "inoise.glsl"
 #include "kernels/point.glsl"
+// The scene constants INOISE_FIG2_*, generated from inoise::figures::fig2.
+#define INOISE_PAPER_FIG2
+#include "kernels/paper_scene.glsl"
 
 layout(std430, set = 0, binding = 1) buffer inoise_Outputs { float inoise_out[]; };
 layout(push_constant) uniform inoise_Push {
@@ -13,9 +16,6 @@ layout(push_constant) uniform inoise_Push {
     float inv_size; // 1 / size, computed on the CPU (a division here would not be exact)
     uint basis;     // 0: panel (a), classic 1985 noise; 1: panel (b), Improved Noise
 } inoise_push;
-
-const float INOISE_FIG2_CELLS_PER_PIXEL = 0.0625;
-const float INOISE_FIG2_Z = 0.37;
 
 void main()
 {

@@ -6,6 +6,7 @@
 //! flags and relative paths, so the outputs are byte-reproducible; `--check` builds into a
 //! temporary directory and compares, instead of writing.
 
+pub mod glsl_scene;
 pub mod glsl_tables;
 pub use inoise_vk::reflect;
 mod rustgen;
@@ -156,6 +157,7 @@ fn stage_tree(root: &Path, stage: &Path) -> Result<()> {
         std::fs::copy(root.join(&rel), to)?;
     }
     std::fs::write(stage.join(glsl_tables::PATH), glsl_tables::text())?;
+    std::fs::write(stage.join(glsl_scene::PATH), glsl_scene::text())?;
     std::fs::create_dir_all(stage.join("spirv"))?;
     Ok(())
 }
@@ -250,7 +252,7 @@ pub fn sha256_hex(bytes: &[u8]) -> String {
 
 /// The files a build produces, relative to its tree.
 fn outputs(stage: &Path) -> Result<Vec<String>> {
-    let mut v = vec![glsl_tables::PATH.to_string(), GENERATED_RS.to_string()];
+    let mut v = vec![glsl_tables::PATH.to_string(), glsl_scene::PATH.to_string(), GENERATED_RS.to_string()];
     v.extend(list_dir(stage, "spirv")?);
     Ok(v)
 }

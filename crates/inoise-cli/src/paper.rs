@@ -1,6 +1,8 @@
 //! The paper's figures and defects (Perlin 2002, Figures 1 and 2, §2), computed on
 //! the CPU from the reference. The device kernels `glsl/kernels/paper_fig*.comp`
-//! mirror these formulas line by line in f32, so the two renders can be compared.
+//! mirror these formulas line by line in f32, so the two renders can be compared; both
+//! take the scene constants from [`inoise::figures`] (the kernels through the generated
+//! `glsl/kernels/paper_scene.glsl`).
 
 use inoise::{Basis, Noise};
 
@@ -26,37 +28,9 @@ impl Panel {
     }
 }
 
-/// Figure 1's scene constants (shared with `paper_fig1.comp`).
-pub mod fig1 {
-    /// Half-width of the view, in object units.
-    pub const EXTENT: f32 = 1.15;
-    /// Noise frequency on the surface (cells per object unit).
-    pub const FREQ: f32 = 3.0;
-    /// Bump amplitude for Improved Noise: how far the noise tilts the normal.
-    pub const AMP: f32 = 0.09;
-    /// Bump amplitude for the classic noise: `AMP` times the ratio of the two noises'
-    /// standard deviations (0.270 / 0.181), so both surfaces are equally rough.
-    pub const AMP_CLASSIC: f32 = 0.134;
-    /// Specular exponent: a tight highlight shows the normal's derivative.
-    pub const SHININESS: f32 = 90.0;
-    /// Light direction (normalised in the shader and here).
-    pub const LIGHT: [f32; 3] = [-0.45, 0.55, 0.70];
-    /// Background intensity.
-    pub const BACKGROUND: f32 = 0.06;
-}
-
-/// Figure 2's constants (shared with `paper_fig2.comp`).
-pub mod fig2 {
-    /// Noise cells per pixel: 1/16, i.e. 16 pixels a cell (32 cells across 512 pixels).
-    pub const CELLS_PER_PIXEL: f32 = 0.0625;
-    /// The slice of the noise volume shown (off the lattice planes).
-    pub const Z: f32 = 0.37;
-    /// Display mapping `0.5 + GAIN * n` for Improved Noise: +-3 standard deviations
-    /// (sigma = 0.270) span black to white.
-    pub const GAIN: f32 = 0.62;
-    /// The same for the classic noise (sigma = 0.181).
-    pub const GAIN_CLASSIC: f32 = 0.92;
-}
+/// The figures' scene constants: defined once in [`inoise::figures`], from which
+/// `cargo xtask shaders` generates `glsl/kernels/paper_scene.glsl` for the kernels.
+pub use inoise::figures::{fig1, fig2};
 
 fn dot(a: [f32; 3], b: [f32; 3]) -> f32 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]

@@ -17,6 +17,7 @@
 pub mod batch;
 #[cfg(feature = "std")]
 pub mod corpus;
+pub mod figures;
 mod fractal;
 mod lattice;
 mod noise;
