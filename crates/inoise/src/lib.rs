@@ -1,9 +1,13 @@
 //! Ken Perlin's *Improved Noise* (SIGGRAPH 2002), defined once.
 //!
-//! In `f64` every function here gives the bits of Perlin's reference code; in `f32` it
-//! gives the GPU profile of `docs/SPEC.md`, the same operations in the same order with
-//! no fused multiply-add, which is what the shipped shaders compute. The tables live in
-//! [`tables`]; everything else is one lattice walk interpolating different quantities.
+//! In `f64` the Improved Noise functions give the bits of Perlin's 2002 reference code (the
+//! expanded-table `noise_gp` up to the sign of a zero; classic noise follows the 1985
+//! algorithm with the documented gradient table of `docs/SPEC.md` §7, for which there are no
+//! reference bits); in `f32` they give the GPU profile of `docs/SPEC.md`, the same operations
+//! in the same order with no fused multiply-add, which is what the shipped shaders compute.
+//! The tables live in [`tables`]; the scalar functions are one lattice walk interpolating
+//! different quantities, and the batch path shares its hashing and interpolation
+//! (ARCHITECTURE.md, "One lattice walk").
 //!
 //! ```
 //! assert_eq!(inoise::noise3(3.14, 42.0, 7.0), 0.13691995878400012);
