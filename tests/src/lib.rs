@@ -3,7 +3,7 @@
 //! mirror bit for bit. The tests live in `tests/`; this library holds what they share.
 
 use inoise_cli::check::{Corpora, check_module};
-use inoise_cli::modules::{Module, Source};
+use inoise_cli::modules::{LoadedModule, Source};
 use inoise_cli::report::Row;
 use inoise_vk::{Context, ContextOptions};
 
@@ -24,12 +24,12 @@ pub fn context() -> Context {
 }
 
 /// The shipped module called `name`.
-pub fn shipped(name: &str) -> Module {
+pub fn shipped(name: &str) -> LoadedModule {
     Source::Shipped.module(name).unwrap_or_else(|e| panic!("{e:#}"))
 }
 
 /// Checks one module on a fresh context and returns its row, printing its mismatches.
-pub fn check(t: &Module) -> Row {
+pub fn check(t: &LoadedModule) -> Row {
     let ctx = context();
     let corpora = Corpora::new(7, POINTS);
     let row = check_module(&ctx, t, &corpora, &|_| {}).unwrap_or_else(|e| panic!("{}: {e:#}", t.name));

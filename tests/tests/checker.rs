@@ -1,7 +1,7 @@
 //! The checker itself: it must fail a wrong kernel, and it must refuse a malformed or
 //! mismatched module before the driver sees it.
 
-use inoise_cli::modules::Module;
+use inoise_cli::modules::LoadedModule;
 use inoise_conformance::check;
 use inoise_shaders::{GridFn, Kind, PointFn, Tables};
 use std::path::{Path, PathBuf};
@@ -51,7 +51,7 @@ fn a_kernel_with_the_cubic_fade_is_not_conformant() {
         assert!(s.contains(quintic), "the include's fade changed: update this test");
         s.replacen(quintic, "t * t * (3.0 - 2.0 * t)", 1)
     });
-    let row = check(&Module::user_file(&spv).expect("a valid point kernel"));
+    let row = check(&LoadedModule::user_file(&spv).expect("a valid point kernel"));
     assert_eq!(row.validation_messages, 0);
     assert!(!row.passed(), "a cubic fade must fail the check");
     // Only lattice-plane points (fade 0 or 1 either way) can agree.
@@ -64,7 +64,7 @@ fn a_kernel_with_the_cubic_fade_is_not_conformant() {
 fn an_unmodified_copy_built_by_hand_is_conformant() {
     let dir = tempfile::tempdir().unwrap();
     let spv = build_noise_kernel(dir.path(), |s| s);
-    let row = check(&Module::user_file(&spv).expect("a valid point kernel"));
+    let row = check(&LoadedModule::user_file(&spv).expect("a valid point kernel"));
     assert!(row.passed(), "{:?}", row.tally);
 }
 
@@ -76,7 +76,7 @@ fn malformed_and_mismatched_modules_are_refused_before_the_driver() {
     let case = |name: &str, bytes: &[u8], expect: &str| {
         let p = dir.path().join(name);
         std::fs::write(&p, bytes).unwrap();
-        let err = format!("{:#}", Module::user_file(&p).expect_err(name));
+        let err = format!("{:#}", LoadedModule::user_file(&p).expect_err(name));
         assert!(err.contains(expect), "{name}: {err}");
     };
     case("empty.spv", &[], "not a whole number of SPIR-V words");
@@ -90,6 +90,6 @@ fn malformed_and_mismatched_modules_are_refused_before_the_driver() {
     case("grid.spv", &grid, "not the point-kernel interface");
     let periodic = spv(shipped(Kind::Point(PointFn::NoisePeriodic), Tables::Embedded));
     case("periodic.spv", &periodic, "push constants must be exactly { uint count; }");
-    let missing = format!("{:#}", Module::user_file(&dir.path().join("missing.spv")).unwrap_err());
+    let missing = format!("{:#}", LoadedModule::user_file(&dir.path().join("missing.spv")).unwrap_err());
     assert!(missing.contains("cannot read"), "{missing}");
 }

@@ -1,6 +1,8 @@
-//! `cargo xtask shaders`: regenerate `glsl/inoise_tables.glsl`, compile every kernel with
-//! glslang, validate it with spirv-val and naga, and write `spirv/<name>.spv`,
-//! `spirv/manifest.json` and `crates/inoise-shaders/src/generated.rs`.
+//! `cargo xtask shaders`: regenerate `glsl/inoise_tables.glsl` and
+//! `glsl/kernels/paper_scene.glsl`, compile every module of the catalogue
+//! (`glsl/kernels/catalogue.toml`) with glslang, validate it with spirv-val and naga, refuse
+//! it unless its reflected interface is the one its kind promises, and write
+//! `spirv/<name>.spv`, `spirv/manifest.json` and `crates/inoise-shaders/src/generated.rs`.
 //!
 //! Everything is built in a staging tree (a copy of `glsl/` with the fresh tables) with fixed
 //! flags and relative paths, so the outputs are byte-reproducible; `--check` builds into a

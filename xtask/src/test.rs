@@ -8,8 +8,9 @@ pub fn run() -> Result<()> {
     crate::setup::run()?;
     step("cargo fmt --check");
     cargo(&["fmt", "--all", "--check"])?;
-    step("cargo clippy --all-targets -- -D warnings");
-    cargo(&["clippy", "--workspace", "--all-targets", "--", "-D", "warnings"])?;
+    // All features, so the export's back-end code (xtask feature `export`) is linted too.
+    step("cargo clippy --workspace --all-targets --all-features -- -D warnings");
+    cargo(&["clippy", "--workspace", "--all-targets", "--all-features", "--", "-D", "warnings"])?;
     step("cargo xtask shaders --check");
     crate::shaders::run(&crate::shaders::Args { check: true, root: None })?;
     // One process per test (nextest) keeps each GPU test's validation messages its own;

@@ -9,7 +9,7 @@ use crate::Failure;
 use crate::check::{select, source};
 use crate::devices::parse_selector;
 use crate::kinds;
-use crate::modules::Module;
+use crate::modules::LoadedModule;
 use anyhow::{Context as _, anyhow};
 use indicatif::{ProgressBar, ProgressStyle};
 use inoise::prng::SplitMix64;
@@ -20,7 +20,7 @@ use std::time::Instant;
 
 /// What every ratio is taken against: the first module computing `noise` at vec3 points
 /// with its tables in a plain storage buffer (the simplest device path).
-fn is_baseline(m: &Module) -> bool {
+fn is_baseline(m: &LoadedModule) -> bool {
     m.kind == Kind::Point(PointFn::Noise) && m.tables == Tables::Buffer
 }
 
@@ -153,7 +153,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     let source = source(args.manifest.as_deref());
     let mut targets = select(&source, args.module.as_deref(), |m| m.timed).map_err(Failure::input)?;
     for path in &args.also {
-        targets.push(Module::user_file(path).map_err(Failure::input)?);
+        targets.push(LoadedModule::user_file(path).map_err(Failure::input)?);
     }
     let options = ContextOptions { validation: false, device: args.device.clone(), ..Default::default() };
     let ctx = Context::new(&options).map_err(|e| Failure::from(anyhow::Error::new(e)))?;

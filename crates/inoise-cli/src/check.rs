@@ -5,7 +5,7 @@
 use crate::Failure;
 use crate::devices::parse_selector;
 use crate::kinds::{self, point::split_cell};
-use crate::modules::{Module, Source};
+use crate::modules::{LoadedModule, Source};
 use crate::report::{self, Row};
 use anyhow::{Context as _, anyhow};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -78,7 +78,7 @@ impl Corpora {
 }
 
 /// Runs one module over the corpora and compares it with the reference.
-pub fn check_module(ctx: &Context, m: &Module, c: &Corpora, progress: &dyn Fn(u64)) -> anyhow::Result<Row> {
+pub fn check_module(ctx: &Context, m: &LoadedModule, c: &Corpora, progress: &dyn Fn(u64)) -> anyhow::Result<Row> {
     let r = kinds::check(ctx, m, c, progress)?;
     let validation_messages = ctx.take_messages();
     for msg in &validation_messages {
@@ -96,10 +96,14 @@ pub fn check_module(ctx: &Context, m: &Module, c: &Corpora, progress: &dyn Fn(u6
 
 /// The modules to run: every module of `source` that `keep` accepts, or the one named (a
 /// manifest name, or a `.spv` file implementing SPEC §12).
-pub fn select(source: &Source, module: Option<&str>, keep: impl Fn(&Module) -> bool) -> anyhow::Result<Vec<Module>> {
+pub fn select(
+    source: &Source,
+    module: Option<&str>,
+    keep: impl Fn(&LoadedModule) -> bool,
+) -> anyhow::Result<Vec<LoadedModule>> {
     match module {
         None => Ok(source.modules()?.into_iter().filter(keep).collect()),
-        Some(m) if m.ends_with(".spv") || Path::new(m).is_file() => Ok(vec![Module::user_file(Path::new(m))?]),
+        Some(m) if m.ends_with(".spv") || Path::new(m).is_file() => Ok(vec![LoadedModule::user_file(Path::new(m))?]),
         Some(name) => Ok(vec![source.module(name)?]),
     }
 }

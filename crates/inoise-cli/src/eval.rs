@@ -3,7 +3,7 @@
 
 use crate::Failure;
 use crate::kinds::{Params, point};
-use crate::modules::{Module, Source};
+use crate::modules::{LoadedModule, Source};
 use anyhow::{Context, anyhow};
 use inoise::{Fractal, Noise, Real};
 use inoise_shaders::{Kind, PointFn, Tables};
@@ -99,7 +99,7 @@ enum Function {
 impl Args {
     /// The shipped module that computes `function` with these options on a device: the one
     /// `--kernel` names, or the first of the catalogue whose kind and tables fit.
-    fn device_module(&self, function: Function) -> Result<Module, Failure> {
+    fn device_module(&self, function: Function) -> Result<LoadedModule, Failure> {
         let seeded = self.seed != 0;
         let kind = match function {
             Function::Noise { gradient: true, expanded: true } => {

@@ -1,6 +1,6 @@
 //! The modules the CLI runs, loaded from a manifest: the shipped one (built into
 //! `inoise-shaders`), another tree's (`--manifest`), or a user's own `.spv` implementing the
-//! point-kernel interface. Whatever the source, a [`Module`] carries its SPIR-V, its reflected
+//! point-kernel interface. Whatever the source, a [`LoadedModule`] carries its SPIR-V, its reflected
 //! interface and the catalogue's typed meaning; nothing here knows a module by its name.
 
 use anyhow::{Context as _, Result, anyhow, bail, ensure};
@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 
 /// A module ready to run.
 #[derive(Clone, Debug)]
-pub struct Module {
+pub struct LoadedModule {
     /// Its name in the manifest, or a user file's name.
     pub name: String,
     /// SPIR-V words.
@@ -41,7 +41,7 @@ pub enum Source {
 
 impl Source {
     /// Every module of the manifest, in catalogue order.
-    pub fn modules(&self) -> Result<Vec<Module>> {
+    pub fn modules(&self) -> Result<Vec<LoadedModule>> {
         match self {
             Source::Shipped => {
                 let manifest = Manifest::parse(inoise_shaders::MANIFEST_JSON).context("the shipped manifest")?;
@@ -53,7 +53,7 @@ impl Source {
                             .with_context(|| format!("{} is in the manifest but not in inoise-shaders", e.name()))?
                             .spirv
                             .to_vec();
-                        Ok(Module::from_entry(e, words))
+                        Ok(LoadedModule::from_entry(e, words))
                     })
                     .collect()
             }
@@ -70,7 +70,7 @@ impl Source {
                         let words = read_words(&file)?;
                         let sha = inoise_reflect::manifest::sha256_hex(&std::fs::read(&file)?);
                         ensure!(sha == e.sha256, "{}: sha256 {sha} is not the manifest's {}", file.display(), e.sha256);
-                        Ok(Module::from_entry(e, words))
+                        Ok(LoadedModule::from_entry(e, words))
                     })
                     .collect()
             }
@@ -78,7 +78,7 @@ impl Source {
     }
 
     /// The module called `name`.
-    pub fn module(&self, name: &str) -> Result<Module> {
+    pub fn module(&self, name: &str) -> Result<LoadedModule> {
         let all = self.modules()?;
         let names: Vec<String> = all.iter().map(|m| m.name.clone()).collect();
         all.into_iter()
@@ -87,15 +87,15 @@ impl Source {
     }
 
     /// The first module (in catalogue order) of `kind` whose tables satisfy `want`.
-    pub fn first(&self, kind: Kind, want: impl Fn(Tables) -> bool) -> Result<Option<Module>> {
+    pub fn first(&self, kind: Kind, want: impl Fn(Tables) -> bool) -> Result<Option<LoadedModule>> {
         Ok(self.modules()?.into_iter().find(|m| m.kind == kind && want(m.tables)))
     }
 }
 
-impl Module {
-    fn from_entry(e: inoise_reflect::manifest::ModuleEntry, words: Vec<u32>) -> Module {
+impl LoadedModule {
+    fn from_entry(e: inoise_reflect::manifest::ModuleEntry, words: Vec<u32>) -> LoadedModule {
         let c = e.catalogue;
-        Module {
+        LoadedModule {
             name: c.name,
             words,
             interface: e.interface,
@@ -109,7 +109,7 @@ impl Module {
     /// A user's own module implementing the point-kernel interface (SPEC §12): checked with
     /// `spirv-val` and naga before anything reaches the driver. Its kind follows from its
     /// strides (16 or 32 bytes in, 4 or 16 out), its tables from binding 2.
-    pub fn user_file(path: &Path) -> Result<Module> {
+    pub fn user_file(path: &Path) -> Result<LoadedModule> {
         let words = read_words(path)?;
         spirv_val(path)?;
         let bytes: Vec<u8> = words.iter().flat_map(|w| w.to_le_bytes()).collect();
@@ -135,7 +135,7 @@ impl Module {
             )
             .map_err(|e| anyhow!("{}: not the point-kernel interface of docs/SPEC.md §12: {e}", path.display()))?;
         let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "module".into());
-        Ok(Module { name, words, interface, kind, tables, check: Check::Exact, timed: true })
+        Ok(LoadedModule { name, words, interface, kind, tables, check: Check::Exact, timed: true })
     }
 
     /// The harness's layout for this module.
@@ -159,7 +159,7 @@ impl Module {
 /// caller spells an offset or a padding.
 #[derive(Clone, Debug)]
 pub struct Push<'a> {
-    module: &'a Module,
+    module: &'a LoadedModule,
     bytes: Vec<u8>,
 }
 

@@ -290,3 +290,55 @@ fn scalar_name(s: naga::Scalar) -> String {
     };
     format!("{kind}{}", s.width as u32 * 8)
 }
+
+/// The static interface data `inoise-shaders` generates for an engine, in this model: the
+/// same facts the manifest holds (every shipped module is a compute kernel whose bindings are
+/// storage buffers, as [`reflect`] requires). `tests/static_data.rs` holds the two equal.
+impl From<&inoise_shaders::Module> for Interface {
+    fn from(m: &inoise_shaders::Module) -> Interface {
+        Interface {
+            entry_point: m.entry_point.into(),
+            stage: "compute".into(),
+            local_size: m.local_size,
+            bindings: m
+                .bindings
+                .iter()
+                .map(|b| Binding {
+                    set: b.set,
+                    binding: b.binding,
+                    name: b.name.into(),
+                    kind: "storage".into(),
+                    readonly: b.readonly,
+                    writeonly: b.writeonly,
+                    element_type: b.element_type.into(),
+                    stride: b.stride,
+                    length: b.length,
+                })
+                .collect(),
+            push_constants: m.push_constants.map(|p| PushConstants {
+                name: p.name.into(),
+                size: p.size,
+                members: p
+                    .members
+                    .iter()
+                    .map(|x| Member { name: x.name.into(), offset: x.offset, ty: x.ty.into(), size: x.size })
+                    .collect(),
+            }),
+            specialization_constants: m
+                .spec_constants
+                .iter()
+                .map(|c| SpecConstant {
+                    id: c.id,
+                    name: c.name.into(),
+                    ty: c.ty.into(),
+                    default: match c.default {
+                        inoise_shaders::SpecValue::I32(v) => v.into(),
+                        inoise_shaders::SpecValue::U32(v) => v.into(),
+                        inoise_shaders::SpecValue::F32(v) => serde_json::Value::from(v as f64),
+                        inoise_shaders::SpecValue::Bool(v) => v.into(),
+                    },
+                })
+                .collect(),
+        }
+    }
+}

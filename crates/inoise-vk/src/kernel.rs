@@ -1,7 +1,7 @@
 //! Compute kernels: SPIR-V module plus the layout the caller describes.
 //!
 //! The layout is plain data the caller supplies, from its shader manifest or
-//! from reflection (`inoise_vk::reflect` today); `Kernel::new` checks it
+//! from reflection (`inoise_reflect::Interface::kernel_layout`); `Kernel::new` checks it
 //! against the device limits, not against the module, whose mismatches the
 //! validation layer reports. Each kernel owns one descriptor set that every
 //! dispatch rewrites; this is safe because dispatches are serialised and

@@ -4,7 +4,7 @@
 //! so `inoise paper` compares it within a bound.
 
 use super::Checked;
-use crate::modules::Module;
+use crate::modules::LoadedModule;
 use crate::paper::{self, Panel};
 use anyhow::{Result, ensure};
 use inoise::Noise;
@@ -15,7 +15,7 @@ pub const CHECK_SIZE: u32 = 128;
 
 /// The push constants: `count`, `size`, `inv_size` (1/size, as the CPU render uses it) and
 /// `basis` (0 classic, 1 improved).
-fn push(m: &Module, size: u32, panel: Panel) -> Result<Vec<u8>> {
+fn push(m: &LoadedModule, size: u32, panel: Panel) -> Result<Vec<u8>> {
     let mut p = m.push();
     p.u32("count", size * size)?.u32("size", size)?.f32("inv_size", 1.0 / size as f32)?;
     p.u32("basis", if panel == Panel::Classic { 0 } else { 1 })?;
@@ -26,7 +26,7 @@ fn push(m: &Module, size: u32, panel: Panel) -> Result<Vec<u8>> {
 /// second one).
 pub fn render(
     ctx: &inoise_vk::Context,
-    m: &Module,
+    m: &LoadedModule,
     panel: Panel,
     size: u32,
 ) -> Result<(Vec<f32>, inoise_vk::RunStats)> {
@@ -66,7 +66,7 @@ pub fn check_len() -> u64 {
 }
 
 /// Renders both panels of `m` and compares every pixel with the CPU render.
-pub fn check(ctx: &inoise_vk::Context, m: &Module, f: Figure, progress: &dyn Fn(u64)) -> Result<Checked> {
+pub fn check(ctx: &inoise_vk::Context, m: &LoadedModule, f: Figure, progress: &dyn Fn(u64)) -> Result<Checked> {
     let noise = Noise::PERLIN;
     let size = CHECK_SIZE;
     let mut r = Checked::new();

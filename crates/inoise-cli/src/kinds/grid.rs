@@ -4,7 +4,7 @@
 //! chunk: its pixel index would restart in a second one.
 
 use super::{Checked, Params};
-use crate::modules::Module;
+use crate::modules::LoadedModule;
 use crate::report::same;
 use anyhow::{Result, ensure};
 use inoise::{Fractal, Noise};
@@ -32,7 +32,7 @@ impl Grid {
     }
 
     /// The push constants of `m` for this grid, by member name.
-    fn push(&self, m: &Module) -> Result<Vec<u8>> {
+    fn push(&self, m: &LoadedModule) -> Result<Vec<u8>> {
         let mut p = m.push();
         p.u32("count", self.pixels())?.u32("width", self.width)?.u32("height", self.height)?;
         p.f32("z", self.z)?.vec2("origin", self.origin)?.vec2("scale", self.scale)?;
@@ -153,7 +153,7 @@ fn check_runs(f: GridFn) -> Vec<(Grid, Work)> {
 /// Runs `m` once over `grid`: the pixels' values and the run's statistics.
 fn run(
     ctx: &inoise_vk::Context,
-    m: &Module,
+    m: &LoadedModule,
     grid: &Grid,
     spec: &[(u32, [u8; 4])],
 ) -> Result<(Vec<f32>, inoise_vk::RunStats)> {
@@ -184,7 +184,7 @@ pub fn check_len(f: GridFn) -> u64 {
 }
 
 /// Runs `m` over its check images and compares every pixel with the reference.
-pub fn check(ctx: &inoise_vk::Context, m: &Module, f: GridFn, progress: &dyn Fn(u64)) -> Result<Checked> {
+pub fn check(ctx: &inoise_vk::Context, m: &LoadedModule, f: GridFn, progress: &dyn Fn(u64)) -> Result<Checked> {
     let noise = Params::CHECK.noise(m);
     let mut r = Checked::new();
     for (k, (grid, work)) in check_runs(f).into_iter().enumerate() {
@@ -208,7 +208,7 @@ fn bench_grid(n: u64) -> Grid {
 }
 
 /// Throughputs of the timed runs of a noise grid on an image of about `n` pixels.
-pub fn time(ctx: &inoise_vk::Context, m: &Module, f: GridFn, n: u64, repeat: u64) -> Result<Vec<f64>> {
+pub fn time(ctx: &inoise_vk::Context, m: &LoadedModule, f: GridFn, n: u64, repeat: u64) -> Result<Vec<f64>> {
     ensure!(f != GridFn::Fractal, "{}: a fractal grid is not per-point noise and has no timing loop", m.name);
     let grid = bench_grid(n);
     let work = Work::Noise { expanded: f == GridFn::NoiseGp };

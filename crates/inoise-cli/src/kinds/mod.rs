@@ -7,7 +7,7 @@ pub mod grid;
 pub mod point;
 
 use crate::check::Corpora;
-use crate::modules::Module;
+use crate::modules::LoadedModule;
 use crate::report::Tally;
 use anyhow::{Result, bail};
 use inoise::{Noise, Perm};
@@ -30,7 +30,7 @@ impl Params {
     pub const CHECK: Params = Params { seed: 2002, period: [7, 16, 256] };
 
     /// The reference noise that `m` computes with these parameters.
-    pub fn noise(&self, m: &Module) -> Noise {
+    pub fn noise(&self, m: &LoadedModule) -> Noise {
         let base = if m.tables.buffer() { Noise::seeded(self.seed) } else { Noise::PERLIN };
         match m.kind {
             Kind::Point(PointFn::NoisePeriodic) => base.periodic(self.period).expect("periods are checked when set"),
@@ -39,7 +39,7 @@ impl Params {
     }
 
     /// The table buffer to bind to `m`, if it reads one (docs/SPEC.md §11).
-    pub fn table_bytes(&self, m: &Module) -> Option<Vec<u8>> {
+    pub fn table_bytes(&self, m: &LoadedModule) -> Option<Vec<u8>> {
         m.tables.buffer().then(|| Perm::seeded(self.seed).gpu_words().iter().flat_map(|w| w.to_le_bytes()).collect())
     }
 }
@@ -74,7 +74,7 @@ impl Checked {
 }
 
 /// Runs `m` over the corpora and compares every output with the reference, bit for bit.
-pub fn check(ctx: &inoise_vk::Context, m: &Module, c: &Corpora, progress: &dyn Fn(u64)) -> Result<Checked> {
+pub fn check(ctx: &inoise_vk::Context, m: &LoadedModule, c: &Corpora, progress: &dyn Fn(u64)) -> Result<Checked> {
     match m.check {
         Check::Exact => {}
         Check::Bound => bail!("{} is compared within a stated bound by `inoise paper`, not bit for bit", m.name),
@@ -84,12 +84,12 @@ pub fn check(ctx: &inoise_vk::Context, m: &Module, c: &Corpora, progress: &dyn F
         Kind::Point(_) | Kind::Cell(_) => point::check(ctx, m, c, progress),
         Kind::Grid(f) => grid::check(ctx, m, f, progress),
         Kind::Figure(f) => figure::check(ctx, m, f, progress),
-        Kind::Peer => unreachable!("a peer's check is None (the catalogue is held to that)"),
+        Kind::Peer => bail!("{} is a peer, not Perlin's function: there is no reference", m.name),
     }
 }
 
 /// How many points [`check`] evaluates for `m`.
-pub fn check_len(m: &Module, c: &Corpora) -> u64 {
+pub fn check_len(m: &LoadedModule, c: &Corpora) -> u64 {
     match m.kind {
         Kind::Point(_) | Kind::Cell(_) | Kind::Peer => point::check_len(m, c),
         Kind::Grid(f) => grid::check_len(f),
@@ -99,7 +99,7 @@ pub fn check_len(m: &Module, c: &Corpora) -> u64 {
 
 /// Times `m` on `n` points (or an image of `n` pixels): throughputs in M samples/s of the
 /// `repeat` runs after a warm-up, its output checked on a sample.
-pub fn time(ctx: &inoise_vk::Context, m: &Module, pts: &[[f32; 3]], repeat: u64) -> Result<Vec<f64>> {
+pub fn time(ctx: &inoise_vk::Context, m: &LoadedModule, pts: &[[f32; 3]], repeat: u64) -> Result<Vec<f64>> {
     match m.kind {
         Kind::Point(_) | Kind::Cell(_) | Kind::Peer => point::time(ctx, m, pts, repeat),
         Kind::Grid(f) => grid::time(ctx, m, f, pts.len() as u64, repeat),

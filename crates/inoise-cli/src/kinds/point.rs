@@ -4,7 +4,7 @@
 
 use super::{Checked, Params};
 use crate::check::Corpora;
-use crate::modules::Module;
+use crate::modules::LoadedModule;
 use crate::report::same;
 use anyhow::{Result, ensure};
 use inoise::Noise;
@@ -88,7 +88,7 @@ pub fn reference_cell(noise: &Noise, f: CellFn, cell: [i32; 3], frac: [f32; 3]) 
 }
 
 /// The reference of `m` at point `i` of `points`, `None` for a peer.
-fn reference_at(noise: &Noise, m: &Module, points: Points<'_>, i: usize) -> Option<([f32; 4], [f64; 4])> {
+fn reference_at(noise: &Noise, m: &LoadedModule, points: Points<'_>, i: usize) -> Option<([f32; 4], [f64; 4])> {
     match (m.kind, points) {
         (Kind::Point(f), Points::Vec3(p)) => Some(reference(noise, f, p[i])),
         (Kind::Cell(f), Points::Cells(c)) => Some(reference_cell(noise, f, c[i].0, c[i].1)),
@@ -100,7 +100,7 @@ fn reference_at(noise: &Noise, m: &Module, points: Points<'_>, i: usize) -> Opti
 /// run's statistics. `progress` gets the number of points each chunk completed.
 pub fn run(
     ctx: &inoise_vk::Context,
-    m: &Module,
+    m: &LoadedModule,
     params: &Params,
     points: Points<'_>,
     progress: &dyn Fn(u64),
@@ -139,7 +139,7 @@ pub fn run(
 }
 
 /// The points `m` is checked on: the vec3 corpora, or the cell corpus.
-fn corpus<'a>(m: &Module, c: &'a Corpora, vec3: &'a mut Vec<[f32; 3]>) -> Points<'a> {
+fn corpus<'a>(m: &LoadedModule, c: &'a Corpora, vec3: &'a mut Vec<[f32; 3]>) -> Points<'a> {
     match m.kind.input() {
         Input::Cell => Points::Cells(&c.cells),
         _ => {
@@ -150,7 +150,7 @@ fn corpus<'a>(m: &Module, c: &'a Corpora, vec3: &'a mut Vec<[f32; 3]>) -> Points
 }
 
 /// How many points [`check`] evaluates.
-pub fn check_len(m: &Module, c: &Corpora) -> u64 {
+pub fn check_len(m: &LoadedModule, c: &Corpora) -> u64 {
     match m.kind.input() {
         Input::Cell => c.cells.len() as u64,
         _ => c.points.len() as u64,
@@ -158,7 +158,7 @@ pub fn check_len(m: &Module, c: &Corpora) -> u64 {
 }
 
 /// Runs `m` over the corpora and compares each output with the reference.
-pub fn check(ctx: &inoise_vk::Context, m: &Module, c: &Corpora, progress: &dyn Fn(u64)) -> Result<Checked> {
+pub fn check(ctx: &inoise_vk::Context, m: &LoadedModule, c: &Corpora, progress: &dyn Fn(u64)) -> Result<Checked> {
     let params = Params::CHECK;
     let noise = params.noise(m);
     let mut vec3 = Vec::new();
@@ -183,7 +183,7 @@ pub fn check(ctx: &inoise_vk::Context, m: &Module, c: &Corpora, progress: &dyn F
 
 /// Throughputs of the timed runs of `m` on `pts` (cell kernels get the same points split
 /// into cell + fraction); a sample of the output is checked, except a peer's.
-pub fn time(ctx: &inoise_vk::Context, m: &Module, pts: &[[f32; 3]], repeat: u64) -> Result<Vec<f64>> {
+pub fn time(ctx: &inoise_vk::Context, m: &LoadedModule, pts: &[[f32; 3]], repeat: u64) -> Result<Vec<f64>> {
     let params = Params::CHECK;
     let cells: Vec<([i32; 3], [f32; 3])> =
         if m.kind.input() == Input::Cell { pts.iter().map(|&p| split_cell(p)).collect() } else { Vec::new() };
