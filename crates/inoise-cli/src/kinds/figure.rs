@@ -6,7 +6,7 @@
 use super::Checked;
 use crate::modules::LoadedModule;
 use crate::paper::{self, Panel};
-use anyhow::{Result, ensure};
+use anyhow::Result;
 use inoise::Noise;
 use inoise_shaders::Figure;
 
@@ -30,23 +30,7 @@ pub fn render(
     panel: Panel,
     size: u32,
 ) -> Result<(Vec<f32>, inoise_vk::RunStats)> {
-    let kernel = m.kernel(ctx, &[])?;
-    let push = push(m, size, panel)?;
-    let n = size * size;
-    let mut out = vec![0u8; n as usize * 4];
-    let stats = ctx.run_elementwise(
-        &kernel,
-        inoise_vk::ElementwiseJob {
-            n: n as u64,
-            inputs: &[],
-            outputs: &mut [(&mut out, 4)],
-            resident_buffers: &[],
-            push: &|_| push.clone(),
-            progress: None,
-        },
-    )?;
-    ensure!(stats.chunks == 1, "{}: {n} pixels do not fit one chunk of the memory budget", m.name);
-    Ok((out.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect(), stats))
+    super::run_image(ctx, m, &[], &push(m, size, panel)?, &[], size * size)
 }
 
 /// The f32 mirror and the f64 reference of a figure's pixel.

@@ -157,25 +157,9 @@ fn run(
     grid: &Grid,
     spec: &[(u32, [u8; 4])],
 ) -> Result<(Vec<f32>, inoise_vk::RunStats)> {
-    let kernel = m.kernel(ctx, spec)?;
     let tables = Params::CHECK.table_bytes(m).map(|b| inoise_vk::Buffer::from_bytes(ctx, &b)).transpose()?;
     let bound: Vec<&inoise_vk::Buffer> = tables.iter().collect();
-    let push = grid.push(m)?;
-    let n = grid.pixels();
-    let mut out = vec![0u8; n as usize * 4];
-    let stats = ctx.run_elementwise(
-        &kernel,
-        inoise_vk::ElementwiseJob {
-            n: n as u64,
-            inputs: &[],
-            outputs: &mut [(&mut out, 4)],
-            resident_buffers: &bound,
-            push: &|_| push.clone(),
-            progress: None,
-        },
-    )?;
-    ensure!(stats.chunks == 1, "{}: {n} pixels do not fit one chunk of the memory budget", m.name);
-    Ok((out.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect(), stats))
+    super::run_image(ctx, m, spec, &grid.push(m)?, &bound, grid.pixels())
 }
 
 /// How many pixels [`check`] evaluates.

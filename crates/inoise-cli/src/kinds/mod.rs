@@ -73,6 +73,33 @@ impl Checked {
     }
 }
 
+/// Runs an image kernel (no input) that writes `n` floats, in one chunk: its pixel index
+/// would restart in a second one.
+fn run_image(
+    ctx: &inoise_vk::Context,
+    m: &LoadedModule,
+    spec: &[(u32, [u8; 4])],
+    push: &[u8],
+    resident: &[&inoise_vk::Buffer],
+    n: u32,
+) -> Result<(Vec<f32>, inoise_vk::RunStats)> {
+    let kernel = m.kernel(ctx, spec)?;
+    let mut out = vec![0u8; n as usize * 4];
+    let stats = ctx.run_elementwise(
+        &kernel,
+        inoise_vk::ElementwiseJob {
+            n: n as u64,
+            inputs: &[],
+            outputs: &mut [(&mut out, 4)],
+            resident_buffers: resident,
+            push: &|_| push.to_vec(),
+            progress: None,
+        },
+    )?;
+    anyhow::ensure!(stats.chunks == 1, "{}: {n} pixels do not fit one chunk of the memory budget", m.name);
+    Ok((out.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect(), stats))
+}
+
 /// Runs `m` over the corpora and compares every output with the reference, bit for bit.
 pub fn check(ctx: &inoise_vk::Context, m: &LoadedModule, c: &Corpora, progress: &dyn Fn(u64)) -> Result<Checked> {
     match m.check {
