@@ -156,7 +156,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         targets.push(LoadedModule::user_file(path).map_err(Failure::input)?);
     }
     let options = ContextOptions { validation: false, device: args.device.clone(), ..Default::default() };
-    let ctx = Context::new(&options).map_err(|e| Failure::from(anyhow::Error::new(e)))?;
+    let ctx = Context::new(&options).map_err(Failure::device)?;
     println!("device: {}", ctx.device_info());
     let stat = if args.best { "fastest" } else { "median" };
     println!("N = {} points, {stat} of {} runs after a warm-up", args.n, args.repeat);

@@ -91,6 +91,9 @@ pub fn check_module(ctx: &Context, m: &LoadedModule, c: &Corpora, progress: &dyn
         time: r.time,
         gpu_time: r.gpu_time,
         validation_messages: validation_messages.len(),
+        uncontracted: 0,
+        not_supported: None,
+        error: None,
     })
 }
 
@@ -126,7 +129,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         return Err(Failure::input(anyhow!("{} {why}", m.name)));
     }
     let options = ContextOptions { validation: !args.no_validation, device: args.device.clone(), ..Default::default() };
-    let ctx = Context::new(&options).map_err(|e| Failure::from(anyhow::Error::new(e)))?;
+    let ctx = Context::new(&options).map_err(Failure::device)?;
     let info = ctx.device_info();
     println!("device: {info}");
     let corpora = Corpora::new(args.seed, args.points as usize);
@@ -140,7 +143,15 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     let mut rows = Vec::new();
     for m in &modules {
         bar.set_message(m.name.clone());
-        let row = check_module(&ctx, m, &corpora, &|n| bar.inc(n)).with_context(|| format!("module {}", m.name))?;
+        // The run goes on: a module the device cannot run is `not supported`, one whose run
+        // fails is `FAIL` with the reason, and the next module runs.
+        let row = match check_module(&ctx, m, &corpora, &|n| bar.inc(n)) {
+            Ok(row) => row,
+            Err(e) => match unsupported(&e) {
+                Some(why) => Row::not_supported(&m.name, why),
+                None => Row::failed(&m.name, format!("{e:#}")),
+            },
+        };
         rows.push(row);
     }
     bar.finish_and_clear();
@@ -151,5 +162,17 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         std::fs::write(path, serde_json::to_string_pretty(&json).map_err(anyhow::Error::from)?)
             .with_context(|| format!("cannot write {}", path.display()))?;
     }
-    if rows.iter().all(Row::passed) { Ok(()) } else { Err(Failure { code: 1, error: anyhow!("not conformant") }) }
+    match report::counts(&rows).1 {
+        0 => Ok(()),
+        n => Err(Failure { code: 1, error: anyhow!("{n} of {} modules failed", rows.len()) }),
+    }
+}
+
+/// The reason a module cannot run on this device, if that is why `e` happened: a device
+/// limit the module exceeds (Vulkan lets a device offer less than a module asks).
+fn unsupported(e: &anyhow::Error) -> Option<String> {
+    e.chain().find_map(|c| match c.downcast_ref::<inoise_vk::Error>() {
+        Some(limit @ inoise_vk::Error::DeviceLimit { .. }) => Some(limit.to_string()),
+        _ => None,
+    })
 }

@@ -241,7 +241,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         let module = args.device_module(function)?;
         let params = Params { seed: args.seed, period: args.period.unwrap_or([256; 3]) };
         let options = inoise_vk::ContextOptions { device: args.device.clone(), ..Default::default() };
-        let ctx = inoise_vk::Context::new(&options).map_err(|e| Failure::from(anyhow::Error::new(e)))?;
+        let ctx = inoise_vk::Context::new(&options).map_err(Failure::device)?;
         let (values, _) = point::run(&ctx, &module, &params, point::Points::Vec3(&device_points), &|_| {})?;
         for row in values.chunks_exact(module.kind.outputs() as usize) {
             let text: Vec<String> = row.iter().map(|v| v.to_string()).collect();

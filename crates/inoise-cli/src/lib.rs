@@ -14,7 +14,9 @@ pub mod report;
 /// An error with the exit status it should end the process with.
 #[derive(Debug)]
 pub struct Failure {
-    /// Exit status: 2 for bad input, 1 for anything else.
+    /// Exit status: 1 for a failed check (or any other failure), 2 for bad input (usage, an
+    /// unusable module, a device selector that matches nothing), 3 for the environment (no
+    /// Vulkan loader, no device or driver, no validation layer).
     pub code: u8,
     /// What went wrong.
     pub error: anyhow::Error,
@@ -24,6 +26,19 @@ impl Failure {
     /// Bad input: exit status 2.
     pub fn input(error: anyhow::Error) -> Self {
         Failure { code: 2, error }
+    }
+}
+
+impl Failure {
+    /// Opening a device failed: the environment (exit 3) unless the selector was bad (2).
+    pub fn device(e: inoise_vk::Error) -> Self {
+        use inoise_vk::Error as E;
+        let code = match &e {
+            E::LoaderNotFound(_) | E::LoaderTooOld { .. } | E::NoDevice { .. } | E::ValidationUnavailable { .. } => 3,
+            E::DeviceNotFound { .. } => 2,
+            _ => 1,
+        };
+        Failure { code, error: e.into() }
     }
 }
 

@@ -159,7 +159,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     let ctx = match args.imp {
         Renderer::Vk => {
             let options = ContextOptions { validation: false, device: args.device.clone(), ..Default::default() };
-            Some(Context::new(&options).map_err(|e| Failure::from(anyhow::Error::new(e)))?)
+            Some(Context::new(&options).map_err(Failure::device)?)
         }
         Renderer::Ref => None,
     };

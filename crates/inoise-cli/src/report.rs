@@ -69,6 +69,11 @@ pub struct Tally {
     pub max_ulp: u64,
     /// Largest |device - f64 reference|.
     pub max_err_f64: f64,
+    /// Values that differ from the preserving mirror but equal the flush-to-zero mirror
+    /// (a device may flush f32 subnormals: docs/SPEC.md).
+    pub flushed: u64,
+    /// Points with at least one such value.
+    pub flushed_points: u64,
     /// The first mismatches (at most [`Tally::KEEP`]).
     pub mismatches: Vec<Mismatch>,
 }
@@ -87,6 +92,22 @@ impl Tally {
         want: f32,
         reference: f64,
     ) {
+        self.add_value(index, component, input, got, want, None, reference);
+    }
+
+    /// Adds one value that a flushing device may also give as `flushed` (the flush-to-zero
+    /// mirror's value). Returns whether only the flushing mirror matched.
+    #[allow(clippy::too_many_arguments, reason = "one value with its three references and where it came from")]
+    pub fn add_value(
+        &mut self,
+        index: u64,
+        component: usize,
+        input: impl FnOnce() -> String,
+        got: f32,
+        want: f32,
+        flushed: Option<f32>,
+        reference: f64,
+    ) -> bool {
         self.values += 1;
         let err = (got as f64 - reference).abs();
         if err > self.max_err_f64 || err.is_nan() {
@@ -94,17 +115,70 @@ impl Tally {
         }
         if same(got, want) {
             self.exact += 1;
-            return;
+            return false;
+        }
+        if flushed.is_some_and(|f| same(got, f)) {
+            self.flushed += 1;
+            return true;
         }
         self.max_ulp = self.max_ulp.max(ulp_distance(got, want));
         if self.mismatches.len() < Self::KEEP {
             self.mismatches.push(Mismatch { index, input: input(), component, got, want });
         }
+        false
     }
 
-    /// Every value bit-identical.
+    /// Every value bit-identical to one of the accepted mirrors.
     pub fn passed(&self) -> bool {
-        self.exact == self.values
+        self.exact + self.flushed == self.values
+    }
+
+    /// Values that matched neither mirror.
+    pub fn mismatched(&self) -> u64 {
+        self.values - self.exact - self.flushed
+    }
+}
+
+/// A module's verdict, as the Vulkan CTS reports: pass, not supported (with the reason) or
+/// fail; the run goes on either way.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Verdict {
+    /// Every value matched; `flushed` points needed the flush-to-zero mirror.
+    Pass {
+        /// Points that matched only the flushing mirror.
+        flushed: u64,
+    },
+    /// The device lacks what the module needs (a limit or feature); nothing was compared.
+    NotSupported(String),
+    /// Every value matched, but float operations lack `NoContraction`, so a device that
+    /// contracts may differ: the module is not certified.
+    NotCertifiable {
+        /// How many.
+        operations: usize,
+    },
+    /// Values differ, the layer reported messages, or the run failed.
+    Fail(String),
+}
+
+impl Verdict {
+    /// Whether the verdict counts as a failure (exit status 1).
+    pub fn failed(&self) -> bool {
+        matches!(self, Verdict::Fail(_) | Verdict::NotCertifiable { .. })
+    }
+}
+
+impl fmt::Display for Verdict {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Verdict::Pass { flushed: 0 } => write!(f, "pass"),
+            Verdict::Pass { flushed } => write!(f, "pass (flushes subnormals: {flushed} points)"),
+            Verdict::NotSupported(why) => write!(f, "not supported ({why})"),
+            Verdict::NotCertifiable { operations } => {
+                write!(f, "not certifiable: {operations} float operations lack NoContraction")
+            }
+            Verdict::Fail(why) if why.is_empty() => write!(f, "FAIL"),
+            Verdict::Fail(why) => write!(f, "FAIL ({why})"),
+        }
     }
 }
 
@@ -123,12 +197,66 @@ pub struct Row {
     pub gpu_time: bool,
     /// Validation messages collected while the module ran.
     pub validation_messages: usize,
+    /// Float operations without `NoContraction` (the contraction audit; 0: certifiable).
+    pub uncontracted: usize,
+    /// Why the module could not run on this device, if it could not.
+    pub not_supported: Option<String>,
+    /// The error that stopped the run, if one did.
+    pub error: Option<String>,
 }
 
 impl Row {
-    /// Bit-exact and no validation message.
+    /// A row for a module that did not run because the device lacks what it needs.
+    pub fn not_supported(module: &str, why: String) -> Row {
+        Row { not_supported: Some(why), ..Row::empty(module) }
+    }
+
+    /// A row for a module whose run failed with `error`.
+    pub fn failed(module: &str, error: String) -> Row {
+        Row { error: Some(error), ..Row::empty(module) }
+    }
+
+    fn empty(module: &str) -> Row {
+        Row {
+            module: module.into(),
+            points: 0,
+            tally: Tally::default(),
+            time: Duration::ZERO,
+            gpu_time: true,
+            validation_messages: 0,
+            uncontracted: 0,
+            not_supported: None,
+            error: None,
+        }
+    }
+
+    /// The verdict.
+    pub fn verdict(&self) -> Verdict {
+        if let Some(why) = &self.not_supported {
+            return Verdict::NotSupported(why.clone());
+        }
+        if let Some(e) = &self.error {
+            return Verdict::Fail(e.clone());
+        }
+        let mut why = Vec::new();
+        if !self.tally.passed() {
+            why.push(format!("{} values differ", self.tally.mismatched()));
+        }
+        if self.validation_messages > 0 {
+            why.push(format!("{} validation messages", self.validation_messages));
+        }
+        if !why.is_empty() {
+            return Verdict::Fail(why.join(", "));
+        }
+        if self.uncontracted > 0 {
+            return Verdict::NotCertifiable { operations: self.uncontracted };
+        }
+        Verdict::Pass { flushed: self.tally.flushed_points }
+    }
+
+    /// Matched every value, no message, certifiable.
     pub fn passed(&self) -> bool {
-        self.tally.passed() && self.validation_messages == 0
+        matches!(self.verdict(), Verdict::Pass { .. })
     }
 }
 
@@ -143,11 +271,11 @@ pub fn print_table(rows: &[Row], out: &mut impl std::io::Write) -> std::io::Resu
     for r in rows {
         let t = &r.tally;
         let time = format!("{:.1} ms{}", r.time.as_secs_f64() * 1e3, if r.gpu_time { "" } else { "*" });
-        let verdict = match (t.passed(), r.validation_messages) {
-            (true, 0) => "pass".to_string(),
-            (true, n) => format!("FAIL ({n} validation messages)"),
-            (false, _) => "FAIL".to_string(),
-        };
+        let verdict = r.verdict();
+        if let Verdict::NotSupported(_) = verdict {
+            writeln!(out, "{:<w$}  {:>9}  {:>9}  {:>7}  {:>13}  {:>10}  {verdict}", r.module, "-", "-", "-", "-", "-")?;
+            continue;
+        }
         writeln!(
             out,
             "{:<w$}  {:>9}  {:>9}  {:>7}  {:>13.3e}  {:>10}  {verdict}",
@@ -162,7 +290,7 @@ pub fn print_table(rows: &[Row], out: &mut impl std::io::Write) -> std::io::Resu
             out,
             "\n{}: {} of {} values differ; the first {}:",
             r.module,
-            r.tally.values - r.tally.exact,
+            r.tally.mismatched(),
             r.tally.values,
             r.tally.mismatches.len()
         )?;
@@ -170,8 +298,17 @@ pub fn print_table(rows: &[Row], out: &mut impl std::io::Write) -> std::io::Resu
             writeln!(out, "  {m}")?;
         }
     }
-    let passed = rows.iter().filter(|r| r.passed()).count();
-    writeln!(out, "\n{} passed, {} failed", passed, rows.len() - passed)
+    let (passed, failed, unsupported) = counts(rows);
+    let also = if unsupported > 0 { format!(", {unsupported} not supported") } else { String::new() };
+    writeln!(out, "\n{passed} passed, {failed} failed{also}")
+}
+
+/// Rows passed, failed (fail or not certifiable) and not supported.
+pub fn counts(rows: &[Row]) -> (usize, usize, usize) {
+    let v: Vec<Verdict> = rows.iter().map(Row::verdict).collect();
+    let failed = v.iter().filter(|v| v.failed()).count();
+    let unsupported = v.iter().filter(|v| matches!(v, Verdict::NotSupported(_))).count();
+    (rows.len() - failed - unsupported, failed, unsupported)
 }
 
 /// The table as JSON, with the device it ran on.
@@ -189,6 +326,10 @@ pub fn to_json(device: &inoise_vk::DeviceInfo, rows: &[Row]) -> serde_json::Valu
                 "time_ms": r.time.as_secs_f64() * 1e3,
                 "timestamps": r.gpu_time,
                 "validation_messages": r.validation_messages,
+                "flushed_values": r.tally.flushed,
+                "flushed_points": r.tally.flushed_points,
+                "uncontracted_operations": r.uncontracted,
+                "verdict": r.verdict().to_string(),
                 "passed": r.passed(),
                 "mismatches": r.tally.mismatches.iter().map(|m| serde_json::json!({
                     "index": m.index, "input": m.input, "component": m.component,
@@ -203,8 +344,9 @@ pub fn to_json(device: &inoise_vk::DeviceInfo, rows: &[Row]) -> serde_json::Valu
         "device": { "name": device.name, "type": device.device_type, "driver": device.driver_name,
                     "driver_info": device.driver_info, "api_version": device.api_version },
         "modules": modules,
-        "passed": rows.iter().filter(|r| r.passed()).count(),
-        "failed": rows.iter().filter(|r| !r.passed()).count(),
+        "passed": counts(rows).0,
+        "failed": counts(rows).1,
+        "not_supported": counts(rows).2,
     })
 }
 
@@ -240,18 +382,32 @@ mod tests {
         ok.add(0, 0, String::new, 0.5, 0.5, 0.5);
         let mut bad = Tally::default();
         bad.add(3, 1, || "p".into(), 0.5, 0.25, 0.25);
-        let row = |name: &str, tally: Tally| Row {
-            module: name.into(),
-            points: 1,
-            tally,
-            time: Duration::from_millis(2),
-            gpu_time: true,
-            validation_messages: 0,
-        };
+        let row = |name: &str, tally: Tally| Row { points: 1, tally, ..Row::empty(name) };
         let mut out = Vec::new();
         print_table(&[row("good", ok), row("bad", bad)], &mut out).unwrap();
         let s = String::from_utf8(out).unwrap();
         assert!(s.trim_end().ends_with("1 passed, 1 failed"), "{s}");
         assert!(s.contains("#3 d/dx at p"), "{s}");
+    }
+
+    #[test]
+    fn verdicts_follow_the_cts() {
+        let mut flushed = Tally::default();
+        assert!(!flushed.add_value(0, 0, String::new, 0.5, 0.5, Some(0.0), 0.5));
+        assert!(flushed.add_value(1, 0, String::new, 0.0, 1e-40, Some(0.0), 1e-40));
+        flushed.flushed_points = 1;
+        let row = Row { points: 2, tally: flushed.clone(), ..Row::empty("m") };
+        assert_eq!(row.verdict().to_string(), "pass (flushes subnormals: 1 points)");
+        let audit = Row { points: 2, tally: flushed, uncontracted: 16, ..Row::empty("m") };
+        assert_eq!(audit.verdict().to_string(), "not certifiable: 16 float operations lack NoContraction");
+        assert!(audit.verdict().failed());
+        let unsupported = Row::not_supported("big", "local size 512 > 256".into());
+        assert!(!unsupported.verdict().failed() && !unsupported.passed());
+        let broken = Row::failed("lost", "device lost".into());
+        let mut out = Vec::new();
+        print_table(&[row, audit, unsupported, broken], &mut out).unwrap();
+        let s = String::from_utf8(out).unwrap();
+        assert!(s.contains("not supported (local size 512 > 256)") && s.contains("FAIL (device lost)"), "{s}");
+        assert!(s.trim_end().ends_with("1 passed, 2 failed, 1 not supported"), "{s}");
     }
 }

@@ -41,7 +41,7 @@ fn check_refuses_bad_modules_with_exit_status_2() {
     let noise = first(inoise_shaders::Kind::Point(inoise_shaders::PointFn::Noise));
     assert!(text(&o).contains(noise), "lists the modules: {}", text(&o));
     let o = inoise(&["check", "--device", "no-such-device", "--module", noise]);
-    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(o.status.code(), Some(2), "a selector that matches nothing is a usage error");
     assert!(text(&o).contains("no Vulkan device matches"), "{}", text(&o));
 }
 
@@ -79,4 +79,29 @@ fn paper_writes_four_pngs() {
     }
     std::fs::remove_dir_all(&dir).ok();
     assert!(t.contains("largest jump of d2n/dx2") && t.contains("ratio"), "{t}");
+}
+
+/// Exit status 3 is the environment: no driver the loader can find (a device-less loader).
+#[test]
+fn no_driver_is_exit_status_3() {
+    let o = Command::new(env!("CARGO_BIN_EXE_inoise"))
+        .args(["check", "--quiet", "--module", first(inoise_shaders::Kind::Point(inoise_shaders::PointFn::Noise))])
+        .env("VK_DRIVER_FILES", "/nonexistent/icd.json")
+        .env("VK_ICD_FILENAMES", "/nonexistent/icd.json")
+        .output()
+        .expect("run inoise");
+    assert_eq!(o.status.code(), Some(3), "{}", text(&o));
+    assert!(text(&o).contains("mesa-vulkan-drivers"), "names the package: {}", text(&o));
+}
+
+/// A module that is compared within a bound, or a peer, named explicitly, is refused with
+/// the reason (exit 2), not failed.
+#[test]
+fn modules_not_checked_bit_for_bit_are_refused_with_the_reason() {
+    use inoise_shaders::{Figure, Kind};
+    for (kind, why) in [(Kind::Figure(Figure::Fig1), "within a stated bound"), (Kind::Peer, "no reference")] {
+        let o = inoise(&["check", "--quiet", "--module", first(kind)]);
+        assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+        assert!(text(&o).contains(why), "{}", text(&o));
+    }
 }
