@@ -93,3 +93,44 @@ fn malformed_and_mismatched_modules_are_refused_before_the_driver() {
     let missing = format!("{:#}", LoadedModule::user_file(&dir.path().join("missing.spv")).unwrap_err());
     assert!(missing.contains("cannot read"), "{missing}");
 }
+
+/// The module of the issue: the embedded-table noise kernel with every `NoContraction`
+/// removed and then `spirv-opt -O` (which fuses what it may into `Fma`). Lavapipe never
+/// fuses, so every value still matches; the audit must refuse to certify it, naming
+/// NoContraction.
+#[test]
+fn a_module_without_no_contraction_is_not_certified() {
+    use rspirv::binary::Assemble;
+    use rspirv::dr::Operand;
+    use rspirv::spirv::{Decoration, Op};
+    let dir = tempfile::tempdir().unwrap();
+    let m = shipped(Kind::Point(PointFn::Noise), Tables::Embedded);
+    let mut module = rspirv::dr::load_words(m.spirv).unwrap();
+    let before = module.annotations.len();
+    module.annotations.retain(|i| {
+        !(i.class.opcode == Op::Decorate
+            && matches!(i.operands.get(1), Some(Operand::Decoration(Decoration::NoContraction))))
+    });
+    assert!(module.annotations.len() < before, "the shipped module has NoContraction decorations");
+    let stripped = dir.path().join("stripped.spv");
+    let bytes: Vec<u8> = module.assemble().iter().flat_map(|w| w.to_le_bytes()).collect();
+    std::fs::write(&stripped, bytes).unwrap();
+    let optimised = dir.path().join("optimised.spv");
+    let status = Command::new("spirv-opt")
+        .args(["-O", "--target-env=vulkan1.0"])
+        .arg(&stripped)
+        .arg("-o")
+        .arg(&optimised)
+        .status()
+        .expect("spirv-opt (spirv-tools)");
+    assert!(status.success());
+    let words: Vec<u32> =
+        std::fs::read(&optimised).unwrap().chunks_exact(4).map(|w| u32::from_le_bytes(w.try_into().unwrap())).collect();
+    let audit = inoise_reflect::audit::contraction_audit(&words).unwrap();
+    assert!(audit.fma > 0 && audit.lacking() > 0, "{audit:?}");
+    let row = check(&LoadedModule::user_file(&optimised).expect("a valid point kernel"));
+    assert!(row.tally.passed(), "lavapipe does not fuse: {:?}", row.tally);
+    let verdict = row.verdict();
+    assert!(verdict.failed(), "{verdict}");
+    assert!(verdict.to_string().contains("lack NoContraction"), "{verdict}");
+}

@@ -79,6 +79,10 @@ impl Corpora {
 
 /// Runs one module over the corpora and compares it with the reference.
 pub fn check_module(ctx: &Context, m: &LoadedModule, c: &Corpora, progress: &dyn Fn(u64)) -> anyhow::Result<Row> {
+    // The module is run and compared either way; without NoContraction everywhere it is
+    // not certified, since a device that contracts may return other bits (lavapipe and
+    // SwiftShader never do, so only the module itself can tell).
+    let audit = inoise_reflect::audit::contraction_audit(&m.words)?;
     let r = kinds::check(ctx, m, c, progress)?;
     let validation_messages = ctx.take_messages();
     for msg in &validation_messages {
@@ -91,7 +95,7 @@ pub fn check_module(ctx: &Context, m: &LoadedModule, c: &Corpora, progress: &dyn
         time: r.time,
         gpu_time: r.gpu_time,
         validation_messages: validation_messages.len(),
-        uncontracted: 0,
+        uncontracted: audit.lacking(),
         not_supported: None,
         error: None,
     })

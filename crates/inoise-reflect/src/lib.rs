@@ -8,6 +8,7 @@
 //! With the `vk` feature, [`Interface::kernel_layout`] turns an interface into the Vulkan
 //! harness's plain `KernelLayout`, so shipped and user modules reach the harness the same way.
 
+pub mod audit;
 pub mod manifest;
 #[cfg(feature = "vk")]
 mod vk;

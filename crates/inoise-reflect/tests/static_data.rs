@@ -29,3 +29,14 @@ fn a_manifest_whose_entry_contradicts_its_interface_is_refused() {
     let err = Manifest::parse(&lie).expect_err("a contradicting manifest");
     assert!(err.to_string().contains("binding 1 must be a runtime array of 16 bytes"), "{err}");
 }
+
+/// Every module checked bit for bit carries NoContraction on every contractible operation
+/// (the audit `inoise check` applies to user modules, held to the shipped ones).
+#[test]
+fn every_checked_module_passes_the_contraction_audit() {
+    for m in inoise_shaders::MODULES.iter().filter(|m| m.check == inoise_shaders::Check::Exact) {
+        let a = inoise_reflect::audit::contraction_audit(m.spirv).expect("parses");
+        assert!(a.operations > 0, "{}: no float operations found", m.name);
+        assert_eq!(a.lacking(), 0, "{}: {a:?}", m.name);
+    }
+}
