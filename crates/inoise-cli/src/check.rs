@@ -21,8 +21,17 @@ pub struct Args {
     pub device: DeviceSelector,
     /// One module: a manifest name (`noise_hash`, ...) or a `.spv` file implementing the
     /// point-kernel interface of docs/SPEC.md §12.
-    #[arg(long, value_name = "NAME|FILE.spv")]
+    #[arg(long, value_name = "NAME|FILE.spv", conflicts_with = "glsl")]
     pub module: Option<String>,
+    /// A GLSL file of functions (no `#version`; it may `#include "inoise.glsl"`) holding the
+    /// noise function `--function` names: it is wrapped in the point-kernel interface for each
+    /// signature it has (`float|vec4 NAME(vec3)`, `float|vec4 NAME(ivec3, vec3)`), compiled,
+    /// audited and checked like a shipped module.
+    #[arg(long, value_name = "FILE", requires = "function")]
+    pub glsl: Option<PathBuf>,
+    /// The function of `--glsl` to certify.
+    #[arg(long, value_name = "NAME", requires = "glsl")]
+    pub function: Option<String>,
     /// The modules of another tree's manifest (`DIR/spirv/manifest.json`, as `cargo xtask
     /// shaders --root DIR` writes it) instead of the shipped ones.
     #[arg(long, value_name = "FILE")]
@@ -124,7 +133,19 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     // Every module checked bit for bit; those compared within a bound (`inoise paper`) and
     // the peers (no reference) are left out unless named, and then refused with the reason.
     let source = source(args.manifest.as_deref());
-    let modules = select(&source, args.module.as_deref(), |m| m.check == Check::Exact).map_err(Failure::input)?;
+    let (wrapped, modules) = match (&args.glsl, &args.function) {
+        (Some(file), Some(function)) => {
+            let w = crate::glsl::wrap(file, function).map_err(Failure::input)?;
+            let mut modules = Vec::new();
+            for (sig, spv) in &w.modules {
+                let mut m = LoadedModule::user_file(spv).map_err(Failure::input)?;
+                m.name = format!("{function} ({})", sig.label);
+                modules.push(m);
+            }
+            (Some(w), modules)
+        }
+        _ => (None, select(&source, args.module.as_deref(), |m| m.check == Check::Exact).map_err(Failure::input)?),
+    };
     if let Some(m) = modules.iter().find(|m| m.check != Check::Exact) {
         let why = match m.check {
             Check::Bound => "is compared within a stated bound by `inoise paper`, not bit for bit",
@@ -166,6 +187,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         std::fs::write(path, serde_json::to_string_pretty(&json).map_err(anyhow::Error::from)?)
             .with_context(|| format!("cannot write {}", path.display()))?;
     }
+    drop(wrapped);
     match report::counts(&rows).1 {
         0 => Ok(()),
         n => Err(Failure { code: 1, error: anyhow!("{n} of {} modules failed", rows.len()) }),

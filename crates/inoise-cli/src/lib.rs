@@ -5,6 +5,7 @@ pub mod bench;
 pub mod check;
 pub mod devices;
 pub mod eval;
+pub mod glsl;
 pub mod kinds;
 pub mod modules;
 pub mod paper;

@@ -105,3 +105,79 @@ fn modules_not_checked_bit_for_bit_are_refused_with_the_reason() {
         assert!(text(&o).contains(why), "{}", text(&o));
     }
 }
+
+/// Perlin's reference code (improved noise, 2002) ported by hand to plain GLSL, the way an
+/// engine would, with `precise` on every value that the reference computes with `+ - *`.
+fn reference_port(fade: &str) -> String {
+    // Packed four to a word in a private global: a `const` array is copied for every dynamic
+    // index by glslang (docs/SHADERS.md), far too slow to run.
+    let words: Vec<String> = inoise::tables::PERM
+        .chunks_exact(4)
+        .map(|b| format!("{}u", u32::from_le_bytes([b[0], b[1], b[2], b[3]])))
+        .collect();
+    format!(
+        "uint port_words[64] = uint[64]({words});\n\
+         int port_perm(int i) {{ return int((port_words[(i & 255) >> 2] >> (8 * (i & 3))) & 255u); }}\n\
+         float port_fade(float t) {{ precise float r = {fade}; return r; }}\n\
+         float port_lerp(float t, float a, float b) {{ precise float r = a + t * (b - a); return r; }}\n\
+         float port_grad(int hash, float x, float y, float z) {{\n\
+             int h = hash & 15;\n\
+             float u = h < 8 ? x : y;\n\
+             float v = h < 4 ? y : (h == 12 || h == 14 ? x : z);\n\
+             precise float r = ((h & 1) == 0 ? u : -u) + ((h & 2) == 0 ? v : -v);\n\
+             return r;\n\
+         }}\n\
+         float port_noise(vec3 p) {{\n\
+             vec3 f = floor(p);\n\
+             int X = int(f.x) & 255, Y = int(f.y) & 255, Z = int(f.z) & 255;\n\
+             precise float x = p.x - f.x;\n\
+             precise float y = p.y - f.y;\n\
+             precise float z = p.z - f.z;\n\
+             precise float x1 = x - 1.0;\n\
+             precise float y1 = y - 1.0;\n\
+             precise float z1 = z - 1.0;\n\
+             float u = port_fade(x), v = port_fade(y), w = port_fade(z);\n\
+             int A = port_perm(X) + Y, AA = port_perm(A) + Z, AB = port_perm(A + 1) + Z;\n\
+             int B = port_perm(X + 1) + Y, BA = port_perm(B) + Z, BB = port_perm(B + 1) + Z;\n\
+             return port_lerp(w, port_lerp(v, port_lerp(u, port_grad(port_perm(AA), x, y, z), port_grad(port_perm(BA), x1, y, z)),\n\
+                                              port_lerp(u, port_grad(port_perm(AB), x, y1, z), port_grad(port_perm(BB), x1, y1, z))),\n\
+                                 port_lerp(v, port_lerp(u, port_grad(port_perm(AA + 1), x, y, z1), port_grad(port_perm(BA + 1), x1, y, z1)),\n\
+                                              port_lerp(u, port_grad(port_perm(AB + 1), x, y1, z1), port_grad(port_perm(BB + 1), x1, y1, z1))));\n\
+         }}\n",
+        words = words.join(", ")
+    )
+}
+
+/// `inoise check --glsl`: the port with the quintic fade is certified; with a cubic fade it fails.
+#[test]
+fn a_port_of_the_reference_is_certified_and_a_cubic_fade_is_not() {
+    let dir = tempfile::tempdir().unwrap();
+    let quintic = dir.path().join("port.glsl");
+    std::fs::write(&quintic, reference_port("t * t * t * (t * (t * 6.0 - 15.0) + 10.0)")).unwrap();
+    let o = inoise(&[
+        "check",
+        "--quiet",
+        "--points",
+        "300",
+        "--glsl",
+        quintic.to_str().unwrap(),
+        "--function",
+        "port_noise",
+    ]);
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(0), "{t}");
+    assert!(t.contains("port_noise (value)") && t.trim_end().ends_with("1 passed, 0 failed"), "{t}");
+
+    let cubic = dir.path().join("cubic.glsl");
+    std::fs::write(&cubic, reference_port("t * t * (3.0 - 2.0 * t)")).unwrap();
+    let o =
+        inoise(&["check", "--quiet", "--points", "300", "--glsl", cubic.to_str().unwrap(), "--function", "port_noise"]);
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(1), "{t}");
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("FAIL") && stdout.trim_end().ends_with("0 passed, 1 failed"), "{t}");
+
+    let o = inoise(&["check", "--quiet", "--glsl", quintic.to_str().unwrap(), "--function", "no_such_function"]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("no function `no_such_function`"), "{}", text(&o));
+}
