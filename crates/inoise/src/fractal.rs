@@ -33,7 +33,7 @@ impl Noise {
         let (mut sum, mut amp, mut freq) = (T::ZERO, T::ONE, T::ONE);
         for _ in 0..f.octaves {
             let n = self.noise([p[0] * freq, p[1] * freq, p[2] * freq]);
-            sum = sum + amp * shape(n);
+            sum = T::add_mul(sum, amp, shape(n));
             freq = freq * lacunarity;
             amp = amp * gain;
         }

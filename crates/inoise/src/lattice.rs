@@ -52,7 +52,7 @@ pub(crate) trait Lerp: Copy {
 impl<T: Real> Lerp for T {
     #[inline(always)]
     fn lerp(t: T, a: T, b: T) -> T {
-        a + t * (b - a)
+        T::add_mul(a, t, b - a)
     }
 }
 
@@ -67,8 +67,8 @@ impl<T: Real> Lerp for Dual<T> {
     #[inline(always)]
     fn lerp(t: Self, a: Self, b: Self) -> Self {
         let dv = b.v - a.v;
-        let d = |k: usize| a.d[k] + t.d[k] * dv + t.v * (b.d[k] - a.d[k]);
-        Dual { v: a.v + t.v * dv, d: [d(0), d(1), d(2)] }
+        let d = |k: usize| T::add_mul(T::add_mul(a.d[k], t.d[k], dv), t.v, b.d[k] - a.d[k]);
+        Dual { v: T::add_mul(a.v, t.v, dv), d: [d(0), d(1), d(2)] }
     }
 }
 
@@ -87,9 +87,9 @@ impl<T: Real> Lerp for Jet<T> {
         let dd1 = b.d1 - a.d1;
         let two = T::ONE + T::ONE;
         Jet {
-            v: a.v + t.v * dv,
-            d1: a.d1 + t.d1 * dv + t.v * dd1,
-            d2: a.d2 + t.d2 * dv + two * t.d1 * dd1 + t.v * (b.d2 - a.d2),
+            v: T::add_mul(a.v, t.v, dv),
+            d1: T::add_mul(T::add_mul(a.d1, t.d1, dv), t.v, dd1),
+            d2: T::add_mul(T::add_mul(T::add_mul(a.d2, t.d2, dv), two * t.d1, dd1), t.v, b.d2 - a.d2),
         }
     }
 }

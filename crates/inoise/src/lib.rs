@@ -15,6 +15,23 @@
 //! let v = inoise::noise3_f32(3.14, 42.0, 7.0);
 //! assert!((v as f64 - 0.136919958784).abs() < 1e-6);
 //! ```
+//!
+//! Besides `f32` and `f64`, the generic functions of [`Noise`] run on two models of devices
+//! that compute the f32 profile differently and are still conformant to their APIs
+//! (`docs/SPEC.md` §13, module [`profile`]): [`Ftz32`], a device that flushes subnormals
+//! to zero, and [`Contracted32`] (with `std`), a compiler that fuses every multiply-add
+//! the source allows. Points go in as `Ftz32::from(x)` and results come out as
+//! `f32::from(r)`:
+//!
+//! ```
+//! use inoise::{Contracted32, Ftz32, Noise};
+//! let p = [-236.69675f32, -128.27658, -1e-45];
+//! let flushed: f32 = Noise::PERLIN.noise(p.map(Ftz32::from)).into();
+//! assert_eq!(flushed.to_bits(), 0xbe79c9ba); // SwiftShader's value
+//! assert_eq!(Noise::PERLIN.noise(p).to_bits(), 0xbe79c9b8); // the exact f32 profile
+//! let fused: [Contracted32; 4] = Noise::PERLIN.noise_grad(p.map(Contracted32::from));
+//! assert!((f32::from(fused[0]) - flushed).abs() < 1e-5);
+//! ```
 #![cfg_attr(not(feature = "std"), no_std)]
 #![warn(missing_docs)]
 
@@ -27,6 +44,7 @@ mod lattice;
 mod noise;
 mod perm;
 pub mod prng;
+pub mod profile;
 mod real;
 pub mod tables;
 
@@ -34,6 +52,9 @@ pub use batch::{BatchError, noise3_batch_f32, noise3_batch_soa_f32};
 pub use fractal::Fractal;
 pub use noise::{Basis, Fade, Noise, PeriodError, grad};
 pub use perm::{GPU_WORDS, NotAPermutation, Perm};
+#[cfg(feature = "std")]
+pub use profile::Contracted32;
+pub use profile::Ftz32;
 pub use real::Real;
 
 /// Improved Noise at `(x, y, z)` with Perlin's table, in f64: the reference.

@@ -20,8 +20,8 @@ impl Fade {
     pub fn value<T: Real>(self, t: T) -> T {
         let c = T::from_f64;
         match self {
-            Fade::Quintic => t * t * t * (t * (t * c(6.0) - c(15.0)) + c(10.0)),
-            Fade::Cubic => t * t * (c(3.0) - c(2.0) * t),
+            Fade::Quintic => t * t * t * T::mul_add(t, T::mul_sub(t, c(6.0), c(15.0)), c(10.0)),
+            Fade::Cubic => t * t * T::sub_mul(c(3.0), c(2.0), t),
         }
     }
 
@@ -30,8 +30,8 @@ impl Fade {
     pub fn d1<T: Real>(self, t: T) -> T {
         let c = T::from_f64;
         match self {
-            Fade::Quintic => t * t * (t * (t * c(30.0) - c(60.0)) + c(30.0)),
-            Fade::Cubic => t * (c(6.0) - c(6.0) * t),
+            Fade::Quintic => t * t * T::mul_add(t, T::mul_sub(t, c(30.0), c(60.0)), c(30.0)),
+            Fade::Cubic => t * T::sub_mul(c(6.0), c(6.0), t),
         }
     }
 
@@ -40,8 +40,8 @@ impl Fade {
     pub fn d2<T: Real>(self, t: T) -> T {
         let c = T::from_f64;
         match self {
-            Fade::Quintic => t * (t * (t * c(120.0) - c(180.0)) + c(60.0)),
-            Fade::Cubic => c(6.0) - c(12.0) * t,
+            Fade::Quintic => t * T::mul_add(t, T::mul_sub(t, c(120.0), c(180.0)), c(60.0)),
+            Fade::Cubic => T::sub_mul(c(6.0), c(12.0), t),
         }
     }
 }
@@ -65,12 +65,12 @@ pub fn grad<T: Real>(hash: u8, x: T, y: T, z: T) -> T {
 #[inline(always)]
 fn dot_i8<T: Real>(g: [i8; 3], d: [T; 3]) -> T {
     let c = |v: i8| T::from_f64(v as f64);
-    c(g[0]) * d[0] + c(g[1]) * d[1] + c(g[2]) * d[2]
+    T::add_mul(T::add_mul(c(g[0]) * d[0], c(g[1]), d[1]), c(g[2]), d[2])
 }
 
 #[inline(always)]
 fn dot<T: Real>(g: [T; 3], d: [T; 3]) -> T {
-    g[0] * d[0] + g[1] * d[1] + g[2] * d[2]
+    T::add_mul(T::add_mul(g[0] * d[0], g[1], d[1]), g[2], d[2])
 }
 
 fn i8v<T: Real>(g: [i8; 3]) -> [T; 3] {

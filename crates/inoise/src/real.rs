@@ -6,7 +6,9 @@
 use core::fmt::{Debug, Display};
 use core::ops::{Add, Mul, Neg, Sub};
 
-/// An IEEE-754 binary float: `f32` (the GPU profile) or `f64` (the reference).
+/// An IEEE-754 binary float: `f32` (the GPU profile) or `f64` (the reference), or one
+/// of the f32 device models of [`crate::profile`] ([`crate::Ftz32`], a device that flushes
+/// subnormals; [`crate::Contracted32`], one that fuses multiply-adds).
 pub trait Real:
     Copy
     + Debug
@@ -36,23 +38,64 @@ pub trait Real:
 }
 
 pub(crate) mod sealed {
-    /// Keeps [`super::Real`] to f32 and f64; also carries crate-internal bit operations.
-    pub trait Sealed {
+    /// Keeps [`super::Real`] to the crate's own types; also carries crate-internal
+    /// operations.
+    ///
+    /// The four multiply-add forms mark, in the generic source, every place where a
+    /// product feeds an add or a subtract, i.e. every place a compiler that contracts
+    /// (GLSL without `precise`, WGSL, ...) may fuse. Each is written as exactly the
+    /// expression it replaces, so for f32, f64 and `Ftz32` they compile to that
+    /// expression (two roundings); only `Contracted32` fuses them (one rounding).
+    pub trait Sealed: Sized {
         /// `-self` if `neg`, else `self`: the negation's sign-bit flip done by an xor
         /// (the same bits as `-self`, NaNs included), so it compiles without a branch.
         fn neg_if(self, neg: bool) -> Self;
+        /// `a * b + c`.
+        fn mul_add(a: Self, b: Self, c: Self) -> Self;
+        /// `a * b - c`.
+        fn mul_sub(a: Self, b: Self, c: Self) -> Self;
+        /// `c + a * b`.
+        fn add_mul(c: Self, a: Self, b: Self) -> Self;
+        /// `c - a * b`.
+        fn sub_mul(c: Self, a: Self, b: Self) -> Self;
     }
+
+    /// The four multiply-add forms as the plain expressions (never fused).
+    macro_rules! unfused {
+        () => {
+            #[inline(always)]
+            fn mul_add(a: Self, b: Self, c: Self) -> Self {
+                a * b + c
+            }
+            #[inline(always)]
+            fn mul_sub(a: Self, b: Self, c: Self) -> Self {
+                a * b - c
+            }
+            #[inline(always)]
+            fn add_mul(c: Self, a: Self, b: Self) -> Self {
+                c + a * b
+            }
+            #[inline(always)]
+            fn sub_mul(c: Self, a: Self, b: Self) -> Self {
+                c - a * b
+            }
+        };
+    }
+    pub(crate) use unfused;
+
     impl Sealed for f32 {
         #[inline(always)]
         fn neg_if(self, neg: bool) -> Self {
             f32::from_bits(self.to_bits() ^ ((neg as u32) << 31))
         }
+        unfused!();
     }
     impl Sealed for f64 {
         #[inline(always)]
         fn neg_if(self, neg: bool) -> Self {
             f64::from_bits(self.to_bits() ^ ((neg as u64) << 63))
         }
+        unfused!();
     }
 }
 
