@@ -1,6 +1,7 @@
 //! Deterministic point sets for testing an implementation against the reference:
 //! the awkward places of the function (cell faces, lattice points, tiny and near-one
-//! fractions, negative and large coordinates) and seeded random points. They are f32
+//! fractions, negative and large coordinates, subnormals at every stage) and seeded random
+//! points. They are f32
 //! points, since the f32 profile is what devices compute; the f64 reference is
 //! evaluated at the same points widened exactly.
 
@@ -102,7 +103,44 @@ pub fn corpora(seed: u64, n: usize) -> Vec<Corpus> {
 
     let random = (0..n).map(|_| [0; 3].map(|_: i32| g.range(-256.0, 256.0))).collect();
     sets.push(Corpus { name: "random", points: random });
+
+    sets.push(Corpus { name: "subnormal", points: subnormal_points(&mut g, n) });
     sets
+}
+
+/// Points near the origin that make f32 subnormals appear at every stage of the walk
+/// (`docs/SPEC.md` §13.1): subnormal inputs (so subnormal fractions, corner offsets and
+/// gradient sums), tiny normal fractions `2^-40 … 2^-70` whose fade or whose fade's
+/// intermediates underflow into the subnormal range (and so do the lerp products
+/// `t * (b - a)` they weight), negative subnormals whose flushed floor is another cell, and
+/// ordinary coordinates on the other axes so that the tiny weights meet ordinary corner
+/// differences. Results are subnormal where all three coordinates are tiny.
+fn subnormal_points(g: &mut Gen, n: usize) -> Vec<[f32; 3]> {
+    let sign = |g: &mut Gen| if g.0.next_u64() & 1 == 0 { 1.0f32 } else { -1.0 };
+    (0..n)
+        .map(|_| {
+            [0; 3].map(|_: i32| match g.0.next_below_inclusive(9) {
+                // A subnormal: 1 … 2^23 - 1 ulps of 2^-149, either sign, often the smallest.
+                0..=2 => {
+                    let bits = match g.0.next_below_inclusive(3) {
+                        0 => 1 + g.0.next_below_inclusive(15),
+                        _ => 1 + (g.0.next_u64() >> 41) as u32,
+                    };
+                    sign(g) * f32::from_bits(bits)
+                }
+                // A tiny normal fraction `m * 2^-k`, m in [1, 2): its fade, or `t*t*t`, is
+                // subnormal for k from about 43 to 50 (and `t*t` from 64).
+                3..=5 => {
+                    let k = g.int(40, 70);
+                    pow2_neg(k) * (1.0 + g.unit())
+                }
+                // Zero of either sign: the corner offsets are exactly the other axes'.
+                6 => sign(g) * 0.0,
+                // An ordinary coordinate near the origin.
+                _ => g.range(-2.0, 2.0),
+            })
+        })
+        .collect()
 }
 
 /// Cell + fraction points around `|cell| = 10^9`, fractions random and at the edges.

@@ -212,3 +212,150 @@ impl sealed::Sealed for Contracted32 {
         Contracted32((-a.0).mul_add(b.0, c.0))
     }
 }
+
+/// The `subnormal` corpus hits every stage: a probe type counts, per stage of the walk, the
+/// operation results that are subnormal in the exact f32 profile.
+#[cfg(all(test, feature = "std"))]
+mod stage_tests {
+    use super::*;
+    use crate::lattice::{Axis, walk};
+    use crate::noise::{Fade, grad};
+    use std::cell::Cell;
+
+    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+    enum Stage {
+        Fade,
+        Corner,
+        Lerp,
+    }
+
+    std::thread_local! {
+        static STAGE: Cell<Stage> = const { Cell::new(Stage::Lerp) };
+        // [fade, corner (gradient sums), lerp products, lerp sums]
+        static HITS: Cell<[u32; 4]> = const { Cell::new([0; 4]) };
+    }
+
+    fn record(v: f32, is_mul: bool) -> f32 {
+        if v.is_subnormal() {
+            let slot = match (STAGE.with(|s| s.get()), is_mul) {
+                (Stage::Fade, _) => 0,
+                (Stage::Corner, _) => 1,
+                (Stage::Lerp, true) => 2,
+                (Stage::Lerp, false) => 3,
+            };
+            HITS.with(|h| {
+                let mut a = h.get();
+                a[slot] += 1;
+                h.set(a)
+            });
+        }
+        v
+    }
+
+    /// The exact f32 profile, recording subnormal results.
+    #[derive(Clone, Copy, Debug, Default, PartialEq, PartialOrd)]
+    struct Probe(f32);
+    impl Add for Probe {
+        type Output = Probe;
+        fn add(self, o: Probe) -> Probe {
+            Probe(record(self.0 + o.0, false))
+        }
+    }
+    impl Sub for Probe {
+        type Output = Probe;
+        fn sub(self, o: Probe) -> Probe {
+            Probe(record(self.0 - o.0, false))
+        }
+    }
+    impl Mul for Probe {
+        type Output = Probe;
+        fn mul(self, o: Probe) -> Probe {
+            Probe(record(self.0 * o.0, true))
+        }
+    }
+    impl Neg for Probe {
+        type Output = Probe;
+        fn neg(self) -> Probe {
+            Probe(-self.0)
+        }
+    }
+    impl fmt::Display for Probe {
+        fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+            fmt::Display::fmt(&self.0, f)
+        }
+    }
+    impl Real for Probe {
+        const ZERO: Self = Probe(0.0);
+        const ONE: Self = Probe(1.0);
+        fn from_f64(v: f64) -> Self {
+            Probe(v as f32)
+        }
+        fn to_f64(self) -> f64 {
+            self.0 as f64
+        }
+        fn floor(self) -> Self {
+            Probe(<f32 as Real>::floor(self.0))
+        }
+        fn abs(self) -> Self {
+            Probe(self.0.abs())
+        }
+        fn classic_grad(i: usize) -> [Self; 3] {
+            crate::tables::CLASSIC_GRAD_F32[i].map(Probe)
+        }
+    }
+    impl sealed::Sealed for Probe {
+        fn neg_if(self, neg: bool) -> Self {
+            Probe(sealed::Sealed::neg_if(self.0, neg))
+        }
+        sealed::unfused!();
+    }
+
+    #[test]
+    fn the_subnormal_corpus_makes_subnormals_appear_at_every_stage() {
+        let c = crate::corpus::corpora(1, 20_000).into_iter().find(|c| c.name == "subnormal").unwrap();
+        let perm = crate::Perm::PERLIN;
+        let (mut input, mut fraction, mut result) = (0, 0, 0);
+        for p in &c.points {
+            input += p.iter().any(|v| v.is_subnormal()) as u32;
+            let axes = p.map(|v| Axis::of(Probe(v), 256));
+            fraction += axes.iter().any(|a| a.f.0.is_subnormal()) as u32;
+            let set = |s: Stage| STAGE.with(|c| c.set(s));
+            let v = walk(
+                &perm,
+                axes,
+                |_, t| {
+                    set(Stage::Fade);
+                    let w = Fade::Quintic.value(t);
+                    set(Stage::Lerp);
+                    w
+                },
+                |n, d| {
+                    set(Stage::Corner);
+                    let g = grad(perm.table()[n], d[0], d[1], d[2]);
+                    set(Stage::Lerp);
+                    g
+                },
+            );
+            // The probe computes the exact profile.
+            assert_eq!(v.0.to_bits(), crate::Noise::PERLIN.noise(*p).to_bits());
+            result += v.0.is_subnormal() as u32;
+        }
+        let [fade, corner, products, sums] = HITS.with(|h| h.get());
+        std::println!(
+            "subnormal corpus, {} points: subnormal input at {input}, fraction at {fraction}, result at {result}; \
+             subnormal results of operations: fade {fade}, corner gradients {corner}, lerp products {products}, lerp sums {sums}",
+            c.points.len()
+        );
+        for (stage, hits) in [
+            ("input", input),
+            ("fraction", fraction),
+            ("fade", fade),
+            ("corner", corner),
+            ("lerp product", products),
+            ("lerp sum", sums),
+            ("result", result),
+        ] {
+            assert!(hits >= 100, "stage {stage}: {hits}");
+        }
+    }
+}
