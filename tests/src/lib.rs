@@ -32,7 +32,8 @@ pub fn shipped(name: &str) -> LoadedModule {
 pub fn check(t: &LoadedModule) -> Row {
     let ctx = context();
     let corpora = Corpora::new(7, POINTS);
-    let row = check_module(&ctx, t, &corpora, &|_| {}).unwrap_or_else(|e| panic!("{}: {e:#}", t.name));
+    let row = check_module(&ctx, t, &corpora, inoise_cli::kinds::Tolerance::Exact, &|_| {})
+        .unwrap_or_else(|e| panic!("{}: {e:#}", t.name));
     for m in &row.tally.mismatches {
         eprintln!("{}: {m}", t.name);
     }

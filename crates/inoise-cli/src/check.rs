@@ -4,13 +4,13 @@
 
 use crate::Failure;
 use crate::devices::parse_selector;
-use crate::kinds::{self, point::split_cell};
+use crate::kinds::{self, Tolerance, point::split_cell};
 use crate::modules::{LoadedModule, Source};
 use crate::report::{self, Row};
 use anyhow::{Context as _, anyhow};
 use indicatif::{ProgressBar, ProgressStyle};
 use inoise::corpus::{cell_corpus, corpora};
-use inoise_shaders::Check;
+use inoise_shaders::{Check, Kind};
 use inoise_vk::{Context, ContextOptions, DeviceSelector};
 use std::path::{Path, PathBuf};
 
@@ -36,7 +36,7 @@ pub struct Args {
     /// shaders --root DIR` writes it) instead of the shipped ones.
     #[arg(long, value_name = "FILE")]
     pub manifest: Option<PathBuf>,
-    /// Points in each generated corpus (there are 7, plus the cell corpus).
+    /// Points in each generated corpus (there are 8, plus the cell corpus).
     #[arg(long, default_value_t = 20_000, value_parser = clap::value_parser!(u64).range(1..=10_000_000))]
     pub points: u64,
     /// Seed of the generated corpora.
@@ -45,6 +45,11 @@ pub struct Args {
     /// Also write the results as JSON.
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
+    /// `exact` (bit for bit, the default) or `contracted`: within the contracted profile's
+    /// observed distance (docs/SPEC.md §13.2), for modules built from profiles that cannot say
+    /// `precise`; point and cell kernels only, no NoContraction audit.
+    #[arg(long, value_enum, default_value_t = Tolerance::Exact)]
+    pub tolerance: Tolerance,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
@@ -87,12 +92,19 @@ impl Corpora {
 }
 
 /// Runs one module over the corpora and compares it with the reference.
-pub fn check_module(ctx: &Context, m: &LoadedModule, c: &Corpora, progress: &dyn Fn(u64)) -> anyhow::Result<Row> {
+pub fn check_module(
+    ctx: &Context,
+    m: &LoadedModule,
+    c: &Corpora,
+    tolerance: Tolerance,
+    progress: &dyn Fn(u64),
+) -> anyhow::Result<Row> {
     // The module is run and compared either way; without NoContraction everywhere it is
     // not certified, since a device that contracts may return other bits (lavapipe and
-    // SwiftShader never do, so only the module itself can tell).
+    // SwiftShader never do, so only the module itself can tell). With the contracted
+    // tolerance contraction is what is allowed for, so the audit does not apply.
     let audit = inoise_reflect::audit::contraction_audit(&m.words)?;
-    let r = kinds::check(ctx, m, c, progress)?;
+    let r = kinds::check(ctx, m, c, tolerance, progress)?;
     let validation_messages = ctx.take_messages();
     for msg in &validation_messages {
         eprintln!("validation ({}): {msg}", m.name);
@@ -104,7 +116,7 @@ pub fn check_module(ctx: &Context, m: &LoadedModule, c: &Corpora, progress: &dyn
         time: r.time,
         gpu_time: r.gpu_time,
         validation_messages: validation_messages.len(),
-        uncontracted: audit.lacking(),
+        uncontracted: if tolerance == Tolerance::Exact { audit.lacking() } else { 0 },
         not_supported: None,
         error: None,
     })
@@ -146,6 +158,16 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         }
         _ => (None, select(&source, args.module.as_deref(), |m| m.check == Check::Exact).map_err(Failure::input)?),
     };
+    // The contracted bound is stated for point and cell kernels: the others are left out,
+    // or refused when named.
+    let contracted = |m: &LoadedModule| matches!(m.kind, Kind::Point(_) | Kind::Cell(_));
+    let modules: Vec<LoadedModule> = match (args.tolerance, args.module.is_some()) {
+        (Tolerance::Contracted, false) => modules.into_iter().filter(contracted).collect(),
+        (Tolerance::Contracted, true) if !modules.iter().all(contracted) => {
+            return Err(Failure::input(anyhow!("--tolerance contracted: no contracted bound is stated for this kind")));
+        }
+        _ => modules,
+    };
     if let Some(m) = modules.iter().find(|m| m.check != Check::Exact) {
         let why = match m.check {
             Check::Bound => "is compared within a stated bound by `inoise paper`, not bit for bit",
@@ -170,7 +192,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         bar.set_message(m.name.clone());
         // The run goes on: a module the device cannot run is `not supported`, one whose run
         // fails is `FAIL` with the reason, and the next module runs.
-        let row = match check_module(&ctx, m, &corpora, &|n| bar.inc(n)) {
+        let row = match check_module(&ctx, m, &corpora, args.tolerance, &|n| bar.inc(n)) {
             Ok(row) => row,
             Err(e) => match unsupported(&e) {
                 Some(why) => Row::not_supported(&m.name, why),

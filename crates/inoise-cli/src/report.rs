@@ -74,6 +74,9 @@ pub struct Tally {
     pub flushed: u64,
     /// Points with at least one such value.
     pub flushed_points: u64,
+    /// Values that differ from both mirrors but lie within the stated tolerance (only with
+    /// `--tolerance contracted`).
+    pub within: u64,
     /// The first mismatches (at most [`Tally::KEEP`]).
     pub mismatches: Vec<Mismatch>,
 }
@@ -108,35 +111,78 @@ impl Tally {
         flushed: Option<f32>,
         reference: f64,
     ) -> bool {
+        let e = Expected { want, flushed, within: 0.0, reference };
+        self.compare(index, component, input, got, &e) == Match::Flushed
+    }
+
+    /// Compares one value with what is expected of it.
+    pub fn compare(
+        &mut self,
+        index: u64,
+        component: usize,
+        input: impl FnOnce() -> String,
+        got: f32,
+        e: &Expected,
+    ) -> Match {
         self.values += 1;
-        let err = (got as f64 - reference).abs();
+        let err = (got as f64 - e.reference).abs();
         if err > self.max_err_f64 || err.is_nan() {
             self.max_err_f64 = if err.is_nan() { f64::INFINITY } else { err };
         }
-        if same(got, want) {
+        if same(got, e.want) {
             self.exact += 1;
-            return false;
+            return Match::Exact;
         }
-        if flushed.is_some_and(|f| same(got, f)) {
+        if e.flushed.is_some_and(|f| same(got, f)) {
             self.flushed += 1;
-            return true;
+            return Match::Flushed;
         }
-        self.max_ulp = self.max_ulp.max(ulp_distance(got, want));
+        if (got - e.want).abs() <= e.within {
+            self.within += 1;
+            return Match::Within;
+        }
+        self.max_ulp = self.max_ulp.max(ulp_distance(got, e.want));
         if self.mismatches.len() < Self::KEEP {
-            self.mismatches.push(Mismatch { index, input: input(), component, got, want });
+            self.mismatches.push(Mismatch { index, input: input(), component, got, want: e.want });
         }
-        false
+        Match::Mismatch
     }
 
-    /// Every value bit-identical to one of the accepted mirrors.
+    /// Every value bit-identical to one of the accepted mirrors, or within the tolerance.
     pub fn passed(&self) -> bool {
-        self.exact + self.flushed == self.values
+        self.mismatched() == 0
     }
 
-    /// Values that matched neither mirror.
+    /// Values that matched nothing accepted.
     pub fn mismatched(&self) -> u64 {
-        self.values - self.exact - self.flushed
+        self.values - self.exact - self.flushed - self.within
     }
+}
+
+/// What one output value is compared with.
+#[derive(Clone, Copy, Debug)]
+pub struct Expected {
+    /// The f32 profile's value (the preserving mirror).
+    pub want: f32,
+    /// The flush-to-zero mirror's value, where a device may flush.
+    pub flushed: Option<f32>,
+    /// The largest |got - want| accepted besides the mirrors (0: bit for bit).
+    pub within: f32,
+    /// The f64 reference, for the record.
+    pub reference: f64,
+}
+
+/// How a value compared.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Match {
+    /// Bit-identical to the preserving mirror.
+    Exact,
+    /// Bit-identical to the flushing mirror only.
+    Flushed,
+    /// Within the tolerance.
+    Within,
+    /// None of these.
+    Mismatch,
 }
 
 /// A module's verdict, as the Vulkan CTS reports: pass, not supported (with the reason) or
@@ -147,6 +193,8 @@ pub enum Verdict {
     Pass {
         /// Points that matched only the flushing mirror.
         flushed: u64,
+        /// Values accepted within the contracted tolerance.
+        within: u64,
     },
     /// The device lacks what the module needs (a limit or feature); nothing was compared.
     NotSupported(String),
@@ -170,8 +218,16 @@ impl Verdict {
 impl fmt::Display for Verdict {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Verdict::Pass { flushed: 0 } => write!(f, "pass"),
-            Verdict::Pass { flushed } => write!(f, "pass (flushes subnormals: {flushed} points)"),
+            Verdict::Pass { flushed, within } => {
+                let mut notes = Vec::new();
+                if *flushed > 0 {
+                    notes.push(format!("flushes subnormals: {flushed} points"));
+                }
+                if *within > 0 {
+                    notes.push(format!("within the contracted bound: {within} values"));
+                }
+                if notes.is_empty() { write!(f, "pass") } else { write!(f, "pass ({})", notes.join("; ")) }
+            }
             Verdict::NotSupported(why) => write!(f, "not supported ({why})"),
             Verdict::NotCertifiable { operations } => {
                 write!(f, "not certifiable: {operations} float operations lack NoContraction")
@@ -251,7 +307,7 @@ impl Row {
         if self.uncontracted > 0 {
             return Verdict::NotCertifiable { operations: self.uncontracted };
         }
-        Verdict::Pass { flushed: self.tally.flushed_points }
+        Verdict::Pass { flushed: self.tally.flushed_points, within: self.tally.within }
     }
 
     /// Matched every value, no message, certifiable.
@@ -388,6 +444,17 @@ mod tests {
         let s = String::from_utf8(out).unwrap();
         assert!(s.trim_end().ends_with("1 passed, 1 failed"), "{s}");
         assert!(s.contains("#3 d/dx at p"), "{s}");
+    }
+
+    #[test]
+    fn a_tolerance_accepts_within_and_refuses_beyond() {
+        let mut t = Tally::default();
+        let e = |within| Expected { want: 0.5, flushed: None, within, reference: 0.5 };
+        let near = 0.5 + 1e-6;
+        assert_eq!(t.compare(0, 0, String::new, near, &e(0.0)), Match::Mismatch);
+        assert_eq!(t.compare(1, 0, String::new, near, &e(1.2e-6)), Match::Within);
+        assert_eq!(t.compare(2, 0, String::new, 0.5 + 2e-6, &e(1.2e-6)), Match::Mismatch);
+        assert_eq!((t.within, t.mismatched()), (1, 2));
     }
 
     #[test]

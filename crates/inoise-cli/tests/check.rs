@@ -181,3 +181,38 @@ fn a_port_of_the_reference_is_certified_and_a_cubic_fade_is_not() {
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
     assert!(text(&o).contains("no function `no_such_function`"), "{}", text(&o));
 }
+
+/// The same port without `precise` (what GLSL 330 or ES 3.00 can say): bit-exact here, since
+/// lavapipe never contracts, but not certifiable; with `--tolerance contracted` it passes, and
+/// a cubic fade fails that too.
+#[test]
+fn a_port_without_precise_is_not_certified_but_passes_the_contracted_tolerance() {
+    let dir = tempfile::tempdir().unwrap();
+    let plain = dir.path().join("plain.glsl");
+    std::fs::write(&plain, reference_port("t * t * t * (t * (t * 6.0 - 15.0) + 10.0)").replace("precise ", ""))
+        .unwrap();
+    let args = |file: &std::path::Path, tolerance: &str| {
+        let f = file.to_str().unwrap().to_string();
+        inoise(&[
+            "check",
+            "--quiet",
+            "--points",
+            "300",
+            "--glsl",
+            &f,
+            "--function",
+            "port_noise",
+            "--tolerance",
+            tolerance,
+        ])
+    };
+    let o = args(&plain, "exact");
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert!(text(&o).contains("float operations lack NoContraction"), "{}", text(&o));
+    let o = args(&plain, "contracted");
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    let cubic = dir.path().join("cubic.glsl");
+    std::fs::write(&cubic, reference_port("t * t * (3.0 - 2.0 * t)").replace("precise ", "")).unwrap();
+    let o = args(&cubic, "contracted");
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+}

@@ -83,8 +83,8 @@ fn ftz_mirror_reproduces_swiftshader() {
 
 /// SPEC §13.2: the largest |Contracted32 - f32| observed over `corpora(1, 100_000)` and
 /// 100,000 uniform points, value and gradient components.
-const CONTRACTED_VALUE_BOUND: f64 = 1.2e-6;
-const CONTRACTED_GRADIENT_BOUND: f64 = 6.0e-6;
+const CONTRACTED_VALUE_BOUND: f64 = inoise::profile::CONTRACTED_VALUE_BOUND as f64;
+const CONTRACTED_GRADIENT_BOUND: f64 = inoise::profile::CONTRACTED_GRADIENT_BOUND as f64;
 
 #[test]
 fn contracted_mirror_differs_and_stays_within_the_measured_bound() {

@@ -5,9 +5,9 @@
 
 use super::{Checked, Params};
 use crate::modules::LoadedModule;
-use crate::report::same;
+use crate::report::{Expected, Match, same};
 use anyhow::{Result, ensure};
-use inoise::{Fractal, Noise};
+use inoise::{Fractal, Ftz32, Noise, Real};
 use inoise_shaders::GridFn;
 
 /// An image a grid kernel walks: its push constants and the point of each pixel.
@@ -68,21 +68,25 @@ impl FractalShape {
         }
     }
 
-    /// The f32 mirror and the f64 reference at `p`.
-    pub fn reference(self, noise: &Noise, f: &Fractal, p: [f32; 3]) -> (f32, f64) {
-        // The device sees the parameters as f32: round them once, as the spec values are.
+    /// The fractal sum at `p` computed in `T` (f32, or a mirror of it), with the parameters
+    /// as the device sees them: rounded once to f32, as the specialization values are.
+    pub fn profile<T: Real + From<f32>>(self, noise: &Noise, f: &Fractal, p: [T; 3]) -> T {
         let f = Fractal {
             lacunarity: f.lacunarity as f32 as f64,
             gain: f.gain as f32 as f64,
             offset: f.offset as f32 as f64,
             ..*f
         };
-        let w = p.map(|v| v as f64);
         match self {
-            FractalShape::Fbm => (noise.fbm(p, &f), noise.fbm(w, &f)),
-            FractalShape::Turbulence => (noise.turbulence(p, &f), noise.turbulence(w, &f)),
-            FractalShape::Ridged => (noise.ridged(p, &f), noise.ridged(w, &f)),
+            FractalShape::Fbm => noise.fbm(p, &f),
+            FractalShape::Turbulence => noise.turbulence(p, &f),
+            FractalShape::Ridged => noise.ridged(p, &f),
         }
+    }
+
+    /// The f32 mirror and the f64 reference at `p`.
+    pub fn reference(self, noise: &Noise, f: &Fractal, p: [f32; 3]) -> (f32, f64) {
+        (self.profile(noise, f, p), self.profile(noise, f, p.map(|v| v as f64)))
     }
 
     /// The specialization values (ids 0..=4: octaves, lacunarity, gain, offset, mode).
@@ -122,12 +126,32 @@ enum Work {
 }
 
 impl Work {
-    fn reference(&self, noise: &Noise, p: [f32; 3]) -> (f32, f64) {
-        let f64_noise = || noise.noise(p.map(|v| v as f64));
-        match self {
-            Work::Noise { expanded: true } => (noise.noise_gp(p), f64_noise()),
-            Work::Noise { expanded: false } => (noise.noise(p), f64_noise()),
-            Work::Fractal(shape, f) => shape.reference(noise, f, p),
+    /// The value at `p` in the profile `T`.
+    fn profile<T: Real + From<f32>>(&self, noise: &Noise, p: [f32; 3]) -> f32
+    where
+        f32: From<T>,
+    {
+        let p = p.map(T::from);
+        f32::from(match self {
+            Work::Noise { expanded: true } => noise.noise_gp(p),
+            Work::Noise { expanded: false } => noise.noise(p),
+            Work::Fractal(shape, f) => shape.profile(noise, f, p),
+        })
+    }
+
+    /// What a pixel at `p` is compared with: the f32 mirror, its flush-to-zero form, the f64
+    /// reference.
+    fn expected(&self, noise: &Noise, p: [f32; 3]) -> Expected {
+        let w = p.map(|v| v as f64);
+        let reference = match self {
+            Work::Noise { .. } => noise.noise(w),
+            Work::Fractal(shape, f) => shape.profile(noise, f, w),
+        };
+        Expected {
+            want: self.profile::<f32>(noise, p),
+            flushed: Some(self.profile::<Ftz32>(noise, p)),
+            within: 0.0,
+            reference,
         }
     }
 
@@ -176,8 +200,10 @@ pub fn check(ctx: &inoise_vk::Context, m: &LoadedModule, f: GridFn, progress: &d
         r.account(&stats);
         for (i, got) in got.into_iter().enumerate() {
             let p = grid.point(i as u32);
-            let (want, reference) = work.reference(&noise, p);
-            r.tally.add(r.points + i as u64, 0, || format!("run {k} ({work:?}) pixel {i} {p:?}"), got, want, reference);
+            let input = || format!("run {k} ({work:?}) pixel {i} {p:?}");
+            if r.tally.compare(r.points + i as u64, 0, input, got, &work.expected(&noise, p)) == Match::Flushed {
+                r.tally.flushed_points += 1;
+            }
         }
         r.points += grid.pixels() as u64;
         progress(grid.pixels() as u64);
@@ -208,9 +234,10 @@ pub fn time(ctx: &inoise_vk::Context, m: &LoadedModule, f: GridFn, n: u64, repea
     }
     let noise = Params::CHECK.noise(m);
     for i in (0..grid.pixels()).step_by((grid.pixels() as usize / 997).max(1)) {
-        let (want, _) = work.reference(&noise, grid.point(i));
+        let e = work.expected(&noise, grid.point(i));
+        let want = e.want;
         ensure!(
-            same(got[i as usize], want),
+            same(got[i as usize], want) || e.flushed.is_some_and(|f| same(got[i as usize], f)),
             "{}: pixel {i} is {} but the reference gives {want}: a wrong kernel is not benchmarked",
             m.name,
             got[i as usize]

@@ -44,6 +44,29 @@ impl Params {
     }
 }
 
+/// What a check accepts besides the two mirrors (the f32 profile and its flush-to-zero form).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum Tolerance {
+    /// Bit for bit.
+    #[default]
+    Exact,
+    /// Within the contracted profile's observed distance (SPEC §13.2: 1.2e-6 for a value,
+    /// 6.0e-6 for a gradient component), for profiles that cannot say `precise`. Point and
+    /// cell kernels only; no NoContraction audit.
+    Contracted,
+}
+
+impl Tolerance {
+    /// The largest accepted |got - want| for output component `k` (0 = value).
+    pub fn bound(self, k: usize) -> f32 {
+        match (self, k) {
+            (Tolerance::Exact, _) => 0.0,
+            (Tolerance::Contracted, 0) => inoise::profile::CONTRACTED_VALUE_BOUND,
+            (Tolerance::Contracted, _) => inoise::profile::CONTRACTED_GRADIENT_BOUND,
+        }
+    }
+}
+
 /// What a run of a module measured, for the conformance table.
 #[derive(Debug, Default)]
 pub struct Checked {
@@ -100,15 +123,23 @@ fn run_image(
     Ok((out.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect(), stats))
 }
 
-/// Runs `m` over the corpora and compares every output with the reference, bit for bit.
-pub fn check(ctx: &inoise_vk::Context, m: &LoadedModule, c: &Corpora, progress: &dyn Fn(u64)) -> Result<Checked> {
+/// Runs `m` over the corpora and compares every output with the reference, bit for bit (or
+/// within `tolerance`).
+pub fn check(
+    ctx: &inoise_vk::Context,
+    m: &LoadedModule,
+    c: &Corpora,
+    tolerance: Tolerance,
+    progress: &dyn Fn(u64),
+) -> Result<Checked> {
     match m.check {
         Check::Exact => {}
         Check::Bound => bail!("{} is compared within a stated bound by `inoise paper`, not bit for bit", m.name),
         Check::None => bail!("{} is a peer, not Perlin's function: there is no reference", m.name),
     }
     match m.kind {
-        Kind::Point(_) | Kind::Cell(_) => point::check(ctx, m, c, progress),
+        Kind::Point(_) | Kind::Cell(_) => point::check(ctx, m, c, tolerance, progress),
+        _ if tolerance != Tolerance::Exact => bail!("{}: no contracted bound is stated for {:?}", m.name, m.kind),
         Kind::Grid(f) => grid::check(ctx, m, f, progress),
         Kind::Figure(f) => figure::check(ctx, m, f, progress),
         Kind::Peer => bail!("{} is a peer, not Perlin's function: there is no reference", m.name),

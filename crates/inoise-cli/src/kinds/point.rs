@@ -2,12 +2,12 @@
 //! buffer at binding 0 (SPEC §12), `outputs()` floats per point out, the chunks sized by the
 //! harness. The vec3 and the cell + fraction layouts share one run loop.
 
-use super::{Checked, Params};
+use super::{Checked, Params, Tolerance};
 use crate::check::Corpora;
 use crate::modules::LoadedModule;
-use crate::report::same;
+use crate::report::{Expected, Match, same};
 use anyhow::{Result, ensure};
-use inoise::Noise;
+use inoise::{Ftz32, Noise, Real};
 use inoise_shaders::{CellFn, Input, Kind, PointFn};
 
 /// The points a point kernel is run on.
@@ -64,36 +64,87 @@ pub fn split_cell(p: [f32; 3]) -> ([i32; 3], [f32; 3]) {
     ([c[0] as i32, c[1] as i32, c[2] as i32], [p[0] - c[0], p[1] - c[1], p[2] - c[2]])
 }
 
-/// The f32 mirror and the f64 reference of a point function at `p` (unused components 0).
-pub fn reference(noise: &Noise, f: PointFn, p: [f32; 3]) -> ([f32; 4], [f64; 4]) {
-    let w = p.map(|v| v as f64);
-    let one32 = |v: f32| [v, 0.0, 0.0, 0.0];
-    let one64 = |v: f64| [v, 0.0, 0.0, 0.0];
+/// A point function at `p` in the profile `T` (unused components 0): `f32` is the f32
+/// profile, `Ftz32` its flush-to-zero mirror, `Contracted32` the contracted one.
+pub fn profile<T: Real + From<f32>>(noise: &Noise, f: PointFn, p: [f32; 3]) -> [f32; 4]
+where
+    f32: From<T>,
+{
+    let p = p.map(T::from);
+    let one = |v: T| [f32::from(v), 0.0, 0.0, 0.0];
     match f {
-        PointFn::Noise | PointFn::NoisePeriodic => (one32(noise.noise(p)), one64(noise.noise(w))),
-        PointFn::NoiseGp => (one32(noise.noise_gp(p)), one64(noise.noise(w))),
-        PointFn::NoiseGrad => (noise.noise_grad(p), noise.noise_grad(w)),
-        PointFn::Classic => (one32(noise.classic(p)), one64(noise.classic(w))),
-        PointFn::ClassicGrad => (noise.classic_grad(p), noise.classic_grad(w)),
+        PointFn::Noise | PointFn::NoisePeriodic => one(noise.noise(p)),
+        PointFn::NoiseGp => one(noise.noise_gp(p)),
+        PointFn::NoiseGrad => noise.noise_grad(p).map(f32::from),
+        PointFn::Classic => one(noise.classic(p)),
+        PointFn::ClassicGrad => noise.classic_grad(p).map(f32::from),
+    }
+}
+
+/// The f64 reference of a point function at `p`.
+pub fn reference64(noise: &Noise, f: PointFn, p: [f32; 3]) -> [f64; 4] {
+    let w = p.map(|v| v as f64);
+    let one = |v: f64| [v, 0.0, 0.0, 0.0];
+    match f {
+        PointFn::Noise | PointFn::NoisePeriodic | PointFn::NoiseGp => one(noise.noise(w)),
+        PointFn::NoiseGrad => noise.noise_grad(w),
+        PointFn::Classic => one(noise.classic(w)),
+        PointFn::ClassicGrad => noise.classic_grad(w),
+    }
+}
+
+/// The f32 mirror and the f64 reference of a point function at `p`.
+pub fn reference(noise: &Noise, f: PointFn, p: [f32; 3]) -> ([f32; 4], [f64; 4]) {
+    (profile::<f32>(noise, f, p), reference64(noise, f, p))
+}
+
+/// A cell function at `cell + frac` in the profile `T`.
+pub fn profile_cell<T: Real + From<f32>>(noise: &Noise, f: CellFn, cell: [i32; 3], frac: [f32; 3]) -> [f32; 4]
+where
+    f32: From<T>,
+{
+    let frac = frac.map(T::from);
+    match f {
+        CellFn::Noise => [f32::from(noise.noise_cell(cell, frac)), 0.0, 0.0, 0.0],
+        CellFn::NoiseGrad => noise.noise_cell_grad(cell, frac).map(f32::from),
     }
 }
 
 /// The f32 mirror and the f64 reference of a cell function at `cell + frac`.
 pub fn reference_cell(noise: &Noise, f: CellFn, cell: [i32; 3], frac: [f32; 3]) -> ([f32; 4], [f64; 4]) {
     let w = frac.map(|v| v as f64);
-    match f {
-        CellFn::Noise => ([noise.noise_cell(cell, frac), 0.0, 0.0, 0.0], [noise.noise_cell(cell, w), 0.0, 0.0, 0.0]),
-        CellFn::NoiseGrad => (noise.noise_cell_grad(cell, frac), noise.noise_cell_grad(cell, w)),
-    }
+    let r = match f {
+        CellFn::Noise => [noise.noise_cell(cell, w), 0.0, 0.0, 0.0],
+        CellFn::NoiseGrad => noise.noise_cell_grad(cell, w),
+    };
+    (profile_cell::<f32>(noise, f, cell, frac), r)
 }
 
-/// The reference of `m` at point `i` of `points`, `None` for a peer.
-fn reference_at(noise: &Noise, m: &LoadedModule, points: Points<'_>, i: usize) -> Option<([f32; 4], [f64; 4])> {
-    match (m.kind, points) {
-        (Kind::Point(f), Points::Vec3(p)) => Some(reference(noise, f, p[i])),
-        (Kind::Cell(f), Points::Cells(c)) => Some(reference_cell(noise, f, c[i].0, c[i].1)),
-        _ => None,
-    }
+/// What output `k` of point `i` is compared with: the f32 mirror, the flush-to-zero mirror
+/// and, with `--tolerance contracted`, the contracted bound.
+fn expected(
+    noise: &Noise,
+    m: &LoadedModule,
+    points: Points<'_>,
+    i: usize,
+    tolerance: Tolerance,
+) -> Option<[Expected; 4]> {
+    let (want, flushed, reference) = match (m.kind, points) {
+        (Kind::Point(f), Points::Vec3(p)) => {
+            (profile::<f32>(noise, f, p[i]), profile::<Ftz32>(noise, f, p[i]), reference64(noise, f, p[i]))
+        }
+        (Kind::Cell(f), Points::Cells(c)) => {
+            let (w, r) = reference_cell(noise, f, c[i].0, c[i].1);
+            (w, profile_cell::<Ftz32>(noise, f, c[i].0, c[i].1), r)
+        }
+        _ => return None,
+    };
+    Some(std::array::from_fn(|k| Expected {
+        want: want[k],
+        flushed: Some(flushed[k]),
+        within: tolerance.bound(k),
+        reference: reference[k],
+    }))
 }
 
 /// Runs a point kernel over `points`: its outputs (`outputs()` floats per point) and the
@@ -158,7 +209,13 @@ pub fn check_len(m: &LoadedModule, c: &Corpora) -> u64 {
 }
 
 /// Runs `m` over the corpora and compares each output with the reference.
-pub fn check(ctx: &inoise_vk::Context, m: &LoadedModule, c: &Corpora, progress: &dyn Fn(u64)) -> Result<Checked> {
+pub fn check(
+    ctx: &inoise_vk::Context,
+    m: &LoadedModule,
+    c: &Corpora,
+    tolerance: Tolerance,
+    progress: &dyn Fn(u64),
+) -> Result<Checked> {
     let params = Params::CHECK;
     let noise = params.noise(m);
     let mut vec3 = Vec::new();
@@ -169,14 +226,16 @@ pub fn check(ctx: &inoise_vk::Context, m: &LoadedModule, c: &Corpora, progress: 
     r.points = points.len() as u64;
     let outs = m.kind.outputs() as usize;
     for i in 0..points.len() {
-        let (want, reference) = reference_at(&noise, m, points, i).expect("a checked module has a reference");
+        let e = expected(&noise, m, points, i, tolerance).expect("a checked module has a reference");
         let input = || match points {
             Points::Cells(cells) => format!("cell {:?} + frac {:?}", cells[i].0, cells[i].1),
             Points::Vec3(_) => format!("{:?} ({})", c.points[i].0, c.points[i].1),
         };
+        let mut flushed = false;
         for k in 0..outs {
-            r.tally.add(i as u64, k, input, got[i * outs + k], want[k], reference[k]);
+            flushed |= r.tally.compare(i as u64, k, input, got[i * outs + k], &e[k]) == Match::Flushed;
         }
+        r.tally.flushed_points += u64::from(flushed);
     }
     Ok(r)
 }
@@ -201,10 +260,11 @@ pub fn time(ctx: &inoise_vk::Context, m: &LoadedModule, pts: &[[f32; 3]], repeat
     let noise = params.noise(m);
     let outs = m.kind.outputs() as usize;
     for i in (0..pts.len()).step_by((pts.len() / 997).max(1)) {
-        let Some((want, _)) = reference_at(&noise, m, input, i) else { break };
+        let Some(e) = expected(&noise, m, input, i, Tolerance::Exact) else { break };
+        let want = e.map(|e| e.want);
         for k in 0..outs {
             ensure!(
-                same(got[i * outs + k], want[k]),
+                same(got[i * outs + k], want[k]) || e[k].flushed.is_some_and(|f| same(got[i * outs + k], f)),
                 "{}: output {i}.{k} is {} but the reference gives {}: a wrong kernel is not benchmarked",
                 m.name,
                 got[i * outs + k],
