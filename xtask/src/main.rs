@@ -5,6 +5,7 @@ mod export;
 mod run;
 mod setup;
 mod shaders;
+mod swiftshader;
 mod test;
 
 use anyhow::Result;
@@ -20,7 +21,8 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Cmd {
-    /// Check the system tools; install missing Debian packages when root, else print the command.
+    /// Check the system tools (install missing Debian packages when root, else print the command)
+    /// and fetch SwiftShader into the target directory's cache.
     Setup,
     /// Build and validate the SPIR-V modules from glsl/ (`--check`: fail if spirv/ is stale).
     Shaders(shaders::Args),
@@ -72,11 +74,38 @@ pub fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("xtask lives in the workspace").to_path_buf()
 }
 
+/// Cargo's target directory for this workspace (so `CARGO_TARGET_DIR` and `build.target-dir`
+/// are honoured), asked once from `cargo metadata`.
+pub fn target_dir() -> Result<PathBuf> {
+    static DIR: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    if let Some(d) = DIR.get() {
+        return Ok(d.clone());
+    }
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let out = std::process::Command::new(&cargo)
+        .args(["metadata", "--format-version", "1", "--no-deps"])
+        .current_dir(root())
+        .output()?;
+    anyhow::ensure!(out.status.success(), "`cargo metadata` failed: {}", String::from_utf8_lossy(&out.stderr));
+    let meta: serde_json::Value = serde_json::from_slice(&out.stdout)?;
+    let dir =
+        meta["target_directory"].as_str().ok_or_else(|| anyhow::anyhow!("`cargo metadata` has no target_directory"))?;
+    Ok(DIR.get_or_init(|| PathBuf::from(dir)).clone())
+}
+
 /// Runs `cargo` with `args` in the workspace root, failing on a non-zero exit.
 pub fn cargo(args: &[&str]) -> Result<()> {
+    cargo_with(args, &[])
+}
+
+/// Runs `cargo` with `args` and the variables `env` added, in the workspace root, failing on a
+/// non-zero exit (the message names the variables too).
+pub fn cargo_with(args: &[&str], env: &[(&str, &std::ffi::OsStr)]) -> Result<()> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let status = std::process::Command::new(&cargo).args(args).current_dir(root()).status()?;
-    anyhow::ensure!(status.success(), "`cargo {}` failed ({status})", args.join(" "));
+    let status =
+        std::process::Command::new(&cargo).args(args).envs(env.iter().copied()).current_dir(root()).status()?;
+    let vars: String = env.iter().map(|(k, v)| format!("{k}={} ", v.to_string_lossy())).collect();
+    anyhow::ensure!(status.success(), "`{vars}cargo {}` failed ({status})", args.join(" "));
     Ok(())
 }
 

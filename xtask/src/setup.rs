@@ -1,6 +1,8 @@
 //! `cargo xtask setup`: the system tools the project needs. Missing Debian packages
 //! are installed when running as root (as on CI); otherwise the exact command is
 //! printed and the task fails, so nothing later runs against a half-installed system.
+//! Then SwiftShader, the optional second device, is fetched into the build tree
+//! (`swiftshader.rs`); that part only ever warns.
 
 use anyhow::{Result, bail};
 use std::path::Path;
@@ -51,8 +53,15 @@ fn is_root() -> bool {
     Command::new("id").arg("-u").output().map(|o| String::from_utf8_lossy(&o.stdout).trim() == "0").unwrap_or(false)
 }
 
-/// Makes sure every system package is there, installing the missing ones when root.
+/// Makes sure every system package is there (installing the missing ones when root),
+/// then that SwiftShader is cached if it can be.
 pub fn run() -> Result<()> {
+    system()?;
+    crate::swiftshader::setup();
+    Ok(())
+}
+
+fn system() -> Result<()> {
     let missing: Vec<&Need> = NEEDS.iter().filter(|n| !(n.present)()).collect();
     if missing.is_empty() {
         println!(
