@@ -1,24 +1,42 @@
 //! The conformance suite (`cargo test -p inoise-conformance`): every module of the manifest
-//! on the default Vulkan device, with the Khronos validation layer on, against the Rust f32
-//! mirror bit for bit. The tests live in `tests/`; this library holds what they share.
+//! on one Vulkan device (the default one, or the one `INOISE_TEST_DEVICE` selects), with the
+//! Khronos validation layer on, against the Rust f32 mirror bit for bit. The tests live in
+//! `tests/`; this library holds what they share. `cargo xtask test` runs the suite once per
+//! device it has: as is, then with SwiftShader added and `INOISE_TEST_DEVICE=swiftshader`.
 
 use inoise_cli::check::{Corpora, check_module};
 use inoise_cli::modules::{LoadedModule, Source};
 use inoise_cli::report::Row;
-use inoise_vk::{Context, ContextOptions};
+use inoise_vk::{Context, ContextOptions, DeviceSelector};
 
 /// Points in each generated corpus: small enough for CI on lavapipe, large enough to
 /// cover every corpus (the full run is `inoise check`).
 pub const POINTS: usize = 10_000;
 
-/// A context on the default device with validation on. Fails, never skips, when there
-/// is no device: a conformance suite that passes without a GPU proves nothing.
+/// The variable that selects the suite's device, as `inoise --device` takes it: an index
+/// from `inoise devices`, a case-insensitive name substring, or `default`.
+pub const DEVICE_VAR: &str = "INOISE_TEST_DEVICE";
+
+/// The device `INOISE_TEST_DEVICE` selects, the default device when it is unset. A value
+/// that does not parse is a panic, never a silent fall back to the default.
+pub fn device() -> DeviceSelector {
+    match std::env::var(DEVICE_VAR) {
+        Ok(s) => inoise_cli::devices::parse_selector(&s).unwrap_or_else(|e| panic!("{DEVICE_VAR}={s:?}: {e}")),
+        Err(std::env::VarError::NotPresent) => DeviceSelector::Default,
+        Err(e) => panic!("{DEVICE_VAR}: {e}"),
+    }
+}
+
+/// A context on [`device`] with validation on. Fails, never skips, when there is no such
+/// device: a conformance suite that passes without a GPU proves nothing.
 pub fn context() -> Context {
-    let options = ContextOptions { validation: true, ..Default::default() };
+    let options = ContextOptions { validation: true, device: device(), ..Default::default() };
     Context::new(&options).unwrap_or_else(|e| {
         panic!(
-            "the conformance suite needs a Vulkan device with the validation layer: {e}\n\
-             (Debian: apt-get install mesa-vulkan-drivers libvulkan1 vulkan-validationlayers)"
+            "the conformance suite needs a Vulkan device with the validation layer ({}): {e}\n\
+             (Debian: apt-get install mesa-vulkan-drivers libvulkan1 vulkan-validationlayers; \
+             SwiftShader: `cargo xtask setup`, then VK_ADD_DRIVER_FILES=<target>/swiftshader/vk_swiftshader_icd.json)",
+            options.device
         )
     })
 }
@@ -31,6 +49,7 @@ pub fn shipped(name: &str) -> LoadedModule {
 /// Checks one module on a fresh context and returns its row, printing its mismatches.
 pub fn check(t: &LoadedModule) -> Row {
     let ctx = context();
+    eprintln!("{}: on {}", t.name, ctx.device_info());
     let corpora = Corpora::new(7, POINTS);
     let row = check_module(&ctx, t, &corpora, &|_| {}).unwrap_or_else(|e| panic!("{}: {e:#}", t.name));
     for m in &row.tally.mismatches {
