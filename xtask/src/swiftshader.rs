@@ -24,7 +24,7 @@ pub const ICD_JSON: &str = "vk_swiftshader_icd.json";
 const IN_PACKAGE: &str = "usr/lib/chromium";
 /// The cache's record of the package version its two files came from.
 const VERSION_FILE: &str = "VERSION";
-/// The Vulkan loader variable that adds a driver to the system's ones (loader 1.3.234 and later).
+/// The Vulkan loader variable that adds a driver to the system's ones (measured to work on 1.3.239).
 pub const LOADER_VAR: &str = "VK_ADD_DRIVER_FILES";
 /// The `--device` / `INOISE_TEST_DEVICE` selector that picks it (a name substring).
 pub const SELECTOR: &str = "swiftshader";
