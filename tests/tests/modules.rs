@@ -8,7 +8,10 @@ fn conforms(name: &str) {
     let row = check(&shipped(name));
     assert_eq!(row.validation_messages, 0, "validation messages while running {name}");
     assert!(row.tally.values > 0);
-    assert_eq!(row.tally.exact, row.tally.values, "{name}: not bit-exact with the f32 mirror");
+    // Bit-exact with the f32 mirror, or, where a device flushes subnormals (SPEC §13.1), with
+    // its flush-to-zero mirror.
+    assert!(row.tally.passed(), "{name}: {} values match neither mirror", row.tally.mismatched());
+    assert!(row.passed(), "{name}: {}", row.verdict());
 }
 
 include!(concat!(env!("OUT_DIR"), "/modules.rs"));
