@@ -24,8 +24,9 @@
 //   INOISE_TABLES_SHARED      compute shaders only: the value walk reads pair tables that every
 //                             workgroup builds in shared memory (glsl/inoise_shared.glsl, which
 //                             this file includes; needs #include support); call
-//                             inoise_tables_shared_init() first in main and define
-//                             INOISE_TABLES_SHARED_INVOCATIONS as the workgroup's invocation count
+//                             inoise_tables_shared_init() first in main, in a workgroup of
+//                             (local_size_x, 1, 1) (a specialization constant is fine) declared
+//                             before this include, then define INOISE_TABLES_SHARED_AFTER_LAYOUT
 //   INOISE_PRECISE            the no-contraction qualifier; default `precise` on GLSL >= 4.00 and
 //                             ES >= 3.20, empty below (those profiles lose the guarantee)
 //

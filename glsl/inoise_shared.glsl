@@ -6,11 +6,15 @@
 // tables into shared memory once, as pair tables, and the value walk (inoise_noise3,
 // _cell, _periodic, the fractals) then reads one entry for both neighbours: 7 table reads a
 // point instead of 14 (docs/SHADERS.md, docs/BENCHMARKS.md). The gradient walks keep the
-// plain tables. Needs 4 KiB of shared memory (8 KiB with INOISE_GRADIENT_EXPANDED).
+// plain tables. Needs 2 KiB of shared memory (4 KiB with INOISE_GRADIENT_EXPANDED).
 //
-// Contract: define INOISE_TABLES_SHARED_INVOCATIONS as the workgroup's invocation count (a
-// literal), and call inoise_tables_shared_init() in every invocation, first in main, in
-// uniform control flow (it holds a barrier()).
+// Contract: a workgroup of local_size_x invocations (y = z = 1; local_size_x may be a
+// specialization constant, `layout(local_size_x_id = N)`), declared BEFORE inoise.glsl is
+// included (define INOISE_TABLES_SHARED_AFTER_LAYOUT to say so; glsl/kernels/point.glsl does):
+// glslang reads gl_WorkGroupSize as (1, 1, 1) above the layout declaration, and every
+// invocation would then build the whole table (measured 30x slower on lavapipe). Call
+// inoise_tables_shared_init() in every invocation, first in main, in uniform control flow (it
+// holds a barrier()).
 
 #ifndef INOISE_SHARED_GLSL
 #define INOISE_SHARED_GLSL
@@ -23,8 +27,8 @@
 // INOISE_GRADIENT_EXPANDED) inoise_i_shared_gp2[n] = code(GP[n]) | code(GP[n + 1]) << 8, for n in
 // 0..512 (P[512] = P[0]). Because P repeats with period 256, P[a + c1] = P[a + c0 + 1] for every
 // index the walk forms (c1 = (c0 + 1) & 255), so one read gives both neighbours.
-#ifndef INOISE_TABLES_SHARED_INVOCATIONS
-#error "INOISE_TABLES_SHARED needs INOISE_TABLES_SHARED_INVOCATIONS (the workgroup's invocation count)"
+#if !defined(INOISE_TABLES_SHARED_AFTER_LAYOUT)
+#error "INOISE_TABLES_SHARED: declare layout(local_size_x = ...) in; before including inoise.glsl, and define INOISE_TABLES_SHARED_AFTER_LAYOUT"
 #endif
 shared uint inoise_i_shared_p2[512];
 #if defined(INOISE_GRADIENT_EXPANDED)
@@ -34,10 +38,11 @@ shared uint inoise_i_shared_gp2[512];
 uint inoise_i_byte(uint w, int n) { return (w >> uint((n & 3) << 3)) & 255u; }
 
 // Every invocation of the workgroup must call this before the first noise call. The stride is
-// a literal: with gl_WorkGroupSize in the loop, lavapipe ran the kernel 30x slower (measured).
+// gl_WorkGroupSize.x: a constant, or a specialization constant that the driver folds when it
+// creates the pipeline; as fast as a literal on lavapipe (docs/BENCHMARKS.md).
 void inoise_tables_shared_init()
 {
-    for (uint k = gl_LocalInvocationIndex; k < 512u; k += uint(INOISE_TABLES_SHARED_INVOCATIONS)) {
+    for (uint k = gl_LocalInvocationIndex; k < 512u; k += gl_WorkGroupSize.x) {
         int n = int(k);
         int m = (n + 1) & 511;
         inoise_i_shared_p2[k] = inoise_i_byte(inoise_i_p_word(n >> 2), n) | (inoise_i_byte(inoise_i_p_word(m >> 2), m) << 8);

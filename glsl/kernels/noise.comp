@@ -1,8 +1,9 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
 // Point kernel (docs/SPEC.md §12). Variants differ by -D defines (see spirv/manifest.json).
-#include "inoise.glsl"
+// point.glsl first: it declares the workgroup size, which inoise_shared.glsl reads.
 #include "kernels/point.glsl"
+#include "inoise.glsl"
 
 layout(std430, set = 0, binding = 0) readonly buffer inoise_Inputs { vec4 inoise_in[]; };
 layout(std430, set = 0, binding = 1) buffer inoise_Outputs { float inoise_out[]; };

@@ -3,8 +3,9 @@
 // Noise grid kernel (docs/SPEC.md §12): inoise_noise3 at every pixel of a width x height
 // image, pixel (px, py) = (i % width, i / width) sampled at
 // (origin.x + px * scale.x, origin.y + py * scale.y, z); no input buffer.
-#include "inoise.glsl"
+// point.glsl first: it declares the workgroup size, which inoise_shared.glsl reads.
 #include "kernels/point.glsl"
+#include "inoise.glsl"
 
 layout(std430, set = 0, binding = 1) buffer inoise_Outputs { float inoise_out[]; };
 layout(push_constant) uniform inoise_Push {

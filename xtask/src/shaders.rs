@@ -14,7 +14,9 @@ mod rustgen;
 pub mod tools;
 
 use anyhow::{Context, Result, bail};
-use inoise_reflect::manifest::{Catalogue, CatalogueEntry, Manifest, ModuleEntry, Source, conforms, sha256_hex};
+use inoise_reflect::manifest::{
+    Catalogue, CatalogueEntry, Manifest, ModuleEntry, Source, conforms, portable, sha256_hex,
+};
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use tools::{GLSLANG, SPIRV_VAL};
@@ -146,8 +148,9 @@ fn build_one(stage: &Path, k: &CatalogueEntry, version: &str) -> Result<ModuleEn
     tools::ensure_success(&val, &format!("spirv-val on {file}"))?;
     let spv = std::fs::read(stage.join(&file))?;
     let interface = inoise_reflect::reflect(&spv).with_context(|| format!("naga on {file}"))?;
-    conforms(k.kind, k.tables, &interface)
+    conforms(k.kind, k.tables, k.workgroup, &interface)
         .map_err(|e| anyhow::anyhow!("{file} is not the interface of {:?} with {:?} tables: {e}", k.kind, k.tables))?;
+    portable(&interface).map_err(|e| anyhow::anyhow!("{file} does not run on every Vulkan device: {e}"))?;
     let sources = include_closure(stage, &source)?
         .into_iter()
         .map(|path| Ok(Source { sha256: sha256_hex(&std::fs::read(stage.join(&path))?), path }))

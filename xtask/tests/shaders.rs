@@ -153,11 +153,14 @@ fn manifest_bindings_match_naga_and_the_rust_data() {
         assert_eq!(listed.contains(&(0, 2, true)), buffer, "{name}: tables buffer");
         assert_eq!(buffer, module["tables"] != "embedded", "{name}: catalogue tables");
         assert_eq!(module["push_constants"]["members"][0]["name"], "count", "{name}");
-        // 64 invocations, except the shared-table kernels (512, docs/SPEC.md §12).
+        // 64 invocations, except the shared-table kernels: 128 by default, local_size_x
+        // specialization constant 100, raised by the harness (docs/SPEC.md §12).
         let shared = module["defines"].as_array().unwrap().iter().any(|d| d == "INOISE_TABLES_SHARED");
         assert_eq!(shared, module["tables"] == "shared", "{name}: catalogue tables");
-        let local = if shared { 512 } else { 64 };
+        let local = if shared { 128 } else { 64 };
         assert_eq!(module["local_size"], serde_json::json!([local, 1, 1]), "{name}");
+        let id = if shared { serde_json::json!(100) } else { serde_json::Value::Null };
+        assert_eq!(module["local_size_x_id"], id, "{name}");
 
         let rust = inoise_shaders::module(name).expect("module in inoise-shaders");
         let kind: inoise_shaders::Kind = serde_json::from_value(module["kind"].clone()).unwrap();
@@ -442,4 +445,57 @@ fn a_catalogue_entry_that_lies_about_its_kind_is_refused() {
     let out = xtask(&["shaders", "--root", t.path().to_str().unwrap()]);
     assert!(!out.status.success());
     assert!(text(&out).contains("binding 1 must be a runtime array of 16 bytes"), "{}", text(&out));
+}
+
+/// Every shipped module runs on every Vulkan device at its default size: at most 128
+/// invocations a workgroup and 16 KiB of shared memory (the minimums Vulkan guarantees for
+/// `maxComputeWorkGroupInvocations` and `maxComputeSharedMemorySize`). The shared memory is
+/// summed here from naga's IR (the workgroup address space), not taken from the manifest;
+/// the manifest must record the same number.
+#[test]
+fn every_module_fits_the_vulkan_minimum_limits() {
+    use inoise_reflect::manifest::{PORTABLE_INVOCATIONS, PORTABLE_WORKGROUP_MEMORY};
+    for module in manifest()["modules"].as_array().unwrap() {
+        let name = module["name"].as_str().unwrap();
+        let spv = std::fs::read(root().join(module["file"].as_str().unwrap())).unwrap();
+        let naga = inoise_reflect::parse(&spv).unwrap();
+        let [x, y, z] = naga.entry_points[0].workgroup_size;
+        assert!(x * y * z <= PORTABLE_INVOCATIONS, "{name}: default local size {x} x {y} x {z}");
+        let shared: u32 = naga
+            .global_variables
+            .iter()
+            .filter(|(_, g)| g.space == naga::AddressSpace::WorkGroup)
+            .map(|(_, g)| naga.types[g.ty].inner.size(naga.to_ctx()))
+            .sum();
+        assert!(shared <= PORTABLE_WORKGROUP_MEMORY, "{name}: {shared} bytes of shared memory");
+        assert_eq!(module["workgroup_memory"], serde_json::json!(shared), "{name}: manifest");
+        let specialized = module["local_size_x_id"].as_u64();
+        assert_eq!(specialized.is_some(), module.get("workgroup").is_some(), "{name}: catalogue workgroup");
+        if let Some(id) = specialized {
+            // Recorded as a specialization constant whose default is the manifest's local size.
+            let c = module["specialization_constants"].as_array().unwrap().iter().find(|c| c["id"] == id);
+            let c = c.unwrap_or_else(|| panic!("{name}: local_size_x_id {id} is not a specialization constant"));
+            assert_eq!(c["name"], "local_size_x", "{name}");
+            assert_eq!(c["default"], serde_json::json!(x), "{name}");
+            assert_eq!(module["workgroup"]["size_id"], serde_json::json!(id), "{name}");
+        }
+    }
+}
+
+/// A module that needs more than every device runs is refused by the build.
+#[test]
+fn a_module_over_128_invocations_is_refused() {
+    let tmp = copy_glsl();
+    let cat = tmp.path().join("glsl/kernels/catalogue.toml");
+    let original = std::fs::read_to_string(&cat).unwrap();
+    let big = original.replacen(
+        "\"INOISE_POINT_LOCAL_SIZE=128\", \"INOISE_POINT_LOCAL_SIZE_ID=100\"]",
+        "\"INOISE_POINT_LOCAL_SIZE=512\", \"INOISE_POINT_LOCAL_SIZE_ID=100\"]",
+        1,
+    );
+    assert_ne!(big, original);
+    std::fs::write(&cat, big).unwrap();
+    let out = xtask(&["shaders", "--root", tmp.path().to_str().unwrap()]);
+    assert!(!out.status.success());
+    assert!(text(&out).contains("512 invocations a workgroup"), "{}", text(&out));
 }

@@ -6,7 +6,7 @@
 use anyhow::{Context as _, Result, anyhow, bail, ensure};
 use inoise_reflect::Interface;
 use inoise_reflect::manifest::{Manifest, conforms};
-use inoise_shaders::{CellFn, Check, Kind, PointFn, Tables};
+use inoise_shaders::{CellFn, Check, Kind, PointFn, Tables, Workgroup};
 use std::path::{Path, PathBuf};
 
 /// A module ready to run.
@@ -26,6 +26,8 @@ pub struct LoadedModule {
     pub check: Check,
     /// Whether `inoise bench` times it.
     pub timed: bool,
+    /// The workgroup size the harness raises per device, if the catalogue gives one.
+    pub workgroup: Option<Workgroup>,
 }
 
 /// Where the modules come from: the shipped manifest or another tree's.
@@ -103,6 +105,7 @@ impl LoadedModule {
             tables: c.tables,
             check: c.check,
             timed: c.timed,
+            workgroup: c.workgroup,
         }
     }
 
@@ -129,13 +132,13 @@ impl LoadedModule {
         };
         let tables = if stride(2).is_some() { Tables::Buffer } else { Tables::Embedded };
         let exact_push = interface.push_constants.as_ref().is_some_and(|p| p.size == 4);
-        conforms(kind, tables, &interface)
+        conforms(kind, tables, None, &interface)
             .and_then(
                 |()| if exact_push { Ok(()) } else { Err("push constants must be exactly { uint count; }".into()) },
             )
             .map_err(|e| anyhow!("{}: not the point-kernel interface of docs/SPEC.md §12: {e}", path.display()))?;
         let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "module".into());
-        Ok(LoadedModule { name, words, interface, kind, tables, check: Check::Exact, timed: true })
+        Ok(LoadedModule { name, words, interface, kind, tables, check: Check::Exact, timed: true, workgroup: None })
     }
 
     /// The harness's layout for this module.
@@ -143,9 +146,18 @@ impl LoadedModule {
         self.interface.kernel_layout()
     }
 
-    /// A pipeline for this module on `ctx`, with specialization values.
+    /// A pipeline for this module on `ctx`, with specialization values and, where the
+    /// catalogue gives the module a [`Workgroup`], the workgroup size chosen for this device
+    /// ([`crate::kinds::workgroup_size`]). A device whose limits the module exceeds even at
+    /// its default size gives an error that [`crate::kinds::not_supported`] recognises.
     pub fn kernel(&self, ctx: &inoise_vk::Context, spec: &[(u32, [u8; 4])]) -> Result<inoise_vk::Kernel> {
-        Ok(inoise_vk::Kernel::new(ctx, &self.words, &self.layout(), spec)?)
+        let mut spec = spec.to_vec();
+        if let Some(size) = crate::kinds::workgroup_size(self, &ctx.device_info().limits)
+            && let Some(w) = self.workgroup
+        {
+            spec.push((u32::from(w.size_id), size.to_le_bytes()));
+        }
+        Ok(inoise_vk::Kernel::new(ctx, &self.words, &self.layout(), &spec)?)
     }
 
     /// An empty push-constant block of this module, to fill by member name.

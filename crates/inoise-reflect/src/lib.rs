@@ -11,6 +11,7 @@
 pub mod manifest;
 #[cfg(feature = "vk")]
 mod vk;
+mod workgroup;
 
 use naga::{AddressSpace, ArraySize, Literal, Module, TypeInner};
 use serde::{Deserialize, Serialize};
@@ -55,6 +56,12 @@ pub enum ReflectError {
     Uniform {
         /// Its type name.
         block: String,
+    },
+    /// A workgroup size whose y or z component is a specialization constant (only x may be).
+    #[error("local_size y or z is a specialization constant (ids {ids:?}): only local_size_x_id is supported")]
+    SpecializedYz {
+        /// The `SpecId` per component.
+        ids: [Option<u32>; 3],
     },
     /// A specialization constant without a `SpecId`.
     #[error("specialization constant `{name}` has no id")]
@@ -135,8 +142,16 @@ pub struct Interface {
     pub entry_point: String,
     /// Shader stage (`compute`).
     pub stage: String,
-    /// Workgroup size.
+    /// Workgroup size (with a specialized x, its default: the `LocalSize` execution mode).
     pub local_size: [u32; 3],
+    /// The `SpecId` of the specialization constant that sets `local_size[0]`
+    /// (`layout(local_size_x_id = N)`), if one does; it is also listed, as `local_size_x`
+    /// whatever the shader calls it, in `specialization_constants`.
+    #[serde(default)]
+    pub local_size_x_id: Option<u16>,
+    /// Bytes of workgroup (`shared`) memory the module declares.
+    #[serde(default)]
+    pub workgroup_memory: u32,
     /// Descriptor bindings, by set and binding.
     pub bindings: Vec<Binding>,
     /// The push-constant block, if any.
@@ -145,10 +160,24 @@ pub struct Interface {
     pub specialization_constants: Vec<SpecConstant>,
 }
 
-/// Parses SPIR-V with naga's front end.
+/// Parses SPIR-V with naga's front end. A specialized workgroup size is read as its default
+/// (naga 31 cannot validate the `WorkgroupSize` composite of a specialization constant; see
+/// [`reflect`]).
 pub fn parse(spv: &[u8]) -> Result<Module> {
+    Ok(parse_sized(spv)?.0)
+}
+
+/// [`parse`], with the `SpecId`s of a specialized workgroup size.
+fn parse_sized(spv: &[u8]) -> Result<(Module, [Option<u32>; 3])> {
     let options = naga::front::spv::Options { adjust_coordinate_space: false, ..Default::default() };
-    naga::front::spv::parse_u8_slice(spv, &options).map_err(ReflectError::Parse)
+    if !spv.len().is_multiple_of(4) {
+        return naga::front::spv::parse_u8_slice(spv, &options).map(|m| (m, [None; 3])).map_err(ReflectError::Parse);
+    }
+    let words: Vec<u32> = spv.chunks_exact(4).map(|w| u32::from_le_bytes([w[0], w[1], w[2], w[3]])).collect();
+    let (words, sized) = workgroup::for_naga(&words);
+    let bytes: Vec<u8> = words.iter().flat_map(|w| w.to_le_bytes()).collect();
+    let module = naga::front::spv::parse_u8_slice(&bytes, &options).map_err(ReflectError::Parse)?;
+    Ok((module, sized.ids))
 }
 
 /// Validates a module with push constants allowed.
@@ -157,11 +186,25 @@ pub fn validate(module: &Module) -> Result<naga::valid::ModuleInfo> {
     Validator::new(ValidationFlags::all(), Capabilities::IMMEDIATES).validate(module).map_err(ReflectError::Invalid)
 }
 
-/// Parses, validates and reflects a module.
+/// Parses, validates and reflects a module. A workgroup size set by a specialization
+/// constant (`local_size_x_id`) is recorded as `local_size_x_id`, its constant listed as
+/// `local_size_x` with its default, and `local_size` is that default.
 pub fn reflect(spv: &[u8]) -> Result<Interface> {
-    let module = parse(spv)?;
+    let (module, ids) = parse_sized(spv)?;
     validate(&module)?;
-    interface(&module)
+    let mut i = interface(&module)?;
+    if ids[1].is_some() || ids[2].is_some() {
+        return Err(ReflectError::SpecializedYz { ids });
+    }
+    if let Some(id) = ids[0] {
+        // naga's front end refuses a SpecId above u16::MAX (`SpecIdTooHigh`): it fits.
+        let id = id as u16;
+        i.local_size_x_id = Some(id);
+        for s in i.specialization_constants.iter_mut().filter(|s| s.id == id) {
+            s.name = "local_size_x".into();
+        }
+    }
+    Ok(i)
 }
 
 /// The interface of a parsed module.
@@ -171,8 +214,10 @@ pub fn interface(module: &Module) -> Result<Interface> {
     };
     let mut bindings = Vec::new();
     let mut push_constants = None;
+    let mut workgroup_memory = 0;
     for (_, var) in module.global_variables.iter() {
         match var.space {
+            AddressSpace::WorkGroup => workgroup_memory += module.types[var.ty].inner.size(module.to_ctx()),
             AddressSpace::Storage { access } => {
                 let rb = var.binding.as_ref().ok_or_else(|| ReflectError::Unbound {
                     variable: var.name.clone().unwrap_or_else(|| type_name(module, var.ty)),
@@ -229,6 +274,8 @@ pub fn interface(module: &Module) -> Result<Interface> {
         entry_point: ep.name.clone(),
         stage: format!("{:?}", ep.stage).to_lowercase(),
         local_size: ep.workgroup_size,
+        local_size_x_id: None,
+        workgroup_memory,
         bindings,
         push_constants,
         specialization_constants,
@@ -300,6 +347,8 @@ impl From<&inoise_shaders::Module> for Interface {
             entry_point: m.entry_point.into(),
             stage: "compute".into(),
             local_size: m.local_size,
+            local_size_x_id: m.local_size_x_id,
+            workgroup_memory: m.workgroup_memory,
             bindings: m
                 .bindings
                 .iter()

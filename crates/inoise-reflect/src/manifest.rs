@@ -7,7 +7,7 @@
 //! such a manifest.
 
 use crate::Interface;
-use inoise_shaders::{Check, GridFn, Input, Kind, PointFn, Tables};
+use inoise_shaders::{Check, GridFn, Input, Kind, PointFn, Tables, Workgroup};
 use serde::{Deserialize, Serialize};
 
 /// One module of the catalogue. (Unknown keys cannot be refused by serde here, because the
@@ -29,6 +29,46 @@ pub struct CatalogueEntry {
     pub check: Check,
     /// Whether `inoise bench` times it.
     pub timed: bool,
+    /// A workgroup size the harness raises per device: which specialization constant sets
+    /// `local_size_x` and the size to raise it to (`workgroup = { size_id = N, preferred = S }`,
+    /// with `INOISE_POINT_LOCAL_SIZE_ID=N` among the defines).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub workgroup: Option<Workgroup>,
+}
+
+/// The most invocations a workgroup of a shipped module may have by default, and the most
+/// workgroup memory it may declare: what Vulkan guarantees on every device
+/// (`maxComputeWorkGroupInvocations` >= 128, `maxComputeSharedMemorySize` >= 16384).
+pub const PORTABLE_INVOCATIONS: u32 = 128;
+/// See [`PORTABLE_INVOCATIONS`].
+pub const PORTABLE_WORKGROUP_MEMORY: u32 = 16384;
+
+/// The define that makes `local_size_x` the specialization constant `N`
+/// (`glsl/kernels/point.glsl`).
+pub const LOCAL_SIZE_ID: &str = "INOISE_POINT_LOCAL_SIZE_ID";
+
+/// Checks that a shipped module runs on every Vulkan device at its default size:
+/// at most [`PORTABLE_INVOCATIONS`] invocations and [`PORTABLE_WORKGROUP_MEMORY`] bytes of
+/// workgroup memory. (A user's module may need more; a device without it is then
+/// `not supported`, not a failure.)
+pub fn portable(i: &Interface) -> Result<(), String> {
+    let invocations: u64 = i.local_size.iter().map(|&v| u64::from(v)).product();
+    let mut p = Vec::new();
+    if invocations > u64::from(PORTABLE_INVOCATIONS) {
+        p.push(format!(
+            "{invocations} invocations a workgroup (local size {:?}), more than the {PORTABLE_INVOCATIONS} every \
+             Vulkan device runs: make local_size_x a specialization constant with a default of at most \
+             {PORTABLE_INVOCATIONS} (catalogue `workgroup`)",
+            i.local_size
+        ));
+    }
+    if i.workgroup_memory > PORTABLE_WORKGROUP_MEMORY {
+        p.push(format!(
+            "{} bytes of shared memory, more than the {PORTABLE_WORKGROUP_MEMORY} every Vulkan device has",
+            i.workgroup_memory
+        ));
+    }
+    if p.is_empty() { Ok(()) } else { Err(p.join("; ")) }
 }
 
 /// The catalogue file: `[[module]]` entries, in manifest order.
@@ -121,6 +161,19 @@ impl CatalogueEntry {
                 format!("kind {:?} with check {:?}: exactly the peers go unchecked", self.kind, self.check),
             ),
         ];
+        let size_define = self.defines.iter().find_map(|d| d.strip_prefix(LOCAL_SIZE_ID)?.strip_prefix('='));
+        let mut problems = Vec::from(problems);
+        match (self.workgroup, size_define) {
+            (None, None) => {}
+            (Some(w), Some(d)) if d == w.size_id.to_string() => {}
+            (w, d) => problems.push((
+                true,
+                format!(
+                    "workgroup {w:?} but {LOCAL_SIZE_ID} is {}",
+                    d.map_or("not defined".into(), |d| format!("={d}"))
+                ),
+            )),
+        }
         let problems: Vec<String> = problems.into_iter().filter(|(bad, _)| *bad).map(|(_, m)| m).collect();
         if problems.is_empty() { Ok(()) } else { Err(problems.join("; ")) }
     }
@@ -130,10 +183,11 @@ fn on(b: bool) -> &'static str {
     if b { "defined" } else { "not defined" }
 }
 
-/// Checks that a reflected interface is the one `kind` and `tables` promise (`docs/SPEC.md`
-/// §12): input and output strides, the table buffer, push-constant members and
-/// specialization constants. Returns every problem found.
-pub fn conforms(kind: Kind, tables: Tables, i: &Interface) -> Result<(), String> {
+/// Checks that a reflected interface is the one `kind`, `tables` and `workgroup` promise
+/// (`docs/SPEC.md` §12): input and output strides, the table buffer, push-constant members
+/// and specialization constants (the kind's, plus `local_size_x` at `workgroup`'s id, whose
+/// default is the local size, where the entry has one). Returns every problem found.
+pub fn conforms(kind: Kind, tables: Tables, workgroup: Option<Workgroup>, i: &Interface) -> Result<(), String> {
     let mut p = Vec::new();
     if i.stage != "compute" {
         p.push(format!("stage is {}, want compute", i.stage));
@@ -189,8 +243,29 @@ pub fn conforms(kind: Kind, tables: Tables, i: &Interface) -> Result<(), String>
     }
     let spec: Vec<(u32, &str, &str)> =
         i.specialization_constants.iter().map(|s| (s.id as u32, s.name.as_str(), s.ty.as_str())).collect();
-    if spec != kind.spec_constants() {
-        p.push(format!("specialization constants {spec:?}, want {:?}", kind.spec_constants()));
+    let mut want = kind.spec_constants().to_vec();
+    if let Some(w) = workgroup {
+        want.push((u32::from(w.size_id), "local_size_x", "u32"));
+        want.sort_by_key(|s| s.0);
+    }
+    if spec != want {
+        p.push(format!("specialization constants {spec:?}, want {want:?}"));
+    }
+    match (workgroup, i.local_size_x_id) {
+        (None, None) => {}
+        (None, Some(id)) => p.push(format!("local_size_x is specialization constant {id}, but no `workgroup` says so")),
+        (Some(w), id) if id != Some(w.size_id) => {
+            p.push(format!("workgroup size_id {} but local_size_x's specialization id is {id:?}", w.size_id))
+        }
+        (Some(w), _) => {
+            let default = i.specialization_constants.iter().find(|s| s.id == w.size_id).map(|s| &s.default);
+            if default != Some(&serde_json::Value::from(i.local_size[0])) {
+                p.push(format!("local_size_x's default {default:?} is not the local size {}", i.local_size[0]));
+            }
+            if w.preferred < i.local_size[0] {
+                p.push(format!("workgroup preferred {} is below the default {}", w.preferred, i.local_size[0]));
+            }
+        }
     }
     if p.is_empty() { Ok(()) } else { Err(p.join("; ")) }
 }
@@ -219,7 +294,7 @@ impl Manifest {
         for e in &m.modules {
             let c = &e.catalogue;
             c.consistent()
-                .and_then(|()| conforms(c.kind, c.tables, &e.interface))
+                .and_then(|()| conforms(c.kind, c.tables, c.workgroup, &e.interface))
                 .map_err(|problem| ManifestError::Entry { module: c.name.clone(), problem })?;
         }
         Ok(m)

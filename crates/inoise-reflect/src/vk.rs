@@ -9,6 +9,8 @@ impl Interface {
         KernelLayout {
             entry_point: self.entry_point.clone(),
             local_size: self.local_size,
+            local_size_x_id: self.local_size_x_id.map(u32::from),
+            workgroup_memory: self.workgroup_memory,
             bindings: self
                 .bindings
                 .iter()

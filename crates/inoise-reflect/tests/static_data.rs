@@ -13,11 +13,16 @@ fn static_data_manifest_and_spirv_agree() {
         assert_eq!(entry.name(), m.name);
         assert_eq!(Interface::from(*m), entry.interface, "{}: static data vs manifest", m.name);
         let c = &entry.catalogue;
-        assert_eq!((c.kind, c.tables, c.check, c.timed), (m.kind, m.tables, m.check, m.timed), "{}", m.name);
+        assert_eq!(
+            (c.kind, c.tables, c.check, c.timed, c.workgroup),
+            (m.kind, m.tables, m.check, m.timed, m.workgroup),
+            "{}",
+            m.name
+        );
         let bytes: Vec<u8> = m.spirv.iter().flat_map(|w| w.to_le_bytes()).collect();
         assert_eq!(inoise_reflect::manifest::sha256_hex(&bytes), entry.sha256, "{}", m.name);
         assert_eq!(inoise_reflect::reflect(&bytes).expect("reflects"), entry.interface, "{}: reflection", m.name);
-        conforms(c.kind, c.tables, &entry.interface).unwrap_or_else(|e| panic!("{}: {e}", m.name));
+        conforms(c.kind, c.tables, c.workgroup, &entry.interface).unwrap_or_else(|e| panic!("{}: {e}", m.name));
     }
 }
 

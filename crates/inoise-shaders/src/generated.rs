@@ -2,7 +2,7 @@
 // The typed form of spirv/manifest.json; the types live in lib.rs.
 
 #[allow(unused_imports)]
-use crate::{Binding, CellFn, Check, Figure, GridFn, Kind, Member, Module, PointFn, PushConstants, SpecConstant, SpecValue, Spirv, Tables};
+use crate::{Binding, CellFn, Check, Figure, GridFn, Kind, Member, Module, PointFn, PushConstants, SpecConstant, SpecValue, Spirv, Tables, Workgroup};
 
 static NOISE_HASH_SPV: Spirv<[u8; 19276]> = Spirv(*include_bytes!("../../../spirv/noise_hash.spv"));
 static NOISE_HASH_BUFFER_SPV: Spirv<[u8; 16268]> = Spirv(*include_bytes!("../../../spirv/noise_hash_buffer.spv"));
@@ -18,10 +18,10 @@ static CLASSIC_GRAD_SPV: Spirv<[u8; 34244]> = Spirv(*include_bytes!("../../../sp
 static FBM_GRID_SPV: Spirv<[u8; 22096]> = Spirv(*include_bytes!("../../../spirv/fbm_grid.spv"));
 static PAPER_FIG1_SPV: Spirv<[u8; 49712]> = Spirv(*include_bytes!("../../../spirv/paper_fig1.spv"));
 static PAPER_FIG2_SPV: Spirv<[u8; 41744]> = Spirv(*include_bytes!("../../../spirv/paper_fig2.spv"));
-static NOISE_HASH_SHARED_SPV: Spirv<[u8; 16756]> = Spirv(*include_bytes!("../../../spirv/noise_hash_shared.spv"));
-static NOISE_GP_SHARED_SPV: Spirv<[u8; 17204]> = Spirv(*include_bytes!("../../../spirv/noise_gp_shared.spv"));
-static NOISE_GRID_SPV: Spirv<[u8; 17344]> = Spirv(*include_bytes!("../../../spirv/noise_grid.spv"));
-static NOISE_GP_GRID_SPV: Spirv<[u8; 17792]> = Spirv(*include_bytes!("../../../spirv/noise_gp_grid.spv"));
+static NOISE_HASH_SHARED_SPV: Spirv<[u8; 16828]> = Spirv(*include_bytes!("../../../spirv/noise_hash_shared.spv"));
+static NOISE_GP_SHARED_SPV: Spirv<[u8; 17276]> = Spirv(*include_bytes!("../../../spirv/noise_gp_shared.spv"));
+static NOISE_GRID_SPV: Spirv<[u8; 17416]> = Spirv(*include_bytes!("../../../spirv/noise_grid.spv"));
+static NOISE_GP_GRID_SPV: Spirv<[u8; 17864]> = Spirv(*include_bytes!("../../../spirv/noise_gp_grid.spv"));
 static PEER_MOD289_SPV: Spirv<[u8; 8636]> = Spirv(*include_bytes!("../../../spirv/peer_mod289.spv"));
 
 /// `noise_hash`: `glsl/kernels/noise.comp` with ["INOISE_NO_CLASSIC"].
@@ -30,15 +30,18 @@ static PEER_MOD289_SPV: Spirv<[u8; 8636]> = Spirv(*include_bytes!("../../../spir
 pub static NOISE_HASH: Module = Module {
     name: "noise_hash",
     spirv: NOISE_HASH_SPV.words(),
-    sha256: "b3473ed0b9bba7655802806f884776314ee549f45d850e64060a06dedc3dfa53",
+    sha256: "e1ac949faeaa10a909e49d371f0eedd5e13c18f1bcba542f34bb57b3cc992fda",
     source: "glsl/kernels/noise.comp",
     defines: &["INOISE_NO_CLASSIC"],
     kind: Kind::Point(PointFn::Noise),
     tables: Tables::Embedded,
     check: Check::Exact,
     timed: true,
+    workgroup: None,
     entry_point: "main",
     local_size: [64, 1, 1],
+    local_size_x_id: None,
+    workgroup_memory: 0,
     bindings: &[
         Binding { set: 0, binding: 0, name: "inoise_Inputs", readonly: true, writeonly: false, element_type: "vec4<f32>", stride: 16, length: None },
         Binding { set: 0, binding: 1, name: "inoise_Outputs", readonly: false, writeonly: false, element_type: "f32", stride: 4, length: None },
@@ -56,15 +59,18 @@ pub static NOISE_HASH: Module = Module {
 pub static NOISE_HASH_BUFFER: Module = Module {
     name: "noise_hash_buffer",
     spirv: NOISE_HASH_BUFFER_SPV.words(),
-    sha256: "2f0b58211241c145dfca10407b082db21b47146bc48119fd6110a928db27081d",
+    sha256: "3241407c4dd90c1e910ad8cc5960108d0eb64f5a7af4c4b27890baf34f558729",
     source: "glsl/kernels/noise.comp",
     defines: &["INOISE_NO_CLASSIC", "INOISE_TABLES_BUFFER"],
     kind: Kind::Point(PointFn::Noise),
     tables: Tables::Buffer,
     check: Check::Exact,
     timed: true,
+    workgroup: None,
     entry_point: "main",
     local_size: [64, 1, 1],
+    local_size_x_id: None,
+    workgroup_memory: 0,
     bindings: &[
         Binding { set: 0, binding: 0, name: "inoise_Inputs", readonly: true, writeonly: false, element_type: "vec4<f32>", stride: 16, length: None },
         Binding { set: 0, binding: 1, name: "inoise_Outputs", readonly: false, writeonly: false, element_type: "f32", stride: 4, length: None },
@@ -83,15 +89,18 @@ pub static NOISE_HASH_BUFFER: Module = Module {
 pub static NOISE_GP: Module = Module {
     name: "noise_gp",
     spirv: NOISE_GP_SPV.words(),
-    sha256: "013b2e9626cc4d93978fbcf08fb4046c747d74e283f98e145ca78892dca731b1",
+    sha256: "3fb9ef3dea5a30b52f73741d9dddbab7214dc1ca5d03d876dfbf0d7e41a08448",
     source: "glsl/kernels/noise.comp",
     defines: &["INOISE_NO_CLASSIC", "INOISE_GRADIENT_EXPANDED"],
     kind: Kind::Point(PointFn::NoiseGp),
     tables: Tables::Embedded,
     check: Check::Exact,
     timed: true,
+    workgroup: None,
     entry_point: "main",
     local_size: [64, 1, 1],
+    local_size_x_id: None,
+    workgroup_memory: 0,
     bindings: &[
         Binding { set: 0, binding: 0, name: "inoise_Inputs", readonly: true, writeonly: false, element_type: "vec4<f32>", stride: 16, length: None },
         Binding { set: 0, binding: 1, name: "inoise_Outputs", readonly: false, writeonly: false, element_type: "f32", stride: 4, length: None },
@@ -109,15 +118,18 @@ pub static NOISE_GP: Module = Module {
 pub static NOISE_GP_BUFFER: Module = Module {
     name: "noise_gp_buffer",
     spirv: NOISE_GP_BUFFER_SPV.words(),
-    sha256: "85304b7ce058f0e49f1a2d9dd7d70e87aeee26a81f73777912cab83ba441151e",
+    sha256: "ba9f7552eb6050a3d00e20447aea0844b5743a1fb8ed92f6cee33306a226bec2",
     source: "glsl/kernels/noise.comp",
     defines: &["INOISE_NO_CLASSIC", "INOISE_GRADIENT_EXPANDED", "INOISE_TABLES_BUFFER"],
     kind: Kind::Point(PointFn::NoiseGp),
     tables: Tables::Buffer,
     check: Check::Exact,
     timed: true,
+    workgroup: None,
     entry_point: "main",
     local_size: [64, 1, 1],
+    local_size_x_id: None,
+    workgroup_memory: 0,
     bindings: &[
         Binding { set: 0, binding: 0, name: "inoise_Inputs", readonly: true, writeonly: false, element_type: "vec4<f32>", stride: 16, length: None },
         Binding { set: 0, binding: 1, name: "inoise_Outputs", readonly: false, writeonly: false, element_type: "f32", stride: 4, length: None },
@@ -143,8 +155,11 @@ pub static NOISE_GRAD: Module = Module {
     tables: Tables::Embedded,
     check: Check::Exact,
     timed: true,
+    workgroup: None,
     entry_point: "main",
     local_size: [64, 1, 1],
+    local_size_x_id: None,
+    workgroup_memory: 0,
     bindings: &[
         Binding { set: 0, binding: 0, name: "inoise_Inputs", readonly: true, writeonly: false, element_type: "vec4<f32>", stride: 16, length: None },
         Binding { set: 0, binding: 1, name: "inoise_Outputs", readonly: false, writeonly: false, element_type: "vec4<f32>", stride: 16, length: None },
@@ -169,8 +184,11 @@ pub static NOISE_GRAD_BUFFER: Module = Module {
     tables: Tables::Buffer,
     check: Check::Exact,
     timed: true,
+    workgroup: None,
     entry_point: "main",
     local_size: [64, 1, 1],
+    local_size_x_id: None,
+    workgroup_memory: 0,
     bindings: &[
         Binding { set: 0, binding: 0, name: "inoise_Inputs", readonly: true, writeonly: false, element_type: "vec4<f32>", stride: 16, length: None },
         Binding { set: 0, binding: 1, name: "inoise_Outputs", readonly: false, writeonly: false, element_type: "vec4<f32>", stride: 16, length: None },
@@ -196,8 +214,11 @@ pub static NOISE_CELL: Module = Module {
     tables: Tables::Embedded,
     check: Check::Exact,
     timed: true,
+    workgroup: None,
     entry_point: "main",
     local_size: [64, 1, 1],
+    local_size_x_id: None,
+    workgroup_memory: 0,
     bindings: &[
         Binding { set: 0, binding: 0, name: "inoise_Inputs", readonly: true, writeonly: false, element_type: "inoise_CellPoint", stride: 32, length: None },
         Binding { set: 0, binding: 1, name: "inoise_Outputs", readonly: false, writeonly: false, element_type: "f32", stride: 4, length: None },
@@ -222,8 +243,11 @@ pub static NOISE_CELL_GRAD: Module = Module {
     tables: Tables::Embedded,
     check: Check::Exact,
     timed: true,
+    workgroup: None,
     entry_point: "main",
     local_size: [64, 1, 1],
+    local_size_x_id: None,
+    workgroup_memory: 0,
     bindings: &[
         Binding { set: 0, binding: 0, name: "inoise_Inputs", readonly: true, writeonly: false, element_type: "inoise_CellPoint", stride: 32, length: None },
         Binding { set: 0, binding: 1, name: "inoise_Outputs", readonly: false, writeonly: false, element_type: "vec4<f32>", stride: 16, length: None },
@@ -248,8 +272,11 @@ pub static NOISE_PERIODIC: Module = Module {
     tables: Tables::Embedded,
     check: Check::Exact,
     timed: true,
+    workgroup: None,
     entry_point: "main",
     local_size: [64, 1, 1],
+    local_size_x_id: None,
+    workgroup_memory: 0,
     bindings: &[
         Binding { set: 0, binding: 0, name: "inoise_Inputs", readonly: true, writeonly: false, element_type: "vec4<f32>", stride: 16, length: None },
         Binding { set: 0, binding: 1, name: "inoise_Outputs", readonly: false, writeonly: false, element_type: "f32", stride: 4, length: None },
@@ -278,8 +305,11 @@ pub static CLASSIC: Module = Module {
     tables: Tables::Embedded,
     check: Check::Exact,
     timed: true,
+    workgroup: None,
     entry_point: "main",
     local_size: [64, 1, 1],
+    local_size_x_id: None,
+    workgroup_memory: 0,
     bindings: &[
         Binding { set: 0, binding: 0, name: "inoise_Inputs", readonly: true, writeonly: false, element_type: "vec4<f32>", stride: 16, length: None },
         Binding { set: 0, binding: 1, name: "inoise_Outputs", readonly: false, writeonly: false, element_type: "f32", stride: 4, length: None },
@@ -304,8 +334,11 @@ pub static CLASSIC_GRAD: Module = Module {
     tables: Tables::Embedded,
     check: Check::Exact,
     timed: true,
+    workgroup: None,
     entry_point: "main",
     local_size: [64, 1, 1],
+    local_size_x_id: None,
+    workgroup_memory: 0,
     bindings: &[
         Binding { set: 0, binding: 0, name: "inoise_Inputs", readonly: true, writeonly: false, element_type: "vec4<f32>", stride: 16, length: None },
         Binding { set: 0, binding: 1, name: "inoise_Outputs", readonly: false, writeonly: false, element_type: "vec4<f32>", stride: 16, length: None },
@@ -330,8 +363,11 @@ pub static FBM_GRID: Module = Module {
     tables: Tables::Embedded,
     check: Check::Exact,
     timed: false,
+    workgroup: None,
     entry_point: "main",
     local_size: [64, 1, 1],
+    local_size_x_id: None,
+    workgroup_memory: 0,
     bindings: &[
         Binding { set: 0, binding: 1, name: "inoise_Outputs", readonly: false, writeonly: false, element_type: "f32", stride: 4, length: None },
     ],
@@ -365,8 +401,11 @@ pub static PAPER_FIG1: Module = Module {
     tables: Tables::Embedded,
     check: Check::Bound,
     timed: false,
+    workgroup: None,
     entry_point: "main",
     local_size: [64, 1, 1],
+    local_size_x_id: None,
+    workgroup_memory: 0,
     bindings: &[
         Binding { set: 0, binding: 1, name: "inoise_Outputs", readonly: false, writeonly: false, element_type: "f32", stride: 4, length: None },
     ],
@@ -393,8 +432,11 @@ pub static PAPER_FIG2: Module = Module {
     tables: Tables::Embedded,
     check: Check::Exact,
     timed: false,
+    workgroup: None,
     entry_point: "main",
     local_size: [64, 1, 1],
+    local_size_x_id: None,
+    workgroup_memory: 0,
     bindings: &[
         Binding { set: 0, binding: 1, name: "inoise_Outputs", readonly: false, writeonly: false, element_type: "f32", stride: 4, length: None },
     ],
@@ -408,21 +450,24 @@ pub static PAPER_FIG2: Module = Module {
     ],
 };
 
-/// `noise_hash_shared`: `glsl/kernels/noise.comp` with ["INOISE_NO_CLASSIC", "INOISE_TABLES_BUFFER", "INOISE_TABLES_SHARED", "INOISE_POINT_LOCAL_SIZE=512", "INOISE_TABLES_SHARED_INVOCATIONS=512"].
+/// `noise_hash_shared`: `glsl/kernels/noise.comp` with ["INOISE_NO_CLASSIC", "INOISE_TABLES_BUFFER", "INOISE_TABLES_SHARED", "INOISE_POINT_LOCAL_SIZE=128", "INOISE_POINT_LOCAL_SIZE_ID=100"].
 ///
 /// Computes Point(Noise) with Shared tables; checked: Exact.
 pub static NOISE_HASH_SHARED: Module = Module {
     name: "noise_hash_shared",
     spirv: NOISE_HASH_SHARED_SPV.words(),
-    sha256: "da5ea451707f46243e6508d255b1c03ecd0170df5ccd15328ce1737c012dcbd4",
+    sha256: "b9e51dac7a5e3d18cd459f79634795ae85be0af8e14fe842ca28af5ea6c2320b",
     source: "glsl/kernels/noise.comp",
-    defines: &["INOISE_NO_CLASSIC", "INOISE_TABLES_BUFFER", "INOISE_TABLES_SHARED", "INOISE_POINT_LOCAL_SIZE=512", "INOISE_TABLES_SHARED_INVOCATIONS=512"],
+    defines: &["INOISE_NO_CLASSIC", "INOISE_TABLES_BUFFER", "INOISE_TABLES_SHARED", "INOISE_POINT_LOCAL_SIZE=128", "INOISE_POINT_LOCAL_SIZE_ID=100"],
     kind: Kind::Point(PointFn::Noise),
     tables: Tables::Shared,
     check: Check::Exact,
     timed: true,
+    workgroup: Some(Workgroup { size_id: 100, preferred: 512 }),
     entry_point: "main",
-    local_size: [512, 1, 1],
+    local_size: [128, 1, 1],
+    local_size_x_id: Some(100),
+    workgroup_memory: 2048,
     bindings: &[
         Binding { set: 0, binding: 0, name: "inoise_Inputs", readonly: true, writeonly: false, element_type: "vec4<f32>", stride: 16, length: None },
         Binding { set: 0, binding: 1, name: "inoise_Outputs", readonly: false, writeonly: false, element_type: "f32", stride: 4, length: None },
@@ -432,24 +477,28 @@ pub static NOISE_HASH_SHARED: Module = Module {
         Member { name: "count", offset: 0, ty: "u32", size: 4 },
     ] }),
     spec_constants: &[
+        SpecConstant { id: 100, name: "local_size_x", ty: "u32", default: SpecValue::U32(128) },
     ],
 };
 
-/// `noise_gp_shared`: `glsl/kernels/noise.comp` with ["INOISE_NO_CLASSIC", "INOISE_GRADIENT_EXPANDED", "INOISE_TABLES_BUFFER", "INOISE_TABLES_SHARED", "INOISE_POINT_LOCAL_SIZE=512", "INOISE_TABLES_SHARED_INVOCATIONS=512"].
+/// `noise_gp_shared`: `glsl/kernels/noise.comp` with ["INOISE_NO_CLASSIC", "INOISE_GRADIENT_EXPANDED", "INOISE_TABLES_BUFFER", "INOISE_TABLES_SHARED", "INOISE_POINT_LOCAL_SIZE=128", "INOISE_POINT_LOCAL_SIZE_ID=100"].
 ///
 /// Computes Point(NoiseGp) with Shared tables; checked: Exact.
 pub static NOISE_GP_SHARED: Module = Module {
     name: "noise_gp_shared",
     spirv: NOISE_GP_SHARED_SPV.words(),
-    sha256: "690408a3f5d53ca450595394ae1f8ce72f1ebe430cff0f815656829e10dfb142",
+    sha256: "71c65efc567872c5ce5f88f404dc8841ca439be276272662cf33554bfa471d2e",
     source: "glsl/kernels/noise.comp",
-    defines: &["INOISE_NO_CLASSIC", "INOISE_GRADIENT_EXPANDED", "INOISE_TABLES_BUFFER", "INOISE_TABLES_SHARED", "INOISE_POINT_LOCAL_SIZE=512", "INOISE_TABLES_SHARED_INVOCATIONS=512"],
+    defines: &["INOISE_NO_CLASSIC", "INOISE_GRADIENT_EXPANDED", "INOISE_TABLES_BUFFER", "INOISE_TABLES_SHARED", "INOISE_POINT_LOCAL_SIZE=128", "INOISE_POINT_LOCAL_SIZE_ID=100"],
     kind: Kind::Point(PointFn::NoiseGp),
     tables: Tables::Shared,
     check: Check::Exact,
     timed: true,
+    workgroup: Some(Workgroup { size_id: 100, preferred: 512 }),
     entry_point: "main",
-    local_size: [512, 1, 1],
+    local_size: [128, 1, 1],
+    local_size_x_id: Some(100),
+    workgroup_memory: 4096,
     bindings: &[
         Binding { set: 0, binding: 0, name: "inoise_Inputs", readonly: true, writeonly: false, element_type: "vec4<f32>", stride: 16, length: None },
         Binding { set: 0, binding: 1, name: "inoise_Outputs", readonly: false, writeonly: false, element_type: "f32", stride: 4, length: None },
@@ -459,24 +508,28 @@ pub static NOISE_GP_SHARED: Module = Module {
         Member { name: "count", offset: 0, ty: "u32", size: 4 },
     ] }),
     spec_constants: &[
+        SpecConstant { id: 100, name: "local_size_x", ty: "u32", default: SpecValue::U32(128) },
     ],
 };
 
-/// `noise_grid`: `glsl/kernels/noise_grid.comp` with ["INOISE_NO_CLASSIC", "INOISE_TABLES_BUFFER", "INOISE_TABLES_SHARED", "INOISE_POINT_LOCAL_SIZE=512", "INOISE_TABLES_SHARED_INVOCATIONS=512"].
+/// `noise_grid`: `glsl/kernels/noise_grid.comp` with ["INOISE_NO_CLASSIC", "INOISE_TABLES_BUFFER", "INOISE_TABLES_SHARED", "INOISE_POINT_LOCAL_SIZE=128", "INOISE_POINT_LOCAL_SIZE_ID=100"].
 ///
 /// Computes Grid(Noise) with Shared tables; checked: Exact.
 pub static NOISE_GRID: Module = Module {
     name: "noise_grid",
     spirv: NOISE_GRID_SPV.words(),
-    sha256: "6f76c61b11ffc91cdd80bf610fd5a8aa1759edbcf19528e545a58f3a79c42313",
+    sha256: "12a0612c8dd1e5f0601da05028f70e0b937ae767883109b9cac7606e6cc9b787",
     source: "glsl/kernels/noise_grid.comp",
-    defines: &["INOISE_NO_CLASSIC", "INOISE_TABLES_BUFFER", "INOISE_TABLES_SHARED", "INOISE_POINT_LOCAL_SIZE=512", "INOISE_TABLES_SHARED_INVOCATIONS=512"],
+    defines: &["INOISE_NO_CLASSIC", "INOISE_TABLES_BUFFER", "INOISE_TABLES_SHARED", "INOISE_POINT_LOCAL_SIZE=128", "INOISE_POINT_LOCAL_SIZE_ID=100"],
     kind: Kind::Grid(GridFn::Noise),
     tables: Tables::Shared,
     check: Check::Exact,
     timed: true,
+    workgroup: Some(Workgroup { size_id: 100, preferred: 512 }),
     entry_point: "main",
-    local_size: [512, 1, 1],
+    local_size: [128, 1, 1],
+    local_size_x_id: Some(100),
+    workgroup_memory: 2048,
     bindings: &[
         Binding { set: 0, binding: 1, name: "inoise_Outputs", readonly: false, writeonly: false, element_type: "f32", stride: 4, length: None },
         Binding { set: 0, binding: 2, name: "inoise_TablesBuffer", readonly: true, writeonly: false, element_type: "u32", stride: 4, length: Some(256) },
@@ -490,24 +543,28 @@ pub static NOISE_GRID: Module = Module {
         Member { name: "scale", offset: 24, ty: "vec2<f32>", size: 8 },
     ] }),
     spec_constants: &[
+        SpecConstant { id: 100, name: "local_size_x", ty: "u32", default: SpecValue::U32(128) },
     ],
 };
 
-/// `noise_gp_grid`: `glsl/kernels/noise_grid.comp` with ["INOISE_NO_CLASSIC", "INOISE_GRADIENT_EXPANDED", "INOISE_TABLES_BUFFER", "INOISE_TABLES_SHARED", "INOISE_POINT_LOCAL_SIZE=512", "INOISE_TABLES_SHARED_INVOCATIONS=512"].
+/// `noise_gp_grid`: `glsl/kernels/noise_grid.comp` with ["INOISE_NO_CLASSIC", "INOISE_GRADIENT_EXPANDED", "INOISE_TABLES_BUFFER", "INOISE_TABLES_SHARED", "INOISE_POINT_LOCAL_SIZE=128", "INOISE_POINT_LOCAL_SIZE_ID=100"].
 ///
 /// Computes Grid(NoiseGp) with Shared tables; checked: Exact.
 pub static NOISE_GP_GRID: Module = Module {
     name: "noise_gp_grid",
     spirv: NOISE_GP_GRID_SPV.words(),
-    sha256: "72dae358a1f623ef7fd56e35422313cd507cd7fa19f28d5b55ad7cbf1a9351f1",
+    sha256: "7945a99b2d45ff0bedc227a1faad594514e988aed05982f39e51d0c6a196cb5a",
     source: "glsl/kernels/noise_grid.comp",
-    defines: &["INOISE_NO_CLASSIC", "INOISE_GRADIENT_EXPANDED", "INOISE_TABLES_BUFFER", "INOISE_TABLES_SHARED", "INOISE_POINT_LOCAL_SIZE=512", "INOISE_TABLES_SHARED_INVOCATIONS=512"],
+    defines: &["INOISE_NO_CLASSIC", "INOISE_GRADIENT_EXPANDED", "INOISE_TABLES_BUFFER", "INOISE_TABLES_SHARED", "INOISE_POINT_LOCAL_SIZE=128", "INOISE_POINT_LOCAL_SIZE_ID=100"],
     kind: Kind::Grid(GridFn::NoiseGp),
     tables: Tables::Shared,
     check: Check::Exact,
     timed: true,
+    workgroup: Some(Workgroup { size_id: 100, preferred: 512 }),
     entry_point: "main",
-    local_size: [512, 1, 1],
+    local_size: [128, 1, 1],
+    local_size_x_id: Some(100),
+    workgroup_memory: 4096,
     bindings: &[
         Binding { set: 0, binding: 1, name: "inoise_Outputs", readonly: false, writeonly: false, element_type: "f32", stride: 4, length: None },
         Binding { set: 0, binding: 2, name: "inoise_TablesBuffer", readonly: true, writeonly: false, element_type: "u32", stride: 4, length: Some(256) },
@@ -521,6 +578,7 @@ pub static NOISE_GP_GRID: Module = Module {
         Member { name: "scale", offset: 24, ty: "vec2<f32>", size: 8 },
     ] }),
     spec_constants: &[
+        SpecConstant { id: 100, name: "local_size_x", ty: "u32", default: SpecValue::U32(128) },
     ],
 };
 
@@ -537,8 +595,11 @@ pub static PEER_MOD289: Module = Module {
     tables: Tables::Embedded,
     check: Check::None,
     timed: true,
+    workgroup: None,
     entry_point: "main",
     local_size: [64, 1, 1],
+    local_size_x_id: None,
+    workgroup_memory: 0,
     bindings: &[
         Binding { set: 0, binding: 0, name: "inoise_Inputs", readonly: true, writeonly: false, element_type: "vec4<f32>", stride: 16, length: None },
         Binding { set: 0, binding: 1, name: "inoise_Outputs", readonly: false, writeonly: false, element_type: "f32", stride: 4, length: None },

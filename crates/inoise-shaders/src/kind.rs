@@ -90,6 +90,34 @@ impl Tables {
     }
 }
 
+/// A workgroup size the harness chooses per device: `local_size_x` is the specialization
+/// constant `size_id` (GLSL `layout(local_size_x_id = ...)`), whose default (the module's
+/// `local_size`, at most 128 invocations: what every Vulkan device runs) is raised towards
+/// `preferred`, the largest size measured to be fastest, within the device's limits.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(deny_unknown_fields))]
+pub struct Workgroup {
+    /// The `SpecId` of `local_size_x`.
+    pub size_id: u16,
+    /// The size to run at where the device allows it.
+    pub preferred: u32,
+}
+
+impl Workgroup {
+    /// The size to specialize `local_size_x` to on a device with these limits: `preferred`
+    /// clamped to `max_invocations` and `max_size_x`, rounded down to a power of two (so a
+    /// workgroup is whole subgroups), and never below `default` (a device that cannot run
+    /// the default cannot run the module at all; the harness then reports its limit).
+    pub fn size_for(self, default: u32, max_invocations: u32, max_size_x: u32) -> u32 {
+        let cap = self.preferred.min(max_invocations).min(max_size_x);
+        if cap <= default {
+            return default;
+        }
+        let pow2 = 1u32 << (31 - cap.leading_zeros());
+        pow2.max(default)
+    }
+}
+
 /// How a module is checked against the reference.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(rename_all = "snake_case"))]

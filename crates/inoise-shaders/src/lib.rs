@@ -69,8 +69,15 @@ pub struct Module {
     pub check: Check,
     /// Whether `inoise bench` times it.
     pub timed: bool,
+    /// A workgroup size the harness raises per device (see [`Workgroup`]), if the module has one.
+    pub workgroup: Option<Workgroup>,
     pub entry_point: &'static str,
+    /// The workgroup size; with a specialized x, its default.
     pub local_size: [u32; 3],
+    /// The `SpecId` that sets `local_size[0]`, if one does.
+    pub local_size_x_id: Option<u16>,
+    /// Bytes of workgroup (`shared`) memory.
+    pub workgroup_memory: u32,
     pub bindings: &'static [Binding],
     pub push_constants: Option<PushConstants>,
     pub spec_constants: &'static [SpecConstant],

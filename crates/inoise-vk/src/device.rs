@@ -47,6 +47,8 @@ pub struct DeviceLimits {
     pub max_compute_work_group_size: [u32; 3],
     /// Largest push-constant block, in bytes.
     pub max_push_constants_size: u32,
+    /// Most workgroup (`shared`) memory a compute shader may declare, in bytes.
+    pub max_compute_shared_memory_size: u32,
     /// Nanoseconds per timestamp tick.
     pub timestamp_period: f32,
 }
@@ -173,6 +175,7 @@ pub(crate) fn query(instance: &ash::Instance, pd: vk::PhysicalDevice, index: usi
                 max_compute_work_group_invocations: l.max_compute_work_group_invocations,
                 max_compute_work_group_size: l.max_compute_work_group_size,
                 max_push_constants_size: l.max_push_constants_size,
+                max_compute_shared_memory_size: l.max_compute_shared_memory_size,
                 timestamp_period: l.timestamp_period,
             },
             timestamp_supported: ts_supported,

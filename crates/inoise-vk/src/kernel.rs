@@ -50,8 +50,16 @@ pub struct SpecDesc {
 pub struct KernelLayout {
     /// Entry point name, usually `main`.
     pub entry_point: String,
-    /// `local_size_x/y/z` declared by the shader.
+    /// `local_size_x/y/z` declared by the shader (with a specialized x, its default).
     pub local_size: [u32; 3],
+    /// The specialization constant that sets `local_size_x` (`local_size_x_id` in GLSL), if
+    /// one does. A value given for it in `spec_values` is the workgroup size that
+    /// [`Kernel::new`] checks against the device and that dispatches use
+    /// ([`Kernel::layout`] reports it as `local_size`).
+    pub local_size_x_id: Option<u32>,
+    /// Bytes of workgroup (`shared`) memory the shader declares; checked against
+    /// `maxComputeSharedMemorySize` (0 is always safe to give, the driver then decides).
+    pub workgroup_memory: u32,
     /// Storage buffers, in the order buffers are passed to dispatch.
     pub bindings: Vec<BindingDesc>,
     /// Size in bytes of the push-constant block (0 for none).
@@ -91,6 +99,17 @@ pub(crate) fn within(limit: &'static str, what: &'static str, requested: u64, ma
     if requested > max { Err(Error::DeviceLimit { limit, what, requested, max }) } else { Ok(()) }
 }
 
+/// `layout` as specialized by `spec_values`: the workgroup size they set.
+fn specialized(layout: &KernelLayout, spec_values: &[(u32, [u8; 4])]) -> KernelLayout {
+    let mut l = layout.clone();
+    if let Some(id) = layout.local_size_x_id
+        && let Some((_, v)) = spec_values.iter().find(|(i, _)| *i == id)
+    {
+        l.local_size[0] = u32::from_le_bytes(*v);
+    }
+    l
+}
+
 fn check_layout(ctx: &Context, layout: &KernelLayout, spec_values: &[(u32, [u8; 4])]) -> Result<()> {
     let limits = &ctx.device_info().limits;
     if layout.entry_point.is_empty() || layout.entry_point.contains('\0') {
@@ -125,6 +144,18 @@ fn check_layout(ctx: &Context, layout: &KernelLayout, spec_values: &[(u32, [u8; 
         return Err(Error::PushConstantAlignment { size: pc });
     }
     within("maxPushConstantsSize", "push_constant_size", u64::from(pc), limits.max_push_constants_size)?;
+    within(
+        "maxComputeSharedMemorySize",
+        "workgroup (shared) memory in bytes",
+        u64::from(layout.workgroup_memory),
+        limits.max_compute_shared_memory_size,
+    )?;
+    if let Some(id) = layout.local_size_x_id
+        && !layout.spec_constants.iter().any(|s| s.id == id)
+    {
+        let declared = layout.spec_constants.iter().map(|s| s.id).collect();
+        return Err(Error::UnknownSpecConstant { id, declared });
+    }
     if let Some(s) = layout.spec_constants.iter().find(|s| s.size != 4) {
         return Err(Error::SpecConstantSize { id: s.id, size: s.size });
     }
@@ -143,9 +174,11 @@ fn check_layout(ctx: &Context, layout: &KernelLayout, spec_values: &[(u32, [u8; 
 impl Kernel {
     /// Build the pipeline for SPIR-V `words` described by `layout`, with
     /// specialization constants `spec_values` (id, 4 bytes); unset ones keep
-    /// the shader's defaults.
+    /// the shader's defaults. A value for the layout's `local_size_x_id` sets the
+    /// workgroup size: the limits are checked against it, and it is what dispatches use.
     pub fn new(ctx: &Context, words: &[u32], layout: &KernelLayout, spec_values: &[(u32, [u8; 4])]) -> Result<Kernel> {
         check_spirv(words)?;
+        let layout = &specialized(layout, spec_values);
         check_layout(ctx, layout, spec_values)?;
         let inner = &ctx.inner;
         let d = &inner.device.0;
@@ -231,7 +264,7 @@ impl Kernel {
         Arc::ptr_eq(&self.inner, inner)
     }
 
-    /// The layout this kernel was built with.
+    /// The layout this kernel was built with, its `local_size` as specialized.
     pub fn layout(&self) -> &KernelLayout {
         &self.layout
     }

@@ -14,7 +14,7 @@ pub fn generated_rs(manifest: &Manifest) -> String {
     s.push_str("// The typed form of spirv/manifest.json; the types live in lib.rs.\n\n");
     // A catalogue without some kind leaves its enum unused: not worth a warning.
     s.push_str("#[allow(unused_imports)]\n");
-    s.push_str("use crate::{Binding, CellFn, Check, Figure, GridFn, Kind, Member, Module, PointFn, PushConstants, SpecConstant, SpecValue, Spirv, Tables};\n\n");
+    s.push_str("use crate::{Binding, CellFn, Check, Figure, GridFn, Kind, Member, Module, PointFn, PushConstants, SpecConstant, SpecValue, Spirv, Tables, Workgroup};\n\n");
     for m in &manifest.modules {
         writeln!(
             s,
@@ -54,8 +54,17 @@ fn module(s: &mut String, m: &ModuleEntry) {
     writeln!(s, "    tables: Tables::{:?},", c.tables).unwrap();
     writeln!(s, "    check: Check::{:?},", c.check).unwrap();
     writeln!(s, "    timed: {},", c.timed).unwrap();
+    match c.workgroup {
+        None => s.push_str("    workgroup: None,\n"),
+        Some(w) => {
+            writeln!(s, "    workgroup: Some(Workgroup {{ size_id: {}, preferred: {} }}),", w.size_id, w.preferred)
+                .unwrap()
+        }
+    }
     writeln!(s, "    entry_point: {:?},", i.entry_point).unwrap();
     writeln!(s, "    local_size: {:?},", i.local_size).unwrap();
+    writeln!(s, "    local_size_x_id: {:?},", i.local_size_x_id).unwrap();
+    writeln!(s, "    workgroup_memory: {},", i.workgroup_memory).unwrap();
     s.push_str("    bindings: &[\n");
     for b in &i.bindings {
         binding(s, b);

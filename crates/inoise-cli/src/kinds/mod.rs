@@ -44,6 +44,33 @@ impl Params {
     }
 }
 
+/// The workgroup size `m` runs at on a device with `limits`, where the catalogue lets the
+/// harness choose it (`None`: the module's own `local_size`). Its [`Workgroup::preferred`]
+/// size clamped to `maxComputeWorkGroupInvocations` and `maxComputeWorkGroupSize[0]`
+/// ([`Workgroup::size_for`]); never below the default, so a device that cannot run the
+/// default is refused by `inoise_vk::Kernel::new` with its limit ([`not_supported`]).
+/// Workgroup memory does not grow with the size (the shared tables are 512 entries
+/// whatever the workgroup); it is checked by `Kernel::new` against
+/// `maxComputeSharedMemorySize`.
+///
+/// [`Workgroup`]: inoise_shaders::Workgroup
+/// [`Workgroup::preferred`]: inoise_shaders::Workgroup::preferred
+/// [`Workgroup::size_for`]: inoise_shaders::Workgroup::size_for
+pub fn workgroup_size(m: &LoadedModule, limits: &inoise_vk::DeviceLimits) -> Option<u32> {
+    let w = m.workgroup?;
+    let default = m.interface.local_size[0];
+    Some(w.size_for(default, limits.max_compute_work_group_invocations, limits.max_compute_work_group_size[0]))
+}
+
+/// The device limit behind a failed run, if that is why it failed: the module needs more
+/// than the device has (workgroup size, workgroup memory, push constants, ...), so the
+/// verdict is `not supported` rather than `fail`, and the other modules still run.
+pub fn not_supported(e: &anyhow::Error) -> Option<&inoise_vk::Error> {
+    e.chain()
+        .filter_map(|c| c.downcast_ref::<inoise_vk::Error>())
+        .find(|v| matches!(v, inoise_vk::Error::DeviceLimit { .. }))
+}
+
 /// What a run of a module measured, for the conformance table.
 #[derive(Debug, Default)]
 pub struct Checked {

@@ -72,6 +72,8 @@ pub fn table_kernel() -> (&'static [u32], KernelLayout) {
     let layout = KernelLayout {
         entry_point: "main".into(),
         local_size: [32, 1, 1],
+        local_size_x_id: None,
+        workgroup_memory: 0,
         bindings: vec![binding(0, true), binding(1, false), binding(2, true)],
         push_constant_size: 4,
         spec_constants: vec![],
@@ -84,6 +86,8 @@ pub fn layout() -> KernelLayout {
     KernelLayout {
         entry_point: "main".into(),
         local_size: [64, 1, 1],
+        local_size_x_id: None,
+        workgroup_memory: 0,
         bindings: vec![
             BindingDesc { set: 0, binding: 0, readonly: true },
             BindingDesc { set: 0, binding: 1, readonly: false },
