@@ -208,3 +208,26 @@ impl Kind {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::Workgroup;
+
+    const SHARED: Workgroup = Workgroup { size_id: 100, preferred: 512 };
+
+    #[test]
+    fn the_preferred_size_is_clamped_to_the_device() {
+        // lavapipe (1024 invocations), SwiftShader (256), a device at Vulkan's minimum (128).
+        assert_eq!(SHARED.size_for(128, 1024, 1024), 512);
+        assert_eq!(SHARED.size_for(128, 256, 256), 256);
+        assert_eq!(SHARED.size_for(128, 128, 128), 128);
+        // The smaller of the two limits wins, rounded down to a power of two.
+        assert_eq!(SHARED.size_for(128, 1024, 384), 256);
+        assert_eq!(SHARED.size_for(128, 300, 1024), 256);
+        assert_eq!(SHARED.size_for(64, 192, 1024), 128);
+        // Never below the default: a device that cannot run it refuses the module.
+        assert_eq!(SHARED.size_for(128, 64, 64), 128);
+        // Never above the preferred size.
+        assert_eq!(Workgroup { size_id: 0, preferred: 200 }.size_for(64, 1024, 1024), 128);
+    }
+}

@@ -4,7 +4,7 @@ mod common;
 
 use std::cell::Cell;
 
-use common::{assert_clean, context, layout, options, push, spirv, table_kernel};
+use common::{assert_clean, context, layout, options, push, sized_kernel, spirv, table_kernel};
 use inoise_vk::{Buffer, ContextOptions, DeviceSelector, ElementwiseJob, Error, Kernel};
 
 const SCALE_2: [(u32, [u8; 4]); 1] = [(0, 2.0f32.to_le_bytes())];
@@ -393,6 +393,49 @@ fn buffers_and_kernels_drop_on_other_threads_while_the_context_is_busy() {
     for _ in 0..2 {
         let r = done_rx.recv_timeout(std::time::Duration::from_secs(300));
         assert!(r.is_ok(), "a worker failed or is stuck: {r:?}");
+    }
+    assert_clean(&ctx);
+}
+
+/// A workgroup size set by a specialization constant is the size `Kernel::new` checks and the
+/// dispatch uses; beyond the device's limits it is a `DeviceLimit`, as is too much shared memory.
+#[test]
+fn specialized_workgroup_size_is_checked_and_dispatched() {
+    let ctx = context(&options());
+    let limits = ctx.device_info().limits.clone();
+    let (words, layout) = sized_kernel();
+    let n = 5000usize;
+    let input: Vec<f32> = (0..n).map(|i| i as f32).collect();
+    for size in [32u32, 128] {
+        let kernel = Kernel::new(&ctx, words, &layout, &[(1, size.to_le_bytes())]).expect("kernel");
+        assert_eq!(kernel.layout().local_size, [size, 1, 1]);
+        let mut output = vec![-1.0f32; n];
+        ctx.run_elementwise(
+            &kernel,
+            ElementwiseJob {
+                n: n as u64,
+                inputs: &[(bytemuck::cast_slice(&input), 4)],
+                outputs: &mut [(bytemuck::cast_slice_mut(&mut output), 4)],
+                resident_buffers: &[],
+                push: &|count| count.to_le_bytes().to_vec(),
+                progress: None,
+            },
+        )
+        .expect("run");
+        for (i, &v) in output.iter().enumerate() {
+            assert_eq!(v, i as f32 + size as f32, "size {size}, element {i}");
+        }
+    }
+    let too_big = limits.max_compute_work_group_invocations + 1;
+    match Kernel::new(&ctx, words, &layout, &[(1, too_big.to_le_bytes())]) {
+        Err(Error::DeviceLimit { requested, .. }) => assert_eq!(requested, u64::from(too_big)),
+        other => panic!("{too_big} invocations: {other:?}"),
+    }
+    let mut hungry = layout.clone();
+    hungry.workgroup_memory = limits.max_compute_shared_memory_size + 4;
+    match Kernel::new(&ctx, words, &hungry, &[]) {
+        Err(Error::DeviceLimit { limit, .. }) => assert_eq!(limit, "maxComputeSharedMemorySize"),
+        other => panic!("too much shared memory: {other:?}"),
     }
     assert_clean(&ctx);
 }

@@ -160,3 +160,50 @@ pub fn time(ctx: &inoise_vk::Context, m: &LoadedModule, pts: &[[f32; 3]], repeat
         Kind::Figure(_) => bail!("{}: a figure is not per-point noise and has no timing loop", m.name),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::modules::Source;
+
+    fn limits(invocations: u32, size_x: u32) -> inoise_vk::DeviceLimits {
+        inoise_vk::DeviceLimits {
+            max_storage_buffer_range: 1 << 27,
+            max_compute_work_group_count: [65535; 3],
+            max_compute_work_group_invocations: invocations,
+            max_compute_work_group_size: [size_x, size_x, 64],
+            max_push_constants_size: 128,
+            max_compute_shared_memory_size: 16384,
+            timestamp_period: 1.0,
+        }
+    }
+
+    #[test]
+    fn shared_table_kernels_run_at_the_largest_size_the_device_allows() {
+        let modules = Source::Shipped.modules().unwrap();
+        let shared: Vec<_> = modules.iter().filter(|m| m.workgroup.is_some()).collect();
+        assert_eq!(shared.len(), 4, "the four shared-table kernels");
+        for m in shared {
+            assert_eq!(m.interface.local_size, [128, 1, 1], "{}: portable default", m.name);
+            assert_eq!(workgroup_size(m, &limits(1024, 1024)), Some(512), "{}: lavapipe", m.name);
+            assert_eq!(workgroup_size(m, &limits(256, 256)), Some(256), "{}: SwiftShader", m.name);
+            assert_eq!(workgroup_size(m, &limits(128, 128)), Some(128), "{}: Vulkan's minimum", m.name);
+        }
+        for m in modules.iter().filter(|m| m.workgroup.is_none()) {
+            assert_eq!(workgroup_size(m, &limits(1024, 1024)), None, "{}: its own local size", m.name);
+        }
+    }
+
+    #[test]
+    fn a_device_limit_is_not_supported_and_other_errors_are_not() {
+        let limit = inoise_vk::Error::DeviceLimit {
+            limit: "maxComputeWorkGroupInvocations",
+            what: "local_size x*y*z",
+            requested: 128,
+            max: 64,
+        };
+        let e = anyhow::Error::new(limit).context("module noise_hash_shared");
+        assert!(matches!(not_supported(&e), Some(inoise_vk::Error::DeviceLimit { max: 64, .. })));
+        assert!(not_supported(&anyhow::anyhow!("4 of 10 values differ")).is_none());
+    }
+}

@@ -39,6 +39,41 @@ void main() {
 }
 "#;
 
+/// `out[i] = in[i] + float(gl_WorkGroupSize.x)`, local_size_x specialization constant 1
+/// (default 32), through a shared array of 64 floats.
+const SIZED_SHADER: &str = r#"#version 450
+layout(local_size_x_id = 1, local_size_x = 32) in;
+layout(set = 0, binding = 0) readonly buffer In { float v[]; } inp;
+layout(set = 0, binding = 1) writeonly buffer Out { float v[]; } outp;
+layout(push_constant) uniform Pc { uint count; } pc;
+shared float size_seen[64];
+void main() {
+    if (gl_LocalInvocationIndex == 0u) size_seen[0] = float(gl_WorkGroupSize.x);
+    barrier();
+    uint i = gl_GlobalInvocationID.y * (gl_NumWorkGroups.x * gl_WorkGroupSize.x)
+           + gl_GlobalInvocationID.x;
+    if (i >= pc.count) return;
+    outp.v[i] = inp.v[i] + size_seen[0];
+}
+"#;
+
+/// SPIR-V words of [`SIZED_SHADER`] and its layout (local_size_x = spec constant 1).
+pub fn sized_kernel() -> (&'static [u32], KernelLayout) {
+    static WORDS: OnceLock<Vec<u32>> = OnceLock::new();
+    let words = WORDS.get_or_init(|| compile("sized", SIZED_SHADER));
+    let binding = |binding, readonly| BindingDesc { set: 0, binding, readonly };
+    let layout = KernelLayout {
+        entry_point: "main".into(),
+        local_size: [32, 1, 1],
+        local_size_x_id: Some(1),
+        workgroup_memory: 256,
+        bindings: vec![binding(0, true), binding(1, false)],
+        push_constant_size: 4,
+        spec_constants: vec![SpecDesc { id: 1, size: 4 }],
+    };
+    (words, layout)
+}
+
 /// Compile GLSL compute source with glslangValidator into SPIR-V words.
 fn compile(name: &str, source: &str) -> Vec<u32> {
     let dir: PathBuf = std::env::temp_dir().join(format!("inoise-vk-test-{}-{name}", std::process::id()));
