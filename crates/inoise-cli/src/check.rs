@@ -194,8 +194,8 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         // fails is `FAIL` with the reason, and the next module runs.
         let row = match check_module(&ctx, m, &corpora, args.tolerance, &|n| bar.inc(n)) {
             Ok(row) => row,
-            Err(e) => match unsupported(&e) {
-                Some(why) => Row::not_supported(&m.name, why),
+            Err(e) => match kinds::not_supported(&e) {
+                Some(limit) => Row::not_supported(&m.name, limit.to_string()),
                 None => Row::failed(&m.name, format!("{e:#}")),
             },
         };
@@ -214,13 +214,4 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         0 => Ok(()),
         n => Err(Failure { code: 1, error: anyhow!("{n} of {} modules failed", rows.len()) }),
     }
-}
-
-/// The reason a module cannot run on this device, if that is why `e` happened: a device
-/// limit the module exceeds (Vulkan lets a device offer less than a module asks).
-fn unsupported(e: &anyhow::Error) -> Option<String> {
-    e.chain().find_map(|c| match c.downcast_ref::<inoise_vk::Error>() {
-        Some(limit @ inoise_vk::Error::DeviceLimit { .. }) => Some(limit.to_string()),
-        _ => None,
-    })
 }

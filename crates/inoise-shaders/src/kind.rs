@@ -90,6 +90,34 @@ impl Tables {
     }
 }
 
+/// A workgroup size the harness chooses per device: `local_size_x` is the specialization
+/// constant `size_id` (GLSL `layout(local_size_x_id = ...)`), whose default (the module's
+/// `local_size`, at most 128 invocations: what every Vulkan device runs) is raised towards
+/// `preferred`, the largest size measured to be fastest, within the device's limits.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(deny_unknown_fields))]
+pub struct Workgroup {
+    /// The `SpecId` of `local_size_x`.
+    pub size_id: u16,
+    /// The size to run at where the device allows it.
+    pub preferred: u32,
+}
+
+impl Workgroup {
+    /// The size to specialize `local_size_x` to on a device with these limits: `preferred`
+    /// clamped to `max_invocations` and `max_size_x`, rounded down to a power of two (so a
+    /// workgroup is whole subgroups), and never below `default` (a device that cannot run
+    /// the default cannot run the module at all; the harness then reports its limit).
+    pub fn size_for(self, default: u32, max_invocations: u32, max_size_x: u32) -> u32 {
+        let cap = self.preferred.min(max_invocations).min(max_size_x);
+        if cap <= default {
+            return default;
+        }
+        let pow2 = 1u32 << (31 - cap.leading_zeros());
+        pow2.max(default)
+    }
+}
+
 /// How a module is checked against the reference.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(rename_all = "snake_case"))]
@@ -178,5 +206,28 @@ impl Kind {
             Kind::Grid(GridFn::Fractal) => FRACTAL_SPEC,
             _ => &[],
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Workgroup;
+
+    const SHARED: Workgroup = Workgroup { size_id: 100, preferred: 512 };
+
+    #[test]
+    fn the_preferred_size_is_clamped_to_the_device() {
+        // lavapipe (1024 invocations), SwiftShader (256), a device at Vulkan's minimum (128).
+        assert_eq!(SHARED.size_for(128, 1024, 1024), 512);
+        assert_eq!(SHARED.size_for(128, 256, 256), 256);
+        assert_eq!(SHARED.size_for(128, 128, 128), 128);
+        // The smaller of the two limits wins, rounded down to a power of two.
+        assert_eq!(SHARED.size_for(128, 1024, 384), 256);
+        assert_eq!(SHARED.size_for(128, 300, 1024), 256);
+        assert_eq!(SHARED.size_for(64, 192, 1024), 128);
+        // Never below the default: a device that cannot run it refuses the module.
+        assert_eq!(SHARED.size_for(128, 64, 64), 128);
+        // Never above the preferred size.
+        assert_eq!(Workgroup { size_id: 0, preferred: 200 }.size_for(64, 1024, 1024), 128);
     }
 }
