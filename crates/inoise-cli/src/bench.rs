@@ -168,7 +168,16 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     let mut rows = Vec::new();
     for t in &targets {
         bar.set_message(t.name.clone());
-        let runs = kinds::time(&ctx, t, &pts, args.repeat).with_context(|| format!("module {}", t.name))?;
+        let runs = match kinds::time(&ctx, t, &pts, args.repeat) {
+            Ok(runs) => runs,
+            // A module the device cannot run is left out of the table; the others still run.
+            Err(e) if kinds::not_supported(&e).is_some() => {
+                bar.suspend(|| eprintln!("module {}: not supported on this device: {e:#}", t.name));
+                bar.inc(1);
+                continue;
+            }
+            Err(e) => return Err(e.context(format!("module {}", t.name)).into()),
+        };
         let msps = summary(runs, args.best);
         rows.push(Measure {
             name: t.name.clone(),
