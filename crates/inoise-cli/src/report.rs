@@ -95,24 +95,7 @@ impl Tally {
         want: f32,
         reference: f64,
     ) {
-        self.add_value(index, component, input, got, want, None, reference);
-    }
-
-    /// Adds one value that a flushing device may also give as `flushed` (the flush-to-zero
-    /// mirror's value). Returns whether only the flushing mirror matched.
-    #[allow(clippy::too_many_arguments, reason = "one value with its three references and where it came from")]
-    pub fn add_value(
-        &mut self,
-        index: u64,
-        component: usize,
-        input: impl FnOnce() -> String,
-        got: f32,
-        want: f32,
-        flushed: Option<f32>,
-        reference: f64,
-    ) -> bool {
-        let e = Expected { want, flushed, within: 0.0, reference };
-        self.compare(index, component, input, got, &e) == Match::Flushed
+        self.compare(index, component, input, got, &Expected { want, flushed: None, within: 0.0, reference });
     }
 
     /// Compares one value with what is expected of it.
@@ -460,8 +443,9 @@ mod tests {
     #[test]
     fn verdicts_follow_the_cts() {
         let mut flushed = Tally::default();
-        assert!(!flushed.add_value(0, 0, String::new, 0.5, 0.5, Some(0.0), 0.5));
-        assert!(flushed.add_value(1, 0, String::new, 0.0, 1e-40, Some(0.0), 1e-40));
+        let e = |want, reference| Expected { want, flushed: Some(0.0), within: 0.0, reference };
+        assert_eq!(flushed.compare(0, 0, String::new, 0.5, &e(0.5, 0.5)), Match::Exact);
+        assert_eq!(flushed.compare(1, 0, String::new, 0.0, &e(1e-40, 1e-40)), Match::Flushed);
         flushed.flushed_points = 1;
         let row = Row { points: 2, tally: flushed.clone(), ..Row::empty("m") };
         assert_eq!(row.verdict().to_string(), "pass (flushes subnormals: 1 points)");
