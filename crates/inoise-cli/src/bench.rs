@@ -5,16 +5,16 @@
 //! kernels make their own points: they are timed on an image of the same size. Which
 //! modules are timed is the catalogue's `timed`; how, their kind's (`crate::kinds`).
 
-use crate::Failure;
 use crate::check::{select, source};
-use crate::devices::parse_selector;
+use crate::devices::DeviceArgs;
 use crate::kinds;
 use crate::modules::LoadedModule;
+use crate::{Failure, outln};
 use anyhow::{Context as _, anyhow};
 use indicatif::{ProgressBar, ProgressStyle};
 use inoise::prng::SplitMix64;
 use inoise_shaders::{Kind, PointFn, Tables};
-use inoise_vk::{Context, ContextOptions, DeviceSelector};
+use inoise_vk::Context;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -26,9 +26,8 @@ fn is_baseline(m: &LoadedModule) -> bool {
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Device: an index from `inoise devices`, a name substring, or `default`.
-    #[arg(long, value_parser = parse_selector, default_value = "default")]
-    pub device: DeviceSelector,
+    #[command(flatten)]
+    pub device: DeviceArgs,
     /// Points per run.
     #[arg(long, default_value_t = 4_194_304, value_parser = clap::value_parser!(u64).range(1024..=67_108_864))]
     pub n: u64,
@@ -155,11 +154,11 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     for path in &args.also {
         targets.push(LoadedModule::user_file(path).map_err(Failure::input)?);
     }
-    let options = ContextOptions { validation: false, device: args.device.clone(), ..Default::default() };
+    let options = args.device.options(false);
     let ctx = Context::new(&options).map_err(Failure::device)?;
-    println!("device: {}", ctx.device_info());
+    outln!("device: {}", ctx.device_info());
     let stat = if args.best { "fastest" } else { "median" };
-    println!("N = {} points, {stat} of {} runs after a warm-up", args.n, args.repeat);
+    outln!("N = {} points, {stat} of {} runs after a warm-up", args.n, args.repeat);
     let pts = points(args.n);
     let bar = if args.quiet { ProgressBar::hidden() } else { ProgressBar::new(targets.len() as u64 + 1) };
     bar.set_style(
@@ -195,10 +194,10 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     bar.finish_and_clear();
     let baseline = rows.iter().find(|r| r.baseline).map(|r| r.name.clone());
     let base = rows.iter().find(|r| r.baseline).map(|r| r.msps);
-    println!("{:<28} {:>7} {:>12} {:>10}", "path", "on", "M samples/s", "ratio");
+    outln!("{:<28} {:>7} {:>12} {:>10}", "path", "on", "M samples/s", "ratio");
     for r in &rows {
         let ratio = base.map_or("-".to_string(), |b| format!("{:.2}x", r.msps / b));
-        println!(
+        outln!(
             "{:<28} {:>7} {:>12.2} {:>10}{}",
             r.name,
             r.on,
@@ -208,8 +207,8 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         );
     }
     match &baseline {
-        Some(b) => println!("ratios are to {b} (the `hash & 15` kernel with the table in a storage buffer)"),
-        None => println!("(no baseline, a `noise` kernel with a table buffer, was run: no ratios)"),
+        Some(b) => outln!("ratios are to {b} (the `hash & 15` kernel with the table in a storage buffer)"),
+        None => outln!("(no baseline, a `noise` kernel with a table buffer, was run: no ratios)"),
     }
     if let Some(path) = &args.json {
         let json = serde_json::json!({

@@ -2,23 +2,22 @@
 //! corpora and compare each output, bit for bit, with the Rust f32 mirror (and, for the
 //! record, with the f64 reference).
 
-use crate::Failure;
-use crate::devices::parse_selector;
+use crate::devices::DeviceArgs;
 use crate::kinds::{self, Tolerance, point::split_cell};
 use crate::modules::{LoadedModule, Source};
 use crate::report::{self, Row};
+use crate::{Failure, outln};
 use anyhow::{Context as _, anyhow};
 use indicatif::{ProgressBar, ProgressStyle};
 use inoise::corpus::{cell_corpus, corpora};
 use inoise_shaders::{Check, Kind};
-use inoise_vk::{Context, ContextOptions, DeviceSelector};
+use inoise_vk::Context;
 use std::path::{Path, PathBuf};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Device: an index from `inoise devices`, a name substring, or `default`.
-    #[arg(long, value_parser = parse_selector, default_value = "default")]
-    pub device: DeviceSelector,
+    #[command(flatten)]
+    pub device: DeviceArgs,
     /// One module: a manifest name (`noise_hash`, ...) or a `.spv` file implementing the
     /// point-kernel interface of docs/SPEC.md §12.
     #[arg(long, value_name = "NAME|FILE.spv", conflicts_with = "glsl")]
@@ -175,10 +174,10 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         };
         return Err(Failure::input(anyhow!("{} {why}", m.name)));
     }
-    let options = ContextOptions { validation: !args.no_validation, device: args.device.clone(), ..Default::default() };
+    let options = args.device.options(!args.no_validation);
     let ctx = Context::new(&options).map_err(Failure::device)?;
     let info = ctx.device_info();
-    println!("device: {info}");
+    outln!("device: {info}");
     let corpora = Corpora::new(args.seed, args.points as usize);
     let total: u64 = modules.iter().map(|m| kinds::check_len(m, &corpora)).sum();
     let bar = if args.quiet { ProgressBar::hidden() } else { ProgressBar::new(total) };
@@ -203,7 +202,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     }
     bar.finish_and_clear();
     let mut out = std::io::stdout().lock();
-    report::print_table(&rows, &mut out)?;
+    report::print_table(&rows, &mut out).map_err(Failure::stdout)?;
     if let Some(path) = &args.json {
         let json = report::to_json(info, &rows);
         std::fs::write(path, serde_json::to_string_pretty(&json).map_err(anyhow::Error::from)?)

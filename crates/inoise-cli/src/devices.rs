@@ -1,7 +1,41 @@
 //! `inoise devices` and the `--device` option shared by the device commands.
 
-use crate::Failure;
-use inoise_vk::{DeviceSelector, list_devices};
+use crate::{Failure, outln};
+use inoise_vk::{ContextOptions, DeviceSelector, list_devices};
+use std::time::Duration;
+
+/// The options every device command takes: which device, and how long one submission may run.
+#[derive(clap::Args, Debug, Clone)]
+pub struct DeviceArgs {
+    /// Device: an index from `inoise devices`, a name substring, or `default`.
+    #[arg(long, value_parser = parse_selector, default_value = "default")]
+    pub device: DeviceSelector,
+    /// Seconds one submission may run before the command gives up with an error (exit 1).
+    /// After a timeout the device is not waited for again: the command ends at once.
+    #[arg(long, value_name = "SECONDS", default_value = "60", value_parser = parse_fence_timeout)]
+    pub fence_timeout: Duration,
+}
+
+impl DeviceArgs {
+    /// The context options these arguments select.
+    pub fn options(&self, validation: bool) -> ContextOptions {
+        ContextOptions {
+            validation,
+            device: self.device.clone(),
+            fence_timeout: self.fence_timeout,
+            ..ContextOptions::default()
+        }
+    }
+}
+
+/// Parses `--fence-timeout`: a finite number of seconds in 0.001..=86400.
+pub fn parse_fence_timeout(s: &str) -> Result<Duration, String> {
+    let secs: f64 = s.trim().parse().map_err(|_| format!("`{s}` is not a number of seconds"))?;
+    if !secs.is_finite() || !(0.001..=86_400.0).contains(&secs) {
+        return Err(format!("{s} seconds is outside 0.001..=86400"));
+    }
+    Ok(Duration::from_secs_f64(secs))
+}
 
 /// Parses `--device`: a number is an index into `inoise devices`, anything else a
 /// case-insensitive substring of the device name; `default` is the first device.
@@ -24,18 +58,20 @@ pub fn run() -> Result<(), Failure> {
     let devices = list_devices().map_err(|e| Failure::from(anyhow::Error::new(e)))?;
     for d in &devices {
         let l = &d.limits;
-        println!("{d}");
-        println!(
+        outln!("{d}");
+        outln!(
             "    vendor 0x{:04x} device 0x{:04x}, driver version 0x{:08x}",
-            d.vendor_id, d.device_id, d.driver_version
+            d.vendor_id,
+            d.device_id,
+            d.driver_version
         );
-        println!(
+        outln!(
             "    maxStorageBufferRange {} MiB, maxComputeWorkGroupCount {:?}, maxComputeWorkGroupInvocations {}",
             l.max_storage_buffer_range >> 20,
             l.max_compute_work_group_count,
             l.max_compute_work_group_invocations
         );
-        println!(
+        outln!(
             "    maxPushConstantsSize {} B, subgroup size {}, timestamps {} ({} ns/tick, {} valid bits)",
             l.max_push_constants_size,
             d.subgroup_size,
@@ -48,7 +84,7 @@ pub fn run() -> Result<(), Failure> {
             .iter()
             .map(|h| format!("{} MiB{}", h.size >> 20, if h.device_local { " device-local" } else { "" }))
             .collect();
-        println!("    memory heaps: {}", heaps.join(", "));
+        outln!("    memory heaps: {}", heaps.join(", "));
     }
     Ok(())
 }

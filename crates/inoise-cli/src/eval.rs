@@ -30,9 +30,9 @@ pub struct Args {
     /// Implementation.
     #[arg(long = "impl", value_enum, default_value_t = Impl::Ref)]
     imp: Impl,
-    /// With `--impl vk`: the device (index, name substring or `default`).
-    #[arg(long, value_parser = crate::devices::parse_selector, default_value = "default")]
-    device: inoise_vk::DeviceSelector,
+    /// With `--impl vk`: the device and the fence timeout.
+    #[command(flatten)]
+    device: crate::devices::DeviceArgs,
     /// With `--impl vk`: the module to run (default: the one the other options select).
     #[arg(long, value_name = "NAME")]
     kernel: Option<String>,
@@ -229,25 +229,25 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             }
         };
         match args.imp {
-            Impl::Ref => eval_line(&noise, function, p, &mut out)?,
+            Impl::Ref => eval_line(&noise, function, p, &mut out).map_err(Failure::stdout)?,
             // Parsing as f64 then rounding once to f32 is the same as parsing as f32
             // for every decimal (no double rounding can change the result here: Rust's
             // f64 -> f32 `as` rounds to nearest, and shortest f32 output round-trips).
-            Impl::RefF32 => eval_line(&noise, function, p.map(|v| v as f32), &mut out)?,
+            Impl::RefF32 => eval_line(&noise, function, p.map(|v| v as f32), &mut out).map_err(Failure::stdout)?,
             Impl::Vk => device_points.push(p.map(|v| v as f32)),
         }
     }
     if args.imp == Impl::Vk {
         let module = args.device_module(function)?;
         let params = Params { seed: args.seed, period: args.period.unwrap_or([256; 3]) };
-        let options = inoise_vk::ContextOptions { device: args.device.clone(), ..Default::default() };
+        let options = args.device.options(false);
         let ctx = inoise_vk::Context::new(&options).map_err(Failure::device)?;
         let (values, _) = point::run(&ctx, &module, &params, point::Points::Vec3(&device_points), &|_| {})?;
         for row in values.chunks_exact(module.kind.outputs() as usize) {
             let text: Vec<String> = row.iter().map(|v| v.to_string()).collect();
-            writeln!(out, "{}", text.join(" "))?;
+            writeln!(out, "{}", text.join(" ")).map_err(Failure::stdout)?;
         }
     }
-    out.flush()?;
+    out.flush().map_err(Failure::stdout)?;
     Ok(())
 }

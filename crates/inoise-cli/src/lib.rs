@@ -12,6 +12,18 @@ pub mod paper;
 pub mod paper_cmd;
 pub mod report;
 
+/// `println!` that returns the write error instead of panicking: `outln!(...)?` in a
+/// function returning `Result<_, Failure>`. A closed pipe ends the command quietly with
+/// exit status 0 (`main` treats `BrokenPipe` so); any other write error (a full disk,
+/// `/dev/full`) is exit status 3 with the reason.
+#[macro_export]
+macro_rules! outln {
+    ($($arg:tt)*) => {{
+        use ::std::io::Write as _;
+        writeln!(::std::io::stdout().lock(), $($arg)*).map_err($crate::Failure::stdout)?
+    }};
+}
+
 /// An error with the exit status it should end the process with.
 #[derive(Debug)]
 pub struct Failure {
@@ -31,6 +43,15 @@ impl Failure {
 }
 
 impl Failure {
+    /// Writing standard output failed. A closed pipe keeps its `BrokenPipe` kind (the reader
+    /// went away: `main` exits 0 and says nothing); anything else is the environment (3).
+    pub fn stdout(e: std::io::Error) -> Self {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            return Failure { code: 0, error: e.into() };
+        }
+        Failure { code: 3, error: anyhow::Error::new(e).context("cannot write to standard output") }
+    }
+
     /// Opening a device failed: the environment (exit 3) unless the selector was bad (2).
     pub fn device(e: inoise_vk::Error) -> Self {
         use inoise_vk::Error as E;

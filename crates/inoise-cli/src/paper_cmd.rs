@@ -1,16 +1,16 @@
 //! `inoise paper`: the paper's Figures 1 and 2 rendered by the kernels built from the
 //! include (or on the CPU with `--impl ref`), written as PNG, and its defects measured.
 
-use crate::Failure;
-use crate::devices::parse_selector;
+use crate::devices::DeviceArgs;
 use crate::kinds::figure;
 use crate::modules::Source;
 use crate::paper::{self, Defects, Panel};
+use crate::{Failure, outln};
 use anyhow::{Context as _, anyhow};
 use indicatif::{ProgressBar, ProgressStyle};
 use inoise::Noise;
 use inoise_shaders::{Figure, Kind, PointFn, Tables};
-use inoise_vk::{Context, ContextOptions, DeviceSelector};
+use inoise_vk::Context;
 use std::path::{Path, PathBuf};
 
 /// Largest image side: 4096^2 floats are 64 MiB, the most one chunk of the default
@@ -41,9 +41,8 @@ pub enum Figures {
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Device: an index from `inoise devices`, a name substring, or `default`.
-    #[arg(long, value_parser = parse_selector, default_value = "default")]
-    pub device: DeviceSelector,
+    #[command(flatten)]
+    pub device: DeviceArgs,
     /// Output directory for fig1a.png, fig1b.png, fig2a.png, fig2b.png.
     #[arg(long, default_value = "target/inoise")]
     pub out: PathBuf,
@@ -128,23 +127,34 @@ fn save(path: &Path, size: u32, fig: Figure, panel: Panel, values: &[f32]) -> an
         .with_context(|| format!("cannot write {}", path.display()))
 }
 
-fn print_defects(a: &Defects, b: &Defects) {
-    println!("\n{:<58} {:>14} {:>14}", "defect (same points for both)", "(a) classic", "(b) improved");
-    let row = |what: &str, x: f64, y: f64, prec: usize| println!("{what:<58} {x:>14.prec$e} {y:>14.prec$e}");
-    row("largest jump of d2n/dx2 across a cell face", a.d2_jump, b.d2_jump, 2);
-    row("largest jump of d(bump normal)/dx across a cell face", a.normal_derivative_jump, b.normal_derivative_jump, 2);
-    let row = |what: &str, x: f64, y: f64, prec: usize| println!("{what:<58} {x:>14.prec$} {y:>14.prec$}");
-    row("standard deviation of n", a.sigma, b.sigma, 4);
-    row("share of samples with |n| > 3 sigma (Gaussian: 0.0027)", a.share_high, b.share_high, 6);
-    row("99.99th percentile of |n| / sigma", a.q9999, b.q9999, 3);
-    row("largest |n| / sigma", a.max_abs, b.max_abs, 3);
-    row("kurtosis of n (Gaussian: 3)", a.kurtosis, b.kurtosis, 3);
-    row(
-        "directional bias: E[(grad . axis)^4] / E[(grad . diagonal)^4]",
-        a.axis_diagonal_ratio,
-        b.axis_diagonal_ratio,
-        3,
-    );
+fn print_defects(a: &Defects, b: &Defects) -> Result<(), Failure> {
+    outln!("\n{:<58} {:>14} {:>14}", "defect (same points for both)", "(a) classic", "(b) improved");
+    let e = |what: &str, x: f64, y: f64, prec: usize| format!("{what:<58} {x:>14.prec$e} {y:>14.prec$e}");
+    let f = |what: &str, x: f64, y: f64, prec: usize| format!("{what:<58} {x:>14.prec$} {y:>14.prec$}");
+    let rows = [
+        e("largest jump of d2n/dx2 across a cell face", a.d2_jump, b.d2_jump, 2),
+        e(
+            "largest jump of d(bump normal)/dx across a cell face",
+            a.normal_derivative_jump,
+            b.normal_derivative_jump,
+            2,
+        ),
+        f("standard deviation of n", a.sigma, b.sigma, 4),
+        f("share of samples with |n| > 3 sigma (Gaussian: 0.0027)", a.share_high, b.share_high, 6),
+        f("99.99th percentile of |n| / sigma", a.q9999, b.q9999, 3),
+        f("largest |n| / sigma", a.max_abs, b.max_abs, 3),
+        f("kurtosis of n (Gaussian: 3)", a.kurtosis, b.kurtosis, 3),
+        f(
+            "directional bias: E[(grad . axis)^4] / E[(grad . diagonal)^4]",
+            a.axis_diagonal_ratio,
+            b.axis_diagonal_ratio,
+            3,
+        ),
+    ];
+    for row in rows {
+        outln!("{row}");
+    }
+    Ok(())
 }
 
 pub fn run(args: &Args) -> Result<(), Failure> {
@@ -158,7 +168,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     };
     let ctx = match args.imp {
         Renderer::Vk => {
-            let options = ContextOptions { validation: false, device: args.device.clone(), ..Default::default() };
+            let options = args.device.options(false);
             Some(Context::new(&options).map_err(Failure::device)?)
         }
         Renderer::Ref => None,
@@ -198,12 +208,12 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         Some(c) => format!("rendered on {}", c.device_info().name),
         None => "rendered on the CPU (--impl ref)".to_string(),
     };
-    println!("{on}, {0}x{0}:", args.size);
+    outln!("{on}, {0}x{0}:", args.size);
     for p in &written {
-        println!("  {}", p.display());
+        outln!("  {}", p.display());
     }
     for (fig, panel, d) in &diffs {
-        println!(
+        outln!(
             "  device vs CPU, figure {}{}: {} of {} pixels bit-identical, max |diff| {:.2e}, max {} grey level(s){}",
             number(*fig),
             panel.letter(),
@@ -214,7 +224,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             if *fig == Figure::Fig1 { format!(" (bound {FIG1_LEVELS_BOUND})") } else { " (bound: exact)".into() }
         );
     }
-    print_defects(&a, &b);
+    print_defects(&a, &b)?;
     speed(ctx.as_ref())?;
     let bad = diffs.iter().any(|(fig, _, d)| match fig {
         Figure::Fig1 => d.max_levels > FIG1_LEVELS_BOUND,
@@ -231,7 +241,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
 
 /// Paper §4: "the new algorithm runs approximately ten percent faster than the original",
 /// as a ratio of throughputs measured in this run, on the CPU and (if any) on the device.
-fn speed(ctx: Option<&Context>) -> anyhow::Result<()> {
+fn speed(ctx: Option<&Context>) -> Result<(), Failure> {
     let pts = crate::bench::points(1 << 20);
     let mut sink = 0f32;
     let improved = crate::bench::time_cpu(5, || {
@@ -243,8 +253,8 @@ fn speed(ctx: Option<&Context>) -> anyhow::Result<()> {
         pts.len() as u64
     });
     std::hint::black_box(sink);
-    println!("\npaper §4, improved vs classic speed (1,048,576 points, median of 5):");
-    println!("  CPU scalar f32: improved {improved:.1} M/s, classic {classic:.1} M/s, ratio {:.2}", improved / classic);
+    outln!("\npaper §4, improved vs classic speed (1,048,576 points, median of 5):");
+    outln!("  CPU scalar f32: improved {improved:.1} M/s, classic {classic:.1} M/s, ratio {:.2}", improved / classic);
     if let Some(ctx) = ctx {
         // The two embedded-table point kernels, so the tables cost the same.
         let t = |f: PointFn| -> anyhow::Result<(String, f64)> {
@@ -255,10 +265,7 @@ fn speed(ctx: Option<&Context>) -> anyhow::Result<()> {
             Ok((m.name, crate::bench::median(runs)))
         };
         let ((ni, i), (nc, c)) = (t(PointFn::Noise)?, t(PointFn::Classic)?);
-        println!(
-            "  device ({ni} vs {nc}, embedded tables): improved {i:.1} M/s, classic {c:.1} M/s, ratio {:.2}",
-            i / c
-        );
+        outln!("  device ({ni} vs {nc}, embedded tables): improved {i:.1} M/s, classic {c:.1} M/s, ratio {:.2}", i / c);
     }
     Ok(())
 }
