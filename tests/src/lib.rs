@@ -4,6 +4,8 @@
 //! `tests/`; this library holds what they share. `cargo xtask test` runs the suite once per
 //! device it has: as is, then with SwiftShader added and `INOISE_TEST_DEVICE=swiftshader`.
 
+pub mod mutants;
+
 use inoise_cli::check::{Corpora, check_module};
 use inoise_cli::modules::{LoadedModule, Source};
 use inoise_cli::report::Row;

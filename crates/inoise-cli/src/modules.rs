@@ -113,11 +113,9 @@ impl LoadedModule {
     /// `spirv-val` and naga before anything reaches the driver. Its kind follows from its
     /// strides (16 or 32 bytes in, 4 or 16 out), its tables from binding 2.
     pub fn user_file(path: &Path) -> Result<LoadedModule> {
-        let words = read_words(path)?;
-        spirv_val(path)?;
-        let bytes: Vec<u8> = words.iter().flat_map(|w| w.to_le_bytes()).collect();
-        let interface =
-            inoise_reflect::reflect(&bytes).with_context(|| format!("{}: naga rejects the module", path.display()))?;
+        let module = Validated::new(read_words(path)?, path)?;
+        let interface = module.reflect().with_context(|| format!("{}: naga rejects the module", path.display()))?;
+        let words = module.words;
         let stride = |n: u32| interface.bindings.iter().find(|b| b.set == 0 && b.binding == n).map(|b| b.stride);
         let kind = match (stride(0), stride(1)) {
             (Some(16), Some(4)) => Kind::Point(PointFn::Noise),
@@ -249,13 +247,50 @@ fn read_words(path: &Path) -> Result<Vec<u32>> {
     Ok(bytes.chunks_exact(4).map(|w| u32::from_le_bytes([w[0], w[1], w[2], w[3]])).collect())
 }
 
-/// Runs `spirv-val` on a file; a missing tool names its Debian package.
-fn spirv_val(path: &Path) -> Result<()> {
-    let out = std::process::Command::new("spirv-val").args(["--target-env", "vulkan1.0"]).arg(path).output().map_err(
-        |e| anyhow!("cannot run spirv-val ({e}): install spirv-tools (Debian: apt-get install spirv-tools)"),
-    )?;
-    if !out.status.success() {
-        bail!("{}: spirv-val rejects the module:\n{}", path.display(), String::from_utf8_lossy(&out.stderr).trim());
+/// A user's SPIR-V words that `spirv-val` accepted. naga is not a validator (its front end
+/// panics on some malformed modules), so a user's module reaches naga only through this
+/// type, whose one constructor runs `spirv-val` on exactly these words (on its stdin: not
+/// the file again, which could have changed since it was read).
+struct Validated {
+    words: Vec<u32>,
+}
+
+impl Validated {
+    /// Runs `spirv-val --target-env vulkan1.0` on `words` (read from `origin`, named in the
+    /// error); a missing tool names its Debian package.
+    fn new(words: Vec<u32>, origin: &Path) -> Result<Validated> {
+        use std::io::Write as _;
+        use std::process::{Command, Stdio};
+        let mut child = Command::new("spirv-val")
+            .args(["--target-env", "vulkan1.0", "-"])
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .map_err(|e| {
+                anyhow!("cannot run spirv-val ({e}): install spirv-tools (Debian: apt-get install spirv-tools)")
+            })?;
+        let bytes: Vec<u8> = words.iter().flat_map(|w| w.to_le_bytes()).collect();
+        let mut stdin = child.stdin.take().expect("stdin is piped");
+        // spirv-val may stop reading early (it exits on a bad header): a broken pipe here is
+        // its refusal, which its status and message below report.
+        let written = stdin.write_all(&bytes);
+        drop(stdin);
+        let out = child.wait_with_output().context("waiting for spirv-val")?;
+        if !out.status.success() {
+            let why = [out.stderr, out.stdout]
+                .iter()
+                .map(|b| String::from_utf8_lossy(b).trim().to_string())
+                .collect::<Vec<_>>();
+            bail!("{}: spirv-val rejects the module:\n{}", origin.display(), why.join("\n").trim());
+        }
+        written.with_context(|| format!("{}: writing the module to spirv-val", origin.display()))?;
+        Ok(Validated { words })
     }
-    Ok(())
+
+    /// naga's reflection of the validated words (a panic inside naga is a refusal).
+    fn reflect(&self) -> std::result::Result<Interface, inoise_reflect::ReflectError> {
+        let bytes: Vec<u8> = self.words.iter().flat_map(|w| w.to_le_bytes()).collect();
+        inoise_reflect::reflect(&bytes)
+    }
 }

@@ -70,6 +70,13 @@ pub enum ReflectError {
         /// Its name.
         name: String,
     },
+    /// naga panicked on the module (naga 31's SPIR-V front end unwraps on some malformed
+    /// modules that `spirv-val` refuses): the panic is caught and the module refused.
+    #[error("naga panicked on the module ({message}); run spirv-val on it first")]
+    Panicked {
+        /// The panic's message.
+        message: String,
+    },
 }
 
 type Result<T> = std::result::Result<T, ReflectError>;
@@ -165,7 +172,39 @@ pub struct Interface {
 /// (naga 31 cannot validate the `WorkgroupSize` composite of a specialization constant; see
 /// [`reflect`]).
 pub fn parse(spv: &[u8]) -> Result<Module> {
-    Ok(parse_sized(spv)?.0)
+    Ok(guarded(|| parse_sized(spv))?.0)
+}
+
+thread_local! {
+    /// Set while [`guarded`] runs naga on this thread: its panics are caught, so the panic
+    /// hook stays quiet about them.
+    static CATCHING: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Runs `f` (naga's front end or validator, our own walk of its module) with a panic caught
+/// and turned into [`ReflectError::Panicked`]. The first call installs, once per process, a
+/// panic hook that defers to the previous one except for panics this function catches.
+fn guarded<T>(f: impl FnOnce() -> Result<T>) -> Result<T> {
+    static HOOK: std::sync::Once = std::sync::Once::new();
+    HOOK.call_once(|| {
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if !CATCHING.with(|c| c.get()) {
+                previous(info);
+            }
+        }));
+    });
+    let was = CATCHING.with(|c| c.replace(true));
+    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(f));
+    CATCHING.with(|c| c.set(was));
+    result.unwrap_or_else(|payload| {
+        let message = payload
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| payload.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "no message".into());
+        Err(ReflectError::Panicked { message })
+    })
 }
 
 /// [`parse`], with the `SpecId`s of a specialized workgroup size.
@@ -184,16 +223,21 @@ fn parse_sized(spv: &[u8]) -> Result<(Module, [Option<u32>; 3])> {
 /// Validates a module with push constants allowed.
 pub fn validate(module: &Module) -> Result<naga::valid::ModuleInfo> {
     use naga::valid::{Capabilities, ValidationFlags, Validator};
-    Validator::new(ValidationFlags::all(), Capabilities::IMMEDIATES).validate(module).map_err(ReflectError::Invalid)
+    guarded(|| {
+        Validator::new(ValidationFlags::all(), Capabilities::IMMEDIATES).validate(module).map_err(ReflectError::Invalid)
+    })
 }
 
 /// Parses, validates and reflects a module. A workgroup size set by a specialization
 /// constant (`local_size_x_id`) is recorded as `local_size_x_id`, its constant listed as
 /// `local_size_x` with its default, and `local_size` is that default.
+///
+/// A panic inside naga is caught and returned as [`ReflectError::Panicked`]; callers that take
+/// modules from users should still run `spirv-val` first (naga is not a SPIR-V validator).
 pub fn reflect(spv: &[u8]) -> Result<Interface> {
-    let (module, ids) = parse_sized(spv)?;
+    let (module, ids) = guarded(|| parse_sized(spv))?;
     validate(&module)?;
-    let mut i = interface(&module)?;
+    let mut i = guarded(|| interface(&module))?;
     if ids[1].is_some() || ids[2].is_some() {
         return Err(ReflectError::SpecializedYz { ids });
     }
