@@ -78,12 +78,13 @@ impl From<Ftz32> for f32 {
 #[repr(transparent)]
 pub struct Contracted32(f32);
 
-/// The largest |contracted - exact| of a noise value observed (SPEC §13.2): 1.103e-6 over
-/// `corpora(1, 100_000)` and 100,000 uniform points, rounded up. Observed, not proven.
-pub const CONTRACTED_VALUE_BOUND: f32 = 1.2e-6;
+/// The tolerance of `inoise check --tolerance contracted` for a noise value: the largest
+/// |contracted - exact| observed (SPEC §13.2: 1.103e-6 over `corpora(1, 100_000)` and
+/// 100,000 uniform points) rounded up. A tolerance from observation, not a derived bound.
+pub const CONTRACTED_VALUE_TOLERANCE: f32 = 1.2e-6;
 
-/// The same for a gradient component (observed 5.50e-6).
-pub const CONTRACTED_GRADIENT_BOUND: f32 = 6.0e-6;
+/// The same for a gradient component (largest observed 5.50e-6).
+pub const CONTRACTED_GRADIENT_TOLERANCE: f32 = 6.0e-6;
 
 #[cfg(feature = "std")]
 impl Contracted32 {

@@ -1,6 +1,7 @@
-//! Properties asserted against measured bounds; each test prints its figures
-//! (`cargo test -p inoise --test measured -- --nocapture`), and `docs/SPEC.md` §10
-//! quotes them.
+//! The measured figures of `docs/SPEC.md` §10. Each test prints its figures
+//! (`cargo test -p inoise --test measured -- --nocapture`) and asserts the ones SPEC states,
+//! as SPEC states them: the largest value observed over the named points (at the printed
+//! precision), or a bound together with its derivation.
 
 use inoise::corpus::{cell_corpus, corpora, face_pairs};
 use inoise::prng::SplitMix64;
@@ -40,9 +41,9 @@ fn analytic_gradient_matches_central_differences() {
     }
     println!("gradient vs central differences (h = 1e-5): improved {worst:.3e}, classic {worst_classic:.3e}");
     println!("f32 gradient vs f64 gradient at the same points: {worst_f32:.3e}");
-    assert!(worst < 1e-8, "{worst}");
-    assert!(worst_classic < 1e-8, "{worst_classic}");
-    assert!(worst_f32 < 2e-5, "{worst_f32}");
+    // SPEC §10: largest observed over these 100,000 points (seed 21, [-50, 50)^3).
+    assert_eq!(format!("{worst:.1e} {worst_classic:.1e}"), "1.9e-9 7.7e-10", "SPEC §10");
+    assert_eq!(format!("{worst_f32:.1e}"), "4.2e-6", "SPEC §10");
 }
 
 /// Largest jumps of the second and first derivative along the face normal across cell
@@ -71,36 +72,64 @@ fn c2_continuity_improved_at_rounding_level_classic_not() {
     assert!(imp2 < 1e-10, "improved noise is C2: {imp2}");
     assert!(cls2 > 1.0, "classic noise's second derivative jumps: {cls2}");
     assert!(imp1 < 1e-12 && cls1 < 1e-12, "both are C1");
+    // SPEC §10 states the largest jumps over these 60,000 faces.
+    assert_eq!(format!("{imp2:.1e} {cls2:.1} {imp1:.1e} {cls1:.1e}"), "1.8e-12 12.4 2.8e-15 1.2e-13", "SPEC §10");
 }
 
+/// A figure as docs/SPEC.md prints it: three significant digits.
+fn sci(v: f64) -> String {
+    format!("{v:.2e}")
+}
+
+/// The f32 profile against the f64 reference at the same points, per corpus of
+/// `corpora(1, 200_000)` and the cell corpus: the largest |difference| of the value and of
+/// any component of the analytic gradient. These are the figures of the table in
+/// docs/SPEC.md §10, which states them as the largest differences observed over these
+/// points (no bound is derived): the test holds the table to them.
 #[test]
-fn f32_profile_stays_within_the_measured_bound_of_the_reference() {
-    let mut worst_all = 0f64;
+fn f32_profile_differences_from_the_reference_are_the_ones_spec_states() {
+    // (corpus, max |value diff|, max |gradient diff|), as in docs/SPEC.md §10.
+    const STATED: [(&str, &str, &str); 9] = [
+        ("faces", "1.13e-6", "3.84e-6"),
+        ("lattice", "0.00e0", "0.00e0"),
+        ("tiny", "1.49e-6", "2.86e-6"),
+        ("near_one", "1.19e-6", "2.86e-6"),
+        ("negative", "1.13e-6", "3.34e-6"),
+        ("large", "1.03e-6", "3.47e-6"),
+        ("random", "1.10e-6", "3.52e-6"),
+        ("subnormal", "1.52e-6", "5.29e-6"),
+        ("cell_1e9", "2.44e-6", "7.63e-6"),
+    ];
+    let grad_diff = |a: [f32; 4], b: [f64; 4]| (1..4).map(|k| (a[k] as f64 - b[k]).abs()).fold(0f64, f64::max);
+    let mut measured = Vec::new();
     for c in corpora(1, 200_000) {
-        let mut worst = (0f64, [0f32; 3]);
+        let (mut value, mut gradient) = ((0f64, [0f32; 3]), 0f64);
         for &p in &c.points {
             let a = noise3_f32(p[0], p[1], p[2]) as f64;
             let b = noise3(p[0] as f64, p[1] as f64, p[2] as f64);
-            let e = (a - b).abs();
-            if e > worst.0 {
-                worst = (e, p);
+            if (a - b).abs() > value.0 {
+                value = ((a - b).abs(), p);
             }
+            let g = grad_diff(Noise::PERLIN.noise_grad(p), Noise::PERLIN.noise_grad(p.map(|v| v as f64)));
+            gradient = gradient.max(g);
         }
-        println!("f32 vs f64 on {:>9}: max |diff| {:.3e} at {:?}", c.name, worst.0, worst.1);
-        worst_all = worst_all.max(worst.0);
+        println!("f32 vs f64 on {:>9}: value {:.3e} at {:?}, gradient {gradient:.3e}", c.name, value.0, value.1);
+        measured.push((c.name.to_string(), sci(value.0), sci(gradient)));
     }
     let cells = cell_corpus(1, 200_000);
-    let mut worst_cell = 0f64;
+    let (mut value, mut gradient) = (0f64, 0f64);
     for &(c, f) in &cells.points {
         let a = noise3_cell_f32(c, f) as f64;
         let b = noise3_cell(c, f.map(|v| v as f64));
-        worst_cell = worst_cell.max((a - b).abs());
+        value = value.max((a - b).abs());
+        let g = grad_diff(Noise::PERLIN.noise_cell_grad(c, f), Noise::PERLIN.noise_cell_grad(c, f.map(|v| v as f64)));
+        gradient = gradient.max(g);
     }
-    println!("f32 vs f64 on {:>9}: max |diff| {worst_cell:.3e}", cells.name);
-    // SPEC §10: |f32 - f64| <= 2^-18 (measured: 1.5e-6 plain, 2.4e-6 cell path).
-    let bound = 2f64.powi(-18);
-    assert!(worst_all < bound, "{worst_all}");
-    assert!(worst_cell < bound, "{worst_cell}");
+    println!("f32 vs f64 on {:>9}: value {value:.3e}, gradient {gradient:.3e}", cells.name);
+    measured.push((cells.name.to_string(), sci(value), sci(gradient)));
+    let stated: Vec<(String, String, String)> =
+        STATED.iter().map(|(c, v, g)| (c.to_string(), v.to_string(), g.to_string())).collect();
+    assert_eq!(measured, stated, "docs/SPEC.md §10's table is not what these points give");
 }
 
 #[test]
@@ -108,6 +137,7 @@ fn plain_f32_entry_point_loses_precision_as_coordinates_grow() {
     // The input quantisation, not the arithmetic: compare noise at x + 0.3 evaluated from
     // the f32-rounded coordinate with the exact point through the cell entry point.
     let mut r = SplitMix64::new(23);
+    let mut stated = Vec::new();
     for mag in [1e2f64, 1e4, 1e6] {
         let mut worst = 0f64;
         for _ in 0..20_000 {
@@ -120,7 +150,10 @@ fn plain_f32_entry_point_loses_precision_as_coordinates_grow() {
         }
         println!("plain f32 entry at |x| ~ {mag:e}: max |error| {worst:.3e}");
         assert!(worst > 1e-7, "{mag}");
+        stated.push(format!("{worst:.1e}"));
     }
+    // SPEC §10: largest observed over 20,000 points per magnitude (seed 23).
+    assert_eq!(stated, ["3.0e-5", "3.1e-3", "2.1e-1"], "SPEC §10");
 }
 
 #[test]
@@ -157,7 +190,8 @@ fn range_stays_within_the_published_maximum() {
     }
     println!("max |noise3| over {n} random points: {max:.6}; after local search: {best:.7}");
     assert!(max <= 1.0363538 && best <= 1.0363538, "{max} {best}");
-    assert!(best > 0.99, "{best}");
+    // SPEC §10 states both as observed figures of Perlin's table.
+    assert_eq!(format!("{max:.6} {best:.7}"), "0.989020 1.0176379", "SPEC §10");
 }
 
 /// The largest |noise| over every choice of the eight corner gradients (`12^8` of
@@ -220,4 +254,7 @@ fn exhaustive_gradient_choice_confirms_the_published_maximum() {
     }
     println!("max over all 12^8 gradient choices: {:.7} at {:?}", best.0, best.1);
     assert!((best.0 - 1.03635).abs() < 5e-5, "published: about 1.03635; found {}", best.0);
+    // SPEC §10 states the search's result and where it is.
+    assert_eq!(format!("{:.7}", best.0), "1.0363538", "SPEC §10");
+    assert_eq!(format!("{:.5} {:.1} {:.5}", best.1[0], best.1[1], best.1[2]), "0.35526 0.5 0.51851", "SPEC §10");
 }

@@ -83,17 +83,37 @@ fn ftz_mirror_reproduces_swiftshader() {
 
 /// SPEC §13.2: the largest |Contracted32 - f32| observed over `corpora(1, 100_000)` and
 /// 100,000 uniform points, value and gradient components.
-const CONTRACTED_VALUE_BOUND: f64 = inoise::profile::CONTRACTED_VALUE_BOUND as f64;
-const CONTRACTED_GRADIENT_BOUND: f64 = inoise::profile::CONTRACTED_GRADIENT_BOUND as f64;
+const CONTRACTED_VALUE_TOLERANCE: f64 = inoise::profile::CONTRACTED_VALUE_TOLERANCE as f64;
+const CONTRACTED_GRADIENT_TOLERANCE: f64 = inoise::profile::CONTRACTED_GRADIENT_TOLERANCE as f64;
+
+/// docs/SPEC.md §13.2's table: per point set, the share of values bit-identical, the largest
+/// |value diff|, the share of `noise_grad` results identical in all four, the largest
+/// |gradient diff|, all as printed there (largest observed over these points).
+const STATED_CONTRACTED: [(&str, &str, &str, &str, &str); 9] = [
+    ("faces", "35.8%", "8.3e-7", "8.7%", "3.0e-6"),
+    ("lattice", "100%", "0", "100%", "0"),
+    ("tiny", "93.8%", "9.5e-7", "92.7%", "2.9e-6"),
+    ("near_one", "57.9%", "1.1e-6", "48.9%", "2.1e-6"),
+    ("negative", "23.5%", "1.0e-6", "2.1%", "2.7e-6"),
+    ("large", "33.0%", "9.1e-7", "4.5%", "3.0e-6"),
+    ("random", "23.1%", "1.1e-6", "2.0%", "3.3e-6"),
+    ("subnormal", "71.3%", "8.2e-7", "54.3%", "5.5e-6"),
+    ("uniform", "22.4%", "1.1e-6", "1.9%", "4.3e-6"),
+];
 
 #[test]
 fn contracted_mirror_differs_and_stays_within_the_measured_bound() {
     let n = Noise::PERLIN;
     let mut sets: Vec<(&str, Vec<[f32; 3]>)> = corpora(1, 100_000).into_iter().map(|c| (c.name, c.points)).collect();
     sets.push(("uniform", uniform(100_000, 2002)));
-    let (mut worst_v, mut worst_g) = (0f64, 0f64);
+    let (mut worst_v, mut worst_g, mut worst_classic) = (0f64, 0f64, 0f64);
+    let pct = |share: f64| if share == 100.0 { "100%".to_string() } else { format!("{share:.1}%") };
+    let sci = |v: f64| if v == 0.0 { "0".to_string() } else { format!("{v:.1e}") };
+    let mut rows = Vec::new();
+    let mut classic_uniform_same = 0.0;
     for (name, pts) in &sets {
         let (mut same_v, mut same_g, mut max_v, mut max_g) = (0usize, 0usize, 0f64, 0f64);
+        let mut same_classic = 0usize;
         for p in pts {
             let q = p.map(Contracted32::from);
             let (e, c) = (n.noise_grad(*p), n.noise_grad(q).map(f32::from));
@@ -104,6 +124,9 @@ fn contracted_mirror_differs_and_stays_within_the_measured_bound() {
             for k in 1..4 {
                 max_g = max_g.max((e[k] as f64 - c[k] as f64).abs());
             }
+            let (ce, cc) = (n.classic(*p), n.classic(q).get());
+            same_classic += same(ce, cc) as usize;
+            worst_classic = worst_classic.max((ce as f64 - cc as f64).abs());
         }
         let share = |k: usize| 100.0 * k as f64 / pts.len() as f64;
         println!(
@@ -114,13 +137,23 @@ fn contracted_mirror_differs_and_stays_within_the_measured_bound() {
         if *name == "uniform" {
             // A contracting compiler changes most results: the guarantee is lost, not merely weakened.
             assert!(share(same_v) < 50.0, "{}", share(same_v));
+            classic_uniform_same = share(same_classic);
         }
         worst_v = worst_v.max(max_v);
         worst_g = worst_g.max(max_g);
+        rows.push((name.to_string(), pct(share(same_v)), sci(max_v), pct(share(same_g)), sci(max_g)));
     }
+    let stated: Vec<_> = STATED_CONTRACTED
+        .iter()
+        .map(|r| (r.0.to_string(), r.1.to_string(), r.2.to_string(), r.3.to_string(), r.4.to_string()))
+        .collect();
+    assert_eq!(rows, stated, "docs/SPEC.md §13.2's table");
+    println!("classic: max {worst_classic:.3e}, identical on uniform {classic_uniform_same:.1}%");
+    assert_eq!(format!("{worst_v:.3e} {worst_g:.2e}"), "1.103e-6 5.50e-6", "SPEC §13.2: largest observed");
+    assert_eq!(format!("{worst_classic:.1e} {classic_uniform_same:.1}%"), "2.1e-7 29.5%", "SPEC §13.2: classic");
     assert!(worst_v > 0.0 && worst_g > 0.0);
-    assert!(worst_v <= CONTRACTED_VALUE_BOUND, "{worst_v:e}");
-    assert!(worst_g <= CONTRACTED_GRADIENT_BOUND, "{worst_g:e}");
+    assert!(worst_v <= CONTRACTED_VALUE_TOLERANCE, "{worst_v:e}");
+    assert!(worst_g <= CONTRACTED_GRADIENT_TOLERANCE, "{worst_g:e}");
 }
 
 #[test]
@@ -130,4 +163,35 @@ fn contracted_mirror_is_exact_where_no_product_rounds() {
     for p in [[0.0f32, 0.0, 0.0], [3.0, -7.0, 255.0], [0.5, 0.5, 0.5]] {
         assert!(same(n.noise(p), n.noise(p.map(Contracted32::from)).get()), "{p:?}");
     }
+}
+
+/// docs/SPEC.md §13.1's figures: over `corpora(1, 100000)`, the points where flushing
+/// changes the value or the gradient, and the largest change of each (largest observed over
+/// these points), per corpus that has any.
+#[test]
+fn flushing_changes_the_points_spec_states() {
+    let n = Noise::PERLIN;
+    let mut rows = Vec::new();
+    for c in corpora(1, 100_000) {
+        let (mut changed, mut max_v, mut max_g) = (0usize, 0f64, 0f64);
+        for p in &c.points {
+            let (e, f) = (n.noise_grad(*p), n.noise_grad(p.map(Ftz32::from)).map(f32::from));
+            if !e.iter().zip(&f).all(|(a, b)| same(*a, *b)) {
+                changed += 1;
+            }
+            max_v = max_v.max((e[0] as f64 - f[0] as f64).abs());
+            for k in 1..4 {
+                max_g = max_g.max((e[k] as f64 - f[k] as f64).abs());
+            }
+        }
+        println!("flushing on {:>9}: {changed} points changed, value {max_v:.3e}, gradient {max_g:.3e}", c.name);
+        if changed > 0 {
+            rows.push(format!("{} {changed} {max_v:.1e} {max_g:.1e}", c.name));
+        }
+    }
+    assert_eq!(
+        rows,
+        ["faces 30 4.5e-8 1.2e-7", "tiny 5645 1.2e-7 1.2e-7", "subnormal 25133 1.2e-7 4.8e-7"],
+        "docs/SPEC.md §13.1"
+    );
 }

@@ -61,8 +61,8 @@ impl Tolerance {
     pub fn bound(self, k: usize) -> f32 {
         match (self, k) {
             (Tolerance::Exact, _) => 0.0,
-            (Tolerance::Contracted, 0) => inoise::profile::CONTRACTED_VALUE_BOUND,
-            (Tolerance::Contracted, _) => inoise::profile::CONTRACTED_GRADIENT_BOUND,
+            (Tolerance::Contracted, 0) => inoise::profile::CONTRACTED_VALUE_TOLERANCE,
+            (Tolerance::Contracted, _) => inoise::profile::CONTRACTED_GRADIENT_TOLERANCE,
         }
     }
 }
