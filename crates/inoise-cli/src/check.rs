@@ -108,6 +108,7 @@ pub fn check_module(
     for msg in &validation_messages {
         eprintln!("validation ({}): {msg}", m.name);
     }
+    print_notes(ctx);
     Ok(Row {
         module: m.name.clone(),
         points: r.points,
@@ -119,6 +120,14 @@ pub fn check_module(
         not_supported: None,
         error: None,
     })
+}
+
+/// The loader's and the layer's general remarks (e.g. that `VK_INSTANCE_LAYERS` added layers),
+/// on stderr: they are about the environment, so they never fail a module.
+fn print_notes(ctx: &Context) {
+    for note in ctx.take_notes() {
+        eprintln!("note: {note}");
+    }
 }
 
 /// The modules to run: every module of `source` that `keep` accepts, or the one named (a
@@ -178,6 +187,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     let ctx = Context::new(&options).map_err(Failure::device)?;
     let info = ctx.device_info();
     outln!("device: {info}");
+    print_notes(&ctx);
     let corpora = Corpora::new(args.seed, args.points as usize);
     let total: u64 = modules.iter().map(|m| kinds::check_len(m, &corpora)).sum();
     let bar = if args.quiet { ProgressBar::hidden() } else { ProgressBar::new(total) };
@@ -187,18 +197,30 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             .progress_chars("=> "),
     );
     let mut rows = Vec::new();
+    let mut stopped = None;
     for m in &modules {
         bar.set_message(m.name.clone());
         // The run goes on: a module the device cannot run is `not supported`, one whose run
-        // fails is `FAIL` with the reason, and the next module runs.
+        // fails is `FAIL` with the reason, and the next module runs. Except after a device
+        // fault (a fence timeout, a lost device): the context runs nothing more, so the
+        // remaining modules are not tried and the command ends with the reason.
         let row = match check_module(&ctx, m, &corpora, args.tolerance, &|n| bar.inc(n)) {
             Ok(row) => row,
             Err(e) => match kinds::not_supported(&e) {
                 Some(limit) => Row::not_supported(&m.name, limit.to_string()),
-                None => Row::failed(&m.name, format!("{e:#}")),
+                None => {
+                    let row = Row::failed(&m.name, format!("{e:#}"));
+                    if let Some(fault) = ctx.fault() {
+                        stopped = Some(Failure::device_fault(fault, e.context(format!("module {}", m.name))));
+                    }
+                    row
+                }
             },
         };
         rows.push(row);
+        if stopped.is_some() {
+            break;
+        }
     }
     bar.finish_and_clear();
     let mut out = std::io::stdout().lock();
@@ -209,6 +231,9 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             .with_context(|| format!("cannot write {}", path.display()))?;
     }
     drop(wrapped);
+    if let Some(failure) = stopped {
+        return Err(failure);
+    }
     match report::counts(&rows).1 {
         0 => Ok(()),
         n => Err(Failure { code: 1, error: anyhow!("{n} of {} modules failed", rows.len()) }),

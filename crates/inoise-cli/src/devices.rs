@@ -55,7 +55,7 @@ pub fn parse_selector(s: &str) -> Result<DeviceSelector, String> {
 
 /// Prints every Vulkan device with the properties and limits that matter here.
 pub fn run() -> Result<(), Failure> {
-    let devices = list_devices().map_err(|e| Failure::from(anyhow::Error::new(e)))?;
+    let devices = list_devices().map_err(Failure::device)?;
     for d in &devices {
         let l = &d.limits;
         outln!("{d}");

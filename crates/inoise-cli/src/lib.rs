@@ -27,9 +27,10 @@ macro_rules! outln {
 /// An error with the exit status it should end the process with.
 #[derive(Debug)]
 pub struct Failure {
-    /// Exit status: 1 for a failed check (or any other failure), 2 for bad input (usage, an
-    /// unusable module, a device selector that matches nothing), 3 for the environment (no
-    /// Vulkan loader, no device or driver, no validation layer).
+    /// Exit status: 1 for a failed check (or any other failure, a fence timeout or a lost
+    /// device included), 2 for bad input (usage, an unusable module, a device selector that
+    /// matches nothing), 3 for the environment (no Vulkan loader, no device or driver, no
+    /// validation layer, too small an address space to open the device).
     pub code: u8,
     /// What went wrong.
     pub error: anyhow::Error,
@@ -56,7 +57,11 @@ impl Failure {
     pub fn device(e: inoise_vk::Error) -> Self {
         use inoise_vk::Error as E;
         let code = match &e {
-            E::LoaderNotFound(_) | E::LoaderTooOld { .. } | E::NoDevice { .. } | E::ValidationUnavailable { .. } => 3,
+            E::LoaderNotFound(_)
+            | E::LoaderTooOld { .. }
+            | E::NoDevice { .. }
+            | E::AddressSpace { .. }
+            | E::ValidationUnavailable { .. } => 3,
             E::DeviceNotFound { .. } => 2,
             _ => 1,
         };
@@ -64,9 +69,47 @@ impl Failure {
     }
 }
 
+impl Failure {
+    /// The device stopped answering: a submission timed out (it may still be running) or the
+    /// device was lost. Exit status 1, with what a command-line user can do about it: the
+    /// library's advice names `ContextOptions::fence_timeout`, which the CLI spells
+    /// `--fence-timeout`. `inoise_vk` leaks the context instead of waiting for the device, so
+    /// the command ends at once.
+    pub fn device_fault(fault: inoise_vk::Fault, error: anyhow::Error) -> Self {
+        let advice = match fault {
+            inoise_vk::Fault::Timeout { after, .. } => format!(
+                "the device did not finish within --fence-timeout {} s and may still be running the work, \
+                 so the command stops here (if the work is only slow, raise --fence-timeout)",
+                after.as_secs_f64()
+            ),
+            inoise_vk::Fault::DeviceLost { .. } => {
+                "the device was lost (VK_ERROR_DEVICE_LOST), so the command stops here".to_string()
+            }
+            _ => "waiting for the device failed, so the command stops here".to_string(),
+        };
+        Failure { code: 1, error: error.context(advice) }
+    }
+}
+
+/// The device fault an error comes from, if any (anywhere in its chain).
+pub fn device_fault(e: &anyhow::Error) -> Option<inoise_vk::Fault> {
+    use inoise_vk::{Error as E, Fault};
+    e.chain().filter_map(|c| c.downcast_ref::<E>()).find_map(|v| match v {
+        E::Timeout { what, after } => Some(Fault::Timeout { what, after: *after }),
+        E::DeviceLost { call } => Some(Fault::DeviceLost { call }),
+        E::Unusable { fault, .. } => Some(*fault),
+        _ => None,
+    })
+}
+
+/// Any failure is exit status 1; one that comes from a device fault says so, naming
+/// `--fence-timeout` ([`Failure::device_fault`]).
 impl From<anyhow::Error> for Failure {
     fn from(error: anyhow::Error) -> Self {
-        Failure { code: 1, error }
+        match device_fault(&error) {
+            Some(fault) => Failure::device_fault(fault, error),
+            None => Failure { code: 1, error },
+        }
     }
 }
 

@@ -20,14 +20,29 @@
 //! `vkQueueSubmit` and cleared after a successful fence wait. A drop reads
 //! it: clear, the object is destroyed at once; set, its handles go over a
 //! channel to the submitter, which destroys them after its next successful
-//! wait, or `Inner::drop` after `vkDeviceWaitIdle`. So a drop never waits
-//! for the GPU or the queue, any thread may drop while another submits, and
-//! the order in which a submit guard and a staging buffer drop does not
-//! matter. The only lock a drop takes is the allocator's (gpu-allocator
+//! wait. So a drop never waits for the GPU or the queue, any thread may drop
+//! while another submits, and the order in which a submit guard and a staging
+//! buffer drop does not matter.
+//!
+//! # Why a fault leaks the context
+//!
+//! A timed-out fence wait, `VK_ERROR_DEVICE_LOST` or a failed wait is a
+//! [`Fault`]: the submission may still be running, and the only ways to know
+//! when it ends (`vkWaitForFences` without a limit, `vkDeviceWaitIdle`) wait
+//! for as long as it runs, which for a kernel that never ends is forever.
+//! So after a fault the submitter refuses new work ([`Error::Unusable`]), the
+//! flag stays set (drops hand everything to the channel, which is never
+//! drained), and `Inner::drop` waits for nothing and destroys nothing: the
+//! fence, command pool, pipelines, buffers, memory, device and instance are
+//! all leaked, because destroying an object a running submission uses, or the
+//! device under it, is undefined behaviour (the driver may crash or block).
+//! The memory returns to the system when the process exits; a long-lived
+//! program that wants to go on opens a new context. The only lock a drop takes is the allocator's (gpu-allocator
 //! frees through `&mut Allocator`); it is a leaf lock, held around single
 //! gpu-allocator calls and never while taking another lock or running
 //! caller code, so it cannot deadlock. Lock order: submit, then allocator.
 
+use std::mem::ManuallyDrop;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{Receiver, Sender};
 use std::sync::{Arc, Mutex, MutexGuard, PoisonError};
@@ -37,7 +52,7 @@ use ash::vk;
 use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, Allocator, AllocatorCreateDesc};
 
 use crate::device::{self, DeviceInfo, DeviceSelector};
-use crate::error::{Error, Result, VkContext};
+use crate::error::{Error, Fault, Result, VkContext};
 use crate::instance::{InstanceGuard, ValidationMessage};
 
 /// Destroys Vulkan objects once no submission uses them (see the module docs).
@@ -57,7 +72,8 @@ pub struct ContextOptions {
     pub validation: bool,
     /// Which physical device to use.
     pub device: DeviceSelector,
-    /// How long to wait for any one submission before [`Error::Timeout`].
+    /// How long to wait for any one submission before [`Error::Timeout`],
+    /// after which the context runs nothing more (see [`Context::fault`]).
     pub fence_timeout: Duration,
     /// Upper bound, in bytes, for the chunk buffers of
     /// [`Context::run_elementwise`] (device plus staging memory).
@@ -81,6 +97,8 @@ pub(crate) struct DeviceGuard(pub(crate) ash::Device);
 impl Drop for DeviceGuard {
     fn drop(&mut self) {
         // SAFETY: all children were destroyed first (field order of `Inner`).
+        // This runs only when no fault happened (`Inner::drop` leaks the
+        // device otherwise), so nothing is in flight and the wait is at once.
         unsafe {
             // Ignoring the result: nothing useful can be done in drop.
             let _ = self.0.device_wait_idle();
@@ -98,8 +116,12 @@ pub(crate) struct Submitter {
     fence: vk::Fence,
     /// Whether a submission may still be running: set after a successful
     /// submit, cleared by a successful wait. Written only under the submit
-    /// lock; read without it by drops (module docs).
+    /// lock; read without it by drops (module docs). Set only while a `run`
+    /// waits, or for good after a fault.
     pending: Arc<AtomicBool>,
+    /// Set once a wait timed out or failed, or the device was lost: from
+    /// then on nothing is submitted or waited for (module docs).
+    fault: Option<Fault>,
     /// Destructors that drops handed over while `pending` was set.
     retired: Receiver<Destroy>,
     allocator: Arc<Mutex<Allocator>>,
@@ -129,6 +151,7 @@ impl Submitter {
             cmd: vk::CommandBuffer::null(),
             fence: vk::Fence::null(),
             pending: Arc::default(),
+            fault: None,
             retired,
             allocator,
             query_pool: vk::QueryPool::null(),
@@ -168,7 +191,8 @@ impl Submitter {
     }
 
     /// Wait for the submitted work, if any; once nothing is in flight, clear
-    /// `pending` and destroy what drops handed over meanwhile.
+    /// `pending` and destroy what drops handed over meanwhile. A timeout or
+    /// failure records the fault and leaves `pending` set for good.
     fn wait(&mut self, what: &'static str) -> Result<()> {
         if self.pending.load(Ordering::Relaxed) {
             let ns = u64::try_from(self.timeout.as_nanos()).unwrap_or(u64::MAX);
@@ -176,12 +200,33 @@ impl Submitter {
             match unsafe { self.device.wait_for_fences(&[self.fence], true, ns) } {
                 // Release: a drop that reads `false` sees the work finished.
                 Ok(()) => self.pending.store(false, Ordering::Release),
-                Err(vk::Result::TIMEOUT) => return Err(Error::Timeout { what, after: self.timeout }),
-                Err(r) => return Err(Error::Vk { call: "vkWaitForFences", result: r }),
+                Err(vk::Result::TIMEOUT) => {
+                    self.fault = Some(Fault::Timeout { what, after: self.timeout });
+                    return Err(Error::Timeout { what, after: self.timeout });
+                }
+                Err(r) => return Err(self.failed("vkWaitForFences", r, true)),
             }
         }
         self.destroy_retired();
         Ok(())
+    }
+
+    /// Record what a failed call means for the context: a lost device is a
+    /// fault whatever the call, any failure of a wait is one too (whether
+    /// the work still runs is unknown); other failures leave nothing behind.
+    fn failed(&mut self, call: &'static str, result: vk::Result, waiting: bool) -> Error {
+        match result {
+            vk::Result::ERROR_DEVICE_LOST => {
+                self.fault = Some(Fault::DeviceLost { call });
+                Error::DeviceLost { call }
+            }
+            result => {
+                if waiting {
+                    self.fault = Some(Fault::WaitFailed { result });
+                }
+                Error::Vk { call, result }
+            }
+        }
     }
 
     /// Run the destructors drops handed over. Call only when nothing is in
@@ -193,35 +238,42 @@ impl Submitter {
         }
     }
 
-    /// Wait for any earlier submission (one that timed out) to finish.
-    pub(crate) fn idle(&mut self) -> Result<()> {
-        self.wait("an earlier submission")
-    }
-
-    /// Record with `record`, submit, and wait for completion.
+    /// Record with `record`, submit, and wait for completion. After a fault,
+    /// refuse at once ([`Error::Unusable`]).
     pub(crate) fn run(
         &mut self,
         what: &'static str,
         record: impl FnOnce(&ash::Device, vk::CommandBuffer) -> Result<()>,
     ) -> Result<()> {
-        // A submission that timed out may still be pending: it must finish
-        // before its command buffer can be reset.
-        self.idle()?;
-        let (d, cmd) = (&self.device, self.cmd);
-        // SAFETY: the command buffer is not pending (fence waited above).
-        unsafe {
-            d.reset_command_buffer(cmd, vk::CommandBufferResetFlags::empty()).vk("vkResetCommandBuffer")?;
-            d.begin_command_buffer(
-                cmd,
-                &vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT),
-            )
-            .vk("vkBeginCommandBuffer")?;
-            record(d, cmd)?;
-            d.end_command_buffer(cmd).vk("vkEndCommandBuffer")?;
-            d.reset_fences(&[self.fence]).vk("vkResetFences")?;
-            let cmds = [cmd];
-            let submit = vk::SubmitInfo::default().command_buffers(&cmds);
-            d.queue_submit(self.queue, &[submit], self.fence).vk("vkQueueSubmit")?;
+        if let Some(fault) = self.fault {
+            return Err(Error::Unusable { what, fault });
+        }
+        // Without a fault nothing is in flight (every run waited for its
+        // fence): this only destroys what drops retired meanwhile.
+        self.wait(what)?;
+        let (d, cmd) = (self.device.clone(), self.cmd);
+        // SAFETY: the command buffer is not pending (no fault: its last
+        // submission's fence signalled).
+        let submitted = unsafe {
+            (|| {
+                d.reset_command_buffer(cmd, vk::CommandBufferResetFlags::empty()).vk("vkResetCommandBuffer")?;
+                d.begin_command_buffer(
+                    cmd,
+                    &vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT),
+                )
+                .vk("vkBeginCommandBuffer")?;
+                record(&d, cmd)?;
+                d.end_command_buffer(cmd).vk("vkEndCommandBuffer")?;
+                d.reset_fences(&[self.fence]).vk("vkResetFences")?;
+                let cmds = [cmd];
+                let submit = vk::SubmitInfo::default().command_buffers(&cmds);
+                d.queue_submit(self.queue, &[submit], self.fence).vk("vkQueueSubmit")
+            })()
+        };
+        match submitted {
+            Ok(()) => {}
+            Err(Error::Vk { call, result }) => return Err(self.failed(call, result, false)),
+            Err(e) => return Err(e),
         }
         // Only a successful submit can leave work in flight; a failed one
         // must not make every later call wait for a fence that never signals.
@@ -248,8 +300,9 @@ impl Submitter {
 
 impl Drop for Submitter {
     fn drop(&mut self) {
-        // SAFETY: `Inner::drop` waited for the device to be idle; null
-        // handles (partial construction) are ignored by Vulkan.
+        // SAFETY: this runs only without a fault (`Inner::drop`) or during
+        // construction, so no submission is in flight; null handles (partial
+        // construction) are ignored by Vulkan.
         unsafe {
             self.device.destroy_query_pool(self.query_pool, None);
             self.device.destroy_fence(self.fence, None);
@@ -259,9 +312,10 @@ impl Drop for Submitter {
     }
 }
 
-/// Shared Vulkan state. Fields drop top to bottom: reverse creation order.
+/// Shared Vulkan state. `Inner::drop` drops the Vulkan fields top to bottom
+/// (reverse creation order), or leaks them all after a fault (module docs).
 pub(crate) struct Inner {
-    pub(crate) submit: Mutex<Submitter>,
+    pub(crate) submit: ManuallyDrop<Mutex<Submitter>>,
     /// The submitter's `pending` flag, for drops.
     pub(crate) pending: Arc<AtomicBool>,
     /// Where drops send destructors while `pending` is set.
@@ -269,9 +323,9 @@ pub(crate) struct Inner {
     /// Shared with the submitter, which frees retired buffers; this is the
     /// last reference once the submitter has dropped, so the allocator frees
     /// its memory blocks after the submitter and before the device.
-    allocator: Arc<Mutex<Allocator>>,
-    pub(crate) device: DeviceGuard,
-    pub(crate) instance: InstanceGuard,
+    allocator: ManuallyDrop<Arc<Mutex<Allocator>>>,
+    pub(crate) device: ManuallyDrop<DeviceGuard>,
+    pub(crate) instance: ManuallyDrop<InstanceGuard>,
     pub(crate) info: DeviceInfo,
     pub(crate) options: ContextOptions,
 }
@@ -331,16 +385,26 @@ pub(crate) fn free(allocator: &Mutex<Allocator>, allocation: Allocation) {
 
 impl Drop for Inner {
     fn drop(&mut self) {
-        // No buffer or kernel is alive (they hold this Arc), so the only work
-        // that may still run is a timed-out submission, and `&mut self` makes
-        // the queue ours: wait for the device, then destroy what was retired.
-        // SAFETY: the queue is not used by anyone else (see above).
-        unsafe {
-            let _ = self.device.0.device_wait_idle();
-        }
+        // No buffer or kernel is alive (they hold this Arc) and `&mut self`
+        // makes the queue ours.
         let submitter = self.submit.get_mut().unwrap_or_else(PoisonError::into_inner);
-        submitter.pending.store(false, Ordering::Release);
+        if submitter.fault.is_some() {
+            // A submission may still be running: leak every Vulkan object
+            // rather than wait for it or destroy what it uses (module docs).
+            // The debug messenger stays too, and with it the message sink
+            // its callback points at, in case a driver thread still reports.
+            return;
+        }
+        // No fault: nothing is in flight, so what was retired can go, then
+        // the rest in reverse creation order.
         submitter.destroy_retired();
+        // SAFETY: each field is dropped once, here, and not used afterwards.
+        unsafe {
+            ManuallyDrop::drop(&mut self.submit);
+            ManuallyDrop::drop(&mut self.allocator);
+            ManuallyDrop::drop(&mut self.device);
+            ManuallyDrop::drop(&mut self.instance);
+        }
     }
 }
 
@@ -361,7 +425,13 @@ impl std::fmt::Debug for Context {
 
 impl Context {
     /// Load Vulkan, open the selected device and set up the compute queue.
+    /// Under a limited address space, an environmental failure is
+    /// [`Error::AddressSpace`], naming the limit.
     pub fn new(options: &ContextOptions) -> Result<Context> {
+        Self::open(options).map_err(crate::instance::blame_address_space)
+    }
+
+    fn open(options: &ContextOptions) -> Result<Context> {
         let instance = InstanceGuard::new(options.validation)?;
         let devices = instance.devices()?;
         let infos: Vec<DeviceInfo> = devices.iter().map(|(_, i)| i.clone()).collect();
@@ -396,11 +466,11 @@ impl Context {
         Ok(Context {
             inner: Arc::new(Inner {
                 pending: submit.pending.clone(),
-                submit: Mutex::new(submit),
+                submit: ManuallyDrop::new(Mutex::new(submit)),
                 retire,
-                allocator,
-                device,
-                instance,
+                allocator: ManuallyDrop::new(allocator),
+                device: ManuallyDrop::new(device),
+                instance: ManuallyDrop::new(instance),
                 info,
                 options: options.clone(),
             }),
@@ -412,18 +482,36 @@ impl Context {
         &self.inner.info
     }
 
+    /// Why this context runs no more work, if it does not: a submission
+    /// timed out (and may still be running) or the device was lost. Every
+    /// later operation fails with [`Error::Unusable`] at once, and dropping
+    /// the context leaks its Vulkan objects instead of waiting for the device.
+    pub fn fault(&self) -> Option<Fault> {
+        self.inner.submitter().fault
+    }
+
     /// The options this context was opened with.
     pub fn options(&self) -> &ContextOptions {
         &self.inner.options
     }
 
-    /// Remove and return every validation message collected so far.
+    /// Remove and return every validation message collected so far: the
+    /// validation layer's warnings and errors (and the loader's, where it
+    /// checks API usage), the messages a clean run has none of.
     pub fn take_messages(&self) -> Vec<ValidationMessage> {
-        std::mem::take(&mut *lock(&self.inner.instance.messages))
+        std::mem::take(&mut *lock(&self.inner.instance.messages.findings))
     }
 
     /// How many validation messages are waiting in [`Context::take_messages`].
     pub fn messages_count(&self) -> usize {
-        lock(&self.inner.instance.messages).len()
+        lock(&self.inner.instance.messages.findings).len()
+    }
+
+    /// Remove and return the general warnings and errors collected so far:
+    /// remarks on the environment rather than on the API usage, e.g. the
+    /// loader's note that `VK_INSTANCE_LAYERS` added layers. Collected only
+    /// with validation on, like the validation messages.
+    pub fn take_notes(&self) -> Vec<ValidationMessage> {
+        std::mem::take(&mut *lock(&self.inner.instance.messages.notes))
     }
 }

@@ -35,9 +35,11 @@ pub enum Error {
     },
 
     /// The loader found no physical device (no ICD installed or none usable).
+    /// The advice depends on what [`DriverEnv`] found: the package to install
+    /// only where no driver manifest exists, the address-space limit where
+    /// one is set.
     #[error(
-        "no Vulkan device ({call} {}): install mesa-vulkan-drivers for lavapipe, or set \
-         VK_DRIVER_FILES=/usr/share/vulkan/icd.d/lvp_icd.x86_64.json",
+        "no Vulkan device ({call} {}): {env}",
         .result.map_or("found none".to_string(), |r| format!("returned {r:?}"))
     )]
     NoDevice {
@@ -46,6 +48,25 @@ pub enum Error {
         /// What it returned, where it failed rather than returning an empty list.
         #[source]
         result: Option<vk::Result>,
+        /// The driver manifests and the address-space limit at the time.
+        env: DriverEnv,
+    },
+
+    /// Opening the device failed while the address space is limited
+    /// (`RLIMIT_AS`): the likely cause, since lavapipe needs more than small
+    /// limits allow (it fails, or crashes, inside the driver). The source is
+    /// the error the failing step returned.
+    #[error(
+        "opening the Vulkan device failed with the address space limited to {} MiB: {}",
+        .limit >> 20,
+        LAVAPIPE_ADDRESS_SPACE
+    )]
+    AddressSpace {
+        /// The soft `RLIMIT_AS`, in bytes.
+        limit: u64,
+        /// What failed.
+        #[source]
+        cause: Box<Error>,
     },
 
     /// Validation was requested but `VK_LAYER_KHRONOS_validation` or
@@ -102,16 +123,39 @@ pub enum Error {
     },
 
     /// A fence did not signal within `ContextOptions::fence_timeout`. The work
-    /// may still be running; the next call waits for it first.
+    /// may still be running, so the context runs nothing more
+    /// ([`Error::Unusable`]) and, when dropped, leaks its Vulkan objects instead
+    /// of waiting for the device.
     #[error(
         "{what} did not finish within {after:?}: raise ContextOptions::fence_timeout \
-         or dispatch less work per call"
+         or dispatch less work per call (the work may still be running, so this context runs nothing more)"
     )]
     Timeout {
         /// The operation that was waited for.
         what: &'static str,
         /// The timeout that elapsed.
         after: Duration,
+    },
+
+    /// A Vulkan call returned `VK_ERROR_DEVICE_LOST`: the context runs nothing
+    /// more ([`Error::Unusable`]) and leaks its objects when dropped.
+    #[error(
+        "{call} reported the device lost (VK_ERROR_DEVICE_LOST): this context runs nothing more; \
+         the driver or the GPU may need a reset"
+    )]
+    DeviceLost {
+        /// The call that reported it.
+        call: &'static str,
+    },
+
+    /// An earlier submission timed out or the device was lost ([`Fault`]):
+    /// the context refuses new work rather than wait for the device again.
+    #[error("cannot run the {what}: this context runs nothing more since {fault}; open a new context")]
+    Unusable {
+        /// The operation that was refused.
+        what: &'static str,
+        /// What happened earlier.
+        fault: Fault,
     },
 
     /// The words are not a SPIR-V module; rejected before the driver sees them.
@@ -320,6 +364,89 @@ pub enum Error {
     },
 }
 
+/// Why a [`Context`](crate::Context) runs no more work: a submission that may
+/// still be running, or a lost device. See [`Context::fault`](crate::Context::fault).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Fault {
+    /// A submission did not finish within the fence timeout ([`Error::Timeout`]).
+    Timeout {
+        /// The operation that was waited for.
+        what: &'static str,
+        /// The timeout that elapsed.
+        after: Duration,
+    },
+    /// A call returned `VK_ERROR_DEVICE_LOST` ([`Error::DeviceLost`]).
+    DeviceLost {
+        /// The call that reported it.
+        call: &'static str,
+    },
+    /// Waiting for a submission failed otherwise: whether it still runs is unknown.
+    WaitFailed {
+        /// What `vkWaitForFences` returned.
+        result: vk::Result,
+    },
+}
+
+impl fmt::Display for Fault {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Fault::Timeout { what, after } => write!(f, "the {what} did not finish within {after:?}"),
+            Fault::DeviceLost { call } => write!(f, "{call} reported the device lost"),
+            Fault::WaitFailed { result } => write!(f, "vkWaitForFences failed with {result:?}"),
+        }
+    }
+}
+
+/// What lavapipe needs, measured (docs/CONFORMANCE.md, "Address-space limits").
+const LAVAPIPE_ADDRESS_SPACE: &str = "lavapipe needs more (inoise check needed 800 MiB with 2 CPUs and 1600 MiB \
+     with 16 llvmpipe threads, Mesa 22.3.6; below that it fails or crashes inside the driver): raise the limit \
+     (ulimit -v, prlimit --as)";
+
+/// What the environment says about the drivers, for [`Error::NoDevice`].
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct DriverEnv {
+    /// The driver manifests (ICD JSON files) the Vulkan loader reads, found
+    /// by its search rules on Linux (`VK_DRIVER_FILES` or `VK_ICD_FILENAMES`
+    /// if set, else the XDG and system `vulkan/icd.d` directories, plus
+    /// `VK_ADD_DRIVER_FILES`); `None` where those rules are not known.
+    pub driver_files: Option<Vec<std::path::PathBuf>>,
+    /// The soft `RLIMIT_AS` in bytes, where the address space is limited.
+    pub address_space_limit: Option<u64>,
+}
+
+/// The advice: the limit if one is set, the package if no driver file exists,
+/// else how to see why the loader's drivers gave no device.
+impl fmt::Display for DriverEnv {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let mut advice = Vec::new();
+        if let Some(limit) = self.address_space_limit {
+            advice.push(format!(
+                "the address space is limited to {} MiB (RLIMIT_AS) and {LAVAPIPE_ADDRESS_SPACE}",
+                limit >> 20
+            ));
+        }
+        match &self.driver_files {
+            Some(files) if !files.is_empty() => {
+                if advice.is_empty() {
+                    let files: Vec<String> = files.iter().map(|p| p.display().to_string()).collect();
+                    advice.push(format!(
+                        "the loader has driver files ({}) but none gave a device: rerun with \
+                         VK_LOADER_DEBUG=driver to see why",
+                        files.join(", ")
+                    ));
+                }
+            }
+            _ => advice.push(
+                "install mesa-vulkan-drivers for lavapipe, or set \
+                 VK_DRIVER_FILES=/usr/share/vulkan/icd.d/lvp_icd.x86_64.json"
+                    .to_string(),
+            ),
+        }
+        write!(f, "{}", advice.join("; "))
+    }
+}
+
 /// What is wrong with words passed as SPIR-V, in [`Error::BadSpirv`].
 #[derive(Clone, Debug, PartialEq, Eq)]
 #[non_exhaustive]
@@ -389,13 +516,49 @@ mod tests {
 
     #[test]
     fn no_device_names_the_package_and_the_call() {
-        let e = Error::NoDevice { call: "vkEnumeratePhysicalDevices", result: None };
+        let missing = DriverEnv { driver_files: Some(vec![]), address_space_limit: None };
+        let e = Error::NoDevice { call: "vkEnumeratePhysicalDevices", result: None, env: missing };
         let msg = e.to_string();
         assert!(msg.contains("mesa-vulkan-drivers") && msg.contains("vkEnumeratePhysicalDevices found none"), "{msg}");
         assert!(e.source().is_none());
-        let e = Error::NoDevice { call: "vkCreateInstance", result: Some(vk::Result::ERROR_INCOMPATIBLE_DRIVER) };
+        let e = Error::NoDevice {
+            call: "vkCreateInstance",
+            result: Some(vk::Result::ERROR_INCOMPATIBLE_DRIVER),
+            env: DriverEnv::default(),
+        };
         assert!(e.to_string().contains("vkCreateInstance returned ERROR_INCOMPATIBLE_DRIVER"), "{e}");
+        assert!(e.to_string().contains("mesa-vulkan-drivers"), "unknown driver files: name the package: {e}");
         assert!(e.source().is_some());
+    }
+
+    /// The package is named only where no driver file exists; a limited address space is
+    /// named with its size in MiB whatever the files.
+    #[test]
+    fn no_device_advice_follows_the_environment() {
+        let lvp = std::path::PathBuf::from("/usr/share/vulkan/icd.d/lvp_icd.x86_64.json");
+        let no_device = |driver_files: Option<Vec<std::path::PathBuf>>, address_space_limit| {
+            let env = DriverEnv { driver_files, address_space_limit };
+            Error::NoDevice { call: "vkEnumeratePhysicalDevices", result: None, env }.to_string()
+        };
+        let msg = no_device(Some(vec![lvp.clone()]), None);
+        assert!(!msg.contains("mesa-vulkan-drivers") && msg.contains("VK_LOADER_DEBUG=driver"), "{msg}");
+        assert!(msg.contains("lvp_icd.x86_64.json"), "{msg}");
+        let msg = no_device(Some(vec![lvp]), Some(200 << 20));
+        assert!(msg.contains("address space is limited to 200 MiB") && msg.contains("800 MiB"), "{msg}");
+        assert!(!msg.contains("mesa-vulkan-drivers") && !msg.contains("VK_LOADER_DEBUG"), "{msg}");
+        let msg = no_device(Some(vec![]), Some(200 << 20));
+        assert!(msg.contains("limited to 200 MiB") && msg.contains("mesa-vulkan-drivers"), "{msg}");
+    }
+
+    #[test]
+    fn address_space_errors_give_the_limit_and_keep_the_cause() {
+        let cause = Err::<(), _>(vk::Result::ERROR_UNKNOWN).vk("vkCreateDevice").unwrap_err();
+        let e = Error::AddressSpace { limit: 260 << 20, cause: Box::new(cause) };
+        assert!(
+            e.to_string().starts_with("opening the Vulkan device failed with the address space limited to 260 MiB")
+        );
+        let source = e.source().expect("the cause");
+        assert!(source.to_string().starts_with("vkCreateDevice failed with ERROR_UNKNOWN"), "{source}");
     }
 
     #[test]

@@ -4,6 +4,16 @@
 //! tests can assert that a whole run was clean. The messenger is also chained
 //! into `VkInstanceCreateInfo` so instance creation and destruction are covered.
 //! Only warnings and errors are collected: info messages are status banners.
+//!
+//! The same messenger hears the loader, which reports on the environment, not
+//! on our use of the API: with `VK_INSTANCE_LAYERS` set (to any value, even
+//! `VK_LAYER_KHRONOS_validation`) it sends, twice, a warning of type GENERAL,
+//! id `Loader Message`: "env var 'VK_INSTANCE_LAYERS' defined and adding layers
+//! ..." (loader 1.3.239). The validation layer gives every warning and error
+//! the VALIDATION or PERFORMANCE type (its own GENERAL messages are verbose
+//! chatter, below what we subscribe to). So a message with either of those
+//! types is a finding; a GENERAL-only one is a note, kept apart
+//! ([`crate::Context::take_notes`]) so that a loader remark cannot fail a check.
 
 use std::ffi::{CStr, c_void};
 use std::fmt;
@@ -13,7 +23,7 @@ use std::sync::{Arc, Mutex, PoisonError};
 use ash::vk;
 
 use crate::device::{self, DeviceInfo};
-use crate::error::{Error, Result, VkContext};
+use crate::error::{DriverEnv, Error, Result, VkContext};
 
 const VALIDATION_LAYER: &CStr = c"VK_LAYER_KHRONOS_validation";
 
@@ -43,7 +53,23 @@ impl fmt::Display for ValidationMessage {
     }
 }
 
-pub(crate) type Messages = Arc<Mutex<Vec<ValidationMessage>>>;
+/// Where the callback puts messages: findings (validation and performance
+/// messages) and notes (general ones, such as the loader's), see the module docs.
+#[derive(Debug, Default)]
+pub(crate) struct Sink {
+    pub(crate) findings: Mutex<Vec<ValidationMessage>>,
+    pub(crate) notes: Mutex<Vec<ValidationMessage>>,
+}
+
+impl Sink {
+    /// Which list a message of these types belongs in.
+    fn list(&self, types: vk::DebugUtilsMessageTypeFlagsEXT) -> &Mutex<Vec<ValidationMessage>> {
+        let finding = vk::DebugUtilsMessageTypeFlagsEXT::VALIDATION | vk::DebugUtilsMessageTypeFlagsEXT::PERFORMANCE;
+        if types.intersects(finding) { &self.findings } else { &self.notes }
+    }
+}
+
+pub(crate) type Messages = Arc<Sink>;
 
 /// The debug-utils callback. Unwinding out of an `extern "system"` function
 /// aborts the process, so the body runs under `catch_unwind` and a panic (an
@@ -52,7 +78,7 @@ pub(crate) type Messages = Arc<Mutex<Vec<ValidationMessage>>>;
 /// `Vec` push or take cannot be left half done, so messages keep coming.
 unsafe extern "system" fn collect(
     severity: vk::DebugUtilsMessageSeverityFlagsEXT,
-    _types: vk::DebugUtilsMessageTypeFlagsEXT,
+    types: vk::DebugUtilsMessageTypeFlagsEXT,
     data: *const vk::DebugUtilsMessengerCallbackDataEXT<'_>,
     user: *mut c_void,
 ) -> vk::Bool32 {
@@ -60,9 +86,10 @@ unsafe extern "system" fn collect(
         return vk::FALSE;
     }
     // SAFETY: the loader passes a valid callback struct; `user` is the
-    // `Mutex` inside the `Messages` Arc that `InstanceGuard` keeps alive
-    // until after the messenger and instance are destroyed.
-    let (data, sink) = unsafe { (&*data, &*(user as *const Mutex<Vec<ValidationMessage>>)) };
+    // `Sink` inside the `Messages` Arc that `InstanceGuard` keeps alive
+    // until after the messenger and instance are destroyed (or forever, when
+    // a context is leaked after a fault).
+    let (data, sink) = unsafe { (&*data, &*(user as *const Sink)) };
     never_unwind(|| {
         let severity = if severity.contains(vk::DebugUtilsMessageSeverityFlagsEXT::ERROR) {
             Severity::Error
@@ -72,7 +99,8 @@ unsafe extern "system" fn collect(
         let text = |s: Option<&CStr>| s.map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
         // SAFETY: the pointers inside `data` are valid for the callback's duration.
         let (id_name, message) = unsafe { (text(data.message_id_name_as_c_str()), text(data.message_as_c_str())) };
-        sink.lock().unwrap_or_else(PoisonError::into_inner).push(ValidationMessage { severity, id_name, message });
+        let list = sink.list(types);
+        list.lock().unwrap_or_else(PoisonError::into_inner).push(ValidationMessage { severity, id_name, message });
     });
     // VK_FALSE: never abort the Vulkan call that triggered the message.
     vk::FALSE
@@ -156,7 +184,7 @@ impl InstanceGuard {
         // SAFETY: all pointers in `info` outlive the call.
         let instance = unsafe { entry.create_instance(&info, None) }.map_err(|r| match r {
             vk::Result::ERROR_INCOMPATIBLE_DRIVER | vk::Result::ERROR_INITIALIZATION_FAILED => {
-                Error::NoDevice { call: "vkCreateInstance", result: Some(r) }
+                Error::NoDevice { call: "vkCreateInstance", result: Some(r), env: driver_env() }
             }
             r => Error::Vk { call: "vkCreateInstance", result: r },
         })?;
@@ -176,10 +204,10 @@ impl InstanceGuard {
         const CALL: &str = "vkEnumeratePhysicalDevices";
         // SAFETY: valid instance.
         let pds = match unsafe { self.instance.enumerate_physical_devices() } {
-            Ok(pds) if pds.is_empty() => return Err(Error::NoDevice { call: CALL, result: None }),
+            Ok(pds) if pds.is_empty() => return Err(Error::NoDevice { call: CALL, result: None, env: driver_env() }),
             Ok(pds) => pds,
             Err(r @ vk::Result::ERROR_INITIALIZATION_FAILED) => {
-                return Err(Error::NoDevice { call: CALL, result: Some(r) });
+                return Err(Error::NoDevice { call: CALL, result: Some(r), env: driver_env() });
             }
             Err(r) => return Err(Error::Vk { call: CALL, result: r }),
         };
@@ -220,8 +248,96 @@ impl Drop for InstanceGuard {
 
 /// Describe every Vulkan device, using a throwaway instance without validation.
 pub fn list_devices() -> Result<Vec<DeviceInfo>> {
-    let guard = InstanceGuard::new(false)?;
-    Ok(guard.devices()?.into_iter().map(|(_, i)| i).collect())
+    let list = || -> Result<Vec<DeviceInfo>> {
+        let guard = InstanceGuard::new(false)?;
+        Ok(guard.devices()?.into_iter().map(|(_, i)| i).collect())
+    };
+    list().map_err(blame_address_space)
+}
+
+/// What the loader and the process limits say, for [`Error::NoDevice`].
+pub(crate) fn driver_env() -> DriverEnv {
+    DriverEnv { driver_files: driver_files(), address_space_limit: address_space_limit() }
+}
+
+/// The soft `RLIMIT_AS`, where the address space is limited.
+#[cfg(unix)]
+#[allow(clippy::useless_conversion, reason = "rlim_t is narrower than u64 on some targets")]
+fn address_space_limit() -> Option<u64> {
+    let mut limit = libc::rlimit { rlim_cur: 0, rlim_max: 0 };
+    // SAFETY: getrlimit writes the struct it is given and nothing else.
+    let ok = unsafe { libc::getrlimit(libc::RLIMIT_AS, &mut limit) } == 0;
+    (ok && limit.rlim_cur != libc::RLIM_INFINITY).then(|| u64::try_from(limit.rlim_cur).unwrap_or(u64::MAX))
+}
+
+#[cfg(not(unix))]
+fn address_space_limit() -> Option<u64> {
+    None
+}
+
+/// An environmental failure to open a device, under a limited address space,
+/// becomes [`Error::AddressSpace`]: small limits make lavapipe fail in
+/// whichever call first runs out (vkCreateInstance, vkCreateDevice, the
+/// allocator), or crash. Errors with their own advice (no device at all, a
+/// selector that matches nothing) are left as they are.
+pub(crate) fn blame_address_space(e: Error) -> Error {
+    match (&e, address_space_limit()) {
+        (Error::NoDevice { .. } | Error::DeviceNotFound { .. } | Error::NoComputeQueue { .. }, _) | (_, None) => e,
+        (_, Some(limit)) => Error::AddressSpace { limit, cause: Box::new(e) },
+    }
+}
+
+/// The driver manifests the Vulkan loader reads on Linux, by the search rules
+/// of its documentation (LoaderDriverInterface.md, "Driver Discovery on
+/// Linux"): `VK_DRIVER_FILES` (or the older `VK_ICD_FILENAMES`) replaces the
+/// search, `VK_ADD_DRIVER_FILES` adds to it; each entry is a file or a folder
+/// of `*.json` files. Only files that exist are returned.
+#[cfg(target_os = "linux")]
+fn driver_files() -> Option<Vec<std::path::PathBuf>> {
+    use std::path::PathBuf;
+    let var = |name: &str| std::env::var_os(name).filter(|v| !v.is_empty());
+    let split = |v: std::ffi::OsString| std::env::split_paths(&v).collect::<Vec<PathBuf>>();
+    let mut entries: Vec<PathBuf> = match var("VK_DRIVER_FILES").or_else(|| var("VK_ICD_FILENAMES")) {
+        Some(v) => split(v),
+        None => {
+            let home = var("HOME").map(PathBuf::from);
+            let config_home =
+                var("XDG_CONFIG_HOME").map(PathBuf::from).or_else(|| home.as_ref().map(|h| h.join(".config")));
+            let data_home =
+                var("XDG_DATA_HOME").map(PathBuf::from).or_else(|| home.as_ref().map(|h| h.join(".local/share")));
+            let config_dirs = var("XDG_CONFIG_DIRS").map_or_else(|| vec![PathBuf::from("/etc/xdg")], split);
+            let data_dirs = var("XDG_DATA_DIRS")
+                .map_or_else(|| vec![PathBuf::from("/usr/local/share"), PathBuf::from("/usr/share")], split);
+            config_home
+                .into_iter()
+                .chain(config_dirs)
+                .chain([PathBuf::from("/etc")])
+                .chain(data_home)
+                .chain(data_dirs)
+                .map(|d| d.join("vulkan/icd.d"))
+                .collect()
+        }
+    };
+    entries.extend(var("VK_ADD_DRIVER_FILES").map(split).unwrap_or_default());
+    let mut files = Vec::new();
+    for entry in entries {
+        if entry.is_file() {
+            files.push(entry);
+        } else if let Ok(dir) = std::fs::read_dir(&entry) {
+            let mut found: Vec<PathBuf> = dir
+                .filter_map(|f| f.ok().map(|f| f.path()))
+                .filter(|p| p.extension().is_some_and(|e| e == "json"))
+                .collect();
+            found.sort();
+            files.extend(found);
+        }
+    }
+    Some(files)
+}
+
+#[cfg(not(target_os = "linux"))]
+fn driver_files() -> Option<Vec<std::path::PathBuf>> {
+    None
 }
 
 #[cfg(test)]
@@ -247,17 +363,21 @@ mod tests {
     }
 
     /// Call the callback the way the loader does, with `message` as text.
-    fn deliver(sink: &Mutex<Vec<ValidationMessage>>, message: &std::ffi::CStr) -> vk::Bool32 {
-        let data = vk::DebugUtilsMessengerCallbackDataEXT::default().message_id_name(c"VUID-test").message(message);
+    fn deliver_typed(
+        sink: &Sink,
+        types: vk::DebugUtilsMessageTypeFlagsEXT,
+        id: &std::ffi::CStr,
+        message: &std::ffi::CStr,
+    ) -> vk::Bool32 {
+        let data = vk::DebugUtilsMessengerCallbackDataEXT::default().message_id_name(id).message(message);
         // SAFETY: `data` and `sink` outlive the call, as the loader guarantees.
         unsafe {
-            collect(
-                vk::DebugUtilsMessageSeverityFlagsEXT::ERROR,
-                vk::DebugUtilsMessageTypeFlagsEXT::VALIDATION,
-                &data,
-                sink as *const _ as *mut c_void,
-            )
+            collect(vk::DebugUtilsMessageSeverityFlagsEXT::ERROR, types, &data, sink as *const Sink as *mut c_void)
         }
+    }
+
+    fn deliver(sink: &Sink, message: &std::ffi::CStr) -> vk::Bool32 {
+        deliver_typed(sink, vk::DebugUtilsMessageTypeFlagsEXT::VALIDATION, c"VUID-test", message)
     }
 
     #[test]
@@ -265,18 +385,35 @@ mod tests {
         let messages: Messages = Arc::default();
         let poisoner = messages.clone();
         let _ = std::thread::spawn(move || {
-            let _guard = poisoner.lock().unwrap();
+            let _guard = poisoner.findings.lock().unwrap();
             panic!("poison the message lock (expected in this test)");
         })
         .join();
-        assert!(messages.is_poisoned());
+        assert!(messages.findings.is_poisoned());
         assert_eq!(deliver(&messages, c"first"), vk::FALSE);
-        let got = messages.lock().unwrap_or_else(PoisonError::into_inner);
+        let got = messages.findings.lock().unwrap_or_else(PoisonError::into_inner);
         assert_eq!(got.len(), 1);
         assert_eq!(
             (got[0].severity, got[0].id_name.as_str(), got[0].message.as_str()),
             (Severity::Error, "VUID-test", "first")
         );
+    }
+
+    /// The loader's `VK_INSTANCE_LAYERS` warning (GENERAL, `Loader Message`) is a note; a
+    /// message with the validation or performance type is a finding, also with GENERAL set.
+    #[test]
+    fn general_messages_are_notes_and_validation_messages_findings() {
+        use vk::DebugUtilsMessageTypeFlagsEXT as T;
+        let sink = Sink::default();
+        let loader = c"env var 'VK_INSTANCE_LAYERS' defined and adding layers \"VK_LAYER_KHRONOS_validation\"";
+        deliver_typed(&sink, T::GENERAL, c"Loader Message", loader);
+        deliver_typed(&sink, T::VALIDATION, c"VUID-a", c"a");
+        deliver_typed(&sink, T::PERFORMANCE, c"UNASSIGNED-b", c"b");
+        deliver_typed(&sink, T::GENERAL | T::VALIDATION, c"VUID-c", c"c");
+        let ids =
+            |l: &Mutex<Vec<ValidationMessage>>| l.lock().unwrap().iter().map(|m| m.id_name.clone()).collect::<Vec<_>>();
+        assert_eq!(ids(&sink.findings), ["VUID-a", "UNASSIGNED-b", "VUID-c"]);
+        assert_eq!(ids(&sink.notes), ["Loader Message"]);
     }
 
     #[test]

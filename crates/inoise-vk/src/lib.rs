@@ -21,7 +21,7 @@ pub use buffer::Buffer;
 pub use context::{Context, ContextOptions};
 pub use device::{DeviceInfo, DeviceLimits, DeviceSelector, MemoryHeap};
 pub use dispatch::Dispatch;
-pub use error::{Error, Result, SpirvDefect};
+pub use error::{DriverEnv, Error, Fault, Result, SpirvDefect};
 pub use instance::{Severity, ValidationMessage, list_devices};
 pub use kernel::{BindingDesc, Kernel, KernelLayout, SpecDesc};
 pub use stream::{ElementwiseJob, RunStats};
@@ -115,7 +115,7 @@ mod tests {
         // and device go; gpu-allocator and the layer would report a leak.
         let messages = ctx.inner.instance.messages.clone();
         drop(ctx);
-        let messages = messages.lock().unwrap();
+        let messages = messages.findings.lock().unwrap();
         assert!(messages.is_empty(), "{messages:?}");
     }
 }

@@ -4,7 +4,7 @@ mod common;
 
 use std::cell::Cell;
 
-use common::{assert_clean, context, layout, options, push, sized_kernel, spirv, table_kernel};
+use common::{assert_clean, context, endless_spirv, layout, options, push, sized_kernel, spirv, table_kernel};
 use inoise_vk::{Buffer, ContextOptions, DeviceSelector, ElementwiseJob, Error, Kernel};
 
 const SCALE_2: [(u32, [u8; 4]); 1] = [(0, 2.0f32.to_le_bytes())];
@@ -263,11 +263,13 @@ fn validation_messages_are_collected() {
 }
 
 #[test]
-fn fence_timeout_is_reported_and_recovered_from() {
+fn fence_timeout_is_reported_and_the_context_runs_nothing_more() {
     // A 1 ns timeout almost certainly expires while lavapipe runs 4M
-    // elements; either way the results must be exact or the error a Timeout,
-    // and dropping everything afterwards must not destroy in-use objects
-    // (the validation layer would report that).
+    // elements; either way the results must be exact or the error a Timeout.
+    // After a timeout the context refuses work at once (no second wait for
+    // the device) and says why; dropping everything leaks rather than
+    // destroying what the submission may still use (the validation layer
+    // would report that).
     let opts = ContextOptions { fence_timeout: std::time::Duration::from_nanos(1), ..options() };
     let ctx = context(&opts);
     let kernel = Kernel::new(&ctx, spirv(), &layout(), &SCALE_2).expect("kernel");
@@ -287,12 +289,66 @@ fn fence_timeout_is_reported_and_recovered_from() {
     );
     eprintln!("1 ns fence timeout gave: {:?}", result.as_ref().map(|_| ()));
     match result {
-        Err(Error::Timeout { after, .. }) => assert_eq!(after, opts.fence_timeout),
+        Err(Error::Timeout { after, what }) => {
+            assert_eq!(after, opts.fence_timeout);
+            assert_eq!(ctx.fault(), Some(inoise_vk::Fault::Timeout { what, after }));
+            let again = Buffer::from_bytes(&ctx, &[1, 2, 3, 4]).expect_err("no work after a timeout");
+            match again {
+                Error::Unusable { what: "upload", fault } => assert_eq!(Some(fault), ctx.fault()),
+                e => panic!("unexpected error: {e}"),
+            }
+            assert!(again.to_string().contains("runs nothing more"), "{again}");
+        }
         Err(e) => panic!("unexpected error: {e}"),
-        Ok(_) => assert!(output.iter().enumerate().all(|(i, &v)| v == i as f32 * 2.0)),
+        Ok(_) => {
+            assert!(output.iter().enumerate().all(|(i, &v)| v == i as f32 * 2.0));
+            assert_eq!(ctx.fault(), None);
+        }
     }
     drop(kernel);
     assert_clean(&ctx);
+}
+
+/// A kernel that never ends: the fence wait gives up after the timeout, later
+/// work is refused at once, and dropping the context does not wait for the
+/// device. The channel's 60 s limit is a hang guard (a drop that waited would
+/// wait for hours), not a timing assertion.
+#[test]
+fn a_kernel_that_never_ends_times_out_and_the_context_drops_without_waiting() {
+    let opts = ContextOptions { fence_timeout: std::time::Duration::from_secs(1), ..options() };
+    let ctx = context(&opts);
+    let kernel = Kernel::new(&ctx, endless_spirv(), &layout(), &SCALE_2).expect("kernel");
+    let n = 4096;
+    let input = vec![0.0f32; n];
+    let mut output = vec![0.0f32; n];
+    let result = ctx.run_elementwise(
+        &kernel,
+        ElementwiseJob {
+            n: n as u64,
+            inputs: &[(bytemuck::cast_slice(&input), 4)],
+            outputs: &mut [(bytemuck::cast_slice_mut(&mut output), 4)],
+            resident_buffers: &[],
+            push: &|c| push(c, 0),
+            progress: None,
+        },
+    );
+    match result {
+        Err(Error::Timeout { after, .. }) => assert_eq!(after, opts.fence_timeout),
+        Err(e) => panic!("unexpected error: {e}"),
+        Ok(_) => panic!("a kernel that never ends finished"),
+    }
+    assert!(matches!(ctx.fault(), Some(inoise_vk::Fault::Timeout { .. })), "{:?}", ctx.fault());
+    let refused = Buffer::from_bytes(&ctx, &[0; 4]).expect_err("work after a timeout");
+    assert!(matches!(refused, Error::Unusable { .. }), "{refused}");
+    // Nothing was destroyed under the running submission, so the layer has nothing to say.
+    assert_clean(&ctx);
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        drop(kernel);
+        drop(ctx);
+        let _ = tx.send(());
+    });
+    assert!(rx.recv_timeout(std::time::Duration::from_secs(60)).is_ok(), "dropping the context waited for the device");
 }
 
 #[test]

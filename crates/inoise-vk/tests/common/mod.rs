@@ -24,6 +24,41 @@ void main() {
 }
 "#;
 
+/// [`SHADER`]'s interface around a loop that never ends: it would stop only
+/// when an input holds a NaN pattern no test writes, read afresh each time
+/// (`volatile`), so no compiler can drop it. lavapipe's JIT caps a shader at
+/// 65535 loop iterations (gallivm's loop limiter, observed on Mesa 22.3.6),
+/// so the body is 4096 dependent multiply-adds: 2.7e8 of them per
+/// invocation, seconds per 8-wide SIMD group, so hours for a few thousand
+/// elements: a run that never ends as far as any test can tell.
+pub const ENDLESS_SHADER: &str = r#"#version 450
+layout(local_size_x = 64) in;
+layout(constant_id = 0) const float SCALE = 1.0;
+layout(set = 0, binding = 0) volatile readonly buffer In { float v[]; } inp;
+layout(set = 0, binding = 1) buffer Out { float v[]; } outp;
+layout(push_constant) uniform Pc { uint count; uint offset; } pc;
+#define S acc = acc * 0.9999999 + SCALE;
+#define S8 S S S S S S S S
+#define S64 S8 S8 S8 S8 S8 S8 S8 S8
+#define S512 S64 S64 S64 S64 S64 S64 S64 S64
+void main() {
+    uint i = gl_GlobalInvocationID.y * (gl_NumWorkGroups.x * gl_WorkGroupSize.x)
+           + gl_GlobalInvocationID.x;
+    if (i >= pc.count) return;
+    float acc = 0.0;
+    while (floatBitsToUint(inp.v[i]) != 0x7fc0deadu) {
+        S512 S512 S512 S512 S512 S512 S512 S512
+    }
+    outp.v[i] = acc;
+}
+"#;
+
+/// SPIR-V words of [`ENDLESS_SHADER`]; its layout is [`layout`].
+pub fn endless_spirv() -> &'static [u32] {
+    static WORDS: OnceLock<Vec<u32>> = OnceLock::new();
+    WORDS.get_or_init(|| compile("endless", ENDLESS_SHADER))
+}
+
 /// `out[i] = in[i] + table[i % 4]`: exercises a constant buffer bound last.
 const TABLE_SHADER: &str = r#"#version 450
 layout(local_size_x = 32) in;
