@@ -1,0 +1,212 @@
+//! The CLI under faults of its environment and its device (issue 11, items 2, 4 and 13): the
+//! layer variable, a kernel that never ends, a small address space. Each case is a child
+//! process, since the loader reads its variables and the kernel hangs a whole process.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+fn text(o: &Output) -> String {
+    format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr))
+}
+
+/// Runs `cmd` to the end, or kills it after `limit`. The limit is a hang guard, far above
+/// anything these commands need, not a timing assertion: a child still running then is stuck.
+fn run_guarded(mut cmd: Command, limit: Duration) -> Output {
+    let mut child = cmd.stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().expect("run inoise");
+    let start = Instant::now();
+    while child.try_wait().expect("wait for inoise").is_none() {
+        if start.elapsed() > limit {
+            let _ = child.kill();
+            let o = child.wait_with_output().expect("collect inoise's output");
+            panic!("inoise did not exit within {limit:?} (hang guard), killed:\n{}", text(&o));
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    child.wait_with_output().expect("collect inoise's output")
+}
+
+fn inoise(args: &[&str]) -> Command {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_inoise"));
+    cmd.args(args);
+    cmd
+}
+
+/// The hang guard of every run here.
+const GUARD: Duration = Duration::from_secs(120);
+
+/// `VK_INSTANCE_LAYERS` makes the loader send a warning (type GENERAL, `Loader Message`)
+/// through the validation messenger, for any value. It is a note on stderr, not a validation
+/// message: the module passes, set to the validation layer, to a layer that does not exist,
+/// or unset.
+#[test]
+fn any_instance_layers_value_leaves_a_clean_module_passing() {
+    for value in [None, Some("VK_LAYER_KHRONOS_validation"), Some("VK_LAYER_INOISE_no_such_layer")] {
+        let mut cmd = inoise(&["check", "--quiet", "--module", "noise_hash", "--points", "64"]);
+        match value {
+            Some(v) => cmd.env("VK_INSTANCE_LAYERS", v),
+            None => cmd.env_remove("VK_INSTANCE_LAYERS"),
+        };
+        let o = run_guarded(cmd, GUARD);
+        let (t, stdout) = (text(&o), String::from_utf8_lossy(&o.stdout));
+        assert_eq!(o.status.code(), Some(0), "VK_INSTANCE_LAYERS={value:?}:\n{t}");
+        assert!(stdout.trim_end().ends_with("1 passed, 0 failed"), "VK_INSTANCE_LAYERS={value:?}:\n{t}");
+        if let Some(v) = value {
+            let stderr = String::from_utf8_lossy(&o.stderr);
+            assert!(stderr.contains("note: ") && stderr.contains(&format!("adding layers \"{v}\"")), "{t}");
+        }
+    }
+}
+
+/// What the layer itself reports still fails a module with the variable set: its
+/// best-practices checks (enabled through the layer's own variable) warn that the debug-utils
+/// extension is for debugging, among others.
+#[test]
+fn layer_findings_still_fail_a_module_with_instance_layers_set() {
+    let mut cmd = inoise(&["check", "--quiet", "--module", "noise_hash", "--points", "64"]);
+    cmd.env("VK_INSTANCE_LAYERS", "VK_LAYER_KHRONOS_validation")
+        .env("VK_LAYER_ENABLES", "VK_VALIDATION_FEATURE_ENABLE_BEST_PRACTICES_EXT");
+    let o = run_guarded(cmd, GUARD);
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(1), "{t}");
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("validation messages)") && stdout.trim_end().ends_with("0 passed, 1 failed"), "{t}");
+    assert!(t.contains("validation (noise_hash): [Warning] UNASSIGNED-BestPractices-"), "{t}");
+}
+
+/// 4096 dependent multiply-adds: lavapipe's JIT ends any loop after 65535 iterations
+/// (gallivm's loop limiter, seen on Mesa 22.3.6), so a loop that never ends needs a body that
+/// makes even 65535 iterations last: 2.7e8 dependent operations an invocation, hours for
+/// check's 160,000 points on this machine's 2 cores (and far beyond the hang guard on 16).
+const HEAVY_BODY: &str = "#define S acc = acc * 0.9999999 + 1.0;\n\
+    #define S8 S S S S S S S S\n\
+    #define S64 S8 S8 S8 S8 S8 S8 S8 S8\n\
+    #define S512 S64 S64 S64 S64 S64 S64 S64 S64\n\
+    #define S4096 S512 S512 S512 S512 S512 S512 S512 S512\n";
+
+/// A `.spv` implementing the point-kernel interface of docs/SPEC.md §12 whose loop never ends:
+/// it stops only when an input's `w` holds a NaN pattern the harness never writes (it writes
+/// 0), read afresh every time (`volatile`), so no compiler can remove or shorten it.
+fn endless_module(dir: &Path) -> PathBuf {
+    let source = format!(
+        "#version 450\n\
+         layout(local_size_x = 64) in;\n\
+         layout(set = 0, binding = 0) volatile readonly buffer In {{ vec4 p[]; }} inp;\n\
+         layout(set = 0, binding = 1) buffer Out {{ float v[]; }} outp;\n\
+         layout(push_constant) uniform Pc {{ uint count; }} pc;\n\
+         {HEAVY_BODY}\
+         void main() {{\n\
+             uint i = gl_GlobalInvocationID.y * (gl_NumWorkGroups.x * gl_WorkGroupSize.x) + gl_GlobalInvocationID.x;\n\
+             if (i >= pc.count) return;\n\
+             float acc = 0.0;\n\
+             while (floatBitsToUint(inp.p[i].w) != 0x7fc0deadu) {{ S4096 }}\n\
+             outp.v[i] = acc;\n\
+         }}\n"
+    );
+    let comp = dir.join("loop.comp");
+    let spv = dir.join("loop.spv");
+    std::fs::write(&comp, source).unwrap();
+    let out = Command::new("glslangValidator")
+        .args(["-V", "--target-env", "vulkan1.0", "-o"])
+        .arg(&spv)
+        .arg(&comp)
+        .output()
+        .expect("glslangValidator not found: install glslang-tools");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stdout));
+    spv
+}
+
+/// The error names the option a CLI user can change, and the command ends at once.
+fn assert_stopped_by_the_timeout(o: &Output) {
+    let t = text(o);
+    assert_eq!(o.status.code(), Some(1), "{t}");
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        stderr.contains("did not finish within --fence-timeout 1 s") && stderr.contains("raise --fence-timeout"),
+        "{t}"
+    );
+}
+
+/// A kernel that never ends: `check` reports the module failed, names the timeout, and exits
+/// by itself (before, it waited for the device without limit after the message).
+#[test]
+fn a_kernel_that_never_ends_stops_check_at_the_fence_timeout() {
+    let dir = tempfile::tempdir().unwrap();
+    let spv = endless_module(dir.path());
+    let o =
+        run_guarded(inoise(&["check", "--quiet", "--module", spv.to_str().unwrap(), "--fence-timeout", "1"]), GUARD);
+    assert_stopped_by_the_timeout(&o);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        stdout.contains("loop.spv") && stdout.contains("FAIL (element-wise chunk did not finish within 1s"),
+        "{}",
+        text(&o)
+    );
+}
+
+/// `bench` runs the same kernel through the same context: the same end.
+#[test]
+fn a_kernel_that_never_ends_stops_bench_at_the_fence_timeout() {
+    let dir = tempfile::tempdir().unwrap();
+    let spv = endless_module(dir.path());
+    let args =
+        ["bench", "--quiet", "--no-cpu", "--n", "65536", "--module", spv.to_str().unwrap(), "--fence-timeout", "1"];
+    let o = run_guarded(inoise(&args), GUARD);
+    assert_stopped_by_the_timeout(&o);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("module loop.spv"), "{}", text(&o));
+}
+
+/// A function with two signatures is two modules; after the first times out the device may
+/// still be running it, so `check` tries no further module: one row, then the reason.
+#[test]
+fn check_tries_no_further_module_after_a_timeout() {
+    let dir = tempfile::tempdir().unwrap();
+    // The loop's condition is the length of the input buffer (never 0 when a kernel runs),
+    // which the compiler cannot know.
+    let glsl = format!(
+        "{HEAVY_BODY}\
+         float endless(vec3 p) {{ float acc = p.x; while (inoise_in.length() > 0) {{ S4096 }} return acc; }}\n\
+         float endless(ivec3 c, vec3 f) {{ float acc = f.x; while (inoise_in.length() > 0) {{ S4096 }} return acc; }}\n"
+    );
+    let file = dir.path().join("endless.glsl");
+    std::fs::write(&file, glsl).unwrap();
+    let args = ["check", "--quiet", "--glsl", file.to_str().unwrap(), "--function", "endless", "--fence-timeout", "1"];
+    let o = run_guarded(inoise(&args), GUARD);
+    assert_stopped_by_the_timeout(&o);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("endless (value)") && !stdout.contains("endless (cell)"), "{}", text(&o));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("module endless (value)"), "{}", text(&o));
+}
+
+/// Runs `args` with the address space limited to `mib` MiB (RLIMIT_AS, as `prlimit --as` or
+/// `ulimit -v` would set it).
+#[cfg(unix)]
+fn with_address_space(mib: u64, args: &[&str]) -> Output {
+    use std::os::unix::process::CommandExt;
+    let mut cmd = inoise(args);
+    let bytes = (mib << 20) as libc::rlim_t;
+    // SAFETY: between fork and exec the closure calls only setrlimit, which is async-signal-safe.
+    unsafe {
+        cmd.pre_exec(move || {
+            let limit = libc::rlimit { rlim_cur: bytes, rlim_max: bytes };
+            if libc::setrlimit(libc::RLIMIT_AS, &limit) == 0 { Ok(()) } else { Err(std::io::Error::last_os_error()) }
+        });
+    }
+    run_guarded(cmd, GUARD)
+}
+
+/// Under a small address space lavapipe cannot start (and under a somewhat larger one it
+/// crashes inside the driver, docs/CONFORMANCE.md): the error names the limit, exit status 3
+/// (the environment), and does not send the user to install a package they have.
+#[cfg(unix)]
+#[test]
+fn a_small_address_space_is_named_with_exit_status_3() {
+    for args in [&["check", "--quiet", "--module", "noise_hash", "--points", "64"][..], &["devices"]] {
+        let o = with_address_space(160, args);
+        let t = text(&o);
+        assert_eq!(o.status.code(), Some(3), "{args:?}: {t}");
+        assert!(t.contains("address space") && t.contains("limited to 160 MiB"), "{args:?}: {t}");
+        assert!(t.contains("lavapipe needs more"), "{args:?}: {t}");
+        assert!(!t.contains("mesa-vulkan-drivers"), "the driver is installed here: {args:?}: {t}");
+    }
+}
