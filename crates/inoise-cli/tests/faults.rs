@@ -210,3 +210,23 @@ fn a_small_address_space_is_named_with_exit_status_3() {
         assert!(!t.contains("mesa-vulkan-drivers"), "the driver is installed here: {args:?}: {t}");
     }
 }
+
+/// `eval --impl vk` goes through the same context. Its kernels are the shipped ones, which
+/// end, so a timeout of 1 ms over a million points is only likely (it fired in 6 of 6 runs on
+/// lavapipe here): either the values are all there, or the command stops with the same line.
+#[test]
+fn eval_on_the_device_stops_at_the_fence_timeout_too() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("points.txt");
+    let n = 1_000_000;
+    std::fs::write(&input, "0.5 0.5 0.5\n".repeat(n)).unwrap();
+    let args = ["eval", "--impl", "vk", "--fence-timeout", "0.001", "--input", input.to_str().unwrap()];
+    let o = run_guarded(inoise(&args), GUARD);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    match o.status.code() {
+        // noise(0.5, 0.5, 0.5) = -0.25 (Perlin's current code, docs/SPEC.md).
+        Some(0) => assert!(String::from_utf8_lossy(&o.stdout).lines().filter(|l| *l == "-0.25").count() == n),
+        Some(1) => assert!(stderr.contains("did not finish within --fence-timeout 0.001 s"), "{stderr}"),
+        c => panic!("exit status {c:?}: {stderr}"),
+    }
+}
