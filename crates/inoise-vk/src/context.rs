@@ -22,14 +22,19 @@
 //! channel to the submitter, which destroys them after its next successful
 //! wait. So a drop never waits for the GPU or the queue, any thread may drop
 //! while another submits, and the order in which a submit guard and a staging
-//! buffer drop does not matter.
+//! buffer drop does not matter. The only lock a drop takes is the allocator's
+//! (gpu-allocator frees through `&mut Allocator`); it is a leaf lock, held
+//! around single gpu-allocator calls and never while taking another lock or
+//! running caller code, so it cannot deadlock. Lock order: submit, then
+//! allocator.
 //!
 //! # Why a fault leaks the context
 //!
 //! A timed-out fence wait, `VK_ERROR_DEVICE_LOST` or a failed wait is a
-//! [`Fault`]: the submission may still be running, and the only ways to know
-//! when it ends (`vkWaitForFences` without a limit, `vkDeviceWaitIdle`) wait
-//! for as long as it runs, which for a kernel that never ends is forever.
+//! [`Fault`]: the submission may still be running, and waiting for it
+//! (`vkWaitForFences` without a limit, `vkDeviceWaitIdle`, or the waits that
+//! destroying the device implies) lasts as long as it runs, which for a
+//! kernel that never ends is forever.
 //! So after a fault the submitter refuses new work ([`Error::Unusable`]), the
 //! flag stays set (drops hand everything to the channel, which is never
 //! drained), and `Inner::drop` waits for nothing and destroys nothing: the
@@ -37,10 +42,11 @@
 //! all leaked, because destroying an object a running submission uses, or the
 //! device under it, is undefined behaviour (the driver may crash or block).
 //! The memory returns to the system when the process exits; a long-lived
-//! program that wants to go on opens a new context. The only lock a drop takes is the allocator's (gpu-allocator
-//! frees through `&mut Allocator`); it is a leaf lock, held around single
-//! gpu-allocator calls and never while taking another lock or running
-//! caller code, so it cannot deadlock. Lock order: submit, then allocator.
+//! program that wants to go on opens a new context. Exiting does not wait for
+//! the kernel either: on lavapipe the driver's threads still running it end
+//! with the process, no exit handler joins them (inoise-cli's
+//! `tests/faults.rs` runs such a kernel in a child that must exit by itself,
+//! and `tests/compute.rs` drops a faulted context under a hang guard).
 
 use std::mem::ManuallyDrop;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -486,6 +492,8 @@ impl Context {
     /// timed out (and may still be running) or the device was lost. Every
     /// later operation fails with [`Error::Unusable`] at once, and dropping
     /// the context leaks its Vulkan objects instead of waiting for the device.
+    /// Takes the submit lock: a submission in progress on another thread is
+    /// waited for (up to the fence timeout) first.
     pub fn fault(&self) -> Option<Fault> {
         self.inner.submitter().fault
     }

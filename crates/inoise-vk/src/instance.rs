@@ -9,11 +9,13 @@
 //! on our use of the API: with `VK_INSTANCE_LAYERS` set (to any value, even
 //! `VK_LAYER_KHRONOS_validation`) it sends, twice, a warning of type GENERAL,
 //! id `Loader Message`: "env var 'VK_INSTANCE_LAYERS' defined and adding layers
-//! ..." (loader 1.3.239). The validation layer gives every warning and error
-//! the VALIDATION or PERFORMANCE type (its own GENERAL messages are verbose
-//! chatter, below what we subscribe to). So a message with either of those
-//! types is a finding; a GENERAL-only one is a note, kept apart
-//! ([`crate::Context::take_notes`]) so that a loader remark cannot fail a check.
+//! ..." (loader 1.3.239; a layer that does not exist draws nothing more). The
+//! validation layer gives every warning and error the VALIDATION type and its
+//! performance warnings the PERFORMANCE type (`DebugReportFlagsToAnnotFlags`
+//! in its logging code), as the loader does for its own API-usage checks. So a
+//! message with either type is a finding; a GENERAL-only one is a note, kept
+//! apart ([`crate::Context::take_notes`]) so that a loader remark cannot fail
+//! a check.
 
 use std::ffi::{CStr, c_void};
 use std::fmt;
