@@ -1,5 +1,10 @@
 //! `inoise eval`: the reference at points given as text, printed in Rust's shortest
 //! round-trip form so that another implementation can be compared bit for bit.
+//!
+//! Input is read a line at a time as bytes, each line at most [`MAX_LINE`] bytes, and the
+//! device path runs [`CHUNK`] points at a time, so memory does not grow with the input.
+//! Every option is checked, the module chosen and the device opened before the first line
+//! is read: a bad option fails at once, not after the whole input.
 
 use crate::Failure;
 use crate::kinds::{Params, point};
@@ -7,8 +12,25 @@ use crate::modules::{LoadedModule, Source};
 use anyhow::{Context, anyhow};
 use inoise::{Fractal, Noise, Real};
 use inoise_shaders::{Kind, PointFn, Tables};
-use std::io::{BufRead, BufWriter, Write};
+use inoise_vk::{ContextOptions, DeviceSelector};
+use std::io::{BufRead, BufWriter, Read, Write};
 use std::path::PathBuf;
+use std::str::FromStr;
+use std::time::Duration;
+
+/// The longest input line, in bytes: room for three numbers written out in full (the
+/// exact decimal of an f64 can run to about 770 digits) with plenty to spare. A longer
+/// data line is refused (exit status 2) without being read further; a longer comment is
+/// skipped whatever its length.
+pub const MAX_LINE: usize = 64 * 1024;
+
+/// Points run on the device at a time by `--impl vk`: about 30 MB of buffers, host and
+/// device together, for a gradient kernel. Each chunk builds the kernel's pipeline again
+/// (`kinds::point::run`), tens of milliseconds on lavapipe, so much smaller chunks cost time.
+pub const CHUNK: usize = 1 << 18;
+
+/// How much of a bad line or field an error message shows, in characters.
+const SHOWN: usize = 60;
 
 /// Which implementation computes the values.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -30,10 +52,15 @@ pub struct Args {
     /// Implementation.
     #[arg(long = "impl", value_enum, default_value_t = Impl::Ref)]
     imp: Impl,
-    /// With `--impl vk`: the device and the fence timeout.
-    #[command(flatten)]
-    device: crate::devices::DeviceArgs,
-    /// With `--impl vk`: the module to run (default: the one the other options select).
+    /// With `--impl vk` only: the device, an index from `inoise devices`, a name substring,
+    /// or `default` (the default).
+    #[arg(long, value_parser = crate::devices::parse_selector)]
+    device: Option<DeviceSelector>,
+    /// With `--impl vk` only: seconds one submission may run before the command gives up
+    /// with an error (exit 1); default 60. After a timeout the device is not waited for again.
+    #[arg(long, value_name = "SECONDS", value_parser = crate::devices::parse_fence_timeout)]
+    fence_timeout: Option<Duration>,
+    /// With `--impl vk` only: the module to run (default: the one the other options select).
     #[arg(long, value_name = "NAME")]
     kernel: Option<String>,
     /// Print `value dx dy dz` (the analytic gradient).
@@ -48,8 +75,8 @@ pub struct Args {
     /// Classic (1985) noise instead of Improved Noise.
     #[arg(long, conflicts_with_all = ["fbm", "turbulence", "ridged", "expanded"])]
     classic: bool,
-    /// Use the expanded gradient table (paper §4); same values.
-    #[arg(long)]
+    /// Use the expanded gradient table (paper §4); same values. It has no gradient form.
+    #[arg(long, conflicts_with = "gradient")]
     expanded: bool,
     /// fBm with this many octaves.
     #[arg(long, value_name = "OCTAVES", value_parser = clap::value_parser!(u32).range(1..=32),
@@ -63,15 +90,18 @@ pub struct Args {
     #[arg(long, value_name = "OCTAVES", value_parser = clap::value_parser!(u32).range(1..=32),
           conflicts_with_all = ["gradient", "expanded"])]
     ridged: Option<u32>,
-    /// Frequency ratio between octaves.
-    #[arg(long, default_value_t = 2.0)]
-    lacunarity: f64,
-    /// Amplitude ratio between octaves.
-    #[arg(long, default_value_t = 0.5)]
-    gain: f64,
-    /// Ridge offset for --ridged.
-    #[arg(long, default_value_t = 1.0)]
-    offset: f64,
+    /// With --fbm, --turbulence or --ridged: frequency ratio between octaves (default 2;
+    /// any finite number, negative too).
+    #[arg(long, value_name = "X", value_parser = parse_param, allow_hyphen_values = true)]
+    lacunarity: Option<Param>,
+    /// With --fbm, --turbulence or --ridged: amplitude ratio between octaves (default 0.5;
+    /// any finite number, negative too).
+    #[arg(long, value_name = "X", value_parser = parse_param, allow_hyphen_values = true)]
+    gain: Option<Param>,
+    /// With --ridged: the ridge height, each octave adds `(offset - |n|)^2` (default 1; any
+    /// finite number, negative too).
+    #[arg(long, value_name = "X", value_parser = parse_param, allow_hyphen_values = true)]
+    offset: Option<Param>,
 }
 
 fn parse_period(s: &str) -> Result<[u32; 3], String> {
@@ -86,6 +116,27 @@ fn parse_period(s: &str) -> Result<[u32; 3], String> {
     Ok([one(a)?, one(b)?, one(c)?])
 }
 
+/// A fractal parameter as written, rounded once to each precision from the decimal (an f32
+/// rounded from the f64 could be off by one ulp: double rounding).
+#[derive(Clone, Copy, Debug)]
+struct Param {
+    f64: f64,
+    f32: f32,
+}
+
+/// Parses `--lacunarity`, `--gain`, `--offset`: a finite number. NaN or an infinity would
+/// only make every octave sum NaN or infinite.
+fn parse_param(s: &str) -> Result<Param, String> {
+    let t = s.trim();
+    let (Ok(f64), Ok(f32)) = (t.parse::<f64>(), t.parse::<f32>()) else {
+        return Err(format!("`{s}` is not a number"));
+    };
+    if !f64.is_finite() {
+        return Err(format!("`{s}` is not a finite number (the octave sums would be NaN or infinite)"));
+    }
+    Ok(Param { f64, f32 })
+}
+
 /// What to compute at each point.
 #[derive(Clone, Copy)]
 enum Function {
@@ -96,7 +147,52 @@ enum Function {
     Ridged(Fractal),
 }
 
+fn usage(msg: String) -> Failure {
+    Failure::input(anyhow!(msg))
+}
+
 impl Args {
+    /// Refuses options that would do nothing with the function and implementation chosen:
+    /// a silently ignored option is a silently wrong answer to what was asked.
+    fn check_options_apply(&self) -> Result<(), Failure> {
+        if self.imp != Impl::Vk {
+            let given = [
+                ("--kernel", self.kernel.is_some()),
+                ("--device", self.device.is_some()),
+                ("--fence-timeout", self.fence_timeout.is_some()),
+            ];
+            if let Some((name, _)) = given.iter().find(|(_, g)| *g) {
+                return Err(usage(format!(
+                    "{name} applies only with --impl vk: --impl {} runs on the CPU, not on a device",
+                    if self.imp == Impl::Ref { "ref" } else { "ref-f32" }
+                )));
+            }
+        }
+        let fractal = self.fbm.is_some() || self.turbulence.is_some() || self.ridged.is_some();
+        for (name, given) in [("--lacunarity", self.lacunarity.is_some()), ("--gain", self.gain.is_some())] {
+            if given && !fractal {
+                return Err(usage(format!(
+                    "{name} applies only to a fractal sum: add --fbm, --turbulence or --ridged OCTAVES"
+                )));
+            }
+        }
+        if self.offset.is_some() && self.ridged.is_none() {
+            return Err(usage("--offset is the ridge height of --ridged and applies only with it".into()));
+        }
+        if self.imp == Impl::RefF32 {
+            for (name, p) in [("--lacunarity", self.lacunarity), ("--gain", self.gain), ("--offset", self.offset)] {
+                if let Some(p) = p.filter(|p| !p.f32.is_finite()) {
+                    return Err(usage(format!(
+                        "{name} {:e} overflows f32 (largest {:e}), the precision of --impl ref-f32",
+                        p.f64,
+                        f32::MAX
+                    )));
+                }
+            }
+        }
+        Ok(())
+    }
+
     /// The shipped module that computes `function` with these options on a device: the one
     /// `--kernel` names, or the first of the catalogue whose kind and tables fit.
     fn device_module(&self, function: Function) -> Result<LoadedModule, Failure> {
@@ -140,8 +236,21 @@ impl Args {
         Ok(m)
     }
 
+    /// The function the options ask for. Fractal parameters are taken in the precision
+    /// that computes with them: `Fractal` holds f64, and an f32 parameter is exact in it.
     fn function(&self) -> Function {
-        let fractal = |octaves| Fractal { octaves, lacunarity: self.lacunarity, gain: self.gain, offset: self.offset };
+        let d = Fractal::default();
+        let value = |p: Option<Param>, default: f64| match (p, self.imp) {
+            (None, _) => default,
+            (Some(p), Impl::Ref) => p.f64,
+            (Some(p), _) => p.f32 as f64,
+        };
+        let fractal = |octaves| Fractal {
+            octaves,
+            lacunarity: value(self.lacunarity, d.lacunarity),
+            gain: value(self.gain, d.gain),
+            offset: value(self.offset, d.offset),
+        };
         match (self.classic, self.fbm, self.turbulence, self.ridged) {
             (true, ..) => Function::Classic { gradient: self.gradient },
             (_, Some(o), ..) => Function::Fbm(fractal(o)),
@@ -156,6 +265,15 @@ impl Args {
         match self.period {
             Some(p) => Ok(n.periodic(p)?),
             None => Ok(n),
+        }
+    }
+
+    fn context_options(&self) -> ContextOptions {
+        let d = ContextOptions::default();
+        ContextOptions {
+            device: self.device.clone().unwrap_or_else(|| d.device.clone()),
+            fence_timeout: self.fence_timeout.unwrap_or(d.fence_timeout),
+            ..d
         }
     }
 }
@@ -177,7 +295,11 @@ fn eval_line<T: Real>(noise: &Noise, f: Function, p: [T; 3], out: &mut impl Writ
         Function::Turbulence(fr) => (one(noise.turbulence(p, &fr)), 1),
         Function::Ridged(fr) => (one(noise.ridged(p, &fr)), 1),
     };
-    for (i, v) in vals[..n].iter().enumerate() {
+    write_values(&vals[..n], out)
+}
+
+fn write_values<T: std::fmt::Display>(vals: &[T], out: &mut impl Write) -> std::io::Result<()> {
+    for (i, v) in vals.iter().enumerate() {
         if i > 0 {
             out.write_all(b" ")?;
         }
@@ -186,29 +308,108 @@ fn eval_line<T: Real>(noise: &Noise, f: Function, p: [T; 3], out: &mut impl Writ
     out.write_all(b"\n")
 }
 
-/// Parses one input line: `None` for blank and comment lines.
-pub fn parse_point(line: &str) -> Option<Result<[f64; 3], String>> {
-    let t = line.trim();
-    if t.is_empty() || t.starts_with('#') {
-        return None;
+/// `s` quoted for an error message: whole if short, else its first [`SHOWN`] characters
+/// and its length, so a huge line does not flood the terminal.
+pub fn excerpt(s: &str) -> String {
+    match s.char_indices().nth(SHOWN) {
+        None => format!("{s:?}"),
+        Some((end, _)) => format!("{:?}... ({} bytes)", &s[..end], s.len()),
     }
-    let fields: Vec<&str> = t.split_whitespace().collect();
-    if fields.len() != 3 {
-        return Some(Err(format!("expected three numbers `x y z`, found {}", fields.len())));
-    }
-    let mut p = [0.0; 3];
-    for (slot, f) in p.iter_mut().zip(&fields) {
-        match f.parse::<f64>() {
-            Ok(v) => *slot = v,
-            Err(_) => return Some(Err(format!("{f:?} is not a number"))),
+}
+
+/// Parses a data line (trimmed, not blank, not a comment) as `x y z`, each number rounded
+/// once from the decimal to `T` (`str::parse` rounds correctly).
+pub fn parse_point<T: FromStr>(t: &str) -> Result<[T; 3], String> {
+    let mut fields = t.split_whitespace();
+    let (Some(x), Some(y), Some(z), None) = (fields.next(), fields.next(), fields.next(), fields.next()) else {
+        return Err(format!("expected three numbers `x y z`, found {}", t.split_whitespace().count()));
+    };
+    let num = |f: &str| f.parse::<T>().map_err(|_| format!("{} is not a number", excerpt(f)));
+    Ok([num(x)?, num(y)?, num(z)?])
+}
+
+/// Calls `each(number, text)` for every data line of `reader`: the line trimmed, its number
+/// counted from 1. Blank lines and comments (the first non-blank character `#`, then any
+/// bytes at all) are skipped. A data line that is not UTF-8 or is longer than [`MAX_LINE`]
+/// is an error naming its number (exit status 2). Holds at most one line in memory.
+pub fn for_each_line(
+    mut reader: impl BufRead,
+    mut each: impl FnMut(usize, &str) -> Result<(), Failure>,
+) -> Result<(), Failure> {
+    let mut buf = Vec::with_capacity(256);
+    for number in 1.. {
+        buf.clear();
+        let read = |r: &mut dyn BufRead, buf: &mut Vec<u8>| {
+            r.take(MAX_LINE as u64 + 1).read_until(b'\n', buf).with_context(|| format!("reading line {number}"))
+        };
+        if read(&mut reader, &mut buf)? == 0 {
+            break;
+        }
+        let complete = buf.len() <= MAX_LINE || buf.ends_with(b"\n");
+        let (valid, bad) = match std::str::from_utf8(&buf) {
+            Ok(s) => (s, None),
+            Err(e) => (std::str::from_utf8(&buf[..e.valid_up_to()]).unwrap_or_default(), Some(e)),
+        };
+        let t = valid.trim_start();
+        if t.starts_with('#') {
+            // Skip the rest of a long comment, a bounded piece at a time.
+            let mut rest = Vec::new();
+            let mut more = !complete;
+            while more {
+                rest.clear();
+                more = read(&mut reader, &mut rest)? != 0 && !rest.ends_with(b"\n");
+            }
+            continue;
+        }
+        if !complete {
+            let head = String::from_utf8_lossy(&buf[..buf.len().min(4 * SHOWN)]);
+            return Err(usage(format!(
+                "line {number}: longer than {MAX_LINE} bytes, which no point `x y z` needs; it starts {}",
+                excerpt(&head)
+            )));
+        }
+        if let Some(e) = bad {
+            let at = e.valid_up_to();
+            return Err(usage(format!(
+                "line {number}: not UTF-8 (byte 0x{:02x} at column {}); only a `#` comment may hold other bytes",
+                buf[at],
+                at + 1
+            )));
+        }
+        let t = t.trim_end();
+        if !t.is_empty() {
+            each(number, t)?;
         }
     }
-    Some(Ok(p))
+    Ok(())
+}
+
+/// `--impl vk`: the module and the open device, chosen before any input is read.
+struct Device {
+    ctx: inoise_vk::Context,
+    module: LoadedModule,
+    params: Params,
+}
+
+impl Device {
+    /// Runs one chunk of points and writes one line per point.
+    fn run(&self, points: &[[f32; 3]], out: &mut impl Write) -> Result<(), Failure> {
+        let (values, _) = point::run(&self.ctx, &self.module, &self.params, point::Points::Vec3(points), &|_| {})?;
+        for row in values.chunks_exact(self.module.kind.outputs() as usize) {
+            write_values(row, out).map_err(Failure::stdout)?;
+        }
+        Ok(())
+    }
 }
 
 pub fn run(args: &Args) -> Result<(), Failure> {
+    args.check_options_apply()?;
     let noise = args.noise().map_err(Failure::input)?;
     let function = args.function();
+    let module = match args.imp {
+        Impl::Vk => Some(args.device_module(function)?),
+        _ => None,
+    };
     let reader: Box<dyn BufRead> = match &args.input {
         Some(path) => Box::new(std::io::BufReader::new(
             std::fs::File::open(path)
@@ -217,36 +418,41 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         )),
         None => Box::new(std::io::stdin().lock()),
     };
+    let device = match module {
+        Some(module) => Some(Device {
+            ctx: inoise_vk::Context::new(&args.context_options()).map_err(Failure::device)?,
+            module,
+            params: Params { seed: args.seed, period: args.period.unwrap_or([256; 3]) },
+        }),
+        None => None,
+    };
     let mut out = BufWriter::new(std::io::stdout().lock());
-    let mut device_points = Vec::new();
-    for (i, line) in reader.lines().enumerate() {
-        let line = line.with_context(|| format!("reading line {}", i + 1))?;
-        let p = match parse_point(&line) {
-            None => continue,
-            Some(Ok(p)) => p,
-            Some(Err(why)) => {
-                return Err(Failure::input(anyhow!("line {}: {why}: {:?}", i + 1, line)));
+    let bad = |n: usize, why: String, t: &str| usage(format!("line {n}: {why}: {}", excerpt(t)));
+    let mut chunk: Vec<[f32; 3]> = Vec::with_capacity(if device.is_some() { CHUNK } else { 0 });
+    for_each_line(reader, |n, t| {
+        match (&device, args.imp) {
+            (_, Impl::Ref) => {
+                let p = parse_point::<f64>(t).map_err(|why| bad(n, why, t))?;
+                eval_line(&noise, function, p, &mut out).map_err(Failure::stdout)?;
             }
-        };
-        match args.imp {
-            Impl::Ref => eval_line(&noise, function, p, &mut out).map_err(Failure::stdout)?,
-            // Parsing as f64 then rounding once to f32 is the same as parsing as f32
-            // for every decimal (no double rounding can change the result here: Rust's
-            // f64 -> f32 `as` rounds to nearest, and shortest f32 output round-trips).
-            Impl::RefF32 => eval_line(&noise, function, p.map(|v| v as f32), &mut out).map_err(Failure::stdout)?,
-            Impl::Vk => device_points.push(p.map(|v| v as f32)),
+            (Some(device), _) => {
+                chunk.push(parse_point::<f32>(t).map_err(|why| bad(n, why, t))?);
+                if chunk.len() == CHUNK {
+                    device.run(&chunk, &mut out)?;
+                    chunk.clear();
+                }
+            }
+            (None, _) => {
+                let p = parse_point::<f32>(t).map_err(|why| bad(n, why, t))?;
+                eval_line(&noise, function, p, &mut out).map_err(Failure::stdout)?;
+            }
         }
-    }
-    if args.imp == Impl::Vk {
-        let module = args.device_module(function)?;
-        let params = Params { seed: args.seed, period: args.period.unwrap_or([256; 3]) };
-        let options = args.device.options(false);
-        let ctx = inoise_vk::Context::new(&options).map_err(Failure::device)?;
-        let (values, _) = point::run(&ctx, &module, &params, point::Points::Vec3(&device_points), &|_| {})?;
-        for row in values.chunks_exact(module.kind.outputs() as usize) {
-            let text: Vec<String> = row.iter().map(|v| v.to_string()).collect();
-            writeln!(out, "{}", text.join(" ")).map_err(Failure::stdout)?;
-        }
+        Ok(())
+    })?;
+    if let Some(device) = &device
+        && !chunk.is_empty()
+    {
+        device.run(&chunk, &mut out)?;
     }
     out.flush().map_err(Failure::stdout)?;
     Ok(())

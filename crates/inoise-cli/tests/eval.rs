@@ -6,6 +6,12 @@ use std::io::Write;
 use std::process::{Command, Output, Stdio};
 
 fn eval(args: &[&str], stdin: &str) -> Output {
+    eval_bytes(args, stdin.as_bytes().to_vec())
+}
+
+/// Runs `inoise eval ARGS` with `stdin` written by a thread, so that a large input and a
+/// large output cannot block each other.
+fn eval_bytes(args: &[&str], stdin: Vec<u8>) -> Output {
     let mut child = Command::new(env!("CARGO_BIN_EXE_inoise"))
         .arg("eval")
         .args(args)
@@ -14,9 +20,18 @@ fn eval(args: &[&str], stdin: &str) -> Output {
         .stderr(Stdio::piped())
         .spawn()
         .expect("run inoise");
-    // The command may exit (on a clap error) before it reads its input.
-    let _ = child.stdin.take().unwrap().write_all(stdin.as_bytes());
-    child.wait_with_output().unwrap()
+    let mut pipe = child.stdin.take().unwrap();
+    // The command may exit (on a usage error, or at a bad line) before it reads all its input.
+    let writer = std::thread::spawn(move || {
+        let _ = pipe.write_all(&stdin);
+    });
+    let out = child.wait_with_output().unwrap();
+    writer.join().unwrap();
+    out
+}
+
+fn code_and_stderr(o: &Output) -> (Option<i32>, String) {
+    (o.status.code(), String::from_utf8_lossy(&o.stderr).into_owned())
 }
 
 fn stdout(o: &Output) -> String {
@@ -124,7 +139,9 @@ fn device_values_equal_the_f32_profile() {
             "--impl vk {opts:?} failed (a Vulkan device is needed: apt-get install mesa-vulkan-drivers libvulkan1): {}",
             String::from_utf8_lossy(&vk.stderr)
         );
-        let cpu = eval(&[&["--impl", "ref-f32"], opts].concat(), input);
+        // `--kernel` names a device module: the CPU computes the same function without it.
+        let cpu_opts: &[&str] = if opts.first() == Some(&"--kernel") { &[] } else { opts };
+        let cpu = eval(&[&["--impl", "ref-f32"], cpu_opts].concat(), input);
         assert_eq!(stdout(&vk), stdout(&cpu), "{opts:?}");
     }
 }
@@ -143,4 +160,275 @@ fn device_eval_refuses_what_no_kernel_computes() {
         assert_eq!(o.status.code(), Some(2), "{opts:?}");
         assert!(String::from_utf8_lossy(&o.stderr).contains(why), "{opts:?}: {}", String::from_utf8_lossy(&o.stderr));
     }
+}
+
+// Issue 11, item 5: input is bytes; a data line that is not UTF-8 is exit status 2 naming
+// it, and a comment may hold any bytes.
+#[test]
+fn a_line_that_is_not_utf8_is_exit_2_and_a_comment_may_hold_any_bytes() {
+    let o = eval_bytes(&[], b"3.14 42 7\n  # caf\xe9 \xff\xfe\x00\n0.5 0.5 0.5\n".to_vec());
+    assert_eq!(stdout(&o), "0.13691995878400012\n-0.25\n");
+    for imp in ["ref", "ref-f32"] {
+        let o = eval_bytes(&["--impl", imp], b"3.14 42 7\n# ok\n1 2 \xff3\n".to_vec());
+        let (code, err) = code_and_stderr(&o);
+        assert_eq!(code, Some(2), "{imp}: {err}");
+        assert!(err.contains("line 3: not UTF-8 (byte 0xff at column 5)"), "{imp}: {err}");
+    }
+}
+
+/// The f32 after 1.0: `1 + 2^-23`.
+fn one_up() -> f32 {
+    f32::from_bits(1.0f32.to_bits() + 1)
+}
+
+/// The decimal just above the midpoint `1 + 2^-24` of 1.0 and the next f32: correctly
+/// rounded to f32 it is [`one_up`]; rounded to f64 first it is the midpoint, which then
+/// rounds (to even) to 1.0.
+const ABOVE_MIDPOINT: &str = "1.0000000596046447753906250000001";
+
+// Issue 11, item 6: f32 coordinates are rounded once, from the decimal.
+#[test]
+fn f32_coordinates_are_rounded_once_from_the_decimal() {
+    let line = format!("{ABOVE_MIDPOINT} 0.5 0.5\n");
+    // The issue's figures: -0.25 at 1.0 (Perlin's published centre value), -0.24999994 at 1 + 2^-23.
+    assert_eq!(inoise::noise3_f32(one_up(), 0.5, 0.5).to_string(), "-0.24999994");
+    let o = eval(&["--impl", "ref-f32"], &line);
+    assert_eq!(stdout(&o), "-0.24999994\n");
+    let o = eval(&["--impl", "vk"], &line);
+    assert_eq!(stdout(&o), "-0.24999994\n", "--impl vk (a Vulkan device is needed)");
+}
+
+#[test]
+fn f32_fractal_parameters_are_rounded_once_from_the_decimal() {
+    let p = [3.14f32, 42.0, 7.0];
+    let fbm = |lacunarity: f32, gain: f32| {
+        let f = inoise::Fractal { octaves: 3, lacunarity: lacunarity as f64, gain: gain as f64, offset: 1.0 };
+        inoise::Noise::PERLIN.fbm(p, &f)
+    };
+    for (opt, want, twice) in
+        [("--gain", fbm(2.0, one_up()), fbm(2.0, 1.0)), ("--lacunarity", fbm(one_up(), 0.5), fbm(1.0, 0.5))]
+    {
+        assert_ne!(want, twice, "{opt}: the point must tell the two roundings apart");
+        let o = eval(&["--impl", "ref-f32", "--fbm", "3", opt, ABOVE_MIDPOINT], "3.14 42 7\n");
+        assert_eq!(stdout(&o), format!("{want}\n"), "{opt}");
+    }
+}
+
+// Issue 11, item 7: fractal parameters are finite, and a negative one is accepted however
+// it is written.
+#[test]
+fn fractal_parameters_must_be_finite() {
+    for args in [
+        &["--fbm", "3", "--gain", "nan"][..],
+        &["--fbm", "3", "--lacunarity", "inf"],
+        &["--turbulence", "3", "--lacunarity=-inf"],
+        &["--fbm", "3", "--gain", "1e400"],
+        &["--ridged", "3", "--offset", "NaN"],
+    ] {
+        let (code, err) = code_and_stderr(&eval(args, "1 2 3\n"));
+        assert_eq!(code, Some(2), "{args:?}: {err}");
+        assert!(err.contains("is not a finite number"), "{args:?}: {err}");
+    }
+    let (code, err) = code_and_stderr(&eval(&["--impl", "ref-f32", "--fbm", "3", "--gain", "1e39"], "1 2 3\n"));
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("--gain 1e39 overflows f32"), "{err}");
+    // A value that is an option's name is not a number.
+    let (code, err) = code_and_stderr(&eval(&["--fbm", "3", "--gain", "--classic"], "1 2 3\n"));
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("`--classic` is not a number"), "{err}");
+}
+
+#[test]
+fn negative_fractal_parameters_are_accepted_in_every_spelling() {
+    let p = [1.25f64, -7.5, 300.75];
+    let line = "1.25 -7.5 300.75\n";
+    let n = inoise::Noise::PERLIN;
+    let f = |lacunarity, gain, offset| inoise::Fractal { octaves: 4, lacunarity, gain, offset };
+    for (args, want) in [
+        (&["--fbm", "4", "--lacunarity", "-2"][..], n.fbm(p, &f(-2.0, 0.5, 1.0))),
+        (&["--fbm", "4", "--lacunarity=-2"], n.fbm(p, &f(-2.0, 0.5, 1.0))),
+        (&["--fbm", "4", "--gain", "-.5"], n.fbm(p, &f(2.0, -0.5, 1.0))),
+        (&["--fbm", "4", "--gain", "-5e-1"], n.fbm(p, &f(2.0, -0.5, 1.0))),
+        (&["--fbm", "4", "--gain=-0.5"], n.fbm(p, &f(2.0, -0.5, 1.0))),
+        (&["--ridged", "4", "--offset", "-0.25"], n.ridged(p, &f(2.0, 0.5, -0.25))),
+        (&["--turbulence", "4", "--lacunarity", "-1.5", "--gain", "-0.75"], n.turbulence(p, &f(-1.5, -0.75, 1.0))),
+    ] {
+        assert_eq!(stdout(&eval(args, line)), format!("{want}\n"), "{args:?}");
+    }
+}
+
+// Issue 11, item 8: a long line is neither echoed whole nor read without limit.
+#[test]
+fn a_long_line_is_quoted_briefly() {
+    let long_field = format!("1 2 {}\n", "z".repeat(60_000));
+    let too_long = format!("1 2 {}\n", "3".repeat(10 << 20));
+    for (input, why) in [
+        (long_field, "z\"... (60000 bytes) is not a number: \"1 2 zzz"),
+        (too_long, "line 1: longer than 65536 bytes, which no point `x y z` needs; it starts \"1 2 333"),
+    ] {
+        let (code, err) = code_and_stderr(&eval(&[], &input));
+        assert_eq!(code, Some(2), "{}", &err[..err.len().min(500)]);
+        assert!(err.len() < 1000, "{} bytes of error: {}...", err.len(), &err[..500]);
+        assert!(err.contains("inoise: line 1: ") && err.contains(why), "{err}");
+    }
+    // A comment may be as long as it likes.
+    let o = eval(&[], &format!("#{}\n3.14 42 7\n", "x".repeat(10 << 20)));
+    assert_eq!(stdout(&o), "0.13691995878400012\n");
+}
+
+#[test]
+fn an_endless_line_is_refused_in_bounded_memory() {
+    use std::os::unix::process::CommandExt;
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_inoise"));
+    cmd.args(["eval", "--input", "/dev/zero"]);
+    // 2 GiB of address space, as in the issue: reading the endless line whole aborted there.
+    // SAFETY: setrlimit is async-signal-safe and touches no memory of the parent.
+    unsafe {
+        cmd.pre_exec(|| {
+            let limit = libc::rlimit { rlim_cur: 2 << 30, rlim_max: 2 << 30 };
+            match libc::setrlimit(libc::RLIMIT_AS, &limit) {
+                0 => Ok(()),
+                _ => Err(std::io::Error::last_os_error()),
+            }
+        });
+    }
+    let (code, err) = code_and_stderr(&cmd.output().unwrap());
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("line 1: longer than 65536 bytes"), "{err}");
+    assert!(err.contains(r#"it starts "\0\0\0"#), "{err}");
+}
+
+/// Runs `inoise eval --impl vk` on `n` generated points, checks that it prints one line per
+/// point (a sample of them against the f32 profile) and returns its peak RSS in kB (`wait4`'s
+/// rusage for that child alone). Input is generated and output consumed as they stream, so that
+/// this process stays small: a child's peak includes its parent's at the spawn.
+fn device_peak_rss_kb(n: usize) -> libc::c_long {
+    use std::io::{BufRead, BufReader};
+    let point = |i: usize| [(i % 1999) as f32 * 0.37 - 300.0, (i % 997) as f32 * 1.5, (i / 1000) as f32 * -0.25];
+    #[allow(clippy::zombie_processes, reason = "reaped by wait4 below, which also gives its rusage")]
+    let mut child = Command::new(env!("CARGO_BIN_EXE_inoise"))
+        .args(["eval", "--impl", "vk"])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("run inoise");
+    let mut pipe = std::io::BufWriter::new(child.stdin.take().unwrap());
+    let writer = std::thread::spawn(move || {
+        for i in 0..n {
+            let p = point(i);
+            writeln!(pipe, "{} {} {}", p[0], p[1], p[2]).expect("write points");
+        }
+    });
+    let mut stderr = child.stderr.take().unwrap();
+    let errors = std::thread::spawn(move || std::io::read_to_string(&mut stderr).unwrap_or_default());
+    let mut count = 0;
+    for (i, line) in BufReader::new(child.stdout.take().unwrap()).lines().enumerate() {
+        let line = line.unwrap();
+        if i % 9973 == 0 || i + 1 == n {
+            let p = point(i);
+            assert_eq!(line, inoise::noise3_f32(p[0], p[1], p[2]).to_string(), "point {i} {p:?}");
+        }
+        count += 1;
+    }
+    writer.join().unwrap();
+    let (mut status, mut usage) = (0, unsafe { std::mem::zeroed::<libc::rusage>() });
+    // SAFETY: wait4 reaps our own child and writes one int and one rusage to valid pointers;
+    // `child` is not waited for again.
+    let pid = unsafe { libc::wait4(child.id() as libc::pid_t, &mut status, 0, &mut usage) };
+    assert_eq!(pid, child.id() as libc::pid_t, "wait4: {}", std::io::Error::last_os_error());
+    let err = errors.join().unwrap();
+    assert!(libc::WIFEXITED(status) && libc::WEXITSTATUS(status) == 0, "inoise eval --impl vk failed: {err}");
+    assert_eq!(count, n, "one line out per point");
+    usage.ru_maxrss
+}
+
+// Issue 11, item 9: `--impl vk` runs the input in chunks, so its memory does not grow with it.
+#[test]
+fn device_eval_streams_in_bounded_memory() {
+    let floor = device_peak_rss_kb(1);
+    let peak = device_peak_rss_kb(2_000_000);
+    // Measured on lavapipe (peak RSS from wait4, as here): one point 78 MB (the driver and
+    // LLVM); before streaming 2M points took 219 MB (1M 152 MB, 10M 653 MB: about 55 MB a
+    // million points above that floor); streamed in chunks of 2^18 points, 100 MB at 1M, 2M
+    // and 10M alike, 21 MB above the floor. The limit, 64 MB above the floor, is three chunks'
+    // worth and less than half of the 141 MB that holding 2M points cost; measuring from the
+    // floor keeps a driver's own size out of it.
+    let excess = peak - floor;
+    assert!(excess < 64 << 10, "peak RSS {peak} kB, {excess} kB above one point's: --impl vk holds more than a chunk");
+}
+
+// Issue 11, item 10: a bad option fails before any input is read (stdin stays open and
+// empty here: reading it would block, and the watchdog would end the test).
+#[test]
+fn bad_options_fail_before_any_input_is_read() {
+    for (args, why) in [
+        (&["--impl", "vk", "--fbm", "3"][..], "fractal sums"),
+        (&["--impl", "vk", "--kernel", "no_such_kernel"], "no module"),
+        (&["--impl", "vk", "--device", "no-such-device-name"], "no-such-device-name"),
+        (&["--gain", "0.3"], "applies only to a fractal sum"),
+    ] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_inoise"))
+            .arg("eval")
+            .args(args)
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let stdin = child.stdin.take();
+        // A watchdog, not a timing assertion: 120 s is far beyond what refusing an option takes
+        // (milliseconds; opening lavapipe well under a second) and only ends a child that hangs.
+        let start = std::time::Instant::now();
+        while child.try_wait().unwrap().is_none() {
+            if start.elapsed() > std::time::Duration::from_secs(120) {
+                child.kill().ok();
+                panic!("{args:?}: still waiting for input after 120 s instead of refusing the option");
+            }
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+        drop(stdin);
+        let (code, err) = code_and_stderr(&child.wait_with_output().unwrap());
+        assert_eq!(code, Some(2), "{args:?}: {err}");
+        assert!(err.contains(why), "{args:?}: {err}");
+    }
+}
+
+// Issue 11, item 12: an option that would do nothing is a usage error that says why.
+#[test]
+fn options_that_do_not_apply_are_refused() {
+    for (args, why) in [
+        (&["--kernel", "noise_hash"][..], "--kernel applies only with --impl vk"),
+        (&["--impl", "ref-f32", "--device", "0"], "--device applies only with --impl vk"),
+        (&["--fence-timeout", "5"], "--fence-timeout applies only with --impl vk"),
+        (&["--gain", "0.4"], "--gain applies only to a fractal sum"),
+        (&["--classic", "--lacunarity", "3"], "--lacunarity applies only to a fractal sum"),
+        (&["--fbm", "3", "--offset", "0.5"], "--offset is the ridge height of --ridged"),
+        (&["--expanded", "--gradient"], "cannot be used with"),
+    ] {
+        let (code, err) = code_and_stderr(&eval(args, "1 2 3\n"));
+        assert_eq!(code, Some(2), "{args:?}: {err}");
+        assert!(err.contains(why), "{args:?}: {err}");
+    }
+    // Where they apply they are taken.
+    let vk = eval(&["--impl", "vk", "--device", "default", "--fence-timeout", "30"], "3.14 42 7\n");
+    assert_eq!(stdout(&vk), format!("{}\n", inoise::noise3_f32(3.14, 42.0, 7.0)));
+}
+
+/// Output errors from the device path are the same as the CPU's: `/dev/full` is exit 3.
+#[test]
+fn device_eval_to_a_full_disk_is_exit_3() {
+    let full = std::fs::OpenOptions::new().write(true).open("/dev/full").expect("/dev/full");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_inoise"))
+        .args(["eval", "--impl", "vk"])
+        .stdin(Stdio::piped())
+        .stdout(full)
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // The command stops reading at the first failed write.
+    let _ = child.stdin.take().unwrap().write_all("0.5 0.25 0.125\n".repeat(100_000).as_bytes());
+    let (code, err) = code_and_stderr(&child.wait_with_output().unwrap());
+    assert_eq!(code, Some(3), "{err}");
+    assert!(err.contains("cannot write to standard output"), "{err}");
 }
