@@ -5,15 +5,15 @@
 //! kernels make their own points: they are timed on an image of the same size. Which
 //! modules are timed is the catalogue's `timed`; how, their kind's (`crate::kinds`).
 
-use crate::check::{select, source};
+use crate::check::{JsonOut, manifest_applies, select, source};
 use crate::devices::DeviceArgs;
 use crate::kinds;
 use crate::modules::LoadedModule;
 use crate::{Failure, outln};
-use anyhow::{Context as _, anyhow};
+use anyhow::anyhow;
 use indicatif::{ProgressBar, ProgressStyle};
 use inoise::prng::SplitMix64;
-use inoise_shaders::{Kind, PointFn, Tables};
+use inoise_shaders::{GridFn, Kind, PointFn, Tables};
 use inoise_vk::Context;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -49,7 +49,8 @@ pub struct Args {
     /// Leave out the CPU paths.
     #[arg(long)]
     pub no_cpu: bool,
-    /// Also write the results as JSON.
+    /// Also write the results as JSON (opened before the run: a path that cannot be written
+    /// is refused at once).
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
     /// No progress bar.
@@ -148,12 +149,26 @@ fn cpu_paths(pts: &[[f32; 3]], repeat: u64, best: bool) -> Vec<Measure> {
     m
 }
 
+/// Whether `m` has a timing loop: a figure, or a fractal grid, is not per-point noise.
+fn timeable(m: &LoadedModule) -> bool {
+    !matches!(m.kind, Kind::Figure(_) | Kind::Grid(GridFn::Fractal))
+}
+
 pub fn run(args: &Args) -> Result<(), Failure> {
+    manifest_applies(args.manifest.as_deref(), args.module.as_deref(), false)?;
     let source = source(args.manifest.as_deref());
-    let mut targets = select(&source, args.module.as_deref(), |m| m.timed).map_err(Failure::input)?;
+    let mut targets = select(&source, args.module.as_deref(), |m| m.timed && timeable(m)).map_err(Failure::input)?;
     for path in &args.also {
         targets.push(LoadedModule::user_file(path).map_err(Failure::input)?);
     }
+    if let Some(m) = targets.iter().find(|m| !timeable(m)) {
+        return Err(Failure::input(anyhow!(
+            "{}: a {:?} kernel is not per-point noise and has no timing loop",
+            m.name,
+            m.kind
+        )));
+    }
+    let json = args.json.as_deref().map(JsonOut::open).transpose()?;
     let options = args.device.options(false);
     let ctx = Context::new(&options).map_err(Failure::device)?;
     outln!("device: {}", ctx.device_info());
@@ -210,14 +225,13 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         Some(b) => outln!("ratios are to {b} (the `hash & 15` kernel with the table in a storage buffer)"),
         None => outln!("(no baseline, a `noise` kernel with a table buffer, was run: no ratios)"),
     }
-    if let Some(path) = &args.json {
+    if let Some(out) = json {
         let json = serde_json::json!({
             "device": ctx.device_info().name, "n": args.n, "repeat": args.repeat, "baseline": baseline,
             "results": rows.iter().map(|r| serde_json::json!({"name": r.name, "on": r.on, "msps": r.msps, "peer": r.peer,
                 "ratio": base.map(|b| r.msps / b)})).collect::<Vec<_>>(),
         });
-        std::fs::write(path, serde_json::to_string_pretty(&json).map_err(|e| anyhow!(e))?)
-            .with_context(|| format!("cannot write {}", path.display()))?;
+        out.write(&json)?;
     }
     Ok(())
 }

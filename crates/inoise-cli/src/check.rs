@@ -9,7 +9,7 @@ use crate::report::{self, Row};
 use crate::{Failure, outln};
 use anyhow::{Context as _, anyhow};
 use indicatif::{ProgressBar, ProgressStyle};
-use inoise::corpus::{cell_corpus, corpora};
+use inoise::corpus::{CORPUS_NAMES, CellPoints, CorpusPoints};
 use inoise_shaders::{Check, Kind};
 use inoise_vk::Context;
 use std::path::{Path, PathBuf};
@@ -35,13 +35,16 @@ pub struct Args {
     /// shaders --root DIR` writes it) instead of the shipped ones.
     #[arg(long, value_name = "FILE")]
     pub manifest: Option<PathBuf>,
-    /// Points in each generated corpus (there are 8, plus the cell corpus).
-    #[arg(long, default_value_t = 20_000, value_parser = clap::value_parser!(u64).range(1..=10_000_000))]
-    pub points: u64,
-    /// Seed of the generated corpora.
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
-    /// Also write the results as JSON.
+    /// Points in each generated corpus (there are 8, plus the cell corpus) [default: 20000].
+    /// Grid and figure kernels walk fixed images: for them alone it is a usage error.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=10_000_000))]
+    pub points: Option<u64>,
+    /// Seed of the generated corpora [default: 1]; like `--points`, only where a module
+    /// reads the corpora.
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Also write the results as JSON (the file is opened before the run, so a path that
+    /// cannot be written is refused at once).
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
     /// `exact` (bit for bit, the default) or `contracted`: within the contracted profile's
@@ -57,13 +60,18 @@ pub struct Args {
     pub no_validation: bool,
 }
 
-/// The point sets every module is checked on.
+/// The point sets every module is checked on, as streams: a check takes them a chunk at a
+/// time ([`kinds::point::CHUNK`]), so its memory does not grow with the number of points.
+#[derive(Clone, Copy, Debug)]
 pub struct Corpora {
-    /// vec3 points with the name of their corpus.
-    pub points: Vec<([f32; 3], &'static str)>,
-    /// Cell + fraction points.
-    pub cells: Vec<([i32; 3], [f32; 3])>,
+    seed: u64,
+    n: usize,
 }
+
+/// `--points` when it is not given.
+pub const DEFAULT_POINTS: u64 = 20_000;
+/// `--seed` when it is not given.
+pub const DEFAULT_SEED: u64 = 1;
 
 /// Published and hand-picked points, always first.
 #[allow(clippy::approx_constant, reason = "3.14 is Perlin's published test input, not pi")]
@@ -77,16 +85,31 @@ const GOLDEN: [[f32; 3]; 6] = [
 ];
 
 impl Corpora {
-    /// The golden points, the adversarial corpora and the cell corpus.
+    /// The golden points, the adversarial corpora of `n` points each and the cell corpus.
     pub fn new(seed: u64, n: usize) -> Corpora {
-        let mut points: Vec<([f32; 3], &'static str)> = GOLDEN.iter().map(|&p| (p, "golden")).collect();
-        for c in corpora(seed, n) {
-            points.extend(c.points.into_iter().map(|p| (p, c.name)));
-        }
-        // The cell kernels see the cell corpus (|cell| up to 2^31) and every vec3 point split.
-        let mut cells = cell_corpus(seed, n).points;
-        cells.extend(points.iter().map(|(p, _)| split_cell(*p)));
-        Corpora { points, cells }
+        Corpora { seed, n }
+    }
+
+    /// The vec3 points with the name of their corpus: the golden points, then the corpora.
+    pub fn points(&self) -> impl Iterator<Item = ([f32; 3], &'static str)> + use<> {
+        let generated = CorpusPoints::new(self.seed, self.n).map(|(name, p)| (p, name));
+        GOLDEN.map(|p| (p, "golden")).into_iter().chain(generated)
+    }
+
+    /// How many vec3 points there are.
+    pub fn points_len(&self) -> u64 {
+        (GOLDEN.len() + CORPUS_NAMES.len() * self.n) as u64
+    }
+
+    /// The cell + fraction points: the cell corpus (|cell| up to 2^31), then every vec3
+    /// point split.
+    pub fn cells(&self) -> impl Iterator<Item = ([i32; 3], [f32; 3])> + use<> {
+        CellPoints::new(self.seed, self.n).chain(self.points().map(|(p, _)| split_cell(p)))
+    }
+
+    /// How many cell + fraction points there are.
+    pub fn cells_len(&self) -> u64 {
+        self.n as u64 + self.points_len()
     }
 }
 
@@ -130,7 +153,7 @@ pub fn select(
 ) -> anyhow::Result<Vec<LoadedModule>> {
     match module {
         None => Ok(source.modules()?.into_iter().filter(keep).collect()),
-        Some(m) if m.ends_with(".spv") || Path::new(m).is_file() => Ok(vec![LoadedModule::user_file(Path::new(m))?]),
+        Some(m) if is_file(m) => Ok(vec![LoadedModule::user_file(Path::new(m))?]),
         Some(name) => Ok(vec![source.module(name)?]),
     }
 }
@@ -140,7 +163,75 @@ pub fn source(manifest: Option<&Path>) -> Source {
     manifest.map_or(Source::Shipped, |p| Source::Manifest(p.to_path_buf()))
 }
 
+/// `--manifest` names where modules come from by name: with `--glsl` or a `.spv` file there
+/// is no name to look up, so it does not apply.
+pub fn manifest_applies(manifest: Option<&Path>, module: Option<&str>, glsl: bool) -> Result<(), Failure> {
+    let Some(manifest) = manifest else { return Ok(()) };
+    let why = if glsl {
+        "--glsl wraps a function of its own"
+    } else if module.is_some_and(is_file) {
+        "--module names a .spv file"
+    } else {
+        return Ok(());
+    };
+    Err(Failure::input(anyhow!("--manifest {} does not apply: {why}, not a module of a manifest", manifest.display())))
+}
+
+/// Whether `--module` names a file rather than a manifest entry.
+fn is_file(module: &str) -> bool {
+    module.ends_with(".spv") || Path::new(module).is_file()
+}
+
+/// A `--json` file, opened (created if need be) before the run so that a path that cannot
+/// be written is a usage error at once rather than after the run; written at the end. A
+/// file this run created and never wrote is removed again, so a run that fails leaves
+/// nothing behind.
+pub struct JsonOut {
+    path: PathBuf,
+    file: std::fs::File,
+    created: bool,
+    written: bool,
+}
+
+impl JsonOut {
+    /// Opens `path` for writing without truncating it yet (exit 2 if it cannot be).
+    pub fn open(path: &Path) -> Result<JsonOut, Failure> {
+        let created = !path.exists();
+        let file = std::fs::OpenOptions::new()
+            .write(true)
+            .create(true)
+            .truncate(false)
+            .open(path)
+            .with_context(|| format!("--json {}: cannot be written", path.display()))
+            .map_err(Failure::input)?;
+        Ok(JsonOut { path: path.to_path_buf(), file, created, written: false })
+    }
+
+    /// Replaces the file's contents with `json`. A write that fails here (a full disk) is the
+    /// environment: exit 3.
+    pub fn write(mut self, json: &serde_json::Value) -> Result<(), Failure> {
+        use std::io::Write as _;
+        self.written = true;
+        let text = serde_json::to_string_pretty(json).map_err(anyhow::Error::from)?;
+        let mut f = &self.file;
+        f.set_len(0)
+            .and_then(|()| f.write_all(text.as_bytes()))
+            .and_then(|()| f.flush())
+            .with_context(|| format!("cannot write {}", self.path.display()))
+            .map_err(|error| Failure { code: 3, error })
+    }
+}
+
+impl Drop for JsonOut {
+    fn drop(&mut self) {
+        if self.created && !self.written {
+            std::fs::remove_file(&self.path).ok();
+        }
+    }
+}
+
 pub fn run(args: &Args) -> Result<(), Failure> {
+    manifest_applies(args.manifest.as_deref(), args.module.as_deref(), args.glsl.is_some())?;
     // Every module checked bit for bit; those compared within a bound (`inoise paper`) and
     // the peers (no reference) are left out unless named, and then refused with the reason.
     let source = source(args.manifest.as_deref());
@@ -174,11 +265,24 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         };
         return Err(Failure::input(anyhow!("{} {why}", m.name)));
     }
+    // Grid and figure kernels walk fixed images: the corpora's size and seed are theirs to
+    // ignore, so naming either where only such modules run is a usage error.
+    if !modules.iter().any(|m| matches!(m.kind, Kind::Point(_) | Kind::Cell(_))) {
+        let given = [(args.points.is_some(), "--points"), (args.seed.is_some(), "--seed")];
+        if let Some((_, option)) = given.iter().find(|(given, _)| *given) {
+            return Err(Failure::input(anyhow!(
+                "{option} does not apply: {} walk fixed images, not the generated corpora",
+                modules.iter().map(|m| m.name.as_str()).collect::<Vec<_>>().join(", ")
+            )));
+        }
+    }
+    let json = args.json.as_deref().map(JsonOut::open).transpose()?;
     let options = args.device.options(!args.no_validation);
     let ctx = Context::new(&options).map_err(Failure::device)?;
     let info = ctx.device_info();
     outln!("device: {info}");
-    let corpora = Corpora::new(args.seed, args.points as usize);
+    let points = args.points.unwrap_or(DEFAULT_POINTS);
+    let corpora = Corpora::new(args.seed.unwrap_or(DEFAULT_SEED), points as usize);
     let total: u64 = modules.iter().map(|m| kinds::check_len(m, &corpora)).sum();
     let bar = if args.quiet { ProgressBar::hidden() } else { ProgressBar::new(total) };
     bar.set_style(
@@ -203,10 +307,8 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     bar.finish_and_clear();
     let mut out = std::io::stdout().lock();
     report::print_table(&rows, &mut out).map_err(Failure::stdout)?;
-    if let Some(path) = &args.json {
-        let json = report::to_json(info, &rows);
-        std::fs::write(path, serde_json::to_string_pretty(&json).map_err(anyhow::Error::from)?)
-            .with_context(|| format!("cannot write {}", path.display()))?;
+    if let Some(json) = json {
+        json.write(&report::to_json(info, &rows))?;
     }
     drop(wrapped);
     match report::counts(&rows).1 {

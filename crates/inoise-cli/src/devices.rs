@@ -5,25 +5,41 @@ use inoise_vk::{ContextOptions, DeviceSelector, list_devices};
 use std::time::Duration;
 
 /// The options every device command takes: which device, and how long one submission may run.
+/// They have no clap defaults, so that a command can tell an option given from one left out
+/// ([`DeviceArgs::given`]) and refuse one that does not apply.
 #[derive(clap::Args, Debug, Clone)]
 pub struct DeviceArgs {
-    /// Device: an index from `inoise devices`, a name substring, or `default`.
-    #[arg(long, value_parser = parse_selector, default_value = "default")]
-    pub device: DeviceSelector,
+    /// Device: an index from `inoise devices`, a name substring, or `default` [default: default].
+    #[arg(long, value_parser = parse_selector)]
+    pub device: Option<DeviceSelector>,
     /// Seconds one submission may run before the command gives up with an error (exit 1).
-    /// After a timeout the device is not waited for again: the command ends at once.
-    #[arg(long, value_name = "SECONDS", default_value = "60", value_parser = parse_fence_timeout)]
-    pub fence_timeout: Duration,
+    /// After a timeout the device is not waited for again: the command ends at once
+    /// [default: 60].
+    #[arg(long, value_name = "SECONDS", value_parser = parse_fence_timeout)]
+    pub fence_timeout: Option<Duration>,
 }
 
 impl DeviceArgs {
     /// The context options these arguments select.
     pub fn options(&self, validation: bool) -> ContextOptions {
+        let defaults = ContextOptions::default();
         ContextOptions {
             validation,
-            device: self.device.clone(),
-            fence_timeout: self.fence_timeout,
-            ..ContextOptions::default()
+            device: self.device.clone().unwrap_or(DeviceSelector::Default),
+            fence_timeout: self.fence_timeout.unwrap_or(defaults.fence_timeout),
+            ..defaults
+        }
+    }
+
+    /// The first of these options given on the command line, if any (for a usage error
+    /// where no device is used).
+    pub fn given(&self) -> Option<&'static str> {
+        if self.device.is_some() {
+            Some("--device")
+        } else if self.fence_timeout.is_some() {
+            Some("--fence-timeout")
+        } else {
+            None
         }
     }
 }

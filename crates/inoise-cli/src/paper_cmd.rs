@@ -43,13 +43,15 @@ pub enum Figures {
 pub struct Args {
     #[command(flatten)]
     pub device: DeviceArgs,
-    /// Output directory for fig1a.png, fig1b.png, fig2a.png, fig2b.png.
+    /// Output directory for fig1a.png, fig1b.png, fig2a.png, fig2b.png, created with the first
+    /// figure; a run that fails removes what it created.
     #[arg(long, default_value = "target/inoise")]
     pub out: PathBuf,
     /// Image side in pixels.
     #[arg(long, default_value_t = 512, value_parser = clap::value_parser!(u32).range(16..=MAX_SIZE as i64))]
     pub size: u32,
-    /// Render on the device (default) or on the CPU.
+    /// Render on the device (default) or on the CPU (`ref`: then `--device` and
+    /// `--fence-timeout` do not apply).
     #[arg(long = "impl", value_enum, default_value_t = Renderer::Vk)]
     pub imp: Renderer,
     /// Which figures to render.
@@ -157,10 +159,78 @@ fn print_defects(a: &Defects, b: &Defects) -> Result<(), Failure> {
     Ok(())
 }
 
+/// The `--out` directory, made with the first figure written. Until [`OutDir::keep`] (every
+/// figure written) the files and directories it made are removed when it is dropped, so a
+/// run that fails before it has all its figures leaves nothing behind (files that were
+/// there before are overwritten, not removed).
+struct OutDir {
+    dir: PathBuf,
+    /// The directories made, outermost first.
+    made_dirs: Vec<PathBuf>,
+    /// The files written that did not exist before.
+    made_files: Vec<PathBuf>,
+    keep: bool,
+}
+
+impl OutDir {
+    /// Refuses (exit 2) a directory that cannot be made because a file is in its way,
+    /// before any work is done; nothing is created yet.
+    fn new(dir: &Path) -> Result<OutDir, Failure> {
+        if let Some(file) = dir.ancestors().find(|a| a.exists() && !a.is_dir()) {
+            let why = format!("{} is not a directory", file.display());
+            return Err(Failure::input(anyhow!("--out {}: {why}", dir.display())));
+        }
+        Ok(OutDir { dir: dir.to_path_buf(), made_dirs: Vec::new(), made_files: Vec::new(), keep: false })
+    }
+
+    /// The path of `name` in the directory, which is made (with its parents) if need be.
+    fn file(&mut self, name: &str) -> anyhow::Result<PathBuf> {
+        if !self.dir.is_dir() {
+            let missing: Vec<PathBuf> = self
+                .dir
+                .ancestors()
+                .take_while(|a| !a.as_os_str().is_empty() && !a.exists())
+                .map(Path::to_path_buf)
+                .collect();
+            std::fs::create_dir_all(&self.dir).with_context(|| format!("cannot create {}", self.dir.display()))?;
+            self.made_dirs.extend(missing.into_iter().rev());
+        }
+        let path = self.dir.join(name);
+        if !path.exists() {
+            self.made_files.push(path.clone());
+        }
+        Ok(path)
+    }
+
+    /// The run went through: keep what was written.
+    fn keep(mut self) {
+        self.keep = true;
+    }
+}
+
+impl Drop for OutDir {
+    fn drop(&mut self) {
+        if self.keep {
+            return;
+        }
+        for f in &self.made_files {
+            std::fs::remove_file(f).ok();
+        }
+        for d in self.made_dirs.iter().rev() {
+            std::fs::remove_dir(d).ok();
+        }
+    }
+}
+
 pub fn run(args: &Args) -> Result<(), Failure> {
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("cannot create {}", args.out.display()))
-        .map_err(Failure::input)?;
+    if args.imp == Renderer::Ref
+        && let Some(option) = args.device.given()
+    {
+        return Err(Failure::input(anyhow!(
+            "{option} does not apply with --impl ref: the figures are rendered on the CPU"
+        )));
+    }
+    let mut out = OutDir::new(&args.out)?;
     let figs: &[Figure] = match args.figure {
         Figures::One => &[Figure::Fig1],
         Figures::Two => &[Figure::Fig2],
@@ -194,11 +264,14 @@ pub fn run(args: &Args) -> Result<(), Failure> {
                 }
                 None => cpu,
             };
-            let path = args.out.join(format!("fig{}{}.png", number(fig), panel.letter()));
+            let path = out.file(&format!("fig{}{}.png", number(fig), panel.letter()))?;
             save(&path, args.size, fig, panel, &image)?;
             written.push(path);
         }
     }
+    // Every figure is written: they are the run's result whatever follows (even where they
+    // differ beyond the bounds, or standard output closes).
+    out.keep();
     bar.set_message("defects");
     let a = paper::defects(&noise, Panel::Classic, args.samples as usize, 2002);
     let b = paper::defects(&noise, Panel::Improved, args.samples as usize, 2002);

@@ -4,7 +4,7 @@
 
 use super::{Checked, Params, Tolerance};
 use crate::check::Corpora;
-use crate::modules::LoadedModule;
+use crate::modules::{LoadedModule, Push};
 use crate::report::{Expected, Match, same};
 use anyhow::{Result, ensure};
 use inoise::{Ftz32, Noise, Real};
@@ -147,8 +147,62 @@ fn expected(
     }))
 }
 
-/// Runs a point kernel over `points`: its outputs (`outputs()` floats per point) and the
-/// run's statistics. `progress` gets the number of points each chunk completed.
+/// A point kernel made ready to run once (its pipeline, its table buffer, its push
+/// constants) and then run on as many sets of points as needed: a check runs it chunk by
+/// chunk.
+pub struct Runner<'a> {
+    ctx: &'a inoise_vk::Context,
+    m: &'a LoadedModule,
+    kernel: inoise_vk::Kernel,
+    tables: Option<inoise_vk::Buffer>,
+    push: Push<'a>,
+}
+
+impl<'a> Runner<'a> {
+    /// Builds `m`'s pipeline and binds the tables and period of `params`.
+    pub fn new(ctx: &'a inoise_vk::Context, m: &'a LoadedModule, params: &Params) -> Result<Runner<'a>> {
+        let mut push = m.push();
+        if m.kind == Kind::Point(PointFn::NoisePeriodic) {
+            let p = params.period.map(|v| v as i32);
+            push.ivec4("period", [p[0], p[1], p[2], 0])?;
+        }
+        push.checked_count()?;
+        let kernel = m.kernel(ctx, &[])?;
+        let tables = params.table_bytes(m).map(|b| inoise_vk::Buffer::from_bytes(ctx, &b)).transpose()?;
+        Ok(Runner { ctx, m, kernel, tables, push })
+    }
+
+    /// Runs the kernel over `points`: its outputs (`outputs()` floats per point) and the
+    /// run's statistics. `progress` gets the number of points each chunk completed.
+    pub fn run(&self, points: Points<'_>, progress: &dyn Fn(u64)) -> Result<(Vec<f32>, inoise_vk::RunStats)> {
+        let m = self.m;
+        ensure!(m.kind.input() == points.input(), "{}: {:?} takes {:?} points", m.name, m.kind, m.kind.input());
+        let bound: Vec<&inoise_vk::Buffer> = self.tables.iter().collect();
+        let input = points.bytes();
+        let outs = m.kind.outputs();
+        let mut out = vec![0u8; points.len() * 4 * outs as usize];
+        let last = std::cell::Cell::new(0u64);
+        let step = |done: u64, _total: u64| {
+            progress(done - last.get());
+            last.set(done);
+        };
+        let stats = self.ctx.run_elementwise(
+            &self.kernel,
+            inoise_vk::ElementwiseJob {
+                n: points.len() as u64,
+                inputs: &[(&input, m.kind.input().stride())],
+                outputs: &mut [(&mut out, 4 * outs)],
+                resident_buffers: &bound,
+                push: &|count| self.push.with_count(count).expect("checked_count"),
+                progress: Some(&step),
+            },
+        )?;
+        let values = out.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect();
+        Ok((values, stats))
+    }
+}
+
+/// Runs a point kernel over `points` once ([`Runner`] for more than one run).
 pub fn run(
     ctx: &inoise_vk::Context,
     m: &LoadedModule,
@@ -156,59 +210,36 @@ pub fn run(
     points: Points<'_>,
     progress: &dyn Fn(u64),
 ) -> Result<(Vec<f32>, inoise_vk::RunStats)> {
-    ensure!(m.kind.input() == points.input(), "{}: {:?} takes {:?} points", m.name, m.kind, m.kind.input());
-    let mut push = m.push();
-    if m.kind == Kind::Point(PointFn::NoisePeriodic) {
-        let p = params.period.map(|v| v as i32);
-        push.ivec4("period", [p[0], p[1], p[2], 0])?;
-    }
-    let push = push.checked_count()?;
-    let kernel = m.kernel(ctx, &[])?;
-    let tables = params.table_bytes(m).map(|b| inoise_vk::Buffer::from_bytes(ctx, &b)).transpose()?;
-    let bound: Vec<&inoise_vk::Buffer> = tables.iter().collect();
-    let input = points.bytes();
-    let outs = m.kind.outputs();
-    let mut out = vec![0u8; points.len() * 4 * outs as usize];
-    let last = std::cell::Cell::new(0u64);
-    let step = |done: u64, _total: u64| {
-        progress(done - last.get());
-        last.set(done);
-    };
-    let stats = ctx.run_elementwise(
-        &kernel,
-        inoise_vk::ElementwiseJob {
-            n: points.len() as u64,
-            inputs: &[(&input, m.kind.input().stride())],
-            outputs: &mut [(&mut out, 4 * outs)],
-            resident_buffers: &bound,
-            push: &|count| push.with_count(count).expect("checked_count"),
-            progress: Some(&step),
-        },
-    )?;
-    let values = out.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect();
-    Ok((values, stats))
+    Runner::new(ctx, m, params)?.run(points, progress)
 }
 
-/// The points `m` is checked on: the vec3 corpora, or the cell corpus.
-fn corpus<'a>(m: &LoadedModule, c: &'a Corpora, vec3: &'a mut Vec<[f32; 3]>) -> Points<'a> {
-    match m.kind.input() {
-        Input::Cell => Points::Cells(&c.cells),
-        _ => {
-            *vec3 = c.points.iter().map(|(p, _)| *p).collect();
-            Points::Vec3(vec3)
-        }
+/// Points a check takes from its corpora at a time: what it holds (the points, their
+/// input and output bytes, the device's values) is sized by this, not by the corpora. At
+/// 2^16 the chunk's buffers are a few MiB, and a chunk is still thousands of workgroups.
+pub const CHUNK: usize = 1 << 16;
+
+/// Feeds `items` to `f` in chunks of [`CHUNK`], reusing one buffer.
+fn chunked<T>(items: impl Iterator<Item = T>, mut f: impl FnMut(&[T]) -> Result<()>) -> Result<()> {
+    let mut items = items.peekable();
+    let mut chunk = Vec::with_capacity(CHUNK);
+    while items.peek().is_some() {
+        chunk.clear();
+        chunk.extend(items.by_ref().take(CHUNK));
+        f(&chunk)?;
     }
+    Ok(())
 }
 
 /// How many points [`check`] evaluates.
 pub fn check_len(m: &LoadedModule, c: &Corpora) -> u64 {
     match m.kind.input() {
-        Input::Cell => c.cells.len() as u64,
-        _ => c.points.len() as u64,
+        Input::Cell => c.cells_len(),
+        _ => c.points_len(),
     }
 }
 
-/// Runs `m` over the corpora and compares each output with the reference.
+/// Runs `m` over the corpora, a [`CHUNK`] at a time, and compares each output with the
+/// reference.
 pub fn check(
     ctx: &inoise_vk::Context,
     m: &LoadedModule,
@@ -218,24 +249,34 @@ pub fn check(
 ) -> Result<Checked> {
     let params = Params::CHECK;
     let noise = params.noise(m);
-    let mut vec3 = Vec::new();
-    let points = corpus(m, c, &mut vec3);
-    let (got, stats) = run(ctx, m, &params, points, progress)?;
+    let runner = Runner::new(ctx, m, &params)?;
     let mut r = Checked::new();
-    r.account(&stats);
-    r.points = points.len() as u64;
-    let outs = m.kind.outputs() as usize;
-    for i in 0..points.len() {
-        let e = expected(&noise, m, points, i, tolerance).expect("a checked module has a reference");
-        let input = || match points {
-            Points::Cells(cells) => format!("cell {:?} + frac {:?}", cells[i].0, cells[i].1),
-            Points::Vec3(_) => format!("{:?} ({})", c.points[i].0, c.points[i].1),
-        };
-        let mut flushed = false;
-        for k in 0..outs {
-            flushed |= r.tally.compare(i as u64, k, input, got[i * outs + k], &e[k]) == Match::Flushed;
+    let mut compare = |points: Points<'_>, names: &[&str]| -> Result<()> {
+        let (got, stats) = runner.run(points, progress)?;
+        r.account(&stats);
+        let outs = m.kind.outputs() as usize;
+        for i in 0..points.len() {
+            let e = expected(&noise, m, points, i, tolerance).expect("a checked module has a reference");
+            let input = || match points {
+                Points::Cells(cells) => format!("cell {:?} + frac {:?}", cells[i].0, cells[i].1),
+                Points::Vec3(p) => format!("{:?} ({})", p[i], names[i]),
+            };
+            let mut flushed = false;
+            for k in 0..outs {
+                let index = r.points + i as u64;
+                flushed |= r.tally.compare(index, k, input, got[i * outs + k], &e[k]) == Match::Flushed;
+            }
+            r.tally.flushed_points += u64::from(flushed);
         }
-        r.tally.flushed_points += u64::from(flushed);
+        r.points += points.len() as u64;
+        Ok(())
+    };
+    match m.kind.input() {
+        Input::Cell => chunked(c.cells(), |cells| compare(Points::Cells(cells), &[]))?,
+        _ => chunked(c.points(), |chunk| {
+            let (points, names): (Vec<[f32; 3]>, Vec<&str>) = chunk.iter().copied().unzip();
+            compare(Points::Vec3(&points), &names)
+        })?,
     }
     Ok(r)
 }
@@ -247,10 +288,11 @@ pub fn time(ctx: &inoise_vk::Context, m: &LoadedModule, pts: &[[f32; 3]], repeat
     let cells: Vec<([i32; 3], [f32; 3])> =
         if m.kind.input() == Input::Cell { pts.iter().map(|&p| split_cell(p)).collect() } else { Vec::new() };
     let input = if m.kind.input() == Input::Cell { Points::Cells(&cells) } else { Points::Vec3(pts) };
+    let runner = Runner::new(ctx, m, &params)?;
     let mut times = Vec::new();
     let mut got = Vec::new();
     for run_index in 0..=repeat {
-        let (values, stats) = run(ctx, m, &params, input, &|_| {})?;
+        let (values, stats) = runner.run(input, &|_| {})?;
         let ns = stats.gpu_ns_total.unwrap_or(stats.wall.as_nanos() as f64);
         if run_index > 0 {
             times.push(pts.len() as f64 / ns * 1e3);
