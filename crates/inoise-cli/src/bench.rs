@@ -209,6 +209,15 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     bar.finish_and_clear();
     let baseline = rows.iter().find(|r| r.baseline).map(|r| r.name.clone());
     let base = rows.iter().find(|r| r.baseline).map(|r| r.msps);
+    // The file first: a reader of stdout that goes away (`| head`) does not lose it.
+    if let Some(out) = json {
+        let json = serde_json::json!({
+            "device": ctx.device_info().name, "n": args.n, "repeat": args.repeat, "baseline": baseline,
+            "results": rows.iter().map(|r| serde_json::json!({"name": r.name, "on": r.on, "msps": r.msps, "peer": r.peer,
+                "ratio": base.map(|b| r.msps / b)})).collect::<Vec<_>>(),
+        });
+        out.write(&json)?;
+    }
     outln!("{:<28} {:>7} {:>12} {:>10}", "path", "on", "M samples/s", "ratio");
     for r in &rows {
         let ratio = base.map_or("-".to_string(), |b| format!("{:.2}x", r.msps / b));
@@ -224,14 +233,6 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     match &baseline {
         Some(b) => outln!("ratios are to {b} (the `hash & 15` kernel with the table in a storage buffer)"),
         None => outln!("(no baseline, a `noise` kernel with a table buffer, was run: no ratios)"),
-    }
-    if let Some(out) = json {
-        let json = serde_json::json!({
-            "device": ctx.device_info().name, "n": args.n, "repeat": args.repeat, "baseline": baseline,
-            "results": rows.iter().map(|r| serde_json::json!({"name": r.name, "on": r.on, "msps": r.msps, "peer": r.peer,
-                "ratio": base.map(|b| r.msps / b)})).collect::<Vec<_>>(),
-        });
-        out.write(&json)?;
     }
     Ok(())
 }

@@ -305,11 +305,12 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         rows.push(row);
     }
     bar.finish_and_clear();
-    let mut out = std::io::stdout().lock();
-    report::print_table(&rows, &mut out).map_err(Failure::stdout)?;
+    // The file first: a reader of stdout that goes away (`| head`) does not lose it.
     if let Some(json) = json {
         json.write(&report::to_json(info, &rows))?;
     }
+    let mut out = std::io::stdout().lock();
+    report::print_table(&rows, &mut out).map_err(Failure::stdout)?;
     drop(wrapped);
     match report::counts(&rows).1 {
         0 => Ok(()),

@@ -126,6 +126,20 @@ fn a_json_file_is_written_at_the_end_and_a_failed_run_leaves_none() {
     let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     assert_eq!(v["passed"], 1);
     std::fs::remove_file(&json).unwrap();
+    // A reader that goes away after the first line (`| head -1`): exit 0, and the file,
+    // written before the table, is there.
+    let mut child = Command::new(env!("CARGO_BIN_EXE_inoise"))
+        .args(["check", "--quiet", "--module", noise(), "--json", p])
+        .stdout(Stdio::piped())
+        .spawn()
+        .expect("run inoise");
+    let mut first = String::new();
+    std::io::BufRead::read_line(&mut std::io::BufReader::new(child.stdout.take().unwrap()), &mut first).unwrap();
+    assert!(first.starts_with("device: "), "{first}");
+    assert!(child.wait().unwrap().success());
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(v["modules"][0]["points"], 160_006);
+    std::fs::remove_file(&json).unwrap();
     // The device cannot be opened: the file this run created is gone again.
     let o = inoise(&["check", "--quiet", "--module", noise(), "--device", "no such device", "--json", p]);
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
