@@ -271,7 +271,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         let given = [(args.points.is_some(), "--points"), (args.seed.is_some(), "--seed")];
         if let Some((_, option)) = given.iter().find(|(given, _)| *given) {
             return Err(Failure::input(anyhow!(
-                "{option} does not apply: {} walk fixed images, not the generated corpora",
+                "{option} does not apply to {}: grid and figure kernels walk fixed images, not the generated corpora",
                 modules.iter().map(|m| m.name.as_str()).collect::<Vec<_>>().join(", ")
             )));
         }
