@@ -29,6 +29,7 @@ pub fn run(args: &ExportArgs) -> Result<()> {
             }
         }
     }
+    crate::export_wgsl::write(&root, &manifest, &args.to)?;
     if !failed.is_empty() {
         bail!("{} of {} modules failed to export: {}", failed.len(), manifest.modules.len(), failed.join(", "));
     }

@@ -2,6 +2,8 @@
 
 #[cfg(feature = "export")]
 mod export;
+#[cfg(feature = "export")]
+mod export_wgsl;
 mod run;
 mod setup;
 mod shaders;

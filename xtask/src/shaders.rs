@@ -12,6 +12,7 @@ pub mod glsl_scene;
 pub mod glsl_tables;
 mod rustgen;
 pub mod tools;
+pub mod wgsl;
 
 use anyhow::{Context, Result, bail};
 use inoise_reflect::manifest::{
@@ -82,7 +83,7 @@ pub fn run(args: &Args) -> Result<()> {
             std::fs::copy(stage.join(&rel), &to).with_context(|| format!("writing {rel}"))?;
         }
         // Outputs from a previous build that no longer exist are removed.
-        for rel in list_dir(&root, "spirv")? {
+        for rel in [list_dir(&root, "spirv")?, list_dir(&root, "wgsl")?].concat() {
             if !stage.join(&rel).exists() {
                 std::fs::remove_file(root.join(&rel))?;
             }
@@ -133,6 +134,7 @@ pub fn build(stage: &Path) -> Result<usize> {
     let path = stage.join(GENERATED_RS);
     std::fs::create_dir_all(path.parent().unwrap())?;
     std::fs::write(path, rs)?;
+    wgsl::generate(stage, &kernels)?;
     Ok(manifest.modules.len())
 }
 
@@ -197,6 +199,8 @@ fn include_closure(stage: &Path, file: &str) -> Result<Vec<String>> {
 fn outputs(stage: &Path) -> Result<Vec<String>> {
     let mut v = vec![glsl_tables::PATH.to_string(), glsl_scene::PATH.to_string(), GENERATED_RS.to_string()];
     v.extend(list_dir(stage, "spirv")?);
+    v.push(wgsl::KERNELS_RS.to_string());
+    v.extend(list_dir(stage, "wgsl")?);
     Ok(v)
 }
 
@@ -232,7 +236,7 @@ fn check(root: &Path, stage: &Path) -> Result<()> {
             Ok(_) => {}
         }
     }
-    for rel in list_dir(root, "spirv")? {
+    for rel in [list_dir(root, "spirv")?, list_dir(root, "wgsl")?].concat() {
         if !fresh.contains(&rel) {
             problems.push(format!("{rel}: extra (no module builds it)"));
         }

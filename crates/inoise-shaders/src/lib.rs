@@ -49,6 +49,35 @@ pub const INOISE_SHARED_GLSL: &str = include_str!("../../../glsl/inoise_shared.g
 pub const INOISE_GLSL_SINGLE: &str =
     concat!(include_str!("../../../glsl/inoise_tables.glsl"), include_str!("../../../glsl/inoise.glsl"));
 
+/// `wgsl/inoise.wgsl`: the WGSL library (generated from `glsl/` by `cargo xtask shaders`).
+/// Prepend it to your WGSL and call `inoise_noise3(p)`, `inoise_noise3_grad(p)`,
+/// `inoise_noise3_cell(cell, frac)`, `inoise_fbm3(p, octaves, lacunarity, gain)` and the other
+/// functions of the Public API block of `glsl/inoise.glsl`, under the same names. Every global
+/// name starts with `inoise_`. WGSL has no `precise`: see docs/SHADERS.md for what holds where.
+///
+/// ```
+/// let user = format!("{}\n@compute @workgroup_size(1) fn main() {{ _ = inoise_noise3(vec3(0.5)); }}",
+///     inoise_shaders::INOISE_WGSL);
+/// assert!(user.contains("fn inoise_noise3(p: vec3<f32>) -> f32"));
+/// ```
+pub const INOISE_WGSL: &str = include_str!("../../../wgsl/inoise.wgsl");
+
+/// `wgsl/inoise_bevy.wgsl`: the library for Bevy's shader imports (`#define_import_path
+/// inoise`): add it as a shader asset and write `#import inoise::inoise_noise3`.
+pub const INOISE_WGSL_BEVY: &str = include_str!("../../../wgsl/inoise_bevy.wgsl");
+
+#[rustfmt::skip]
+mod wgsl_kernels;
+/// The WebGPU-core variants of the point kernels (`wgsl/kernels/`), `(module name, WGSL)`:
+/// the module's interface (docs/SPEC.md §12) with the push constants in a uniform buffer at
+/// `@group(0) @binding(3)` (the same bytes), so they run without wgpu's `IMMEDIATES` feature.
+pub use wgsl_kernels::WGSL_KERNELS;
+
+/// The WebGPU-core variant of module `name` (see [`WGSL_KERNELS`]), if it has one.
+pub fn wgsl_kernel(name: &str) -> Option<&'static str> {
+    WGSL_KERNELS.iter().find(|(n, _)| *n == name).map(|(_, text)| *text)
+}
+
 /// A prebuilt SPIR-V module and its interface (one entry of `spirv/manifest.json`).
 #[derive(Debug)]
 pub struct Module {
