@@ -129,7 +129,9 @@ impl Gpu {
         d.poll(wgpu::PollType::Wait { submission_index: None, timeout: Some(WATCHDOG) })
             .unwrap_or_else(|e| panic!("waiting for the dispatch: {e}"));
         rx.recv().expect("map callback ran").unwrap_or_else(|e| panic!("mapping the output: {e}"));
-        let words = bytemuck::cast_slice::<u8, u32>(&slice.get_mapped_range()).to_vec();
+        let view = slice.get_mapped_range().unwrap_or_else(|e| panic!("reading the output: {e}"));
+        let words = bytemuck::cast_slice::<u8, u32>(&view).to_vec();
+        drop(view);
         readback.unmap();
         words
     }

@@ -13,6 +13,9 @@ use inoise_wgpu_conformance::{Binding, Gpu, same};
 
 /// Points per corpus set (8 sets).
 const PER_SET: usize = 500;
+
+/// Describes the input of output value `i`, for a mismatch report.
+type Describe = Box<dyn Fn(usize) -> String>;
 const SEED: u64 = 12;
 const PERIOD: [u32; 3] = [16, 32, 256];
 const FRACTAL: Fractal = Fractal { octaves: 5, lacunarity: 1.9, gain: 0.55, offset: 1.1 };
@@ -86,7 +89,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
 /// The reference for one point of the user kernel: the same 19 values in f32.
 fn user_reference(p: [f32; 3], cell: [i32; 3], frac: [f32; 3]) -> [f32; 19] {
     let n = Noise::PERLIN;
-    let periodic = n.periodic(PERIOD).expect("valid period");
+    let periodic = n.clone().periodic(PERIOD).expect("valid period");
     let mut r = [0.0f32; 19];
     r[0] = n.noise(p);
     r[1..5].copy_from_slice(&n.noise_grad(p));
@@ -170,7 +173,8 @@ fn webgpu_kernel_variants_match_the_f32_profile() {
         // The uniform block is the push-constant block: { count, pad, pad, pad, ivec4 period }.
         let mut uniform: Vec<u8> = [count, 0, 0, 0].iter().flat_map(|w| w.to_le_bytes()).collect();
         uniform.extend([PERIOD[0], PERIOD[1], PERIOD[2], 0].iter().flat_map(|w| w.to_le_bytes()));
-        let (input, want, input_of): (Vec<u8>, Vec<f32>, Box<dyn Fn(usize) -> String>) = match m.kind {
+        let periodic = noise.clone().periodic(PERIOD).expect("valid period");
+        let (input, want, input_of): (Vec<u8>, Vec<f32>, Describe) = match m.kind {
             Kind::Point(f) => {
                 let want = pts
                     .iter()
@@ -178,7 +182,7 @@ fn webgpu_kernel_variants_match_the_f32_profile() {
                         PointFn::Noise => vec![noise.noise(p)],
                         PointFn::NoiseGp => vec![noise.noise_gp(p)],
                         PointFn::NoiseGrad => noise.noise_grad(p).to_vec(),
-                        PointFn::NoisePeriodic => vec![noise.periodic(PERIOD).expect("valid").noise(p)],
+                        PointFn::NoisePeriodic => vec![periodic.noise(p)],
                         PointFn::Classic => vec![noise.classic(p)],
                         PointFn::ClassicGrad => noise.classic_grad(p).to_vec(),
                     })
