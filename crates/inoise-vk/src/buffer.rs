@@ -7,6 +7,14 @@
 //! writes, so submissions never need to know about each other. Dropping a
 //! buffer never waits: see "Why `Drop` never takes the submit lock" in
 //! `context.rs`.
+//!
+//! Every buffer a kernel can bind has a guard region of [`GUARD_BYTES`] before
+//! and after its data, filled with [`GUARD_WORD`] before each dispatch and read
+//! back after it (`dispatch.rs`): a write just past either end lands there and
+//! is seen. The descriptor starts at the data and covers the guard after it, so
+//! a near overrun is an in-range write a robust driver performs rather than
+//! drops; what it cannot cover (reads, far accesses) is GPU-assisted
+//! validation's job (`ContextOptions::gpu_assisted`).
 
 use std::sync::Arc;
 
@@ -17,6 +25,16 @@ use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
 use crate::context::{self, Context, Inner};
 use crate::error::{Error, Result, VkContext};
 
+/// Bytes of guard region before and after the data of every bindable buffer:
+/// a multiple of every `minStorageBufferOffsetAlignment` Vulkan allows (at most
+/// 256), so the data, where descriptors start, stays aligned.
+pub const GUARD_BYTES: u64 = 64 << 10;
+
+/// The word guard regions are filled with: an f32 signalling NaN, which no
+/// arithmetic produces (it returns quiet NaNs). A kernel that stores exactly
+/// this word in a guard goes unseen.
+pub const GUARD_WORD: u32 = 0x7fa5_5aa5;
+
 /// A `vk::Buffer` with its memory; freed on drop.
 pub(crate) struct RawBuffer {
     inner: Arc<Inner>,
@@ -24,13 +42,18 @@ pub(crate) struct RawBuffer {
     name: &'static str,
     pub(crate) buffer: vk::Buffer,
     allocation: Option<Allocation>,
+    /// Bytes of data, after the leading guard.
     pub(crate) size: u64,
+    /// Bytes of guard region before the data and after it (rounded up to 4
+    /// bytes): [`GUARD_BYTES`] for bindable buffers, 0 for staging.
+    pub(crate) guard: u64,
 }
 
 impl RawBuffer {
     pub(crate) fn new(
         inner: &Arc<Inner>,
         size: u64,
+        guard: u64,
         usage: vk::BufferUsageFlags,
         location: MemoryLocation,
         name: &'static str,
@@ -39,12 +62,15 @@ impl RawBuffer {
             return Err(Error::ZeroSizedBuffer { what: name });
         }
         let d = &inner.device.0;
-        let mut raw = RawBuffer { inner: inner.clone(), name, buffer: vk::Buffer::null(), allocation: None, size };
+        let mut raw =
+            RawBuffer { inner: inner.clone(), name, buffer: vk::Buffer::null(), allocation: None, size, guard };
+        // Saturating: a size that large fails to allocate, with its size in the error.
+        let total = (size.saturating_add(3) / 4 * 4).saturating_add(2 * guard);
         // SAFETY: valid device; on error `Drop` releases what was created.
         unsafe {
             raw.buffer = d
                 .create_buffer(
-                    &vk::BufferCreateInfo::default().size(size).usage(usage).sharing_mode(vk::SharingMode::EXCLUSIVE),
+                    &vk::BufferCreateInfo::default().size(total).usage(usage).sharing_mode(vk::SharingMode::EXCLUSIVE),
                     None,
                 )
                 .vk("vkCreateBuffer")?;
@@ -57,7 +83,7 @@ impl RawBuffer {
                     linear: true,
                     allocation_scheme: AllocationScheme::GpuAllocatorManaged,
                 })
-                .map_err(|source| Error::Alloc { what: name, size, source })?;
+                .map_err(|source| Error::Alloc { what: name, size: total, source })?;
             let (memory, offset) = (allocation.memory(), allocation.offset());
             raw.allocation = Some(allocation);
             d.bind_buffer_memory(raw.buffer, memory, offset).vk("vkBindBufferMemory")?;
@@ -69,13 +95,13 @@ impl RawBuffer {
         Arc::ptr_eq(&self.inner, inner)
     }
 
-    /// The persistently mapped bytes of a host-visible buffer.
+    /// The persistently mapped data bytes of a host-visible buffer.
     pub(crate) fn mapped(&mut self) -> Result<&mut [u8]> {
-        let size = self.size as usize;
+        let (lo, hi) = (self.guard as usize, (self.guard + self.size) as usize);
         self.allocation
             .as_mut()
             .and_then(|a| a.mapped_slice_mut())
-            .map(|s| &mut s[..size])
+            .map(|s| &mut s[lo..hi])
             .ok_or(Error::NotHostMapped { what: self.name })
     }
 }
@@ -102,12 +128,15 @@ pub struct Buffer {
 }
 
 impl Buffer {
-    /// Allocate `size` bytes of device-local storage (contents undefined).
+    /// Allocate `size` bytes of device-local storage (contents undefined),
+    /// between two guard regions of [`GUARD_BYTES`] (module docs).
     pub fn new(ctx: &Context, size: u64) -> Result<Buffer> {
         let usage = vk::BufferUsageFlags::STORAGE_BUFFER
             | vk::BufferUsageFlags::TRANSFER_SRC
             | vk::BufferUsageFlags::TRANSFER_DST;
-        Ok(Buffer { raw: RawBuffer::new(&ctx.inner, size, usage, MemoryLocation::GpuOnly, "storage buffer")? })
+        Ok(Buffer {
+            raw: RawBuffer::new(&ctx.inner, size, GUARD_BYTES, usage, MemoryLocation::GpuOnly, "storage buffer")?,
+        })
     }
 
     /// Allocate a buffer of `data.len()` bytes and upload `data` into it.
@@ -171,13 +200,14 @@ impl Context {
         let mut staging = RawBuffer::new(
             &self.inner,
             data.len() as u64,
+            0,
             vk::BufferUsageFlags::TRANSFER_SRC,
             MemoryLocation::CpuToGpu,
             "upload staging",
         )?;
         // Host-coherent memory: vkQueueSubmit makes this write visible.
         staging.mapped()?.copy_from_slice(data);
-        let region = vk::BufferCopy::default().dst_offset(offset).size(data.len() as u64);
+        let region = vk::BufferCopy::default().dst_offset(buffer.raw.guard + offset).size(data.len() as u64);
         // `staging` may drop before or after the submit lock is released:
         // its drop takes no lock that `run` holds (module docs).
         self.inner.run("upload", |d, cmd| {
@@ -195,11 +225,12 @@ impl Context {
         let mut staging = RawBuffer::new(
             &self.inner,
             out.len() as u64,
+            0,
             vk::BufferUsageFlags::TRANSFER_DST,
             MemoryLocation::GpuToCpu,
             "download staging",
         )?;
-        let region = vk::BufferCopy::default().src_offset(offset).size(out.len() as u64);
+        let region = vk::BufferCopy::default().src_offset(buffer.raw.guard + offset).size(out.len() as u64);
         self.inner.run("download", |d, cmd| {
             barrier(d, cmd, PRIOR_WRITES, (vk::PipelineStageFlags::TRANSFER, vk::AccessFlags::TRANSFER_READ));
             // SAFETY: both buffers are alive and the region is in range.

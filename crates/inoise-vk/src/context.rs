@@ -55,6 +55,12 @@ fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
 pub struct ContextOptions {
     /// Enable `VK_LAYER_KHRONOS_validation` and collect its messages.
     pub validation: bool,
+    /// With `validation`, also the layer's GPU-assisted mode
+    /// (`VK_EXT_validation_features`): shaders are instrumented, and an access
+    /// outside a descriptor's range (reads and far writes, which guard regions
+    /// cannot see) is [`Error::OutOfBounds`]. Many times slower; ignored
+    /// without `validation`.
+    pub gpu_assisted: bool,
     /// Which physical device to use.
     pub device: DeviceSelector,
     /// How long to wait for any one submission before [`Error::Timeout`].
@@ -68,6 +74,7 @@ impl Default for ContextOptions {
     fn default() -> Self {
         ContextOptions {
             validation: false,
+            gpu_assisted: false,
             device: DeviceSelector::Default,
             fence_timeout: Duration::from_secs(60),
             memory_budget: 256 << 20,
@@ -362,7 +369,7 @@ impl std::fmt::Debug for Context {
 impl Context {
     /// Load Vulkan, open the selected device and set up the compute queue.
     pub fn new(options: &ContextOptions) -> Result<Context> {
-        let instance = InstanceGuard::new(options.validation)?;
+        let instance = InstanceGuard::new(options.validation, options.validation && options.gpu_assisted)?;
         let devices = instance.devices()?;
         let infos: Vec<DeviceInfo> = devices.iter().map(|(_, i)| i.clone()).collect();
         let index = device::select(&infos, &options.device)?;
@@ -378,6 +385,11 @@ impl Context {
         }
         .vk("vkCreateDevice")?;
         let device = DeviceGuard(device);
+        if options.gpu_assisted {
+            // A status note, not a finding: without shaderInt64 (SwiftShader) GPU-assisted
+            // validation cannot check buffer device addresses, which this crate never enables.
+            lock(&instance.messages).retain(|m| !m.message.contains("No buffer device address checking"));
+        }
         // SAFETY: queue 0 of `family` was requested above.
         let queue = unsafe { device.0.get_device_queue(family, 0) };
 

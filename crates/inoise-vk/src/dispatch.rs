@@ -7,9 +7,10 @@
 
 use ash::vk;
 
-use crate::buffer::{Buffer, PRIOR_WRITES, RawBuffer, barrier};
+use crate::buffer::{Buffer, PRIOR_WRITES, barrier};
 use crate::context::Context;
 use crate::error::{Error, Result};
+use crate::guard::{Bound, GuardCheck, gpu_assisted_finding};
 use crate::kernel::{Kernel, within};
 
 /// Result of [`Context::dispatch`].
@@ -25,11 +26,23 @@ pub(crate) const SHADER_RW: (vk::PipelineStageFlags, vk::AccessFlags) = (
     vk::AccessFlags::from_raw(vk::AccessFlags::SHADER_READ.as_raw() | vk::AccessFlags::SHADER_WRITE.as_raw()),
 );
 
+/// Transfer writes (copies, fills).
+pub(crate) const TRANSFER_WRITE: (vk::PipelineStageFlags, vk::AccessFlags) =
+    (vk::PipelineStageFlags::TRANSFER, vk::AccessFlags::TRANSFER_WRITE);
+
+/// Transfer reads (copies out of a buffer).
+pub(crate) const TRANSFER_READ: (vk::PipelineStageFlags, vk::AccessFlags) =
+    (vk::PipelineStageFlags::TRANSFER, vk::AccessFlags::TRANSFER_READ);
+
+/// The host reading mapped memory.
+pub(crate) const HOST_READ: (vk::PipelineStageFlags, vk::AccessFlags) =
+    (vk::PipelineStageFlags::HOST, vk::AccessFlags::HOST_READ);
+
 /// Check that buffers and push constants match the kernel's layout.
 pub(crate) fn check_args(
     ctx: &Context,
     kernel: &Kernel,
-    buffers: &[&RawBuffer],
+    buffers: &[Bound<'_>],
     push: &[u8],
     groups: [u32; 3],
 ) -> Result<()> {
@@ -38,14 +51,21 @@ pub(crate) fn check_args(
     if !kernel.belongs_to(&ctx.inner) {
         return Err(Error::ForeignObject { what: "kernel" });
     }
-    if !buffers.iter().all(|b| b.belongs_to(&ctx.inner)) {
+    if !buffers.iter().all(|b| b.raw.belongs_to(&ctx.inner)) {
         return Err(Error::ForeignObject { what: "buffer" });
     }
     if buffers.len() != layout.bindings.len() {
         return Err(Error::BufferCount { given: buffers.len(), bindings: layout.bindings.len() });
     }
     for b in buffers {
-        within("maxStorageBufferRange", "a bound buffer's size", b.size, limits.max_storage_buffer_range)?;
+        // The descriptor covers the trailing guard too.
+        let range = b.descriptor().1;
+        within(
+            "maxStorageBufferRange",
+            "a bound buffer's size plus its guard",
+            range,
+            limits.max_storage_buffer_range,
+        )?;
     }
     if push.len() != layout.push_constant_size as usize {
         return Err(Error::PushConstantSize { given: push.len(), declared: layout.push_constant_size });
@@ -61,10 +81,13 @@ pub(crate) fn check_args(
 
 /// Point the kernel's descriptor set at `buffers`. Call only with the submit
 /// lock held and the previous submission finished.
-pub(crate) fn write_set(d: &ash::Device, kernel: &Kernel, buffers: &[&RawBuffer]) {
+pub(crate) fn write_set(d: &ash::Device, kernel: &Kernel, buffers: &[Bound<'_>]) {
     let infos: Vec<[vk::DescriptorBufferInfo; 1]> = buffers
         .iter()
-        .map(|b| [vk::DescriptorBufferInfo::default().buffer(b.buffer).offset(0).range(b.size)])
+        .map(|b| {
+            let (offset, range) = b.descriptor();
+            [vk::DescriptorBufferInfo::default().buffer(b.raw.buffer).offset(offset).range(range)]
+        })
         .collect();
     let writes: Vec<_> = kernel
         .layout
@@ -111,9 +134,22 @@ pub(crate) fn record_dispatch(
     }
 }
 
+/// After a submission: an out-of-bounds access the guards or GPU-assisted
+/// validation saw, as [`Error::OutOfBounds`].
+pub(crate) fn check_bounds(ctx: &Context, kernel: &Kernel, guards: &mut GuardCheck, bound: &[Bound<'_>]) -> Result<()> {
+    let bindings: Vec<u32> = kernel.layout.bindings.iter().map(|b| b.binding).collect();
+    if ctx.options().gpu_assisted {
+        // GPU-assisted validation reports in vkQueueSubmit, which waits for the work.
+        let mut messages = ctx.inner.instance.messages.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        gpu_assisted_finding(&mut messages, &kernel.words, bound, &bindings)?;
+    }
+    guards.verify(bound, &bindings)
+}
+
 impl Context {
     /// Run `kernel` once over `groups` workgroups with `buffers` bound in the
-    /// order of `layout.bindings`, and wait for it.
+    /// order of `layout.bindings`, and wait for it. A guard region that changed,
+    /// or an access GPU-assisted validation saw, is [`Error::OutOfBounds`].
     pub fn dispatch(
         &self,
         kernel: &Kernel,
@@ -121,18 +157,25 @@ impl Context {
         push_constants: &[u8],
         groups: [u32; 3],
     ) -> Result<Dispatch> {
-        let raws: Vec<&RawBuffer> = buffers.iter().map(|b| &b.raw).collect();
-        check_args(self, kernel, &raws, push_constants, groups)?;
+        let bound: Vec<Bound<'_>> = buffers.iter().map(|b| Bound::whole(&b.raw)).collect();
+        check_args(self, kernel, &bound, push_constants, groups)?;
+        let mut guards = GuardCheck::new(&self.inner, bound.len())?;
         let mut sub = self.inner.submitter();
         let query_pool = sub.query_pool;
         sub.run("dispatch", |d, cmd| {
-            write_set(d, kernel, &raws);
+            write_set(d, kernel, &bound);
+            barrier(d, cmd, PRIOR_WRITES, TRANSFER_WRITE);
+            GuardCheck::record_fill(d, cmd, &bound);
             barrier(d, cmd, PRIOR_WRITES, SHADER_RW);
             record_dispatch(d, cmd, query_pool, kernel, push_constants, groups);
+            barrier(d, cmd, SHADER_RW, TRANSFER_READ);
+            guards.record_copy(d, cmd, &bound);
+            barrier(d, cmd, TRANSFER_WRITE, HOST_READ);
             Ok(())
         })?;
         let gpu_ns = sub.elapsed_ns()?;
         drop(sub);
+        check_bounds(self, kernel, &mut guards, &bound)?;
         Ok(Dispatch { gpu_ns })
     }
 }

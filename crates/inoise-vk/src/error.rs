@@ -311,6 +311,31 @@ pub enum Error {
         size: u64,
     },
 
+    /// A kernel touched memory outside a bound buffer: a guard region around
+    /// the buffer changed, or GPU-assisted validation saw the access.
+    #[error(
+        "out-of-bounds access: the kernel {} binding {} at byte offset {offset}, {}; {}",
+        access.verb(),
+        binding_text(*.binding),
+        side(*.offset, *.size),
+        check.describe(*.size)
+    )]
+    OutOfBounds {
+        /// The binding number, where the access could be traced to one.
+        binding: Option<u32>,
+        /// Byte offset of the access from the start of the binding's data:
+        /// negative before it, `size` or more after it. For a guard, the
+        /// changed byte nearest the data; for GPU-assisted validation, the
+        /// highest byte the access touched.
+        offset: i64,
+        /// The binding's data bytes in this dispatch.
+        size: u64,
+        /// Whether it was a read or a write, where known.
+        access: Access,
+        /// How it was found.
+        check: BoundsCheck,
+    },
+
     /// A staging buffer came back from the allocator without a host mapping
     /// (an allocator or driver bug; the memory type should be host-visible).
     #[error("the {what} is not host-mapped")]
@@ -345,6 +370,64 @@ impl fmt::Display for SpirvDefect {
             SpirvDefect::TooShort(n) => write!(f, "{n} words, a module has at least a 5-word header"),
         }
     }
+}
+
+/// Whether an out-of-bounds access read or wrote, in [`Error::OutOfBounds`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Access {
+    /// A load.
+    Read,
+    /// A store (every access a guard sees is one).
+    Write,
+    /// An atomic or an instruction not traced.
+    Unknown,
+}
+
+impl Access {
+    fn verb(self) -> &'static str {
+        match self {
+            Access::Read => "read",
+            Access::Write => "wrote",
+            Access::Unknown => "accessed",
+        }
+    }
+}
+
+/// How an out-of-bounds access was found, in [`Error::OutOfBounds`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BoundsCheck {
+    /// A guard region around the buffer no longer holds its pattern.
+    Guard {
+        /// Bytes of that guard region that changed.
+        changed: u64,
+        /// The guard region's size in bytes.
+        guard: u64,
+    },
+    /// The validation layer's GPU-assisted mode (`VUID-vkCmdDispatch-None-02706`).
+    GpuAssisted,
+}
+
+impl BoundsCheck {
+    fn describe(self, size: u64) -> String {
+        match self {
+            BoundsCheck::Guard { changed, guard } => {
+                format!("{changed} bytes changed in the {guard}-byte guard region there")
+            }
+            BoundsCheck::GpuAssisted => {
+                format!(
+                    "found by GPU-assisted validation (the descriptor covers the {size} bytes and the guard after them)"
+                )
+            }
+        }
+    }
+}
+
+fn binding_text(binding: Option<u32>) -> String {
+    binding.map_or_else(|| "? (the access was not traced to a binding)".into(), |b| b.to_string())
+}
+
+fn side(offset: i64, size: u64) -> String {
+    if offset < 0 { "before the start of its data".into() } else { format!("after the end of its {size} bytes") }
 }
 
 /// What to do about an exceeded device limit, for [`Error::DeviceLimit`].

@@ -107,8 +107,9 @@ pub(crate) struct InstanceGuard {
 }
 
 impl InstanceGuard {
-    /// Load Vulkan and create an instance, with validation if asked.
-    pub(crate) fn new(validation: bool) -> Result<Self> {
+    /// Load Vulkan and create an instance, with validation if asked, and
+    /// its GPU-assisted mode if `gpu_assisted` (which needs `validation`).
+    pub(crate) fn new(validation: bool, gpu_assisted: bool) -> Result<Self> {
         let entry = load_entry(None)?;
         // SAFETY: plain queries on a loaded entry.
         let loader_version = unsafe { entry.try_enumerate_instance_version() }
@@ -126,6 +127,14 @@ impl InstanceGuard {
             layers.push(VALIDATION_LAYER.as_ptr());
             extensions.push(ash::ext::debug_utils::NAME.as_ptr());
         }
+        if gpu_assisted {
+            check_layer_extension(&entry, ash::ext::validation_features::NAME)?;
+            extensions.push(ash::ext::validation_features::NAME.as_ptr());
+        }
+        // The layer picks the device features GPU-assisted validation needs
+        // itself, and keeps one descriptor set for its own use (we use set 0).
+        let enables = [vk::ValidationFeatureEnableEXT::GPU_ASSISTED];
+        let mut features = vk::ValidationFeaturesEXT::default().enabled_validation_features(&enables);
 
         let messages: Messages = Arc::default();
         let mut messenger_info = vk::DebugUtilsMessengerCreateInfoEXT::default()
@@ -152,6 +161,9 @@ impl InstanceGuard {
             .enabled_extension_names(&extensions);
         if validation {
             info = info.push_next(&mut messenger_info);
+        }
+        if gpu_assisted {
+            info = info.push_next(&mut features);
         }
         // SAFETY: all pointers in `info` outlive the call.
         let instance = unsafe { entry.create_instance(&info, None) }.map_err(|r| match r {
@@ -205,6 +217,18 @@ fn check_validation_support(entry: &ash::Entry) -> Result<()> {
     Ok(())
 }
 
+/// `Err(ValidationUnavailable)` unless the validation layer offers `name`.
+fn check_layer_extension(entry: &ash::Entry, name: &'static CStr) -> Result<()> {
+    // SAFETY: plain query; the layer name is a valid C string.
+    let exts = unsafe { entry.enumerate_instance_extension_properties(Some(VALIDATION_LAYER)) }
+        .vk("vkEnumerateInstanceExtensionProperties")?;
+    if exts.iter().any(|e| e.extension_name_as_c_str() == Ok(name)) {
+        Ok(())
+    } else {
+        Err(Error::ValidationUnavailable { missing: "VK_EXT_validation_features (GPU-assisted validation)" })
+    }
+}
+
 impl Drop for InstanceGuard {
     fn drop(&mut self) {
         // SAFETY: every child object (device, buffers, ...) is dropped before
@@ -220,7 +244,7 @@ impl Drop for InstanceGuard {
 
 /// Describe every Vulkan device, using a throwaway instance without validation.
 pub fn list_devices() -> Result<Vec<DeviceInfo>> {
-    let guard = InstanceGuard::new(false)?;
+    let guard = InstanceGuard::new(false, false)?;
     Ok(guard.devices()?.into_iter().map(|(_, i)| i).collect())
 }
 

@@ -73,6 +73,8 @@ pub struct KernelLayout {
 pub struct Kernel {
     inner: Arc<Inner>,
     pub(crate) layout: KernelLayout,
+    /// The module, to trace what GPU-assisted validation reports to a binding.
+    pub(crate) words: Vec<u32>,
     set_layout: vk::DescriptorSetLayout,
     pub(crate) pipeline_layout: vk::PipelineLayout,
     pub(crate) pipeline: vk::Pipeline,
@@ -185,6 +187,7 @@ impl Kernel {
         let mut k = Kernel {
             inner: inner.clone(),
             layout: layout.clone(),
+            words: words.to_vec(),
             set_layout: vk::DescriptorSetLayout::null(),
             pipeline_layout: vk::PipelineLayout::null(),
             pipeline: vk::Pipeline::null(),

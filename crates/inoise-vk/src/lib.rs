@@ -13,15 +13,16 @@ mod context;
 mod device;
 mod dispatch;
 mod error;
+mod guard;
 mod instance;
 mod kernel;
 mod stream;
 
-pub use buffer::Buffer;
+pub use buffer::{Buffer, GUARD_BYTES, GUARD_WORD};
 pub use context::{Context, ContextOptions};
 pub use device::{DeviceInfo, DeviceLimits, DeviceSelector, MemoryHeap};
 pub use dispatch::Dispatch;
-pub use error::{Error, Result, SpirvDefect};
+pub use error::{Access, BoundsCheck, Error, Result, SpirvDefect};
 pub use instance::{Severity, ValidationMessage, list_devices};
 pub use kernel::{BindingDesc, Kernel, KernelLayout, SpecDesc};
 pub use stream::{ElementwiseJob, RunStats};

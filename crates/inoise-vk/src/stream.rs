@@ -5,16 +5,20 @@
 //! is one submission: upload copies, dispatch, read-back copies. Workgroups
 //! are laid out in 2D when one dimension is not enough; the kernel rebuilds
 //! its linear index from `gl_GlobalInvocationID` and `gl_NumWorkGroups.x`.
+//! Each chunk binds only its `count` elements of every array: the guard after
+//! them (`guard.rs`) starts where the chunk's data ends, also in a last chunk
+//! shorter than the buffers, and is checked after every chunk.
 
 use std::time::{Duration, Instant};
 
 use ash::vk;
 use gpu_allocator::MemoryLocation;
 
-use crate::buffer::{Buffer, PRIOR_WRITES, RawBuffer, barrier};
+use crate::buffer::{Buffer, GUARD_BYTES, PRIOR_WRITES, RawBuffer, barrier};
 use crate::context::Context;
-use crate::dispatch::{SHADER_RW, check_args, record_dispatch, write_set};
+use crate::dispatch::{SHADER_RW, check_args, check_bounds, record_dispatch, write_set};
 use crate::error::{Error, Result};
+use crate::guard::{Bound, GuardCheck};
 use crate::kernel::Kernel;
 
 /// Host data and callbacks for [`Context::run_elementwise`].
@@ -80,8 +84,10 @@ fn chunk_size(ctx: &Context, n: u64, sizes: &[u32], local_x: u32) -> Result<u64>
     let budget = ctx.options().memory_budget;
     // Device buffer plus its staging twin for every array.
     let mut chunk = budget.checked_div(2 * per_elem).unwrap_or(u64::MAX);
+    // The descriptor covers the trailing guard too.
+    let range = u64::from(limits.max_storage_buffer_range).saturating_sub(GUARD_BYTES);
     for &s in sizes {
-        chunk = chunk.min(u64::from(limits.max_storage_buffer_range) / u64::from(s));
+        chunk = chunk.min(range / u64::from(s));
     }
     let max = limits.max_compute_work_group_count;
     let max_groups = u64::from(max[0]) * u64::from(max[1]);
@@ -115,8 +121,15 @@ impl Stream {
             | vk::BufferUsageFlags::TRANSFER_SRC
             | vk::BufferUsageFlags::TRANSFER_DST;
         Ok(Stream {
-            device: RawBuffer::new(&ctx.inner, chunk * elem, device_usage, MemoryLocation::GpuOnly, "chunk buffer")?,
-            staging: RawBuffer::new(&ctx.inner, chunk * elem, usage, location, name)?,
+            device: RawBuffer::new(
+                &ctx.inner,
+                chunk * elem,
+                GUARD_BYTES,
+                device_usage,
+                MemoryLocation::GpuOnly,
+                "chunk buffer",
+            )?,
+            staging: RawBuffer::new(&ctx.inner, chunk * elem, 0, usage, location, name)?,
             elem,
         })
     }
@@ -156,20 +169,24 @@ fn check_job(kernel: &Kernel, job: &ElementwiseJob<'_>) -> Result<Vec<u32>> {
     Ok(sizes)
 }
 
-/// Record one chunk: upload copies, `dispatch`, read-back copies, with the
-/// barriers between them.
+/// Record one chunk: upload copies and guard fills, `dispatch`, read-back
+/// copies of the outputs and the guards, with the barriers between them.
+#[allow(clippy::too_many_arguments, reason = "one call site; the pieces of one command buffer")]
 fn record_chunk(
     d: &ash::Device,
     cmd: vk::CommandBuffer,
     count: u64,
     ins: &[Stream],
     outs: &[Stream],
+    bound: &[Bound<'_>],
+    guards: &GuardCheck,
     dispatch: impl FnOnce(),
 ) {
     let transfer = |access| (vk::PipelineStageFlags::TRANSFER, access);
     barrier(d, cmd, PRIOR_WRITES, transfer(vk::AccessFlags::TRANSFER_WRITE));
+    GuardCheck::record_fill(d, cmd, bound);
     for s in ins {
-        let region = [vk::BufferCopy::default().size(count * s.elem)];
+        let region = [vk::BufferCopy::default().dst_offset(s.device.guard).size(count * s.elem)];
         // SAFETY: recording; both buffers hold at least `count` elements.
         unsafe { d.cmd_copy_buffer(cmd, s.staging.buffer, s.device.buffer, &region) };
     }
@@ -177,8 +194,9 @@ fn record_chunk(
     dispatch();
     let shader_write = (vk::PipelineStageFlags::COMPUTE_SHADER, vk::AccessFlags::SHADER_WRITE);
     barrier(d, cmd, shader_write, transfer(vk::AccessFlags::TRANSFER_READ));
+    guards.record_copy(d, cmd, bound);
     for s in outs {
-        let region = [vk::BufferCopy::default().size(count * s.elem)];
+        let region = [vk::BufferCopy::default().src_offset(s.device.guard).size(count * s.elem)];
         // SAFETY: recording; both buffers hold at least `count` elements.
         unsafe { d.cmd_copy_buffer(cmd, s.device.buffer, s.staging.buffer, &region) };
     }
@@ -203,6 +221,7 @@ impl Context {
         let mut outs = out_sizes.iter().map(|&s| Stream::new(self, chunk, s, false)).collect::<Result<Vec<_>>>()?;
 
         let max_groups = self.device_info().limits.max_compute_work_group_count;
+        let mut guards = GuardCheck::new(&self.inner, kernel.layout.bindings.len())?;
         let (mut done, mut chunks, mut gpu_ns) = (0u64, 0u64, Some(0.0));
         while done < n {
             let count = chunk.min(n - done);
@@ -212,15 +231,18 @@ impl Context {
             }
             let groups = layout_groups(count, local_x, max_groups)?;
             let push = (job.push)(count as u32);
-            let raws: Vec<&RawBuffer> =
-                ins.iter().chain(&outs).map(|s| &s.device).chain(job.resident_buffers.iter().map(|b| &b.raw)).collect();
-            check_args(self, kernel, &raws, &push, groups)?;
+            let streamed = ins.iter().chain(&outs).map(|s| Bound { raw: &s.device, used: count * s.elem });
+            let bound: Vec<Bound<'_>> =
+                streamed.chain(job.resident_buffers.iter().map(|b| Bound::whole(&b.raw))).collect();
+            check_args(self, kernel, &bound, &push, groups)?;
 
             let mut sub = self.inner.submitter();
             let query_pool = sub.query_pool;
             sub.run("element-wise chunk", |d, cmd| {
-                write_set(d, kernel, &raws);
-                record_chunk(d, cmd, count, &ins, &outs, || record_dispatch(d, cmd, query_pool, kernel, &push, groups));
+                write_set(d, kernel, &bound);
+                record_chunk(d, cmd, count, &ins, &outs, &bound, &guards, || {
+                    record_dispatch(d, cmd, query_pool, kernel, &push, groups)
+                });
                 Ok(())
             })?;
             gpu_ns = match (gpu_ns, sub.elapsed_ns()?) {
@@ -229,7 +251,8 @@ impl Context {
             };
             // Release the queue before calling back into user code.
             drop(sub);
-            drop(raws);
+            check_bounds(self, kernel, &mut guards, &bound)?;
+            drop(bound);
 
             for (stream, (data, _)) in outs.iter_mut().zip(job.outputs.iter_mut()) {
                 let (lo, len) = stream.span(done, count);

@@ -75,7 +75,7 @@ pub fn sized_kernel() -> (&'static [u32], KernelLayout) {
 }
 
 /// Compile GLSL compute source with glslangValidator into SPIR-V words.
-fn compile(name: &str, source: &str) -> Vec<u32> {
+pub fn compile(name: &str, source: &str) -> Vec<u32> {
     let dir: PathBuf = std::env::temp_dir().join(format!("inoise-vk-test-{}-{name}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("create temp dir");
     let src = dir.join(format!("{name}.comp"));
