@@ -5,7 +5,7 @@
 use crate::devices::DeviceArgs;
 use crate::kinds::{self, Tolerance, point::split_cell};
 use crate::modules::{LoadedModule, Source};
-use crate::report::{self, Row};
+use crate::report::{self, Bounds, OutOfBounds, Row};
 use crate::{Failure, outln};
 use anyhow::{Context as _, anyhow};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -52,9 +52,55 @@ pub struct Args {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
-    /// Run without the Khronos validation layer (faster; messages cannot be checked).
+    /// Run without the Khronos validation layer (faster; messages cannot be checked, and
+    /// bounds are checked by guard regions only).
     #[arg(long)]
     pub no_validation: bool,
+}
+
+/// Points in each generated corpus of the run under GPU-assisted validation (docs/CONFORMANCE.md,
+/// "Bounds"): 6 golden + 8 x 64 vec3 points, 64 + 518 cell points. It is 30 to 2500 times slower
+/// than a plain run on lavapipe, so it runs on this sample, before the full run.
+pub const GPU_ASSISTED_POINTS: usize = 64;
+
+/// The second context, with GPU-assisted validation, and the sample it runs; or why there is none.
+pub type GpuAssisted = Result<(Context, Corpora), String>;
+
+/// Open the GPU-assisted context, unless validation is off or the layer cannot do it.
+pub fn gpu_assisted(args: &Args) -> GpuAssisted {
+    if args.no_validation {
+        return Err("--no-validation".into());
+    }
+    let options = inoise_vk::ContextOptions { gpu_assisted: true, ..args.device.options(true) };
+    let ctx = Context::new(&options).map_err(|e| format!("GPU-assisted validation unavailable: {e}"))?;
+    Ok((ctx, Corpora::new(args.seed, GPU_ASSISTED_POINTS)))
+}
+
+/// Runs `m` under GPU-assisted validation where it can: `Ok(bounds)` when nothing was out of
+/// bounds, `Err(row)` (a FAIL row) when something was, or the layer said anything else. Figures are not run (their fixed image
+/// takes minutes under it: docs/CONFORMANCE.md).
+fn gpu_assisted_run(av: &GpuAssisted, m: &LoadedModule, tolerance: Tolerance) -> Result<Bounds, Box<Row>> {
+    let (ctx, sample) = match av {
+        Err(why) => return Ok(Bounds::GuardsOnly(why.clone())),
+        Ok(_) if matches!(m.kind, Kind::Figure(_)) => {
+            return Ok(Bounds::GuardsOnly("a figure is not run under GPU-assisted validation".into()));
+        }
+        Ok((ctx, sample)) => (ctx, sample),
+    };
+    let r = kinds::check(ctx, m, sample, tolerance, &|_| {});
+    let messages = ctx.take_messages();
+    for msg in &messages {
+        eprintln!("validation, GPU-assisted ({}): {msg}", m.name);
+    }
+    match r {
+        Ok(checked) if messages.is_empty() => Ok(Bounds::GuardsAndGpuAssisted { points: checked.points }),
+        Ok(_) => Err(Box::new(Row::failed(&m.name, format!("{} GPU-assisted validation messages", messages.len())))),
+        Err(e) => match OutOfBounds::find(&e) {
+            Some(oob) => Err(Box::new(Row { out_of_bounds: Some(oob), ..Row::failed(&m.name, format!("{e:#}")) })),
+            // Any other failure shows again in the full run, which reports it.
+            None => Ok(Bounds::GuardsOnly(format!("the GPU-assisted run failed: {e:#}"))),
+        },
+    }
 }
 
 /// The point sets every module is checked on.
@@ -90,14 +136,21 @@ impl Corpora {
     }
 }
 
-/// Runs one module over the corpora and compares it with the reference.
+/// Runs one module over the corpora and compares it with the reference, first under
+/// GPU-assisted validation where `av` has it: a module found out of bounds there is not run
+/// again (out-of-bounds reads have crashed SwiftShader).
 pub fn check_module(
     ctx: &Context,
+    av: &GpuAssisted,
     m: &LoadedModule,
     c: &Corpora,
     tolerance: Tolerance,
     progress: &dyn Fn(u64),
 ) -> anyhow::Result<Row> {
+    let bounds = match gpu_assisted_run(av, m, tolerance) {
+        Ok(bounds) => bounds,
+        Err(failed) => return Ok(*failed),
+    };
     // The module is run and compared either way; without NoContraction everywhere it is
     // not certified, since a device that contracts may return other bits (lavapipe and
     // SwiftShader never do, so only the module itself can tell). With the contracted
@@ -118,6 +171,8 @@ pub fn check_module(
         uncontracted: if tolerance == Tolerance::Exact { audit.lacking() } else { 0 },
         not_supported: None,
         error: None,
+        bounds,
+        out_of_bounds: None,
     })
 }
 
@@ -178,6 +233,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     let ctx = Context::new(&options).map_err(Failure::device)?;
     let info = ctx.device_info();
     outln!("device: {info}");
+    let av = gpu_assisted(args);
     let corpora = Corpora::new(args.seed, args.points as usize);
     let total: u64 = modules.iter().map(|m| kinds::check_len(m, &corpora)).sum();
     let bar = if args.quiet { ProgressBar::hidden() } else { ProgressBar::new(total) };
@@ -191,11 +247,11 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         bar.set_message(m.name.clone());
         // The run goes on: a module the device cannot run is `not supported`, one whose run
         // fails is `FAIL` with the reason, and the next module runs.
-        let row = match check_module(&ctx, m, &corpora, args.tolerance, &|n| bar.inc(n)) {
+        let row = match check_module(&ctx, &av, m, &corpora, args.tolerance, &|n| bar.inc(n)) {
             Ok(row) => row,
             Err(e) => match kinds::not_supported(&e) {
                 Some(limit) => Row::not_supported(&m.name, limit.to_string()),
-                None => Row::failed(&m.name, format!("{e:#}")),
+                None => Row { out_of_bounds: OutOfBounds::find(&e), ..Row::failed(&m.name, format!("{e:#}")) },
             },
         };
         rows.push(row);

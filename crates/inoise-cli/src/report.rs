@@ -178,6 +178,9 @@ pub enum Verdict {
         flushed: u64,
         /// Values accepted within the contracted tolerance.
         within: u64,
+        /// Why bounds were checked by guard regions only, where they were (reads and
+        /// accesses farther than a guard from a buffer were then not checked).
+        guards_only: Option<String>,
     },
     /// The device lacks what the module needs (a limit or feature); nothing was compared.
     NotSupported(String),
@@ -201,8 +204,15 @@ impl Verdict {
 impl fmt::Display for Verdict {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Verdict::Pass { flushed, within } => {
+            Verdict::Pass { flushed, within, guards_only } => {
                 let mut notes = Vec::new();
+                if let Some(why) = guards_only {
+                    notes.push(format!(
+                        "bounds checked by guard regions only, {why}: reads and accesses farther than {} KiB \
+                         outside a buffer not checked",
+                        inoise_vk::GUARD_BYTES >> 10
+                    ));
+                }
                 if *flushed > 0 {
                     notes.push(format!("flushes subnormals: {flushed} points"));
                 }
@@ -242,6 +252,69 @@ pub struct Row {
     pub not_supported: Option<String>,
     /// The error that stopped the run, if one did.
     pub error: Option<String>,
+    /// How accesses outside the module's buffers were checked.
+    pub bounds: Bounds,
+    /// The access outside a buffer that failed the module, if one did.
+    pub out_of_bounds: Option<OutOfBounds>,
+}
+
+/// How a row's accesses outside its buffers were checked (docs/CONFORMANCE.md, "Bounds").
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Bounds {
+    /// Guard regions on every dispatch of the run, and GPU-assisted validation on a run of
+    /// `points` points.
+    GuardsAndGpuAssisted {
+        /// Points of the GPU-assisted run.
+        points: u64,
+    },
+    /// Guard regions only, for the reason given.
+    GuardsOnly(String),
+}
+
+impl fmt::Display for Bounds {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Bounds::GuardsAndGpuAssisted { points } => {
+                write!(f, "guard regions, and GPU-assisted validation on {points} points")
+            }
+            Bounds::GuardsOnly(why) => write!(f, "guard regions only ({why})"),
+        }
+    }
+}
+
+/// An access outside a buffer, as [`inoise_vk::Error::OutOfBounds`] reports it.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct OutOfBounds {
+    /// The binding, where the access was traced to one.
+    pub binding: Option<u32>,
+    /// Byte offset from the start of the binding's data (negative: before it).
+    pub offset: i64,
+    /// `read`, `write` or `unknown`.
+    pub access: &'static str,
+    /// `guard` or `gpu-assisted validation`.
+    pub found_by: &'static str,
+}
+
+impl OutOfBounds {
+    /// The out-of-bounds error in `e`'s chain, if there is one.
+    pub fn find(e: &anyhow::Error) -> Option<OutOfBounds> {
+        e.chain().filter_map(|c| c.downcast_ref::<inoise_vk::Error>()).find_map(|v| match v {
+            inoise_vk::Error::OutOfBounds { binding, offset, access, check, .. } => Some(OutOfBounds {
+                binding: *binding,
+                offset: *offset,
+                access: match access {
+                    inoise_vk::Access::Read => "read",
+                    inoise_vk::Access::Write => "write",
+                    _ => "unknown",
+                },
+                found_by: match check {
+                    inoise_vk::BoundsCheck::Guard { .. } => "guard",
+                    _ => "gpu-assisted validation",
+                },
+            }),
+            _ => None,
+        })
+    }
 }
 
 impl Row {
@@ -266,6 +339,8 @@ impl Row {
             uncontracted: 0,
             not_supported: None,
             error: None,
+            bounds: Bounds::GuardsOnly("not run".into()),
+            out_of_bounds: None,
         }
     }
 
@@ -290,7 +365,11 @@ impl Row {
         if self.uncontracted > 0 {
             return Verdict::NotCertifiable { operations: self.uncontracted };
         }
-        Verdict::Pass { flushed: self.tally.flushed_points, within: self.tally.within }
+        let guards_only = match &self.bounds {
+            Bounds::GuardsOnly(why) => Some(why.clone()),
+            Bounds::GuardsAndGpuAssisted { .. } => None,
+        };
+        Verdict::Pass { flushed: self.tally.flushed_points, within: self.tally.within, guards_only }
     }
 
     /// Matched every value, no message, certifiable.
@@ -369,6 +448,10 @@ pub fn to_json(device: &inoise_vk::DeviceInfo, rows: &[Row]) -> serde_json::Valu
                 "flushed_points": r.tally.flushed_points,
                 "uncontracted_operations": r.uncontracted,
                 "verdict": r.verdict().to_string(),
+                "bounds": r.bounds.to_string(),
+                "out_of_bounds": r.out_of_bounds.as_ref().map(|o| serde_json::json!({
+                    "binding": o.binding, "offset": o.offset, "access": o.access, "found_by": o.found_by,
+                })),
                 "passed": r.passed(),
                 "mismatches": r.tally.mismatches.iter().map(|m| serde_json::json!({
                     "index": m.index, "input": m.input, "component": m.component,
@@ -392,6 +475,22 @@ pub fn to_json(device: &inoise_vk::DeviceInfo, rows: &[Row]) -> serde_json::Valu
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    const FULL: Bounds = Bounds::GuardsAndGpuAssisted { points: 518 };
+
+    #[test]
+    fn a_pass_checked_by_guards_only_says_so() {
+        let mut t = Tally::default();
+        t.add(0, 0, String::new, 0.5, 0.5, 0.5);
+        let row = Row { points: 1, tally: t, bounds: Bounds::GuardsOnly("--no-validation".into()), ..Row::empty("m") };
+        assert!(row.passed());
+        assert_eq!(
+            row.verdict().to_string(),
+            "pass (bounds checked by guard regions only, --no-validation: reads and accesses farther than 64 KiB \
+             outside a buffer not checked)"
+        );
+        assert_eq!(Row { bounds: FULL, ..row }.verdict().to_string(), "pass");
+    }
 
     #[test]
     fn ulp_distance_counts_representable_floats() {
@@ -421,7 +520,7 @@ mod tests {
         ok.add(0, 0, String::new, 0.5, 0.5, 0.5);
         let mut bad = Tally::default();
         bad.add(3, 1, || "p".into(), 0.5, 0.25, 0.25);
-        let row = |name: &str, tally: Tally| Row { points: 1, tally, ..Row::empty(name) };
+        let row = |name: &str, tally: Tally| Row { points: 1, tally, bounds: FULL, ..Row::empty(name) };
         let mut out = Vec::new();
         print_table(&[row("good", ok), row("bad", bad)], &mut out).unwrap();
         let s = String::from_utf8(out).unwrap();
@@ -447,7 +546,7 @@ mod tests {
         assert_eq!(flushed.compare(0, 0, String::new, 0.5, &e(0.5, 0.5)), Match::Exact);
         assert_eq!(flushed.compare(1, 0, String::new, 0.0, &e(1e-40, 1e-40)), Match::Flushed);
         flushed.flushed_points = 1;
-        let row = Row { points: 2, tally: flushed.clone(), ..Row::empty("m") };
+        let row = Row { points: 2, tally: flushed.clone(), bounds: FULL, ..Row::empty("m") };
         assert_eq!(row.verdict().to_string(), "pass (flushes subnormals: 1 points)");
         let audit = Row { points: 2, tally: flushed, uncontracted: 16, ..Row::empty("m") };
         assert_eq!(audit.verdict().to_string(), "not certifiable: 16 float operations lack NoContraction");
