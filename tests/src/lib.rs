@@ -4,7 +4,7 @@
 //! `tests/`; this library holds what they share. `cargo xtask test` runs the suite once per
 //! device it has: as is, then with SwiftShader added and `INOISE_TEST_DEVICE=swiftshader`.
 
-use inoise_cli::check::{Corpora, check_module};
+use inoise_cli::check::{Corpora, check_module, open_gpu_assisted};
 use inoise_cli::modules::{LoadedModule, Source};
 use inoise_cli::report::Row;
 use inoise_vk::{Context, ContextOptions, DeviceSelector};
@@ -46,12 +46,18 @@ pub fn shipped(name: &str) -> LoadedModule {
     Source::Shipped.module(name).unwrap_or_else(|e| panic!("{e:#}"))
 }
 
-/// Checks one module on a fresh context and returns its row, printing its mismatches.
+/// Checks one module on a fresh context and returns its row, printing its mismatches. As
+/// `inoise check` does, bounds are checked by guards and, first, by GPU-assisted validation on
+/// a sample (its absence is a panic: the suite proves the shipped modules clean under it).
 pub fn check(t: &LoadedModule) -> Row {
     let ctx = context();
     eprintln!("{}: on {}", t.name, ctx.device_info());
     let corpora = Corpora::new(7, POINTS);
-    let row = check_module(&ctx, t, &corpora, inoise_cli::kinds::Tolerance::Exact, &|_| {})
+    let av = open_gpu_assisted(ctx.options(), 7);
+    if let Err(why) = &av {
+        panic!("{why}");
+    }
+    let row = check_module(&ctx, &av, t, &corpora, inoise_cli::kinds::Tolerance::Exact, &|_| {})
         .unwrap_or_else(|e| panic!("{}: {e:#}", t.name));
     for m in &row.tally.mismatches {
         eprintln!("{}: {m}", t.name);

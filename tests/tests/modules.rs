@@ -12,6 +12,10 @@ fn conforms(name: &str) {
     // its flush-to-zero mirror.
     assert!(row.tally.passed(), "{name}: {} values match neither mirror", row.tally.mismatched());
     assert!(row.passed(), "{name}: {}", row.verdict());
+    // Nothing outside its buffers, seen by guards and (all but figures) GPU-assisted validation.
+    let figure = matches!(shipped(name).kind, inoise_shaders::Kind::Figure(_));
+    let gpu_assisted = matches!(row.bounds, inoise_cli::report::Bounds::GuardsAndGpuAssisted { .. });
+    assert!(figure != gpu_assisted, "{name}: bounds checked by {}", row.bounds);
 }
 
 include!(concat!(env!("OUT_DIR"), "/modules.rs"));

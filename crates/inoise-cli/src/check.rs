@@ -59,8 +59,8 @@ pub struct Args {
 }
 
 /// Points in each generated corpus of the run under GPU-assisted validation (docs/CONFORMANCE.md,
-/// "Bounds"): 6 golden + 8 x 64 vec3 points, 64 + 518 cell points. It is 30 to 2500 times slower
-/// than a plain run on lavapipe, so it runs on this sample, before the full run.
+/// "Bounds"): 6 golden + 8 x 64 vec3 points, 64 + 518 cell points. It is 30 to almost 10000 times
+/// slower than a plain run on lavapipe (device time per module), so it runs on this sample, before the full run.
 pub const GPU_ASSISTED_POINTS: usize = 64;
 
 /// The second context, with GPU-assisted validation, and the sample it runs; or why there is none.
@@ -71,9 +71,15 @@ pub fn gpu_assisted(args: &Args) -> GpuAssisted {
     if args.no_validation {
         return Err("--no-validation".into());
     }
-    let options = inoise_vk::ContextOptions { gpu_assisted: true, ..args.device.options(true) };
+    open_gpu_assisted(&args.device.options(true), args.seed)
+}
+
+/// The GPU-assisted context on the device `options` select (validation forced on), and the
+/// sample of the corpora of `seed`.
+pub fn open_gpu_assisted(options: &inoise_vk::ContextOptions, seed: u64) -> GpuAssisted {
+    let options = inoise_vk::ContextOptions { validation: true, gpu_assisted: true, ..options.clone() };
     let ctx = Context::new(&options).map_err(|e| format!("GPU-assisted validation unavailable: {e}"))?;
-    Ok((ctx, Corpora::new(args.seed, GPU_ASSISTED_POINTS)))
+    Ok((ctx, Corpora::new(seed, GPU_ASSISTED_POINTS)))
 }
 
 /// Runs `m` under GPU-assisted validation where it can: `Ok(bounds)` when nothing was out of
