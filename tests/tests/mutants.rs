@@ -59,6 +59,9 @@ fn mutants_through_the_check_loader_are_refused_or_checked() {
     let dir = tempfile::tempdir().unwrap();
     let ctx = inoise_conformance::context();
     let corpora = Corpora::new(7, 64);
+    // Loading is what is under test: bounds are checked by the guards alone (GPU-assisted
+    // validation would only make the loaded mutants' checks slower).
+    let av: inoise_cli::check::GpuAssisted = Err("not used for mutants".into());
     let mut outcomes: BTreeMap<(Mutation, Outcome), usize> = BTreeMap::new();
     for (name, bytes) in shipped_bytes() {
         for index in 0..PER_MODULE {
@@ -75,11 +78,12 @@ fn mutants_through_the_check_loader_are_refused_or_checked() {
                     Outcome::Refused
                 }
                 Ok(m) => {
-                    let row =
-                        catch_unwind(AssertUnwindSafe(|| check_module(&ctx, &m, &corpora, Tolerance::Exact, &|_| {})))
-                            .unwrap_or_else(|p| {
-                                panic!("{name} mutant {index} ({kind:?}): the check panicked: {}", panic_message(p))
-                            });
+                    let row = catch_unwind(AssertUnwindSafe(|| {
+                        check_module(&ctx, &av, &m, &corpora, Tolerance::Exact, &|_| {})
+                    }))
+                    .unwrap_or_else(|p| {
+                        panic!("{name} mutant {index} ({kind:?}): the check panicked: {}", panic_message(p))
+                    });
                     match row {
                         Ok(row) if row.passed() => Outcome::Passed,
                         _ => Outcome::Failed,
