@@ -71,7 +71,8 @@ fn layer_findings_still_fail_a_module_with_instance_layers_set() {
     assert_eq!(o.status.code(), Some(1), "{t}");
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(stdout.contains("validation messages)") && stdout.trim_end().ends_with("0 passed, 1 failed"), "{t}");
-    assert!(t.contains("validation (noise_hash): [Warning] UNASSIGNED-BestPractices-"), "{t}");
+    // The GPU-assisted sample runs first and reports them (`validation, GPU-assisted (noise_hash): ...`).
+    assert!(t.contains("(noise_hash): [Warning] UNASSIGNED-BestPractices-"), "{t}");
 }
 
 /// 4096 dependent multiply-adds: lavapipe's JIT ends any loop after 65535 iterations

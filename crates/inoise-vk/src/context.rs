@@ -141,6 +141,10 @@ pub(crate) struct Submitter {
     /// Two timestamp queries, present when the queue supports timestamps.
     pub(crate) query_pool: vk::QueryPool,
     timeout: Duration,
+    /// `vkQueueSubmit` itself may wait for the work: GPU-assisted validation reads its
+    /// results back inside the submit, where no fence timeout applies. The submit then
+    /// runs on a thread of its own, waited for with the fence timeout ([`Submitter::run`]).
+    submit_waits: bool,
     timestamp_mask: u64,
     timestamp_period: f64,
 }
@@ -153,6 +157,7 @@ impl Submitter {
         family: u32,
         info: &DeviceInfo,
         timeout: Duration,
+        submit_waits: bool,
         allocator: Arc<Mutex<Allocator>>,
     ) -> Result<(Self, Sender<Destroy>)> {
         let bits = info.timestamp_valid_bits;
@@ -169,6 +174,7 @@ impl Submitter {
             allocator,
             query_pool: vk::QueryPool::null(),
             timeout,
+            submit_waits,
             timestamp_mask: if bits >= 64 { u64::MAX } else { (1u64 << bits) - 1 },
             timestamp_period: f64::from(info.limits.timestamp_period),
         };
@@ -277,13 +283,10 @@ impl Submitter {
                 .vk("vkBeginCommandBuffer")?;
                 record(&d, cmd)?;
                 d.end_command_buffer(cmd).vk("vkEndCommandBuffer")?;
-                d.reset_fences(&[self.fence]).vk("vkResetFences")?;
-                let cmds = [cmd];
-                let submit = vk::SubmitInfo::default().command_buffers(&cmds);
-                d.queue_submit(self.queue, &[submit], self.fence).vk("vkQueueSubmit")
+                d.reset_fences(&[self.fence]).vk("vkResetFences")
             })()
         };
-        match submitted {
+        match submitted.and_then(|()| self.submit(what)) {
             Ok(()) => {}
             Err(Error::Vk { call, result }) => return Err(self.failed(call, result, false)),
             Err(e) => return Err(e),
@@ -292,6 +295,41 @@ impl Submitter {
         // must not make every later call wait for a fence that never signals.
         self.pending.store(true, Ordering::Release);
         self.wait(what)
+    }
+
+    /// Submit the recorded command buffer with the fence. Where the submit itself may wait
+    /// for the work ([`Submitter::submit_waits`]), it runs on a thread of its own: past the
+    /// fence timeout the work is taken to be still running, the fault recorded, and the
+    /// thread left where it is (blocked in the driver or the layer until the process ends;
+    /// with the fault set, nothing else uses the queue, and dropping the context waits for
+    /// nothing: module docs).
+    fn submit(&mut self, what: &'static str) -> Result<()> {
+        let (d, queue, cmd, fence) = (self.device.clone(), self.queue, self.cmd, self.fence);
+        // SAFETY: the command buffer is recorded and not pending; the fence is unsignalled;
+        // the queue is used by this submitter alone, under the submit lock (or, after a
+        // timeout below, by nobody: the fault refuses every later run).
+        let submit = move || unsafe {
+            let cmds = [cmd];
+            d.queue_submit(queue, &[vk::SubmitInfo::default().command_buffers(&cmds)], fence)
+        };
+        if !self.submit_waits {
+            return submit().vk("vkQueueSubmit");
+        }
+        let (sent, received) = std::sync::mpsc::channel();
+        std::thread::Builder::new()
+            .name("inoise-vk submit".into())
+            .spawn(move || {
+                let _ = sent.send(submit());
+            })
+            .map_err(|_| Error::Vk { call: "vkQueueSubmit (thread)", result: vk::Result::ERROR_OUT_OF_HOST_MEMORY })?;
+        match received.recv_timeout(self.timeout) {
+            Ok(r) => r.vk("vkQueueSubmit"),
+            Err(_) => {
+                self.pending.store(true, Ordering::Release);
+                self.fault = Some(Fault::Timeout { what, after: self.timeout });
+                Err(Error::Timeout { what, after: self.timeout })
+            }
+        }
     }
 
     /// Nanoseconds between the two timestamps of the last submission.
@@ -479,8 +517,15 @@ impl Context {
         })
         .map_err(Error::AllocatorCreation)?;
         let allocator = Arc::new(Mutex::new(allocator));
-        let (submit, retire) =
-            Submitter::new(&device.0, queue, family, &info, options.fence_timeout, allocator.clone())?;
+        let (submit, retire) = Submitter::new(
+            &device.0,
+            queue,
+            family,
+            &info,
+            options.fence_timeout,
+            options.validation && options.gpu_assisted,
+            allocator.clone(),
+        )?;
         Ok(Context {
             inner: Arc::new(Inner {
                 pending: submit.pending.clone(),
