@@ -9,17 +9,22 @@ fn eval(args: &[&str], stdin: &str) -> Output {
     eval_bytes(args, stdin.as_bytes().to_vec())
 }
 
-/// Runs `inoise eval ARGS` with `stdin` written by a thread, so that a large input and a
-/// large output cannot block each other.
-fn eval_bytes(args: &[&str], stdin: Vec<u8>) -> Output {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_inoise"))
+/// `inoise eval ARGS` started with all three streams piped.
+fn spawn_eval(args: &[&str]) -> std::process::Child {
+    Command::new(env!("CARGO_BIN_EXE_inoise"))
         .arg("eval")
         .args(args)
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
-        .expect("run inoise");
+        .expect("run inoise")
+}
+
+/// Runs `inoise eval ARGS` with `stdin` written by a thread, so that a large input and a
+/// large output cannot block each other.
+fn eval_bytes(args: &[&str], stdin: Vec<u8>) -> Output {
+    let mut child = spawn_eval(args);
     let mut pipe = child.stdin.take().unwrap();
     // The command may exit (on a usage error, or at a bad line) before it reads all its input.
     let writer = std::thread::spawn(move || {
@@ -368,14 +373,7 @@ fn bad_options_fail_before_any_input_is_read() {
         (&["--impl", "vk", "--device", "no-such-device-name"], "no-such-device-name"),
         (&["--gain", "0.3"], "applies only to a fractal sum"),
     ] {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_inoise"))
-            .arg("eval")
-            .args(args)
-            .stdin(Stdio::piped())
-            .stdout(Stdio::piped())
-            .stderr(Stdio::piped())
-            .spawn()
-            .unwrap();
+        let mut child = spawn_eval(args);
         let stdin = child.stdin.take();
         // A watchdog, not a timing assertion: 120 s is far beyond what refusing an option takes
         // (milliseconds; opening lavapipe well under a second) and only ends a child that hangs.

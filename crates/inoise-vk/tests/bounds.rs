@@ -4,10 +4,8 @@
 
 mod common;
 
-use common::{assert_clean, compile, context, options};
-use inoise_vk::{
-    Access, BindingDesc, BoundsCheck, Buffer, ContextOptions, ElementwiseJob, Error, GUARD_BYTES, Kernel, KernelLayout,
-};
+use common::{assert_clean, compile, context, options, run_f32};
+use inoise_vk::{Access, BindingDesc, BoundsCheck, Buffer, ContextOptions, Error, GUARD_BYTES, Kernel, KernelLayout};
 
 /// `out[i] = in[i] + 1` for `i < count`, then `EXTRA` (a statement that may
 /// step outside the buffers; `i`, `count` are in scope).
@@ -50,18 +48,7 @@ fn run(opts: &ContextOptions, name: &str, extra: &str, n: usize) -> Result<Vec<f
     let kernel = Kernel::new(&ctx, &words, &layout(), &[]).expect("kernel");
     let table = Buffer::from_bytes(&ctx, bytemuck::cast_slice(&[1.0f32, 2.0, 3.0, 4.0])).expect("table");
     let input: Vec<f32> = (0..n).map(|i| i as f32).collect();
-    let mut output = vec![0.0f32; n];
-    let r = ctx.run_elementwise(
-        &kernel,
-        ElementwiseJob {
-            n: n as u64,
-            inputs: &[(bytemuck::cast_slice(&input), 4)],
-            outputs: &mut [(bytemuck::cast_slice_mut(&mut output), 4)],
-            resident_buffers: &[&table],
-            push: &|c| c.to_le_bytes().to_vec(),
-            progress: None,
-        },
-    );
+    let (r, output) = run_f32(&ctx, &kernel, &input, &[&table], &|c| c.to_le_bytes().to_vec());
     drop((kernel, table));
     // A finding is the error, not also a message.
     assert_clean(&ctx);

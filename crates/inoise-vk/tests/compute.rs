@@ -4,7 +4,7 @@ mod common;
 
 use std::cell::Cell;
 
-use common::{assert_clean, context, endless_spirv, layout, options, push, sized_kernel, spirv, table_kernel};
+use common::{assert_clean, context, endless_spirv, layout, options, push, run_f32, sized_kernel, spirv, table_kernel};
 use inoise_vk::{Buffer, ContextOptions, DeviceSelector, ElementwiseJob, Error, Kernel};
 
 const SCALE_2: [(u32, [u8; 4]); 1] = [(0, 2.0f32.to_le_bytes())];
@@ -275,18 +275,7 @@ fn fence_timeout_is_reported_and_the_context_runs_nothing_more() {
     let kernel = Kernel::new(&ctx, spirv(), &layout(), &SCALE_2).expect("kernel");
     let n = 65535 * 64 + 100;
     let input: Vec<f32> = (0..n).map(|i| i as f32).collect();
-    let mut output = vec![0.0f32; n];
-    let result = ctx.run_elementwise(
-        &kernel,
-        ElementwiseJob {
-            n: n as u64,
-            inputs: &[(bytemuck::cast_slice(&input), 4)],
-            outputs: &mut [(bytemuck::cast_slice_mut(&mut output), 4)],
-            resident_buffers: &[],
-            push: &|c| push(c, 0),
-            progress: None,
-        },
-    );
+    let (result, output) = run_f32(&ctx, &kernel, &input, &[], &|c| push(c, 0));
     eprintln!("1 ns fence timeout gave: {:?}", result.as_ref().map(|_| ()));
     match result {
         Err(Error::Timeout { after, what }) => {
@@ -319,19 +308,7 @@ fn a_kernel_that_never_ends_times_out_and_the_context_drops_without_waiting() {
     let ctx = context(&opts);
     let kernel = Kernel::new(&ctx, endless_spirv(), &layout(), &SCALE_2).expect("kernel");
     let n = 4096;
-    let input = vec![0.0f32; n];
-    let mut output = vec![0.0f32; n];
-    let result = ctx.run_elementwise(
-        &kernel,
-        ElementwiseJob {
-            n: n as u64,
-            inputs: &[(bytemuck::cast_slice(&input), 4)],
-            outputs: &mut [(bytemuck::cast_slice_mut(&mut output), 4)],
-            resident_buffers: &[],
-            push: &|c| push(c, 0),
-            progress: None,
-        },
-    );
+    let (result, _) = run_f32(&ctx, &kernel, &vec![0.0f32; n], &[], &|c| push(c, 0));
     match result {
         Err(Error::Timeout { after, .. }) => assert_eq!(after, opts.fence_timeout),
         Err(e) => panic!("unexpected error: {e}"),

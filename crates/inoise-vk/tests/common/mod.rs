@@ -7,7 +7,9 @@ use std::path::PathBuf;
 use std::process::Command;
 use std::sync::OnceLock;
 
-use inoise_vk::{BindingDesc, Context, ContextOptions, KernelLayout, SpecDesc};
+use inoise_vk::{
+    BindingDesc, Buffer, Context, ContextOptions, ElementwiseJob, Kernel, KernelLayout, RunStats, SpecDesc,
+};
 
 /// `out[i] = in[i] * SCALE + float(pc.offset)` over the first `pc.count` elements.
 const SHADER: &str = r#"#version 450
@@ -190,4 +192,28 @@ pub fn assert_clean(ctx: &Context) {
         "validation messages:\n{}",
         messages.iter().map(|m| m.to_string()).collect::<Vec<_>>().join("\n")
     );
+}
+
+/// One `f32` input and one `f32` output of `input.len()` elements through `kernel`, with
+/// `resident` bound after them and `push` as the push constants of each chunk.
+pub fn run_f32(
+    ctx: &Context,
+    kernel: &Kernel,
+    input: &[f32],
+    resident: &[&Buffer],
+    push: &dyn Fn(u32) -> Vec<u8>,
+) -> (inoise_vk::Result<RunStats>, Vec<f32>) {
+    let mut output = vec![0.0f32; input.len()];
+    let r = ctx.run_elementwise(
+        kernel,
+        ElementwiseJob {
+            n: input.len() as u64,
+            inputs: &[(bytemuck::cast_slice(input), 4)],
+            outputs: &mut [(bytemuck::cast_slice_mut(&mut output), 4)],
+            resident_buffers: resident,
+            push,
+            progress: None,
+        },
+    );
+    (r, output)
 }
