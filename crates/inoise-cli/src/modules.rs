@@ -110,11 +110,12 @@ impl LoadedModule {
     }
 
     /// A user's own module implementing the point-kernel interface (SPEC §12): checked with
-    /// `spirv-val` and naga before anything reaches the driver. Its kind follows from its
+    /// `spirv-val` before naga reads its interface and anything reaches the driver. Its kind follows from its
     /// strides (16 or 32 bytes in, 4 or 16 out), its tables from binding 2.
     pub fn user_file(path: &Path) -> Result<LoadedModule> {
         let module = Validated::new(read_words(path)?, path)?;
-        let interface = module.reflect().with_context(|| format!("{}: naga rejects the module", path.display()))?;
+        let interface =
+            module.reflect().with_context(|| format!("{}: naga cannot read the module's interface", path.display()))?;
         let words = module.words;
         let stride = |n: u32| interface.bindings.iter().find(|b| b.set == 0 && b.binding == n).map(|b| b.stride);
         let kind = match (stride(0), stride(1)) {
@@ -288,9 +289,10 @@ impl Validated {
         Ok(Validated { words })
     }
 
-    /// naga's reflection of the validated words (a panic inside naga is a refusal).
+    /// The interface of the validated words, from naga's parse without naga's validator
+    /// (stricter than `spirv-val`, which has accepted them); a panic inside naga is a refusal.
     fn reflect(&self) -> std::result::Result<Interface, inoise_reflect::ReflectError> {
         let bytes: Vec<u8> = self.words.iter().flat_map(|w| w.to_le_bytes()).collect();
-        inoise_reflect::reflect(&bytes)
+        inoise_reflect::reflect_spirv_valid(&bytes)
     }
 }

@@ -1,8 +1,10 @@
 //! SPIR-V reflection through naga's IR: entry point, bindings, push constants and
 //! specialization constants, as they land in `spirv/manifest.json`, and the manifest's own
-//! model ([`manifest`]). The module is parsed and validated the way a consumer would (naga's
-//! SPIR-V front end and validator, push constants allowed), so a module naga rejects fails
-//! the build here and not later. Only naga's SPIR-V front end is compiled: the build and the
+//! model ([`manifest`]). A shipped module is parsed and validated the way a consumer would
+//! (naga's SPIR-V front end and validator, push constants allowed: [`reflect`]), so a module
+//! naga rejects fails the build here and not later; a user's module, already accepted by
+//! `spirv-val`, is reflected from naga's parse alone ([`reflect_spirv_valid`]), since naga's
+//! validator refuses some valid SPIR-V. Only naga's SPIR-V front end is compiled: the build and the
 //! checker need no back end.
 //!
 //! With the `vk` feature, [`Interface::kernel_layout`] turns an interface into the Vulkan
@@ -235,8 +237,23 @@ pub fn validate(module: &Module) -> Result<naga::valid::ModuleInfo> {
 /// A panic inside naga is caught and returned as [`ReflectError::Panicked`]; callers that take
 /// modules from users should still run `spirv-val` first (naga is not a SPIR-V validator).
 pub fn reflect(spv: &[u8]) -> Result<Interface> {
+    reflect_checked(spv, true)
+}
+
+/// [`reflect`] without naga's validator, for a module that `spirv-val` has already accepted
+/// (a user's kernel): naga's validator is stricter than the SPIR-V rules (it refuses integer
+/// adds that mix signedness, as glslang's HLSL front end writes them, and `NonReadable`
+/// storage buffers, GLSL's `writeonly`), and the interface needs only naga's parse. The
+/// build keeps [`reflect`], so the shipped modules still pass the validator too.
+pub fn reflect_spirv_valid(spv: &[u8]) -> Result<Interface> {
+    reflect_checked(spv, false)
+}
+
+fn reflect_checked(spv: &[u8], naga_validation: bool) -> Result<Interface> {
     let (module, ids) = guarded(|| parse_sized(spv))?;
-    validate(&module)?;
+    if naga_validation {
+        validate(&module)?;
+    }
     let mut i = guarded(|| interface(&module))?;
     if ids[1].is_some() || ids[2].is_some() {
         return Err(ReflectError::SpecializedYz { ids });

@@ -227,7 +227,8 @@ pub fn conforms(kind: Kind, tables: Tables, workgroup: Option<Workgroup>, i: &In
         (false, Some(_)) => p.push(format!("tables {tables:?} but a buffer at binding 2")),
         (true, None) => p.push(format!("tables {tables:?} but no table buffer at binding 2")),
         (true, Some(b)) => {
-            if !b.readonly || b.stride != 4 || b.length != Some(256) {
+            // Runtime-sized too: HLSL's StructuredBuffer cannot say 256; the host binds 256 words.
+            if !b.readonly || b.stride != 4 || b.length.is_some_and(|n| n != 256) {
                 p.push("binding 2 must be the readonly table buffer of SPEC §11 (256 uint words)".into());
             }
         }
