@@ -26,7 +26,7 @@ enum Cmd {
     Setup,
     /// Build and validate the SPIR-V modules from glsl/ (`--check`: fail if spirv/ is stale).
     Shaders(shaders::Args),
-    /// Translate every SPIR-V module to WGSL, MSL and HLSL through naga.
+    /// Translate every SPIR-V module to WGSL (naga), MSL and HLSL (SPIRV-Cross) under DIR/{wgsl,msl,hlsl}.
     Export(ExportArgs),
     /// The main job: set up, build the modules, run the conformance check, print the table.
     Run,
@@ -57,7 +57,7 @@ pub struct ExportArgs {
     pub to: PathBuf,
 }
 
-/// The export needs naga's back ends, which the build does not: compiled with the `export`
+/// The export needs naga's WGSL back end, which the build does not: compiled with the `export`
 /// feature, it runs here; without, the xtask runs itself again with the feature.
 fn export(args: &ExportArgs) -> Result<()> {
     #[cfg(feature = "export")]

@@ -26,6 +26,7 @@ fn any_exists(paths: &[&str]) -> bool {
 const NEEDS: &[Need] = &[
     Need { package: "glslang-tools", what: "glslangValidator", present: || on_path("glslangValidator") },
     Need { package: "spirv-tools", what: "spirv-val", present: || on_path("spirv-val") },
+    Need { package: "spirv-cross", what: "spirv-cross (MSL and HLSL exports)", present: || on_path("spirv-cross") },
     Need {
         package: "libvulkan1",
         what: "the Vulkan loader (libvulkan.so.1)",
@@ -65,7 +66,7 @@ fn system() -> Result<()> {
     let missing: Vec<&Need> = NEEDS.iter().filter(|n| !(n.present)()).collect();
     if missing.is_empty() {
         println!(
-            "setup: system tools present (glslang-tools, spirv-tools, libvulkan1, mesa-vulkan-drivers, vulkan-validationlayers)"
+            "setup: system tools present (glslang-tools, spirv-tools, spirv-cross, libvulkan1, mesa-vulkan-drivers, vulkan-validationlayers)"
         );
         return Ok(());
     }

@@ -280,8 +280,8 @@ fn export_translates_every_module() {
     assert!(out.status.success(), "{}", text(&out));
     for module in manifest()["modules"].as_array().unwrap() {
         let name = module["name"].as_str().unwrap();
-        for ext in ["wgsl", "metal", "hlsl"] {
-            let f = dir.path().join(format!("{name}.{ext}"));
+        for (sub, ext) in [("wgsl", "wgsl"), ("msl", "metal"), ("hlsl", "hlsl")] {
+            let f = dir.path().join(format!("{sub}/{name}.{ext}"));
             assert!(std::fs::metadata(&f).map(|m| m.len() > 0).unwrap_or(false), "{}", f.display());
         }
     }
