@@ -2,7 +2,9 @@
 //! `glsl/kernels/paper_scene.glsl`, compile every module of the catalogue
 //! (`glsl/kernels/catalogue.toml`) with glslang, validate it with spirv-val and naga, refuse
 //! it unless its reflected interface is the one its kind promises, and write
-//! `spirv/<name>.spv`, `spirv/manifest.json` and `crates/inoise-shaders/src/generated.rs`.
+//! `spirv/<name>.spv`, `spirv/manifest.json` and `crates/inoise-shaders/src/generated.rs`, and
+//! the crate's copies of its assets under `crates/inoise-shaders/assets/` (a published crate
+//! cannot reach `glsl/` and `spirv/`, which stay the sources of truth).
 //!
 //! Everything is built in a staging tree (a copy of `glsl/` with the fresh tables) with fixed
 //! flags and relative paths, so the outputs are byte-reproducible; `--check` builds into a
@@ -40,6 +42,13 @@ pub const FLAGS: &[&str] = &["-V", "--target-env", "vulkan1.0", "-Iglsl"];
 
 /// The generated Rust data of `crates/inoise-shaders`.
 pub const GENERATED_RS: &str = "crates/inoise-shaders/src/generated.rs";
+
+/// Where `crates/inoise-shaders` keeps its copies of `spirv/` and of the include files, so
+/// the packaged crate holds everything it `include_bytes!`s.
+pub const CRATE_ASSETS: &str = "crates/inoise-shaders/assets";
+
+/// The files of `glsl/` that the crate embeds (the include and what it `#include`s).
+pub const CRATE_GLSL: &[&str] = &["glsl/inoise.glsl", "glsl/inoise_tables.glsl", "glsl/inoise_shared.glsl"];
 
 /// Reads and checks the catalogue of the tree at `root`: known keys only, unique names,
 /// each entry consistent with its defines.
@@ -82,7 +91,7 @@ pub fn run(args: &Args) -> Result<()> {
             std::fs::copy(stage.join(&rel), &to).with_context(|| format!("writing {rel}"))?;
         }
         // Outputs from a previous build that no longer exist are removed.
-        for rel in list_dir(&root, "spirv")? {
+        for rel in [list_dir(&root, "spirv")?, list_dir(&root, CRATE_ASSETS)?].concat() {
             if !stage.join(&rel).exists() {
                 std::fs::remove_file(root.join(&rel))?;
             }
@@ -133,7 +142,20 @@ pub fn build(stage: &Path) -> Result<usize> {
     let path = stage.join(GENERATED_RS);
     std::fs::create_dir_all(path.parent().unwrap())?;
     std::fs::write(path, rs)?;
+    copy_crate_assets(stage)?;
     Ok(manifest.modules.len())
+}
+
+/// Copies every file of `spirv/` and the include files into the crate's `assets/` (same
+/// relative paths below it), in the tree at `stage`.
+fn copy_crate_assets(stage: &Path) -> Result<()> {
+    let files = [list_dir(stage, "spirv")?, CRATE_GLSL.iter().map(|s| s.to_string()).collect()].concat();
+    for rel in files {
+        let to = stage.join(CRATE_ASSETS).join(&rel);
+        std::fs::create_dir_all(to.parent().unwrap())?;
+        std::fs::copy(stage.join(&rel), &to).with_context(|| format!("copying {rel} into {CRATE_ASSETS}"))?;
+    }
+    Ok(())
 }
 
 fn build_one(stage: &Path, k: &CatalogueEntry, version: &str) -> Result<ModuleEntry> {
@@ -197,6 +219,7 @@ fn include_closure(stage: &Path, file: &str) -> Result<Vec<String>> {
 fn outputs(stage: &Path) -> Result<Vec<String>> {
     let mut v = vec![glsl_tables::PATH.to_string(), glsl_scene::PATH.to_string(), GENERATED_RS.to_string()];
     v.extend(list_dir(stage, "spirv")?);
+    v.extend(list_dir(stage, CRATE_ASSETS)?);
     Ok(v)
 }
 
@@ -232,7 +255,7 @@ fn check(root: &Path, stage: &Path) -> Result<()> {
             Ok(_) => {}
         }
     }
-    for rel in list_dir(root, "spirv")? {
+    for rel in [list_dir(root, "spirv")?, list_dir(root, CRATE_ASSETS)?].concat() {
         if !fresh.contains(&rel) {
             problems.push(format!("{rel}: extra (no module builds it)"));
         }

@@ -4,25 +4,25 @@
 #[allow(unused_imports)]
 use crate::{Binding, CellFn, Check, Figure, GridFn, Kind, Member, Module, PointFn, PushConstants, SpecConstant, SpecValue, Spirv, Tables, Workgroup};
 
-static NOISE_HASH_SPV: Spirv<[u8; 19276]> = Spirv(*include_bytes!("../../../spirv/noise_hash.spv"));
-static NOISE_HASH_BUFFER_SPV: Spirv<[u8; 16268]> = Spirv(*include_bytes!("../../../spirv/noise_hash_buffer.spv"));
-static NOISE_GP_SPV: Spirv<[u8; 19404]> = Spirv(*include_bytes!("../../../spirv/noise_gp.spv"));
-static NOISE_GP_BUFFER_SPV: Spirv<[u8; 16436]> = Spirv(*include_bytes!("../../../spirv/noise_gp_buffer.spv"));
-static NOISE_GRAD_SPV: Spirv<[u8; 20420]> = Spirv(*include_bytes!("../../../spirv/noise_grad.spv"));
-static NOISE_GRAD_BUFFER_SPV: Spirv<[u8; 17412]> = Spirv(*include_bytes!("../../../spirv/noise_grad_buffer.spv"));
-static NOISE_CELL_SPV: Spirv<[u8; 19892]> = Spirv(*include_bytes!("../../../spirv/noise_cell.spv"));
-static NOISE_CELL_GRAD_SPV: Spirv<[u8; 21040]> = Spirv(*include_bytes!("../../../spirv/noise_cell_grad.spv"));
-static NOISE_PERIODIC_SPV: Spirv<[u8; 20800]> = Spirv(*include_bytes!("../../../spirv/noise_periodic.spv"));
-static CLASSIC_SPV: Spirv<[u8; 32620]> = Spirv(*include_bytes!("../../../spirv/classic.spv"));
-static CLASSIC_GRAD_SPV: Spirv<[u8; 34244]> = Spirv(*include_bytes!("../../../spirv/classic_grad.spv"));
-static FBM_GRID_SPV: Spirv<[u8; 22096]> = Spirv(*include_bytes!("../../../spirv/fbm_grid.spv"));
-static PAPER_FIG1_SPV: Spirv<[u8; 49712]> = Spirv(*include_bytes!("../../../spirv/paper_fig1.spv"));
-static PAPER_FIG2_SPV: Spirv<[u8; 41744]> = Spirv(*include_bytes!("../../../spirv/paper_fig2.spv"));
-static NOISE_HASH_SHARED_SPV: Spirv<[u8; 16828]> = Spirv(*include_bytes!("../../../spirv/noise_hash_shared.spv"));
-static NOISE_GP_SHARED_SPV: Spirv<[u8; 17276]> = Spirv(*include_bytes!("../../../spirv/noise_gp_shared.spv"));
-static NOISE_GRID_SPV: Spirv<[u8; 17416]> = Spirv(*include_bytes!("../../../spirv/noise_grid.spv"));
-static NOISE_GP_GRID_SPV: Spirv<[u8; 17864]> = Spirv(*include_bytes!("../../../spirv/noise_gp_grid.spv"));
-static PEER_MOD289_SPV: Spirv<[u8; 8636]> = Spirv(*include_bytes!("../../../spirv/peer_mod289.spv"));
+static NOISE_HASH_SPV: Spirv<[u8; 19276]> = Spirv(*include_bytes!("../assets/spirv/noise_hash.spv"));
+static NOISE_HASH_BUFFER_SPV: Spirv<[u8; 16268]> = Spirv(*include_bytes!("../assets/spirv/noise_hash_buffer.spv"));
+static NOISE_GP_SPV: Spirv<[u8; 19404]> = Spirv(*include_bytes!("../assets/spirv/noise_gp.spv"));
+static NOISE_GP_BUFFER_SPV: Spirv<[u8; 16436]> = Spirv(*include_bytes!("../assets/spirv/noise_gp_buffer.spv"));
+static NOISE_GRAD_SPV: Spirv<[u8; 20420]> = Spirv(*include_bytes!("../assets/spirv/noise_grad.spv"));
+static NOISE_GRAD_BUFFER_SPV: Spirv<[u8; 17412]> = Spirv(*include_bytes!("../assets/spirv/noise_grad_buffer.spv"));
+static NOISE_CELL_SPV: Spirv<[u8; 19892]> = Spirv(*include_bytes!("../assets/spirv/noise_cell.spv"));
+static NOISE_CELL_GRAD_SPV: Spirv<[u8; 21040]> = Spirv(*include_bytes!("../assets/spirv/noise_cell_grad.spv"));
+static NOISE_PERIODIC_SPV: Spirv<[u8; 20800]> = Spirv(*include_bytes!("../assets/spirv/noise_periodic.spv"));
+static CLASSIC_SPV: Spirv<[u8; 32620]> = Spirv(*include_bytes!("../assets/spirv/classic.spv"));
+static CLASSIC_GRAD_SPV: Spirv<[u8; 34244]> = Spirv(*include_bytes!("../assets/spirv/classic_grad.spv"));
+static FBM_GRID_SPV: Spirv<[u8; 22096]> = Spirv(*include_bytes!("../assets/spirv/fbm_grid.spv"));
+static PAPER_FIG1_SPV: Spirv<[u8; 49712]> = Spirv(*include_bytes!("../assets/spirv/paper_fig1.spv"));
+static PAPER_FIG2_SPV: Spirv<[u8; 41744]> = Spirv(*include_bytes!("../assets/spirv/paper_fig2.spv"));
+static NOISE_HASH_SHARED_SPV: Spirv<[u8; 16828]> = Spirv(*include_bytes!("../assets/spirv/noise_hash_shared.spv"));
+static NOISE_GP_SHARED_SPV: Spirv<[u8; 17276]> = Spirv(*include_bytes!("../assets/spirv/noise_gp_shared.spv"));
+static NOISE_GRID_SPV: Spirv<[u8; 17416]> = Spirv(*include_bytes!("../assets/spirv/noise_grid.spv"));
+static NOISE_GP_GRID_SPV: Spirv<[u8; 17864]> = Spirv(*include_bytes!("../assets/spirv/noise_gp_grid.spv"));
+static PEER_MOD289_SPV: Spirv<[u8; 8636]> = Spirv(*include_bytes!("../assets/spirv/peer_mod289.spv"));
 
 /// `noise_hash`: `glsl/kernels/noise.comp` with ["INOISE_NO_CLASSIC"].
 ///

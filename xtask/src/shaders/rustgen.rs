@@ -1,6 +1,8 @@
 //! `crates/inoise-shaders/src/generated.rs`: the manifest as typed Rust data, so an engine
 //! gets every module's interface without a JSON parser. The SPIR-V itself is pulled in with
-//! `include_bytes!` from `spirv/` (not spelled out as numbers), which keeps the file small.
+//! `include_bytes!` from the crate's `assets/spirv/` (the copy of `spirv/` that the build
+//! writes next to it, so the packaged crate holds it), not spelled out as numbers, which keeps
+//! the file small.
 
 use inoise_reflect::manifest::{Manifest, ModuleEntry};
 use inoise_reflect::{Binding, PushConstants, SpecConstant};
@@ -18,7 +20,7 @@ pub fn generated_rs(manifest: &Manifest) -> String {
     for m in &manifest.modules {
         writeln!(
             s,
-            "static {}_SPV: Spirv<[u8; {}]> = Spirv(*include_bytes!(\"../../../{}\"));",
+            "static {}_SPV: Spirv<[u8; {}]> = Spirv(*include_bytes!(\"../assets/{}\"));",
             m.name().to_uppercase(),
             m.size,
             m.file
