@@ -1,20 +1,18 @@
 //! Generates one conformance test per module that the catalogue marks `check = "exact"`,
-//! from `spirv/manifest.json`, so the suite never restates the module list (and nextest
-//! runs each module in its own process, with its own validation messages).
+//! from the `inoise-shaders` crate's module list (the typed form of `spirv/manifest.json`), so
+//! the suite never restates the module list (and nextest runs each module in its own process,
+//! with its own validation messages). Read through the crate and not from `../spirv/`, the
+//! suite also builds where the workspace is not around it (`cargo package` verifies it so).
 
 use std::fmt::Write;
 
 fn main() {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../spirv/manifest.json");
-    println!("cargo::rerun-if-changed={path}");
-    let text = std::fs::read_to_string(path).expect("spirv/manifest.json (run `cargo xtask shaders`)");
-    let manifest: serde_json::Value = serde_json::from_str(&text).expect("the manifest is JSON");
     let mut out = String::new();
-    for m in manifest["modules"].as_array().expect("a list of modules") {
-        if m["check"] != "exact" {
+    for m in inoise_shaders::MODULES {
+        if m.check != inoise_shaders::Check::Exact {
             continue;
         }
-        let name = m["name"].as_str().expect("a name");
+        let name = m.name;
         assert!(name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_'), "module name {name:?}");
         writeln!(out, "#[test]\nfn {name}() {{\n    conforms({name:?});\n}}\n").unwrap();
     }

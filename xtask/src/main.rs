@@ -32,6 +32,17 @@ enum Cmd {
     Run,
     /// The whole test suite: fmt, clippy, shaders --check and every test.
     Test,
+    /// `cargo package --workspace`: pack every crate and verify each builds from its package
+    /// alone (against the others' packages, not the workspace). Publishes nothing.
+    Package(PackageArgs),
+}
+
+/// Arguments of `cargo xtask package`.
+#[derive(clap::Args)]
+pub struct PackageArgs {
+    /// Package uncommitted changes too (cargo refuses a dirty tree otherwise).
+    #[arg(long)]
+    pub allow_dirty: bool,
 }
 
 fn main() {
@@ -42,6 +53,7 @@ fn main() {
         Cmd::Export(args) => export(&args),
         Cmd::Run => run::run(),
         Cmd::Test => test::run(),
+        Cmd::Package(args) => package(&args),
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");
@@ -69,6 +81,24 @@ fn export(args: &ExportArgs) -> Result<()> {
     }
 }
 
+/// `cargo package --workspace`, timed. Not part of `cargo xtask test`: verification builds every
+/// crate again in cargo's plain `dev` profile, which took longer than the suite's budget allows
+/// (README, "Installing the CLI").
+fn package(args: &PackageArgs) -> Result<()> {
+    let start = std::time::Instant::now();
+    let mut cmd = vec!["package", "--workspace"];
+    if args.allow_dirty {
+        cmd.push("--allow-dirty");
+    }
+    cargo(&cmd)?;
+    println!(
+        "package: every crate packed and verified ({:.0?}) in {}",
+        start.elapsed(),
+        target_dir()?.join("package").display()
+    );
+    Ok(())
+}
+
 /// The workspace root (the parent of `xtask/`).
 pub fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("xtask lives in the workspace").to_path_buf()
@@ -81,16 +111,24 @@ pub fn target_dir() -> Result<PathBuf> {
     if let Some(d) = DIR.get() {
         return Ok(d.clone());
     }
+    let dir = ask_target_dir(&[])?;
+    Ok(DIR.get_or_init(|| dir).clone())
+}
+
+/// What `cargo metadata` run in the workspace root, with the variables `env` added, gives as
+/// the target directory: where every `cargo` the xtask runs (all in the root) puts its outputs.
+fn ask_target_dir(env: &[(&str, &std::ffi::OsStr)]) -> Result<PathBuf> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let out = std::process::Command::new(&cargo)
         .args(["metadata", "--format-version", "1", "--no-deps"])
+        .envs(env.iter().copied())
         .current_dir(root())
         .output()?;
     anyhow::ensure!(out.status.success(), "`cargo metadata` failed: {}", String::from_utf8_lossy(&out.stderr));
     let meta: serde_json::Value = serde_json::from_slice(&out.stdout)?;
     let dir =
         meta["target_directory"].as_str().ok_or_else(|| anyhow::anyhow!("`cargo metadata` has no target_directory"))?;
-    Ok(DIR.get_or_init(|| PathBuf::from(dir)).clone())
+    Ok(PathBuf::from(dir))
 }
 
 /// Runs `cargo` with `args` in the workspace root, failing on a non-zero exit.
@@ -123,4 +161,23 @@ pub fn pipe(exe: &Path, args: &[&str], input: &str) -> Result<String> {
     let out = child.wait_with_output()?;
     anyhow::ensure!(out.status.success(), "`{} {}` failed ({})", exe.display(), args.join(" "), out.status);
     Ok(String::from_utf8(out.stdout)?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `CARGO_TARGET_DIR` moves every path the xtask derives from the target directory (the
+    /// `inoise` binary of `run`, the SwiftShader cache, the JSON and figures): absolute as
+    /// given, relative against the workspace root, where the xtask runs every `cargo`.
+    #[test]
+    fn the_target_directory_follows_cargo_target_dir() {
+        let elsewhere = tempfile::tempdir().unwrap();
+        let got = ask_target_dir(&[("CARGO_TARGET_DIR", elsewhere.path().as_os_str())]).unwrap();
+        assert_eq!(got, elsewhere.path());
+        let got = ask_target_dir(&[("CARGO_TARGET_DIR", std::ffi::OsStr::new("some/dir"))]).unwrap();
+        assert_eq!(got, root().join("some/dir"));
+        assert_eq!(run::cli_exe(&got), root().join("some/dir/release/inoise"));
+        assert_eq!(swiftshader::cache_in(&got).dir, root().join("some/dir/swiftshader"));
+    }
 }

@@ -12,7 +12,7 @@ pub fn run() -> Result<()> {
     crate::shaders::run(&crate::shaders::Args { check: false, root: None })?;
     cargo(&["build", "--release", "--quiet", "-p", "inoise-cli"])?;
     let target = crate::target_dir()?;
-    let exe = target.join("release/inoise");
+    let exe = cli_exe(&target);
 
     step("the reference: published values");
     let input = "3.14 42 7\n0.5 0.5 0.5\n";
@@ -63,6 +63,11 @@ pub fn run() -> Result<()> {
         bail!("inoise check failed on {}; the tables above name the modules", failed.join(", "));
     }
     Ok(())
+}
+
+/// The `inoise` binary that `cargo build --release -p inoise-cli` writes in `target`.
+pub fn cli_exe(target: &std::path::Path) -> std::path::PathBuf {
+    target.join("release").join(format!("inoise{}", std::env::consts::EXE_SUFFIX))
 }
 
 fn step(what: &str) {
