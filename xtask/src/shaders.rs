@@ -1,5 +1,5 @@
-//! `cargo xtask shaders`: regenerate `glsl/inoise_tables.glsl` and
-//! `glsl/kernels/paper_scene.glsl`, compile every module of the catalogue
+//! `cargo xtask shaders`: regenerate `glsl/inoise_tables.glsl`, `glsl/kernels/paper_scene.glsl`
+//! and the one-file `glsl/inoise_single.glsl`, compile every module of the catalogue
 //! (`glsl/kernels/catalogue.toml`) with glslang, validate it with spirv-val and naga, refuse
 //! it unless its reflected interface is the one its kind promises, and write
 //! `spirv/<name>.spv`, `spirv/manifest.json` and `crates/inoise-shaders/src/generated.rs`.
@@ -9,6 +9,7 @@
 //! temporary directory and compares, instead of writing.
 
 pub mod glsl_scene;
+pub mod glsl_single;
 pub mod glsl_tables;
 mod rustgen;
 pub mod tools;
@@ -101,6 +102,10 @@ fn stage_tree(root: &Path, stage: &Path) -> Result<()> {
     }
     std::fs::write(stage.join(glsl_tables::PATH), glsl_tables::text())?;
     std::fs::write(stage.join(glsl_scene::PATH), glsl_scene::text())?;
+    let read = |rel: &str| std::fs::read_to_string(stage.join(rel)).with_context(|| format!("reading {rel}"));
+    let single =
+        glsl_single::text(&read("glsl/inoise.glsl")?, &glsl_tables::text(), &read("glsl/inoise_shared.glsl")?)?;
+    std::fs::write(stage.join(glsl_single::PATH), single)?;
     std::fs::create_dir_all(stage.join("spirv"))?;
     Ok(())
 }
@@ -195,7 +200,12 @@ fn include_closure(stage: &Path, file: &str) -> Result<Vec<String>> {
 
 /// The files a build produces, relative to its tree.
 fn outputs(stage: &Path) -> Result<Vec<String>> {
-    let mut v = vec![glsl_tables::PATH.to_string(), glsl_scene::PATH.to_string(), GENERATED_RS.to_string()];
+    let mut v = vec![
+        glsl_tables::PATH.to_string(),
+        glsl_scene::PATH.to_string(),
+        glsl_single::PATH.to_string(),
+        GENERATED_RS.to_string(),
+    ];
     v.extend(list_dir(stage, "spirv")?);
     Ok(v)
 }

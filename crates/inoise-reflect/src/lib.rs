@@ -401,10 +401,10 @@ impl From<&inoise_shaders::Module> for Interface {
                     set: b.set,
                     binding: b.binding,
                     name: b.name.into(),
-                    kind: "storage".into(),
+                    kind: b.kind.to_string(),
                     readonly: b.readonly,
                     writeonly: b.writeonly,
-                    element_type: b.element_type.into(),
+                    element_type: b.element_type.to_string(),
                     stride: b.stride,
                     length: b.length,
                 })
@@ -415,7 +415,7 @@ impl From<&inoise_shaders::Module> for Interface {
                 members: p
                     .members
                     .iter()
-                    .map(|x| Member { name: x.name.into(), offset: x.offset, ty: x.ty.into(), size: x.size })
+                    .map(|x| Member { name: x.name.into(), offset: x.offset, ty: x.ty.to_string(), size: x.size })
                     .collect(),
             }),
             specialization_constants: m
@@ -424,7 +424,7 @@ impl From<&inoise_shaders::Module> for Interface {
                 .map(|c| SpecConstant {
                     id: c.id,
                     name: c.name.into(),
-                    ty: c.ty.into(),
+                    ty: c.ty.to_string(),
                     default: match c.default {
                         inoise_shaders::SpecValue::I32(v) => v.into(),
                         inoise_shaders::SpecValue::U32(v) => v.into(),

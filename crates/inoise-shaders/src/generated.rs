@@ -2,7 +2,7 @@
 // The typed form of spirv/manifest.json; the types live in lib.rs.
 
 #[allow(unused_imports)]
-use crate::{Binding, CellFn, Check, Figure, GridFn, Kind, Member, Module, PointFn, PushConstants, SpecConstant, SpecValue, Spirv, Tables, Workgroup};
+use crate::{Binding, BindingKind, CellFn, Check, Figure, GridFn, Kind, Member, Module, PointFn, PushConstants, PushStruct, Scalar, SpecConstant, SpecValue, Spirv, Tables, ValueType, Workgroup};
 
 static NOISE_HASH_SPV: Spirv<[u8; 19276]> = Spirv(*include_bytes!("../../../spirv/noise_hash.spv"));
 static NOISE_HASH_BUFFER_SPV: Spirv<[u8; 16268]> = Spirv(*include_bytes!("../../../spirv/noise_hash_buffer.spv"));
@@ -24,9 +24,155 @@ static NOISE_GRID_SPV: Spirv<[u8; 17416]> = Spirv(*include_bytes!("../../../spir
 static NOISE_GP_GRID_SPV: Spirv<[u8; 17864]> = Spirv(*include_bytes!("../../../spirv/noise_gp_grid.spv"));
 static PEER_MOD289_SPV: Spirv<[u8; 8636]> = Spirv(*include_bytes!("../../../spirv/peer_mod289.spv"));
 
-/// `noise_hash`: `glsl/kernels/noise.comp` with ["INOISE_NO_CLASSIC"].
+/// The push constants `inoise_Push` (4 bytes) of [`NOISE_HASH`], [`NOISE_HASH_BUFFER`], [`NOISE_GP`], [`NOISE_GP_BUFFER`], [`NOISE_GRAD`], [`NOISE_GRAD_BUFFER`], [`NOISE_CELL`], [`NOISE_CELL_GRAD`], [`CLASSIC`], [`CLASSIC_GRAD`], [`NOISE_HASH_SHARED`], [`NOISE_GP_SHARED`], [`PEER_MOD289`].
 ///
-/// Computes Point(Noise) with Embedded tables; checked: Exact.
+/// `#[repr(C)]` with explicit padding: its bytes are the block's std430 layout, ready for
+/// `vkCmdPushConstants` (with the `bytemuck` feature, `bytemuck::bytes_of(&push)`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "bytemuck", derive(bytemuck::Pod, bytemuck::Zeroable))]
+pub struct CountPush {
+    /// `u32` at offset 0.
+    pub count: u32,
+}
+
+impl CountPush {
+    /// This struct as the compiler lays it out.
+    pub const LAYOUT: PushStruct = PushStruct {
+        name: "CountPush",
+        size: core::mem::size_of::<Self>(),
+        fields: &[
+            ("count", core::mem::offset_of!(Self, count)),
+        ],
+    };
+}
+
+/// The push constants `inoise_Push` (32 bytes) of [`NOISE_PERIODIC`].
+///
+/// `#[repr(C)]` with explicit padding: its bytes are the block's std430 layout, ready for
+/// `vkCmdPushConstants` (with the `bytemuck` feature, `bytemuck::bytes_of(&push)`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "bytemuck", derive(bytemuck::Pod, bytemuck::Zeroable))]
+pub struct PeriodicPush {
+    /// `u32` at offset 0.
+    pub count: u32,
+    /// `u32` at offset 4.
+    pub pad0: u32,
+    /// `u32` at offset 8.
+    pub pad1: u32,
+    /// `u32` at offset 12.
+    pub pad2: u32,
+    /// `vec4<i32>` at offset 16.
+    pub period: [i32; 4],
+}
+
+impl PeriodicPush {
+    /// This struct as the compiler lays it out.
+    pub const LAYOUT: PushStruct = PushStruct {
+        name: "PeriodicPush",
+        size: core::mem::size_of::<Self>(),
+        fields: &[
+            ("count", core::mem::offset_of!(Self, count)),
+            ("pad0", core::mem::offset_of!(Self, pad0)),
+            ("pad1", core::mem::offset_of!(Self, pad1)),
+            ("pad2", core::mem::offset_of!(Self, pad2)),
+            ("period", core::mem::offset_of!(Self, period)),
+        ],
+    };
+}
+
+/// The push constants `inoise_Push` (32 bytes) of [`FBM_GRID`], [`NOISE_GRID`], [`NOISE_GP_GRID`].
+///
+/// `#[repr(C)]` with explicit padding: its bytes are the block's std430 layout, ready for
+/// `vkCmdPushConstants` (with the `bytemuck` feature, `bytemuck::bytes_of(&push)`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "bytemuck", derive(bytemuck::Pod, bytemuck::Zeroable))]
+pub struct GridPush {
+    /// `u32` at offset 0.
+    pub count: u32,
+    /// `u32` at offset 4.
+    pub width: u32,
+    /// `u32` at offset 8.
+    pub height: u32,
+    /// `f32` at offset 12.
+    pub z: f32,
+    /// `vec2<f32>` at offset 16.
+    pub origin: [f32; 2],
+    /// `vec2<f32>` at offset 24.
+    pub scale: [f32; 2],
+}
+
+impl GridPush {
+    /// This struct as the compiler lays it out.
+    pub const LAYOUT: PushStruct = PushStruct {
+        name: "GridPush",
+        size: core::mem::size_of::<Self>(),
+        fields: &[
+            ("count", core::mem::offset_of!(Self, count)),
+            ("width", core::mem::offset_of!(Self, width)),
+            ("height", core::mem::offset_of!(Self, height)),
+            ("z", core::mem::offset_of!(Self, z)),
+            ("origin", core::mem::offset_of!(Self, origin)),
+            ("scale", core::mem::offset_of!(Self, scale)),
+        ],
+    };
+}
+
+/// The push constants `inoise_Push` (16 bytes) of [`PAPER_FIG1`], [`PAPER_FIG2`].
+///
+/// `#[repr(C)]` with explicit padding: its bytes are the block's std430 layout, ready for
+/// `vkCmdPushConstants` (with the `bytemuck` feature, `bytemuck::bytes_of(&push)`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "bytemuck", derive(bytemuck::Pod, bytemuck::Zeroable))]
+pub struct FigurePush {
+    /// `u32` at offset 0.
+    pub count: u32,
+    /// `u32` at offset 4.
+    pub size: u32,
+    /// `f32` at offset 8.
+    pub inv_size: f32,
+    /// `u32` at offset 12.
+    pub basis: u32,
+}
+
+impl FigurePush {
+    /// This struct as the compiler lays it out.
+    pub const LAYOUT: PushStruct = PushStruct {
+        name: "FigurePush",
+        size: core::mem::size_of::<Self>(),
+        fields: &[
+            ("count", core::mem::offset_of!(Self, count)),
+            ("size", core::mem::offset_of!(Self, size)),
+            ("inv_size", core::mem::offset_of!(Self, inv_size)),
+            ("basis", core::mem::offset_of!(Self, basis)),
+        ],
+    };
+}
+
+/// `noise_hash`: `glsl/kernels/noise.comp` with `INOISE_NO_CLASSIC`.
+///
+/// **Computes** `Kind::Point(PointFn::Noise)`: [`PointFn::Noise`] at each point; reads one `vec4` (`xyz` used) per point at binding 0 and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
+/// Tables: embedded in the module (Perlin's permutation). Checked: bit for bit against the f32 mirror by `inoise check` (zero sign aside).
+///
+/// **Workgroup**: entry point `main`, compute stage, local size `[64, 1, 1]`; 0 bytes of shared memory.
+///
+/// **Bindings** (std430):
+///
+/// | set | binding | descriptor | block | element | stride | length | access |
+/// |---|---|---|---|---|---|---|---|
+/// | 0 | 0 | storage buffer | `inoise_Inputs` | `vec4<f32>` | 16 | runtime | read only |
+/// | 0 | 1 | storage buffer | `inoise_Outputs` | `f32` | 4 | runtime | read-write |
+///
+/// **Push constants** `inoise_Push`, 4 bytes, as Rust [`CountPush`]:
+///
+/// | offset | member | type | size |
+/// |---|---|---|---|
+/// | 0 | `count` | `u32` | 4 |
+///
+/// **Specialization constants**: none.
 pub static NOISE_HASH: Module = Module {
     name: "noise_hash",
     spirv: NOISE_HASH_SPV.words(),
@@ -43,19 +189,38 @@ pub static NOISE_HASH: Module = Module {
     local_size_x_id: None,
     workgroup_memory: 0,
     bindings: &[
-        Binding { set: 0, binding: 0, name: "inoise_Inputs", readonly: true, writeonly: false, element_type: "vec4<f32>", stride: 16, length: None },
-        Binding { set: 0, binding: 1, name: "inoise_Outputs", readonly: false, writeonly: false, element_type: "f32", stride: 4, length: None },
+        Binding { set: 0, binding: 0, name: "inoise_Inputs", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
+        Binding { set: 0, binding: 1, name: "inoise_Outputs", kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
     ],
-    push_constants: Some(PushConstants { name: "inoise_Push", size: 4, members: &[
-        Member { name: "count", offset: 0, ty: "u32", size: 4 },
+    push_constants: Some(PushConstants { name: "inoise_Push", size: 4, rust: &CountPush::LAYOUT, members: &[
+        Member { name: "count", offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
     ] }),
     spec_constants: &[
     ],
 };
 
-/// `noise_hash_buffer`: `glsl/kernels/noise.comp` with ["INOISE_NO_CLASSIC", "INOISE_TABLES_BUFFER"].
+/// `noise_hash_buffer`: `glsl/kernels/noise.comp` with `INOISE_NO_CLASSIC`, `INOISE_TABLES_BUFFER`.
 ///
-/// Computes Point(Noise) with Buffer tables; checked: Exact.
+/// **Computes** `Kind::Point(PointFn::Noise)`: [`PointFn::Noise`] at each point; reads one `vec4` (`xyz` used) per point at binding 0 and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
+/// Tables: the table buffer at set 0, binding 2 (`docs/SPEC.md` §11: any seeded permutation). Checked: bit for bit against the f32 mirror by `inoise check` (zero sign aside).
+///
+/// **Workgroup**: entry point `main`, compute stage, local size `[64, 1, 1]`; 0 bytes of shared memory.
+///
+/// **Bindings** (std430):
+///
+/// | set | binding | descriptor | block | element | stride | length | access |
+/// |---|---|---|---|---|---|---|---|
+/// | 0 | 0 | storage buffer | `inoise_Inputs` | `vec4<f32>` | 16 | runtime | read only |
+/// | 0 | 1 | storage buffer | `inoise_Outputs` | `f32` | 4 | runtime | read-write |
+/// | 0 | 2 | storage buffer | `inoise_TablesBuffer` | `u32` | 4 | 256 | read only |
+///
+/// **Push constants** `inoise_Push`, 4 bytes, as Rust [`CountPush`]:
+///
+/// | offset | member | type | size |
+/// |---|---|---|---|
+/// | 0 | `count` | `u32` | 4 |
+///
+/// **Specialization constants**: none.
 pub static NOISE_HASH_BUFFER: Module = Module {
     name: "noise_hash_buffer",
     spirv: NOISE_HASH_BUFFER_SPV.words(),
@@ -72,20 +237,38 @@ pub static NOISE_HASH_BUFFER: Module = Module {
     local_size_x_id: None,
     workgroup_memory: 0,
     bindings: &[
-        Binding { set: 0, binding: 0, name: "inoise_Inputs", readonly: true, writeonly: false, element_type: "vec4<f32>", stride: 16, length: None },
-        Binding { set: 0, binding: 1, name: "inoise_Outputs", readonly: false, writeonly: false, element_type: "f32", stride: 4, length: None },
-        Binding { set: 0, binding: 2, name: "inoise_TablesBuffer", readonly: true, writeonly: false, element_type: "u32", stride: 4, length: Some(256) },
+        Binding { set: 0, binding: 0, name: "inoise_Inputs", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
+        Binding { set: 0, binding: 1, name: "inoise_Outputs", kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
+        Binding { set: 0, binding: 2, name: "inoise_TablesBuffer", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Scalar(Scalar::U32), stride: 4, length: Some(256) },
     ],
-    push_constants: Some(PushConstants { name: "inoise_Push", size: 4, members: &[
-        Member { name: "count", offset: 0, ty: "u32", size: 4 },
+    push_constants: Some(PushConstants { name: "inoise_Push", size: 4, rust: &CountPush::LAYOUT, members: &[
+        Member { name: "count", offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
     ] }),
     spec_constants: &[
     ],
 };
 
-/// `noise_gp`: `glsl/kernels/noise.comp` with ["INOISE_NO_CLASSIC", "INOISE_GRADIENT_EXPANDED"].
+/// `noise_gp`: `glsl/kernels/noise.comp` with `INOISE_NO_CLASSIC`, `INOISE_GRADIENT_EXPANDED`.
 ///
-/// Computes Point(NoiseGp) with Embedded tables; checked: Exact.
+/// **Computes** `Kind::Point(PointFn::NoiseGp)`: [`PointFn::NoiseGp`] at each point; reads one `vec4` (`xyz` used) per point at binding 0 and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
+/// Tables: embedded in the module (Perlin's permutation). Checked: bit for bit against the f32 mirror by `inoise check` (zero sign aside).
+///
+/// **Workgroup**: entry point `main`, compute stage, local size `[64, 1, 1]`; 0 bytes of shared memory.
+///
+/// **Bindings** (std430):
+///
+/// | set | binding | descriptor | block | element | stride | length | access |
+/// |---|---|---|---|---|---|---|---|
+/// | 0 | 0 | storage buffer | `inoise_Inputs` | `vec4<f32>` | 16 | runtime | read only |
+/// | 0 | 1 | storage buffer | `inoise_Outputs` | `f32` | 4 | runtime | read-write |
+///
+/// **Push constants** `inoise_Push`, 4 bytes, as Rust [`CountPush`]:
+///
+/// | offset | member | type | size |
+/// |---|---|---|---|
+/// | 0 | `count` | `u32` | 4 |
+///
+/// **Specialization constants**: none.
 pub static NOISE_GP: Module = Module {
     name: "noise_gp",
     spirv: NOISE_GP_SPV.words(),
@@ -102,19 +285,38 @@ pub static NOISE_GP: Module = Module {
     local_size_x_id: None,
     workgroup_memory: 0,
     bindings: &[
-        Binding { set: 0, binding: 0, name: "inoise_Inputs", readonly: true, writeonly: false, element_type: "vec4<f32>", stride: 16, length: None },
-        Binding { set: 0, binding: 1, name: "inoise_Outputs", readonly: false, writeonly: false, element_type: "f32", stride: 4, length: None },
+        Binding { set: 0, binding: 0, name: "inoise_Inputs", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
+        Binding { set: 0, binding: 1, name: "inoise_Outputs", kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
     ],
-    push_constants: Some(PushConstants { name: "inoise_Push", size: 4, members: &[
-        Member { name: "count", offset: 0, ty: "u32", size: 4 },
+    push_constants: Some(PushConstants { name: "inoise_Push", size: 4, rust: &CountPush::LAYOUT, members: &[
+        Member { name: "count", offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
     ] }),
     spec_constants: &[
     ],
 };
 
-/// `noise_gp_buffer`: `glsl/kernels/noise.comp` with ["INOISE_NO_CLASSIC", "INOISE_GRADIENT_EXPANDED", "INOISE_TABLES_BUFFER"].
+/// `noise_gp_buffer`: `glsl/kernels/noise.comp` with `INOISE_NO_CLASSIC`, `INOISE_GRADIENT_EXPANDED`, `INOISE_TABLES_BUFFER`.
 ///
-/// Computes Point(NoiseGp) with Buffer tables; checked: Exact.
+/// **Computes** `Kind::Point(PointFn::NoiseGp)`: [`PointFn::NoiseGp`] at each point; reads one `vec4` (`xyz` used) per point at binding 0 and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
+/// Tables: the table buffer at set 0, binding 2 (`docs/SPEC.md` §11: any seeded permutation). Checked: bit for bit against the f32 mirror by `inoise check` (zero sign aside).
+///
+/// **Workgroup**: entry point `main`, compute stage, local size `[64, 1, 1]`; 0 bytes of shared memory.
+///
+/// **Bindings** (std430):
+///
+/// | set | binding | descriptor | block | element | stride | length | access |
+/// |---|---|---|---|---|---|---|---|
+/// | 0 | 0 | storage buffer | `inoise_Inputs` | `vec4<f32>` | 16 | runtime | read only |
+/// | 0 | 1 | storage buffer | `inoise_Outputs` | `f32` | 4 | runtime | read-write |
+/// | 0 | 2 | storage buffer | `inoise_TablesBuffer` | `u32` | 4 | 256 | read only |
+///
+/// **Push constants** `inoise_Push`, 4 bytes, as Rust [`CountPush`]:
+///
+/// | offset | member | type | size |
+/// |---|---|---|---|
+/// | 0 | `count` | `u32` | 4 |
+///
+/// **Specialization constants**: none.
 pub static NOISE_GP_BUFFER: Module = Module {
     name: "noise_gp_buffer",
     spirv: NOISE_GP_BUFFER_SPV.words(),
@@ -131,20 +333,38 @@ pub static NOISE_GP_BUFFER: Module = Module {
     local_size_x_id: None,
     workgroup_memory: 0,
     bindings: &[
-        Binding { set: 0, binding: 0, name: "inoise_Inputs", readonly: true, writeonly: false, element_type: "vec4<f32>", stride: 16, length: None },
-        Binding { set: 0, binding: 1, name: "inoise_Outputs", readonly: false, writeonly: false, element_type: "f32", stride: 4, length: None },
-        Binding { set: 0, binding: 2, name: "inoise_TablesBuffer", readonly: true, writeonly: false, element_type: "u32", stride: 4, length: Some(256) },
+        Binding { set: 0, binding: 0, name: "inoise_Inputs", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
+        Binding { set: 0, binding: 1, name: "inoise_Outputs", kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
+        Binding { set: 0, binding: 2, name: "inoise_TablesBuffer", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Scalar(Scalar::U32), stride: 4, length: Some(256) },
     ],
-    push_constants: Some(PushConstants { name: "inoise_Push", size: 4, members: &[
-        Member { name: "count", offset: 0, ty: "u32", size: 4 },
+    push_constants: Some(PushConstants { name: "inoise_Push", size: 4, rust: &CountPush::LAYOUT, members: &[
+        Member { name: "count", offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
     ] }),
     spec_constants: &[
     ],
 };
 
-/// `noise_grad`: `glsl/kernels/noise_grad.comp` with ["INOISE_NO_CLASSIC"].
+/// `noise_grad`: `glsl/kernels/noise_grad.comp` with `INOISE_NO_CLASSIC`.
 ///
-/// Computes Point(NoiseGrad) with Embedded tables; checked: Exact.
+/// **Computes** `Kind::Point(PointFn::NoiseGrad)`: [`PointFn::NoiseGrad`] at each point; reads one `vec4` (`xyz` used) per point at binding 0 and writes one `vec4` (value, d/dx, d/dy, d/dz) per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
+/// Tables: embedded in the module (Perlin's permutation). Checked: bit for bit against the f32 mirror by `inoise check` (zero sign aside).
+///
+/// **Workgroup**: entry point `main`, compute stage, local size `[64, 1, 1]`; 0 bytes of shared memory.
+///
+/// **Bindings** (std430):
+///
+/// | set | binding | descriptor | block | element | stride | length | access |
+/// |---|---|---|---|---|---|---|---|
+/// | 0 | 0 | storage buffer | `inoise_Inputs` | `vec4<f32>` | 16 | runtime | read only |
+/// | 0 | 1 | storage buffer | `inoise_Outputs` | `vec4<f32>` | 16 | runtime | read-write |
+///
+/// **Push constants** `inoise_Push`, 4 bytes, as Rust [`CountPush`]:
+///
+/// | offset | member | type | size |
+/// |---|---|---|---|
+/// | 0 | `count` | `u32` | 4 |
+///
+/// **Specialization constants**: none.
 pub static NOISE_GRAD: Module = Module {
     name: "noise_grad",
     spirv: NOISE_GRAD_SPV.words(),
@@ -161,19 +381,38 @@ pub static NOISE_GRAD: Module = Module {
     local_size_x_id: None,
     workgroup_memory: 0,
     bindings: &[
-        Binding { set: 0, binding: 0, name: "inoise_Inputs", readonly: true, writeonly: false, element_type: "vec4<f32>", stride: 16, length: None },
-        Binding { set: 0, binding: 1, name: "inoise_Outputs", readonly: false, writeonly: false, element_type: "vec4<f32>", stride: 16, length: None },
+        Binding { set: 0, binding: 0, name: "inoise_Inputs", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
+        Binding { set: 0, binding: 1, name: "inoise_Outputs", kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
     ],
-    push_constants: Some(PushConstants { name: "inoise_Push", size: 4, members: &[
-        Member { name: "count", offset: 0, ty: "u32", size: 4 },
+    push_constants: Some(PushConstants { name: "inoise_Push", size: 4, rust: &CountPush::LAYOUT, members: &[
+        Member { name: "count", offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
     ] }),
     spec_constants: &[
     ],
 };
 
-/// `noise_grad_buffer`: `glsl/kernels/noise_grad.comp` with ["INOISE_NO_CLASSIC", "INOISE_TABLES_BUFFER"].
+/// `noise_grad_buffer`: `glsl/kernels/noise_grad.comp` with `INOISE_NO_CLASSIC`, `INOISE_TABLES_BUFFER`.
 ///
-/// Computes Point(NoiseGrad) with Buffer tables; checked: Exact.
+/// **Computes** `Kind::Point(PointFn::NoiseGrad)`: [`PointFn::NoiseGrad`] at each point; reads one `vec4` (`xyz` used) per point at binding 0 and writes one `vec4` (value, d/dx, d/dy, d/dz) per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
+/// Tables: the table buffer at set 0, binding 2 (`docs/SPEC.md` §11: any seeded permutation). Checked: bit for bit against the f32 mirror by `inoise check` (zero sign aside).
+///
+/// **Workgroup**: entry point `main`, compute stage, local size `[64, 1, 1]`; 0 bytes of shared memory.
+///
+/// **Bindings** (std430):
+///
+/// | set | binding | descriptor | block | element | stride | length | access |
+/// |---|---|---|---|---|---|---|---|
+/// | 0 | 0 | storage buffer | `inoise_Inputs` | `vec4<f32>` | 16 | runtime | read only |
+/// | 0 | 1 | storage buffer | `inoise_Outputs` | `vec4<f32>` | 16 | runtime | read-write |
+/// | 0 | 2 | storage buffer | `inoise_TablesBuffer` | `u32` | 4 | 256 | read only |
+///
+/// **Push constants** `inoise_Push`, 4 bytes, as Rust [`CountPush`]:
+///
+/// | offset | member | type | size |
+/// |---|---|---|---|
+/// | 0 | `count` | `u32` | 4 |
+///
+/// **Specialization constants**: none.
 pub static NOISE_GRAD_BUFFER: Module = Module {
     name: "noise_grad_buffer",
     spirv: NOISE_GRAD_BUFFER_SPV.words(),
@@ -190,20 +429,38 @@ pub static NOISE_GRAD_BUFFER: Module = Module {
     local_size_x_id: None,
     workgroup_memory: 0,
     bindings: &[
-        Binding { set: 0, binding: 0, name: "inoise_Inputs", readonly: true, writeonly: false, element_type: "vec4<f32>", stride: 16, length: None },
-        Binding { set: 0, binding: 1, name: "inoise_Outputs", readonly: false, writeonly: false, element_type: "vec4<f32>", stride: 16, length: None },
-        Binding { set: 0, binding: 2, name: "inoise_TablesBuffer", readonly: true, writeonly: false, element_type: "u32", stride: 4, length: Some(256) },
+        Binding { set: 0, binding: 0, name: "inoise_Inputs", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
+        Binding { set: 0, binding: 1, name: "inoise_Outputs", kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
+        Binding { set: 0, binding: 2, name: "inoise_TablesBuffer", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Scalar(Scalar::U32), stride: 4, length: Some(256) },
     ],
-    push_constants: Some(PushConstants { name: "inoise_Push", size: 4, members: &[
-        Member { name: "count", offset: 0, ty: "u32", size: 4 },
+    push_constants: Some(PushConstants { name: "inoise_Push", size: 4, rust: &CountPush::LAYOUT, members: &[
+        Member { name: "count", offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
     ] }),
     spec_constants: &[
     ],
 };
 
-/// `noise_cell`: `glsl/kernels/cell.comp` with ["INOISE_NO_CLASSIC"].
+/// `noise_cell`: `glsl/kernels/cell.comp` with `INOISE_NO_CLASSIC`.
 ///
-/// Computes Cell(Noise) with Embedded tables; checked: Exact.
+/// **Computes** `Kind::Cell(CellFn::Noise)`: [`CellFn::Noise`] at each point; reads one `inoise_CellPoint` (`ivec4` cell, `vec4` fraction) per point at binding 0 and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
+/// Tables: embedded in the module (Perlin's permutation). Checked: bit for bit against the f32 mirror by `inoise check` (zero sign aside).
+///
+/// **Workgroup**: entry point `main`, compute stage, local size `[64, 1, 1]`; 0 bytes of shared memory.
+///
+/// **Bindings** (std430):
+///
+/// | set | binding | descriptor | block | element | stride | length | access |
+/// |---|---|---|---|---|---|---|---|
+/// | 0 | 0 | storage buffer | `inoise_Inputs` | `inoise_CellPoint` | 32 | runtime | read only |
+/// | 0 | 1 | storage buffer | `inoise_Outputs` | `f32` | 4 | runtime | read-write |
+///
+/// **Push constants** `inoise_Push`, 4 bytes, as Rust [`CountPush`]:
+///
+/// | offset | member | type | size |
+/// |---|---|---|---|
+/// | 0 | `count` | `u32` | 4 |
+///
+/// **Specialization constants**: none.
 pub static NOISE_CELL: Module = Module {
     name: "noise_cell",
     spirv: NOISE_CELL_SPV.words(),
@@ -220,19 +477,37 @@ pub static NOISE_CELL: Module = Module {
     local_size_x_id: None,
     workgroup_memory: 0,
     bindings: &[
-        Binding { set: 0, binding: 0, name: "inoise_Inputs", readonly: true, writeonly: false, element_type: "inoise_CellPoint", stride: 32, length: None },
-        Binding { set: 0, binding: 1, name: "inoise_Outputs", readonly: false, writeonly: false, element_type: "f32", stride: 4, length: None },
+        Binding { set: 0, binding: 0, name: "inoise_Inputs", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Struct("inoise_CellPoint"), stride: 32, length: None },
+        Binding { set: 0, binding: 1, name: "inoise_Outputs", kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
     ],
-    push_constants: Some(PushConstants { name: "inoise_Push", size: 4, members: &[
-        Member { name: "count", offset: 0, ty: "u32", size: 4 },
+    push_constants: Some(PushConstants { name: "inoise_Push", size: 4, rust: &CountPush::LAYOUT, members: &[
+        Member { name: "count", offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
     ] }),
     spec_constants: &[
     ],
 };
 
-/// `noise_cell_grad`: `glsl/kernels/cell_grad.comp` with ["INOISE_NO_CLASSIC"].
+/// `noise_cell_grad`: `glsl/kernels/cell_grad.comp` with `INOISE_NO_CLASSIC`.
 ///
-/// Computes Cell(NoiseGrad) with Embedded tables; checked: Exact.
+/// **Computes** `Kind::Cell(CellFn::NoiseGrad)`: [`CellFn::NoiseGrad`] at each point; reads one `inoise_CellPoint` (`ivec4` cell, `vec4` fraction) per point at binding 0 and writes one `vec4` (value, d/dx, d/dy, d/dz) per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
+/// Tables: embedded in the module (Perlin's permutation). Checked: bit for bit against the f32 mirror by `inoise check` (zero sign aside).
+///
+/// **Workgroup**: entry point `main`, compute stage, local size `[64, 1, 1]`; 0 bytes of shared memory.
+///
+/// **Bindings** (std430):
+///
+/// | set | binding | descriptor | block | element | stride | length | access |
+/// |---|---|---|---|---|---|---|---|
+/// | 0 | 0 | storage buffer | `inoise_Inputs` | `inoise_CellPoint` | 32 | runtime | read only |
+/// | 0 | 1 | storage buffer | `inoise_Outputs` | `vec4<f32>` | 16 | runtime | read-write |
+///
+/// **Push constants** `inoise_Push`, 4 bytes, as Rust [`CountPush`]:
+///
+/// | offset | member | type | size |
+/// |---|---|---|---|
+/// | 0 | `count` | `u32` | 4 |
+///
+/// **Specialization constants**: none.
 pub static NOISE_CELL_GRAD: Module = Module {
     name: "noise_cell_grad",
     spirv: NOISE_CELL_GRAD_SPV.words(),
@@ -249,19 +524,41 @@ pub static NOISE_CELL_GRAD: Module = Module {
     local_size_x_id: None,
     workgroup_memory: 0,
     bindings: &[
-        Binding { set: 0, binding: 0, name: "inoise_Inputs", readonly: true, writeonly: false, element_type: "inoise_CellPoint", stride: 32, length: None },
-        Binding { set: 0, binding: 1, name: "inoise_Outputs", readonly: false, writeonly: false, element_type: "vec4<f32>", stride: 16, length: None },
+        Binding { set: 0, binding: 0, name: "inoise_Inputs", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Struct("inoise_CellPoint"), stride: 32, length: None },
+        Binding { set: 0, binding: 1, name: "inoise_Outputs", kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
     ],
-    push_constants: Some(PushConstants { name: "inoise_Push", size: 4, members: &[
-        Member { name: "count", offset: 0, ty: "u32", size: 4 },
+    push_constants: Some(PushConstants { name: "inoise_Push", size: 4, rust: &CountPush::LAYOUT, members: &[
+        Member { name: "count", offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
     ] }),
     spec_constants: &[
     ],
 };
 
-/// `noise_periodic`: `glsl/kernels/periodic.comp` with ["INOISE_NO_CLASSIC"].
+/// `noise_periodic`: `glsl/kernels/periodic.comp` with `INOISE_NO_CLASSIC`.
 ///
-/// Computes Point(NoisePeriodic) with Embedded tables; checked: Exact.
+/// **Computes** `Kind::Point(PointFn::NoisePeriodic)`: [`PointFn::NoisePeriodic`] at each point; reads one `vec4` (`xyz` used) per point at binding 0 and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
+/// Tables: embedded in the module (Perlin's permutation). Checked: bit for bit against the f32 mirror by `inoise check` (zero sign aside).
+///
+/// **Workgroup**: entry point `main`, compute stage, local size `[64, 1, 1]`; 0 bytes of shared memory.
+///
+/// **Bindings** (std430):
+///
+/// | set | binding | descriptor | block | element | stride | length | access |
+/// |---|---|---|---|---|---|---|---|
+/// | 0 | 0 | storage buffer | `inoise_Inputs` | `vec4<f32>` | 16 | runtime | read only |
+/// | 0 | 1 | storage buffer | `inoise_Outputs` | `f32` | 4 | runtime | read-write |
+///
+/// **Push constants** `inoise_Push`, 32 bytes, as Rust [`PeriodicPush`]:
+///
+/// | offset | member | type | size |
+/// |---|---|---|---|
+/// | 0 | `count` | `u32` | 4 |
+/// | 4 | `pad0` | `u32` | 4 |
+/// | 8 | `pad1` | `u32` | 4 |
+/// | 12 | `pad2` | `u32` | 4 |
+/// | 16 | `period` | `vec4<i32>` | 16 |
+///
+/// **Specialization constants**: none.
 pub static NOISE_PERIODIC: Module = Module {
     name: "noise_periodic",
     spirv: NOISE_PERIODIC_SPV.words(),
@@ -278,23 +575,41 @@ pub static NOISE_PERIODIC: Module = Module {
     local_size_x_id: None,
     workgroup_memory: 0,
     bindings: &[
-        Binding { set: 0, binding: 0, name: "inoise_Inputs", readonly: true, writeonly: false, element_type: "vec4<f32>", stride: 16, length: None },
-        Binding { set: 0, binding: 1, name: "inoise_Outputs", readonly: false, writeonly: false, element_type: "f32", stride: 4, length: None },
+        Binding { set: 0, binding: 0, name: "inoise_Inputs", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
+        Binding { set: 0, binding: 1, name: "inoise_Outputs", kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
     ],
-    push_constants: Some(PushConstants { name: "inoise_Push", size: 32, members: &[
-        Member { name: "count", offset: 0, ty: "u32", size: 4 },
-        Member { name: "pad0", offset: 4, ty: "u32", size: 4 },
-        Member { name: "pad1", offset: 8, ty: "u32", size: 4 },
-        Member { name: "pad2", offset: 12, ty: "u32", size: 4 },
-        Member { name: "period", offset: 16, ty: "vec4<i32>", size: 16 },
+    push_constants: Some(PushConstants { name: "inoise_Push", size: 32, rust: &PeriodicPush::LAYOUT, members: &[
+        Member { name: "count", offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+        Member { name: "pad0", offset: 4, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+        Member { name: "pad1", offset: 8, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+        Member { name: "pad2", offset: 12, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+        Member { name: "period", offset: 16, ty: ValueType::Vector(4, Scalar::I32), size: 16 },
     ] }),
     spec_constants: &[
     ],
 };
 
-/// `classic`: `glsl/kernels/classic.comp` with [].
+/// `classic`: `glsl/kernels/classic.comp` with no defines.
 ///
-/// Computes Point(Classic) with Embedded tables; checked: Exact.
+/// **Computes** `Kind::Point(PointFn::Classic)`: [`PointFn::Classic`] at each point; reads one `vec4` (`xyz` used) per point at binding 0 and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
+/// Tables: embedded in the module (Perlin's permutation). Checked: bit for bit against the f32 mirror by `inoise check` (zero sign aside).
+///
+/// **Workgroup**: entry point `main`, compute stage, local size `[64, 1, 1]`; 0 bytes of shared memory.
+///
+/// **Bindings** (std430):
+///
+/// | set | binding | descriptor | block | element | stride | length | access |
+/// |---|---|---|---|---|---|---|---|
+/// | 0 | 0 | storage buffer | `inoise_Inputs` | `vec4<f32>` | 16 | runtime | read only |
+/// | 0 | 1 | storage buffer | `inoise_Outputs` | `f32` | 4 | runtime | read-write |
+///
+/// **Push constants** `inoise_Push`, 4 bytes, as Rust [`CountPush`]:
+///
+/// | offset | member | type | size |
+/// |---|---|---|---|
+/// | 0 | `count` | `u32` | 4 |
+///
+/// **Specialization constants**: none.
 pub static CLASSIC: Module = Module {
     name: "classic",
     spirv: CLASSIC_SPV.words(),
@@ -311,19 +626,37 @@ pub static CLASSIC: Module = Module {
     local_size_x_id: None,
     workgroup_memory: 0,
     bindings: &[
-        Binding { set: 0, binding: 0, name: "inoise_Inputs", readonly: true, writeonly: false, element_type: "vec4<f32>", stride: 16, length: None },
-        Binding { set: 0, binding: 1, name: "inoise_Outputs", readonly: false, writeonly: false, element_type: "f32", stride: 4, length: None },
+        Binding { set: 0, binding: 0, name: "inoise_Inputs", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
+        Binding { set: 0, binding: 1, name: "inoise_Outputs", kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
     ],
-    push_constants: Some(PushConstants { name: "inoise_Push", size: 4, members: &[
-        Member { name: "count", offset: 0, ty: "u32", size: 4 },
+    push_constants: Some(PushConstants { name: "inoise_Push", size: 4, rust: &CountPush::LAYOUT, members: &[
+        Member { name: "count", offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
     ] }),
     spec_constants: &[
     ],
 };
 
-/// `classic_grad`: `glsl/kernels/classic_grad.comp` with [].
+/// `classic_grad`: `glsl/kernels/classic_grad.comp` with no defines.
 ///
-/// Computes Point(ClassicGrad) with Embedded tables; checked: Exact.
+/// **Computes** `Kind::Point(PointFn::ClassicGrad)`: [`PointFn::ClassicGrad`] at each point; reads one `vec4` (`xyz` used) per point at binding 0 and writes one `vec4` (value, d/dx, d/dy, d/dz) per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
+/// Tables: embedded in the module (Perlin's permutation). Checked: bit for bit against the f32 mirror by `inoise check` (zero sign aside).
+///
+/// **Workgroup**: entry point `main`, compute stage, local size `[64, 1, 1]`; 0 bytes of shared memory.
+///
+/// **Bindings** (std430):
+///
+/// | set | binding | descriptor | block | element | stride | length | access |
+/// |---|---|---|---|---|---|---|---|
+/// | 0 | 0 | storage buffer | `inoise_Inputs` | `vec4<f32>` | 16 | runtime | read only |
+/// | 0 | 1 | storage buffer | `inoise_Outputs` | `vec4<f32>` | 16 | runtime | read-write |
+///
+/// **Push constants** `inoise_Push`, 4 bytes, as Rust [`CountPush`]:
+///
+/// | offset | member | type | size |
+/// |---|---|---|---|
+/// | 0 | `count` | `u32` | 4 |
+///
+/// **Specialization constants**: none.
 pub static CLASSIC_GRAD: Module = Module {
     name: "classic_grad",
     spirv: CLASSIC_GRAD_SPV.words(),
@@ -340,19 +673,49 @@ pub static CLASSIC_GRAD: Module = Module {
     local_size_x_id: None,
     workgroup_memory: 0,
     bindings: &[
-        Binding { set: 0, binding: 0, name: "inoise_Inputs", readonly: true, writeonly: false, element_type: "vec4<f32>", stride: 16, length: None },
-        Binding { set: 0, binding: 1, name: "inoise_Outputs", readonly: false, writeonly: false, element_type: "vec4<f32>", stride: 16, length: None },
+        Binding { set: 0, binding: 0, name: "inoise_Inputs", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
+        Binding { set: 0, binding: 1, name: "inoise_Outputs", kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
     ],
-    push_constants: Some(PushConstants { name: "inoise_Push", size: 4, members: &[
-        Member { name: "count", offset: 0, ty: "u32", size: 4 },
+    push_constants: Some(PushConstants { name: "inoise_Push", size: 4, rust: &CountPush::LAYOUT, members: &[
+        Member { name: "count", offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
     ] }),
     spec_constants: &[
     ],
 };
 
-/// `fbm_grid`: `glsl/kernels/fbm_grid.comp` with ["INOISE_NO_CLASSIC"].
+/// `fbm_grid`: `glsl/kernels/fbm_grid.comp` with `INOISE_NO_CLASSIC`.
 ///
-/// Computes Grid(Fractal) with Embedded tables; checked: Exact.
+/// **Computes** `Kind::Grid(GridFn::Fractal)`: [`GridFn::Fractal`] at each pixel of a grid; makes its own points from the push constants and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
+/// Tables: embedded in the module (Perlin's permutation). Checked: bit for bit against the f32 mirror by `inoise check` (zero sign aside).
+///
+/// **Workgroup**: entry point `main`, compute stage, local size `[64, 1, 1]`; 0 bytes of shared memory.
+///
+/// **Bindings** (std430):
+///
+/// | set | binding | descriptor | block | element | stride | length | access |
+/// |---|---|---|---|---|---|---|---|
+/// | 0 | 1 | storage buffer | `inoise_Outputs` | `f32` | 4 | runtime | read-write |
+///
+/// **Push constants** `inoise_Push`, 32 bytes, as Rust [`GridPush`]:
+///
+/// | offset | member | type | size |
+/// |---|---|---|---|
+/// | 0 | `count` | `u32` | 4 |
+/// | 4 | `width` | `u32` | 4 |
+/// | 8 | `height` | `u32` | 4 |
+/// | 12 | `z` | `f32` | 4 |
+/// | 16 | `origin` | `vec2<f32>` | 8 |
+/// | 24 | `scale` | `vec2<f32>` | 8 |
+///
+/// **Specialization constants**:
+///
+/// | id | name | type | default |
+/// |---|---|---|---|
+/// | 0 | `octaves` | `i32` | 4 |
+/// | 1 | `lacunarity` | `f32` | 2.0 |
+/// | 2 | `gain` | `f32` | 0.5 |
+/// | 3 | `offset` | `f32` | 1.0 |
+/// | 4 | `mode` | `i32` | 0 |
 pub static FBM_GRID: Module = Module {
     name: "fbm_grid",
     spirv: FBM_GRID_SPV.words(),
@@ -369,28 +732,48 @@ pub static FBM_GRID: Module = Module {
     local_size_x_id: None,
     workgroup_memory: 0,
     bindings: &[
-        Binding { set: 0, binding: 1, name: "inoise_Outputs", readonly: false, writeonly: false, element_type: "f32", stride: 4, length: None },
+        Binding { set: 0, binding: 1, name: "inoise_Outputs", kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
     ],
-    push_constants: Some(PushConstants { name: "inoise_Push", size: 32, members: &[
-        Member { name: "count", offset: 0, ty: "u32", size: 4 },
-        Member { name: "width", offset: 4, ty: "u32", size: 4 },
-        Member { name: "height", offset: 8, ty: "u32", size: 4 },
-        Member { name: "z", offset: 12, ty: "f32", size: 4 },
-        Member { name: "origin", offset: 16, ty: "vec2<f32>", size: 8 },
-        Member { name: "scale", offset: 24, ty: "vec2<f32>", size: 8 },
+    push_constants: Some(PushConstants { name: "inoise_Push", size: 32, rust: &GridPush::LAYOUT, members: &[
+        Member { name: "count", offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+        Member { name: "width", offset: 4, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+        Member { name: "height", offset: 8, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+        Member { name: "z", offset: 12, ty: ValueType::Scalar(Scalar::F32), size: 4 },
+        Member { name: "origin", offset: 16, ty: ValueType::Vector(2, Scalar::F32), size: 8 },
+        Member { name: "scale", offset: 24, ty: ValueType::Vector(2, Scalar::F32), size: 8 },
     ] }),
     spec_constants: &[
-        SpecConstant { id: 0, name: "octaves", ty: "i32", default: SpecValue::I32(4) },
-        SpecConstant { id: 1, name: "lacunarity", ty: "f32", default: SpecValue::F32(f32::from_bits(0x40000000)) /* 2.0 */ },
-        SpecConstant { id: 2, name: "gain", ty: "f32", default: SpecValue::F32(f32::from_bits(0x3f000000)) /* 0.5 */ },
-        SpecConstant { id: 3, name: "offset", ty: "f32", default: SpecValue::F32(f32::from_bits(0x3f800000)) /* 1.0 */ },
-        SpecConstant { id: 4, name: "mode", ty: "i32", default: SpecValue::I32(0) },
+        SpecConstant { id: 0, name: "octaves", ty: ValueType::Scalar(Scalar::I32), default: SpecValue::I32(4) },
+        SpecConstant { id: 1, name: "lacunarity", ty: ValueType::Scalar(Scalar::F32), default: SpecValue::F32(f32::from_bits(0x40000000)) /* 2.0 */ },
+        SpecConstant { id: 2, name: "gain", ty: ValueType::Scalar(Scalar::F32), default: SpecValue::F32(f32::from_bits(0x3f000000)) /* 0.5 */ },
+        SpecConstant { id: 3, name: "offset", ty: ValueType::Scalar(Scalar::F32), default: SpecValue::F32(f32::from_bits(0x3f800000)) /* 1.0 */ },
+        SpecConstant { id: 4, name: "mode", ty: ValueType::Scalar(Scalar::I32), default: SpecValue::I32(0) },
     ],
 };
 
-/// `paper_fig1`: `glsl/kernels/paper_fig1.comp` with [].
+/// `paper_fig1`: `glsl/kernels/paper_fig1.comp` with no defines.
 ///
-/// Computes Figure(Fig1) with Embedded tables; checked: Bound.
+/// **Computes** `Kind::Figure(Figure::Fig1)`: [`Figure::Fig1`] of the paper, pixel by pixel; makes its own points from the push constants and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
+/// Tables: embedded in the module (Perlin's permutation). Checked: within a stated bound by `inoise paper`.
+///
+/// **Workgroup**: entry point `main`, compute stage, local size `[64, 1, 1]`; 0 bytes of shared memory.
+///
+/// **Bindings** (std430):
+///
+/// | set | binding | descriptor | block | element | stride | length | access |
+/// |---|---|---|---|---|---|---|---|
+/// | 0 | 1 | storage buffer | `inoise_Outputs` | `f32` | 4 | runtime | read-write |
+///
+/// **Push constants** `inoise_Push`, 16 bytes, as Rust [`FigurePush`]:
+///
+/// | offset | member | type | size |
+/// |---|---|---|---|
+/// | 0 | `count` | `u32` | 4 |
+/// | 4 | `size` | `u32` | 4 |
+/// | 8 | `inv_size` | `f32` | 4 |
+/// | 12 | `basis` | `u32` | 4 |
+///
+/// **Specialization constants**: none.
 pub static PAPER_FIG1: Module = Module {
     name: "paper_fig1",
     spirv: PAPER_FIG1_SPV.words(),
@@ -407,21 +790,41 @@ pub static PAPER_FIG1: Module = Module {
     local_size_x_id: None,
     workgroup_memory: 0,
     bindings: &[
-        Binding { set: 0, binding: 1, name: "inoise_Outputs", readonly: false, writeonly: false, element_type: "f32", stride: 4, length: None },
+        Binding { set: 0, binding: 1, name: "inoise_Outputs", kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
     ],
-    push_constants: Some(PushConstants { name: "inoise_Push", size: 16, members: &[
-        Member { name: "count", offset: 0, ty: "u32", size: 4 },
-        Member { name: "size", offset: 4, ty: "u32", size: 4 },
-        Member { name: "inv_size", offset: 8, ty: "f32", size: 4 },
-        Member { name: "basis", offset: 12, ty: "u32", size: 4 },
+    push_constants: Some(PushConstants { name: "inoise_Push", size: 16, rust: &FigurePush::LAYOUT, members: &[
+        Member { name: "count", offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+        Member { name: "size", offset: 4, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+        Member { name: "inv_size", offset: 8, ty: ValueType::Scalar(Scalar::F32), size: 4 },
+        Member { name: "basis", offset: 12, ty: ValueType::Scalar(Scalar::U32), size: 4 },
     ] }),
     spec_constants: &[
     ],
 };
 
-/// `paper_fig2`: `glsl/kernels/paper_fig2.comp` with [].
+/// `paper_fig2`: `glsl/kernels/paper_fig2.comp` with no defines.
 ///
-/// Computes Figure(Fig2) with Embedded tables; checked: Exact.
+/// **Computes** `Kind::Figure(Figure::Fig2)`: [`Figure::Fig2`] of the paper, pixel by pixel; makes its own points from the push constants and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
+/// Tables: embedded in the module (Perlin's permutation). Checked: bit for bit against the f32 mirror by `inoise check` (zero sign aside).
+///
+/// **Workgroup**: entry point `main`, compute stage, local size `[64, 1, 1]`; 0 bytes of shared memory.
+///
+/// **Bindings** (std430):
+///
+/// | set | binding | descriptor | block | element | stride | length | access |
+/// |---|---|---|---|---|---|---|---|
+/// | 0 | 1 | storage buffer | `inoise_Outputs` | `f32` | 4 | runtime | read-write |
+///
+/// **Push constants** `inoise_Push`, 16 bytes, as Rust [`FigurePush`]:
+///
+/// | offset | member | type | size |
+/// |---|---|---|---|
+/// | 0 | `count` | `u32` | 4 |
+/// | 4 | `size` | `u32` | 4 |
+/// | 8 | `inv_size` | `f32` | 4 |
+/// | 12 | `basis` | `u32` | 4 |
+///
+/// **Specialization constants**: none.
 pub static PAPER_FIG2: Module = Module {
     name: "paper_fig2",
     spirv: PAPER_FIG2_SPV.words(),
@@ -438,21 +841,44 @@ pub static PAPER_FIG2: Module = Module {
     local_size_x_id: None,
     workgroup_memory: 0,
     bindings: &[
-        Binding { set: 0, binding: 1, name: "inoise_Outputs", readonly: false, writeonly: false, element_type: "f32", stride: 4, length: None },
+        Binding { set: 0, binding: 1, name: "inoise_Outputs", kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
     ],
-    push_constants: Some(PushConstants { name: "inoise_Push", size: 16, members: &[
-        Member { name: "count", offset: 0, ty: "u32", size: 4 },
-        Member { name: "size", offset: 4, ty: "u32", size: 4 },
-        Member { name: "inv_size", offset: 8, ty: "f32", size: 4 },
-        Member { name: "basis", offset: 12, ty: "u32", size: 4 },
+    push_constants: Some(PushConstants { name: "inoise_Push", size: 16, rust: &FigurePush::LAYOUT, members: &[
+        Member { name: "count", offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+        Member { name: "size", offset: 4, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+        Member { name: "inv_size", offset: 8, ty: ValueType::Scalar(Scalar::F32), size: 4 },
+        Member { name: "basis", offset: 12, ty: ValueType::Scalar(Scalar::U32), size: 4 },
     ] }),
     spec_constants: &[
     ],
 };
 
-/// `noise_hash_shared`: `glsl/kernels/noise.comp` with ["INOISE_NO_CLASSIC", "INOISE_TABLES_BUFFER", "INOISE_TABLES_SHARED", "INOISE_POINT_LOCAL_SIZE=128", "INOISE_POINT_LOCAL_SIZE_ID=100"].
+/// `noise_hash_shared`: `glsl/kernels/noise.comp` with `INOISE_NO_CLASSIC`, `INOISE_TABLES_BUFFER`, `INOISE_TABLES_SHARED`, `INOISE_POINT_LOCAL_SIZE=128`, `INOISE_POINT_LOCAL_SIZE_ID=100`.
 ///
-/// Computes Point(Noise) with Shared tables; checked: Exact.
+/// **Computes** `Kind::Point(PointFn::Noise)`: [`PointFn::Noise`] at each point; reads one `vec4` (`xyz` used) per point at binding 0 and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
+/// Tables: the table buffer at set 0, binding 2, copied by each workgroup into shared memory. Checked: bit for bit against the f32 mirror by `inoise check` (zero sign aside).
+///
+/// **Workgroup**: entry point `main`, compute stage, local size `[128, 1, 1]`; `local_size_x` is specialization constant 100 (default 128, preferred 512: see [`Workgroup`]); 2048 bytes of shared memory.
+///
+/// **Bindings** (std430):
+///
+/// | set | binding | descriptor | block | element | stride | length | access |
+/// |---|---|---|---|---|---|---|---|
+/// | 0 | 0 | storage buffer | `inoise_Inputs` | `vec4<f32>` | 16 | runtime | read only |
+/// | 0 | 1 | storage buffer | `inoise_Outputs` | `f32` | 4 | runtime | read-write |
+/// | 0 | 2 | storage buffer | `inoise_TablesBuffer` | `u32` | 4 | 256 | read only |
+///
+/// **Push constants** `inoise_Push`, 4 bytes, as Rust [`CountPush`]:
+///
+/// | offset | member | type | size |
+/// |---|---|---|---|
+/// | 0 | `count` | `u32` | 4 |
+///
+/// **Specialization constants**:
+///
+/// | id | name | type | default |
+/// |---|---|---|---|
+/// | 100 | `local_size_x` | `u32` | 128 |
 pub static NOISE_HASH_SHARED: Module = Module {
     name: "noise_hash_shared",
     spirv: NOISE_HASH_SHARED_SPV.words(),
@@ -469,21 +895,44 @@ pub static NOISE_HASH_SHARED: Module = Module {
     local_size_x_id: Some(100),
     workgroup_memory: 2048,
     bindings: &[
-        Binding { set: 0, binding: 0, name: "inoise_Inputs", readonly: true, writeonly: false, element_type: "vec4<f32>", stride: 16, length: None },
-        Binding { set: 0, binding: 1, name: "inoise_Outputs", readonly: false, writeonly: false, element_type: "f32", stride: 4, length: None },
-        Binding { set: 0, binding: 2, name: "inoise_TablesBuffer", readonly: true, writeonly: false, element_type: "u32", stride: 4, length: Some(256) },
+        Binding { set: 0, binding: 0, name: "inoise_Inputs", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
+        Binding { set: 0, binding: 1, name: "inoise_Outputs", kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
+        Binding { set: 0, binding: 2, name: "inoise_TablesBuffer", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Scalar(Scalar::U32), stride: 4, length: Some(256) },
     ],
-    push_constants: Some(PushConstants { name: "inoise_Push", size: 4, members: &[
-        Member { name: "count", offset: 0, ty: "u32", size: 4 },
+    push_constants: Some(PushConstants { name: "inoise_Push", size: 4, rust: &CountPush::LAYOUT, members: &[
+        Member { name: "count", offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
     ] }),
     spec_constants: &[
-        SpecConstant { id: 100, name: "local_size_x", ty: "u32", default: SpecValue::U32(128) },
+        SpecConstant { id: 100, name: "local_size_x", ty: ValueType::Scalar(Scalar::U32), default: SpecValue::U32(128) },
     ],
 };
 
-/// `noise_gp_shared`: `glsl/kernels/noise.comp` with ["INOISE_NO_CLASSIC", "INOISE_GRADIENT_EXPANDED", "INOISE_TABLES_BUFFER", "INOISE_TABLES_SHARED", "INOISE_POINT_LOCAL_SIZE=128", "INOISE_POINT_LOCAL_SIZE_ID=100"].
+/// `noise_gp_shared`: `glsl/kernels/noise.comp` with `INOISE_NO_CLASSIC`, `INOISE_GRADIENT_EXPANDED`, `INOISE_TABLES_BUFFER`, `INOISE_TABLES_SHARED`, `INOISE_POINT_LOCAL_SIZE=128`, `INOISE_POINT_LOCAL_SIZE_ID=100`.
 ///
-/// Computes Point(NoiseGp) with Shared tables; checked: Exact.
+/// **Computes** `Kind::Point(PointFn::NoiseGp)`: [`PointFn::NoiseGp`] at each point; reads one `vec4` (`xyz` used) per point at binding 0 and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
+/// Tables: the table buffer at set 0, binding 2, copied by each workgroup into shared memory. Checked: bit for bit against the f32 mirror by `inoise check` (zero sign aside).
+///
+/// **Workgroup**: entry point `main`, compute stage, local size `[128, 1, 1]`; `local_size_x` is specialization constant 100 (default 128, preferred 512: see [`Workgroup`]); 4096 bytes of shared memory.
+///
+/// **Bindings** (std430):
+///
+/// | set | binding | descriptor | block | element | stride | length | access |
+/// |---|---|---|---|---|---|---|---|
+/// | 0 | 0 | storage buffer | `inoise_Inputs` | `vec4<f32>` | 16 | runtime | read only |
+/// | 0 | 1 | storage buffer | `inoise_Outputs` | `f32` | 4 | runtime | read-write |
+/// | 0 | 2 | storage buffer | `inoise_TablesBuffer` | `u32` | 4 | 256 | read only |
+///
+/// **Push constants** `inoise_Push`, 4 bytes, as Rust [`CountPush`]:
+///
+/// | offset | member | type | size |
+/// |---|---|---|---|
+/// | 0 | `count` | `u32` | 4 |
+///
+/// **Specialization constants**:
+///
+/// | id | name | type | default |
+/// |---|---|---|---|
+/// | 100 | `local_size_x` | `u32` | 128 |
 pub static NOISE_GP_SHARED: Module = Module {
     name: "noise_gp_shared",
     spirv: NOISE_GP_SHARED_SPV.words(),
@@ -500,21 +949,48 @@ pub static NOISE_GP_SHARED: Module = Module {
     local_size_x_id: Some(100),
     workgroup_memory: 4096,
     bindings: &[
-        Binding { set: 0, binding: 0, name: "inoise_Inputs", readonly: true, writeonly: false, element_type: "vec4<f32>", stride: 16, length: None },
-        Binding { set: 0, binding: 1, name: "inoise_Outputs", readonly: false, writeonly: false, element_type: "f32", stride: 4, length: None },
-        Binding { set: 0, binding: 2, name: "inoise_TablesBuffer", readonly: true, writeonly: false, element_type: "u32", stride: 4, length: Some(256) },
+        Binding { set: 0, binding: 0, name: "inoise_Inputs", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
+        Binding { set: 0, binding: 1, name: "inoise_Outputs", kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
+        Binding { set: 0, binding: 2, name: "inoise_TablesBuffer", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Scalar(Scalar::U32), stride: 4, length: Some(256) },
     ],
-    push_constants: Some(PushConstants { name: "inoise_Push", size: 4, members: &[
-        Member { name: "count", offset: 0, ty: "u32", size: 4 },
+    push_constants: Some(PushConstants { name: "inoise_Push", size: 4, rust: &CountPush::LAYOUT, members: &[
+        Member { name: "count", offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
     ] }),
     spec_constants: &[
-        SpecConstant { id: 100, name: "local_size_x", ty: "u32", default: SpecValue::U32(128) },
+        SpecConstant { id: 100, name: "local_size_x", ty: ValueType::Scalar(Scalar::U32), default: SpecValue::U32(128) },
     ],
 };
 
-/// `noise_grid`: `glsl/kernels/noise_grid.comp` with ["INOISE_NO_CLASSIC", "INOISE_TABLES_BUFFER", "INOISE_TABLES_SHARED", "INOISE_POINT_LOCAL_SIZE=128", "INOISE_POINT_LOCAL_SIZE_ID=100"].
+/// `noise_grid`: `glsl/kernels/noise_grid.comp` with `INOISE_NO_CLASSIC`, `INOISE_TABLES_BUFFER`, `INOISE_TABLES_SHARED`, `INOISE_POINT_LOCAL_SIZE=128`, `INOISE_POINT_LOCAL_SIZE_ID=100`.
 ///
-/// Computes Grid(Noise) with Shared tables; checked: Exact.
+/// **Computes** `Kind::Grid(GridFn::Noise)`: [`GridFn::Noise`] at each pixel of a grid; makes its own points from the push constants and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
+/// Tables: the table buffer at set 0, binding 2, copied by each workgroup into shared memory. Checked: bit for bit against the f32 mirror by `inoise check` (zero sign aside).
+///
+/// **Workgroup**: entry point `main`, compute stage, local size `[128, 1, 1]`; `local_size_x` is specialization constant 100 (default 128, preferred 512: see [`Workgroup`]); 2048 bytes of shared memory.
+///
+/// **Bindings** (std430):
+///
+/// | set | binding | descriptor | block | element | stride | length | access |
+/// |---|---|---|---|---|---|---|---|
+/// | 0 | 1 | storage buffer | `inoise_Outputs` | `f32` | 4 | runtime | read-write |
+/// | 0 | 2 | storage buffer | `inoise_TablesBuffer` | `u32` | 4 | 256 | read only |
+///
+/// **Push constants** `inoise_Push`, 32 bytes, as Rust [`GridPush`]:
+///
+/// | offset | member | type | size |
+/// |---|---|---|---|
+/// | 0 | `count` | `u32` | 4 |
+/// | 4 | `width` | `u32` | 4 |
+/// | 8 | `height` | `u32` | 4 |
+/// | 12 | `z` | `f32` | 4 |
+/// | 16 | `origin` | `vec2<f32>` | 8 |
+/// | 24 | `scale` | `vec2<f32>` | 8 |
+///
+/// **Specialization constants**:
+///
+/// | id | name | type | default |
+/// |---|---|---|---|
+/// | 100 | `local_size_x` | `u32` | 128 |
 pub static NOISE_GRID: Module = Module {
     name: "noise_grid",
     spirv: NOISE_GRID_SPV.words(),
@@ -531,25 +1007,52 @@ pub static NOISE_GRID: Module = Module {
     local_size_x_id: Some(100),
     workgroup_memory: 2048,
     bindings: &[
-        Binding { set: 0, binding: 1, name: "inoise_Outputs", readonly: false, writeonly: false, element_type: "f32", stride: 4, length: None },
-        Binding { set: 0, binding: 2, name: "inoise_TablesBuffer", readonly: true, writeonly: false, element_type: "u32", stride: 4, length: Some(256) },
+        Binding { set: 0, binding: 1, name: "inoise_Outputs", kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
+        Binding { set: 0, binding: 2, name: "inoise_TablesBuffer", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Scalar(Scalar::U32), stride: 4, length: Some(256) },
     ],
-    push_constants: Some(PushConstants { name: "inoise_Push", size: 32, members: &[
-        Member { name: "count", offset: 0, ty: "u32", size: 4 },
-        Member { name: "width", offset: 4, ty: "u32", size: 4 },
-        Member { name: "height", offset: 8, ty: "u32", size: 4 },
-        Member { name: "z", offset: 12, ty: "f32", size: 4 },
-        Member { name: "origin", offset: 16, ty: "vec2<f32>", size: 8 },
-        Member { name: "scale", offset: 24, ty: "vec2<f32>", size: 8 },
+    push_constants: Some(PushConstants { name: "inoise_Push", size: 32, rust: &GridPush::LAYOUT, members: &[
+        Member { name: "count", offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+        Member { name: "width", offset: 4, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+        Member { name: "height", offset: 8, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+        Member { name: "z", offset: 12, ty: ValueType::Scalar(Scalar::F32), size: 4 },
+        Member { name: "origin", offset: 16, ty: ValueType::Vector(2, Scalar::F32), size: 8 },
+        Member { name: "scale", offset: 24, ty: ValueType::Vector(2, Scalar::F32), size: 8 },
     ] }),
     spec_constants: &[
-        SpecConstant { id: 100, name: "local_size_x", ty: "u32", default: SpecValue::U32(128) },
+        SpecConstant { id: 100, name: "local_size_x", ty: ValueType::Scalar(Scalar::U32), default: SpecValue::U32(128) },
     ],
 };
 
-/// `noise_gp_grid`: `glsl/kernels/noise_grid.comp` with ["INOISE_NO_CLASSIC", "INOISE_GRADIENT_EXPANDED", "INOISE_TABLES_BUFFER", "INOISE_TABLES_SHARED", "INOISE_POINT_LOCAL_SIZE=128", "INOISE_POINT_LOCAL_SIZE_ID=100"].
+/// `noise_gp_grid`: `glsl/kernels/noise_grid.comp` with `INOISE_NO_CLASSIC`, `INOISE_GRADIENT_EXPANDED`, `INOISE_TABLES_BUFFER`, `INOISE_TABLES_SHARED`, `INOISE_POINT_LOCAL_SIZE=128`, `INOISE_POINT_LOCAL_SIZE_ID=100`.
 ///
-/// Computes Grid(NoiseGp) with Shared tables; checked: Exact.
+/// **Computes** `Kind::Grid(GridFn::NoiseGp)`: [`GridFn::NoiseGp`] at each pixel of a grid; makes its own points from the push constants and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
+/// Tables: the table buffer at set 0, binding 2, copied by each workgroup into shared memory. Checked: bit for bit against the f32 mirror by `inoise check` (zero sign aside).
+///
+/// **Workgroup**: entry point `main`, compute stage, local size `[128, 1, 1]`; `local_size_x` is specialization constant 100 (default 128, preferred 512: see [`Workgroup`]); 4096 bytes of shared memory.
+///
+/// **Bindings** (std430):
+///
+/// | set | binding | descriptor | block | element | stride | length | access |
+/// |---|---|---|---|---|---|---|---|
+/// | 0 | 1 | storage buffer | `inoise_Outputs` | `f32` | 4 | runtime | read-write |
+/// | 0 | 2 | storage buffer | `inoise_TablesBuffer` | `u32` | 4 | 256 | read only |
+///
+/// **Push constants** `inoise_Push`, 32 bytes, as Rust [`GridPush`]:
+///
+/// | offset | member | type | size |
+/// |---|---|---|---|
+/// | 0 | `count` | `u32` | 4 |
+/// | 4 | `width` | `u32` | 4 |
+/// | 8 | `height` | `u32` | 4 |
+/// | 12 | `z` | `f32` | 4 |
+/// | 16 | `origin` | `vec2<f32>` | 8 |
+/// | 24 | `scale` | `vec2<f32>` | 8 |
+///
+/// **Specialization constants**:
+///
+/// | id | name | type | default |
+/// |---|---|---|---|
+/// | 100 | `local_size_x` | `u32` | 128 |
 pub static NOISE_GP_GRID: Module = Module {
     name: "noise_gp_grid",
     spirv: NOISE_GP_GRID_SPV.words(),
@@ -566,25 +1069,43 @@ pub static NOISE_GP_GRID: Module = Module {
     local_size_x_id: Some(100),
     workgroup_memory: 4096,
     bindings: &[
-        Binding { set: 0, binding: 1, name: "inoise_Outputs", readonly: false, writeonly: false, element_type: "f32", stride: 4, length: None },
-        Binding { set: 0, binding: 2, name: "inoise_TablesBuffer", readonly: true, writeonly: false, element_type: "u32", stride: 4, length: Some(256) },
+        Binding { set: 0, binding: 1, name: "inoise_Outputs", kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
+        Binding { set: 0, binding: 2, name: "inoise_TablesBuffer", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Scalar(Scalar::U32), stride: 4, length: Some(256) },
     ],
-    push_constants: Some(PushConstants { name: "inoise_Push", size: 32, members: &[
-        Member { name: "count", offset: 0, ty: "u32", size: 4 },
-        Member { name: "width", offset: 4, ty: "u32", size: 4 },
-        Member { name: "height", offset: 8, ty: "u32", size: 4 },
-        Member { name: "z", offset: 12, ty: "f32", size: 4 },
-        Member { name: "origin", offset: 16, ty: "vec2<f32>", size: 8 },
-        Member { name: "scale", offset: 24, ty: "vec2<f32>", size: 8 },
+    push_constants: Some(PushConstants { name: "inoise_Push", size: 32, rust: &GridPush::LAYOUT, members: &[
+        Member { name: "count", offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+        Member { name: "width", offset: 4, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+        Member { name: "height", offset: 8, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+        Member { name: "z", offset: 12, ty: ValueType::Scalar(Scalar::F32), size: 4 },
+        Member { name: "origin", offset: 16, ty: ValueType::Vector(2, Scalar::F32), size: 8 },
+        Member { name: "scale", offset: 24, ty: ValueType::Vector(2, Scalar::F32), size: 8 },
     ] }),
     spec_constants: &[
-        SpecConstant { id: 100, name: "local_size_x", ty: "u32", default: SpecValue::U32(128) },
+        SpecConstant { id: 100, name: "local_size_x", ty: ValueType::Scalar(Scalar::U32), default: SpecValue::U32(128) },
     ],
 };
 
-/// `peer_mod289`: `glsl/kernels/peer_mod289.comp` with [].
+/// `peer_mod289`: `glsl/kernels/peer_mod289.comp` with no defines.
 ///
-/// Computes Peer with Embedded tables; checked: None.
+/// **Computes** `Kind::Peer`: **not Perlin's function**: a peer timed by `inoise bench`; reads one `vec4` (`xyz` used) per point at binding 0 and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
+/// Tables: embedded in the module (Perlin's permutation). Checked: never (it has no reference).
+///
+/// **Workgroup**: entry point `main`, compute stage, local size `[64, 1, 1]`; 0 bytes of shared memory.
+///
+/// **Bindings** (std430):
+///
+/// | set | binding | descriptor | block | element | stride | length | access |
+/// |---|---|---|---|---|---|---|---|
+/// | 0 | 0 | storage buffer | `inoise_Inputs` | `vec4<f32>` | 16 | runtime | read only |
+/// | 0 | 1 | storage buffer | `inoise_Outputs` | `f32` | 4 | runtime | read-write |
+///
+/// **Push constants** `inoise_Push`, 4 bytes, as Rust [`CountPush`]:
+///
+/// | offset | member | type | size |
+/// |---|---|---|---|
+/// | 0 | `count` | `u32` | 4 |
+///
+/// **Specialization constants**: none.
 pub static PEER_MOD289: Module = Module {
     name: "peer_mod289",
     spirv: PEER_MOD289_SPV.words(),
@@ -601,11 +1122,11 @@ pub static PEER_MOD289: Module = Module {
     local_size_x_id: None,
     workgroup_memory: 0,
     bindings: &[
-        Binding { set: 0, binding: 0, name: "inoise_Inputs", readonly: true, writeonly: false, element_type: "vec4<f32>", stride: 16, length: None },
-        Binding { set: 0, binding: 1, name: "inoise_Outputs", readonly: false, writeonly: false, element_type: "f32", stride: 4, length: None },
+        Binding { set: 0, binding: 0, name: "inoise_Inputs", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
+        Binding { set: 0, binding: 1, name: "inoise_Outputs", kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
     ],
-    push_constants: Some(PushConstants { name: "inoise_Push", size: 4, members: &[
-        Member { name: "count", offset: 0, ty: "u32", size: 4 },
+    push_constants: Some(PushConstants { name: "inoise_Push", size: 4, rust: &CountPush::LAYOUT, members: &[
+        Member { name: "count", offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
     ] }),
     spec_constants: &[
     ],

@@ -4,8 +4,10 @@
 
 use inoise_reflect::manifest::{Manifest, ModuleEntry};
 use inoise_reflect::{Binding, PushConstants, SpecConstant};
-use inoise_shaders::Kind;
+use inoise_shaders::{Check, Input, Kind, Tables};
 use std::fmt::Write;
+
+mod push;
 
 /// The Rust text for `manifest`.
 pub fn generated_rs(manifest: &Manifest) -> String {
@@ -14,7 +16,7 @@ pub fn generated_rs(manifest: &Manifest) -> String {
     s.push_str("// The typed form of spirv/manifest.json; the types live in lib.rs.\n\n");
     // A catalogue without some kind leaves its enum unused: not worth a warning.
     s.push_str("#[allow(unused_imports)]\n");
-    s.push_str("use crate::{Binding, CellFn, Check, Figure, GridFn, Kind, Member, Module, PointFn, PushConstants, SpecConstant, SpecValue, Spirv, Tables, Workgroup};\n\n");
+    s.push_str("use crate::{Binding, BindingKind, CellFn, Check, Figure, GridFn, Kind, Member, Module, PointFn, PushConstants, PushStruct, Scalar, SpecConstant, SpecValue, Spirv, Tables, ValueType, Workgroup};\n\n");
     for m in &manifest.modules {
         writeln!(
             s,
@@ -26,8 +28,13 @@ pub fn generated_rs(manifest: &Manifest) -> String {
         .unwrap();
     }
     s.push('\n');
+    let layouts = push::layouts(manifest);
+    for l in &layouts {
+        push::write_struct(&mut s, l);
+    }
     for m in &manifest.modules {
-        module(&mut s, m);
+        let rust = m.interface.push_constants.as_ref().map(|p| push::name_of(&layouts, p));
+        module(&mut s, m, rust);
     }
     s.push_str("/// Every module, in manifest order.\npub static MODULES: &[&Module] = &[\n");
     for m in &manifest.modules {
@@ -37,13 +44,11 @@ pub fn generated_rs(manifest: &Manifest) -> String {
     s
 }
 
-fn module(s: &mut String, m: &ModuleEntry) {
+fn module(s: &mut String, m: &ModuleEntry, rust: Option<&str>) {
     let i = &m.interface;
     let c = &m.catalogue;
     let up = c.name.to_uppercase();
-    writeln!(s, "/// `{}`: `{}` with {:?}.", c.name, m.sources[0].path, c.defines).unwrap();
-    writeln!(s, "///").unwrap();
-    writeln!(s, "/// Computes {:?} with {:?} tables; checked: {:?}.", c.kind, c.tables, c.check).unwrap();
+    docs(s, m, rust);
     writeln!(s, "pub static {up}: Module = Module {{").unwrap();
     writeln!(s, "    name: {:?},", c.name).unwrap();
     writeln!(s, "    spirv: {up}_SPV.words(),").unwrap();
@@ -72,7 +77,7 @@ fn module(s: &mut String, m: &ModuleEntry) {
     s.push_str("    ],\n");
     match &i.push_constants {
         None => s.push_str("    push_constants: None,\n"),
-        Some(p) => push(s, p),
+        Some(p) => push(s, p, rust.expect("a push struct for every block")),
     }
     s.push_str("    spec_constants: &[\n");
     for c in &i.specialization_constants {
@@ -82,21 +87,61 @@ fn module(s: &mut String, m: &ModuleEntry) {
 }
 
 fn binding(s: &mut String, b: &Binding) {
+    let kind = match b.kind.as_str() {
+        "storage" => "BindingKind::StorageBuffer",
+        "uniform" => "BindingKind::UniformBuffer",
+        k => panic!("binding kind {k}"),
+    };
     writeln!(
         s,
-        "        Binding {{ set: {}, binding: {}, name: {:?}, readonly: {}, writeonly: {}, element_type: {:?}, stride: {}, length: {:?} }},",
-        b.set, b.binding, b.name, b.readonly, b.writeonly, b.element_type, b.stride, b.length
+        "        Binding {{ set: {}, binding: {}, name: {:?}, kind: {kind}, readonly: {}, writeonly: {}, element_type: {}, stride: {}, length: {:?} }},",
+        b.set, b.binding, b.name, b.readonly, b.writeonly, type_expr(&b.element_type), b.stride, b.length
     )
     .unwrap();
 }
 
-fn push(s: &mut String, p: &PushConstants) {
-    writeln!(s, "    push_constants: Some(PushConstants {{ name: {:?}, size: {}, members: &[", p.name, p.size).unwrap();
+fn push(s: &mut String, p: &PushConstants, rust: &str) {
+    writeln!(
+        s,
+        "    push_constants: Some(PushConstants {{ name: {:?}, size: {}, rust: &{rust}::LAYOUT, members: &[",
+        p.name, p.size
+    )
+    .unwrap();
     for m in &p.members {
-        writeln!(s, "        Member {{ name: {:?}, offset: {}, ty: {:?}, size: {} }},", m.name, m.offset, m.ty, m.size)
-            .unwrap();
+        writeln!(
+            s,
+            "        Member {{ name: {:?}, offset: {}, ty: {}, size: {} }},",
+            m.name,
+            m.offset,
+            type_expr(&m.ty),
+            m.size
+        )
+        .unwrap();
     }
     s.push_str("    ] }),\n");
+}
+
+/// A manifest type spelling (`f32`, `vec4<f32>`, a struct name) as a `ValueType` expression.
+pub(crate) fn type_expr(ty: &str) -> String {
+    let scalar = |t: &str| match t {
+        "f32" => Some("Scalar::F32"),
+        "i32" => Some("Scalar::I32"),
+        "u32" => Some("Scalar::U32"),
+        "bool" => Some("Scalar::Bool"),
+        _ => None,
+    };
+    if let Some(x) = scalar(ty) {
+        return format!("ValueType::Scalar({x})");
+    }
+    if let Some((n, rest)) = ty.strip_prefix("vec").and_then(|r| r.split_once('<')) {
+        let x = rest.strip_suffix('>').and_then(scalar);
+        match (n.parse::<u8>(), x) {
+            (Ok(n @ 2..=4), Some(x)) => return format!("ValueType::Vector({n}, {x})"),
+            _ => panic!("type {ty}"),
+        }
+    }
+    assert!(ty.chars().all(|c| c.is_ascii_alphanumeric() || c == '_'), "type {ty}");
+    format!("ValueType::Struct({ty:?})")
 }
 
 fn spec(s: &mut String, c: &SpecConstant) {
@@ -110,8 +155,14 @@ fn spec(s: &mut String, c: &SpecConstant) {
         }
         (t, _) => panic!("specialization constant of type {t}"),
     };
-    writeln!(s, "        SpecConstant {{ id: {}, name: {:?}, ty: {:?}, default: {value} }},", c.id, c.name, c.ty)
-        .unwrap();
+    writeln!(
+        s,
+        "        SpecConstant {{ id: {}, name: {:?}, ty: {}, default: {value} }},",
+        c.id,
+        c.name,
+        type_expr(&c.ty)
+    )
+    .unwrap();
 }
 
 /// `kind` as a Rust expression.
@@ -122,5 +173,125 @@ fn kind_expr(kind: Kind) -> String {
         Kind::Grid(f) => format!("Kind::Grid(GridFn::{f:?})"),
         Kind::Figure(f) => format!("Kind::Figure(Figure::{f:?})"),
         Kind::Peer => "Kind::Peer".into(),
+    }
+}
+
+/// The module's rustdoc: what it computes and its whole interface, so an engine integrator
+/// reads the bindings and layouts on docs.rs instead of reflecting the SPIR-V.
+fn docs(s: &mut String, m: &ModuleEntry, rust: Option<&str>) {
+    let (i, c) = (&m.interface, &m.catalogue);
+    let defines: Vec<String> = c.defines.iter().map(|d| format!("`{d}`")).collect();
+    let defines = if defines.is_empty() { "no defines".to_string() } else { defines.join(", ") };
+    let mut d = String::new();
+    writeln!(d, "`{}`: `{}` with {defines}.", c.name, m.sources[0].path).unwrap();
+    writeln!(d).unwrap();
+    writeln!(d, "**Computes** `{}`: {}", kind_expr(c.kind), computes(c.kind)).unwrap();
+    writeln!(d, "Tables: {}. Checked: {}.", tables(c.tables), check(c.check)).unwrap();
+    writeln!(d).unwrap();
+    let groups = match (i.local_size_x_id, c.workgroup) {
+        (Some(id), Some(w)) => format!(
+            "; `local_size_x` is specialization constant {id} (default {}, preferred {}: see [`Workgroup`])",
+            i.local_size[0], w.preferred
+        ),
+        (Some(id), None) => format!("; `local_size_x` is specialization constant {id}"),
+        _ => String::new(),
+    };
+    writeln!(
+        d,
+        "**Workgroup**: entry point `{}`, {} stage, local size `{:?}`{groups}; {} bytes of shared memory.",
+        i.entry_point, i.stage, i.local_size, i.workgroup_memory
+    )
+    .unwrap();
+    writeln!(d).unwrap();
+    writeln!(d, "**Bindings** (std430):").unwrap();
+    writeln!(d).unwrap();
+    writeln!(d, "| set | binding | descriptor | block | element | stride | length | access |").unwrap();
+    writeln!(d, "|---|---|---|---|---|---|---|---|").unwrap();
+    for b in &i.bindings {
+        let access = match (b.readonly, b.writeonly) {
+            (true, _) => "read only",
+            (false, true) => "write only",
+            (false, false) => "read-write",
+        };
+        let length = b.length.map_or("runtime".to_string(), |n| n.to_string());
+        writeln!(
+            d,
+            "| {} | {} | {} buffer | `{}` | `{}` | {} | {length} | {access} |",
+            b.set, b.binding, b.kind, b.name, b.element_type, b.stride
+        )
+        .unwrap();
+    }
+    writeln!(d).unwrap();
+    match (&i.push_constants, rust) {
+        (Some(p), Some(rust)) => {
+            writeln!(d, "**Push constants** `{}`, {} bytes, as Rust [`{rust}`]:", p.name, p.size).unwrap();
+            writeln!(d).unwrap();
+            writeln!(d, "| offset | member | type | size |").unwrap();
+            writeln!(d, "|---|---|---|---|").unwrap();
+            for x in &p.members {
+                writeln!(d, "| {} | `{}` | `{}` | {} |", x.offset, x.name, x.ty, x.size).unwrap();
+            }
+        }
+        _ => writeln!(d, "**Push constants**: none.").unwrap(),
+    }
+    writeln!(d).unwrap();
+    if i.specialization_constants.is_empty() {
+        writeln!(d, "**Specialization constants**: none.").unwrap();
+    } else {
+        writeln!(d, "**Specialization constants**:").unwrap();
+        writeln!(d).unwrap();
+        writeln!(d, "| id | name | type | default |").unwrap();
+        writeln!(d, "|---|---|---|---|").unwrap();
+        for x in &i.specialization_constants {
+            writeln!(d, "| {} | `{}` | `{}` | {} |", x.id, x.name, x.ty, x.default).unwrap();
+        }
+    }
+    for line in d.lines() {
+        if line.is_empty() {
+            s.push_str("///\n");
+        } else {
+            writeln!(s, "/// {line}").unwrap();
+        }
+    }
+}
+
+/// What a kind computes and how its points arrive and results leave (`docs/SPEC.md` §12).
+fn computes(kind: Kind) -> String {
+    let what = match kind {
+        Kind::Point(f) => format!("[`PointFn::{f:?}`] at each point"),
+        Kind::Cell(f) => format!("[`CellFn::{f:?}`] at each point"),
+        Kind::Grid(f) => format!("[`GridFn::{f:?}`] at each pixel of a grid"),
+        Kind::Figure(f) => format!("[`Figure::{f:?}`] of the paper, pixel by pixel"),
+        Kind::Peer => "**not Perlin's function**: a peer timed by `inoise bench`".to_string(),
+    };
+    let input = match kind.input() {
+        Input::Vec3 => "reads one `vec4` (`xyz` used) per point at binding 0",
+        Input::Cell => "reads one `inoise_CellPoint` (`ivec4` cell, `vec4` fraction) per point at binding 0",
+        Input::None => "makes its own points from the push constants",
+    };
+    let output = match kind.outputs() {
+        4 => "one `vec4` (value, d/dx, d/dy, d/dz)",
+        _ => "one `f32`",
+    };
+    format!(
+        "{what}; {input} and writes {output} per point at binding 1. Point `i` is \
+         `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; \
+         invocations with `i >= count` write nothing."
+    )
+}
+
+fn tables(t: Tables) -> &'static str {
+    match t {
+        Tables::Embedded => "embedded in the module (Perlin's permutation)",
+        Tables::Buffer => "the table buffer at set 0, binding 2 (`docs/SPEC.md` §11: any seeded permutation)",
+        Tables::Shared => "the table buffer at set 0, binding 2, copied by each workgroup into shared memory",
+    }
+}
+
+fn check(c: Check) -> &'static str {
+    match c {
+        Check::Exact => "bit for bit against the f32 mirror by `inoise check` (zero sign aside)",
+        Check::Bound => "within a stated bound by `inoise paper`",
+        Check::None => "never (it has no reference)",
     }
 }
