@@ -33,7 +33,9 @@
 //   INOISE_PRECISE            the no-contraction qualifier; default `precise` on GLSL >= 4.00 and
 //                             ES >= 3.20, empty below (those profiles lose the guarantee)
 //
-// GLSL ES needs `precision highp float; precision highp int;` before the include.
+// GLSL ES fragment shaders need `precision highp float; precision highp int;` before the
+// include (vertex and compute shaders default to highp). Without #include support, use the
+// generated one-file form glsl/inoise_single.glsl.
 
 #ifndef INOISE_GLSL
 #define INOISE_GLSL

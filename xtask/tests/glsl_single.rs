@@ -59,7 +59,7 @@ fn single_include_has_no_include_line_and_is_what_inoise_shaders_exports() {
     let s = single();
     let includes: Vec<&str> = s.lines().filter(|l| l.trim_start().starts_with("#include")).collect();
     assert!(includes.is_empty(), "{includes:?}");
-    assert_eq!(s, inoise_shaders::INOISE_GLSL_SINGLE);
+    assert!(s == inoise_shaders::INOISE_GLSL_SINGLE, "INOISE_GLSL_SINGLE is not glsl/inoise_single.glsl");
     // The tables and the shared-table mode are inside, once each.
     assert_eq!(s.matches("#define INOISE_TABLES_GLSL\n").count(), 1);
     assert_eq!(s.matches("#define INOISE_SHARED_GLSL\n").count(), 1);
@@ -144,7 +144,8 @@ fn shaders_check_holds_the_single_include() {
     let t = tmp.path().to_str().unwrap();
     let out = xtask(&["shaders", "--root", t]);
     assert!(out.status.success(), "{}", text(&out));
-    assert_eq!(std::fs::read_to_string(tmp.path().join("glsl/inoise_single.glsl")).unwrap(), single());
+    let built = std::fs::read_to_string(tmp.path().join("glsl/inoise_single.glsl")).unwrap();
+    assert!(built == single(), "a fresh build differs from the committed glsl/inoise_single.glsl");
     let out = xtask(&["shaders", "--check", "--root", t]);
     assert!(out.status.success(), "{}", text(&out));
     // An edit to the include the one file was not regenerated for.
