@@ -114,6 +114,9 @@ impl LoadedModule {
     /// strides (16 or 32 bytes in, 4 or 16 out), its tables from binding 2.
     pub fn user_file(path: &Path) -> Result<LoadedModule> {
         let module = Validated::new(read_words(path)?, path)?;
+        for warning in aliased_bindings(&module.words) {
+            eprintln!("warning: {}: {warning}", path.display());
+        }
         let interface = module.reflect().with_context(|| format!("{}: naga rejects the module", path.display()))?;
         let words = module.words;
         let stride = |n: u32| interface.bindings.iter().find(|b| b.set == 0 && b.binding == n).map(|b| b.stride);
@@ -139,9 +142,16 @@ impl LoadedModule {
         Ok(LoadedModule { name, words, interface, kind, tables, check: Check::Exact, timed: true, workgroup: None })
     }
 
-    /// The harness's layout for this module.
+    /// The harness's layout for this module. Blocks that share a binding (aliases, which
+    /// [`aliased_bindings`] warns about, where reflection accepts them) are one descriptor, read-only only if all are.
     pub fn layout(&self) -> inoise_vk::KernelLayout {
-        self.interface.kernel_layout()
+        let mut layout = self.interface.kernel_layout();
+        layout.bindings.dedup_by(|later, kept| {
+            let same = (later.set, later.binding) == (kept.set, kept.binding);
+            kept.readonly &= !same || later.readonly;
+            same
+        });
+        layout
     }
 
     /// A pipeline for this module on `ctx`, with specialization values and, where the
@@ -293,4 +303,74 @@ impl Validated {
         let bytes: Vec<u8> = self.words.iter().flat_map(|w| w.to_le_bytes()).collect();
         inoise_reflect::reflect(&bytes)
     }
+}
+
+/// One line for every descriptor binding that more than one variable uses, read from the
+/// SPIR-V decorations (so before naga, whose validator refuses such modules while `spirv-val`
+/// accepts them). SPIR-V and Vulkan allow aliases and glslang passes them silently, but in a
+/// point kernel one is a mistake: a user's own buffer at set 0, binding 2 next to
+/// `-DINOISE_TABLES_BUFFER` reads (or overwrites) the tables there (docs/SHADERS.md).
+pub fn aliased_bindings(words: &[u32]) -> Vec<String> {
+    use std::collections::{BTreeMap, HashMap};
+    const OP_NAME: u32 = 5;
+    const OP_TYPE_POINTER: u32 = 32;
+    const OP_VARIABLE: u32 = 59;
+    const OP_DECORATE: u32 = 71;
+    const BINDING: u32 = 33;
+    const DESCRIPTOR_SET: u32 = 34;
+    let mut names = HashMap::new();
+    let mut pointee = HashMap::new();
+    let mut var_type = HashMap::new();
+    let mut set = HashMap::new();
+    let mut binding = HashMap::new();
+    let mut at = 5; // after the header
+    while at < words.len() {
+        let (count, op) = ((words[at] >> 16) as usize, words[at] & 0xffff);
+        let Some(ins) = words.get(at..at + count).filter(|_| count > 0) else { break };
+        match (op, ins) {
+            (OP_NAME, [_, target, text @ ..]) => {
+                let bytes: Vec<u8> = text.iter().flat_map(|w| w.to_le_bytes()).take_while(|&b| b != 0).collect();
+                names.insert(*target, String::from_utf8_lossy(&bytes).into_owned());
+            }
+            (OP_TYPE_POINTER, [_, id, _, ty]) => {
+                pointee.insert(*id, *ty);
+            }
+            (OP_VARIABLE, [_, ty, id, ..]) => {
+                var_type.insert(*id, *ty);
+            }
+            (OP_DECORATE, [_, id, BINDING, n]) => {
+                binding.insert(*id, *n);
+            }
+            (OP_DECORATE, [_, id, DESCRIPTOR_SET, n]) => {
+                set.insert(*id, *n);
+            }
+            _ => {}
+        }
+        at += count;
+    }
+    // The block's type name (glslang names the struct; an instance name may be empty).
+    let name = |id: u32| {
+        let block = var_type.get(&id).and_then(|p| pointee.get(p)).and_then(|t| names.get(t));
+        block.or_else(|| names.get(&id)).filter(|n| !n.is_empty()).cloned().unwrap_or_else(|| format!("%{id}"))
+    };
+    let mut by_binding: BTreeMap<(u32, u32), Vec<u32>> = BTreeMap::new();
+    for (&id, &b) in &binding {
+        by_binding.entry((set.get(&id).copied().unwrap_or(0), b)).or_default().push(id);
+    }
+    let mut out = Vec::new();
+    for ((s, b), mut ids) in by_binding.into_iter().filter(|(_, ids)| ids.len() > 1) {
+        ids.sort();
+        let blocks: Vec<String> = ids.iter().map(|&id| format!("`{}`", name(id))).collect();
+        let hint = if (s, b) == (0, 2) && blocks.iter().any(|n| n == "`inoise_TablesBuffer`") {
+            "; INOISE_TABLES_BUFFER puts the tables there: move your buffer or define INOISE_TABLES_BINDING"
+        } else {
+            ""
+        };
+        out.push(format!(
+            "set {s}, binding {b} holds {} blocks ({}): they alias one buffer{hint}",
+            ids.len(),
+            blocks.join(", ")
+        ));
+    }
+    out
 }
