@@ -84,7 +84,7 @@ pub fn write_struct(s: &mut String, l: &Layout) {
     let mut at = 0;
     let mut pads = 0;
     for m in &b.members {
-        assert!(m.offset >= at && (m.offset - at) % 4 == 0, "{}: member {} at {}", l.name, m.name, m.offset);
+        assert!(m.offset >= at && (m.offset - at).is_multiple_of(4), "{}: member {} at {}", l.name, m.name, m.offset);
         if m.offset > at {
             writeln!(s, "    pub _pad{pads}: [u32; {}],", (m.offset - at) / 4).unwrap();
             pads += 1;
@@ -93,7 +93,7 @@ pub fn write_struct(s: &mut String, l: &Layout) {
         writeln!(s, "    pub {}: {},", m.name, rust_type(&m.ty)).unwrap();
         at = m.offset + m.size;
     }
-    assert!(b.size >= at && (b.size - at) % 4 == 0, "{}: size {}", l.name, b.size);
+    assert!(b.size >= at && (b.size - at).is_multiple_of(4), "{}: size {}", l.name, b.size);
     if b.size > at {
         writeln!(s, "    pub _pad{pads}: [u32; {}],", (b.size - at) / 4).unwrap();
     }
