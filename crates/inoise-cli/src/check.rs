@@ -5,7 +5,7 @@
 use crate::devices::DeviceArgs;
 use crate::kinds::{self, Tolerance, point::split_cell};
 use crate::modules::{LoadedModule, Source};
-use crate::report::{self, Row};
+use crate::report::{self, Bounds, OutOfBounds, Row};
 use crate::{Failure, outln};
 use anyhow::{Context as _, anyhow};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -55,9 +55,61 @@ pub struct Args {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
-    /// Run without the Khronos validation layer (faster; messages cannot be checked).
+    /// Run without the Khronos validation layer (faster; messages cannot be checked, and
+    /// bounds are checked by guard regions only).
     #[arg(long)]
     pub no_validation: bool,
+}
+
+/// Points in each generated corpus of the run under GPU-assisted validation (docs/CONFORMANCE.md,
+/// "Bounds"): 6 golden + 8 x 64 vec3 points, 64 + 518 cell points. It is 30 to almost 10000 times
+/// slower than a plain run on lavapipe (device time per module), so it runs on this sample, before the full run.
+pub const GPU_ASSISTED_POINTS: usize = 64;
+
+/// The second context, with GPU-assisted validation, and the sample it runs; or why there is none.
+pub type GpuAssisted = Result<(Context, Corpora), String>;
+
+/// Open the GPU-assisted context, unless validation is off or the layer cannot do it.
+pub fn gpu_assisted(args: &Args) -> GpuAssisted {
+    if args.no_validation {
+        return Err("--no-validation".into());
+    }
+    open_gpu_assisted(&args.device.options(true), args.seed.unwrap_or(DEFAULT_SEED))
+}
+
+/// The GPU-assisted context on the device `options` select (validation forced on), and the
+/// sample of the corpora of `seed`.
+pub fn open_gpu_assisted(options: &inoise_vk::ContextOptions, seed: u64) -> GpuAssisted {
+    let options = inoise_vk::ContextOptions { validation: true, gpu_assisted: true, ..options.clone() };
+    let ctx = Context::new(&options).map_err(|e| format!("GPU-assisted validation unavailable: {e}"))?;
+    Ok((ctx, Corpora::new(seed, GPU_ASSISTED_POINTS)))
+}
+
+/// Runs `m` under GPU-assisted validation where it can: `Ok(bounds)` when nothing was out of
+/// bounds, `Err(row)` (a FAIL row) when something was, or the layer said anything else. Figures are not run (their fixed image
+/// takes minutes under it: docs/CONFORMANCE.md).
+fn gpu_assisted_run(av: &GpuAssisted, m: &LoadedModule, tolerance: Tolerance) -> Result<Bounds, Box<Row>> {
+    let (ctx, sample) = match av {
+        Err(why) => return Ok(Bounds::GuardsOnly(why.clone())),
+        Ok(_) if matches!(m.kind, Kind::Figure(_)) => {
+            return Ok(Bounds::GuardsOnly("a figure is not run under GPU-assisted validation".into()));
+        }
+        Ok((ctx, sample)) => (ctx, sample),
+    };
+    let r = kinds::check(ctx, m, sample, tolerance, &|_| {});
+    let messages = ctx.take_messages();
+    for msg in &messages {
+        eprintln!("validation, GPU-assisted ({}): {msg}", m.name);
+    }
+    match r {
+        Ok(checked) if messages.is_empty() => Ok(Bounds::GuardsAndGpuAssisted { points: checked.points }),
+        Ok(_) => Err(Box::new(Row::failed(&m.name, format!("{} GPU-assisted validation messages", messages.len())))),
+        Err(e) => match OutOfBounds::find(&e) {
+            Some(oob) => Err(Box::new(Row { out_of_bounds: Some(oob), ..Row::failed(&m.name, format!("{e:#}")) })),
+            // Any other failure shows again in the full run, which reports it.
+            None => Ok(Bounds::GuardsOnly(format!("the GPU-assisted run failed: {e:#}"))),
+        },
+    }
 }
 
 /// The point sets every module is checked on, as streams: a check takes them a chunk at a
@@ -113,14 +165,21 @@ impl Corpora {
     }
 }
 
-/// Runs one module over the corpora and compares it with the reference.
+/// Runs one module over the corpora and compares it with the reference, first under
+/// GPU-assisted validation where `av` has it: a module found out of bounds there is not run
+/// again (out-of-bounds reads have crashed SwiftShader).
 pub fn check_module(
     ctx: &Context,
+    av: &GpuAssisted,
     m: &LoadedModule,
     c: &Corpora,
     tolerance: Tolerance,
     progress: &dyn Fn(u64),
 ) -> anyhow::Result<Row> {
+    let bounds = match gpu_assisted_run(av, m, tolerance) {
+        Ok(bounds) => bounds,
+        Err(failed) => return Ok(*failed),
+    };
     // The module is run and compared either way; without NoContraction everywhere it is
     // not certified, since a device that contracts may return other bits (lavapipe and
     // SwiftShader never do, so only the module itself can tell). With the contracted
@@ -142,6 +201,8 @@ pub fn check_module(
         uncontracted: if tolerance == Tolerance::Exact { audit.lacking() } else { 0 },
         not_supported: None,
         error: None,
+        bounds,
+        out_of_bounds: None,
     })
 }
 
@@ -291,6 +352,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     let info = ctx.device_info();
     outln!("device: {info}");
     print_notes(&ctx);
+    let av = gpu_assisted(args);
     let points = args.points.unwrap_or(DEFAULT_POINTS);
     let corpora = Corpora::new(args.seed.unwrap_or(DEFAULT_SEED), points as usize);
     let total: u64 = modules.iter().map(|m| kinds::check_len(m, &corpora)).sum();
@@ -308,12 +370,12 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         // fails is `FAIL` with the reason, and the next module runs. Except after a device
         // fault (a fence timeout, a lost device): the context runs nothing more, so the
         // remaining modules are not tried and the command ends with the reason.
-        let row = match check_module(&ctx, m, &corpora, args.tolerance, &|n| bar.inc(n)) {
+        let row = match check_module(&ctx, &av, m, &corpora, args.tolerance, &|n| bar.inc(n)) {
             Ok(row) => row,
             Err(e) => match kinds::not_supported(&e) {
                 Some(limit) => Row::not_supported(&m.name, limit.to_string()),
                 None => {
-                    let row = Row::failed(&m.name, format!("{e:#}"));
+                    let row = Row { out_of_bounds: OutOfBounds::find(&e), ..Row::failed(&m.name, format!("{e:#}")) };
                     if let Some(fault) = ctx.fault() {
                         stopped = Some(Failure::device_fault(fault, e.context(format!("module {}", m.name))));
                     }

@@ -2,15 +2,15 @@
 
 /// The WebGPU-core kernel variants (`wgsl/kernels/`): `(module name, WGSL)`.
 pub const WGSL_KERNELS: &[(&str, &str)] = &[
-    ("noise_hash", include_str!("../../../wgsl/kernels/noise_hash.wgsl")),
-    ("noise_hash_buffer", include_str!("../../../wgsl/kernels/noise_hash_buffer.wgsl")),
-    ("noise_gp", include_str!("../../../wgsl/kernels/noise_gp.wgsl")),
-    ("noise_gp_buffer", include_str!("../../../wgsl/kernels/noise_gp_buffer.wgsl")),
-    ("noise_grad", include_str!("../../../wgsl/kernels/noise_grad.wgsl")),
-    ("noise_grad_buffer", include_str!("../../../wgsl/kernels/noise_grad_buffer.wgsl")),
-    ("noise_cell", include_str!("../../../wgsl/kernels/noise_cell.wgsl")),
-    ("noise_cell_grad", include_str!("../../../wgsl/kernels/noise_cell_grad.wgsl")),
-    ("noise_periodic", include_str!("../../../wgsl/kernels/noise_periodic.wgsl")),
-    ("classic", include_str!("../../../wgsl/kernels/classic.wgsl")),
-    ("classic_grad", include_str!("../../../wgsl/kernels/classic_grad.wgsl")),
+    ("noise_hash", include_str!("../assets/wgsl/kernels/noise_hash.wgsl")),
+    ("noise_hash_buffer", include_str!("../assets/wgsl/kernels/noise_hash_buffer.wgsl")),
+    ("noise_gp", include_str!("../assets/wgsl/kernels/noise_gp.wgsl")),
+    ("noise_gp_buffer", include_str!("../assets/wgsl/kernels/noise_gp_buffer.wgsl")),
+    ("noise_grad", include_str!("../assets/wgsl/kernels/noise_grad.wgsl")),
+    ("noise_grad_buffer", include_str!("../assets/wgsl/kernels/noise_grad_buffer.wgsl")),
+    ("noise_cell", include_str!("../assets/wgsl/kernels/noise_cell.wgsl")),
+    ("noise_cell_grad", include_str!("../assets/wgsl/kernels/noise_cell_grad.wgsl")),
+    ("noise_periodic", include_str!("../assets/wgsl/kernels/noise_periodic.wgsl")),
+    ("classic", include_str!("../assets/wgsl/kernels/classic.wgsl")),
+    ("classic_grad", include_str!("../assets/wgsl/kernels/classic_grad.wgsl")),
 ];
