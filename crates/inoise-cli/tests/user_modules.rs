@@ -62,9 +62,11 @@ fn a_writeonly_output_buffer_is_accepted() {
     passes(&spv);
 }
 
-/// Every exported HLSL file compiles with glslang's HLSL front end; that of every point kernel
-/// (the modules `check --module` recognises: Improved Noise or its gradient, by point or by
-/// cell, `{ uint count; }` and no specialization constants) gives the same values bit for bit.
+/// Every exported HLSL file compiles with glslang's HLSL front end, and that of every point and
+/// cell kernel gives the same values bit for bit: through `check --module` where that knows
+/// the interface (Improved Noise or its gradient, `{ uint count; }`, no specialization
+/// constants), through `check --manifest` for classic noise, its gradient, periodic noise and the
+/// shared-table kernels.
 #[test]
 fn exported_hlsl_compiles_with_glslang_and_passes_the_check() {
     let dir = tempfile::tempdir().unwrap();
@@ -95,4 +97,50 @@ fn exported_hlsl_compiles_with_glslang_and_passes_the_check() {
     }
     // noise_hash, noise_gp, noise_grad, their _buffer variants and the two cell kernels.
     assert_eq!(checked.len(), 8, "{checked:?}");
+
+    // The other point kernels compute another function (classic noise, its gradient), take
+    // other push constants (periodic noise) or a specialized workgroup size (the shared-table
+    // kernels) than `check --module` knows: they are checked
+    // through a manifest of their own, the shipped entries (kind, interface) naming the
+    // round-tripped files, by `check --manifest`.
+    let tree = dir.path().join("tree");
+    std::fs::create_dir_all(tree.join("spirv")).unwrap();
+    let shipped = std::fs::read_to_string(root().join("spirv/manifest.json")).unwrap();
+    let mut manifest: serde_json::Value = serde_json::from_str(&shipped).unwrap();
+    let others: Vec<&str> = inoise_shaders::MODULES
+        .iter()
+        .filter(|m| {
+            matches!(m.kind, inoise_shaders::Kind::Point(_))
+                && m.check == inoise_shaders::Check::Exact
+                && !checked.contains(&m.name)
+        })
+        .map(|m| m.name)
+        .collect();
+    let entries = manifest["modules"].as_array_mut().unwrap();
+    entries.retain(|e| others.contains(&e["name"].as_str().unwrap()));
+    for e in entries.iter_mut() {
+        let name = e["name"].as_str().unwrap().to_string();
+        let bytes = std::fs::read(dir.path().join(format!("{name}.spv"))).unwrap();
+        std::fs::write(tree.join(format!("spirv/{name}.spv")), &bytes).unwrap();
+        e["file"] = format!("spirv/{name}.spv").into();
+        e["size"] = bytes.len().into();
+        e["sha256"] = inoise_reflect::manifest::sha256_hex(&bytes).into();
+        if !e["local_size_x_id"].is_null() {
+            // A specialized workgroup size: SPIRV-Cross writes it as a macro with the default,
+            // which glslang fixes, so the round trip runs at the default size, unspecialized.
+            e.as_object_mut().unwrap().remove("workgroup");
+            e["local_size_x_id"] = serde_json::Value::Null;
+            e["specialization_constants"] = serde_json::json!([]);
+            e["defines"]
+                .as_array_mut()
+                .unwrap()
+                .retain(|d| !d.as_str().unwrap().starts_with("INOISE_POINT_LOCAL_SIZE_ID"));
+        }
+    }
+    assert_eq!(entries.len(), 5, "classic, classic_grad, noise_periodic and the two shared-table kernels: {others:?}");
+    let path = tree.join("spirv/manifest.json");
+    std::fs::write(&path, serde_json::to_string_pretty(&manifest).unwrap()).unwrap();
+    let o = inoise(&["check", "--quiet", "--points", "500", "--manifest", path.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).trim_end().ends_with("5 passed, 0 failed"), "{}", text(&o));
 }
