@@ -82,6 +82,11 @@ pub fn gpu_assisted(args: &Args) -> GpuAssisted {
 pub fn open_gpu_assisted(options: &inoise_vk::ContextOptions, seed: u64) -> GpuAssisted {
     let options = inoise_vk::ContextOptions { validation: true, gpu_assisted: true, ..options.clone() };
     let ctx = Context::new(&options).map_err(|e| format!("GPU-assisted validation unavailable: {e}"))?;
+    // What the layer says while the context is made (its setup, the device's features) is
+    // about the environment, not about a module: a note, never a module's failure.
+    for msg in ctx.take_messages() {
+        eprintln!("note: GPU-assisted validation setup: {msg}");
+    }
     Ok((ctx, Corpora::new(seed, GPU_ASSISTED_POINTS)))
 }
 

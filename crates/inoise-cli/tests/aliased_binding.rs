@@ -66,11 +66,10 @@ fn a_user_buffer_at_the_tables_binding_is_named_by_check() {
         "{}",
         text(&out)
     );
-    // Then naga's validator refuses the module (exit 2, "Bindings ... conflict"); where the
-    // reflection does not hinge on naga's validation, the aliases are one descriptor and the
-    // module is checked, its tables read there.
-    let refused = out.status.code() == Some(2) && stderr.contains("conflict");
-    assert!(out.status.success() || refused, "{}", text(&out));
+    // The reflection of a user's module does not hinge on naga's validator (which refuses two
+    // blocks at one binding): the aliases are one descriptor, and the module is checked with
+    // its tables read there.
+    assert!(out.status.success(), "{}", text(&out));
 }
 
 #[test]
