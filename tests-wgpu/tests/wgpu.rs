@@ -18,7 +18,7 @@ const PER_SET: usize = 500;
 type Describe = Box<dyn Fn(usize) -> String>;
 const SEED: u64 = 12;
 const PERIOD: [u32; 3] = [16, 32, 256];
-const FRACTAL: Fractal = Fractal { octaves: 5, lacunarity: 1.9, gain: 0.55, offset: 1.1 };
+const FRACTAL: Fractal = Fractal { octaves: 5, lacunarity: 1.9, gain: 0.55, offset: 1.1, ..Fractal::DEFAULT };
 
 fn points() -> Vec<[f32; 3]> {
     corpora(SEED, PER_SET).into_iter().flat_map(|c| c.points).collect()

@@ -250,6 +250,7 @@ impl Args {
             lacunarity: value(self.lacunarity, d.lacunarity),
             gain: value(self.gain, d.gain),
             offset: value(self.offset, d.offset),
+            ..Fractal::DEFAULT
         };
         match (self.classic, self.fbm, self.turbulence, self.ridged) {
             (true, ..) => Function::Classic { gradient: self.gradient },

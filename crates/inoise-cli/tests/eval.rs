@@ -70,7 +70,7 @@ fn options_select_the_library_functions() {
     assert_eq!(stdout(&o), format!("{}\n", n.noise(p)));
     let o = eval(&["--classic"], &line);
     assert_eq!(stdout(&o), format!("{}\n", inoise::classic3(p[0], p[1], p[2])));
-    let f = inoise::Fractal { octaves: 5, lacunarity: 1.9, gain: 0.45, offset: 1.0 };
+    let f = inoise::Fractal { octaves: 5, lacunarity: 1.9, gain: 0.45, offset: 1.0, ..inoise::Fractal::DEFAULT };
     let o = eval(&["--fbm", "5", "--lacunarity", "1.9", "--gain", "0.45"], &line);
     assert_eq!(stdout(&o), format!("{}\n", inoise::Noise::PERLIN.fbm(p, &f)));
     let o = eval(&["--expanded"], "3.14 42 7\n");
@@ -207,7 +207,13 @@ fn f32_coordinates_are_rounded_once_from_the_decimal() {
 fn f32_fractal_parameters_are_rounded_once_from_the_decimal() {
     let p = [3.14f32, 42.0, 7.0];
     let fbm = |lacunarity: f32, gain: f32| {
-        let f = inoise::Fractal { octaves: 3, lacunarity: lacunarity as f64, gain: gain as f64, offset: 1.0 };
+        let f = inoise::Fractal {
+            octaves: 3,
+            lacunarity: lacunarity as f64,
+            gain: gain as f64,
+            offset: 1.0,
+            ..inoise::Fractal::DEFAULT
+        };
         inoise::Noise::PERLIN.fbm(p, &f)
     };
     for (opt, want, twice) in
@@ -248,7 +254,8 @@ fn negative_fractal_parameters_are_accepted_in_every_spelling() {
     let p = [1.25f64, -7.5, 300.75];
     let line = "1.25 -7.5 300.75\n";
     let n = inoise::Noise::PERLIN;
-    let f = |lacunarity, gain, offset| inoise::Fractal { octaves: 4, lacunarity, gain, offset };
+    let f =
+        |lacunarity, gain, offset| inoise::Fractal { octaves: 4, lacunarity, gain, offset, ..inoise::Fractal::DEFAULT };
     for (args, want) in [
         (&["--fbm", "4", "--lacunarity", "-2"][..], n.fbm(p, &f(-2.0, 0.5, 1.0))),
         (&["--fbm", "4", "--lacunarity=-2"], n.fbm(p, &f(-2.0, 0.5, 1.0))),

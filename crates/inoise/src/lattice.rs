@@ -120,6 +120,47 @@ pub(crate) fn corner_indices<I: Index>(perm: impl Fn(I) -> I, cells: [[I; 2]; 3]
     [a0.plus(z0), b0.plus(z0), a1.plus(z0), b1.plus(z0), a0.plus(z1), b0.plus(z1), a1.plus(z1), b1.plus(z1)]
 }
 
+/// The hashing half of the 2-D walk: the table indices of the four corners of the
+/// `z = 0` face, in [`bilinear`]'s order. The z cell of `z = 0` is 0 for every period, so
+/// each index is the 3-D one, `P[P[x] + y] + 0`, and the hashes are the 3-D face's.
+#[inline(always)]
+pub(crate) fn corner_indices2<I: Index>(perm: impl Fn(I) -> I, cells: [[I; 2]; 2]) -> [I; 4] {
+    let [[x0, x1], [y0, y1]] = cells;
+    let (pa, pb) = (perm(x0), perm(x1));
+    [perm(pa.plus(y0)), perm(pb.plus(y0)), perm(pa.plus(y1)), perm(pb.plus(y1))]
+}
+
+/// The offset of the point from each corner of the `z = 0` face (z offset +0 dropped).
+#[inline(always)]
+pub(crate) fn corner_offsets2<T: Real>(f: [T; 2]) -> [[T; 2]; 4] {
+    let [x0, y0] = f;
+    let (x1, y1) = (x0 - T::ONE, y0 - T::ONE);
+    [[x0, y0], [x1, y0], [x0, y1], [x1, y1]]
+}
+
+/// The 3-D nesting without its last (z) step: x innermost, then y.
+#[inline(always)]
+pub(crate) fn bilinear<V: Lerp>(w: [V; 2], c: [V; 4]) -> V {
+    let l = V::lerp;
+    l(w[1], l(w[0], c[0], c[1]), l(w[0], c[2], c[3]))
+}
+
+/// [`walk`] on the `z = 0` face: four corners, no z step.
+#[inline(always)]
+pub(crate) fn walk2<T: Real, V: Lerp>(
+    perm: &Perm,
+    axes: [Axis<T>; 2],
+    weight: impl Fn(usize, T) -> V,
+    corner: impl Fn(usize, [T; 2]) -> V,
+) -> V {
+    let [ax, ay] = axes;
+    let n = corner_indices2(|i| perm.at(i & 511), [[ax.c0, ax.c1], [ay.c0, ay.c1]]);
+    let d = corner_offsets2([ax.f, ay.f]);
+    let w = [weight(0, ax.f), weight(1, ay.f)];
+    let c = |k: usize| corner(n[k], d[k]);
+    bilinear(w, [c(0), c(1), c(2), c(3)])
+}
+
 /// The offset of the point from each corner, corners in [`trilinear`]'s order: the
 /// fraction `f`, less one along each axis where the corner is the far one.
 #[inline(always)]

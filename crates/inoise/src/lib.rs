@@ -42,6 +42,8 @@ pub mod figures;
 mod fractal;
 mod lattice;
 mod noise;
+#[cfg(feature = "noise")]
+pub mod noise_rs;
 mod perm;
 pub mod prng;
 pub mod profile;
@@ -49,7 +51,7 @@ mod real;
 pub mod tables;
 
 pub use batch::{BatchError, noise3_batch_f32, noise3_batch_soa_f32};
-pub use fractal::Fractal;
+pub use fractal::{Fractal, FractalNoise, Shape, TileError};
 pub use noise::{Basis, Fade, Noise, PeriodError, grad};
 pub use perm::{GPU_WORDS, NotAPermutation, Perm};
 #[cfg(feature = "std")]
@@ -65,6 +67,27 @@ pub fn noise3(x: f64, y: f64, z: f64) -> f64 {
 /// Improved Noise at `(x, y, z)` with Perlin's table, in f32: the GPU profile.
 pub fn noise3_f32(x: f32, y: f32, z: f32) -> f32 {
     Noise::PERLIN.noise([x, y, z])
+}
+
+/// 2-D Improved Noise at `(x, y)` with Perlin's table, in f64: [`noise3`] at `z = 0`, bit
+/// for bit up to the sign of a zero (`docs/SPEC.md` §14).
+pub fn noise2(x: f64, y: f64) -> f64 {
+    Noise::PERLIN.noise2([x, y])
+}
+
+/// 2-D Improved Noise at `(x, y)` with Perlin's table, in f32: [`noise3_f32`] at `z = 0`.
+pub fn noise2_f32(x: f32, y: f32) -> f32 {
+    Noise::PERLIN.noise2([x, y])
+}
+
+/// 2-D Improved Noise and its gradient, `[value, d/dx, d/dy]`, in f64.
+pub fn noise2_grad(x: f64, y: f64) -> [f64; 3] {
+    Noise::PERLIN.noise2_grad([x, y])
+}
+
+/// 2-D Improved Noise and its gradient, `[value, d/dx, d/dy]`, in f32.
+pub fn noise2_grad_f32(x: f32, y: f32) -> [f32; 3] {
+    Noise::PERLIN.noise2_grad([x, y])
 }
 
 /// Improved Noise through the expanded gradient table `GP` (paper §4), in f64: the reference.

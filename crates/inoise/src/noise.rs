@@ -1,6 +1,6 @@
 //! Improved Noise (Perlin 2002) and classic noise (Perlin 1985) over one lattice walk.
 
-use crate::lattice::{Axis, Dual, Jet, walk};
+use crate::lattice::{Axis, Dual, Jet, walk, walk2};
 use crate::perm::Perm;
 use crate::real::Real;
 use crate::tables::GRAD16;
@@ -156,9 +156,24 @@ impl Noise {
         [0, 1, 2].map(|a| Axis::of_cell(cell[a], frac[a], self.period[a]))
     }
 
-    fn value_at<T: Real>(&self, axes: [Axis<T>; 3]) -> T {
+    #[inline(always)]
+    fn axes2<T: Real>(&self, p: [T; 2]) -> [Axis<T>; 2] {
+        let q = self.period;
+        [Axis::of(p[0], q[0]), Axis::of(p[1], q[1])]
+    }
+
+    #[inline(always)]
+    pub(crate) fn value3_at<T: Real>(&self, axes: [Axis<T>; 3]) -> T {
         let p = &self.perm;
         walk(p, axes, |_, t| Fade::Quintic.value(t), |n, d| grad(p.table()[n], d[0], d[1], d[2]))
+    }
+
+    /// The 2-D walk: the four corners of the `z = 0` face of the 3-D walk, each `grad` at
+    /// `z = +0` (the fraction of `z = 0`), interpolated x then y (`docs/SPEC.md` §14).
+    #[inline(always)]
+    pub(crate) fn value2_at<T: Real>(&self, axes: [Axis<T>; 2]) -> T {
+        let p = &self.perm;
+        walk2(p, axes, |_, t| Fade::Quintic.value(t), |n, d| grad(p.table()[n], d[0], d[1], T::ZERO))
     }
 
     fn grad_at<T: Real>(&self, axes: [Axis<T>; 3]) -> [T; 4] {
@@ -177,7 +192,39 @@ impl Noise {
 
     /// Improved Noise at `p`: in f64 the reference's bits, in f32 the GPU profile.
     pub fn noise<T: Real>(&self, p: [T; 3]) -> T {
-        self.value_at(self.axes(p))
+        self.value3_at(self.axes(p))
+    }
+
+    /// 2-D Improved Noise: exactly [`Noise::noise`] at `[p[0], p[1], 0]`, bit for bit up to
+    /// the sign of a zero (`docs/SPEC.md` §14), from the four corners of the `z = 0` face.
+    /// A periodic noise tiles with its first two periods.
+    ///
+    /// ```
+    /// use inoise::Noise;
+    /// let n = Noise::seeded(7);
+    /// assert_eq!(n.noise2([3.14, 42.5]), n.noise([3.14, 42.5, 0.0]));
+    /// assert_eq!(n.noise2([1.5f32, -2.25]).to_bits(), n.noise([1.5f32, -2.25, 0.0]).to_bits());
+    /// ```
+    pub fn noise2<T: Real>(&self, p: [T; 2]) -> T {
+        self.value2_at(self.axes2(p))
+    }
+
+    /// 2-D Improved Noise and its analytic gradient, `[value, d/dx, d/dy]`: the first three
+    /// of [`Noise::noise_grad`] at `[p[0], p[1], 0]`, up to the sign of a zero. (The 3-D
+    /// `d/dz` there is not 0: it is the bilinear blend of the face corners' z gradients,
+    /// `docs/SPEC.md` §14.)
+    pub fn noise2_grad<T: Real>(&self, p: [T; 2]) -> [T; 3] {
+        let perm = &self.perm;
+        let r = walk2(
+            perm,
+            self.axes2(p),
+            |a, t| weight_dual(Fade::Quintic, a, t),
+            |n, d| {
+                let h = perm.table()[n];
+                Dual { v: grad(h, d[0], d[1], T::ZERO), d: i8v(GRAD16[(h & 15) as usize]) }
+            },
+        );
+        [r.v, r.d[0], r.d[1]]
     }
 
     /// Improved Noise through the expanded gradient table (paper §4). The same
@@ -189,7 +236,7 @@ impl Noise {
 
     /// Improved Noise at the point `cell + frac`, exact at any world position.
     pub fn noise_cell<T: Real>(&self, cell: [i32; 3], frac: [T; 3]) -> T {
-        self.value_at(self.cell_axes(cell, frac))
+        self.value3_at(self.cell_axes(cell, frac))
     }
 
     /// Improved Noise and its analytic gradient: `[value, d/dx, d/dy, d/dz]`. The value

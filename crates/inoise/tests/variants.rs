@@ -132,7 +132,7 @@ fn classic_noise_is_the_1985_construction() {
 #[test]
 fn fractals_sum_their_octaves() {
     let n = Noise::PERLIN;
-    let f = Fractal { octaves: 3, lacunarity: 2.0, gain: 0.5, offset: 1.0 };
+    let f = Fractal { octaves: 3, lacunarity: 2.0, gain: 0.5, offset: 1.0, ..Fractal::DEFAULT };
     let p = [1.3, -2.7, 0.4];
     let o = |k: f64| n.noise([p[0] * k, p[1] * k, p[2] * k]);
     assert_eq!(n.fbm(p, &f), o(1.0) + 0.5 * o(2.0) + 0.25 * o(4.0));

@@ -103,9 +103,9 @@ impl FractalShape {
 
 /// The fractal settings a fractal grid is checked with, one per shape.
 pub const CHECK_FRACTALS: [(FractalShape, Fractal); 3] = [
-    (FractalShape::Fbm, Fractal { octaves: 5, lacunarity: 2.0, gain: 0.5, offset: 1.0 }),
-    (FractalShape::Turbulence, Fractal { octaves: 4, lacunarity: 1.9, gain: 0.55, offset: 1.0 }),
-    (FractalShape::Ridged, Fractal { octaves: 6, lacunarity: 2.1, gain: 0.45, offset: 0.9 }),
+    (FractalShape::Fbm, Fractal { octaves: 5, lacunarity: 2.0, gain: 0.5, offset: 1.0, ..Fractal::DEFAULT }),
+    (FractalShape::Turbulence, Fractal { octaves: 4, lacunarity: 1.9, gain: 0.55, offset: 1.0, ..Fractal::DEFAULT }),
+    (FractalShape::Ridged, Fractal { octaves: 6, lacunarity: 2.1, gain: 0.45, offset: 0.9, ..Fractal::DEFAULT }),
 ];
 
 /// The image a fractal grid is checked on (three shapes).
