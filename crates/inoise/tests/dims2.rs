@@ -1,6 +1,7 @@
 //! 2-D Improved Noise is the 3-D function at `z = 0` (docs/SPEC.md §14), fractals have a
 //! frequency and a normalisation (§8), and the tiling fractals tile. The 2-D functions are
 //! held to the 3-D walk, an independent path (it is held to Perlin's code in reference.rs).
+#![allow(clippy::approx_constant, reason = "3.14 is Perlin's published test input, not pi")]
 
 use inoise::prng::SplitMix64;
 use inoise::{Contracted32, Fractal, Ftz32, Noise, Shape};

@@ -1,5 +1,6 @@
 //! The `noise` feature: noise-rs's `NoiseFn`, combinators and builders on inoise's functions,
 //! each value held to the direct call.
+#![allow(clippy::approx_constant, reason = "3.14 is Perlin's published test input, not pi")]
 
 use inoise::{Fractal, FractalNoise, Noise};
 use noise::utils::{NoiseMapBuilder, PlaneMapBuilder};
