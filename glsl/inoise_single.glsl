@@ -89,6 +89,21 @@ vec4 inoise_noise3_cell_grad(ivec3 cell, vec3 frac);
 // inoise_noise3.
 float inoise_noise3_periodic(vec3 p, ivec3 period);
 
+// 2-D Improved Noise (SPEC §14): inoise::Noise::noise2, exactly inoise_noise3(vec3(p, 0.0))
+// bit for bit up to the sign of a zero, from the four corners of the z = 0 face only (hash
+// P[P[P[X] + Y]], grad at z = +0, x then y). With INOISE_GRADIENT_EXPANDED the corners come
+// from GP (same value up to the sign of a zero). Range and precision as inoise_noise3.
+float inoise_noise2(vec2 p);
+
+// 2-D Improved Noise and its analytic gradient, (v, dv/dx, dv/dy): inoise::Noise::noise2_grad,
+// the first three of inoise_noise3_grad(vec3(p, 0.0)) (whose d/dz is not 0 there; it is
+// dropped). Always the `hash & 15` path.
+vec3 inoise_noise2_grad(vec2 p);
+
+// 2-D Improved Noise tiling with period[a] cells along axis a, each in 1..=256 (|p| < 2^31):
+// inoise::Noise::periodic([period.x, period.y, any]).noise2.
+float inoise_noise2_periodic(vec2 p, ivec2 period);
+
 #if !defined(INOISE_NO_CLASSIC)
 // Classic (1985) noise (SPEC §7): cubic fade, 256 random unit gradients G[P[N]]:
 // inoise::Noise::classic. For comparison with Improved Noise; not C2 across cell faces.
@@ -98,9 +113,11 @@ float inoise_classic3(vec3 p);
 vec4 inoise_classic3_grad(vec3 p);
 #endif
 
-// Fractal sums of inoise_noise3 (SPEC §8): sum = 0, amp = 1, freq = 1; per octave
-// sum = sum + amp * shape(inoise_noise3(p * freq)); freq = freq * lacunarity; amp = amp * gain.
-// octaves <= 0 gives 0. The range grows with the octaves (fBm: up to 1.0363538 * sum of amp).
+// Fractal sums of Improved Noise (SPEC §8): sum = 0, amp = 1, freq = frequency; per octave
+// sum = sum + amp * shape(noise(p * freq)); freq = freq * lacunarity; amp = amp * gain; and
+// last sum * norm. octaves <= 0 gives 0 (times norm). Without normalisation (norm = 1.0,
+// which changes no bit) the range grows with the octaves (fBm: up to 1.0363538 * sum of amp).
+// The functions without `frequency` and `norm` have frequency 1 and no normalisation.
 const int INOISE_FRACTAL_FBM = 0;        // shape(v) = v
 const int INOISE_FRACTAL_TURBULENCE = 1; // shape(v) = |v| (Perlin 1985)
 const int INOISE_FRACTAL_RIDGED = 2;     // shape(v) = (offset - |v|)^2
@@ -114,6 +131,36 @@ float inoise_fbm3(vec3 p, int octaves, float lacunarity, float gain);
 float inoise_turbulence3(vec3 p, int octaves, float lacunarity, float gain);
 // Ridged: inoise::Noise::ridged.
 float inoise_ridged3(vec3 p, int octaves, float lacunarity, float gain, float offset);
+
+// The fractal sum with frequency and a normalising factor: inoise::Noise::fractal with
+// inoise::Fractal { frequency, normalize, .. }, where norm is Fractal::norm::<f32>() with
+// normalisation and 1.0 without. Pass norm from the host (a uniform or push constant):
+// inoise_fractal_norm computes it in the shader with a division, which Vulkan lets be 2.5 ULP
+// off (SPEC §8), so only a host-computed factor is bit-exact.
+float inoise_fractal3_scaled(vec3 p, int octaves, float frequency, float lacunarity, float gain, float offset, int shape, float norm);
+// The same in 2-D: inoise::Noise::fractal2 (the 3-D sum at z = 0, up to the sign of a zero).
+float inoise_fractal2(vec2 p, int octaves, float frequency, float lacunarity, float gain, float offset, int shape, float norm);
+// fBm, turbulence and ridged in 2-D, frequency 1, not normalised: inoise::Noise::fbm2,
+// turbulence2, ridged2.
+float inoise_fbm2(vec2 p, int octaves, float lacunarity, float gain);
+float inoise_turbulence2(vec2 p, int octaves, float lacunarity, float gain);
+float inoise_ridged2(vec2 p, int octaves, float lacunarity, float gain, float offset);
+
+// The normalising factor 1 / (1 + gain + ... + gain^(octaves - 1)), the amplitudes summed in
+// octave order as inoise::Fractal::amplitude_sum does; 1.0 for octaves <= 0. Computed in the
+// shader with a division, which Vulkan only bounds to 2.5 ULP: it may differ from the
+// correctly rounded inoise::Fractal::norm::<f32>() in the last bits. For bit-exact results
+// compute the factor on the host and pass it in (the shipped kernels do).
+float inoise_fractal_norm(int octaves, float gain);
+
+// Tiling fractals (SPEC §8): octave i is periodic noise with int(float(period) * freq_i)
+// cells per axis at p * freq_i, otherwise as inoise_fractal2 / inoise_fractal3_scaled:
+// inoise::Noise::tiled2 / tiled3. The host must have validated the periods with
+// inoise::Fractal::check_tiling (each octave's a whole number in 1..=256 in f32 arithmetic);
+// other periods give an unspecified value. The result tiles with period / frequency along
+// each axis. inoise_tiled2 uses the 2-D walk.
+float inoise_tiled2(vec2 p, int octaves, float frequency, float lacunarity, float gain, float offset, int shape, float norm, ivec2 period);
+float inoise_tiled3(vec3 p, int octaves, float frequency, float lacunarity, float gain, float offset, int shape, float norm, ivec3 period);
 
 #if defined(INOISE_TABLES_SHARED)
 // Compute shaders only (glsl/inoise_shared.glsl): builds this workgroup's shared pair tables.
@@ -449,28 +496,40 @@ void inoise_i_corners(ivec3 c0, ivec3 c1, out ivec4 n0, out ivec4 n1)
 // The table codes of the eight corners (inoise_i_corner): P[N], or the code of GP[N] with
 // INOISE_GRADIENT_EXPANDED; h0 holds the corners with k = 0 in the order (i, j) = (0,0),
 // (1,0), (0,1), (1,1), h1 those with k = 1. With INOISE_TABLES_SHARED, from the pair tables.
+// The table code of the corner whose index is n: P[N], or the code of GP[N] with
+// INOISE_GRADIENT_EXPANDED.
+int inoise_i_code(int n)
+{
+#if defined(INOISE_GRADIENT_EXPANDED)
+    return inoise_i_gp_code(n);
+#else
+    return inoise_i_perm(n);
+#endif
+}
+
+// The corner codes read from the tables themselves, for any next cell c1 (a periodic
+// walk's c1 may wrap to 0 before 256, which the shared pair tables cannot express).
+void inoise_i_corner_codes_direct(ivec3 c0, ivec3 c1, out ivec4 h0, out ivec4 h1)
+{
+    ivec4 n0, n1;
+    inoise_i_corners(c0, c1, n0, n1);
+    h0 = ivec4(inoise_i_code(n0.x), inoise_i_code(n0.y), inoise_i_code(n0.z), inoise_i_code(n0.w));
+    h1 = ivec4(inoise_i_code(n1.x), inoise_i_code(n1.y), inoise_i_code(n1.z), inoise_i_code(n1.w));
+}
+
+// The same for period 256 (c1 = (c0 + 1) & 255), from the pair tables with INOISE_TABLES_SHARED.
 void inoise_i_corner_codes(ivec3 c0, ivec3 c1, out ivec4 h0, out ivec4 h1)
 {
 #if defined(INOISE_TABLES_SHARED)
     inoise_i_shared_corner_codes(c0, h0, h1);
 #else
-    ivec4 n0, n1;
-    inoise_i_corners(c0, c1, n0, n1);
-#if defined(INOISE_GRADIENT_EXPANDED)
-    h0 = ivec4(inoise_i_gp_code(n0.x), inoise_i_gp_code(n0.y), inoise_i_gp_code(n0.z), inoise_i_gp_code(n0.w));
-    h1 = ivec4(inoise_i_gp_code(n1.x), inoise_i_gp_code(n1.y), inoise_i_gp_code(n1.z), inoise_i_gp_code(n1.w));
-#else
-    h0 = ivec4(inoise_i_perm(n0.x), inoise_i_perm(n0.y), inoise_i_perm(n0.z), inoise_i_perm(n0.w));
-    h1 = ivec4(inoise_i_perm(n1.x), inoise_i_perm(n1.y), inoise_i_perm(n1.z), inoise_i_perm(n1.w));
-#endif
+    inoise_i_corner_codes_direct(c0, c1, h0, h1);
 #endif
 }
 
-// The value walk: Improved Noise in the cell c0 (next cell c1) at the fraction f.
-float inoise_i_value_at(ivec3 c0, ivec3 c1, vec3 f)
+// The interpolation half of the value walk: the eight corner codes at the fraction f.
+float inoise_i_value_of(ivec4 h0, ivec4 h1, vec3 f)
 {
-    ivec4 h0, h1;
-    inoise_i_corner_codes(c0, c1, h0, h1);
     float x0 = f.x, y0 = f.y, z0 = f.z;
     INOISE_PRECISE float x1 = x0 - 1.0;
     INOISE_PRECISE float y1 = y0 - 1.0;
@@ -482,6 +541,22 @@ float inoise_i_value_at(ivec3 c0, ivec3 c1, vec3 f)
         inoise_i_corner(h1.x, x0, y0, z1), inoise_i_corner(h1.y, x1, y0, z1),
         inoise_i_corner(h1.z, x0, y1, z1), inoise_i_corner(h1.w, x1, y1, z1),
         t);
+}
+
+// The value walk: Improved Noise in the cell c0 (next cell c1 = (c0 + 1) & 255) at the fraction f.
+float inoise_i_value_at(ivec3 c0, ivec3 c1, vec3 f)
+{
+    ivec4 h0, h1;
+    inoise_i_corner_codes(c0, c1, h0, h1);
+    return inoise_i_value_of(h0, h1, f);
+}
+
+// The same for a periodic walk, whose c1 may wrap early.
+float inoise_i_value_wrapped(ivec3 c0, ivec3 c1, vec3 f)
+{
+    ivec4 h0, h1;
+    inoise_i_corner_codes_direct(c0, c1, h0, h1);
+    return inoise_i_value_of(h0, h1, f);
 }
 
 // A corner of the gradient walk: (grad(h, d), GRAD16[h & 15]).
@@ -508,6 +583,88 @@ vec4 inoise_i_grad_at(ivec3 c0, ivec3 c1, vec3 f)
         inoise_i_corner_dual(n1.x, x0, y0, z1), inoise_i_corner_dual(n1.y, x1, y0, z1),
         inoise_i_corner_dual(n1.z, x0, y1, z1), inoise_i_corner_dual(n1.w, x1, y1, z1),
         u, v, w);
+}
+
+// ---------------------------------------------------------------------------------------
+// The 2-D walk (docs/SPEC.md §14): the z = 0 face of the 3-D walk. The z cell of z = 0 is 0
+// and its fraction +0, so the z fade weight is 0 and a + 0 * (b - a) = a: the 3-D value is
+// the bilinear blend of the face's four corners, each grad(P[P[P[X] + Y]], x, y, +0).
+
+// The indices of the face's corners (i, j) = (0,0), (1,0), (0,1), (1,1): P[P[X] + Y] (+ 0).
+ivec4 inoise_i_corners2(ivec2 c0, ivec2 c1)
+{
+    int pa = inoise_i_perm(c0.x);
+    int pb = inoise_i_perm(c1.x);
+    return ivec4(inoise_i_perm(pa + c0.y), inoise_i_perm(pb + c0.y), inoise_i_perm(pa + c1.y), inoise_i_perm(pb + c1.y));
+}
+
+// x first, then y: the 3-D nesting without its z step.
+float inoise_i_bilinear(float c00, float c10, float c01, float c11, vec2 t)
+{
+    return inoise_i_lerp(t.y, inoise_i_lerp(t.x, c00, c10), inoise_i_lerp(t.x, c01, c11));
+}
+
+// The 2-D value walk in the cell c0 (next cell c1, which may wrap early) at the fraction f.
+// It reads the tables directly, also with INOISE_TABLES_SHARED (a periodic c1 needs it).
+float inoise_i_value2_at(ivec2 c0, ivec2 c1, vec2 f)
+{
+    ivec4 n = inoise_i_corners2(c0, c1);
+    ivec4 h = ivec4(inoise_i_code(n.x), inoise_i_code(n.y), inoise_i_code(n.z), inoise_i_code(n.w));
+    float x0 = f.x, y0 = f.y;
+    INOISE_PRECISE float x1 = x0 - 1.0;
+    INOISE_PRECISE float y1 = y0 - 1.0;
+    vec2 t = vec2(inoise_i_fade(x0), inoise_i_fade(y0));
+    return inoise_i_bilinear(inoise_i_corner(h.x, x0, y0, 0.0), inoise_i_corner(h.y, x1, y0, 0.0),
+                             inoise_i_corner(h.z, x0, y1, 0.0), inoise_i_corner(h.w, x1, y1, 0.0), t);
+}
+
+// The 2-D gradient walk (vec4 duals as in 3-D; their z part is computed and dropped).
+vec3 inoise_i_grad2_at(ivec2 c0, ivec2 c1, vec2 f)
+{
+    ivec4 n = inoise_i_corners2(c0, c1);
+    float x0 = f.x, y0 = f.y;
+    INOISE_PRECISE float x1 = x0 - 1.0;
+    INOISE_PRECISE float y1 = y0 - 1.0;
+    vec4 u = vec4(inoise_i_fade(x0), inoise_i_fade_d1(x0), 0.0, 0.0);
+    vec4 v = vec4(inoise_i_fade(y0), 0.0, inoise_i_fade_d1(y0), 0.0);
+    vec4 r = inoise_i_lerp_dual(
+        v, inoise_i_lerp_dual(u, inoise_i_corner_dual(n.x, x0, y0, 0.0), inoise_i_corner_dual(n.y, x1, y0, 0.0)),
+        inoise_i_lerp_dual(u, inoise_i_corner_dual(n.z, x0, y1, 0.0), inoise_i_corner_dual(n.w, x1, y1, 0.0)));
+    return r.xyz;
+}
+
+// The wrapped cells and the fraction of a 2-D point, period 256.
+void inoise_i_axes2(vec2 p, out ivec2 c0, out ivec2 c1, out vec2 f)
+{
+    vec2 fl = floor(p);
+    c0 = ivec2(inoise_i_wrap256(fl.x), inoise_i_wrap256(fl.y));
+    c1 = (c0 + 1) & 255;
+    INOISE_PRECISE vec2 r = p - fl;
+    f = r;
+}
+
+// The same with a period in 1..=256 per axis (|p| < 2^31).
+void inoise_i_periodic_axes2(vec2 p, ivec2 period, out ivec2 c0, out ivec2 c1, out vec2 f)
+{
+    vec2 fl = floor(p);
+    c0 = ivec2(inoise_i_imod(int(fl.x), period.x), inoise_i_imod(int(fl.y), period.y)) & 255;
+    c1 = ivec2(inoise_i_imod(c0.x + 1, period.x), inoise_i_imod(c0.y + 1, period.y)) & 255;
+    INOISE_PRECISE vec2 r = p - fl;
+    f = r;
+}
+
+// What an octave of a fractal adds before its amplitude: n, |n| or (offset - |n|)^2.
+float inoise_i_shape(float n, int shape, float offset)
+{
+    float s = n;
+    if (shape == INOISE_FRACTAL_TURBULENCE) {
+        s = abs(n);
+    } else if (shape == INOISE_FRACTAL_RIDGED) {
+        INOISE_PRECISE float r = offset - abs(n);
+        INOISE_PRECISE float rr = r * r;
+        s = rr;
+    }
+    return s;
 }
 
 // =======================================================================================
@@ -560,7 +717,34 @@ float inoise_noise3_periodic(vec3 p, ivec3 period)
     ivec3 c0, c1;
     vec3 f;
     inoise_i_periodic_axes(p, period, c0, c1, f);
-    return inoise_i_value_at(c0, c1, f);
+    return inoise_i_value_wrapped(c0, c1, f);
+}
+
+// ---------------------------------------------------------------------------------------
+// 2-D Improved Noise: the z = 0 face of the 3-D walk (docs/SPEC.md §14).
+
+float inoise_noise2(vec2 p)
+{
+    ivec2 c0, c1;
+    vec2 f;
+    inoise_i_axes2(p, c0, c1, f);
+    return inoise_i_value2_at(c0, c1, f);
+}
+
+vec3 inoise_noise2_grad(vec2 p)
+{
+    ivec2 c0, c1;
+    vec2 f;
+    inoise_i_axes2(p, c0, c1, f);
+    return inoise_i_grad2_at(c0, c1, f);
+}
+
+float inoise_noise2_periodic(vec2 p, ivec2 period)
+{
+    ivec2 c0, c1;
+    vec2 f;
+    inoise_i_periodic_axes2(p, period, c0, c1, f);
+    return inoise_i_value2_at(c0, c1, f);
 }
 
 // ---------------------------------------------------------------------------------------
@@ -623,30 +807,29 @@ vec4 inoise_classic3_grad(vec3 p)
 #endif
 
 // ---------------------------------------------------------------------------------------
-// Fractal sums (docs/SPEC.md §8): sum = 0, amp = 1, freq = 1; per octave
-// sum = sum + amp * shape(noise(p * freq)); freq = freq * lacunarity; amp = amp * gain.
+// Fractal sums (docs/SPEC.md §8): sum = 0, amp = 1, freq = frequency; per octave
+// sum = sum + amp * shape(noise(p * freq)); freq = freq * lacunarity; amp = amp * gain;
+// then sum * norm (norm = 1.0 changes no bit, so the plain forms are the same sums).
 
-float inoise_fractal3(vec3 p, int octaves, float lacunarity, float gain, float offset, int shape)
+float inoise_fractal3_scaled(vec3 p, int octaves, float frequency, float lacunarity, float gain, float offset,
+                             int shape, float norm)
 {
     INOISE_PRECISE float sum = 0.0;
     INOISE_PRECISE float amp = 1.0;
-    INOISE_PRECISE float freq = 1.0;
+    INOISE_PRECISE float freq = frequency;
     for (int i = 0; i < octaves; ++i) {
         INOISE_PRECISE vec3 q = p * freq;
-        float n = inoise_noise3(q);
-        float s = n;
-        if (shape == INOISE_FRACTAL_TURBULENCE) {
-            s = abs(n);
-        } else if (shape == INOISE_FRACTAL_RIDGED) {
-            INOISE_PRECISE float r = offset - abs(n);
-            INOISE_PRECISE float rr = r * r;
-            s = rr;
-        }
-        sum = sum + amp * s;
+        sum = sum + amp * inoise_i_shape(inoise_noise3(q), shape, offset);
         freq = freq * lacunarity;
         amp = amp * gain;
     }
-    return sum;
+    INOISE_PRECISE float r = sum * norm;
+    return r;
+}
+
+float inoise_fractal3(vec3 p, int octaves, float lacunarity, float gain, float offset, int shape)
+{
+    return inoise_fractal3_scaled(p, octaves, 1.0, lacunarity, gain, offset, shape, 1.0);
 }
 
 float inoise_fbm3(vec3 p, int octaves, float lacunarity, float gain)
@@ -662,6 +845,91 @@ float inoise_turbulence3(vec3 p, int octaves, float lacunarity, float gain)
 float inoise_ridged3(vec3 p, int octaves, float lacunarity, float gain, float offset)
 {
     return inoise_fractal3(p, octaves, lacunarity, gain, offset, INOISE_FRACTAL_RIDGED);
+}
+
+float inoise_fractal2(vec2 p, int octaves, float frequency, float lacunarity, float gain, float offset, int shape,
+                      float norm)
+{
+    INOISE_PRECISE float sum = 0.0;
+    INOISE_PRECISE float amp = 1.0;
+    INOISE_PRECISE float freq = frequency;
+    for (int i = 0; i < octaves; ++i) {
+        INOISE_PRECISE vec2 q = p * freq;
+        sum = sum + amp * inoise_i_shape(inoise_noise2(q), shape, offset);
+        freq = freq * lacunarity;
+        amp = amp * gain;
+    }
+    INOISE_PRECISE float r = sum * norm;
+    return r;
+}
+
+float inoise_fbm2(vec2 p, int octaves, float lacunarity, float gain)
+{
+    return inoise_fractal2(p, octaves, 1.0, lacunarity, gain, 0.0, INOISE_FRACTAL_FBM, 1.0);
+}
+
+float inoise_turbulence2(vec2 p, int octaves, float lacunarity, float gain)
+{
+    return inoise_fractal2(p, octaves, 1.0, lacunarity, gain, 0.0, INOISE_FRACTAL_TURBULENCE, 1.0);
+}
+
+float inoise_ridged2(vec2 p, int octaves, float lacunarity, float gain, float offset)
+{
+    return inoise_fractal2(p, octaves, 1.0, lacunarity, gain, offset, INOISE_FRACTAL_RIDGED, 1.0);
+}
+
+// A division: Vulkan bounds OpFDiv to 2.5 ULP, so this may miss Fractal::norm's bits.
+float inoise_fractal_norm(int octaves, float gain)
+{
+    INOISE_PRECISE float total = 0.0;
+    INOISE_PRECISE float amp = 1.0;
+    for (int i = 0; i < octaves; ++i) {
+        total = total + amp;
+        amp = amp * gain;
+    }
+    return octaves <= 0 ? 1.0 : 1.0 / total;
+}
+
+// Tiling fractals: octave i is periodic with int(float(period) * freq_i) cells per axis.
+
+float inoise_tiled2(vec2 p, int octaves, float frequency, float lacunarity, float gain, float offset, int shape,
+                    float norm, ivec2 period)
+{
+    INOISE_PRECISE float sum = 0.0;
+    INOISE_PRECISE float amp = 1.0;
+    INOISE_PRECISE float freq = frequency;
+    for (int i = 0; i < octaves; ++i) {
+        INOISE_PRECISE vec2 q = p * freq;
+        INOISE_PRECISE vec2 cells = vec2(period) * freq;
+        ivec2 c0, c1;
+        vec2 f;
+        inoise_i_periodic_axes2(q, ivec2(cells), c0, c1, f);
+        sum = sum + amp * inoise_i_shape(inoise_i_value2_at(c0, c1, f), shape, offset);
+        freq = freq * lacunarity;
+        amp = amp * gain;
+    }
+    INOISE_PRECISE float r = sum * norm;
+    return r;
+}
+
+float inoise_tiled3(vec3 p, int octaves, float frequency, float lacunarity, float gain, float offset, int shape,
+                    float norm, ivec3 period)
+{
+    INOISE_PRECISE float sum = 0.0;
+    INOISE_PRECISE float amp = 1.0;
+    INOISE_PRECISE float freq = frequency;
+    for (int i = 0; i < octaves; ++i) {
+        INOISE_PRECISE vec3 q = p * freq;
+        INOISE_PRECISE vec3 cells = vec3(period) * freq;
+        ivec3 c0, c1;
+        vec3 f;
+        inoise_i_periodic_axes(q, ivec3(cells), c0, c1, f);
+        sum = sum + amp * inoise_i_shape(inoise_i_value_wrapped(c0, c1, f), shape, offset);
+        freq = freq * lacunarity;
+        amp = amp * gain;
+    }
+    INOISE_PRECISE float r = sum * norm;
+    return r;
 }
 
 #endif // INOISE_GLSL

@@ -585,7 +585,16 @@ fn inoise_i_corners(c0: vec3<i32>, c1: vec3<i32>, n0: ptr<function, vec4<i32>>, 
     return;
 }
 
-fn inoise_i_corner_codes(c0: vec3<i32>, c1: vec3<i32>, h0: ptr<function, vec4<i32>>, h1_: ptr<function, vec4<i32>>) {
+fn inoise_i_code(n: i32) -> i32 {
+    var n_5: i32;
+
+    n_5 = n;
+    let _e8 = n_5;
+    let _e9 = inoise_i_perm(_e8);
+    return _e9;
+}
+
+fn inoise_i_corner_codes_direct(c0: vec3<i32>, c1: vec3<i32>, h0: ptr<function, vec4<i32>>, h1_: ptr<function, vec4<i32>>) {
     var c0_6: vec3<i32>;
     var c1_6: vec3<i32>;
     var n0_1: vec4<i32>;
@@ -597,32 +606,42 @@ fn inoise_i_corner_codes(c0: vec3<i32>, c1: vec3<i32>, h0: ptr<function, vec4<i3
     let _e15 = c1_6;
     inoise_i_corners(_e14, _e15, (&n0_1), (&n1_1));
     let _e20 = n0_1;
-    let _e22 = inoise_i_perm(_e20.x);
+    let _e22 = inoise_i_code(_e20.x);
     let _e23 = n0_1;
-    let _e25 = inoise_i_perm(_e23.y);
+    let _e25 = inoise_i_code(_e23.y);
     let _e26 = n0_1;
-    let _e28 = inoise_i_perm(_e26.z);
+    let _e28 = inoise_i_code(_e26.z);
     let _e29 = n0_1;
-    let _e31 = inoise_i_perm(_e29.w);
+    let _e31 = inoise_i_code(_e29.w);
     (*h0) = vec4<i32>(_e22, _e25, _e28, _e31);
     let _e33 = n1_1;
-    let _e35 = inoise_i_perm(_e33.x);
+    let _e35 = inoise_i_code(_e33.x);
     let _e36 = n1_1;
-    let _e38 = inoise_i_perm(_e36.y);
+    let _e38 = inoise_i_code(_e36.y);
     let _e39 = n1_1;
-    let _e41 = inoise_i_perm(_e39.z);
+    let _e41 = inoise_i_code(_e39.z);
     let _e42 = n1_1;
-    let _e44 = inoise_i_perm(_e42.w);
+    let _e44 = inoise_i_code(_e42.w);
     (*h1_) = vec4<i32>(_e35, _e38, _e41, _e44);
     return;
 }
 
-fn inoise_i_value_at(c0: vec3<i32>, c1: vec3<i32>, f: vec3<f32>) -> f32 {
+fn inoise_i_corner_codes(c0: vec3<i32>, c1: vec3<i32>, h0: ptr<function, vec4<i32>>, h1_1: ptr<function, vec4<i32>>) {
     var c0_8: vec3<i32>;
     var c1_8: vec3<i32>;
+
+    c0_8 = c0;
+    c1_8 = c1;
+    let _e12 = c0_8;
+    let _e13 = c1_8;
+    inoise_i_corner_codes_direct(_e12, _e13, h0, h1_1);
+    return;
+}
+
+fn inoise_i_value_of(h0: vec4<i32>, h1: vec4<i32>, f: vec3<f32>) -> f32 {
+    var h0_3: vec4<i32>;
+    var h1_3: vec4<i32>;
     var f_4: vec3<f32>;
-    var h0_1: vec4<i32>;
-    var h1_1: vec4<i32>;
     var x0_: f32;
     var y0_: f32;
     var z0_: f32;
@@ -631,88 +650,125 @@ fn inoise_i_value_at(c0: vec3<i32>, c1: vec3<i32>, f: vec3<f32>) -> f32 {
     var z1_: f32;
     var t_14: vec3<f32>;
 
-    c0_8 = c0;
-    c1_8 = c1;
+    h0_3 = h0;
+    h1_3 = h1;
     f_4 = f;
-    let _e14 = c0_8;
-    let _e15 = c1_8;
-    inoise_i_corner_codes(_e14, _e15, (&h0_1), (&h1_1));
-    let _e20 = f_4;
-    x0_ = _e20.x;
-    let _e23 = f_4;
-    y0_ = _e23.y;
-    let _e26 = f_4;
-    z0_ = _e26.z;
-    let _e29 = x0_;
-    x1_ = (_e29 - 1f);
-    let _e33 = y0_;
-    y1_ = (_e33 - 1f);
+    let _e12 = f_4;
+    x0_ = _e12.x;
+    let _e15 = f_4;
+    y0_ = _e15.y;
+    let _e18 = f_4;
+    z0_ = _e18.z;
+    let _e21 = x0_;
+    x1_ = (_e21 - 1f);
+    let _e25 = y0_;
+    y1_ = (_e25 - 1f);
+    let _e29 = z0_;
+    z1_ = (_e29 - 1f);
+    let _e33 = x0_;
+    let _e34 = inoise_i_fade(_e33);
+    let _e35 = y0_;
+    let _e36 = inoise_i_fade(_e35);
     let _e37 = z0_;
-    z1_ = (_e37 - 1f);
-    let _e41 = x0_;
-    let _e42 = inoise_i_fade(_e41);
-    let _e43 = y0_;
-    let _e44 = inoise_i_fade(_e43);
+    let _e38 = inoise_i_fade(_e37);
+    t_14 = vec3<f32>(_e34, _e36, _e38);
+    let _e41 = h0_3;
+    let _e43 = x0_;
+    let _e44 = y0_;
     let _e45 = z0_;
-    let _e46 = inoise_i_fade(_e45);
-    t_14 = vec3<f32>(_e42, _e44, _e46);
-    let _e49 = h0_1;
-    let _e51 = x0_;
-    let _e52 = y0_;
-    let _e53 = z0_;
-    let _e54 = inoise_i_corner(_e49.x, _e51, _e52, _e53);
-    let _e55 = h0_1;
-    let _e57 = x1_;
-    let _e58 = y0_;
-    let _e59 = z0_;
-    let _e60 = inoise_i_corner(_e55.y, _e57, _e58, _e59);
-    let _e61 = h0_1;
-    let _e63 = x0_;
-    let _e64 = y1_;
-    let _e65 = z0_;
-    let _e66 = inoise_i_corner(_e61.z, _e63, _e64, _e65);
-    let _e67 = h0_1;
-    let _e69 = x1_;
-    let _e70 = y1_;
-    let _e71 = z0_;
-    let _e72 = inoise_i_corner(_e67.w, _e69, _e70, _e71);
-    let _e73 = h1_1;
-    let _e75 = x0_;
-    let _e76 = y0_;
-    let _e77 = z1_;
-    let _e78 = inoise_i_corner(_e73.x, _e75, _e76, _e77);
-    let _e79 = h1_1;
-    let _e81 = x1_;
-    let _e82 = y0_;
-    let _e83 = z1_;
-    let _e84 = inoise_i_corner(_e79.y, _e81, _e82, _e83);
-    let _e85 = h1_1;
-    let _e87 = x0_;
-    let _e88 = y1_;
-    let _e89 = z1_;
-    let _e90 = inoise_i_corner(_e85.z, _e87, _e88, _e89);
-    let _e91 = h1_1;
-    let _e93 = x1_;
-    let _e94 = y1_;
-    let _e95 = z1_;
-    let _e96 = inoise_i_corner(_e91.w, _e93, _e94, _e95);
-    let _e97 = t_14;
-    let _e98 = inoise_i_trilinear(_e54, _e60, _e66, _e72, _e78, _e84, _e90, _e96, _e97);
-    return _e98;
+    let _e46 = inoise_i_corner(_e41.x, _e43, _e44, _e45);
+    let _e47 = h0_3;
+    let _e49 = x1_;
+    let _e50 = y0_;
+    let _e51 = z0_;
+    let _e52 = inoise_i_corner(_e47.y, _e49, _e50, _e51);
+    let _e53 = h0_3;
+    let _e55 = x0_;
+    let _e56 = y1_;
+    let _e57 = z0_;
+    let _e58 = inoise_i_corner(_e53.z, _e55, _e56, _e57);
+    let _e59 = h0_3;
+    let _e61 = x1_;
+    let _e62 = y1_;
+    let _e63 = z0_;
+    let _e64 = inoise_i_corner(_e59.w, _e61, _e62, _e63);
+    let _e65 = h1_3;
+    let _e67 = x0_;
+    let _e68 = y0_;
+    let _e69 = z1_;
+    let _e70 = inoise_i_corner(_e65.x, _e67, _e68, _e69);
+    let _e71 = h1_3;
+    let _e73 = x1_;
+    let _e74 = y0_;
+    let _e75 = z1_;
+    let _e76 = inoise_i_corner(_e71.y, _e73, _e74, _e75);
+    let _e77 = h1_3;
+    let _e79 = x0_;
+    let _e80 = y1_;
+    let _e81 = z1_;
+    let _e82 = inoise_i_corner(_e77.z, _e79, _e80, _e81);
+    let _e83 = h1_3;
+    let _e85 = x1_;
+    let _e86 = y1_;
+    let _e87 = z1_;
+    let _e88 = inoise_i_corner(_e83.w, _e85, _e86, _e87);
+    let _e89 = t_14;
+    let _e90 = inoise_i_trilinear(_e46, _e52, _e58, _e64, _e70, _e76, _e82, _e88, _e89);
+    return _e90;
+}
+
+fn inoise_i_value_at(c0: vec3<i32>, c1: vec3<i32>, f: vec3<f32>) -> f32 {
+    var c0_10: vec3<i32>;
+    var c1_10: vec3<i32>;
+    var f_6: vec3<f32>;
+    var h0_4: vec4<i32>;
+    var h1_4: vec4<i32>;
+
+    c0_10 = c0;
+    c1_10 = c1;
+    f_6 = f;
+    let _e14 = c0_10;
+    let _e15 = c1_10;
+    inoise_i_corner_codes(_e14, _e15, (&h0_4), (&h1_4));
+    let _e20 = h0_4;
+    let _e21 = h1_4;
+    let _e22 = f_6;
+    let _e23 = inoise_i_value_of(_e20, _e21, _e22);
+    return _e23;
+}
+
+fn inoise_i_value_wrapped(c0: vec3<i32>, c1: vec3<i32>, f: vec3<f32>) -> f32 {
+    var c0_12: vec3<i32>;
+    var c1_12: vec3<i32>;
+    var f_8: vec3<f32>;
+    var h0_5: vec4<i32>;
+    var h1_5: vec4<i32>;
+
+    c0_12 = c0;
+    c1_12 = c1;
+    f_8 = f;
+    let _e14 = c0_12;
+    let _e15 = c1_12;
+    inoise_i_corner_codes_direct(_e14, _e15, (&h0_5), (&h1_5));
+    let _e20 = h0_5;
+    let _e21 = h1_5;
+    let _e22 = f_8;
+    let _e23 = inoise_i_value_of(_e20, _e21, _e22);
+    return _e23;
 }
 
 fn inoise_i_corner_dual(n: i32, x_6: f32, y_6: f32, z_6: f32) -> vec4<f32> {
-    var n_5: i32;
+    var n_7: i32;
     var x_7: f32;
     var y_7: f32;
     var z_7: f32;
     var h_3: i32;
 
-    n_5 = n;
+    n_7 = n;
     x_7 = x_6;
     y_7 = y_6;
     z_7 = z_6;
-    let _e14 = n_5;
+    let _e14 = n_7;
     let _e15 = inoise_i_perm(_e14);
     h_3 = _e15;
     let _e17 = h_3;
@@ -726,9 +782,9 @@ fn inoise_i_corner_dual(n: i32, x_6: f32, y_6: f32, z_6: f32) -> vec4<f32> {
 }
 
 fn inoise_i_grad_at(c0: vec3<i32>, c1: vec3<i32>, f: vec3<f32>) -> vec4<f32> {
-    var c0_10: vec3<i32>;
-    var c1_10: vec3<i32>;
-    var f_6: vec3<f32>;
+    var c0_14: vec3<i32>;
+    var c1_14: vec3<i32>;
+    var f_10: vec3<f32>;
     var n0_2: vec4<i32>;
     var n1_2: vec4<i32>;
     var x0_1: f32;
@@ -741,17 +797,17 @@ fn inoise_i_grad_at(c0: vec3<i32>, c1: vec3<i32>, f: vec3<f32>) -> vec4<f32> {
     var v_4: vec4<f32>;
     var w_3: vec4<f32>;
 
-    c0_10 = c0;
-    c1_10 = c1;
-    f_6 = f;
-    let _e14 = c0_10;
-    let _e15 = c1_10;
+    c0_14 = c0;
+    c1_14 = c1;
+    f_10 = f;
+    let _e14 = c0_14;
+    let _e15 = c1_14;
     inoise_i_corners(_e14, _e15, (&n0_2), (&n1_2));
-    let _e20 = f_6;
+    let _e20 = f_10;
     x0_1 = _e20.x;
-    let _e23 = f_6;
+    let _e23 = f_10;
     y0_1 = _e23.y;
-    let _e26 = f_6;
+    let _e26 = f_10;
     z0_1 = _e26.z;
     let _e29 = x0_1;
     x1_1 = (_e29 - 1f);
@@ -821,18 +877,292 @@ fn inoise_i_grad_at(c0: vec3<i32>, c1: vec3<i32>, f: vec3<f32>) -> vec4<f32> {
     return _e116;
 }
 
-fn inoise_noise3(p: vec3<f32>) -> f32 {
-    var p_7: vec3<f32>;
-    var c0_11: vec3<i32>;
-    var c1_11: vec3<i32>;
-    var f_7: vec3<f32>;
+fn inoise_i_corners2(c0: vec2<i32>, c1: vec2<i32>) -> vec4<i32> {
+    var c0_16: vec2<i32>;
+    var c1_16: vec2<i32>;
+    var pa_1: i32;
+    var pb_1: i32;
+
+    c0_16 = c0;
+    c1_16 = c1;
+    let _e10 = c0_16;
+    let _e12 = inoise_i_perm(_e10.x);
+    pa_1 = _e12;
+    let _e14 = c1_16;
+    let _e16 = inoise_i_perm(_e14.x);
+    pb_1 = _e16;
+    let _e18 = pa_1;
+    let _e19 = c0_16;
+    let _e22 = inoise_i_perm((_e18 + _e19.y));
+    let _e23 = pb_1;
+    let _e24 = c0_16;
+    let _e27 = inoise_i_perm((_e23 + _e24.y));
+    let _e28 = pa_1;
+    let _e29 = c1_16;
+    let _e32 = inoise_i_perm((_e28 + _e29.y));
+    let _e33 = pb_1;
+    let _e34 = c1_16;
+    let _e37 = inoise_i_perm((_e33 + _e34.y));
+    return vec4<i32>(_e22, _e27, _e32, _e37);
+}
+
+fn inoise_i_bilinear(c00: f32, c10: f32, c01: f32, c11: f32, t: vec2<f32>) -> f32 {
+    var c00_1: f32;
+    var c10_1: f32;
+    var c01_1: f32;
+    var c11_1: f32;
+    var t_16: vec2<f32>;
+
+    c00_1 = c00;
+    c10_1 = c10;
+    c01_1 = c01;
+    c11_1 = c11;
+    t_16 = t;
+    let _e16 = t_16;
+    let _e18 = t_16;
+    let _e20 = c00_1;
+    let _e21 = c10_1;
+    let _e22 = inoise_i_lerp(_e18.x, _e20, _e21);
+    let _e23 = t_16;
+    let _e25 = c01_1;
+    let _e26 = c11_1;
+    let _e27 = inoise_i_lerp(_e23.x, _e25, _e26);
+    let _e28 = inoise_i_lerp(_e16.y, _e22, _e27);
+    return _e28;
+}
+
+fn inoise_i_value2_at(c0: vec2<i32>, c1: vec2<i32>, f: vec2<f32>) -> f32 {
+    var c0_18: vec2<i32>;
+    var c1_18: vec2<i32>;
+    var f_12: vec2<f32>;
+    var n_8: vec4<i32>;
+    var h_4: vec4<i32>;
+    var x0_2: f32;
+    var y0_2: f32;
+    var x1_2: f32;
+    var y1_2: f32;
+    var t_17: vec2<f32>;
+
+    c0_18 = c0;
+    c1_18 = c1;
+    f_12 = f;
+    let _e12 = c0_18;
+    let _e13 = c1_18;
+    let _e14 = inoise_i_corners2(_e12, _e13);
+    n_8 = _e14;
+    let _e16 = n_8;
+    let _e18 = inoise_i_code(_e16.x);
+    let _e19 = n_8;
+    let _e21 = inoise_i_code(_e19.y);
+    let _e22 = n_8;
+    let _e24 = inoise_i_code(_e22.z);
+    let _e25 = n_8;
+    let _e27 = inoise_i_code(_e25.w);
+    h_4 = vec4<i32>(_e18, _e21, _e24, _e27);
+    let _e30 = f_12;
+    x0_2 = _e30.x;
+    let _e33 = f_12;
+    y0_2 = _e33.y;
+    let _e36 = x0_2;
+    x1_2 = (_e36 - 1f);
+    let _e40 = y0_2;
+    y1_2 = (_e40 - 1f);
+    let _e44 = x0_2;
+    let _e45 = inoise_i_fade(_e44);
+    let _e46 = y0_2;
+    let _e47 = inoise_i_fade(_e46);
+    t_17 = vec2<f32>(_e45, _e47);
+    let _e50 = h_4;
+    let _e52 = x0_2;
+    let _e53 = y0_2;
+    let _e55 = inoise_i_corner(_e50.x, _e52, _e53, 0f);
+    let _e56 = h_4;
+    let _e58 = x1_2;
+    let _e59 = y0_2;
+    let _e61 = inoise_i_corner(_e56.y, _e58, _e59, 0f);
+    let _e62 = h_4;
+    let _e64 = x0_2;
+    let _e65 = y1_2;
+    let _e67 = inoise_i_corner(_e62.z, _e64, _e65, 0f);
+    let _e68 = h_4;
+    let _e70 = x1_2;
+    let _e71 = y1_2;
+    let _e73 = inoise_i_corner(_e68.w, _e70, _e71, 0f);
+    let _e74 = t_17;
+    let _e75 = inoise_i_bilinear(_e55, _e61, _e67, _e73, _e74);
+    return _e75;
+}
+
+fn inoise_i_grad2_at(c0: vec2<i32>, c1: vec2<i32>, f: vec2<f32>) -> vec3<f32> {
+    var c0_20: vec2<i32>;
+    var c1_20: vec2<i32>;
+    var f_14: vec2<f32>;
+    var n_9: vec4<i32>;
+    var x0_3: f32;
+    var y0_3: f32;
+    var x1_3: f32;
+    var y1_3: f32;
+    var u_4: vec4<f32>;
+    var v_5: vec4<f32>;
+    var r_11: vec4<f32>;
+
+    c0_20 = c0;
+    c1_20 = c1;
+    f_14 = f;
+    let _e12 = c0_20;
+    let _e13 = c1_20;
+    let _e14 = inoise_i_corners2(_e12, _e13);
+    n_9 = _e14;
+    let _e16 = f_14;
+    x0_3 = _e16.x;
+    let _e19 = f_14;
+    y0_3 = _e19.y;
+    let _e22 = x0_3;
+    x1_3 = (_e22 - 1f);
+    let _e26 = y0_3;
+    y1_3 = (_e26 - 1f);
+    let _e30 = x0_3;
+    let _e31 = inoise_i_fade(_e30);
+    let _e32 = x0_3;
+    let _e33 = inoise_i_fade_d1(_e32);
+    u_4 = vec4<f32>(_e31, _e33, 0f, 0f);
+    let _e38 = y0_3;
+    let _e39 = inoise_i_fade(_e38);
+    let _e41 = y0_3;
+    let _e42 = inoise_i_fade_d1(_e41);
+    v_5 = vec4<f32>(_e39, 0f, _e42, 0f);
+    let _e46 = v_5;
+    let _e47 = u_4;
+    let _e48 = n_9;
+    let _e50 = x0_3;
+    let _e51 = y0_3;
+    let _e53 = inoise_i_corner_dual(_e48.x, _e50, _e51, 0f);
+    let _e54 = n_9;
+    let _e56 = x1_3;
+    let _e57 = y0_3;
+    let _e59 = inoise_i_corner_dual(_e54.y, _e56, _e57, 0f);
+    let _e60 = inoise_i_lerp_dual(_e47, _e53, _e59);
+    let _e61 = u_4;
+    let _e62 = n_9;
+    let _e64 = x0_3;
+    let _e65 = y1_3;
+    let _e67 = inoise_i_corner_dual(_e62.z, _e64, _e65, 0f);
+    let _e68 = n_9;
+    let _e70 = x1_3;
+    let _e71 = y1_3;
+    let _e73 = inoise_i_corner_dual(_e68.w, _e70, _e71, 0f);
+    let _e74 = inoise_i_lerp_dual(_e61, _e67, _e73);
+    let _e75 = inoise_i_lerp_dual(_e46, _e60, _e74);
+    r_11 = _e75;
+    let _e77 = r_11;
+    return _e77.xyz;
+}
+
+fn inoise_i_axes2(p: vec2<f32>, c0: ptr<function, vec2<i32>>, f: ptr<function, vec2<i32>>, f_15: ptr<function, vec2<f32>>) {
+    var p_7: vec2<f32>;
+    var fl_3: vec2<f32>;
+    var r_12: vec2<f32>;
 
     p_7 = p;
     let _e11 = p_7;
-    inoise_i_axes(_e11, (&c0_11), (&c1_11), (&f_7));
-    let _e18 = c0_11;
-    let _e19 = c1_11;
-    let _e20 = f_7;
+    fl_3 = floor(_e11);
+    let _e14 = fl_3;
+    let _e16 = inoise_i_wrap256(_e14.x);
+    let _e17 = fl_3;
+    let _e19 = inoise_i_wrap256(_e17.y);
+    (*c0) = vec2<i32>(_e16, _e19);
+    let _e21 = (*c0);
+    (*f) = ((_e21 + vec2(1i)) & vec2(255i));
+    let _e28 = p_7;
+    let _e29 = fl_3;
+    r_12 = (_e28 - _e29);
+    let _e32 = r_12;
+    (*f_15) = _e32;
+    return;
+}
+
+fn inoise_i_periodic_axes2(p: vec2<f32>, period: vec2<i32>, c0: ptr<function, vec2<i32>>, f: ptr<function, vec2<i32>>, f_16: ptr<function, vec2<f32>>) {
+    var p_9: vec2<f32>;
+    var period_3: vec2<i32>;
+    var fl_4: vec2<f32>;
+    var r_13: vec2<f32>;
+
+    p_9 = p;
+    period_3 = period;
+    let _e13 = p_9;
+    fl_4 = floor(_e13);
+    let _e16 = fl_4;
+    let _e19 = period_3;
+    let _e21 = inoise_i_imod(i32(_e16.x), _e19.x);
+    let _e22 = fl_4;
+    let _e25 = period_3;
+    let _e27 = inoise_i_imod(i32(_e22.y), _e25.y);
+    (*c0) = (vec2<i32>(_e21, _e27) & vec2(255i));
+    let _e32 = (*c0);
+    let _e36 = period_3;
+    let _e38 = inoise_i_imod((_e32.x + 1i), _e36.x);
+    let _e39 = (*c0);
+    let _e43 = period_3;
+    let _e45 = inoise_i_imod((_e39.y + 1i), _e43.y);
+    (*f) = (vec2<i32>(_e38, _e45) & vec2(255i));
+    let _e50 = p_9;
+    let _e51 = fl_4;
+    r_13 = (_e50 - _e51);
+    let _e54 = r_13;
+    (*f_16) = _e54;
+    return;
+}
+
+fn inoise_i_shape(n: f32, shape: i32, offset: f32) -> f32 {
+    var n_11: f32;
+    var shape_1: i32;
+    var offset_1: f32;
+    var s_1: f32;
+    var r_14: f32;
+    var rr: f32;
+
+    n_11 = n;
+    shape_1 = shape;
+    offset_1 = offset;
+    let _e12 = n_11;
+    s_1 = _e12;
+    let _e14 = shape_1;
+    if (_e14 == INOISE_FRACTAL_TURBULENCE) {
+        {
+            let _e16 = n_11;
+            s_1 = abs(_e16);
+        }
+    } else {
+        let _e18 = shape_1;
+        if (_e18 == INOISE_FRACTAL_RIDGED) {
+            {
+                let _e20 = offset_1;
+                let _e21 = n_11;
+                r_14 = (_e20 - abs(_e21));
+                let _e25 = r_14;
+                let _e26 = r_14;
+                rr = (_e25 * _e26);
+                let _e29 = rr;
+                s_1 = _e29;
+            }
+        }
+    }
+    let _e30 = s_1;
+    return _e30;
+}
+
+fn inoise_noise3(p: vec3<f32>) -> f32 {
+    var p_11: vec3<f32>;
+    var c0_23: vec3<i32>;
+    var c1_23: vec3<i32>;
+    var f_17: vec3<f32>;
+
+    p_11 = p;
+    let _e11 = p_11;
+    inoise_i_axes(_e11, (&c0_23), (&c1_23), (&f_17));
+    let _e18 = c0_23;
+    let _e19 = c1_23;
+    let _e20 = f_17;
     let _e21 = inoise_i_value_at(_e18, _e19, _e20);
     return _e21;
 }
@@ -840,34 +1170,34 @@ fn inoise_noise3(p: vec3<f32>) -> f32 {
 fn inoise_noise3_cell(cell: vec3<i32>, frac: vec3<f32>) -> f32 {
     var cell_3: vec3<i32>;
     var frac_3: vec3<f32>;
-    var c0_12: vec3<i32>;
-    var c1_12: vec3<i32>;
-    var f_8: vec3<f32>;
+    var c0_24: vec3<i32>;
+    var c1_24: vec3<i32>;
+    var f_18: vec3<f32>;
 
     cell_3 = cell;
     frac_3 = frac;
     let _e13 = cell_3;
     let _e14 = frac_3;
-    inoise_i_cell_axes(_e13, _e14, (&c0_12), (&c1_12), (&f_8));
-    let _e21 = c0_12;
-    let _e22 = c1_12;
-    let _e23 = f_8;
+    inoise_i_cell_axes(_e13, _e14, (&c0_24), (&c1_24), (&f_18));
+    let _e21 = c0_24;
+    let _e22 = c1_24;
+    let _e23 = f_18;
     let _e24 = inoise_i_value_at(_e21, _e22, _e23);
     return _e24;
 }
 
 fn inoise_noise3_grad(p: vec3<f32>) -> vec4<f32> {
-    var p_9: vec3<f32>;
-    var c0_13: vec3<i32>;
-    var c1_13: vec3<i32>;
-    var f_9: vec3<f32>;
+    var p_13: vec3<f32>;
+    var c0_25: vec3<i32>;
+    var c1_25: vec3<i32>;
+    var f_19: vec3<f32>;
 
-    p_9 = p;
-    let _e11 = p_9;
-    inoise_i_axes(_e11, (&c0_13), (&c1_13), (&f_9));
-    let _e18 = c0_13;
-    let _e19 = c1_13;
-    let _e20 = f_9;
+    p_13 = p;
+    let _e11 = p_13;
+    inoise_i_axes(_e11, (&c0_25), (&c1_25), (&f_19));
+    let _e18 = c0_25;
+    let _e19 = c1_25;
+    let _e20 = f_19;
     let _e21 = inoise_i_grad_at(_e18, _e19, _e20);
     return _e21;
 }
@@ -875,52 +1205,103 @@ fn inoise_noise3_grad(p: vec3<f32>) -> vec4<f32> {
 fn inoise_noise3_cell_grad(cell: vec3<i32>, frac: vec3<f32>) -> vec4<f32> {
     var cell_5: vec3<i32>;
     var frac_5: vec3<f32>;
-    var c0_14: vec3<i32>;
-    var c1_14: vec3<i32>;
-    var f_10: vec3<f32>;
+    var c0_26: vec3<i32>;
+    var c1_26: vec3<i32>;
+    var f_20: vec3<f32>;
 
     cell_5 = cell;
     frac_5 = frac;
     let _e13 = cell_5;
     let _e14 = frac_5;
-    inoise_i_cell_axes(_e13, _e14, (&c0_14), (&c1_14), (&f_10));
-    let _e21 = c0_14;
-    let _e22 = c1_14;
-    let _e23 = f_10;
+    inoise_i_cell_axes(_e13, _e14, (&c0_26), (&c1_26), (&f_20));
+    let _e21 = c0_26;
+    let _e22 = c1_26;
+    let _e23 = f_20;
     let _e24 = inoise_i_grad_at(_e21, _e22, _e23);
     return _e24;
 }
 
 fn inoise_noise3_periodic(p: vec3<f32>, period: vec3<i32>) -> f32 {
-    var p_11: vec3<f32>;
-    var period_3: vec3<i32>;
-    var c0_15: vec3<i32>;
-    var c1_15: vec3<i32>;
-    var f_11: vec3<f32>;
+    var p_15: vec3<f32>;
+    var period_5: vec3<i32>;
+    var c0_27: vec3<i32>;
+    var c1_27: vec3<i32>;
+    var f_21: vec3<f32>;
 
-    p_11 = p;
-    period_3 = period;
-    let _e13 = p_11;
-    let _e14 = period_3;
-    inoise_i_periodic_axes(_e13, _e14, (&c0_15), (&c1_15), (&f_11));
-    let _e21 = c0_15;
-    let _e22 = c1_15;
-    let _e23 = f_11;
-    let _e24 = inoise_i_value_at(_e21, _e22, _e23);
+    p_15 = p;
+    period_5 = period;
+    let _e13 = p_15;
+    let _e14 = period_5;
+    inoise_i_periodic_axes(_e13, _e14, (&c0_27), (&c1_27), (&f_21));
+    let _e21 = c0_27;
+    let _e22 = c1_27;
+    let _e23 = f_21;
+    let _e24 = inoise_i_value_wrapped(_e21, _e22, _e23);
+    return _e24;
+}
+
+fn inoise_noise2(p: vec2<f32>) -> f32 {
+    var p_17: vec2<f32>;
+    var c0_28: vec2<i32>;
+    var c1_28: vec2<i32>;
+    var f_22: vec2<f32>;
+
+    p_17 = p;
+    let _e11 = p_17;
+    inoise_i_axes2(_e11, (&c0_28), (&c1_28), (&f_22));
+    let _e18 = c0_28;
+    let _e19 = c1_28;
+    let _e20 = f_22;
+    let _e21 = inoise_i_value2_at(_e18, _e19, _e20);
+    return _e21;
+}
+
+fn inoise_noise2_grad(p: vec2<f32>) -> vec3<f32> {
+    var p_19: vec2<f32>;
+    var c0_29: vec2<i32>;
+    var c1_29: vec2<i32>;
+    var f_23: vec2<f32>;
+
+    p_19 = p;
+    let _e11 = p_19;
+    inoise_i_axes2(_e11, (&c0_29), (&c1_29), (&f_23));
+    let _e18 = c0_29;
+    let _e19 = c1_29;
+    let _e20 = f_23;
+    let _e21 = inoise_i_grad2_at(_e18, _e19, _e20);
+    return _e21;
+}
+
+fn inoise_noise2_periodic(p: vec2<f32>, period: vec2<i32>) -> f32 {
+    var p_21: vec2<f32>;
+    var period_7: vec2<i32>;
+    var c0_30: vec2<i32>;
+    var c1_30: vec2<i32>;
+    var f_24: vec2<f32>;
+
+    p_21 = p;
+    period_7 = period;
+    let _e13 = p_21;
+    let _e14 = period_7;
+    inoise_i_periodic_axes2(_e13, _e14, (&c0_30), (&c1_30), (&f_24));
+    let _e21 = c0_30;
+    let _e22 = c1_30;
+    let _e23 = f_24;
+    let _e24 = inoise_i_value2_at(_e21, _e22, _e23);
     return _e24;
 }
 
 fn inoise_i_classic_corner(n: i32, x: f32, y: f32, z: f32) -> f32 {
-    var n_7: i32;
+    var n_13: i32;
     var x_9: f32;
     var y_9: f32;
     var z_9: f32;
 
-    n_7 = n;
+    n_13 = n;
     x_9 = x;
     y_9 = y;
     z_9 = z;
-    let _e14 = n_7;
+    let _e14 = n_13;
     let _e15 = inoise_i_perm(_e14);
     let _e16 = inoise_i_classic_gradient(_e15);
     let _e17 = x_9;
@@ -931,17 +1312,17 @@ fn inoise_i_classic_corner(n: i32, x: f32, y: f32, z: f32) -> f32 {
 }
 
 fn inoise_i_classic_corner_dual(n: i32, x_10: f32, y_10: f32, z_10: f32) -> vec4<f32> {
-    var n_9: i32;
+    var n_15: i32;
     var x_11: f32;
     var y_11: f32;
     var z_11: f32;
     var g_2: vec3<f32>;
 
-    n_9 = n;
+    n_15 = n;
     x_11 = x_10;
     y_11 = y_10;
     z_11 = z_10;
-    let _e14 = n_9;
+    let _e14 = n_15;
     let _e15 = inoise_i_perm(_e14);
     let _e16 = inoise_i_classic_gradient(_e15);
     g_2 = _e16;
@@ -955,321 +1336,643 @@ fn inoise_i_classic_corner_dual(n: i32, x_10: f32, y_10: f32, z_10: f32) -> vec4
 }
 
 fn inoise_classic3(p: vec3<f32>) -> f32 {
-    var p_13: vec3<f32>;
-    var c0_16: vec3<i32>;
-    var c1_16: vec3<i32>;
-    var f_12: vec3<f32>;
+    var p_23: vec3<f32>;
+    var c0_31: vec3<i32>;
+    var c1_31: vec3<i32>;
+    var f_25: vec3<f32>;
     var n0_3: vec4<i32>;
     var n1_3: vec4<i32>;
-    var x0_2: f32;
-    var y0_2: f32;
+    var x0_4: f32;
+    var y0_4: f32;
     var z0_2: f32;
-    var x1_2: f32;
-    var y1_2: f32;
+    var x1_4: f32;
+    var y1_4: f32;
     var z1_2: f32;
-    var t_15: vec3<f32>;
+    var t_18: vec3<f32>;
 
-    p_13 = p;
-    let _e11 = p_13;
-    inoise_i_axes(_e11, (&c0_16), (&c1_16), (&f_12));
-    let _e20 = c0_16;
-    let _e21 = c1_16;
+    p_23 = p;
+    let _e11 = p_23;
+    inoise_i_axes(_e11, (&c0_31), (&c1_31), (&f_25));
+    let _e20 = c0_31;
+    let _e21 = c1_31;
     inoise_i_corners(_e20, _e21, (&n0_3), (&n1_3));
-    let _e26 = f_12;
-    x0_2 = _e26.x;
-    let _e29 = f_12;
-    y0_2 = _e29.y;
-    let _e32 = f_12;
+    let _e26 = f_25;
+    x0_4 = _e26.x;
+    let _e29 = f_25;
+    y0_4 = _e29.y;
+    let _e32 = f_25;
     z0_2 = _e32.z;
-    let _e35 = x0_2;
-    x1_2 = (_e35 - 1f);
-    let _e39 = y0_2;
-    y1_2 = (_e39 - 1f);
+    let _e35 = x0_4;
+    x1_4 = (_e35 - 1f);
+    let _e39 = y0_4;
+    y1_4 = (_e39 - 1f);
     let _e43 = z0_2;
     z1_2 = (_e43 - 1f);
-    let _e47 = x0_2;
+    let _e47 = x0_4;
     let _e48 = inoise_i_fade_cubic(_e47);
-    let _e49 = y0_2;
+    let _e49 = y0_4;
     let _e50 = inoise_i_fade_cubic(_e49);
     let _e51 = z0_2;
     let _e52 = inoise_i_fade_cubic(_e51);
-    t_15 = vec3<f32>(_e48, _e50, _e52);
+    t_18 = vec3<f32>(_e48, _e50, _e52);
     let _e55 = n0_3;
-    let _e57 = x0_2;
-    let _e58 = y0_2;
+    let _e57 = x0_4;
+    let _e58 = y0_4;
     let _e59 = z0_2;
     let _e60 = inoise_i_classic_corner(_e55.x, _e57, _e58, _e59);
     let _e61 = n0_3;
-    let _e63 = x1_2;
-    let _e64 = y0_2;
+    let _e63 = x1_4;
+    let _e64 = y0_4;
     let _e65 = z0_2;
     let _e66 = inoise_i_classic_corner(_e61.y, _e63, _e64, _e65);
     let _e67 = n0_3;
-    let _e69 = x0_2;
-    let _e70 = y1_2;
+    let _e69 = x0_4;
+    let _e70 = y1_4;
     let _e71 = z0_2;
     let _e72 = inoise_i_classic_corner(_e67.z, _e69, _e70, _e71);
     let _e73 = n0_3;
-    let _e75 = x1_2;
-    let _e76 = y1_2;
+    let _e75 = x1_4;
+    let _e76 = y1_4;
     let _e77 = z0_2;
     let _e78 = inoise_i_classic_corner(_e73.w, _e75, _e76, _e77);
     let _e79 = n1_3;
-    let _e81 = x0_2;
-    let _e82 = y0_2;
+    let _e81 = x0_4;
+    let _e82 = y0_4;
     let _e83 = z1_2;
     let _e84 = inoise_i_classic_corner(_e79.x, _e81, _e82, _e83);
     let _e85 = n1_3;
-    let _e87 = x1_2;
-    let _e88 = y0_2;
+    let _e87 = x1_4;
+    let _e88 = y0_4;
     let _e89 = z1_2;
     let _e90 = inoise_i_classic_corner(_e85.y, _e87, _e88, _e89);
     let _e91 = n1_3;
-    let _e93 = x0_2;
-    let _e94 = y1_2;
+    let _e93 = x0_4;
+    let _e94 = y1_4;
     let _e95 = z1_2;
     let _e96 = inoise_i_classic_corner(_e91.z, _e93, _e94, _e95);
     let _e97 = n1_3;
-    let _e99 = x1_2;
-    let _e100 = y1_2;
+    let _e99 = x1_4;
+    let _e100 = y1_4;
     let _e101 = z1_2;
     let _e102 = inoise_i_classic_corner(_e97.w, _e99, _e100, _e101);
-    let _e103 = t_15;
+    let _e103 = t_18;
     let _e104 = inoise_i_trilinear(_e60, _e66, _e72, _e78, _e84, _e90, _e96, _e102, _e103);
     return _e104;
 }
 
 fn inoise_classic3_grad(p: vec3<f32>) -> vec4<f32> {
-    var p_15: vec3<f32>;
-    var c0_17: vec3<i32>;
-    var c1_17: vec3<i32>;
-    var f_13: vec3<f32>;
+    var p_25: vec3<f32>;
+    var c0_32: vec3<i32>;
+    var c1_32: vec3<i32>;
+    var f_26: vec3<f32>;
     var n0_4: vec4<i32>;
     var n1_4: vec4<i32>;
-    var x0_3: f32;
-    var y0_3: f32;
+    var x0_5: f32;
+    var y0_5: f32;
     var z0_3: f32;
-    var x1_3: f32;
-    var y1_3: f32;
+    var x1_5: f32;
+    var y1_5: f32;
     var z1_3: f32;
-    var u_4: vec4<f32>;
-    var v_5: vec4<f32>;
+    var u_5: vec4<f32>;
+    var v_6: vec4<f32>;
     var w_4: vec4<f32>;
 
-    p_15 = p;
-    let _e11 = p_15;
-    inoise_i_axes(_e11, (&c0_17), (&c1_17), (&f_13));
-    let _e20 = c0_17;
-    let _e21 = c1_17;
+    p_25 = p;
+    let _e11 = p_25;
+    inoise_i_axes(_e11, (&c0_32), (&c1_32), (&f_26));
+    let _e20 = c0_32;
+    let _e21 = c1_32;
     inoise_i_corners(_e20, _e21, (&n0_4), (&n1_4));
-    let _e26 = f_13;
-    x0_3 = _e26.x;
-    let _e29 = f_13;
-    y0_3 = _e29.y;
-    let _e32 = f_13;
+    let _e26 = f_26;
+    x0_5 = _e26.x;
+    let _e29 = f_26;
+    y0_5 = _e29.y;
+    let _e32 = f_26;
     z0_3 = _e32.z;
-    let _e35 = x0_3;
-    x1_3 = (_e35 - 1f);
-    let _e39 = y0_3;
-    y1_3 = (_e39 - 1f);
+    let _e35 = x0_5;
+    x1_5 = (_e35 - 1f);
+    let _e39 = y0_5;
+    y1_5 = (_e39 - 1f);
     let _e43 = z0_3;
     z1_3 = (_e43 - 1f);
-    let _e47 = x0_3;
+    let _e47 = x0_5;
     let _e48 = inoise_i_fade_cubic(_e47);
-    let _e49 = x0_3;
+    let _e49 = x0_5;
     let _e50 = inoise_i_fade_cubic_d1(_e49);
-    u_4 = vec4<f32>(_e48, _e50, 0f, 0f);
-    let _e55 = y0_3;
+    u_5 = vec4<f32>(_e48, _e50, 0f, 0f);
+    let _e55 = y0_5;
     let _e56 = inoise_i_fade_cubic(_e55);
-    let _e58 = y0_3;
+    let _e58 = y0_5;
     let _e59 = inoise_i_fade_cubic_d1(_e58);
-    v_5 = vec4<f32>(_e56, 0f, _e59, 0f);
+    v_6 = vec4<f32>(_e56, 0f, _e59, 0f);
     let _e63 = z0_3;
     let _e64 = inoise_i_fade_cubic(_e63);
     let _e67 = z0_3;
     let _e68 = inoise_i_fade_cubic_d1(_e67);
     w_4 = vec4<f32>(_e64, 0f, 0f, _e68);
     let _e71 = n0_4;
-    let _e73 = x0_3;
-    let _e74 = y0_3;
+    let _e73 = x0_5;
+    let _e74 = y0_5;
     let _e75 = z0_3;
     let _e76 = inoise_i_classic_corner_dual(_e71.x, _e73, _e74, _e75);
     let _e77 = n0_4;
-    let _e79 = x1_3;
-    let _e80 = y0_3;
+    let _e79 = x1_5;
+    let _e80 = y0_5;
     let _e81 = z0_3;
     let _e82 = inoise_i_classic_corner_dual(_e77.y, _e79, _e80, _e81);
     let _e83 = n0_4;
-    let _e85 = x0_3;
-    let _e86 = y1_3;
+    let _e85 = x0_5;
+    let _e86 = y1_5;
     let _e87 = z0_3;
     let _e88 = inoise_i_classic_corner_dual(_e83.z, _e85, _e86, _e87);
     let _e89 = n0_4;
-    let _e91 = x1_3;
-    let _e92 = y1_3;
+    let _e91 = x1_5;
+    let _e92 = y1_5;
     let _e93 = z0_3;
     let _e94 = inoise_i_classic_corner_dual(_e89.w, _e91, _e92, _e93);
     let _e95 = n1_4;
-    let _e97 = x0_3;
-    let _e98 = y0_3;
+    let _e97 = x0_5;
+    let _e98 = y0_5;
     let _e99 = z1_3;
     let _e100 = inoise_i_classic_corner_dual(_e95.x, _e97, _e98, _e99);
     let _e101 = n1_4;
-    let _e103 = x1_3;
-    let _e104 = y0_3;
+    let _e103 = x1_5;
+    let _e104 = y0_5;
     let _e105 = z1_3;
     let _e106 = inoise_i_classic_corner_dual(_e101.y, _e103, _e104, _e105);
     let _e107 = n1_4;
-    let _e109 = x0_3;
-    let _e110 = y1_3;
+    let _e109 = x0_5;
+    let _e110 = y1_5;
     let _e111 = z1_3;
     let _e112 = inoise_i_classic_corner_dual(_e107.z, _e109, _e110, _e111);
     let _e113 = n1_4;
-    let _e115 = x1_3;
-    let _e116 = y1_3;
+    let _e115 = x1_5;
+    let _e116 = y1_5;
     let _e117 = z1_3;
     let _e118 = inoise_i_classic_corner_dual(_e113.w, _e115, _e116, _e117);
-    let _e119 = u_4;
-    let _e120 = v_5;
+    let _e119 = u_5;
+    let _e120 = v_6;
     let _e121 = w_4;
     let _e122 = inoise_i_trilinear_dual(_e76, _e82, _e88, _e94, _e100, _e106, _e112, _e118, _e119, _e120, _e121);
     return _e122;
 }
 
-fn inoise_fractal3(p: vec3<f32>, octaves: i32, lacunarity: f32, gain: f32, offset: f32, shape: i32) -> f32 {
-    var p_17: vec3<f32>;
+fn inoise_fractal3_scaled(p: vec3<f32>, octaves: i32, frequency: f32, lacunarity: f32, gain: f32, offset: f32, shape: i32, norm: f32) -> f32 {
+    var p_27: vec3<f32>;
     var octaves_1: i32;
+    var frequency_1: f32;
     var lacunarity_1: f32;
     var gain_1: f32;
-    var offset_1: f32;
-    var shape_1: i32;
+    var offset_3: f32;
+    var shape_3: i32;
+    var norm_1: f32;
     var sum: f32 = 0f;
     var amp: f32 = 1f;
-    var freq: f32 = 1f;
+    var freq: f32;
     var i_6: i32 = 0i;
     var q: vec3<f32>;
-    var n_10: f32;
-    var s_1: f32;
-    var r_11: f32;
-    var rr: f32;
+    var r_15: f32;
 
-    p_17 = p;
+    p_27 = p;
     octaves_1 = octaves;
+    frequency_1 = frequency;
     lacunarity_1 = lacunarity;
     gain_1 = gain;
-    offset_1 = offset;
-    shape_1 = shape;
+    offset_3 = offset;
+    shape_3 = shape;
+    norm_1 = norm;
+    let _e26 = frequency_1;
+    freq = _e26;
     loop {
-        let _e26 = i_6;
-        let _e27 = octaves_1;
-        if !((_e26 < _e27)) {
+        let _e30 = i_6;
+        let _e31 = octaves_1;
+        if !((_e30 < _e31)) {
             break;
         }
         {
-            let _e33 = p_17;
-            let _e34 = freq;
-            q = (_e33 * _e34);
-            let _e37 = q;
-            let _e38 = inoise_noise3(_e37);
-            n_10 = _e38;
-            let _e40 = n_10;
-            s_1 = _e40;
-            let _e42 = shape_1;
-            if (_e42 == INOISE_FRACTAL_TURBULENCE) {
-                {
-                    let _e44 = n_10;
-                    s_1 = abs(_e44);
-                }
-            } else {
-                let _e46 = shape_1;
-                if (_e46 == INOISE_FRACTAL_RIDGED) {
-                    {
-                        let _e48 = offset_1;
-                        let _e49 = n_10;
-                        r_11 = (_e48 - abs(_e49));
-                        let _e53 = r_11;
-                        let _e54 = r_11;
-                        rr = (_e53 * _e54);
-                        let _e57 = rr;
-                        s_1 = _e57;
-                    }
-                }
-            }
-            let _e58 = sum;
-            let _e59 = amp;
-            let _e60 = s_1;
-            sum = (_e58 + (_e59 * _e60));
-            let _e63 = freq;
-            let _e64 = lacunarity_1;
-            freq = (_e63 * _e64);
-            let _e66 = amp;
-            let _e67 = gain_1;
-            amp = (_e66 * _e67);
+            let _e37 = p_27;
+            let _e38 = freq;
+            q = (_e37 * _e38);
+            let _e41 = sum;
+            let _e42 = amp;
+            let _e43 = q;
+            let _e44 = inoise_noise3(_e43);
+            let _e45 = shape_3;
+            let _e46 = offset_3;
+            let _e47 = inoise_i_shape(_e44, _e45, _e46);
+            sum = (_e41 + (_e42 * _e47));
+            let _e50 = freq;
+            let _e51 = lacunarity_1;
+            freq = (_e50 * _e51);
+            let _e53 = amp;
+            let _e54 = gain_1;
+            amp = (_e53 * _e54);
         }
         continuing {
-            let _e30 = i_6;
-            i_6 = (_e30 + 1i);
+            let _e34 = i_6;
+            i_6 = (_e34 + 1i);
         }
     }
-    let _e69 = sum;
-    return _e69;
+    let _e56 = sum;
+    let _e57 = norm_1;
+    r_15 = (_e56 * _e57);
+    let _e60 = r_15;
+    return _e60;
 }
 
-fn inoise_fbm3(p: vec3<f32>, octaves: i32, lacunarity: f32, gain: f32) -> f32 {
-    var p_19: vec3<f32>;
+fn inoise_fractal3(p: vec3<f32>, octaves: i32, lacunarity: f32, gain: f32, offset: f32, shape: i32) -> f32 {
+    var p_29: vec3<f32>;
     var octaves_3: i32;
     var lacunarity_3: f32;
     var gain_3: f32;
+    var offset_5: f32;
+    var shape_5: i32;
 
-    p_19 = p;
+    p_29 = p;
     octaves_3 = octaves;
     lacunarity_3 = lacunarity;
     gain_3 = gain;
-    let _e14 = p_19;
-    let _e15 = octaves_3;
-    let _e16 = lacunarity_3;
-    let _e17 = gain_3;
+    offset_5 = offset;
+    shape_5 = shape;
+    let _e18 = p_29;
+    let _e19 = octaves_3;
+    let _e21 = lacunarity_3;
+    let _e22 = gain_3;
+    let _e23 = offset_5;
+    let _e24 = shape_5;
+    let _e26 = inoise_fractal3_scaled(_e18, _e19, 1f, _e21, _e22, _e23, _e24, 1f);
+    return _e26;
+}
+
+fn inoise_fbm3(p: vec3<f32>, octaves: i32, lacunarity: f32, gain: f32) -> f32 {
+    var p_31: vec3<f32>;
+    var octaves_5: i32;
+    var lacunarity_5: f32;
+    var gain_5: f32;
+
+    p_31 = p;
+    octaves_5 = octaves;
+    lacunarity_5 = lacunarity;
+    gain_5 = gain;
+    let _e14 = p_31;
+    let _e15 = octaves_5;
+    let _e16 = lacunarity_5;
+    let _e17 = gain_5;
     let _e19 = inoise_fractal3(_e14, _e15, _e16, _e17, 0f, INOISE_FRACTAL_FBM);
     return _e19;
 }
 
 fn inoise_turbulence3(p: vec3<f32>, octaves: i32, lacunarity: f32, gain: f32) -> f32 {
-    var p_21: vec3<f32>;
-    var octaves_5: i32;
-    var lacunarity_5: f32;
-    var gain_5: f32;
+    var p_33: vec3<f32>;
+    var octaves_7: i32;
+    var lacunarity_7: f32;
+    var gain_7: f32;
 
-    p_21 = p;
-    octaves_5 = octaves;
-    lacunarity_5 = lacunarity;
-    gain_5 = gain;
-    let _e14 = p_21;
-    let _e15 = octaves_5;
-    let _e16 = lacunarity_5;
-    let _e17 = gain_5;
+    p_33 = p;
+    octaves_7 = octaves;
+    lacunarity_7 = lacunarity;
+    gain_7 = gain;
+    let _e14 = p_33;
+    let _e15 = octaves_7;
+    let _e16 = lacunarity_7;
+    let _e17 = gain_7;
     let _e19 = inoise_fractal3(_e14, _e15, _e16, _e17, 0f, INOISE_FRACTAL_TURBULENCE);
     return _e19;
 }
 
 fn inoise_ridged3(p: vec3<f32>, octaves: i32, lacunarity: f32, gain: f32, offset: f32) -> f32 {
-    var p_23: vec3<f32>;
-    var octaves_7: i32;
-    var lacunarity_7: f32;
-    var gain_7: f32;
-    var offset_3: f32;
+    var p_35: vec3<f32>;
+    var octaves_9: i32;
+    var lacunarity_9: f32;
+    var gain_9: f32;
+    var offset_7: f32;
 
-    p_23 = p;
-    octaves_7 = octaves;
-    lacunarity_7 = lacunarity;
-    gain_7 = gain;
-    offset_3 = offset;
-    let _e16 = p_23;
-    let _e17 = octaves_7;
-    let _e18 = lacunarity_7;
-    let _e19 = gain_7;
-    let _e20 = offset_3;
+    p_35 = p;
+    octaves_9 = octaves;
+    lacunarity_9 = lacunarity;
+    gain_9 = gain;
+    offset_7 = offset;
+    let _e16 = p_35;
+    let _e17 = octaves_9;
+    let _e18 = lacunarity_9;
+    let _e19 = gain_9;
+    let _e20 = offset_7;
     let _e21 = inoise_fractal3(_e16, _e17, _e18, _e19, _e20, INOISE_FRACTAL_RIDGED);
     return _e21;
+}
+
+fn inoise_fractal2(p: vec2<f32>, octaves: i32, frequency: f32, lacunarity: f32, gain: f32, offset: f32, shape: i32, norm: f32) -> f32 {
+    var p_37: vec2<f32>;
+    var octaves_11: i32;
+    var frequency_3: f32;
+    var lacunarity_11: f32;
+    var gain_11: f32;
+    var offset_9: f32;
+    var shape_7: i32;
+    var norm_3: f32;
+    var sum_1: f32 = 0f;
+    var amp_1: f32 = 1f;
+    var freq_1: f32;
+    var i_7: i32 = 0i;
+    var q_1: vec2<f32>;
+    var r_16: f32;
+
+    p_37 = p;
+    octaves_11 = octaves;
+    frequency_3 = frequency;
+    lacunarity_11 = lacunarity;
+    gain_11 = gain;
+    offset_9 = offset;
+    shape_7 = shape;
+    norm_3 = norm;
+    let _e26 = frequency_3;
+    freq_1 = _e26;
+    loop {
+        let _e30 = i_7;
+        let _e31 = octaves_11;
+        if !((_e30 < _e31)) {
+            break;
+        }
+        {
+            let _e37 = p_37;
+            let _e38 = freq_1;
+            q_1 = (_e37 * _e38);
+            let _e41 = sum_1;
+            let _e42 = amp_1;
+            let _e43 = q_1;
+            let _e44 = inoise_noise2(_e43);
+            let _e45 = shape_7;
+            let _e46 = offset_9;
+            let _e47 = inoise_i_shape(_e44, _e45, _e46);
+            sum_1 = (_e41 + (_e42 * _e47));
+            let _e50 = freq_1;
+            let _e51 = lacunarity_11;
+            freq_1 = (_e50 * _e51);
+            let _e53 = amp_1;
+            let _e54 = gain_11;
+            amp_1 = (_e53 * _e54);
+        }
+        continuing {
+            let _e34 = i_7;
+            i_7 = (_e34 + 1i);
+        }
+    }
+    let _e56 = sum_1;
+    let _e57 = norm_3;
+    r_16 = (_e56 * _e57);
+    let _e60 = r_16;
+    return _e60;
+}
+
+fn inoise_fbm2(p: vec2<f32>, octaves: i32, lacunarity: f32, gain: f32) -> f32 {
+    var p_39: vec2<f32>;
+    var octaves_13: i32;
+    var lacunarity_13: f32;
+    var gain_13: f32;
+
+    p_39 = p;
+    octaves_13 = octaves;
+    lacunarity_13 = lacunarity;
+    gain_13 = gain;
+    let _e14 = p_39;
+    let _e15 = octaves_13;
+    let _e17 = lacunarity_13;
+    let _e18 = gain_13;
+    let _e21 = inoise_fractal2(_e14, _e15, 1f, _e17, _e18, 0f, INOISE_FRACTAL_FBM, 1f);
+    return _e21;
+}
+
+fn inoise_turbulence2(p: vec2<f32>, octaves: i32, lacunarity: f32, gain: f32) -> f32 {
+    var p_41: vec2<f32>;
+    var octaves_15: i32;
+    var lacunarity_15: f32;
+    var gain_15: f32;
+
+    p_41 = p;
+    octaves_15 = octaves;
+    lacunarity_15 = lacunarity;
+    gain_15 = gain;
+    let _e14 = p_41;
+    let _e15 = octaves_15;
+    let _e17 = lacunarity_15;
+    let _e18 = gain_15;
+    let _e21 = inoise_fractal2(_e14, _e15, 1f, _e17, _e18, 0f, INOISE_FRACTAL_TURBULENCE, 1f);
+    return _e21;
+}
+
+fn inoise_ridged2(p: vec2<f32>, octaves: i32, lacunarity: f32, gain: f32, offset: f32) -> f32 {
+    var p_43: vec2<f32>;
+    var octaves_17: i32;
+    var lacunarity_17: f32;
+    var gain_17: f32;
+    var offset_11: f32;
+
+    p_43 = p;
+    octaves_17 = octaves;
+    lacunarity_17 = lacunarity;
+    gain_17 = gain;
+    offset_11 = offset;
+    let _e16 = p_43;
+    let _e17 = octaves_17;
+    let _e19 = lacunarity_17;
+    let _e20 = gain_17;
+    let _e21 = offset_11;
+    let _e23 = inoise_fractal2(_e16, _e17, 1f, _e19, _e20, _e21, INOISE_FRACTAL_RIDGED, 1f);
+    return _e23;
+}
+
+fn inoise_fractal_norm(octaves: i32, gain: f32) -> f32 {
+    var octaves_19: i32;
+    var gain_19: f32;
+    var total: f32 = 0f;
+    var amp_2: f32 = 1f;
+    var i_8: i32 = 0i;
+    var local_6: f32;
+
+    octaves_19 = octaves;
+    gain_19 = gain;
+    loop {
+        let _e16 = i_8;
+        let _e17 = octaves_19;
+        if !((_e16 < _e17)) {
+            break;
+        }
+        {
+            let _e23 = total;
+            let _e24 = amp_2;
+            total = (_e23 + _e24);
+            let _e26 = amp_2;
+            let _e27 = gain_19;
+            amp_2 = (_e26 * _e27);
+        }
+        continuing {
+            let _e20 = i_8;
+            i_8 = (_e20 + 1i);
+        }
+    }
+    let _e29 = octaves_19;
+    if (_e29 <= 0i) {
+        local_6 = 1f;
+    } else {
+        let _e34 = total;
+        local_6 = (1f / _e34);
+    }
+    let _e37 = local_6;
+    return _e37;
+}
+
+fn inoise_tiled2(p: vec2<f32>, octaves: i32, frequency: f32, lacunarity: f32, gain: f32, offset: f32, shape: i32, norm: f32, period: vec2<i32>) -> f32 {
+    var p_45: vec2<f32>;
+    var octaves_21: i32;
+    var frequency_5: f32;
+    var lacunarity_19: f32;
+    var gain_21: f32;
+    var offset_13: f32;
+    var shape_9: i32;
+    var norm_5: f32;
+    var period_9: vec2<i32>;
+    var sum_2: f32 = 0f;
+    var amp_3: f32 = 1f;
+    var freq_2: f32;
+    var i_9: i32 = 0i;
+    var q_2: vec2<f32>;
+    var cells: vec2<f32>;
+    var c0_33: vec2<i32>;
+    var c1_33: vec2<i32>;
+    var f_27: vec2<f32>;
+    var r_17: f32;
+
+    p_45 = p;
+    octaves_21 = octaves;
+    frequency_5 = frequency;
+    lacunarity_19 = lacunarity;
+    gain_21 = gain;
+    offset_13 = offset;
+    shape_9 = shape;
+    norm_5 = norm;
+    period_9 = period;
+    let _e28 = frequency_5;
+    freq_2 = _e28;
+    loop {
+        let _e32 = i_9;
+        let _e33 = octaves_21;
+        if !((_e32 < _e33)) {
+            break;
+        }
+        {
+            let _e39 = p_45;
+            let _e40 = freq_2;
+            q_2 = (_e39 * _e40);
+            let _e43 = period_9;
+            let _e45 = freq_2;
+            cells = (vec2<f32>(_e43) * _e45);
+            let _e51 = q_2;
+            let _e52 = cells;
+            inoise_i_periodic_axes2(_e51, vec2<i32>(_e52), (&c0_33), (&c1_33), (&f_27));
+            let _e60 = sum_2;
+            let _e61 = amp_3;
+            let _e62 = c0_33;
+            let _e63 = c1_33;
+            let _e64 = f_27;
+            let _e65 = inoise_i_value2_at(_e62, _e63, _e64);
+            let _e66 = shape_9;
+            let _e67 = offset_13;
+            let _e68 = inoise_i_shape(_e65, _e66, _e67);
+            sum_2 = (_e60 + (_e61 * _e68));
+            let _e71 = freq_2;
+            let _e72 = lacunarity_19;
+            freq_2 = (_e71 * _e72);
+            let _e74 = amp_3;
+            let _e75 = gain_21;
+            amp_3 = (_e74 * _e75);
+        }
+        continuing {
+            let _e36 = i_9;
+            i_9 = (_e36 + 1i);
+        }
+    }
+    let _e77 = sum_2;
+    let _e78 = norm_5;
+    r_17 = (_e77 * _e78);
+    let _e81 = r_17;
+    return _e81;
+}
+
+fn inoise_tiled3(p: vec3<f32>, octaves: i32, frequency: f32, lacunarity: f32, gain: f32, offset: f32, shape: i32, norm: f32, period: vec3<i32>) -> f32 {
+    var p_47: vec3<f32>;
+    var octaves_23: i32;
+    var frequency_7: f32;
+    var lacunarity_21: f32;
+    var gain_23: f32;
+    var offset_15: f32;
+    var shape_11: i32;
+    var norm_7: f32;
+    var period_11: vec3<i32>;
+    var sum_3: f32 = 0f;
+    var amp_4: f32 = 1f;
+    var freq_3: f32;
+    var i_10: i32 = 0i;
+    var q_3: vec3<f32>;
+    var cells_1: vec3<f32>;
+    var c0_34: vec3<i32>;
+    var c1_34: vec3<i32>;
+    var f_28: vec3<f32>;
+    var r_18: f32;
+
+    p_47 = p;
+    octaves_23 = octaves;
+    frequency_7 = frequency;
+    lacunarity_21 = lacunarity;
+    gain_23 = gain;
+    offset_15 = offset;
+    shape_11 = shape;
+    norm_7 = norm;
+    period_11 = period;
+    let _e28 = frequency_7;
+    freq_3 = _e28;
+    loop {
+        let _e32 = i_10;
+        let _e33 = octaves_23;
+        if !((_e32 < _e33)) {
+            break;
+        }
+        {
+            let _e39 = p_47;
+            let _e40 = freq_3;
+            q_3 = (_e39 * _e40);
+            let _e43 = period_11;
+            let _e45 = freq_3;
+            cells_1 = (vec3<f32>(_e43) * _e45);
+            let _e51 = q_3;
+            let _e52 = cells_1;
+            inoise_i_periodic_axes(_e51, vec3<i32>(_e52), (&c0_34), (&c1_34), (&f_28));
+            let _e60 = sum_3;
+            let _e61 = amp_4;
+            let _e62 = c0_34;
+            let _e63 = c1_34;
+            let _e64 = f_28;
+            let _e65 = inoise_i_value_wrapped(_e62, _e63, _e64);
+            let _e66 = shape_11;
+            let _e67 = offset_15;
+            let _e68 = inoise_i_shape(_e65, _e66, _e67);
+            sum_3 = (_e60 + (_e61 * _e68));
+            let _e71 = freq_3;
+            let _e72 = lacunarity_21;
+            freq_3 = (_e71 * _e72);
+            let _e74 = amp_4;
+            let _e75 = gain_23;
+            amp_4 = (_e74 * _e75);
+        }
+        continuing {
+            let _e36 = i_10;
+            i_10 = (_e36 + 1i);
+        }
+    }
+    let _e77 = sum_3;
+    let _e78 = norm_7;
+    r_18 = (_e77 * _e78);
+    let _e81 = r_18;
+    return _e81;
 }
 
 fn inoise_point_index() -> u32 {
@@ -1280,19 +1983,19 @@ fn inoise_point_index() -> u32 {
 }
 
 fn main_1() {
-    var i_7: u32;
+    var i_11: u32;
 
     let _e15 = inoise_point_index();
-    i_7 = _e15;
-    let _e17 = i_7;
+    i_11 = _e15;
+    let _e17 = i_11;
     let _e18 = inoise_push;
     if (_e17 >= _e18.count) {
         {
             return;
         }
     }
-    let _e21 = i_7;
-    let _e23 = i_7;
+    let _e21 = i_11;
+    let _e23 = i_11;
     let _e25 = global.inoise_in[_e23];
     let _e27 = inoise_classic3(_e25.xyz);
     global_1.inoise_out[_e21] = _e27;

@@ -572,7 +572,16 @@ fn inoise_i_corners(c0: vec3<i32>, c1: vec3<i32>, n0: ptr<function, vec4<i32>>, 
     return;
 }
 
-fn inoise_i_corner_codes(c0: vec3<i32>, c1: vec3<i32>, h0: ptr<function, vec4<i32>>, h1_: ptr<function, vec4<i32>>) {
+fn inoise_i_code(n: i32) -> i32 {
+    var n_5: i32;
+
+    n_5 = n;
+    let _e7 = n_5;
+    let _e8 = inoise_i_perm(_e7);
+    return _e8;
+}
+
+fn inoise_i_corner_codes_direct(c0: vec3<i32>, c1: vec3<i32>, h0: ptr<function, vec4<i32>>, h1_: ptr<function, vec4<i32>>) {
     var c0_6: vec3<i32>;
     var c1_6: vec3<i32>;
     var n0_1: vec4<i32>;
@@ -584,32 +593,42 @@ fn inoise_i_corner_codes(c0: vec3<i32>, c1: vec3<i32>, h0: ptr<function, vec4<i3
     let _e14 = c1_6;
     inoise_i_corners(_e13, _e14, (&n0_1), (&n1_1));
     let _e19 = n0_1;
-    let _e21 = inoise_i_perm(_e19.x);
+    let _e21 = inoise_i_code(_e19.x);
     let _e22 = n0_1;
-    let _e24 = inoise_i_perm(_e22.y);
+    let _e24 = inoise_i_code(_e22.y);
     let _e25 = n0_1;
-    let _e27 = inoise_i_perm(_e25.z);
+    let _e27 = inoise_i_code(_e25.z);
     let _e28 = n0_1;
-    let _e30 = inoise_i_perm(_e28.w);
+    let _e30 = inoise_i_code(_e28.w);
     (*h0) = vec4<i32>(_e21, _e24, _e27, _e30);
     let _e32 = n1_1;
-    let _e34 = inoise_i_perm(_e32.x);
+    let _e34 = inoise_i_code(_e32.x);
     let _e35 = n1_1;
-    let _e37 = inoise_i_perm(_e35.y);
+    let _e37 = inoise_i_code(_e35.y);
     let _e38 = n1_1;
-    let _e40 = inoise_i_perm(_e38.z);
+    let _e40 = inoise_i_code(_e38.z);
     let _e41 = n1_1;
-    let _e43 = inoise_i_perm(_e41.w);
+    let _e43 = inoise_i_code(_e41.w);
     (*h1_) = vec4<i32>(_e34, _e37, _e40, _e43);
     return;
 }
 
-fn inoise_i_value_at(c0: vec3<i32>, c1: vec3<i32>, f: vec3<f32>) -> f32 {
+fn inoise_i_corner_codes(c0: vec3<i32>, c1: vec3<i32>, h0: ptr<function, vec4<i32>>, h1_1: ptr<function, vec4<i32>>) {
     var c0_8: vec3<i32>;
     var c1_8: vec3<i32>;
+
+    c0_8 = c0;
+    c1_8 = c1;
+    let _e11 = c0_8;
+    let _e12 = c1_8;
+    inoise_i_corner_codes_direct(_e11, _e12, h0, h1_1);
+    return;
+}
+
+fn inoise_i_value_of(h0: vec4<i32>, h1: vec4<i32>, f: vec3<f32>) -> f32 {
+    var h0_3: vec4<i32>;
+    var h1_3: vec4<i32>;
     var f_4: vec3<f32>;
-    var h0_1: vec4<i32>;
-    var h1_1: vec4<i32>;
     var x0_: f32;
     var y0_: f32;
     var z0_: f32;
@@ -618,88 +637,125 @@ fn inoise_i_value_at(c0: vec3<i32>, c1: vec3<i32>, f: vec3<f32>) -> f32 {
     var z1_: f32;
     var t_14: vec3<f32>;
 
-    c0_8 = c0;
-    c1_8 = c1;
+    h0_3 = h0;
+    h1_3 = h1;
     f_4 = f;
-    let _e13 = c0_8;
-    let _e14 = c1_8;
-    inoise_i_corner_codes(_e13, _e14, (&h0_1), (&h1_1));
-    let _e19 = f_4;
-    x0_ = _e19.x;
-    let _e22 = f_4;
-    y0_ = _e22.y;
-    let _e25 = f_4;
-    z0_ = _e25.z;
-    let _e28 = x0_;
-    x1_ = (_e28 - 1f);
-    let _e32 = y0_;
-    y1_ = (_e32 - 1f);
+    let _e11 = f_4;
+    x0_ = _e11.x;
+    let _e14 = f_4;
+    y0_ = _e14.y;
+    let _e17 = f_4;
+    z0_ = _e17.z;
+    let _e20 = x0_;
+    x1_ = (_e20 - 1f);
+    let _e24 = y0_;
+    y1_ = (_e24 - 1f);
+    let _e28 = z0_;
+    z1_ = (_e28 - 1f);
+    let _e32 = x0_;
+    let _e33 = inoise_i_fade(_e32);
+    let _e34 = y0_;
+    let _e35 = inoise_i_fade(_e34);
     let _e36 = z0_;
-    z1_ = (_e36 - 1f);
-    let _e40 = x0_;
-    let _e41 = inoise_i_fade(_e40);
-    let _e42 = y0_;
-    let _e43 = inoise_i_fade(_e42);
+    let _e37 = inoise_i_fade(_e36);
+    t_14 = vec3<f32>(_e33, _e35, _e37);
+    let _e40 = h0_3;
+    let _e42 = x0_;
+    let _e43 = y0_;
     let _e44 = z0_;
-    let _e45 = inoise_i_fade(_e44);
-    t_14 = vec3<f32>(_e41, _e43, _e45);
-    let _e48 = h0_1;
-    let _e50 = x0_;
-    let _e51 = y0_;
-    let _e52 = z0_;
-    let _e53 = inoise_i_corner(_e48.x, _e50, _e51, _e52);
-    let _e54 = h0_1;
-    let _e56 = x1_;
-    let _e57 = y0_;
-    let _e58 = z0_;
-    let _e59 = inoise_i_corner(_e54.y, _e56, _e57, _e58);
-    let _e60 = h0_1;
-    let _e62 = x0_;
-    let _e63 = y1_;
-    let _e64 = z0_;
-    let _e65 = inoise_i_corner(_e60.z, _e62, _e63, _e64);
-    let _e66 = h0_1;
-    let _e68 = x1_;
-    let _e69 = y1_;
-    let _e70 = z0_;
-    let _e71 = inoise_i_corner(_e66.w, _e68, _e69, _e70);
-    let _e72 = h1_1;
-    let _e74 = x0_;
-    let _e75 = y0_;
-    let _e76 = z1_;
-    let _e77 = inoise_i_corner(_e72.x, _e74, _e75, _e76);
-    let _e78 = h1_1;
-    let _e80 = x1_;
-    let _e81 = y0_;
-    let _e82 = z1_;
-    let _e83 = inoise_i_corner(_e78.y, _e80, _e81, _e82);
-    let _e84 = h1_1;
-    let _e86 = x0_;
-    let _e87 = y1_;
-    let _e88 = z1_;
-    let _e89 = inoise_i_corner(_e84.z, _e86, _e87, _e88);
-    let _e90 = h1_1;
-    let _e92 = x1_;
-    let _e93 = y1_;
-    let _e94 = z1_;
-    let _e95 = inoise_i_corner(_e90.w, _e92, _e93, _e94);
-    let _e96 = t_14;
-    let _e97 = inoise_i_trilinear(_e53, _e59, _e65, _e71, _e77, _e83, _e89, _e95, _e96);
-    return _e97;
+    let _e45 = inoise_i_corner(_e40.x, _e42, _e43, _e44);
+    let _e46 = h0_3;
+    let _e48 = x1_;
+    let _e49 = y0_;
+    let _e50 = z0_;
+    let _e51 = inoise_i_corner(_e46.y, _e48, _e49, _e50);
+    let _e52 = h0_3;
+    let _e54 = x0_;
+    let _e55 = y1_;
+    let _e56 = z0_;
+    let _e57 = inoise_i_corner(_e52.z, _e54, _e55, _e56);
+    let _e58 = h0_3;
+    let _e60 = x1_;
+    let _e61 = y1_;
+    let _e62 = z0_;
+    let _e63 = inoise_i_corner(_e58.w, _e60, _e61, _e62);
+    let _e64 = h1_3;
+    let _e66 = x0_;
+    let _e67 = y0_;
+    let _e68 = z1_;
+    let _e69 = inoise_i_corner(_e64.x, _e66, _e67, _e68);
+    let _e70 = h1_3;
+    let _e72 = x1_;
+    let _e73 = y0_;
+    let _e74 = z1_;
+    let _e75 = inoise_i_corner(_e70.y, _e72, _e73, _e74);
+    let _e76 = h1_3;
+    let _e78 = x0_;
+    let _e79 = y1_;
+    let _e80 = z1_;
+    let _e81 = inoise_i_corner(_e76.z, _e78, _e79, _e80);
+    let _e82 = h1_3;
+    let _e84 = x1_;
+    let _e85 = y1_;
+    let _e86 = z1_;
+    let _e87 = inoise_i_corner(_e82.w, _e84, _e85, _e86);
+    let _e88 = t_14;
+    let _e89 = inoise_i_trilinear(_e45, _e51, _e57, _e63, _e69, _e75, _e81, _e87, _e88);
+    return _e89;
+}
+
+fn inoise_i_value_at(c0: vec3<i32>, c1: vec3<i32>, f: vec3<f32>) -> f32 {
+    var c0_10: vec3<i32>;
+    var c1_10: vec3<i32>;
+    var f_6: vec3<f32>;
+    var h0_4: vec4<i32>;
+    var h1_4: vec4<i32>;
+
+    c0_10 = c0;
+    c1_10 = c1;
+    f_6 = f;
+    let _e13 = c0_10;
+    let _e14 = c1_10;
+    inoise_i_corner_codes(_e13, _e14, (&h0_4), (&h1_4));
+    let _e19 = h0_4;
+    let _e20 = h1_4;
+    let _e21 = f_6;
+    let _e22 = inoise_i_value_of(_e19, _e20, _e21);
+    return _e22;
+}
+
+fn inoise_i_value_wrapped(c0: vec3<i32>, c1: vec3<i32>, f: vec3<f32>) -> f32 {
+    var c0_12: vec3<i32>;
+    var c1_12: vec3<i32>;
+    var f_8: vec3<f32>;
+    var h0_5: vec4<i32>;
+    var h1_5: vec4<i32>;
+
+    c0_12 = c0;
+    c1_12 = c1;
+    f_8 = f;
+    let _e13 = c0_12;
+    let _e14 = c1_12;
+    inoise_i_corner_codes_direct(_e13, _e14, (&h0_5), (&h1_5));
+    let _e19 = h0_5;
+    let _e20 = h1_5;
+    let _e21 = f_8;
+    let _e22 = inoise_i_value_of(_e19, _e20, _e21);
+    return _e22;
 }
 
 fn inoise_i_corner_dual(n: i32, x_6: f32, y_6: f32, z_6: f32) -> vec4<f32> {
-    var n_5: i32;
+    var n_7: i32;
     var x_7: f32;
     var y_7: f32;
     var z_7: f32;
     var h_3: i32;
 
-    n_5 = n;
+    n_7 = n;
     x_7 = x_6;
     y_7 = y_6;
     z_7 = z_6;
-    let _e13 = n_5;
+    let _e13 = n_7;
     let _e14 = inoise_i_perm(_e13);
     h_3 = _e14;
     let _e16 = h_3;
@@ -713,9 +769,9 @@ fn inoise_i_corner_dual(n: i32, x_6: f32, y_6: f32, z_6: f32) -> vec4<f32> {
 }
 
 fn inoise_i_grad_at(c0: vec3<i32>, c1: vec3<i32>, f: vec3<f32>) -> vec4<f32> {
-    var c0_10: vec3<i32>;
-    var c1_10: vec3<i32>;
-    var f_6: vec3<f32>;
+    var c0_14: vec3<i32>;
+    var c1_14: vec3<i32>;
+    var f_10: vec3<f32>;
     var n0_2: vec4<i32>;
     var n1_2: vec4<i32>;
     var x0_1: f32;
@@ -728,17 +784,17 @@ fn inoise_i_grad_at(c0: vec3<i32>, c1: vec3<i32>, f: vec3<f32>) -> vec4<f32> {
     var v_4: vec4<f32>;
     var w_3: vec4<f32>;
 
-    c0_10 = c0;
-    c1_10 = c1;
-    f_6 = f;
-    let _e13 = c0_10;
-    let _e14 = c1_10;
+    c0_14 = c0;
+    c1_14 = c1;
+    f_10 = f;
+    let _e13 = c0_14;
+    let _e14 = c1_14;
     inoise_i_corners(_e13, _e14, (&n0_2), (&n1_2));
-    let _e19 = f_6;
+    let _e19 = f_10;
     x0_1 = _e19.x;
-    let _e22 = f_6;
+    let _e22 = f_10;
     y0_1 = _e22.y;
-    let _e25 = f_6;
+    let _e25 = f_10;
     z0_1 = _e25.z;
     let _e28 = x0_1;
     x1_1 = (_e28 - 1f);
@@ -808,18 +864,292 @@ fn inoise_i_grad_at(c0: vec3<i32>, c1: vec3<i32>, f: vec3<f32>) -> vec4<f32> {
     return _e115;
 }
 
-fn inoise_noise3(p: vec3<f32>) -> f32 {
-    var p_7: vec3<f32>;
-    var c0_11: vec3<i32>;
-    var c1_11: vec3<i32>;
-    var f_7: vec3<f32>;
+fn inoise_i_corners2(c0: vec2<i32>, c1: vec2<i32>) -> vec4<i32> {
+    var c0_16: vec2<i32>;
+    var c1_16: vec2<i32>;
+    var pa_1: i32;
+    var pb_1: i32;
+
+    c0_16 = c0;
+    c1_16 = c1;
+    let _e9 = c0_16;
+    let _e11 = inoise_i_perm(_e9.x);
+    pa_1 = _e11;
+    let _e13 = c1_16;
+    let _e15 = inoise_i_perm(_e13.x);
+    pb_1 = _e15;
+    let _e17 = pa_1;
+    let _e18 = c0_16;
+    let _e21 = inoise_i_perm((_e17 + _e18.y));
+    let _e22 = pb_1;
+    let _e23 = c0_16;
+    let _e26 = inoise_i_perm((_e22 + _e23.y));
+    let _e27 = pa_1;
+    let _e28 = c1_16;
+    let _e31 = inoise_i_perm((_e27 + _e28.y));
+    let _e32 = pb_1;
+    let _e33 = c1_16;
+    let _e36 = inoise_i_perm((_e32 + _e33.y));
+    return vec4<i32>(_e21, _e26, _e31, _e36);
+}
+
+fn inoise_i_bilinear(c00: f32, c10: f32, c01: f32, c11: f32, t: vec2<f32>) -> f32 {
+    var c00_1: f32;
+    var c10_1: f32;
+    var c01_1: f32;
+    var c11_1: f32;
+    var t_16: vec2<f32>;
+
+    c00_1 = c00;
+    c10_1 = c10;
+    c01_1 = c01;
+    c11_1 = c11;
+    t_16 = t;
+    let _e15 = t_16;
+    let _e17 = t_16;
+    let _e19 = c00_1;
+    let _e20 = c10_1;
+    let _e21 = inoise_i_lerp(_e17.x, _e19, _e20);
+    let _e22 = t_16;
+    let _e24 = c01_1;
+    let _e25 = c11_1;
+    let _e26 = inoise_i_lerp(_e22.x, _e24, _e25);
+    let _e27 = inoise_i_lerp(_e15.y, _e21, _e26);
+    return _e27;
+}
+
+fn inoise_i_value2_at(c0: vec2<i32>, c1: vec2<i32>, f: vec2<f32>) -> f32 {
+    var c0_18: vec2<i32>;
+    var c1_18: vec2<i32>;
+    var f_12: vec2<f32>;
+    var n_8: vec4<i32>;
+    var h_4: vec4<i32>;
+    var x0_2: f32;
+    var y0_2: f32;
+    var x1_2: f32;
+    var y1_2: f32;
+    var t_17: vec2<f32>;
+
+    c0_18 = c0;
+    c1_18 = c1;
+    f_12 = f;
+    let _e11 = c0_18;
+    let _e12 = c1_18;
+    let _e13 = inoise_i_corners2(_e11, _e12);
+    n_8 = _e13;
+    let _e15 = n_8;
+    let _e17 = inoise_i_code(_e15.x);
+    let _e18 = n_8;
+    let _e20 = inoise_i_code(_e18.y);
+    let _e21 = n_8;
+    let _e23 = inoise_i_code(_e21.z);
+    let _e24 = n_8;
+    let _e26 = inoise_i_code(_e24.w);
+    h_4 = vec4<i32>(_e17, _e20, _e23, _e26);
+    let _e29 = f_12;
+    x0_2 = _e29.x;
+    let _e32 = f_12;
+    y0_2 = _e32.y;
+    let _e35 = x0_2;
+    x1_2 = (_e35 - 1f);
+    let _e39 = y0_2;
+    y1_2 = (_e39 - 1f);
+    let _e43 = x0_2;
+    let _e44 = inoise_i_fade(_e43);
+    let _e45 = y0_2;
+    let _e46 = inoise_i_fade(_e45);
+    t_17 = vec2<f32>(_e44, _e46);
+    let _e49 = h_4;
+    let _e51 = x0_2;
+    let _e52 = y0_2;
+    let _e54 = inoise_i_corner(_e49.x, _e51, _e52, 0f);
+    let _e55 = h_4;
+    let _e57 = x1_2;
+    let _e58 = y0_2;
+    let _e60 = inoise_i_corner(_e55.y, _e57, _e58, 0f);
+    let _e61 = h_4;
+    let _e63 = x0_2;
+    let _e64 = y1_2;
+    let _e66 = inoise_i_corner(_e61.z, _e63, _e64, 0f);
+    let _e67 = h_4;
+    let _e69 = x1_2;
+    let _e70 = y1_2;
+    let _e72 = inoise_i_corner(_e67.w, _e69, _e70, 0f);
+    let _e73 = t_17;
+    let _e74 = inoise_i_bilinear(_e54, _e60, _e66, _e72, _e73);
+    return _e74;
+}
+
+fn inoise_i_grad2_at(c0: vec2<i32>, c1: vec2<i32>, f: vec2<f32>) -> vec3<f32> {
+    var c0_20: vec2<i32>;
+    var c1_20: vec2<i32>;
+    var f_14: vec2<f32>;
+    var n_9: vec4<i32>;
+    var x0_3: f32;
+    var y0_3: f32;
+    var x1_3: f32;
+    var y1_3: f32;
+    var u_4: vec4<f32>;
+    var v_5: vec4<f32>;
+    var r_11: vec4<f32>;
+
+    c0_20 = c0;
+    c1_20 = c1;
+    f_14 = f;
+    let _e11 = c0_20;
+    let _e12 = c1_20;
+    let _e13 = inoise_i_corners2(_e11, _e12);
+    n_9 = _e13;
+    let _e15 = f_14;
+    x0_3 = _e15.x;
+    let _e18 = f_14;
+    y0_3 = _e18.y;
+    let _e21 = x0_3;
+    x1_3 = (_e21 - 1f);
+    let _e25 = y0_3;
+    y1_3 = (_e25 - 1f);
+    let _e29 = x0_3;
+    let _e30 = inoise_i_fade(_e29);
+    let _e31 = x0_3;
+    let _e32 = inoise_i_fade_d1(_e31);
+    u_4 = vec4<f32>(_e30, _e32, 0f, 0f);
+    let _e37 = y0_3;
+    let _e38 = inoise_i_fade(_e37);
+    let _e40 = y0_3;
+    let _e41 = inoise_i_fade_d1(_e40);
+    v_5 = vec4<f32>(_e38, 0f, _e41, 0f);
+    let _e45 = v_5;
+    let _e46 = u_4;
+    let _e47 = n_9;
+    let _e49 = x0_3;
+    let _e50 = y0_3;
+    let _e52 = inoise_i_corner_dual(_e47.x, _e49, _e50, 0f);
+    let _e53 = n_9;
+    let _e55 = x1_3;
+    let _e56 = y0_3;
+    let _e58 = inoise_i_corner_dual(_e53.y, _e55, _e56, 0f);
+    let _e59 = inoise_i_lerp_dual(_e46, _e52, _e58);
+    let _e60 = u_4;
+    let _e61 = n_9;
+    let _e63 = x0_3;
+    let _e64 = y1_3;
+    let _e66 = inoise_i_corner_dual(_e61.z, _e63, _e64, 0f);
+    let _e67 = n_9;
+    let _e69 = x1_3;
+    let _e70 = y1_3;
+    let _e72 = inoise_i_corner_dual(_e67.w, _e69, _e70, 0f);
+    let _e73 = inoise_i_lerp_dual(_e60, _e66, _e72);
+    let _e74 = inoise_i_lerp_dual(_e45, _e59, _e73);
+    r_11 = _e74;
+    let _e76 = r_11;
+    return _e76.xyz;
+}
+
+fn inoise_i_axes2(p: vec2<f32>, c0: ptr<function, vec2<i32>>, f: ptr<function, vec2<i32>>, f_15: ptr<function, vec2<f32>>) {
+    var p_7: vec2<f32>;
+    var fl_3: vec2<f32>;
+    var r_12: vec2<f32>;
 
     p_7 = p;
     let _e10 = p_7;
-    inoise_i_axes(_e10, (&c0_11), (&c1_11), (&f_7));
-    let _e17 = c0_11;
-    let _e18 = c1_11;
-    let _e19 = f_7;
+    fl_3 = floor(_e10);
+    let _e13 = fl_3;
+    let _e15 = inoise_i_wrap256(_e13.x);
+    let _e16 = fl_3;
+    let _e18 = inoise_i_wrap256(_e16.y);
+    (*c0) = vec2<i32>(_e15, _e18);
+    let _e20 = (*c0);
+    (*f) = ((_e20 + vec2(1i)) & vec2(255i));
+    let _e27 = p_7;
+    let _e28 = fl_3;
+    r_12 = (_e27 - _e28);
+    let _e31 = r_12;
+    (*f_15) = _e31;
+    return;
+}
+
+fn inoise_i_periodic_axes2(p: vec2<f32>, period: vec2<i32>, c0: ptr<function, vec2<i32>>, f: ptr<function, vec2<i32>>, f_16: ptr<function, vec2<f32>>) {
+    var p_9: vec2<f32>;
+    var period_3: vec2<i32>;
+    var fl_4: vec2<f32>;
+    var r_13: vec2<f32>;
+
+    p_9 = p;
+    period_3 = period;
+    let _e12 = p_9;
+    fl_4 = floor(_e12);
+    let _e15 = fl_4;
+    let _e18 = period_3;
+    let _e20 = inoise_i_imod(i32(_e15.x), _e18.x);
+    let _e21 = fl_4;
+    let _e24 = period_3;
+    let _e26 = inoise_i_imod(i32(_e21.y), _e24.y);
+    (*c0) = (vec2<i32>(_e20, _e26) & vec2(255i));
+    let _e31 = (*c0);
+    let _e35 = period_3;
+    let _e37 = inoise_i_imod((_e31.x + 1i), _e35.x);
+    let _e38 = (*c0);
+    let _e42 = period_3;
+    let _e44 = inoise_i_imod((_e38.y + 1i), _e42.y);
+    (*f) = (vec2<i32>(_e37, _e44) & vec2(255i));
+    let _e49 = p_9;
+    let _e50 = fl_4;
+    r_13 = (_e49 - _e50);
+    let _e53 = r_13;
+    (*f_16) = _e53;
+    return;
+}
+
+fn inoise_i_shape(n: f32, shape: i32, offset: f32) -> f32 {
+    var n_11: f32;
+    var shape_1: i32;
+    var offset_1: f32;
+    var s_1: f32;
+    var r_14: f32;
+    var rr: f32;
+
+    n_11 = n;
+    shape_1 = shape;
+    offset_1 = offset;
+    let _e11 = n_11;
+    s_1 = _e11;
+    let _e13 = shape_1;
+    if (_e13 == INOISE_FRACTAL_TURBULENCE) {
+        {
+            let _e15 = n_11;
+            s_1 = abs(_e15);
+        }
+    } else {
+        let _e17 = shape_1;
+        if (_e17 == INOISE_FRACTAL_RIDGED) {
+            {
+                let _e19 = offset_1;
+                let _e20 = n_11;
+                r_14 = (_e19 - abs(_e20));
+                let _e24 = r_14;
+                let _e25 = r_14;
+                rr = (_e24 * _e25);
+                let _e28 = rr;
+                s_1 = _e28;
+            }
+        }
+    }
+    let _e29 = s_1;
+    return _e29;
+}
+
+fn inoise_noise3(p: vec3<f32>) -> f32 {
+    var p_11: vec3<f32>;
+    var c0_23: vec3<i32>;
+    var c1_23: vec3<i32>;
+    var f_17: vec3<f32>;
+
+    p_11 = p;
+    let _e10 = p_11;
+    inoise_i_axes(_e10, (&c0_23), (&c1_23), (&f_17));
+    let _e17 = c0_23;
+    let _e18 = c1_23;
+    let _e19 = f_17;
     let _e20 = inoise_i_value_at(_e17, _e18, _e19);
     return _e20;
 }
@@ -827,34 +1157,34 @@ fn inoise_noise3(p: vec3<f32>) -> f32 {
 fn inoise_noise3_cell(cell: vec3<i32>, frac: vec3<f32>) -> f32 {
     var cell_3: vec3<i32>;
     var frac_3: vec3<f32>;
-    var c0_12: vec3<i32>;
-    var c1_12: vec3<i32>;
-    var f_8: vec3<f32>;
+    var c0_24: vec3<i32>;
+    var c1_24: vec3<i32>;
+    var f_18: vec3<f32>;
 
     cell_3 = cell;
     frac_3 = frac;
     let _e12 = cell_3;
     let _e13 = frac_3;
-    inoise_i_cell_axes(_e12, _e13, (&c0_12), (&c1_12), (&f_8));
-    let _e20 = c0_12;
-    let _e21 = c1_12;
-    let _e22 = f_8;
+    inoise_i_cell_axes(_e12, _e13, (&c0_24), (&c1_24), (&f_18));
+    let _e20 = c0_24;
+    let _e21 = c1_24;
+    let _e22 = f_18;
     let _e23 = inoise_i_value_at(_e20, _e21, _e22);
     return _e23;
 }
 
 fn inoise_noise3_grad(p: vec3<f32>) -> vec4<f32> {
-    var p_9: vec3<f32>;
-    var c0_13: vec3<i32>;
-    var c1_13: vec3<i32>;
-    var f_9: vec3<f32>;
+    var p_13: vec3<f32>;
+    var c0_25: vec3<i32>;
+    var c1_25: vec3<i32>;
+    var f_19: vec3<f32>;
 
-    p_9 = p;
-    let _e10 = p_9;
-    inoise_i_axes(_e10, (&c0_13), (&c1_13), (&f_9));
-    let _e17 = c0_13;
-    let _e18 = c1_13;
-    let _e19 = f_9;
+    p_13 = p;
+    let _e10 = p_13;
+    inoise_i_axes(_e10, (&c0_25), (&c1_25), (&f_19));
+    let _e17 = c0_25;
+    let _e18 = c1_25;
+    let _e19 = f_19;
     let _e20 = inoise_i_grad_at(_e17, _e18, _e19);
     return _e20;
 }
@@ -862,175 +1192,548 @@ fn inoise_noise3_grad(p: vec3<f32>) -> vec4<f32> {
 fn inoise_noise3_cell_grad(cell: vec3<i32>, frac: vec3<f32>) -> vec4<f32> {
     var cell_5: vec3<i32>;
     var frac_5: vec3<f32>;
-    var c0_14: vec3<i32>;
-    var c1_14: vec3<i32>;
-    var f_10: vec3<f32>;
+    var c0_26: vec3<i32>;
+    var c1_26: vec3<i32>;
+    var f_20: vec3<f32>;
 
     cell_5 = cell;
     frac_5 = frac;
     let _e12 = cell_5;
     let _e13 = frac_5;
-    inoise_i_cell_axes(_e12, _e13, (&c0_14), (&c1_14), (&f_10));
-    let _e20 = c0_14;
-    let _e21 = c1_14;
-    let _e22 = f_10;
+    inoise_i_cell_axes(_e12, _e13, (&c0_26), (&c1_26), (&f_20));
+    let _e20 = c0_26;
+    let _e21 = c1_26;
+    let _e22 = f_20;
     let _e23 = inoise_i_grad_at(_e20, _e21, _e22);
     return _e23;
 }
 
 fn inoise_noise3_periodic(p: vec3<f32>, period: vec3<i32>) -> f32 {
-    var p_11: vec3<f32>;
-    var period_3: vec3<i32>;
-    var c0_15: vec3<i32>;
-    var c1_15: vec3<i32>;
-    var f_11: vec3<f32>;
+    var p_15: vec3<f32>;
+    var period_5: vec3<i32>;
+    var c0_27: vec3<i32>;
+    var c1_27: vec3<i32>;
+    var f_21: vec3<f32>;
 
-    p_11 = p;
-    period_3 = period;
-    let _e12 = p_11;
-    let _e13 = period_3;
-    inoise_i_periodic_axes(_e12, _e13, (&c0_15), (&c1_15), (&f_11));
-    let _e20 = c0_15;
-    let _e21 = c1_15;
-    let _e22 = f_11;
-    let _e23 = inoise_i_value_at(_e20, _e21, _e22);
+    p_15 = p;
+    period_5 = period;
+    let _e12 = p_15;
+    let _e13 = period_5;
+    inoise_i_periodic_axes(_e12, _e13, (&c0_27), (&c1_27), (&f_21));
+    let _e20 = c0_27;
+    let _e21 = c1_27;
+    let _e22 = f_21;
+    let _e23 = inoise_i_value_wrapped(_e20, _e21, _e22);
     return _e23;
 }
 
-fn inoise_fractal3(p: vec3<f32>, octaves: i32, lacunarity: f32, gain: f32, offset: f32, shape: i32) -> f32 {
-    var p_13: vec3<f32>;
+fn inoise_noise2(p: vec2<f32>) -> f32 {
+    var p_17: vec2<f32>;
+    var c0_28: vec2<i32>;
+    var c1_28: vec2<i32>;
+    var f_22: vec2<f32>;
+
+    p_17 = p;
+    let _e10 = p_17;
+    inoise_i_axes2(_e10, (&c0_28), (&c1_28), (&f_22));
+    let _e17 = c0_28;
+    let _e18 = c1_28;
+    let _e19 = f_22;
+    let _e20 = inoise_i_value2_at(_e17, _e18, _e19);
+    return _e20;
+}
+
+fn inoise_noise2_grad(p: vec2<f32>) -> vec3<f32> {
+    var p_19: vec2<f32>;
+    var c0_29: vec2<i32>;
+    var c1_29: vec2<i32>;
+    var f_23: vec2<f32>;
+
+    p_19 = p;
+    let _e10 = p_19;
+    inoise_i_axes2(_e10, (&c0_29), (&c1_29), (&f_23));
+    let _e17 = c0_29;
+    let _e18 = c1_29;
+    let _e19 = f_23;
+    let _e20 = inoise_i_grad2_at(_e17, _e18, _e19);
+    return _e20;
+}
+
+fn inoise_noise2_periodic(p: vec2<f32>, period: vec2<i32>) -> f32 {
+    var p_21: vec2<f32>;
+    var period_7: vec2<i32>;
+    var c0_30: vec2<i32>;
+    var c1_30: vec2<i32>;
+    var f_24: vec2<f32>;
+
+    p_21 = p;
+    period_7 = period;
+    let _e12 = p_21;
+    let _e13 = period_7;
+    inoise_i_periodic_axes2(_e12, _e13, (&c0_30), (&c1_30), (&f_24));
+    let _e20 = c0_30;
+    let _e21 = c1_30;
+    let _e22 = f_24;
+    let _e23 = inoise_i_value2_at(_e20, _e21, _e22);
+    return _e23;
+}
+
+fn inoise_fractal3_scaled(p: vec3<f32>, octaves: i32, frequency: f32, lacunarity: f32, gain: f32, offset: f32, shape: i32, norm: f32) -> f32 {
+    var p_23: vec3<f32>;
     var octaves_1: i32;
+    var frequency_1: f32;
     var lacunarity_1: f32;
     var gain_1: f32;
-    var offset_1: f32;
-    var shape_1: i32;
+    var offset_3: f32;
+    var shape_3: i32;
+    var norm_1: f32;
     var sum: f32 = 0f;
     var amp: f32 = 1f;
-    var freq: f32 = 1f;
+    var freq: f32;
     var i_4: i32 = 0i;
     var q: vec3<f32>;
-    var n_6: f32;
-    var s_1: f32;
-    var r_11: f32;
-    var rr: f32;
+    var r_15: f32;
 
-    p_13 = p;
+    p_23 = p;
     octaves_1 = octaves;
+    frequency_1 = frequency;
     lacunarity_1 = lacunarity;
     gain_1 = gain;
-    offset_1 = offset;
-    shape_1 = shape;
+    offset_3 = offset;
+    shape_3 = shape;
+    norm_1 = norm;
+    let _e25 = frequency_1;
+    freq = _e25;
     loop {
-        let _e25 = i_4;
-        let _e26 = octaves_1;
-        if !((_e25 < _e26)) {
+        let _e29 = i_4;
+        let _e30 = octaves_1;
+        if !((_e29 < _e30)) {
             break;
         }
         {
-            let _e32 = p_13;
-            let _e33 = freq;
-            q = (_e32 * _e33);
-            let _e36 = q;
-            let _e37 = inoise_noise3(_e36);
-            n_6 = _e37;
-            let _e39 = n_6;
-            s_1 = _e39;
-            let _e41 = shape_1;
-            if (_e41 == INOISE_FRACTAL_TURBULENCE) {
-                {
-                    let _e43 = n_6;
-                    s_1 = abs(_e43);
-                }
-            } else {
-                let _e45 = shape_1;
-                if (_e45 == INOISE_FRACTAL_RIDGED) {
-                    {
-                        let _e47 = offset_1;
-                        let _e48 = n_6;
-                        r_11 = (_e47 - abs(_e48));
-                        let _e52 = r_11;
-                        let _e53 = r_11;
-                        rr = (_e52 * _e53);
-                        let _e56 = rr;
-                        s_1 = _e56;
-                    }
-                }
-            }
-            let _e57 = sum;
-            let _e58 = amp;
-            let _e59 = s_1;
-            sum = (_e57 + (_e58 * _e59));
-            let _e62 = freq;
-            let _e63 = lacunarity_1;
-            freq = (_e62 * _e63);
-            let _e65 = amp;
-            let _e66 = gain_1;
-            amp = (_e65 * _e66);
+            let _e36 = p_23;
+            let _e37 = freq;
+            q = (_e36 * _e37);
+            let _e40 = sum;
+            let _e41 = amp;
+            let _e42 = q;
+            let _e43 = inoise_noise3(_e42);
+            let _e44 = shape_3;
+            let _e45 = offset_3;
+            let _e46 = inoise_i_shape(_e43, _e44, _e45);
+            sum = (_e40 + (_e41 * _e46));
+            let _e49 = freq;
+            let _e50 = lacunarity_1;
+            freq = (_e49 * _e50);
+            let _e52 = amp;
+            let _e53 = gain_1;
+            amp = (_e52 * _e53);
         }
         continuing {
-            let _e29 = i_4;
-            i_4 = (_e29 + 1i);
+            let _e33 = i_4;
+            i_4 = (_e33 + 1i);
         }
     }
-    let _e68 = sum;
-    return _e68;
+    let _e55 = sum;
+    let _e56 = norm_1;
+    r_15 = (_e55 * _e56);
+    let _e59 = r_15;
+    return _e59;
 }
 
-fn inoise_fbm3(p: vec3<f32>, octaves: i32, lacunarity: f32, gain: f32) -> f32 {
-    var p_15: vec3<f32>;
+fn inoise_fractal3(p: vec3<f32>, octaves: i32, lacunarity: f32, gain: f32, offset: f32, shape: i32) -> f32 {
+    var p_25: vec3<f32>;
     var octaves_3: i32;
     var lacunarity_3: f32;
     var gain_3: f32;
+    var offset_5: f32;
+    var shape_5: i32;
 
-    p_15 = p;
+    p_25 = p;
     octaves_3 = octaves;
     lacunarity_3 = lacunarity;
     gain_3 = gain;
-    let _e13 = p_15;
-    let _e14 = octaves_3;
-    let _e15 = lacunarity_3;
-    let _e16 = gain_3;
+    offset_5 = offset;
+    shape_5 = shape;
+    let _e17 = p_25;
+    let _e18 = octaves_3;
+    let _e20 = lacunarity_3;
+    let _e21 = gain_3;
+    let _e22 = offset_5;
+    let _e23 = shape_5;
+    let _e25 = inoise_fractal3_scaled(_e17, _e18, 1f, _e20, _e21, _e22, _e23, 1f);
+    return _e25;
+}
+
+fn inoise_fbm3(p: vec3<f32>, octaves: i32, lacunarity: f32, gain: f32) -> f32 {
+    var p_27: vec3<f32>;
+    var octaves_5: i32;
+    var lacunarity_5: f32;
+    var gain_5: f32;
+
+    p_27 = p;
+    octaves_5 = octaves;
+    lacunarity_5 = lacunarity;
+    gain_5 = gain;
+    let _e13 = p_27;
+    let _e14 = octaves_5;
+    let _e15 = lacunarity_5;
+    let _e16 = gain_5;
     let _e18 = inoise_fractal3(_e13, _e14, _e15, _e16, 0f, INOISE_FRACTAL_FBM);
     return _e18;
 }
 
 fn inoise_turbulence3(p: vec3<f32>, octaves: i32, lacunarity: f32, gain: f32) -> f32 {
-    var p_17: vec3<f32>;
-    var octaves_5: i32;
-    var lacunarity_5: f32;
-    var gain_5: f32;
+    var p_29: vec3<f32>;
+    var octaves_7: i32;
+    var lacunarity_7: f32;
+    var gain_7: f32;
 
-    p_17 = p;
-    octaves_5 = octaves;
-    lacunarity_5 = lacunarity;
-    gain_5 = gain;
-    let _e13 = p_17;
-    let _e14 = octaves_5;
-    let _e15 = lacunarity_5;
-    let _e16 = gain_5;
+    p_29 = p;
+    octaves_7 = octaves;
+    lacunarity_7 = lacunarity;
+    gain_7 = gain;
+    let _e13 = p_29;
+    let _e14 = octaves_7;
+    let _e15 = lacunarity_7;
+    let _e16 = gain_7;
     let _e18 = inoise_fractal3(_e13, _e14, _e15, _e16, 0f, INOISE_FRACTAL_TURBULENCE);
     return _e18;
 }
 
 fn inoise_ridged3(p: vec3<f32>, octaves: i32, lacunarity: f32, gain: f32, offset: f32) -> f32 {
-    var p_19: vec3<f32>;
-    var octaves_7: i32;
-    var lacunarity_7: f32;
-    var gain_7: f32;
-    var offset_3: f32;
+    var p_31: vec3<f32>;
+    var octaves_9: i32;
+    var lacunarity_9: f32;
+    var gain_9: f32;
+    var offset_7: f32;
 
-    p_19 = p;
-    octaves_7 = octaves;
-    lacunarity_7 = lacunarity;
-    gain_7 = gain;
-    offset_3 = offset;
-    let _e15 = p_19;
-    let _e16 = octaves_7;
-    let _e17 = lacunarity_7;
-    let _e18 = gain_7;
-    let _e19 = offset_3;
+    p_31 = p;
+    octaves_9 = octaves;
+    lacunarity_9 = lacunarity;
+    gain_9 = gain;
+    offset_7 = offset;
+    let _e15 = p_31;
+    let _e16 = octaves_9;
+    let _e17 = lacunarity_9;
+    let _e18 = gain_9;
+    let _e19 = offset_7;
     let _e20 = inoise_fractal3(_e15, _e16, _e17, _e18, _e19, INOISE_FRACTAL_RIDGED);
     return _e20;
+}
+
+fn inoise_fractal2(p: vec2<f32>, octaves: i32, frequency: f32, lacunarity: f32, gain: f32, offset: f32, shape: i32, norm: f32) -> f32 {
+    var p_33: vec2<f32>;
+    var octaves_11: i32;
+    var frequency_3: f32;
+    var lacunarity_11: f32;
+    var gain_11: f32;
+    var offset_9: f32;
+    var shape_7: i32;
+    var norm_3: f32;
+    var sum_1: f32 = 0f;
+    var amp_1: f32 = 1f;
+    var freq_1: f32;
+    var i_5: i32 = 0i;
+    var q_1: vec2<f32>;
+    var r_16: f32;
+
+    p_33 = p;
+    octaves_11 = octaves;
+    frequency_3 = frequency;
+    lacunarity_11 = lacunarity;
+    gain_11 = gain;
+    offset_9 = offset;
+    shape_7 = shape;
+    norm_3 = norm;
+    let _e25 = frequency_3;
+    freq_1 = _e25;
+    loop {
+        let _e29 = i_5;
+        let _e30 = octaves_11;
+        if !((_e29 < _e30)) {
+            break;
+        }
+        {
+            let _e36 = p_33;
+            let _e37 = freq_1;
+            q_1 = (_e36 * _e37);
+            let _e40 = sum_1;
+            let _e41 = amp_1;
+            let _e42 = q_1;
+            let _e43 = inoise_noise2(_e42);
+            let _e44 = shape_7;
+            let _e45 = offset_9;
+            let _e46 = inoise_i_shape(_e43, _e44, _e45);
+            sum_1 = (_e40 + (_e41 * _e46));
+            let _e49 = freq_1;
+            let _e50 = lacunarity_11;
+            freq_1 = (_e49 * _e50);
+            let _e52 = amp_1;
+            let _e53 = gain_11;
+            amp_1 = (_e52 * _e53);
+        }
+        continuing {
+            let _e33 = i_5;
+            i_5 = (_e33 + 1i);
+        }
+    }
+    let _e55 = sum_1;
+    let _e56 = norm_3;
+    r_16 = (_e55 * _e56);
+    let _e59 = r_16;
+    return _e59;
+}
+
+fn inoise_fbm2(p: vec2<f32>, octaves: i32, lacunarity: f32, gain: f32) -> f32 {
+    var p_35: vec2<f32>;
+    var octaves_13: i32;
+    var lacunarity_13: f32;
+    var gain_13: f32;
+
+    p_35 = p;
+    octaves_13 = octaves;
+    lacunarity_13 = lacunarity;
+    gain_13 = gain;
+    let _e13 = p_35;
+    let _e14 = octaves_13;
+    let _e16 = lacunarity_13;
+    let _e17 = gain_13;
+    let _e20 = inoise_fractal2(_e13, _e14, 1f, _e16, _e17, 0f, INOISE_FRACTAL_FBM, 1f);
+    return _e20;
+}
+
+fn inoise_turbulence2(p: vec2<f32>, octaves: i32, lacunarity: f32, gain: f32) -> f32 {
+    var p_37: vec2<f32>;
+    var octaves_15: i32;
+    var lacunarity_15: f32;
+    var gain_15: f32;
+
+    p_37 = p;
+    octaves_15 = octaves;
+    lacunarity_15 = lacunarity;
+    gain_15 = gain;
+    let _e13 = p_37;
+    let _e14 = octaves_15;
+    let _e16 = lacunarity_15;
+    let _e17 = gain_15;
+    let _e20 = inoise_fractal2(_e13, _e14, 1f, _e16, _e17, 0f, INOISE_FRACTAL_TURBULENCE, 1f);
+    return _e20;
+}
+
+fn inoise_ridged2(p: vec2<f32>, octaves: i32, lacunarity: f32, gain: f32, offset: f32) -> f32 {
+    var p_39: vec2<f32>;
+    var octaves_17: i32;
+    var lacunarity_17: f32;
+    var gain_17: f32;
+    var offset_11: f32;
+
+    p_39 = p;
+    octaves_17 = octaves;
+    lacunarity_17 = lacunarity;
+    gain_17 = gain;
+    offset_11 = offset;
+    let _e15 = p_39;
+    let _e16 = octaves_17;
+    let _e18 = lacunarity_17;
+    let _e19 = gain_17;
+    let _e20 = offset_11;
+    let _e22 = inoise_fractal2(_e15, _e16, 1f, _e18, _e19, _e20, INOISE_FRACTAL_RIDGED, 1f);
+    return _e22;
+}
+
+fn inoise_fractal_norm(octaves: i32, gain: f32) -> f32 {
+    var octaves_19: i32;
+    var gain_19: f32;
+    var total: f32 = 0f;
+    var amp_2: f32 = 1f;
+    var i_6: i32 = 0i;
+    var local_6: f32;
+
+    octaves_19 = octaves;
+    gain_19 = gain;
+    loop {
+        let _e15 = i_6;
+        let _e16 = octaves_19;
+        if !((_e15 < _e16)) {
+            break;
+        }
+        {
+            let _e22 = total;
+            let _e23 = amp_2;
+            total = (_e22 + _e23);
+            let _e25 = amp_2;
+            let _e26 = gain_19;
+            amp_2 = (_e25 * _e26);
+        }
+        continuing {
+            let _e19 = i_6;
+            i_6 = (_e19 + 1i);
+        }
+    }
+    let _e28 = octaves_19;
+    if (_e28 <= 0i) {
+        local_6 = 1f;
+    } else {
+        let _e33 = total;
+        local_6 = (1f / _e33);
+    }
+    let _e36 = local_6;
+    return _e36;
+}
+
+fn inoise_tiled2(p: vec2<f32>, octaves: i32, frequency: f32, lacunarity: f32, gain: f32, offset: f32, shape: i32, norm: f32, period: vec2<i32>) -> f32 {
+    var p_41: vec2<f32>;
+    var octaves_21: i32;
+    var frequency_5: f32;
+    var lacunarity_19: f32;
+    var gain_21: f32;
+    var offset_13: f32;
+    var shape_9: i32;
+    var norm_5: f32;
+    var period_9: vec2<i32>;
+    var sum_2: f32 = 0f;
+    var amp_3: f32 = 1f;
+    var freq_2: f32;
+    var i_7: i32 = 0i;
+    var q_2: vec2<f32>;
+    var cells: vec2<f32>;
+    var c0_31: vec2<i32>;
+    var c1_31: vec2<i32>;
+    var f_25: vec2<f32>;
+    var r_17: f32;
+
+    p_41 = p;
+    octaves_21 = octaves;
+    frequency_5 = frequency;
+    lacunarity_19 = lacunarity;
+    gain_21 = gain;
+    offset_13 = offset;
+    shape_9 = shape;
+    norm_5 = norm;
+    period_9 = period;
+    let _e27 = frequency_5;
+    freq_2 = _e27;
+    loop {
+        let _e31 = i_7;
+        let _e32 = octaves_21;
+        if !((_e31 < _e32)) {
+            break;
+        }
+        {
+            let _e38 = p_41;
+            let _e39 = freq_2;
+            q_2 = (_e38 * _e39);
+            let _e42 = period_9;
+            let _e44 = freq_2;
+            cells = (vec2<f32>(_e42) * _e44);
+            let _e50 = q_2;
+            let _e51 = cells;
+            inoise_i_periodic_axes2(_e50, vec2<i32>(_e51), (&c0_31), (&c1_31), (&f_25));
+            let _e59 = sum_2;
+            let _e60 = amp_3;
+            let _e61 = c0_31;
+            let _e62 = c1_31;
+            let _e63 = f_25;
+            let _e64 = inoise_i_value2_at(_e61, _e62, _e63);
+            let _e65 = shape_9;
+            let _e66 = offset_13;
+            let _e67 = inoise_i_shape(_e64, _e65, _e66);
+            sum_2 = (_e59 + (_e60 * _e67));
+            let _e70 = freq_2;
+            let _e71 = lacunarity_19;
+            freq_2 = (_e70 * _e71);
+            let _e73 = amp_3;
+            let _e74 = gain_21;
+            amp_3 = (_e73 * _e74);
+        }
+        continuing {
+            let _e35 = i_7;
+            i_7 = (_e35 + 1i);
+        }
+    }
+    let _e76 = sum_2;
+    let _e77 = norm_5;
+    r_17 = (_e76 * _e77);
+    let _e80 = r_17;
+    return _e80;
+}
+
+fn inoise_tiled3(p: vec3<f32>, octaves: i32, frequency: f32, lacunarity: f32, gain: f32, offset: f32, shape: i32, norm: f32, period: vec3<i32>) -> f32 {
+    var p_43: vec3<f32>;
+    var octaves_23: i32;
+    var frequency_7: f32;
+    var lacunarity_21: f32;
+    var gain_23: f32;
+    var offset_15: f32;
+    var shape_11: i32;
+    var norm_7: f32;
+    var period_11: vec3<i32>;
+    var sum_3: f32 = 0f;
+    var amp_4: f32 = 1f;
+    var freq_3: f32;
+    var i_8: i32 = 0i;
+    var q_3: vec3<f32>;
+    var cells_1: vec3<f32>;
+    var c0_32: vec3<i32>;
+    var c1_32: vec3<i32>;
+    var f_26: vec3<f32>;
+    var r_18: f32;
+
+    p_43 = p;
+    octaves_23 = octaves;
+    frequency_7 = frequency;
+    lacunarity_21 = lacunarity;
+    gain_23 = gain;
+    offset_15 = offset;
+    shape_11 = shape;
+    norm_7 = norm;
+    period_11 = period;
+    let _e27 = frequency_7;
+    freq_3 = _e27;
+    loop {
+        let _e31 = i_8;
+        let _e32 = octaves_23;
+        if !((_e31 < _e32)) {
+            break;
+        }
+        {
+            let _e38 = p_43;
+            let _e39 = freq_3;
+            q_3 = (_e38 * _e39);
+            let _e42 = period_11;
+            let _e44 = freq_3;
+            cells_1 = (vec3<f32>(_e42) * _e44);
+            let _e50 = q_3;
+            let _e51 = cells_1;
+            inoise_i_periodic_axes(_e50, vec3<i32>(_e51), (&c0_32), (&c1_32), (&f_26));
+            let _e59 = sum_3;
+            let _e60 = amp_4;
+            let _e61 = c0_32;
+            let _e62 = c1_32;
+            let _e63 = f_26;
+            let _e64 = inoise_i_value_wrapped(_e61, _e62, _e63);
+            let _e65 = shape_11;
+            let _e66 = offset_15;
+            let _e67 = inoise_i_shape(_e64, _e65, _e66);
+            sum_3 = (_e59 + (_e60 * _e67));
+            let _e70 = freq_3;
+            let _e71 = lacunarity_21;
+            freq_3 = (_e70 * _e71);
+            let _e73 = amp_4;
+            let _e74 = gain_23;
+            amp_4 = (_e73 * _e74);
+        }
+        continuing {
+            let _e35 = i_8;
+            i_8 = (_e35 + 1i);
+        }
+    }
+    let _e76 = sum_3;
+    let _e77 = norm_7;
+    r_18 = (_e76 * _e77);
+    let _e80 = r_18;
+    return _e80;
 }
 
 fn inoise_point_index() -> u32 {
@@ -1041,19 +1744,19 @@ fn inoise_point_index() -> u32 {
 }
 
 fn main_1() {
-    var i_5: u32;
+    var i_9: u32;
 
     let _e22 = inoise_point_index();
-    i_5 = _e22;
-    let _e24 = i_5;
+    i_9 = _e22;
+    let _e24 = i_9;
     let _e25 = inoise_push;
     if (_e24 >= _e25.count) {
         {
             return;
         }
     }
-    let _e28 = i_5;
-    let _e30 = i_5;
+    let _e28 = i_9;
+    let _e30 = i_9;
     let _e32 = global.inoise_in[_e30];
     let _e34 = inoise_push;
     let _e37 = inoise_noise3_periodic(_e32.xyz, _e34.period.xyz);

@@ -4,24 +4,24 @@
 #[allow(unused_imports)]
 use crate::{Binding, BindingKind, CellFn, Check, Figure, GridFn, Kind, Member, Module, PointFn, PushConstants, PushStruct, Scalar, SpecConstant, SpecValue, Spirv, Tables, ValueType, Workgroup};
 
-static NOISE_HASH_SPV: Spirv<[u8; 19276]> = Spirv(*include_bytes!("../assets/spirv/noise_hash.spv"));
-static NOISE_HASH_BUFFER_SPV: Spirv<[u8; 16268]> = Spirv(*include_bytes!("../assets/spirv/noise_hash_buffer.spv"));
-static NOISE_GP_SPV: Spirv<[u8; 19404]> = Spirv(*include_bytes!("../assets/spirv/noise_gp.spv"));
-static NOISE_GP_BUFFER_SPV: Spirv<[u8; 16436]> = Spirv(*include_bytes!("../assets/spirv/noise_gp_buffer.spv"));
+static NOISE_HASH_SPV: Spirv<[u8; 20292]> = Spirv(*include_bytes!("../assets/spirv/noise_hash.spv"));
+static NOISE_HASH_BUFFER_SPV: Spirv<[u8; 17284]> = Spirv(*include_bytes!("../assets/spirv/noise_hash_buffer.spv"));
+static NOISE_GP_SPV: Spirv<[u8; 20420]> = Spirv(*include_bytes!("../assets/spirv/noise_gp.spv"));
+static NOISE_GP_BUFFER_SPV: Spirv<[u8; 17452]> = Spirv(*include_bytes!("../assets/spirv/noise_gp_buffer.spv"));
 static NOISE_GRAD_SPV: Spirv<[u8; 20420]> = Spirv(*include_bytes!("../assets/spirv/noise_grad.spv"));
 static NOISE_GRAD_BUFFER_SPV: Spirv<[u8; 17412]> = Spirv(*include_bytes!("../assets/spirv/noise_grad_buffer.spv"));
-static NOISE_CELL_SPV: Spirv<[u8; 19892]> = Spirv(*include_bytes!("../assets/spirv/noise_cell.spv"));
+static NOISE_CELL_SPV: Spirv<[u8; 20908]> = Spirv(*include_bytes!("../assets/spirv/noise_cell.spv"));
 static NOISE_CELL_GRAD_SPV: Spirv<[u8; 21040]> = Spirv(*include_bytes!("../assets/spirv/noise_cell_grad.spv"));
-static NOISE_PERIODIC_SPV: Spirv<[u8; 20800]> = Spirv(*include_bytes!("../assets/spirv/noise_periodic.spv"));
+static NOISE_PERIODIC_SPV: Spirv<[u8; 21368]> = Spirv(*include_bytes!("../assets/spirv/noise_periodic.spv"));
 static CLASSIC_SPV: Spirv<[u8; 32620]> = Spirv(*include_bytes!("../assets/spirv/classic.spv"));
 static CLASSIC_GRAD_SPV: Spirv<[u8; 34244]> = Spirv(*include_bytes!("../assets/spirv/classic_grad.spv"));
-static FBM_GRID_SPV: Spirv<[u8; 22096]> = Spirv(*include_bytes!("../assets/spirv/fbm_grid.spv"));
+static FBM_GRID_SPV: Spirv<[u8; 24432]> = Spirv(*include_bytes!("../assets/spirv/fbm_grid.spv"));
 static PAPER_FIG1_SPV: Spirv<[u8; 49712]> = Spirv(*include_bytes!("../assets/spirv/paper_fig1.spv"));
-static PAPER_FIG2_SPV: Spirv<[u8; 41744]> = Spirv(*include_bytes!("../assets/spirv/paper_fig2.spv"));
-static NOISE_HASH_SHARED_SPV: Spirv<[u8; 16828]> = Spirv(*include_bytes!("../assets/spirv/noise_hash_shared.spv"));
-static NOISE_GP_SHARED_SPV: Spirv<[u8; 17276]> = Spirv(*include_bytes!("../assets/spirv/noise_gp_shared.spv"));
-static NOISE_GRID_SPV: Spirv<[u8; 17416]> = Spirv(*include_bytes!("../assets/spirv/noise_grid.spv"));
-static NOISE_GP_GRID_SPV: Spirv<[u8; 17864]> = Spirv(*include_bytes!("../assets/spirv/noise_gp_grid.spv"));
+static PAPER_FIG2_SPV: Spirv<[u8; 42760]> = Spirv(*include_bytes!("../assets/spirv/paper_fig2.spv"));
+static NOISE_HASH_SHARED_SPV: Spirv<[u8; 17212]> = Spirv(*include_bytes!("../assets/spirv/noise_hash_shared.spv"));
+static NOISE_GP_SHARED_SPV: Spirv<[u8; 17660]> = Spirv(*include_bytes!("../assets/spirv/noise_gp_shared.spv"));
+static NOISE_GRID_SPV: Spirv<[u8; 17800]> = Spirv(*include_bytes!("../assets/spirv/noise_grid.spv"));
+static NOISE_GP_GRID_SPV: Spirv<[u8; 18248]> = Spirv(*include_bytes!("../assets/spirv/noise_gp_grid.spv"));
 static PEER_MOD289_SPV: Spirv<[u8; 8636]> = Spirv(*include_bytes!("../assets/spirv/peer_mod289.spv"));
 
 /// The push constants `inoise_Push` (4 bytes) of [`NOISE_HASH`], [`NOISE_HASH_BUFFER`], [`NOISE_GP`], [`NOISE_GP_BUFFER`], [`NOISE_GRAD`], [`NOISE_GRAD_BUFFER`], [`NOISE_CELL`], [`NOISE_CELL_GRAD`], [`CLASSIC`], [`CLASSIC_GRAD`], [`NOISE_HASH_SHARED`], [`NOISE_GP_SHARED`], [`PEER_MOD289`].
@@ -176,7 +176,7 @@ impl FigurePush {
 pub static NOISE_HASH: Module = Module {
     name: "noise_hash",
     spirv: NOISE_HASH_SPV.words(),
-    sha256: "e1ac949faeaa10a909e49d371f0eedd5e13c18f1bcba542f34bb57b3cc992fda",
+    sha256: "6d472304889921d0a4fa38b1365ff77b939446dd47ef3147746a900cdbe00fc6",
     source: "glsl/kernels/noise.comp",
     defines: &["INOISE_NO_CLASSIC"],
     kind: Kind::Point(PointFn::Noise),
@@ -224,7 +224,7 @@ pub static NOISE_HASH: Module = Module {
 pub static NOISE_HASH_BUFFER: Module = Module {
     name: "noise_hash_buffer",
     spirv: NOISE_HASH_BUFFER_SPV.words(),
-    sha256: "3241407c4dd90c1e910ad8cc5960108d0eb64f5a7af4c4b27890baf34f558729",
+    sha256: "8cc1593dbe7b9d8aa4372663ff477e0ef8f48efe381be6c3d79100e6411073ab",
     source: "glsl/kernels/noise.comp",
     defines: &["INOISE_NO_CLASSIC", "INOISE_TABLES_BUFFER"],
     kind: Kind::Point(PointFn::Noise),
@@ -272,7 +272,7 @@ pub static NOISE_HASH_BUFFER: Module = Module {
 pub static NOISE_GP: Module = Module {
     name: "noise_gp",
     spirv: NOISE_GP_SPV.words(),
-    sha256: "3fb9ef3dea5a30b52f73741d9dddbab7214dc1ca5d03d876dfbf0d7e41a08448",
+    sha256: "f05b8d241d100ec8e7a73f52056a4eaf67a8cf585a275526744f36f4bdb3f5b7",
     source: "glsl/kernels/noise.comp",
     defines: &["INOISE_NO_CLASSIC", "INOISE_GRADIENT_EXPANDED"],
     kind: Kind::Point(PointFn::NoiseGp),
@@ -320,7 +320,7 @@ pub static NOISE_GP: Module = Module {
 pub static NOISE_GP_BUFFER: Module = Module {
     name: "noise_gp_buffer",
     spirv: NOISE_GP_BUFFER_SPV.words(),
-    sha256: "ba9f7552eb6050a3d00e20447aea0844b5743a1fb8ed92f6cee33306a226bec2",
+    sha256: "dd1a1c8958dbb9ac47232f70f1228a52209258b109689b2ade8e5e2c64041e2c",
     source: "glsl/kernels/noise.comp",
     defines: &["INOISE_NO_CLASSIC", "INOISE_GRADIENT_EXPANDED", "INOISE_TABLES_BUFFER"],
     kind: Kind::Point(PointFn::NoiseGp),
@@ -464,7 +464,7 @@ pub static NOISE_GRAD_BUFFER: Module = Module {
 pub static NOISE_CELL: Module = Module {
     name: "noise_cell",
     spirv: NOISE_CELL_SPV.words(),
-    sha256: "6eaa9507ba90a829297614b417361aa64f005c453ccfe411e4e7d5efe11eaeba",
+    sha256: "ca83bd6dd66a7e51ea51bd18c46f0d820ca7a67e7ae5fa78458265c25c9f80be",
     source: "glsl/kernels/cell.comp",
     defines: &["INOISE_NO_CLASSIC"],
     kind: Kind::Cell(CellFn::Noise),
@@ -562,7 +562,7 @@ pub static NOISE_CELL_GRAD: Module = Module {
 pub static NOISE_PERIODIC: Module = Module {
     name: "noise_periodic",
     spirv: NOISE_PERIODIC_SPV.words(),
-    sha256: "d11d66238e403b5ba563d57ce5a7ff5936f6971121d69776707337a411817997",
+    sha256: "7a1ea7983ecb3bf5978bf9005cbba3fa124e556700c8b3bec0a2da16235ee90a",
     source: "glsl/kernels/periodic.comp",
     defines: &["INOISE_NO_CLASSIC"],
     kind: Kind::Point(PointFn::NoisePeriodic),
@@ -719,7 +719,7 @@ pub static CLASSIC_GRAD: Module = Module {
 pub static FBM_GRID: Module = Module {
     name: "fbm_grid",
     spirv: FBM_GRID_SPV.words(),
-    sha256: "8198afaff0249a37f8e8161ad8eefd2076ce2410d39054e55d0fabe7e5e8669d",
+    sha256: "6c1c167de990430a1a4d711118fe29cccab9c7658c9372d667afb657cd27c366",
     source: "glsl/kernels/fbm_grid.comp",
     defines: &["INOISE_NO_CLASSIC"],
     kind: Kind::Grid(GridFn::Fractal),
@@ -828,7 +828,7 @@ pub static PAPER_FIG1: Module = Module {
 pub static PAPER_FIG2: Module = Module {
     name: "paper_fig2",
     spirv: PAPER_FIG2_SPV.words(),
-    sha256: "eab4459631bac0abd4193cccc032aac19529b23b2100ab282bfe186f372826f0",
+    sha256: "b053fcc4387102be27c72f7a0cb8ee16de0621f7b782cdbd7fe9604c18e34513",
     source: "glsl/kernels/paper_fig2.comp",
     defines: &[],
     kind: Kind::Figure(Figure::Fig2),
@@ -882,7 +882,7 @@ pub static PAPER_FIG2: Module = Module {
 pub static NOISE_HASH_SHARED: Module = Module {
     name: "noise_hash_shared",
     spirv: NOISE_HASH_SHARED_SPV.words(),
-    sha256: "b9e51dac7a5e3d18cd459f79634795ae85be0af8e14fe842ca28af5ea6c2320b",
+    sha256: "a4121e3866a94b7842a797f4b9210374bc952faa927bbfdc63841e7e02e8b1a3",
     source: "glsl/kernels/noise.comp",
     defines: &["INOISE_NO_CLASSIC", "INOISE_TABLES_BUFFER", "INOISE_TABLES_SHARED", "INOISE_POINT_LOCAL_SIZE=128", "INOISE_POINT_LOCAL_SIZE_ID=100"],
     kind: Kind::Point(PointFn::Noise),
@@ -936,7 +936,7 @@ pub static NOISE_HASH_SHARED: Module = Module {
 pub static NOISE_GP_SHARED: Module = Module {
     name: "noise_gp_shared",
     spirv: NOISE_GP_SHARED_SPV.words(),
-    sha256: "71c65efc567872c5ce5f88f404dc8841ca439be276272662cf33554bfa471d2e",
+    sha256: "fcbcf8cb9160b9dd4d604b64a8a9f0c3939520b944de33e2a25ed68cee7a43e5",
     source: "glsl/kernels/noise.comp",
     defines: &["INOISE_NO_CLASSIC", "INOISE_GRADIENT_EXPANDED", "INOISE_TABLES_BUFFER", "INOISE_TABLES_SHARED", "INOISE_POINT_LOCAL_SIZE=128", "INOISE_POINT_LOCAL_SIZE_ID=100"],
     kind: Kind::Point(PointFn::NoiseGp),
@@ -994,7 +994,7 @@ pub static NOISE_GP_SHARED: Module = Module {
 pub static NOISE_GRID: Module = Module {
     name: "noise_grid",
     spirv: NOISE_GRID_SPV.words(),
-    sha256: "12a0612c8dd1e5f0601da05028f70e0b937ae767883109b9cac7606e6cc9b787",
+    sha256: "9b80fa2fad40947e7037673afad9c8af9483e80455b03f5d6453bb228e1a3972",
     source: "glsl/kernels/noise_grid.comp",
     defines: &["INOISE_NO_CLASSIC", "INOISE_TABLES_BUFFER", "INOISE_TABLES_SHARED", "INOISE_POINT_LOCAL_SIZE=128", "INOISE_POINT_LOCAL_SIZE_ID=100"],
     kind: Kind::Grid(GridFn::Noise),
@@ -1056,7 +1056,7 @@ pub static NOISE_GRID: Module = Module {
 pub static NOISE_GP_GRID: Module = Module {
     name: "noise_gp_grid",
     spirv: NOISE_GP_GRID_SPV.words(),
-    sha256: "7945a99b2d45ff0bedc227a1faad594514e988aed05982f39e51d0c6a196cb5a",
+    sha256: "56d62bfa1654d5aba1d4a565234a05aa9ddff579dee4c3d7c47b41c7bf7e5ba3",
     source: "glsl/kernels/noise_grid.comp",
     defines: &["INOISE_NO_CLASSIC", "INOISE_GRADIENT_EXPANDED", "INOISE_TABLES_BUFFER", "INOISE_TABLES_SHARED", "INOISE_POINT_LOCAL_SIZE=128", "INOISE_POINT_LOCAL_SIZE_ID=100"],
     kind: Kind::Grid(GridFn::NoiseGp),

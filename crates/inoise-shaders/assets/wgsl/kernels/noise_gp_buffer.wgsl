@@ -580,7 +580,16 @@ fn inoise_i_corners(c0: vec3<i32>, c1: vec3<i32>, n0: ptr<function, vec4<i32>>, 
     return;
 }
 
-fn inoise_i_corner_codes(c0: vec3<i32>, c1: vec3<i32>, h0: ptr<function, vec4<i32>>, h1_: ptr<function, vec4<i32>>) {
+fn inoise_i_code(n: i32) -> i32 {
+    var n_5: i32;
+
+    n_5 = n;
+    let _e9 = n_5;
+    let _e10 = inoise_i_gp_code(_e9);
+    return _e10;
+}
+
+fn inoise_i_corner_codes_direct(c0: vec3<i32>, c1: vec3<i32>, h0: ptr<function, vec4<i32>>, h1_: ptr<function, vec4<i32>>) {
     var c0_6: vec3<i32>;
     var c1_6: vec3<i32>;
     var n0_1: vec4<i32>;
@@ -592,32 +601,42 @@ fn inoise_i_corner_codes(c0: vec3<i32>, c1: vec3<i32>, h0: ptr<function, vec4<i3
     let _e16 = c1_6;
     inoise_i_corners(_e15, _e16, (&n0_1), (&n1_1));
     let _e21 = n0_1;
-    let _e23 = inoise_i_gp_code(_e21.x);
+    let _e23 = inoise_i_code(_e21.x);
     let _e24 = n0_1;
-    let _e26 = inoise_i_gp_code(_e24.y);
+    let _e26 = inoise_i_code(_e24.y);
     let _e27 = n0_1;
-    let _e29 = inoise_i_gp_code(_e27.z);
+    let _e29 = inoise_i_code(_e27.z);
     let _e30 = n0_1;
-    let _e32 = inoise_i_gp_code(_e30.w);
+    let _e32 = inoise_i_code(_e30.w);
     (*h0) = vec4<i32>(_e23, _e26, _e29, _e32);
     let _e34 = n1_1;
-    let _e36 = inoise_i_gp_code(_e34.x);
+    let _e36 = inoise_i_code(_e34.x);
     let _e37 = n1_1;
-    let _e39 = inoise_i_gp_code(_e37.y);
+    let _e39 = inoise_i_code(_e37.y);
     let _e40 = n1_1;
-    let _e42 = inoise_i_gp_code(_e40.z);
+    let _e42 = inoise_i_code(_e40.z);
     let _e43 = n1_1;
-    let _e45 = inoise_i_gp_code(_e43.w);
+    let _e45 = inoise_i_code(_e43.w);
     (*h1_) = vec4<i32>(_e36, _e39, _e42, _e45);
     return;
 }
 
-fn inoise_i_value_at(c0: vec3<i32>, c1: vec3<i32>, f: vec3<f32>) -> f32 {
+fn inoise_i_corner_codes(c0: vec3<i32>, c1: vec3<i32>, h0: ptr<function, vec4<i32>>, h1_1: ptr<function, vec4<i32>>) {
     var c0_8: vec3<i32>;
     var c1_8: vec3<i32>;
+
+    c0_8 = c0;
+    c1_8 = c1;
+    let _e13 = c0_8;
+    let _e14 = c1_8;
+    inoise_i_corner_codes_direct(_e13, _e14, h0, h1_1);
+    return;
+}
+
+fn inoise_i_value_of(h0: vec4<i32>, h1: vec4<i32>, f: vec3<f32>) -> f32 {
+    var h0_3: vec4<i32>;
+    var h1_3: vec4<i32>;
     var f_4: vec3<f32>;
-    var h0_1: vec4<i32>;
-    var h1_1: vec4<i32>;
     var x0_: f32;
     var y0_: f32;
     var z0_: f32;
@@ -626,88 +645,125 @@ fn inoise_i_value_at(c0: vec3<i32>, c1: vec3<i32>, f: vec3<f32>) -> f32 {
     var z1_: f32;
     var t_14: vec3<f32>;
 
-    c0_8 = c0;
-    c1_8 = c1;
+    h0_3 = h0;
+    h1_3 = h1;
     f_4 = f;
-    let _e15 = c0_8;
-    let _e16 = c1_8;
-    inoise_i_corner_codes(_e15, _e16, (&h0_1), (&h1_1));
-    let _e21 = f_4;
-    x0_ = _e21.x;
-    let _e24 = f_4;
-    y0_ = _e24.y;
-    let _e27 = f_4;
-    z0_ = _e27.z;
-    let _e30 = x0_;
-    x1_ = (_e30 - 1f);
-    let _e34 = y0_;
-    y1_ = (_e34 - 1f);
+    let _e13 = f_4;
+    x0_ = _e13.x;
+    let _e16 = f_4;
+    y0_ = _e16.y;
+    let _e19 = f_4;
+    z0_ = _e19.z;
+    let _e22 = x0_;
+    x1_ = (_e22 - 1f);
+    let _e26 = y0_;
+    y1_ = (_e26 - 1f);
+    let _e30 = z0_;
+    z1_ = (_e30 - 1f);
+    let _e34 = x0_;
+    let _e35 = inoise_i_fade(_e34);
+    let _e36 = y0_;
+    let _e37 = inoise_i_fade(_e36);
     let _e38 = z0_;
-    z1_ = (_e38 - 1f);
-    let _e42 = x0_;
-    let _e43 = inoise_i_fade(_e42);
-    let _e44 = y0_;
-    let _e45 = inoise_i_fade(_e44);
+    let _e39 = inoise_i_fade(_e38);
+    t_14 = vec3<f32>(_e35, _e37, _e39);
+    let _e42 = h0_3;
+    let _e44 = x0_;
+    let _e45 = y0_;
     let _e46 = z0_;
-    let _e47 = inoise_i_fade(_e46);
-    t_14 = vec3<f32>(_e43, _e45, _e47);
-    let _e50 = h0_1;
-    let _e52 = x0_;
-    let _e53 = y0_;
-    let _e54 = z0_;
-    let _e55 = inoise_i_corner(_e50.x, _e52, _e53, _e54);
-    let _e56 = h0_1;
-    let _e58 = x1_;
-    let _e59 = y0_;
-    let _e60 = z0_;
-    let _e61 = inoise_i_corner(_e56.y, _e58, _e59, _e60);
-    let _e62 = h0_1;
-    let _e64 = x0_;
-    let _e65 = y1_;
-    let _e66 = z0_;
-    let _e67 = inoise_i_corner(_e62.z, _e64, _e65, _e66);
-    let _e68 = h0_1;
-    let _e70 = x1_;
-    let _e71 = y1_;
-    let _e72 = z0_;
-    let _e73 = inoise_i_corner(_e68.w, _e70, _e71, _e72);
-    let _e74 = h1_1;
-    let _e76 = x0_;
-    let _e77 = y0_;
-    let _e78 = z1_;
-    let _e79 = inoise_i_corner(_e74.x, _e76, _e77, _e78);
-    let _e80 = h1_1;
-    let _e82 = x1_;
-    let _e83 = y0_;
-    let _e84 = z1_;
-    let _e85 = inoise_i_corner(_e80.y, _e82, _e83, _e84);
-    let _e86 = h1_1;
-    let _e88 = x0_;
-    let _e89 = y1_;
-    let _e90 = z1_;
-    let _e91 = inoise_i_corner(_e86.z, _e88, _e89, _e90);
-    let _e92 = h1_1;
-    let _e94 = x1_;
-    let _e95 = y1_;
-    let _e96 = z1_;
-    let _e97 = inoise_i_corner(_e92.w, _e94, _e95, _e96);
-    let _e98 = t_14;
-    let _e99 = inoise_i_trilinear(_e55, _e61, _e67, _e73, _e79, _e85, _e91, _e97, _e98);
-    return _e99;
+    let _e47 = inoise_i_corner(_e42.x, _e44, _e45, _e46);
+    let _e48 = h0_3;
+    let _e50 = x1_;
+    let _e51 = y0_;
+    let _e52 = z0_;
+    let _e53 = inoise_i_corner(_e48.y, _e50, _e51, _e52);
+    let _e54 = h0_3;
+    let _e56 = x0_;
+    let _e57 = y1_;
+    let _e58 = z0_;
+    let _e59 = inoise_i_corner(_e54.z, _e56, _e57, _e58);
+    let _e60 = h0_3;
+    let _e62 = x1_;
+    let _e63 = y1_;
+    let _e64 = z0_;
+    let _e65 = inoise_i_corner(_e60.w, _e62, _e63, _e64);
+    let _e66 = h1_3;
+    let _e68 = x0_;
+    let _e69 = y0_;
+    let _e70 = z1_;
+    let _e71 = inoise_i_corner(_e66.x, _e68, _e69, _e70);
+    let _e72 = h1_3;
+    let _e74 = x1_;
+    let _e75 = y0_;
+    let _e76 = z1_;
+    let _e77 = inoise_i_corner(_e72.y, _e74, _e75, _e76);
+    let _e78 = h1_3;
+    let _e80 = x0_;
+    let _e81 = y1_;
+    let _e82 = z1_;
+    let _e83 = inoise_i_corner(_e78.z, _e80, _e81, _e82);
+    let _e84 = h1_3;
+    let _e86 = x1_;
+    let _e87 = y1_;
+    let _e88 = z1_;
+    let _e89 = inoise_i_corner(_e84.w, _e86, _e87, _e88);
+    let _e90 = t_14;
+    let _e91 = inoise_i_trilinear(_e47, _e53, _e59, _e65, _e71, _e77, _e83, _e89, _e90);
+    return _e91;
+}
+
+fn inoise_i_value_at(c0: vec3<i32>, c1: vec3<i32>, f: vec3<f32>) -> f32 {
+    var c0_10: vec3<i32>;
+    var c1_10: vec3<i32>;
+    var f_6: vec3<f32>;
+    var h0_4: vec4<i32>;
+    var h1_4: vec4<i32>;
+
+    c0_10 = c0;
+    c1_10 = c1;
+    f_6 = f;
+    let _e15 = c0_10;
+    let _e16 = c1_10;
+    inoise_i_corner_codes(_e15, _e16, (&h0_4), (&h1_4));
+    let _e21 = h0_4;
+    let _e22 = h1_4;
+    let _e23 = f_6;
+    let _e24 = inoise_i_value_of(_e21, _e22, _e23);
+    return _e24;
+}
+
+fn inoise_i_value_wrapped(c0: vec3<i32>, c1: vec3<i32>, f: vec3<f32>) -> f32 {
+    var c0_12: vec3<i32>;
+    var c1_12: vec3<i32>;
+    var f_8: vec3<f32>;
+    var h0_5: vec4<i32>;
+    var h1_5: vec4<i32>;
+
+    c0_12 = c0;
+    c1_12 = c1;
+    f_8 = f;
+    let _e15 = c0_12;
+    let _e16 = c1_12;
+    inoise_i_corner_codes_direct(_e15, _e16, (&h0_5), (&h1_5));
+    let _e21 = h0_5;
+    let _e22 = h1_5;
+    let _e23 = f_8;
+    let _e24 = inoise_i_value_of(_e21, _e22, _e23);
+    return _e24;
 }
 
 fn inoise_i_corner_dual(n: i32, x_6: f32, y_6: f32, z_6: f32) -> vec4<f32> {
-    var n_5: i32;
+    var n_7: i32;
     var x_7: f32;
     var y_7: f32;
     var z_7: f32;
     var h_3: i32;
 
-    n_5 = n;
+    n_7 = n;
     x_7 = x_6;
     y_7 = y_6;
     z_7 = z_6;
-    let _e15 = n_5;
+    let _e15 = n_7;
     let _e16 = inoise_i_perm(_e15);
     h_3 = _e16;
     let _e18 = h_3;
@@ -721,9 +777,9 @@ fn inoise_i_corner_dual(n: i32, x_6: f32, y_6: f32, z_6: f32) -> vec4<f32> {
 }
 
 fn inoise_i_grad_at(c0: vec3<i32>, c1: vec3<i32>, f: vec3<f32>) -> vec4<f32> {
-    var c0_10: vec3<i32>;
-    var c1_10: vec3<i32>;
-    var f_6: vec3<f32>;
+    var c0_14: vec3<i32>;
+    var c1_14: vec3<i32>;
+    var f_10: vec3<f32>;
     var n0_2: vec4<i32>;
     var n1_2: vec4<i32>;
     var x0_1: f32;
@@ -736,17 +792,17 @@ fn inoise_i_grad_at(c0: vec3<i32>, c1: vec3<i32>, f: vec3<f32>) -> vec4<f32> {
     var v_4: vec4<f32>;
     var w_3: vec4<f32>;
 
-    c0_10 = c0;
-    c1_10 = c1;
-    f_6 = f;
-    let _e15 = c0_10;
-    let _e16 = c1_10;
+    c0_14 = c0;
+    c1_14 = c1;
+    f_10 = f;
+    let _e15 = c0_14;
+    let _e16 = c1_14;
     inoise_i_corners(_e15, _e16, (&n0_2), (&n1_2));
-    let _e21 = f_6;
+    let _e21 = f_10;
     x0_1 = _e21.x;
-    let _e24 = f_6;
+    let _e24 = f_10;
     y0_1 = _e24.y;
-    let _e27 = f_6;
+    let _e27 = f_10;
     z0_1 = _e27.z;
     let _e30 = x0_1;
     x1_1 = (_e30 - 1f);
@@ -816,18 +872,292 @@ fn inoise_i_grad_at(c0: vec3<i32>, c1: vec3<i32>, f: vec3<f32>) -> vec4<f32> {
     return _e117;
 }
 
-fn inoise_noise3(p: vec3<f32>) -> f32 {
-    var p_7: vec3<f32>;
-    var c0_11: vec3<i32>;
-    var c1_11: vec3<i32>;
-    var f_7: vec3<f32>;
+fn inoise_i_corners2(c0: vec2<i32>, c1: vec2<i32>) -> vec4<i32> {
+    var c0_16: vec2<i32>;
+    var c1_16: vec2<i32>;
+    var pa_1: i32;
+    var pb_1: i32;
+
+    c0_16 = c0;
+    c1_16 = c1;
+    let _e11 = c0_16;
+    let _e13 = inoise_i_perm(_e11.x);
+    pa_1 = _e13;
+    let _e15 = c1_16;
+    let _e17 = inoise_i_perm(_e15.x);
+    pb_1 = _e17;
+    let _e19 = pa_1;
+    let _e20 = c0_16;
+    let _e23 = inoise_i_perm((_e19 + _e20.y));
+    let _e24 = pb_1;
+    let _e25 = c0_16;
+    let _e28 = inoise_i_perm((_e24 + _e25.y));
+    let _e29 = pa_1;
+    let _e30 = c1_16;
+    let _e33 = inoise_i_perm((_e29 + _e30.y));
+    let _e34 = pb_1;
+    let _e35 = c1_16;
+    let _e38 = inoise_i_perm((_e34 + _e35.y));
+    return vec4<i32>(_e23, _e28, _e33, _e38);
+}
+
+fn inoise_i_bilinear(c00: f32, c10: f32, c01: f32, c11: f32, t: vec2<f32>) -> f32 {
+    var c00_1: f32;
+    var c10_1: f32;
+    var c01_1: f32;
+    var c11_1: f32;
+    var t_16: vec2<f32>;
+
+    c00_1 = c00;
+    c10_1 = c10;
+    c01_1 = c01;
+    c11_1 = c11;
+    t_16 = t;
+    let _e17 = t_16;
+    let _e19 = t_16;
+    let _e21 = c00_1;
+    let _e22 = c10_1;
+    let _e23 = inoise_i_lerp(_e19.x, _e21, _e22);
+    let _e24 = t_16;
+    let _e26 = c01_1;
+    let _e27 = c11_1;
+    let _e28 = inoise_i_lerp(_e24.x, _e26, _e27);
+    let _e29 = inoise_i_lerp(_e17.y, _e23, _e28);
+    return _e29;
+}
+
+fn inoise_i_value2_at(c0: vec2<i32>, c1: vec2<i32>, f: vec2<f32>) -> f32 {
+    var c0_18: vec2<i32>;
+    var c1_18: vec2<i32>;
+    var f_12: vec2<f32>;
+    var n_8: vec4<i32>;
+    var h_4: vec4<i32>;
+    var x0_2: f32;
+    var y0_2: f32;
+    var x1_2: f32;
+    var y1_2: f32;
+    var t_17: vec2<f32>;
+
+    c0_18 = c0;
+    c1_18 = c1;
+    f_12 = f;
+    let _e13 = c0_18;
+    let _e14 = c1_18;
+    let _e15 = inoise_i_corners2(_e13, _e14);
+    n_8 = _e15;
+    let _e17 = n_8;
+    let _e19 = inoise_i_code(_e17.x);
+    let _e20 = n_8;
+    let _e22 = inoise_i_code(_e20.y);
+    let _e23 = n_8;
+    let _e25 = inoise_i_code(_e23.z);
+    let _e26 = n_8;
+    let _e28 = inoise_i_code(_e26.w);
+    h_4 = vec4<i32>(_e19, _e22, _e25, _e28);
+    let _e31 = f_12;
+    x0_2 = _e31.x;
+    let _e34 = f_12;
+    y0_2 = _e34.y;
+    let _e37 = x0_2;
+    x1_2 = (_e37 - 1f);
+    let _e41 = y0_2;
+    y1_2 = (_e41 - 1f);
+    let _e45 = x0_2;
+    let _e46 = inoise_i_fade(_e45);
+    let _e47 = y0_2;
+    let _e48 = inoise_i_fade(_e47);
+    t_17 = vec2<f32>(_e46, _e48);
+    let _e51 = h_4;
+    let _e53 = x0_2;
+    let _e54 = y0_2;
+    let _e56 = inoise_i_corner(_e51.x, _e53, _e54, 0f);
+    let _e57 = h_4;
+    let _e59 = x1_2;
+    let _e60 = y0_2;
+    let _e62 = inoise_i_corner(_e57.y, _e59, _e60, 0f);
+    let _e63 = h_4;
+    let _e65 = x0_2;
+    let _e66 = y1_2;
+    let _e68 = inoise_i_corner(_e63.z, _e65, _e66, 0f);
+    let _e69 = h_4;
+    let _e71 = x1_2;
+    let _e72 = y1_2;
+    let _e74 = inoise_i_corner(_e69.w, _e71, _e72, 0f);
+    let _e75 = t_17;
+    let _e76 = inoise_i_bilinear(_e56, _e62, _e68, _e74, _e75);
+    return _e76;
+}
+
+fn inoise_i_grad2_at(c0: vec2<i32>, c1: vec2<i32>, f: vec2<f32>) -> vec3<f32> {
+    var c0_20: vec2<i32>;
+    var c1_20: vec2<i32>;
+    var f_14: vec2<f32>;
+    var n_9: vec4<i32>;
+    var x0_3: f32;
+    var y0_3: f32;
+    var x1_3: f32;
+    var y1_3: f32;
+    var u_4: vec4<f32>;
+    var v_5: vec4<f32>;
+    var r_11: vec4<f32>;
+
+    c0_20 = c0;
+    c1_20 = c1;
+    f_14 = f;
+    let _e13 = c0_20;
+    let _e14 = c1_20;
+    let _e15 = inoise_i_corners2(_e13, _e14);
+    n_9 = _e15;
+    let _e17 = f_14;
+    x0_3 = _e17.x;
+    let _e20 = f_14;
+    y0_3 = _e20.y;
+    let _e23 = x0_3;
+    x1_3 = (_e23 - 1f);
+    let _e27 = y0_3;
+    y1_3 = (_e27 - 1f);
+    let _e31 = x0_3;
+    let _e32 = inoise_i_fade(_e31);
+    let _e33 = x0_3;
+    let _e34 = inoise_i_fade_d1(_e33);
+    u_4 = vec4<f32>(_e32, _e34, 0f, 0f);
+    let _e39 = y0_3;
+    let _e40 = inoise_i_fade(_e39);
+    let _e42 = y0_3;
+    let _e43 = inoise_i_fade_d1(_e42);
+    v_5 = vec4<f32>(_e40, 0f, _e43, 0f);
+    let _e47 = v_5;
+    let _e48 = u_4;
+    let _e49 = n_9;
+    let _e51 = x0_3;
+    let _e52 = y0_3;
+    let _e54 = inoise_i_corner_dual(_e49.x, _e51, _e52, 0f);
+    let _e55 = n_9;
+    let _e57 = x1_3;
+    let _e58 = y0_3;
+    let _e60 = inoise_i_corner_dual(_e55.y, _e57, _e58, 0f);
+    let _e61 = inoise_i_lerp_dual(_e48, _e54, _e60);
+    let _e62 = u_4;
+    let _e63 = n_9;
+    let _e65 = x0_3;
+    let _e66 = y1_3;
+    let _e68 = inoise_i_corner_dual(_e63.z, _e65, _e66, 0f);
+    let _e69 = n_9;
+    let _e71 = x1_3;
+    let _e72 = y1_3;
+    let _e74 = inoise_i_corner_dual(_e69.w, _e71, _e72, 0f);
+    let _e75 = inoise_i_lerp_dual(_e62, _e68, _e74);
+    let _e76 = inoise_i_lerp_dual(_e47, _e61, _e75);
+    r_11 = _e76;
+    let _e78 = r_11;
+    return _e78.xyz;
+}
+
+fn inoise_i_axes2(p: vec2<f32>, c0: ptr<function, vec2<i32>>, f: ptr<function, vec2<i32>>, f_15: ptr<function, vec2<f32>>) {
+    var p_7: vec2<f32>;
+    var fl_3: vec2<f32>;
+    var r_12: vec2<f32>;
 
     p_7 = p;
     let _e12 = p_7;
-    inoise_i_axes(_e12, (&c0_11), (&c1_11), (&f_7));
-    let _e19 = c0_11;
-    let _e20 = c1_11;
-    let _e21 = f_7;
+    fl_3 = floor(_e12);
+    let _e15 = fl_3;
+    let _e17 = inoise_i_wrap256(_e15.x);
+    let _e18 = fl_3;
+    let _e20 = inoise_i_wrap256(_e18.y);
+    (*c0) = vec2<i32>(_e17, _e20);
+    let _e22 = (*c0);
+    (*f) = ((_e22 + vec2(1i)) & vec2(255i));
+    let _e29 = p_7;
+    let _e30 = fl_3;
+    r_12 = (_e29 - _e30);
+    let _e33 = r_12;
+    (*f_15) = _e33;
+    return;
+}
+
+fn inoise_i_periodic_axes2(p: vec2<f32>, period: vec2<i32>, c0: ptr<function, vec2<i32>>, f: ptr<function, vec2<i32>>, f_16: ptr<function, vec2<f32>>) {
+    var p_9: vec2<f32>;
+    var period_3: vec2<i32>;
+    var fl_4: vec2<f32>;
+    var r_13: vec2<f32>;
+
+    p_9 = p;
+    period_3 = period;
+    let _e14 = p_9;
+    fl_4 = floor(_e14);
+    let _e17 = fl_4;
+    let _e20 = period_3;
+    let _e22 = inoise_i_imod(i32(_e17.x), _e20.x);
+    let _e23 = fl_4;
+    let _e26 = period_3;
+    let _e28 = inoise_i_imod(i32(_e23.y), _e26.y);
+    (*c0) = (vec2<i32>(_e22, _e28) & vec2(255i));
+    let _e33 = (*c0);
+    let _e37 = period_3;
+    let _e39 = inoise_i_imod((_e33.x + 1i), _e37.x);
+    let _e40 = (*c0);
+    let _e44 = period_3;
+    let _e46 = inoise_i_imod((_e40.y + 1i), _e44.y);
+    (*f) = (vec2<i32>(_e39, _e46) & vec2(255i));
+    let _e51 = p_9;
+    let _e52 = fl_4;
+    r_13 = (_e51 - _e52);
+    let _e55 = r_13;
+    (*f_16) = _e55;
+    return;
+}
+
+fn inoise_i_shape(n: f32, shape: i32, offset: f32) -> f32 {
+    var n_11: f32;
+    var shape_1: i32;
+    var offset_1: f32;
+    var s_1: f32;
+    var r_14: f32;
+    var rr: f32;
+
+    n_11 = n;
+    shape_1 = shape;
+    offset_1 = offset;
+    let _e13 = n_11;
+    s_1 = _e13;
+    let _e15 = shape_1;
+    if (_e15 == INOISE_FRACTAL_TURBULENCE) {
+        {
+            let _e17 = n_11;
+            s_1 = abs(_e17);
+        }
+    } else {
+        let _e19 = shape_1;
+        if (_e19 == INOISE_FRACTAL_RIDGED) {
+            {
+                let _e21 = offset_1;
+                let _e22 = n_11;
+                r_14 = (_e21 - abs(_e22));
+                let _e26 = r_14;
+                let _e27 = r_14;
+                rr = (_e26 * _e27);
+                let _e30 = rr;
+                s_1 = _e30;
+            }
+        }
+    }
+    let _e31 = s_1;
+    return _e31;
+}
+
+fn inoise_noise3(p: vec3<f32>) -> f32 {
+    var p_11: vec3<f32>;
+    var c0_23: vec3<i32>;
+    var c1_23: vec3<i32>;
+    var f_17: vec3<f32>;
+
+    p_11 = p;
+    let _e12 = p_11;
+    inoise_i_axes(_e12, (&c0_23), (&c1_23), (&f_17));
+    let _e19 = c0_23;
+    let _e20 = c1_23;
+    let _e21 = f_17;
     let _e22 = inoise_i_value_at(_e19, _e20, _e21);
     return _e22;
 }
@@ -835,34 +1165,34 @@ fn inoise_noise3(p: vec3<f32>) -> f32 {
 fn inoise_noise3_cell(cell: vec3<i32>, frac: vec3<f32>) -> f32 {
     var cell_3: vec3<i32>;
     var frac_3: vec3<f32>;
-    var c0_12: vec3<i32>;
-    var c1_12: vec3<i32>;
-    var f_8: vec3<f32>;
+    var c0_24: vec3<i32>;
+    var c1_24: vec3<i32>;
+    var f_18: vec3<f32>;
 
     cell_3 = cell;
     frac_3 = frac;
     let _e14 = cell_3;
     let _e15 = frac_3;
-    inoise_i_cell_axes(_e14, _e15, (&c0_12), (&c1_12), (&f_8));
-    let _e22 = c0_12;
-    let _e23 = c1_12;
-    let _e24 = f_8;
+    inoise_i_cell_axes(_e14, _e15, (&c0_24), (&c1_24), (&f_18));
+    let _e22 = c0_24;
+    let _e23 = c1_24;
+    let _e24 = f_18;
     let _e25 = inoise_i_value_at(_e22, _e23, _e24);
     return _e25;
 }
 
 fn inoise_noise3_grad(p: vec3<f32>) -> vec4<f32> {
-    var p_9: vec3<f32>;
-    var c0_13: vec3<i32>;
-    var c1_13: vec3<i32>;
-    var f_9: vec3<f32>;
+    var p_13: vec3<f32>;
+    var c0_25: vec3<i32>;
+    var c1_25: vec3<i32>;
+    var f_19: vec3<f32>;
 
-    p_9 = p;
-    let _e12 = p_9;
-    inoise_i_axes(_e12, (&c0_13), (&c1_13), (&f_9));
-    let _e19 = c0_13;
-    let _e20 = c1_13;
-    let _e21 = f_9;
+    p_13 = p;
+    let _e12 = p_13;
+    inoise_i_axes(_e12, (&c0_25), (&c1_25), (&f_19));
+    let _e19 = c0_25;
+    let _e20 = c1_25;
+    let _e21 = f_19;
     let _e22 = inoise_i_grad_at(_e19, _e20, _e21);
     return _e22;
 }
@@ -870,191 +1200,564 @@ fn inoise_noise3_grad(p: vec3<f32>) -> vec4<f32> {
 fn inoise_noise3_cell_grad(cell: vec3<i32>, frac: vec3<f32>) -> vec4<f32> {
     var cell_5: vec3<i32>;
     var frac_5: vec3<f32>;
-    var c0_14: vec3<i32>;
-    var c1_14: vec3<i32>;
-    var f_10: vec3<f32>;
+    var c0_26: vec3<i32>;
+    var c1_26: vec3<i32>;
+    var f_20: vec3<f32>;
 
     cell_5 = cell;
     frac_5 = frac;
     let _e14 = cell_5;
     let _e15 = frac_5;
-    inoise_i_cell_axes(_e14, _e15, (&c0_14), (&c1_14), (&f_10));
-    let _e22 = c0_14;
-    let _e23 = c1_14;
-    let _e24 = f_10;
+    inoise_i_cell_axes(_e14, _e15, (&c0_26), (&c1_26), (&f_20));
+    let _e22 = c0_26;
+    let _e23 = c1_26;
+    let _e24 = f_20;
     let _e25 = inoise_i_grad_at(_e22, _e23, _e24);
     return _e25;
 }
 
 fn inoise_noise3_periodic(p: vec3<f32>, period: vec3<i32>) -> f32 {
-    var p_11: vec3<f32>;
-    var period_3: vec3<i32>;
-    var c0_15: vec3<i32>;
-    var c1_15: vec3<i32>;
-    var f_11: vec3<f32>;
+    var p_15: vec3<f32>;
+    var period_5: vec3<i32>;
+    var c0_27: vec3<i32>;
+    var c1_27: vec3<i32>;
+    var f_21: vec3<f32>;
 
-    p_11 = p;
-    period_3 = period;
-    let _e14 = p_11;
-    let _e15 = period_3;
-    inoise_i_periodic_axes(_e14, _e15, (&c0_15), (&c1_15), (&f_11));
-    let _e22 = c0_15;
-    let _e23 = c1_15;
-    let _e24 = f_11;
-    let _e25 = inoise_i_value_at(_e22, _e23, _e24);
+    p_15 = p;
+    period_5 = period;
+    let _e14 = p_15;
+    let _e15 = period_5;
+    inoise_i_periodic_axes(_e14, _e15, (&c0_27), (&c1_27), (&f_21));
+    let _e22 = c0_27;
+    let _e23 = c1_27;
+    let _e24 = f_21;
+    let _e25 = inoise_i_value_wrapped(_e22, _e23, _e24);
     return _e25;
 }
 
-fn inoise_fractal3(p: vec3<f32>, octaves: i32, lacunarity: f32, gain: f32, offset: f32, shape: i32) -> f32 {
-    var p_13: vec3<f32>;
+fn inoise_noise2(p: vec2<f32>) -> f32 {
+    var p_17: vec2<f32>;
+    var c0_28: vec2<i32>;
+    var c1_28: vec2<i32>;
+    var f_22: vec2<f32>;
+
+    p_17 = p;
+    let _e12 = p_17;
+    inoise_i_axes2(_e12, (&c0_28), (&c1_28), (&f_22));
+    let _e19 = c0_28;
+    let _e20 = c1_28;
+    let _e21 = f_22;
+    let _e22 = inoise_i_value2_at(_e19, _e20, _e21);
+    return _e22;
+}
+
+fn inoise_noise2_grad(p: vec2<f32>) -> vec3<f32> {
+    var p_19: vec2<f32>;
+    var c0_29: vec2<i32>;
+    var c1_29: vec2<i32>;
+    var f_23: vec2<f32>;
+
+    p_19 = p;
+    let _e12 = p_19;
+    inoise_i_axes2(_e12, (&c0_29), (&c1_29), (&f_23));
+    let _e19 = c0_29;
+    let _e20 = c1_29;
+    let _e21 = f_23;
+    let _e22 = inoise_i_grad2_at(_e19, _e20, _e21);
+    return _e22;
+}
+
+fn inoise_noise2_periodic(p: vec2<f32>, period: vec2<i32>) -> f32 {
+    var p_21: vec2<f32>;
+    var period_7: vec2<i32>;
+    var c0_30: vec2<i32>;
+    var c1_30: vec2<i32>;
+    var f_24: vec2<f32>;
+
+    p_21 = p;
+    period_7 = period;
+    let _e14 = p_21;
+    let _e15 = period_7;
+    inoise_i_periodic_axes2(_e14, _e15, (&c0_30), (&c1_30), (&f_24));
+    let _e22 = c0_30;
+    let _e23 = c1_30;
+    let _e24 = f_24;
+    let _e25 = inoise_i_value2_at(_e22, _e23, _e24);
+    return _e25;
+}
+
+fn inoise_fractal3_scaled(p: vec3<f32>, octaves: i32, frequency: f32, lacunarity: f32, gain: f32, offset: f32, shape: i32, norm: f32) -> f32 {
+    var p_23: vec3<f32>;
     var octaves_1: i32;
+    var frequency_1: f32;
     var lacunarity_1: f32;
     var gain_1: f32;
-    var offset_1: f32;
-    var shape_1: i32;
+    var offset_3: f32;
+    var shape_3: i32;
+    var norm_1: f32;
     var sum: f32 = 0f;
     var amp: f32 = 1f;
-    var freq: f32 = 1f;
+    var freq: f32;
     var i_4: i32 = 0i;
     var q: vec3<f32>;
-    var n_6: f32;
-    var s_1: f32;
-    var r_11: f32;
-    var rr: f32;
+    var r_15: f32;
 
-    p_13 = p;
+    p_23 = p;
     octaves_1 = octaves;
+    frequency_1 = frequency;
     lacunarity_1 = lacunarity;
     gain_1 = gain;
-    offset_1 = offset;
-    shape_1 = shape;
+    offset_3 = offset;
+    shape_3 = shape;
+    norm_1 = norm;
+    let _e27 = frequency_1;
+    freq = _e27;
     loop {
-        let _e27 = i_4;
-        let _e28 = octaves_1;
-        if !((_e27 < _e28)) {
+        let _e31 = i_4;
+        let _e32 = octaves_1;
+        if !((_e31 < _e32)) {
             break;
         }
         {
-            let _e34 = p_13;
-            let _e35 = freq;
-            q = (_e34 * _e35);
-            let _e38 = q;
-            let _e39 = inoise_noise3(_e38);
-            n_6 = _e39;
-            let _e41 = n_6;
-            s_1 = _e41;
-            let _e43 = shape_1;
-            if (_e43 == INOISE_FRACTAL_TURBULENCE) {
-                {
-                    let _e45 = n_6;
-                    s_1 = abs(_e45);
-                }
-            } else {
-                let _e47 = shape_1;
-                if (_e47 == INOISE_FRACTAL_RIDGED) {
-                    {
-                        let _e49 = offset_1;
-                        let _e50 = n_6;
-                        r_11 = (_e49 - abs(_e50));
-                        let _e54 = r_11;
-                        let _e55 = r_11;
-                        rr = (_e54 * _e55);
-                        let _e58 = rr;
-                        s_1 = _e58;
-                    }
-                }
-            }
-            let _e59 = sum;
-            let _e60 = amp;
-            let _e61 = s_1;
-            sum = (_e59 + (_e60 * _e61));
-            let _e64 = freq;
-            let _e65 = lacunarity_1;
-            freq = (_e64 * _e65);
-            let _e67 = amp;
-            let _e68 = gain_1;
-            amp = (_e67 * _e68);
+            let _e38 = p_23;
+            let _e39 = freq;
+            q = (_e38 * _e39);
+            let _e42 = sum;
+            let _e43 = amp;
+            let _e44 = q;
+            let _e45 = inoise_noise3(_e44);
+            let _e46 = shape_3;
+            let _e47 = offset_3;
+            let _e48 = inoise_i_shape(_e45, _e46, _e47);
+            sum = (_e42 + (_e43 * _e48));
+            let _e51 = freq;
+            let _e52 = lacunarity_1;
+            freq = (_e51 * _e52);
+            let _e54 = amp;
+            let _e55 = gain_1;
+            amp = (_e54 * _e55);
         }
         continuing {
-            let _e31 = i_4;
-            i_4 = (_e31 + 1i);
+            let _e35 = i_4;
+            i_4 = (_e35 + 1i);
         }
     }
-    let _e70 = sum;
-    return _e70;
+    let _e57 = sum;
+    let _e58 = norm_1;
+    r_15 = (_e57 * _e58);
+    let _e61 = r_15;
+    return _e61;
 }
 
-fn inoise_fbm3(p: vec3<f32>, octaves: i32, lacunarity: f32, gain: f32) -> f32 {
-    var p_15: vec3<f32>;
+fn inoise_fractal3(p: vec3<f32>, octaves: i32, lacunarity: f32, gain: f32, offset: f32, shape: i32) -> f32 {
+    var p_25: vec3<f32>;
     var octaves_3: i32;
     var lacunarity_3: f32;
     var gain_3: f32;
+    var offset_5: f32;
+    var shape_5: i32;
 
-    p_15 = p;
+    p_25 = p;
     octaves_3 = octaves;
     lacunarity_3 = lacunarity;
     gain_3 = gain;
-    let _e15 = p_15;
-    let _e16 = octaves_3;
-    let _e17 = lacunarity_3;
-    let _e18 = gain_3;
+    offset_5 = offset;
+    shape_5 = shape;
+    let _e19 = p_25;
+    let _e20 = octaves_3;
+    let _e22 = lacunarity_3;
+    let _e23 = gain_3;
+    let _e24 = offset_5;
+    let _e25 = shape_5;
+    let _e27 = inoise_fractal3_scaled(_e19, _e20, 1f, _e22, _e23, _e24, _e25, 1f);
+    return _e27;
+}
+
+fn inoise_fbm3(p: vec3<f32>, octaves: i32, lacunarity: f32, gain: f32) -> f32 {
+    var p_27: vec3<f32>;
+    var octaves_5: i32;
+    var lacunarity_5: f32;
+    var gain_5: f32;
+
+    p_27 = p;
+    octaves_5 = octaves;
+    lacunarity_5 = lacunarity;
+    gain_5 = gain;
+    let _e15 = p_27;
+    let _e16 = octaves_5;
+    let _e17 = lacunarity_5;
+    let _e18 = gain_5;
     let _e20 = inoise_fractal3(_e15, _e16, _e17, _e18, 0f, INOISE_FRACTAL_FBM);
     return _e20;
 }
 
 fn inoise_turbulence3(p: vec3<f32>, octaves: i32, lacunarity: f32, gain: f32) -> f32 {
-    var p_17: vec3<f32>;
-    var octaves_5: i32;
-    var lacunarity_5: f32;
-    var gain_5: f32;
+    var p_29: vec3<f32>;
+    var octaves_7: i32;
+    var lacunarity_7: f32;
+    var gain_7: f32;
 
-    p_17 = p;
-    octaves_5 = octaves;
-    lacunarity_5 = lacunarity;
-    gain_5 = gain;
-    let _e15 = p_17;
-    let _e16 = octaves_5;
-    let _e17 = lacunarity_5;
-    let _e18 = gain_5;
+    p_29 = p;
+    octaves_7 = octaves;
+    lacunarity_7 = lacunarity;
+    gain_7 = gain;
+    let _e15 = p_29;
+    let _e16 = octaves_7;
+    let _e17 = lacunarity_7;
+    let _e18 = gain_7;
     let _e20 = inoise_fractal3(_e15, _e16, _e17, _e18, 0f, INOISE_FRACTAL_TURBULENCE);
     return _e20;
 }
 
 fn inoise_ridged3(p: vec3<f32>, octaves: i32, lacunarity: f32, gain: f32, offset: f32) -> f32 {
-    var p_19: vec3<f32>;
-    var octaves_7: i32;
-    var lacunarity_7: f32;
-    var gain_7: f32;
-    var offset_3: f32;
+    var p_31: vec3<f32>;
+    var octaves_9: i32;
+    var lacunarity_9: f32;
+    var gain_9: f32;
+    var offset_7: f32;
 
-    p_19 = p;
-    octaves_7 = octaves;
-    lacunarity_7 = lacunarity;
-    gain_7 = gain;
-    offset_3 = offset;
-    let _e17 = p_19;
-    let _e18 = octaves_7;
-    let _e19 = lacunarity_7;
-    let _e20 = gain_7;
-    let _e21 = offset_3;
+    p_31 = p;
+    octaves_9 = octaves;
+    lacunarity_9 = lacunarity;
+    gain_9 = gain;
+    offset_7 = offset;
+    let _e17 = p_31;
+    let _e18 = octaves_9;
+    let _e19 = lacunarity_9;
+    let _e20 = gain_9;
+    let _e21 = offset_7;
     let _e22 = inoise_fractal3(_e17, _e18, _e19, _e20, _e21, INOISE_FRACTAL_RIDGED);
     return _e22;
 }
 
+fn inoise_fractal2(p: vec2<f32>, octaves: i32, frequency: f32, lacunarity: f32, gain: f32, offset: f32, shape: i32, norm: f32) -> f32 {
+    var p_33: vec2<f32>;
+    var octaves_11: i32;
+    var frequency_3: f32;
+    var lacunarity_11: f32;
+    var gain_11: f32;
+    var offset_9: f32;
+    var shape_7: i32;
+    var norm_3: f32;
+    var sum_1: f32 = 0f;
+    var amp_1: f32 = 1f;
+    var freq_1: f32;
+    var i_5: i32 = 0i;
+    var q_1: vec2<f32>;
+    var r_16: f32;
+
+    p_33 = p;
+    octaves_11 = octaves;
+    frequency_3 = frequency;
+    lacunarity_11 = lacunarity;
+    gain_11 = gain;
+    offset_9 = offset;
+    shape_7 = shape;
+    norm_3 = norm;
+    let _e27 = frequency_3;
+    freq_1 = _e27;
+    loop {
+        let _e31 = i_5;
+        let _e32 = octaves_11;
+        if !((_e31 < _e32)) {
+            break;
+        }
+        {
+            let _e38 = p_33;
+            let _e39 = freq_1;
+            q_1 = (_e38 * _e39);
+            let _e42 = sum_1;
+            let _e43 = amp_1;
+            let _e44 = q_1;
+            let _e45 = inoise_noise2(_e44);
+            let _e46 = shape_7;
+            let _e47 = offset_9;
+            let _e48 = inoise_i_shape(_e45, _e46, _e47);
+            sum_1 = (_e42 + (_e43 * _e48));
+            let _e51 = freq_1;
+            let _e52 = lacunarity_11;
+            freq_1 = (_e51 * _e52);
+            let _e54 = amp_1;
+            let _e55 = gain_11;
+            amp_1 = (_e54 * _e55);
+        }
+        continuing {
+            let _e35 = i_5;
+            i_5 = (_e35 + 1i);
+        }
+    }
+    let _e57 = sum_1;
+    let _e58 = norm_3;
+    r_16 = (_e57 * _e58);
+    let _e61 = r_16;
+    return _e61;
+}
+
+fn inoise_fbm2(p: vec2<f32>, octaves: i32, lacunarity: f32, gain: f32) -> f32 {
+    var p_35: vec2<f32>;
+    var octaves_13: i32;
+    var lacunarity_13: f32;
+    var gain_13: f32;
+
+    p_35 = p;
+    octaves_13 = octaves;
+    lacunarity_13 = lacunarity;
+    gain_13 = gain;
+    let _e15 = p_35;
+    let _e16 = octaves_13;
+    let _e18 = lacunarity_13;
+    let _e19 = gain_13;
+    let _e22 = inoise_fractal2(_e15, _e16, 1f, _e18, _e19, 0f, INOISE_FRACTAL_FBM, 1f);
+    return _e22;
+}
+
+fn inoise_turbulence2(p: vec2<f32>, octaves: i32, lacunarity: f32, gain: f32) -> f32 {
+    var p_37: vec2<f32>;
+    var octaves_15: i32;
+    var lacunarity_15: f32;
+    var gain_15: f32;
+
+    p_37 = p;
+    octaves_15 = octaves;
+    lacunarity_15 = lacunarity;
+    gain_15 = gain;
+    let _e15 = p_37;
+    let _e16 = octaves_15;
+    let _e18 = lacunarity_15;
+    let _e19 = gain_15;
+    let _e22 = inoise_fractal2(_e15, _e16, 1f, _e18, _e19, 0f, INOISE_FRACTAL_TURBULENCE, 1f);
+    return _e22;
+}
+
+fn inoise_ridged2(p: vec2<f32>, octaves: i32, lacunarity: f32, gain: f32, offset: f32) -> f32 {
+    var p_39: vec2<f32>;
+    var octaves_17: i32;
+    var lacunarity_17: f32;
+    var gain_17: f32;
+    var offset_11: f32;
+
+    p_39 = p;
+    octaves_17 = octaves;
+    lacunarity_17 = lacunarity;
+    gain_17 = gain;
+    offset_11 = offset;
+    let _e17 = p_39;
+    let _e18 = octaves_17;
+    let _e20 = lacunarity_17;
+    let _e21 = gain_17;
+    let _e22 = offset_11;
+    let _e24 = inoise_fractal2(_e17, _e18, 1f, _e20, _e21, _e22, INOISE_FRACTAL_RIDGED, 1f);
+    return _e24;
+}
+
+fn inoise_fractal_norm(octaves: i32, gain: f32) -> f32 {
+    var octaves_19: i32;
+    var gain_19: f32;
+    var total: f32 = 0f;
+    var amp_2: f32 = 1f;
+    var i_6: i32 = 0i;
+    var local_6: f32;
+
+    octaves_19 = octaves;
+    gain_19 = gain;
+    loop {
+        let _e17 = i_6;
+        let _e18 = octaves_19;
+        if !((_e17 < _e18)) {
+            break;
+        }
+        {
+            let _e24 = total;
+            let _e25 = amp_2;
+            total = (_e24 + _e25);
+            let _e27 = amp_2;
+            let _e28 = gain_19;
+            amp_2 = (_e27 * _e28);
+        }
+        continuing {
+            let _e21 = i_6;
+            i_6 = (_e21 + 1i);
+        }
+    }
+    let _e30 = octaves_19;
+    if (_e30 <= 0i) {
+        local_6 = 1f;
+    } else {
+        let _e35 = total;
+        local_6 = (1f / _e35);
+    }
+    let _e38 = local_6;
+    return _e38;
+}
+
+fn inoise_tiled2(p: vec2<f32>, octaves: i32, frequency: f32, lacunarity: f32, gain: f32, offset: f32, shape: i32, norm: f32, period: vec2<i32>) -> f32 {
+    var p_41: vec2<f32>;
+    var octaves_21: i32;
+    var frequency_5: f32;
+    var lacunarity_19: f32;
+    var gain_21: f32;
+    var offset_13: f32;
+    var shape_9: i32;
+    var norm_5: f32;
+    var period_9: vec2<i32>;
+    var sum_2: f32 = 0f;
+    var amp_3: f32 = 1f;
+    var freq_2: f32;
+    var i_7: i32 = 0i;
+    var q_2: vec2<f32>;
+    var cells: vec2<f32>;
+    var c0_31: vec2<i32>;
+    var c1_31: vec2<i32>;
+    var f_25: vec2<f32>;
+    var r_17: f32;
+
+    p_41 = p;
+    octaves_21 = octaves;
+    frequency_5 = frequency;
+    lacunarity_19 = lacunarity;
+    gain_21 = gain;
+    offset_13 = offset;
+    shape_9 = shape;
+    norm_5 = norm;
+    period_9 = period;
+    let _e29 = frequency_5;
+    freq_2 = _e29;
+    loop {
+        let _e33 = i_7;
+        let _e34 = octaves_21;
+        if !((_e33 < _e34)) {
+            break;
+        }
+        {
+            let _e40 = p_41;
+            let _e41 = freq_2;
+            q_2 = (_e40 * _e41);
+            let _e44 = period_9;
+            let _e46 = freq_2;
+            cells = (vec2<f32>(_e44) * _e46);
+            let _e52 = q_2;
+            let _e53 = cells;
+            inoise_i_periodic_axes2(_e52, vec2<i32>(_e53), (&c0_31), (&c1_31), (&f_25));
+            let _e61 = sum_2;
+            let _e62 = amp_3;
+            let _e63 = c0_31;
+            let _e64 = c1_31;
+            let _e65 = f_25;
+            let _e66 = inoise_i_value2_at(_e63, _e64, _e65);
+            let _e67 = shape_9;
+            let _e68 = offset_13;
+            let _e69 = inoise_i_shape(_e66, _e67, _e68);
+            sum_2 = (_e61 + (_e62 * _e69));
+            let _e72 = freq_2;
+            let _e73 = lacunarity_19;
+            freq_2 = (_e72 * _e73);
+            let _e75 = amp_3;
+            let _e76 = gain_21;
+            amp_3 = (_e75 * _e76);
+        }
+        continuing {
+            let _e37 = i_7;
+            i_7 = (_e37 + 1i);
+        }
+    }
+    let _e78 = sum_2;
+    let _e79 = norm_5;
+    r_17 = (_e78 * _e79);
+    let _e82 = r_17;
+    return _e82;
+}
+
+fn inoise_tiled3(p: vec3<f32>, octaves: i32, frequency: f32, lacunarity: f32, gain: f32, offset: f32, shape: i32, norm: f32, period: vec3<i32>) -> f32 {
+    var p_43: vec3<f32>;
+    var octaves_23: i32;
+    var frequency_7: f32;
+    var lacunarity_21: f32;
+    var gain_23: f32;
+    var offset_15: f32;
+    var shape_11: i32;
+    var norm_7: f32;
+    var period_11: vec3<i32>;
+    var sum_3: f32 = 0f;
+    var amp_4: f32 = 1f;
+    var freq_3: f32;
+    var i_8: i32 = 0i;
+    var q_3: vec3<f32>;
+    var cells_1: vec3<f32>;
+    var c0_32: vec3<i32>;
+    var c1_32: vec3<i32>;
+    var f_26: vec3<f32>;
+    var r_18: f32;
+
+    p_43 = p;
+    octaves_23 = octaves;
+    frequency_7 = frequency;
+    lacunarity_21 = lacunarity;
+    gain_23 = gain;
+    offset_15 = offset;
+    shape_11 = shape;
+    norm_7 = norm;
+    period_11 = period;
+    let _e29 = frequency_7;
+    freq_3 = _e29;
+    loop {
+        let _e33 = i_8;
+        let _e34 = octaves_23;
+        if !((_e33 < _e34)) {
+            break;
+        }
+        {
+            let _e40 = p_43;
+            let _e41 = freq_3;
+            q_3 = (_e40 * _e41);
+            let _e44 = period_11;
+            let _e46 = freq_3;
+            cells_1 = (vec3<f32>(_e44) * _e46);
+            let _e52 = q_3;
+            let _e53 = cells_1;
+            inoise_i_periodic_axes(_e52, vec3<i32>(_e53), (&c0_32), (&c1_32), (&f_26));
+            let _e61 = sum_3;
+            let _e62 = amp_4;
+            let _e63 = c0_32;
+            let _e64 = c1_32;
+            let _e65 = f_26;
+            let _e66 = inoise_i_value_wrapped(_e63, _e64, _e65);
+            let _e67 = shape_11;
+            let _e68 = offset_15;
+            let _e69 = inoise_i_shape(_e66, _e67, _e68);
+            sum_3 = (_e61 + (_e62 * _e69));
+            let _e72 = freq_3;
+            let _e73 = lacunarity_21;
+            freq_3 = (_e72 * _e73);
+            let _e75 = amp_4;
+            let _e76 = gain_23;
+            amp_4 = (_e75 * _e76);
+        }
+        continuing {
+            let _e37 = i_8;
+            i_8 = (_e37 + 1i);
+        }
+    }
+    let _e78 = sum_3;
+    let _e79 = norm_7;
+    r_18 = (_e78 * _e79);
+    let _e82 = r_18;
+    return _e82;
+}
+
 fn main_1() {
-    var i_5: u32;
+    var i_9: u32;
 
     let _e14 = inoise_point_index();
-    i_5 = _e14;
-    let _e16 = i_5;
+    i_9 = _e14;
+    let _e16 = i_9;
     let _e17 = inoise_push;
     if (_e16 >= _e17.count) {
         {
             return;
         }
     }
-    let _e20 = i_5;
-    let _e22 = i_5;
+    let _e20 = i_9;
+    let _e22 = i_9;
     let _e24 = global_1.inoise_in[_e22];
     let _e26 = inoise_noise3(_e24.xyz);
     global_2.inoise_out[_e20] = _e26;
