@@ -185,9 +185,15 @@ fn webgpu_kernel_variants_match_the_f32_profile() {
                         PointFn::NoisePeriodic => vec![periodic.noise(p)],
                         PointFn::Classic => vec![noise.classic(p)],
                         PointFn::ClassicGrad => noise.classic_grad(p).to_vec(),
+                        PointFn::Noise2 => vec![noise.noise2([p[0], p[1]])],
+                        PointFn::Noise2Grad => noise.noise2_grad([p[0], p[1]]).to_vec(),
                     })
                     .collect();
-                let per = if matches!(f, PointFn::NoiseGrad | PointFn::ClassicGrad) { 4 } else { 1 };
+                let per = match f {
+                    PointFn::NoiseGrad | PointFn::ClassicGrad => 4,
+                    PointFn::Noise2Grad => 3,
+                    _ => 1,
+                };
                 let pts = pts.clone();
                 (vec4s(&pts), want, Box::new(move |i| format!("{:?}", pts[i / per])))
             }

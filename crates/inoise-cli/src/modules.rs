@@ -215,6 +215,11 @@ impl Push<'_> {
         self.put(name, "vec2<f32>", &v.map(f32::to_le_bytes))
     }
 
+    /// Sets a `vec4<f32>` member.
+    pub fn vec4(&mut self, name: &str, v: [f32; 4]) -> Result<&mut Self> {
+        self.put(name, "vec4<f32>", &v.map(f32::to_le_bytes))
+    }
+
     /// Sets an `ivec4` member.
     pub fn ivec4(&mut self, name: &str, v: [i32; 4]) -> Result<&mut Self> {
         self.put(name, "vec4<i32>", &v.map(i32::to_le_bytes))

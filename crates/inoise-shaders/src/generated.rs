@@ -18,13 +18,20 @@ static CLASSIC_GRAD_SPV: Spirv<[u8; 34244]> = Spirv(*include_bytes!("../assets/s
 static FBM_GRID_SPV: Spirv<[u8; 24432]> = Spirv(*include_bytes!("../assets/spirv/fbm_grid.spv"));
 static PAPER_FIG1_SPV: Spirv<[u8; 49712]> = Spirv(*include_bytes!("../assets/spirv/paper_fig1.spv"));
 static PAPER_FIG2_SPV: Spirv<[u8; 42760]> = Spirv(*include_bytes!("../assets/spirv/paper_fig2.spv"));
+static NOISE2_SPV: Spirv<[u8; 15284]> = Spirv(*include_bytes!("../assets/spirv/noise2.spv"));
+static NOISE2_BUFFER_SPV: Spirv<[u8; 12276]> = Spirv(*include_bytes!("../assets/spirv/noise2_buffer.spv"));
+static NOISE2_GRAD_SPV: Spirv<[u8; 17028]> = Spirv(*include_bytes!("../assets/spirv/noise2_grad.spv"));
+static NOISE2_GRAD_BUFFER_SPV: Spirv<[u8; 14020]> = Spirv(*include_bytes!("../assets/spirv/noise2_grad_buffer.spv"));
+static FRACTAL2_GRID_SPV: Spirv<[u8; 18676]> = Spirv(*include_bytes!("../assets/spirv/fractal2_grid.spv"));
+static TILED2_SPV: Spirv<[u8; 16808]> = Spirv(*include_bytes!("../assets/spirv/tiled2.spv"));
+static TILED3_SPV: Spirv<[u8; 21988]> = Spirv(*include_bytes!("../assets/spirv/tiled3.spv"));
 static NOISE_HASH_SHARED_SPV: Spirv<[u8; 17212]> = Spirv(*include_bytes!("../assets/spirv/noise_hash_shared.spv"));
 static NOISE_GP_SHARED_SPV: Spirv<[u8; 17660]> = Spirv(*include_bytes!("../assets/spirv/noise_gp_shared.spv"));
 static NOISE_GRID_SPV: Spirv<[u8; 17800]> = Spirv(*include_bytes!("../assets/spirv/noise_grid.spv"));
 static NOISE_GP_GRID_SPV: Spirv<[u8; 18248]> = Spirv(*include_bytes!("../assets/spirv/noise_gp_grid.spv"));
 static PEER_MOD289_SPV: Spirv<[u8; 8636]> = Spirv(*include_bytes!("../assets/spirv/peer_mod289.spv"));
 
-/// The push constants `inoise_Push` (4 bytes) of [`NOISE_HASH`], [`NOISE_HASH_BUFFER`], [`NOISE_GP`], [`NOISE_GP_BUFFER`], [`NOISE_GRAD`], [`NOISE_GRAD_BUFFER`], [`NOISE_CELL`], [`NOISE_CELL_GRAD`], [`CLASSIC`], [`CLASSIC_GRAD`], [`NOISE_HASH_SHARED`], [`NOISE_GP_SHARED`], [`PEER_MOD289`].
+/// The push constants `inoise_Push` (4 bytes) of [`NOISE_HASH`], [`NOISE_HASH_BUFFER`], [`NOISE_GP`], [`NOISE_GP_BUFFER`], [`NOISE_GRAD`], [`NOISE_GRAD_BUFFER`], [`NOISE_CELL`], [`NOISE_CELL_GRAD`], [`CLASSIC`], [`CLASSIC_GRAD`], [`NOISE2`], [`NOISE2_BUFFER`], [`NOISE2_GRAD`], [`NOISE2_GRAD_BUFFER`], [`NOISE_HASH_SHARED`], [`NOISE_GP_SHARED`], [`PEER_MOD289`].
 ///
 /// `#[repr(C)]` with explicit padding: its bytes are the block's std430 layout, ready for
 /// `vkCmdPushConstants` (with the `bytemuck` feature, `bytemuck::bytes_of(&push)`).
@@ -148,6 +155,86 @@ impl FigurePush {
             ("size", core::mem::offset_of!(Self, size)),
             ("inv_size", core::mem::offset_of!(Self, inv_size)),
             ("basis", core::mem::offset_of!(Self, basis)),
+        ],
+    };
+}
+
+/// The push constants `inoise_Push` (32 bytes) of [`FRACTAL2_GRID`].
+///
+/// `#[repr(C)]` with explicit padding: its bytes are the block's std430 layout, ready for
+/// `vkCmdPushConstants` (with the `bytemuck` feature, `bytemuck::bytes_of(&push)`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "bytemuck", derive(bytemuck::Pod, bytemuck::Zeroable))]
+pub struct Fractal2Push {
+    /// `u32` at offset 0.
+    pub count: u32,
+    /// `u32` at offset 4.
+    pub width: u32,
+    /// `u32` at offset 8.
+    pub height: u32,
+    /// `f32` at offset 12.
+    pub norm: f32,
+    /// `vec2<f32>` at offset 16.
+    pub origin: [f32; 2],
+    /// `vec2<f32>` at offset 24.
+    pub scale: [f32; 2],
+}
+
+impl Fractal2Push {
+    /// This struct as the compiler lays it out.
+    pub const LAYOUT: PushStruct = PushStruct {
+        name: "Fractal2Push",
+        size: core::mem::size_of::<Self>(),
+        fields: &[
+            ("count", core::mem::offset_of!(Self, count)),
+            ("width", core::mem::offset_of!(Self, width)),
+            ("height", core::mem::offset_of!(Self, height)),
+            ("norm", core::mem::offset_of!(Self, norm)),
+            ("origin", core::mem::offset_of!(Self, origin)),
+            ("scale", core::mem::offset_of!(Self, scale)),
+        ],
+    };
+}
+
+/// The push constants `inoise_Push` (64 bytes) of [`TILED2`], [`TILED3`].
+///
+/// `#[repr(C)]` with explicit padding: its bytes are the block's std430 layout, ready for
+/// `vkCmdPushConstants` (with the `bytemuck` feature, `bytemuck::bytes_of(&push)`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "bytemuck", derive(bytemuck::Pod, bytemuck::Zeroable))]
+pub struct TiledPush {
+    /// `u32` at offset 0.
+    pub count: u32,
+    /// `u32` at offset 4.
+    pub first: u32,
+    /// `u32` at offset 8.
+    pub width: u32,
+    /// `u32` at offset 12.
+    pub height: u32,
+    /// `vec4<f32>` at offset 16.
+    pub scale: [f32; 4],
+    /// `vec4<i32>` at offset 32.
+    pub period: [i32; 4],
+    /// `f32` at offset 48.
+    pub norm: f32,
+    pub _pad0: [u32; 3],
+}
+
+impl TiledPush {
+    /// This struct as the compiler lays it out.
+    pub const LAYOUT: PushStruct = PushStruct {
+        name: "TiledPush",
+        size: core::mem::size_of::<Self>(),
+        fields: &[
+            ("count", core::mem::offset_of!(Self, count)),
+            ("first", core::mem::offset_of!(Self, first)),
+            ("width", core::mem::offset_of!(Self, width)),
+            ("height", core::mem::offset_of!(Self, height)),
+            ("scale", core::mem::offset_of!(Self, scale)),
+            ("period", core::mem::offset_of!(Self, period)),
+            ("norm", core::mem::offset_of!(Self, norm)),
         ],
     };
 }
@@ -853,6 +940,416 @@ pub static PAPER_FIG2: Module = Module {
     ],
 };
 
+/// `noise2`: `glsl/kernels/noise2.comp` with `INOISE_NO_CLASSIC`.
+///
+/// **Computes** `Kind::Point(PointFn::Noise2)`: [`PointFn::Noise2`] at each point; reads one `vec4` (`xyz` used) per point at binding 0 and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
+/// Tables: embedded in the module (Perlin's permutation). Checked: bit for bit against the f32 mirror by `inoise check` (zero sign aside).
+///
+/// **Workgroup**: entry point `main`, compute stage, local size `[64, 1, 1]`; 0 bytes of shared memory.
+///
+/// **Bindings** (std430):
+///
+/// | set | binding | descriptor | block | element | stride | length | access |
+/// |---|---|---|---|---|---|---|---|
+/// | 0 | 0 | storage buffer | `inoise_Inputs` | `vec4<f32>` | 16 | runtime | read only |
+/// | 0 | 1 | storage buffer | `inoise_Outputs` | `f32` | 4 | runtime | read-write |
+///
+/// **Push constants** `inoise_Push`, 4 bytes, as Rust [`CountPush`]:
+///
+/// | offset | member | type | size |
+/// |---|---|---|---|
+/// | 0 | `count` | `u32` | 4 |
+///
+/// **Specialization constants**: none.
+pub static NOISE2: Module = Module {
+    name: "noise2",
+    spirv: NOISE2_SPV.words(),
+    sha256: "bbb795f9d92407c05db59e271e68c2f59650e28326bf251077e41bd91f078518",
+    source: "glsl/kernels/noise2.comp",
+    defines: &["INOISE_NO_CLASSIC"],
+    kind: Kind::Point(PointFn::Noise2),
+    tables: Tables::Embedded,
+    check: Check::Exact,
+    timed: true,
+    workgroup: None,
+    entry_point: "main",
+    local_size: [64, 1, 1],
+    local_size_x_id: None,
+    workgroup_memory: 0,
+    bindings: &[
+        Binding { set: 0, binding: 0, name: "inoise_Inputs", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
+        Binding { set: 0, binding: 1, name: "inoise_Outputs", kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
+    ],
+    push_constants: Some(PushConstants { name: "inoise_Push", size: 4, rust: &CountPush::LAYOUT, members: &[
+        Member { name: "count", offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+    ] }),
+    spec_constants: &[
+    ],
+};
+
+/// `noise2_buffer`: `glsl/kernels/noise2.comp` with `INOISE_NO_CLASSIC`, `INOISE_TABLES_BUFFER`.
+///
+/// **Computes** `Kind::Point(PointFn::Noise2)`: [`PointFn::Noise2`] at each point; reads one `vec4` (`xyz` used) per point at binding 0 and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
+/// Tables: the table buffer at set 0, binding 2 (`docs/SPEC.md` §11: any seeded permutation). Checked: bit for bit against the f32 mirror by `inoise check` (zero sign aside).
+///
+/// **Workgroup**: entry point `main`, compute stage, local size `[64, 1, 1]`; 0 bytes of shared memory.
+///
+/// **Bindings** (std430):
+///
+/// | set | binding | descriptor | block | element | stride | length | access |
+/// |---|---|---|---|---|---|---|---|
+/// | 0 | 0 | storage buffer | `inoise_Inputs` | `vec4<f32>` | 16 | runtime | read only |
+/// | 0 | 1 | storage buffer | `inoise_Outputs` | `f32` | 4 | runtime | read-write |
+/// | 0 | 2 | storage buffer | `inoise_TablesBuffer` | `u32` | 4 | 256 | read only |
+///
+/// **Push constants** `inoise_Push`, 4 bytes, as Rust [`CountPush`]:
+///
+/// | offset | member | type | size |
+/// |---|---|---|---|
+/// | 0 | `count` | `u32` | 4 |
+///
+/// **Specialization constants**: none.
+pub static NOISE2_BUFFER: Module = Module {
+    name: "noise2_buffer",
+    spirv: NOISE2_BUFFER_SPV.words(),
+    sha256: "63bea8cd10a4c7ab2f7d60c76b2af201acb7a58a026709880350d24c9d68146a",
+    source: "glsl/kernels/noise2.comp",
+    defines: &["INOISE_NO_CLASSIC", "INOISE_TABLES_BUFFER"],
+    kind: Kind::Point(PointFn::Noise2),
+    tables: Tables::Buffer,
+    check: Check::Exact,
+    timed: true,
+    workgroup: None,
+    entry_point: "main",
+    local_size: [64, 1, 1],
+    local_size_x_id: None,
+    workgroup_memory: 0,
+    bindings: &[
+        Binding { set: 0, binding: 0, name: "inoise_Inputs", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
+        Binding { set: 0, binding: 1, name: "inoise_Outputs", kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
+        Binding { set: 0, binding: 2, name: "inoise_TablesBuffer", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Scalar(Scalar::U32), stride: 4, length: Some(256) },
+    ],
+    push_constants: Some(PushConstants { name: "inoise_Push", size: 4, rust: &CountPush::LAYOUT, members: &[
+        Member { name: "count", offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+    ] }),
+    spec_constants: &[
+    ],
+};
+
+/// `noise2_grad`: `glsl/kernels/noise2_grad.comp` with `INOISE_NO_CLASSIC`.
+///
+/// **Computes** `Kind::Point(PointFn::Noise2Grad)`: [`PointFn::Noise2Grad`] at each point; reads one `vec4` (`xyz` used) per point at binding 0 and writes three `f32` (value, d/dx, d/dy; 12 bytes) per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
+/// Tables: embedded in the module (Perlin's permutation). Checked: bit for bit against the f32 mirror by `inoise check` (zero sign aside).
+///
+/// **Workgroup**: entry point `main`, compute stage, local size `[64, 1, 1]`; 0 bytes of shared memory.
+///
+/// **Bindings** (std430):
+///
+/// | set | binding | descriptor | block | element | stride | length | access |
+/// |---|---|---|---|---|---|---|---|
+/// | 0 | 0 | storage buffer | `inoise_Inputs` | `vec4<f32>` | 16 | runtime | read only |
+/// | 0 | 1 | storage buffer | `inoise_Outputs` | `inoise_Grad2` | 12 | runtime | read-write |
+///
+/// **Push constants** `inoise_Push`, 4 bytes, as Rust [`CountPush`]:
+///
+/// | offset | member | type | size |
+/// |---|---|---|---|
+/// | 0 | `count` | `u32` | 4 |
+///
+/// **Specialization constants**: none.
+pub static NOISE2_GRAD: Module = Module {
+    name: "noise2_grad",
+    spirv: NOISE2_GRAD_SPV.words(),
+    sha256: "e2ff5a785dcb7e25bfafd0c41af07f68de5af2e064435f49fd0dc43e22d41281",
+    source: "glsl/kernels/noise2_grad.comp",
+    defines: &["INOISE_NO_CLASSIC"],
+    kind: Kind::Point(PointFn::Noise2Grad),
+    tables: Tables::Embedded,
+    check: Check::Exact,
+    timed: true,
+    workgroup: None,
+    entry_point: "main",
+    local_size: [64, 1, 1],
+    local_size_x_id: None,
+    workgroup_memory: 0,
+    bindings: &[
+        Binding { set: 0, binding: 0, name: "inoise_Inputs", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
+        Binding { set: 0, binding: 1, name: "inoise_Outputs", kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Struct("inoise_Grad2"), stride: 12, length: None },
+    ],
+    push_constants: Some(PushConstants { name: "inoise_Push", size: 4, rust: &CountPush::LAYOUT, members: &[
+        Member { name: "count", offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+    ] }),
+    spec_constants: &[
+    ],
+};
+
+/// `noise2_grad_buffer`: `glsl/kernels/noise2_grad.comp` with `INOISE_NO_CLASSIC`, `INOISE_TABLES_BUFFER`.
+///
+/// **Computes** `Kind::Point(PointFn::Noise2Grad)`: [`PointFn::Noise2Grad`] at each point; reads one `vec4` (`xyz` used) per point at binding 0 and writes three `f32` (value, d/dx, d/dy; 12 bytes) per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
+/// Tables: the table buffer at set 0, binding 2 (`docs/SPEC.md` §11: any seeded permutation). Checked: bit for bit against the f32 mirror by `inoise check` (zero sign aside).
+///
+/// **Workgroup**: entry point `main`, compute stage, local size `[64, 1, 1]`; 0 bytes of shared memory.
+///
+/// **Bindings** (std430):
+///
+/// | set | binding | descriptor | block | element | stride | length | access |
+/// |---|---|---|---|---|---|---|---|
+/// | 0 | 0 | storage buffer | `inoise_Inputs` | `vec4<f32>` | 16 | runtime | read only |
+/// | 0 | 1 | storage buffer | `inoise_Outputs` | `inoise_Grad2` | 12 | runtime | read-write |
+/// | 0 | 2 | storage buffer | `inoise_TablesBuffer` | `u32` | 4 | 256 | read only |
+///
+/// **Push constants** `inoise_Push`, 4 bytes, as Rust [`CountPush`]:
+///
+/// | offset | member | type | size |
+/// |---|---|---|---|
+/// | 0 | `count` | `u32` | 4 |
+///
+/// **Specialization constants**: none.
+pub static NOISE2_GRAD_BUFFER: Module = Module {
+    name: "noise2_grad_buffer",
+    spirv: NOISE2_GRAD_BUFFER_SPV.words(),
+    sha256: "f8022f1a4dffe314ad88068142843bac4fbef749493d45cf29b2558c167af83b",
+    source: "glsl/kernels/noise2_grad.comp",
+    defines: &["INOISE_NO_CLASSIC", "INOISE_TABLES_BUFFER"],
+    kind: Kind::Point(PointFn::Noise2Grad),
+    tables: Tables::Buffer,
+    check: Check::Exact,
+    timed: true,
+    workgroup: None,
+    entry_point: "main",
+    local_size: [64, 1, 1],
+    local_size_x_id: None,
+    workgroup_memory: 0,
+    bindings: &[
+        Binding { set: 0, binding: 0, name: "inoise_Inputs", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
+        Binding { set: 0, binding: 1, name: "inoise_Outputs", kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Struct("inoise_Grad2"), stride: 12, length: None },
+        Binding { set: 0, binding: 2, name: "inoise_TablesBuffer", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Scalar(Scalar::U32), stride: 4, length: Some(256) },
+    ],
+    push_constants: Some(PushConstants { name: "inoise_Push", size: 4, rust: &CountPush::LAYOUT, members: &[
+        Member { name: "count", offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+    ] }),
+    spec_constants: &[
+    ],
+};
+
+/// `fractal2_grid`: `glsl/kernels/fractal2_grid.comp` with `INOISE_NO_CLASSIC`.
+///
+/// **Computes** `Kind::Grid(GridFn::Fractal2)`: [`GridFn::Fractal2`] at each pixel of a grid; makes its own points from the push constants and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
+/// Tables: embedded in the module (Perlin's permutation). Checked: bit for bit against the f32 mirror by `inoise check` (zero sign aside).
+///
+/// **Workgroup**: entry point `main`, compute stage, local size `[64, 1, 1]`; 0 bytes of shared memory.
+///
+/// **Bindings** (std430):
+///
+/// | set | binding | descriptor | block | element | stride | length | access |
+/// |---|---|---|---|---|---|---|---|
+/// | 0 | 1 | storage buffer | `inoise_Outputs` | `f32` | 4 | runtime | read-write |
+///
+/// **Push constants** `inoise_Push`, 32 bytes, as Rust [`Fractal2Push`]:
+///
+/// | offset | member | type | size |
+/// |---|---|---|---|
+/// | 0 | `count` | `u32` | 4 |
+/// | 4 | `width` | `u32` | 4 |
+/// | 8 | `height` | `u32` | 4 |
+/// | 12 | `norm` | `f32` | 4 |
+/// | 16 | `origin` | `vec2<f32>` | 8 |
+/// | 24 | `scale` | `vec2<f32>` | 8 |
+///
+/// **Specialization constants**:
+///
+/// | id | name | type | default |
+/// |---|---|---|---|
+/// | 0 | `octaves` | `i32` | 4 |
+/// | 1 | `lacunarity` | `f32` | 2.0 |
+/// | 2 | `gain` | `f32` | 0.5 |
+/// | 3 | `offset` | `f32` | 1.0 |
+/// | 4 | `mode` | `i32` | 0 |
+/// | 5 | `frequency` | `f32` | 1.0 |
+pub static FRACTAL2_GRID: Module = Module {
+    name: "fractal2_grid",
+    spirv: FRACTAL2_GRID_SPV.words(),
+    sha256: "5daae32dc3d46174a5bdfcb8ccd8be056600f59550aa82df4fa0fce7407f312a",
+    source: "glsl/kernels/fractal2_grid.comp",
+    defines: &["INOISE_NO_CLASSIC"],
+    kind: Kind::Grid(GridFn::Fractal2),
+    tables: Tables::Embedded,
+    check: Check::Exact,
+    timed: false,
+    workgroup: None,
+    entry_point: "main",
+    local_size: [64, 1, 1],
+    local_size_x_id: None,
+    workgroup_memory: 0,
+    bindings: &[
+        Binding { set: 0, binding: 1, name: "inoise_Outputs", kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
+    ],
+    push_constants: Some(PushConstants { name: "inoise_Push", size: 32, rust: &Fractal2Push::LAYOUT, members: &[
+        Member { name: "count", offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+        Member { name: "width", offset: 4, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+        Member { name: "height", offset: 8, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+        Member { name: "norm", offset: 12, ty: ValueType::Scalar(Scalar::F32), size: 4 },
+        Member { name: "origin", offset: 16, ty: ValueType::Vector(2, Scalar::F32), size: 8 },
+        Member { name: "scale", offset: 24, ty: ValueType::Vector(2, Scalar::F32), size: 8 },
+    ] }),
+    spec_constants: &[
+        SpecConstant { id: 0, name: "octaves", ty: ValueType::Scalar(Scalar::I32), default: SpecValue::I32(4) },
+        SpecConstant { id: 1, name: "lacunarity", ty: ValueType::Scalar(Scalar::F32), default: SpecValue::F32(f32::from_bits(0x40000000)) /* 2.0 */ },
+        SpecConstant { id: 2, name: "gain", ty: ValueType::Scalar(Scalar::F32), default: SpecValue::F32(f32::from_bits(0x3f000000)) /* 0.5 */ },
+        SpecConstant { id: 3, name: "offset", ty: ValueType::Scalar(Scalar::F32), default: SpecValue::F32(f32::from_bits(0x3f800000)) /* 1.0 */ },
+        SpecConstant { id: 4, name: "mode", ty: ValueType::Scalar(Scalar::I32), default: SpecValue::I32(0) },
+        SpecConstant { id: 5, name: "frequency", ty: ValueType::Scalar(Scalar::F32), default: SpecValue::F32(f32::from_bits(0x3f800000)) /* 1.0 */ },
+    ],
+};
+
+/// `tiled2`: `glsl/kernels/tiled.comp` with `INOISE_NO_CLASSIC`, `INOISE_TABLES_BUFFER`.
+///
+/// **Computes** `Kind::Grid(GridFn::Tiled2)`: [`GridFn::Tiled2`] at each pixel of a grid; makes its own points from the push constants and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing. Its pixel is `first + i`; output `i` is that pixel's value.
+/// Tables: the table buffer at set 0, binding 2 (`docs/SPEC.md` §11: any seeded permutation). Checked: bit for bit against the f32 mirror by `inoise check` (zero sign aside).
+///
+/// **Workgroup**: entry point `main`, compute stage, local size `[64, 1, 1]`; 0 bytes of shared memory.
+///
+/// **Bindings** (std430):
+///
+/// | set | binding | descriptor | block | element | stride | length | access |
+/// |---|---|---|---|---|---|---|---|
+/// | 0 | 1 | storage buffer | `inoise_Outputs` | `f32` | 4 | runtime | read-write |
+/// | 0 | 2 | storage buffer | `inoise_TablesBuffer` | `u32` | 4 | 256 | read only |
+///
+/// **Push constants** `inoise_Push`, 64 bytes, as Rust [`TiledPush`]:
+///
+/// | offset | member | type | size |
+/// |---|---|---|---|
+/// | 0 | `count` | `u32` | 4 |
+/// | 4 | `first` | `u32` | 4 |
+/// | 8 | `width` | `u32` | 4 |
+/// | 12 | `height` | `u32` | 4 |
+/// | 16 | `scale` | `vec4<f32>` | 16 |
+/// | 32 | `period` | `vec4<i32>` | 16 |
+/// | 48 | `norm` | `f32` | 4 |
+///
+/// **Specialization constants**:
+///
+/// | id | name | type | default |
+/// |---|---|---|---|
+/// | 0 | `octaves` | `i32` | 4 |
+/// | 1 | `lacunarity` | `f32` | 2.0 |
+/// | 2 | `gain` | `f32` | 0.5 |
+/// | 3 | `offset` | `f32` | 1.0 |
+/// | 4 | `mode` | `i32` | 0 |
+/// | 5 | `frequency` | `f32` | 1.0 |
+pub static TILED2: Module = Module {
+    name: "tiled2",
+    spirv: TILED2_SPV.words(),
+    sha256: "d4b4c21c0885020d274e87df744998bd57bdc588803ccaa1fc0ed70cd75d102e",
+    source: "glsl/kernels/tiled.comp",
+    defines: &["INOISE_NO_CLASSIC", "INOISE_TABLES_BUFFER"],
+    kind: Kind::Grid(GridFn::Tiled2),
+    tables: Tables::Buffer,
+    check: Check::Exact,
+    timed: false,
+    workgroup: None,
+    entry_point: "main",
+    local_size: [64, 1, 1],
+    local_size_x_id: None,
+    workgroup_memory: 0,
+    bindings: &[
+        Binding { set: 0, binding: 1, name: "inoise_Outputs", kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
+        Binding { set: 0, binding: 2, name: "inoise_TablesBuffer", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Scalar(Scalar::U32), stride: 4, length: Some(256) },
+    ],
+    push_constants: Some(PushConstants { name: "inoise_Push", size: 64, rust: &TiledPush::LAYOUT, members: &[
+        Member { name: "count", offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+        Member { name: "first", offset: 4, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+        Member { name: "width", offset: 8, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+        Member { name: "height", offset: 12, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+        Member { name: "scale", offset: 16, ty: ValueType::Vector(4, Scalar::F32), size: 16 },
+        Member { name: "period", offset: 32, ty: ValueType::Vector(4, Scalar::I32), size: 16 },
+        Member { name: "norm", offset: 48, ty: ValueType::Scalar(Scalar::F32), size: 4 },
+    ] }),
+    spec_constants: &[
+        SpecConstant { id: 0, name: "octaves", ty: ValueType::Scalar(Scalar::I32), default: SpecValue::I32(4) },
+        SpecConstant { id: 1, name: "lacunarity", ty: ValueType::Scalar(Scalar::F32), default: SpecValue::F32(f32::from_bits(0x40000000)) /* 2.0 */ },
+        SpecConstant { id: 2, name: "gain", ty: ValueType::Scalar(Scalar::F32), default: SpecValue::F32(f32::from_bits(0x3f000000)) /* 0.5 */ },
+        SpecConstant { id: 3, name: "offset", ty: ValueType::Scalar(Scalar::F32), default: SpecValue::F32(f32::from_bits(0x3f800000)) /* 1.0 */ },
+        SpecConstant { id: 4, name: "mode", ty: ValueType::Scalar(Scalar::I32), default: SpecValue::I32(0) },
+        SpecConstant { id: 5, name: "frequency", ty: ValueType::Scalar(Scalar::F32), default: SpecValue::F32(f32::from_bits(0x3f800000)) /* 1.0 */ },
+    ],
+};
+
+/// `tiled3`: `glsl/kernels/tiled.comp` with `INOISE_NO_CLASSIC`, `INOISE_TABLES_BUFFER`, `INOISE_TILED_3D`.
+///
+/// **Computes** `Kind::Grid(GridFn::Tiled3)`: [`GridFn::Tiled3`] at each pixel of a grid; makes its own points from the push constants and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing. Its pixel is `first + i`; output `i` is that pixel's value.
+/// Tables: the table buffer at set 0, binding 2 (`docs/SPEC.md` §11: any seeded permutation). Checked: bit for bit against the f32 mirror by `inoise check` (zero sign aside).
+///
+/// **Workgroup**: entry point `main`, compute stage, local size `[64, 1, 1]`; 0 bytes of shared memory.
+///
+/// **Bindings** (std430):
+///
+/// | set | binding | descriptor | block | element | stride | length | access |
+/// |---|---|---|---|---|---|---|---|
+/// | 0 | 1 | storage buffer | `inoise_Outputs` | `f32` | 4 | runtime | read-write |
+/// | 0 | 2 | storage buffer | `inoise_TablesBuffer` | `u32` | 4 | 256 | read only |
+///
+/// **Push constants** `inoise_Push`, 64 bytes, as Rust [`TiledPush`]:
+///
+/// | offset | member | type | size |
+/// |---|---|---|---|
+/// | 0 | `count` | `u32` | 4 |
+/// | 4 | `first` | `u32` | 4 |
+/// | 8 | `width` | `u32` | 4 |
+/// | 12 | `height` | `u32` | 4 |
+/// | 16 | `scale` | `vec4<f32>` | 16 |
+/// | 32 | `period` | `vec4<i32>` | 16 |
+/// | 48 | `norm` | `f32` | 4 |
+///
+/// **Specialization constants**:
+///
+/// | id | name | type | default |
+/// |---|---|---|---|
+/// | 0 | `octaves` | `i32` | 4 |
+/// | 1 | `lacunarity` | `f32` | 2.0 |
+/// | 2 | `gain` | `f32` | 0.5 |
+/// | 3 | `offset` | `f32` | 1.0 |
+/// | 4 | `mode` | `i32` | 0 |
+/// | 5 | `frequency` | `f32` | 1.0 |
+pub static TILED3: Module = Module {
+    name: "tiled3",
+    spirv: TILED3_SPV.words(),
+    sha256: "c40da4fd1fd92c1fa7b9f7ee9b48b63ef478582ec99773cadb6ae9ddbc304571",
+    source: "glsl/kernels/tiled.comp",
+    defines: &["INOISE_NO_CLASSIC", "INOISE_TABLES_BUFFER", "INOISE_TILED_3D"],
+    kind: Kind::Grid(GridFn::Tiled3),
+    tables: Tables::Buffer,
+    check: Check::Exact,
+    timed: false,
+    workgroup: None,
+    entry_point: "main",
+    local_size: [64, 1, 1],
+    local_size_x_id: None,
+    workgroup_memory: 0,
+    bindings: &[
+        Binding { set: 0, binding: 1, name: "inoise_Outputs", kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
+        Binding { set: 0, binding: 2, name: "inoise_TablesBuffer", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Scalar(Scalar::U32), stride: 4, length: Some(256) },
+    ],
+    push_constants: Some(PushConstants { name: "inoise_Push", size: 64, rust: &TiledPush::LAYOUT, members: &[
+        Member { name: "count", offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+        Member { name: "first", offset: 4, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+        Member { name: "width", offset: 8, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+        Member { name: "height", offset: 12, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+        Member { name: "scale", offset: 16, ty: ValueType::Vector(4, Scalar::F32), size: 16 },
+        Member { name: "period", offset: 32, ty: ValueType::Vector(4, Scalar::I32), size: 16 },
+        Member { name: "norm", offset: 48, ty: ValueType::Scalar(Scalar::F32), size: 4 },
+    ] }),
+    spec_constants: &[
+        SpecConstant { id: 0, name: "octaves", ty: ValueType::Scalar(Scalar::I32), default: SpecValue::I32(4) },
+        SpecConstant { id: 1, name: "lacunarity", ty: ValueType::Scalar(Scalar::F32), default: SpecValue::F32(f32::from_bits(0x40000000)) /* 2.0 */ },
+        SpecConstant { id: 2, name: "gain", ty: ValueType::Scalar(Scalar::F32), default: SpecValue::F32(f32::from_bits(0x3f000000)) /* 0.5 */ },
+        SpecConstant { id: 3, name: "offset", ty: ValueType::Scalar(Scalar::F32), default: SpecValue::F32(f32::from_bits(0x3f800000)) /* 1.0 */ },
+        SpecConstant { id: 4, name: "mode", ty: ValueType::Scalar(Scalar::I32), default: SpecValue::I32(0) },
+        SpecConstant { id: 5, name: "frequency", ty: ValueType::Scalar(Scalar::F32), default: SpecValue::F32(f32::from_bits(0x3f800000)) /* 1.0 */ },
+    ],
+};
+
 /// `noise_hash_shared`: `glsl/kernels/noise.comp` with `INOISE_NO_CLASSIC`, `INOISE_TABLES_BUFFER`, `INOISE_TABLES_SHARED`, `INOISE_POINT_LOCAL_SIZE=128`, `INOISE_POINT_LOCAL_SIZE_ID=100`.
 ///
 /// **Computes** `Kind::Point(PointFn::Noise)`: [`PointFn::Noise`] at each point; reads one `vec4` (`xyz` used) per point at binding 0 and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
@@ -1148,6 +1645,13 @@ pub static MODULES: &[&Module] = &[
     &FBM_GRID,
     &PAPER_FIG1,
     &PAPER_FIG2,
+    &NOISE2,
+    &NOISE2_BUFFER,
+    &NOISE2_GRAD,
+    &NOISE2_GRAD_BUFFER,
+    &FRACTAL2_GRID,
+    &TILED2,
+    &TILED3,
     &NOISE_HASH_SHARED,
     &NOISE_GP_SHARED,
     &NOISE_GRID,

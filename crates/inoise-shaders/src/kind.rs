@@ -37,6 +37,10 @@ pub enum PointFn {
     Classic,
     /// `classic_grad`: classic noise with its gradient.
     ClassicGrad,
+    /// `noise2`: 2-D Improved Noise at the point's (x, y) (`docs/SPEC.md` §14).
+    Noise2,
+    /// `noise2_grad`: 2-D noise and its gradient, three floats a point (value, d/dx, d/dy).
+    Noise2Grad,
 }
 
 /// The reference function of a [`Kind::Cell`] kernel.
@@ -59,6 +63,14 @@ pub enum GridFn {
     NoiseGp,
     /// A fractal sum (fBm, turbulence or ridged) chosen by specialization constants.
     Fractal,
+    /// The 2-D fractal sum (`Noise::fractal2`) with frequency (a specialization constant)
+    /// and the host's normalising factor (push constant `norm`).
+    Fractal2,
+    /// The tiling 2-D fractal (`Noise::tiled2`): pixel `first + index` of a `width` wide
+    /// image at `(px, py) * scale`, tables from the buffer, `period` and `norm` from the host.
+    Tiled2,
+    /// The tiling 3-D fractal (`Noise::tiled3`) over a `width x height x depth` volume.
+    Tiled3,
 }
 
 /// One of the paper's two figures.
@@ -166,11 +178,39 @@ const GRID: &[PushMember] = &[
     ("origin", "vec2<f32>"),
     ("scale", "vec2<f32>"),
 ];
+const FRACTAL2_GRID: &[PushMember] = &[
+    ("count", "u32"),
+    ("width", "u32"),
+    ("height", "u32"),
+    ("norm", "f32"),
+    ("origin", "vec2<f32>"),
+    ("scale", "vec2<f32>"),
+];
+const TILED: &[PushMember] = &[
+    ("count", "u32"),
+    ("first", "u32"),
+    ("width", "u32"),
+    ("height", "u32"),
+    ("scale", "vec4<f32>"),
+    ("period", "vec4<i32>"),
+    ("norm", "f32"),
+];
 const FIGURE: &[PushMember] = &[("count", "u32"), ("size", "u32"), ("inv_size", "f32"), ("basis", "u32")];
 
 /// The specialization constants of a fractal grid kernel: id, name, type.
 pub const FRACTAL_SPEC: &[(u32, &str, &str)] =
     &[(0, "octaves", "i32"), (1, "lacunarity", "f32"), (2, "gain", "f32"), (3, "offset", "f32"), (4, "mode", "i32")];
+
+/// The specialization constants of the 2-D fractal grid and the tiling kernels: those of
+/// [`FRACTAL_SPEC`] and the first octave's frequency.
+pub const FRACTAL2_SPEC: &[(u32, &str, &str)] = &[
+    (0, "octaves", "i32"),
+    (1, "lacunarity", "f32"),
+    (2, "gain", "f32"),
+    (3, "offset", "f32"),
+    (4, "mode", "i32"),
+    (5, "frequency", "f32"),
+];
 
 impl Kind {
     /// The input layout at binding 0.
@@ -182,10 +222,12 @@ impl Kind {
         }
     }
 
-    /// Floats written per point at binding 1: 4 for value + gradient, else 1.
+    /// Floats written per point at binding 1: 4 for value + 3-D gradient, 3 for value + 2-D
+    /// gradient, else 1.
     pub const fn outputs(self) -> u32 {
         match self {
             Kind::Point(PointFn::NoiseGrad | PointFn::ClassicGrad) | Kind::Cell(CellFn::NoiseGrad) => 4,
+            Kind::Point(PointFn::Noise2Grad) => 3,
             _ => 1,
         }
     }
@@ -195,6 +237,8 @@ impl Kind {
         match self {
             Kind::Point(PointFn::NoisePeriodic) => PERIODIC,
             Kind::Point(_) | Kind::Cell(_) | Kind::Peer => COUNT,
+            Kind::Grid(GridFn::Fractal2) => FRACTAL2_GRID,
+            Kind::Grid(GridFn::Tiled2 | GridFn::Tiled3) => TILED,
             Kind::Grid(_) => GRID,
             Kind::Figure(_) => FIGURE,
         }
@@ -204,6 +248,7 @@ impl Kind {
     pub const fn spec_constants(self) -> &'static [(u32, &'static str, &'static str)] {
         match self {
             Kind::Grid(GridFn::Fractal) => FRACTAL_SPEC,
+            Kind::Grid(GridFn::Fractal2 | GridFn::Tiled2 | GridFn::Tiled3) => FRACTAL2_SPEC,
             _ => &[],
         }
     }

@@ -13,4 +13,8 @@ pub const WGSL_KERNELS: &[(&str, &str)] = &[
     ("noise_periodic", include_str!("../assets/wgsl/kernels/noise_periodic.wgsl")),
     ("classic", include_str!("../assets/wgsl/kernels/classic.wgsl")),
     ("classic_grad", include_str!("../assets/wgsl/kernels/classic_grad.wgsl")),
+    ("noise2", include_str!("../assets/wgsl/kernels/noise2.wgsl")),
+    ("noise2_buffer", include_str!("../assets/wgsl/kernels/noise2_buffer.wgsl")),
+    ("noise2_grad", include_str!("../assets/wgsl/kernels/noise2_grad.wgsl")),
+    ("noise2_grad_buffer", include_str!("../assets/wgsl/kernels/noise2_grad_buffer.wgsl")),
 ];

@@ -6,7 +6,7 @@
 
 use inoise_reflect::manifest::{Manifest, ModuleEntry};
 use inoise_reflect::{Binding, PushConstants, SpecConstant};
-use inoise_shaders::{Check, Input, Kind, Tables};
+use inoise_shaders::{Check, GridFn, Input, Kind, Tables};
 use std::fmt::Write;
 
 mod push;
@@ -273,12 +273,18 @@ fn computes(kind: Kind) -> String {
     };
     let output = match kind.outputs() {
         4 => "one `vec4` (value, d/dx, d/dy, d/dz)",
+        3 => "three `f32` (value, d/dx, d/dy; 12 bytes)",
         _ => "one `f32`",
+    };
+    let first = if matches!(kind, Kind::Grid(GridFn::Tiled2 | GridFn::Tiled3)) {
+        " Its pixel is `first + i`; output `i` is that pixel's value."
+    } else {
+        ""
     };
     format!(
         "{what}; {input} and writes {output} per point at binding 1. Point `i` is \
          `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; \
-         invocations with `i >= count` write nothing."
+         invocations with `i >= count` write nothing.{first}"
     )
 }
 

@@ -1,13 +1,16 @@
 //! Grid kernels (`Kind::Grid`): no input buffer; the kernel walks an image whose pixel `i`
 //! is at `origin + (i % width, i / width) * scale` on the slice `z` (SPEC §12). The fractal
-//! grid takes its shape and parameters as specialization constants. An image runs in one
-//! chunk: its pixel index would restart in a second one.
+//! grids take their shape and parameters as specialization constants; the 2-D fractal grid
+//! takes the normalising factor `norm` in its push constants instead of `z` (the host's
+//! `Fractal::norm::<f32>()`: a division on the device may be 2.5 ULP off). An image runs in
+//! one chunk: its pixel index would restart in a second one. (The tiling grids are in
+//! `tiled.rs`.)
 
 use super::{Checked, Params};
 use crate::modules::LoadedModule;
 use crate::report::{Expected, Match, same};
 use anyhow::{Result, ensure};
-use inoise::{Fractal, Ftz32, Noise, Real};
+use inoise::{Fractal, Ftz32, Noise, Real, Shape};
 use inoise_shaders::GridFn;
 
 /// An image a grid kernel walks: its push constants and the point of each pixel.
@@ -31,11 +34,16 @@ impl Grid {
         self.width * self.height
     }
 
-    /// The push constants of `m` for this grid, by member name.
-    fn push(&self, m: &LoadedModule) -> Result<Vec<u8>> {
+    /// The push constants of `m` for this grid, by member name: `z`, or for the 2-D
+    /// fractal grid the normalising factor `norm` (`None`: the 3-D kinds).
+    fn push(&self, m: &LoadedModule, norm: Option<f32>) -> Result<Vec<u8>> {
         let mut p = m.push();
         p.u32("count", self.pixels())?.u32("width", self.width)?.u32("height", self.height)?;
-        p.f32("z", self.z)?.vec2("origin", self.origin)?.vec2("scale", self.scale)?;
+        match norm {
+            Some(norm) => p.f32("norm", norm)?,
+            None => p.f32("z", self.z)?,
+        };
+        p.vec2("origin", self.origin)?.vec2("scale", self.scale)?;
         Ok(p.bytes().to_vec())
     }
 
@@ -108,6 +116,18 @@ pub const CHECK_FRACTALS: [(FractalShape, Fractal); 3] = [
     (FractalShape::Ridged, Fractal { octaves: 6, lacunarity: 2.1, gain: 0.45, offset: 0.9, ..Fractal::DEFAULT }),
 ];
 
+/// The 2-D fractal settings the 2-D fractal grid is checked with: each shape, frequencies
+/// below and above 1, normalised and not (the device gets `Fractal::norm::<f32>()`).
+pub const CHECK_FRACTALS_2D: [(Shape, Fractal); 4] = [
+    (Shape::Fbm, Fractal { octaves: 5, frequency: 0.37, normalize: true, ..Fractal::DEFAULT }),
+    (Shape::Fbm, Fractal { octaves: 3, frequency: 1.0, lacunarity: 2.3, gain: 0.6, ..Fractal::DEFAULT }),
+    (
+        Shape::Turbulence,
+        Fractal { octaves: 4, frequency: 2.5, lacunarity: 1.9, gain: 0.55, normalize: true, ..Fractal::DEFAULT },
+    ),
+    (Shape::Ridged, Fractal { octaves: 6, frequency: 0.8, lacunarity: 2.1, gain: 0.45, offset: 0.9, normalize: true }),
+];
+
 /// The image a fractal grid is checked on (three shapes).
 pub const CHECK_GRID: Grid = Grid { width: 192, height: 160, z: 0.37, origin: [-3.7, 5.1], scale: [0.0371, 0.0413] };
 
@@ -123,6 +143,8 @@ enum Work {
     Noise { expanded: bool },
     /// A fractal sum.
     Fractal(FractalShape, Fractal),
+    /// A 2-D fractal sum at the pixel's (x, y), with frequency and normalisation.
+    Fractal2(Shape, Fractal),
 }
 
 impl Work {
@@ -136,6 +158,7 @@ impl Work {
             Work::Noise { expanded: true } => noise.noise_gp(p),
             Work::Noise { expanded: false } => noise.noise(p),
             Work::Fractal(shape, f) => shape.profile(noise, f, p),
+            Work::Fractal2(shape, f) => noise.fractal2([p[0], p[1]], f, *shape),
         })
     }
 
@@ -146,6 +169,7 @@ impl Work {
         let reference = match self {
             Work::Noise { .. } => noise.noise(w),
             Work::Fractal(shape, f) => shape.profile(noise, f, w),
+            Work::Fractal2(shape, f) => noise.fractal2([w[0], w[1]], &device_fractal(f), *shape),
         };
         Expected {
             want: self.profile::<f32>(noise, p),
@@ -159,8 +183,32 @@ impl Work {
         match self {
             Work::Noise { .. } => Vec::new(),
             Work::Fractal(shape, f) => shape.spec(f),
+            Work::Fractal2(shape, f) => vec![
+                (0, (f.octaves as i32).to_le_bytes()),
+                (1, (f.lacunarity as f32).to_le_bytes()),
+                (2, (f.gain as f32).to_le_bytes()),
+                (3, (f.offset as f32).to_le_bytes()),
+                (4, shape.glsl_id().to_le_bytes()),
+                (5, (f.frequency as f32).to_le_bytes()),
+            ],
         }
     }
+
+    /// The push constant `norm` of a 2-D fractal grid (1.0 without normalisation, which
+    /// changes no bit), `None` for the other grids.
+    fn norm(&self) -> Option<f32> {
+        match self {
+            Work::Fractal2(_, f) => Some(if f.normalize { f.norm::<f32>() } else { 1.0 }),
+            _ => None,
+        }
+    }
+}
+
+/// The fractal parameters as the device sees them: rounded once to f32, as the
+/// specialization values are (the f32 profile rounds them itself; the f64 value needs it).
+fn device_fractal(f: &Fractal) -> Fractal {
+    let r = |v: f64| v as f32 as f64;
+    Fractal { frequency: r(f.frequency), lacunarity: r(f.lacunarity), gain: r(f.gain), offset: r(f.offset), ..*f }
 }
 
 /// The runs a check makes: each grid with each piece of work.
@@ -171,6 +219,9 @@ fn check_runs(f: GridFn) -> Vec<(Grid, Work)> {
             CHECK_NOISE_GRIDS.iter().map(|&g| (g, w)).collect()
         }
         GridFn::Fractal => CHECK_FRACTALS.iter().map(|&(s, fr)| (CHECK_GRID, Work::Fractal(s, fr))).collect(),
+        GridFn::Fractal2 => CHECK_FRACTALS_2D.iter().map(|&(s, fr)| (CHECK_GRID, Work::Fractal2(s, fr))).collect(),
+        // The tiling kernels have their own runner and check (`tiled.rs`).
+        GridFn::Tiled2 | GridFn::Tiled3 => Vec::new(),
     }
 }
 
@@ -179,11 +230,11 @@ fn run(
     ctx: &inoise_vk::Context,
     m: &LoadedModule,
     grid: &Grid,
-    spec: &[(u32, [u8; 4])],
+    work: &Work,
 ) -> Result<(Vec<f32>, inoise_vk::RunStats)> {
     let tables = Params::CHECK.table_bytes(m).map(|b| inoise_vk::Buffer::from_bytes(ctx, &b)).transpose()?;
     let bound: Vec<&inoise_vk::Buffer> = tables.iter().collect();
-    super::run_image(ctx, m, spec, &grid.push(m)?, &bound, grid.pixels())
+    super::run_image(ctx, m, &work.spec(), &grid.push(m, work.norm())?, &bound, grid.pixels())
 }
 
 /// How many pixels [`check`] evaluates.
@@ -196,7 +247,7 @@ pub fn check(ctx: &inoise_vk::Context, m: &LoadedModule, f: GridFn, progress: &d
     let noise = Params::CHECK.noise(m);
     let mut r = Checked::new();
     for (k, (grid, work)) in check_runs(f).into_iter().enumerate() {
-        let (got, stats) = run(ctx, m, &grid, &work.spec())?;
+        let (got, stats) = run(ctx, m, &grid, &work)?;
         r.account(&stats);
         for (i, got) in got.into_iter().enumerate() {
             let p = grid.point(i as u32);
@@ -219,13 +270,17 @@ fn bench_grid(n: u64) -> Grid {
 
 /// Throughputs of the timed runs of a noise grid on an image of about `n` pixels.
 pub fn time(ctx: &inoise_vk::Context, m: &LoadedModule, f: GridFn, n: u64, repeat: u64) -> Result<Vec<f64>> {
-    ensure!(f != GridFn::Fractal, "{}: a fractal grid is not per-point noise and has no timing loop", m.name);
+    ensure!(
+        matches!(f, GridFn::Noise | GridFn::NoiseGp),
+        "{}: a fractal grid is not per-point noise and has no timing loop",
+        m.name
+    );
     let grid = bench_grid(n);
     let work = Work::Noise { expanded: f == GridFn::NoiseGp };
     let mut times = Vec::new();
     let mut got = Vec::new();
     for run_index in 0..=repeat {
-        let (values, stats) = run(ctx, m, &grid, &[])?;
+        let (values, stats) = run(ctx, m, &grid, &work)?;
         let ns = stats.gpu_ns_total.unwrap_or(stats.wall.as_nanos() as f64);
         if run_index > 0 {
             times.push(grid.pixels() as f64 / ns * 1e3);

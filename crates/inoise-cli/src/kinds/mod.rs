@@ -5,13 +5,14 @@
 pub mod figure;
 pub mod grid;
 pub mod point;
+pub mod tiled;
 
 use crate::check::Corpora;
 use crate::modules::LoadedModule;
 use crate::report::Tally;
 use anyhow::{Result, bail};
 use inoise::{Noise, Perm};
-use inoise_shaders::{Check, Kind, PointFn};
+use inoise_shaders::{Check, GridFn, Kind, PointFn};
 use std::time::Duration;
 
 /// The noise configuration a module runs with: the permutation bound to a table buffer and
@@ -167,6 +168,7 @@ pub fn check(
     match m.kind {
         Kind::Point(_) | Kind::Cell(_) => point::check(ctx, m, c, tolerance, progress),
         _ if tolerance != Tolerance::Exact => bail!("{}: no contracted bound is stated for {:?}", m.name, m.kind),
+        Kind::Grid(f @ (GridFn::Tiled2 | GridFn::Tiled3)) => tiled::check(ctx, m, f, progress),
         Kind::Grid(f) => grid::check(ctx, m, f, progress),
         Kind::Figure(f) => figure::check(ctx, m, f, progress),
         Kind::Peer => bail!("{} is a peer, not Perlin's function: there is no reference", m.name),
@@ -177,6 +179,7 @@ pub fn check(
 pub fn check_len(m: &LoadedModule, c: &Corpora) -> u64 {
     match m.kind {
         Kind::Point(_) | Kind::Cell(_) | Kind::Peer => point::check_len(m, c),
+        Kind::Grid(f @ (GridFn::Tiled2 | GridFn::Tiled3)) => tiled::check_len(f),
         Kind::Grid(f) => grid::check_len(f),
         Kind::Figure(_) => figure::check_len(),
     }

@@ -78,6 +78,11 @@ where
         PointFn::NoiseGrad => noise.noise_grad(p).map(f32::from),
         PointFn::Classic => one(noise.classic(p)),
         PointFn::ClassicGrad => noise.classic_grad(p).map(f32::from),
+        PointFn::Noise2 => one(noise.noise2([p[0], p[1]])),
+        PointFn::Noise2Grad => {
+            let [v, dx, dy] = noise.noise2_grad([p[0], p[1]]).map(f32::from);
+            [v, dx, dy, 0.0]
+        }
     }
 }
 
@@ -90,6 +95,11 @@ pub fn reference64(noise: &Noise, f: PointFn, p: [f32; 3]) -> [f64; 4] {
         PointFn::NoiseGrad => noise.noise_grad(w),
         PointFn::Classic => one(noise.classic(w)),
         PointFn::ClassicGrad => noise.classic_grad(w),
+        PointFn::Noise2 => one(noise.noise2([w[0], w[1]])),
+        PointFn::Noise2Grad => {
+            let [v, dx, dy] = noise.noise2_grad([w[0], w[1]]);
+            [v, dx, dy, 0.0]
+        }
     }
 }
 

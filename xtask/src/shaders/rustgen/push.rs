@@ -6,7 +6,7 @@
 
 use inoise_reflect::PushConstants;
 use inoise_reflect::manifest::Manifest;
-use inoise_shaders::{Kind, PointFn};
+use inoise_shaders::{GridFn, Kind, PointFn};
 use std::fmt::Write;
 
 /// A distinct push-constant layout, its Rust name and the modules that use it.
@@ -21,6 +21,8 @@ fn base_name(kind: Kind) -> &'static str {
     match kind {
         Kind::Point(PointFn::NoisePeriodic) => "PeriodicPush",
         Kind::Point(_) | Kind::Cell(_) | Kind::Peer => "CountPush",
+        Kind::Grid(GridFn::Tiled2 | GridFn::Tiled3) => "TiledPush",
+        Kind::Grid(GridFn::Fractal2) => "Fractal2Push",
         Kind::Grid(_) => "GridPush",
         Kind::Figure(_) => "FigurePush",
     }
