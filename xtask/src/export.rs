@@ -196,6 +196,8 @@ pub fn hlsl(words: &[u32], m: &ModuleEntry) -> Result<String> {
 fn element(stride: u32) -> Result<&'static str> {
     Ok(match stride {
         4 => "uint",
+        // Not `uint3`: glslang aligns a `uint3` element to 16 bytes (a 16-byte stride).
+        12 => "inoise_uint1x3",
         16 => "uint4",
         32 => "inoise_uint4x2",
         s => bail!("HLSL: no structured type for a {s}-byte element"),
@@ -236,12 +238,18 @@ fn structured_buffers(text: &str, m: &ModuleEntry) -> Result<String> {
         let at = lines.iter().position(|l| l.contains("StructuredBuffer")).unwrap_or(0);
         lines.insert(at, "struct inoise_uint4x2 { uint4 w0; uint4 w1; };".into());
     }
+    if buffers.iter().any(|b| b.1 == 12) {
+        let at = lines.iter().position(|l| l.contains("StructuredBuffer")).unwrap_or(0);
+        lines.insert(at, "struct inoise_uint1x3 { uint x; uint y; uint z; };".into());
+    }
     let mut text = lines.join("\n") + "\n";
     for (name, stride) in &buffers {
         let index = r"(\w+|\([^()]*\))";
         let member = |offset: u32, width: u32| -> Result<String> {
             match (*stride, offset, width) {
                 (4, 0, 1) | (16, 0, 4) => Ok(String::new()),
+                // The 2-D gradient's three floats (value, d/dx, d/dy), stored one by one.
+                (12, 0 | 4 | 8, 1) => Ok(format!(".{}", ["x", "y", "z"][offset as usize / 4])),
                 (32, 0 | 16, 4) => Ok(format!(".w{}", offset / 16)),
                 _ => bail!("HLSL: `{name}` accessed at byte {offset}, {width} words, of a {stride}-byte element"),
             }

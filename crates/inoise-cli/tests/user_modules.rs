@@ -65,8 +65,8 @@ fn a_writeonly_output_buffer_is_accepted() {
 /// Every exported HLSL file compiles with glslang's HLSL front end, and that of every point and
 /// cell kernel gives the same values bit for bit: through `check --module` where that knows
 /// the interface (Improved Noise or its gradient, `{ uint count; }`, no specialization
-/// constants), through `check --manifest` for classic noise, its gradient, periodic noise and the
-/// shared-table kernels.
+/// constants), through `check --manifest` for classic noise, its gradient, periodic noise, the
+/// shared-table kernels and the 2-D kernels.
 #[test]
 fn exported_hlsl_compiles_with_glslang_and_passes_the_check() {
     let dir = tempfile::tempdir().unwrap();
@@ -98,7 +98,8 @@ fn exported_hlsl_compiles_with_glslang_and_passes_the_check() {
     // noise_hash, noise_gp, noise_grad, their _buffer variants and the two cell kernels.
     assert_eq!(checked.len(), 8, "{checked:?}");
 
-    // The other point kernels compute another function (classic noise, its gradient), take
+    // The other point kernels compute another function (classic noise, its gradient, 2-D noise
+    // and its gradient), take
     // other push constants (periodic noise) or a specialized workgroup size (the shared-table
     // kernels) than `check --module` knows: they are checked
     // through a manifest of their own, the shipped entries (kind, interface) naming the
@@ -137,10 +138,14 @@ fn exported_hlsl_compiles_with_glslang_and_passes_the_check() {
                 .retain(|d| !d.as_str().unwrap().starts_with("INOISE_POINT_LOCAL_SIZE_ID"));
         }
     }
-    assert_eq!(entries.len(), 5, "classic, classic_grad, noise_periodic and the two shared-table kernels: {others:?}");
+    assert_eq!(
+        entries.len(),
+        9,
+        "classic, classic_grad, noise_periodic, the two shared-table kernels and the four 2-D ones: {others:?}"
+    );
     let path = tree.join("spirv/manifest.json");
     std::fs::write(&path, serde_json::to_string_pretty(&manifest).unwrap()).unwrap();
     let o = inoise(&["check", "--quiet", "--points", "500", "--manifest", path.to_str().unwrap()]);
     assert!(o.status.success(), "{}", text(&o));
-    assert!(String::from_utf8_lossy(&o.stdout).trim_end().ends_with("5 passed, 0 failed"), "{}", text(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).trim_end().ends_with("9 passed, 0 failed"), "{}", text(&o));
 }
