@@ -234,7 +234,12 @@ fn manifest_bindings_match_naga_and_the_rust_data() {
 const CALLS: &str = "inoise_noise3(p) + inoise_noise3_cell(ivec3(1, 2, 3), p) + inoise_noise3_grad(p).y \
     + inoise_noise3_cell_grad(ivec3(4), p).z + inoise_noise3_periodic(p, ivec3(4, 5, 6)) + inoise_classic3(p) \
     + inoise_classic3_grad(p).w + inoise_fbm3(p, 4, 2.0, 0.5) + inoise_turbulence3(p, 3, 2.0, 0.5) \
-    + inoise_ridged3(p, 3, 2.0, 0.5, 1.0)";
+    + inoise_ridged3(p, 3, 2.0, 0.5, 1.0) + inoise_fractal3_scaled(p, 3, 0.5, 2.0, 0.5, 1.0, 2, 0.5) \
+    + inoise_noise2(p.xy) + inoise_noise2_grad(p.xy).z + inoise_noise2_periodic(p.xy, ivec2(3, 5)) \
+    + inoise_fractal2(p.xy, 3, 0.5, 2.0, 0.5, 1.0, 1, 0.5) + inoise_fbm2(p.xy, 4, 2.0, 0.5) \
+    + inoise_turbulence2(p.xy, 3, 2.0, 0.5) + inoise_ridged2(p.xy, 3, 2.0, 0.5, 1.0) + inoise_fractal_norm(4, 0.5) \
+    + inoise_tiled2(p.xy, 3, 1.0, 2.0, 0.5, 1.0, 0, 1.0, ivec2(4, 2)) \
+    + inoise_tiled3(p, 2, 1.0, 2.0, 0.5, 1.0, 2, 1.0, ivec3(4, 2, 8))";
 
 fn body(stage: &str) -> String {
     match stage {
