@@ -1096,6 +1096,54 @@ fn inoise_i_periodic_axes2(p: vec2<f32>, period: vec2<i32>, c0: ptr<function, ve
     return;
 }
 
+fn inoise_i_tile_mod(a: i32, p: i32) -> i32 {
+    var a_7: i32;
+    var p_11: i32;
+    var up: u32;
+    var bias: u32;
+
+    a_7 = a;
+    p_11 = p;
+    let _e9 = p_11;
+    up = u32(_e9);
+    let _e13 = up;
+    let _e15 = up;
+    let _e18 = up;
+    bias = (2147483648u + ((_e13 - (2147483648u % _e15)) % _e18));
+    let _e22 = a_7;
+    let _e24 = bias;
+    let _e26 = up;
+    return i32(((u32(_e22) + _e24) % _e26));
+}
+
+fn inoise_i_tile_cells(fl: f32, period: i32) -> vec2<i32> {
+    var fl_6: f32;
+    var period_5: i32;
+    var c0_23: i32;
+    var local_6: i32;
+    var c1_23: i32;
+
+    fl_6 = fl;
+    period_5 = period;
+    let _e9 = fl_6;
+    let _e11 = period_5;
+    let _e12 = inoise_i_tile_mod(i32(_e9), _e11);
+    c0_23 = (_e12 & 255i);
+    let _e16 = c0_23;
+    let _e19 = period_5;
+    if ((_e16 + 1i) == _e19) {
+        local_6 = 0i;
+    } else {
+        let _e22 = c0_23;
+        local_6 = (_e22 + 1i);
+    }
+    let _e26 = local_6;
+    c1_23 = _e26;
+    let _e28 = c0_23;
+    let _e29 = c1_23;
+    return vec2<i32>(_e28, (_e29 & 255i));
+}
+
 fn inoise_i_shape(n: f32, shape: i32, offset: f32) -> f32 {
     var n_11: f32;
     var shape_1: i32;
@@ -1135,16 +1183,16 @@ fn inoise_i_shape(n: f32, shape: i32, offset: f32) -> f32 {
 }
 
 fn inoise_noise3(p: vec3<f32>) -> f32 {
-    var p_11: vec3<f32>;
-    var c0_23: vec3<i32>;
-    var c1_23: vec3<i32>;
+    var p_13: vec3<f32>;
+    var c0_24: vec3<i32>;
+    var c1_24: vec3<i32>;
     var f_17: vec3<f32>;
 
-    p_11 = p;
-    let _e10 = p_11;
-    inoise_i_axes(_e10, (&c0_23), (&c1_23), (&f_17));
-    let _e17 = c0_23;
-    let _e18 = c1_23;
+    p_13 = p;
+    let _e10 = p_13;
+    inoise_i_axes(_e10, (&c0_24), (&c1_24), (&f_17));
+    let _e17 = c0_24;
+    let _e18 = c1_24;
     let _e19 = f_17;
     let _e20 = inoise_i_value_at(_e17, _e18, _e19);
     return _e20;
@@ -1153,33 +1201,33 @@ fn inoise_noise3(p: vec3<f32>) -> f32 {
 fn inoise_noise3_cell(cell: vec3<i32>, frac: vec3<f32>) -> f32 {
     var cell_3: vec3<i32>;
     var frac_3: vec3<f32>;
-    var c0_24: vec3<i32>;
-    var c1_24: vec3<i32>;
+    var c0_25: vec3<i32>;
+    var c1_25: vec3<i32>;
     var f_18: vec3<f32>;
 
     cell_3 = cell;
     frac_3 = frac;
     let _e12 = cell_3;
     let _e13 = frac_3;
-    inoise_i_cell_axes(_e12, _e13, (&c0_24), (&c1_24), (&f_18));
-    let _e20 = c0_24;
-    let _e21 = c1_24;
+    inoise_i_cell_axes(_e12, _e13, (&c0_25), (&c1_25), (&f_18));
+    let _e20 = c0_25;
+    let _e21 = c1_25;
     let _e22 = f_18;
     let _e23 = inoise_i_value_at(_e20, _e21, _e22);
     return _e23;
 }
 
 fn inoise_noise3_grad(p: vec3<f32>) -> vec4<f32> {
-    var p_13: vec3<f32>;
-    var c0_25: vec3<i32>;
-    var c1_25: vec3<i32>;
+    var p_15: vec3<f32>;
+    var c0_26: vec3<i32>;
+    var c1_26: vec3<i32>;
     var f_19: vec3<f32>;
 
-    p_13 = p;
-    let _e10 = p_13;
-    inoise_i_axes(_e10, (&c0_25), (&c1_25), (&f_19));
-    let _e17 = c0_25;
-    let _e18 = c1_25;
+    p_15 = p;
+    let _e10 = p_15;
+    inoise_i_axes(_e10, (&c0_26), (&c1_26), (&f_19));
+    let _e17 = c0_26;
+    let _e18 = c1_26;
     let _e19 = f_19;
     let _e20 = inoise_i_grad_at(_e17, _e18, _e19);
     return _e20;
@@ -1188,94 +1236,94 @@ fn inoise_noise3_grad(p: vec3<f32>) -> vec4<f32> {
 fn inoise_noise3_cell_grad(cell: vec3<i32>, frac: vec3<f32>) -> vec4<f32> {
     var cell_5: vec3<i32>;
     var frac_5: vec3<f32>;
-    var c0_26: vec3<i32>;
-    var c1_26: vec3<i32>;
+    var c0_27: vec3<i32>;
+    var c1_27: vec3<i32>;
     var f_20: vec3<f32>;
 
     cell_5 = cell;
     frac_5 = frac;
     let _e12 = cell_5;
     let _e13 = frac_5;
-    inoise_i_cell_axes(_e12, _e13, (&c0_26), (&c1_26), (&f_20));
-    let _e20 = c0_26;
-    let _e21 = c1_26;
+    inoise_i_cell_axes(_e12, _e13, (&c0_27), (&c1_27), (&f_20));
+    let _e20 = c0_27;
+    let _e21 = c1_27;
     let _e22 = f_20;
     let _e23 = inoise_i_grad_at(_e20, _e21, _e22);
     return _e23;
 }
 
 fn inoise_noise3_periodic(p: vec3<f32>, period: vec3<i32>) -> f32 {
-    var p_15: vec3<f32>;
-    var period_5: vec3<i32>;
-    var c0_27: vec3<i32>;
-    var c1_27: vec3<i32>;
+    var p_17: vec3<f32>;
+    var period_7: vec3<i32>;
+    var c0_28: vec3<i32>;
+    var c1_28: vec3<i32>;
     var f_21: vec3<f32>;
 
-    p_15 = p;
-    period_5 = period;
-    let _e12 = p_15;
-    let _e13 = period_5;
-    inoise_i_periodic_axes(_e12, _e13, (&c0_27), (&c1_27), (&f_21));
-    let _e20 = c0_27;
-    let _e21 = c1_27;
+    p_17 = p;
+    period_7 = period;
+    let _e12 = p_17;
+    let _e13 = period_7;
+    inoise_i_periodic_axes(_e12, _e13, (&c0_28), (&c1_28), (&f_21));
+    let _e20 = c0_28;
+    let _e21 = c1_28;
     let _e22 = f_21;
     let _e23 = inoise_i_value_wrapped(_e20, _e21, _e22);
     return _e23;
 }
 
 fn inoise_noise2(p: vec2<f32>) -> f32 {
-    var p_17: vec2<f32>;
-    var c0_28: vec2<i32>;
-    var c1_28: vec2<i32>;
+    var p_19: vec2<f32>;
+    var c0_29: vec2<i32>;
+    var c1_29: vec2<i32>;
     var f_22: vec2<f32>;
 
-    p_17 = p;
-    let _e10 = p_17;
-    inoise_i_axes2(_e10, (&c0_28), (&c1_28), (&f_22));
-    let _e17 = c0_28;
-    let _e18 = c1_28;
+    p_19 = p;
+    let _e10 = p_19;
+    inoise_i_axes2(_e10, (&c0_29), (&c1_29), (&f_22));
+    let _e17 = c0_29;
+    let _e18 = c1_29;
     let _e19 = f_22;
     let _e20 = inoise_i_value2_at(_e17, _e18, _e19);
     return _e20;
 }
 
 fn inoise_noise2_grad(p: vec2<f32>) -> vec3<f32> {
-    var p_19: vec2<f32>;
-    var c0_29: vec2<i32>;
-    var c1_29: vec2<i32>;
+    var p_21: vec2<f32>;
+    var c0_30: vec2<i32>;
+    var c1_30: vec2<i32>;
     var f_23: vec2<f32>;
 
-    p_19 = p;
-    let _e10 = p_19;
-    inoise_i_axes2(_e10, (&c0_29), (&c1_29), (&f_23));
-    let _e17 = c0_29;
-    let _e18 = c1_29;
+    p_21 = p;
+    let _e10 = p_21;
+    inoise_i_axes2(_e10, (&c0_30), (&c1_30), (&f_23));
+    let _e17 = c0_30;
+    let _e18 = c1_30;
     let _e19 = f_23;
     let _e20 = inoise_i_grad2_at(_e17, _e18, _e19);
     return _e20;
 }
 
 fn inoise_noise2_periodic(p: vec2<f32>, period: vec2<i32>) -> f32 {
-    var p_21: vec2<f32>;
-    var period_7: vec2<i32>;
-    var c0_30: vec2<i32>;
-    var c1_30: vec2<i32>;
+    var p_23: vec2<f32>;
+    var period_9: vec2<i32>;
+    var c0_31: vec2<i32>;
+    var c1_31: vec2<i32>;
     var f_24: vec2<f32>;
 
-    p_21 = p;
-    period_7 = period;
-    let _e12 = p_21;
-    let _e13 = period_7;
-    inoise_i_periodic_axes2(_e12, _e13, (&c0_30), (&c1_30), (&f_24));
-    let _e20 = c0_30;
-    let _e21 = c1_30;
+    p_23 = p;
+    period_9 = period;
+    let _e12 = p_23;
+    let _e13 = period_9;
+    inoise_i_periodic_axes2(_e12, _e13, (&c0_31), (&c1_31), (&f_24));
+    let _e20 = c0_31;
+    let _e21 = c1_31;
     let _e22 = f_24;
     let _e23 = inoise_i_value2_at(_e20, _e21, _e22);
     return _e23;
 }
 
 fn inoise_fractal3_scaled(p: vec3<f32>, octaves: i32, frequency: f32, lacunarity: f32, gain: f32, offset: f32, shape: i32, norm: f32) -> f32 {
-    var p_23: vec3<f32>;
+    var p_25: vec3<f32>;
     var octaves_1: i32;
     var frequency_1: f32;
     var lacunarity_1: f32;
@@ -1290,7 +1338,7 @@ fn inoise_fractal3_scaled(p: vec3<f32>, octaves: i32, frequency: f32, lacunarity
     var q: vec3<f32>;
     var r_15: f32;
 
-    p_23 = p;
+    p_25 = p;
     octaves_1 = octaves;
     frequency_1 = frequency;
     lacunarity_1 = lacunarity;
@@ -1307,7 +1355,7 @@ fn inoise_fractal3_scaled(p: vec3<f32>, octaves: i32, frequency: f32, lacunarity
             break;
         }
         {
-            let _e36 = p_23;
+            let _e36 = p_25;
             let _e37 = freq;
             q = (_e36 * _e37);
             let _e40 = sum;
@@ -1338,20 +1386,20 @@ fn inoise_fractal3_scaled(p: vec3<f32>, octaves: i32, frequency: f32, lacunarity
 }
 
 fn inoise_fractal3(p: vec3<f32>, octaves: i32, lacunarity: f32, gain: f32, offset: f32, shape: i32) -> f32 {
-    var p_25: vec3<f32>;
+    var p_27: vec3<f32>;
     var octaves_3: i32;
     var lacunarity_3: f32;
     var gain_3: f32;
     var offset_5: f32;
     var shape_5: i32;
 
-    p_25 = p;
+    p_27 = p;
     octaves_3 = octaves;
     lacunarity_3 = lacunarity;
     gain_3 = gain;
     offset_5 = offset;
     shape_5 = shape;
-    let _e17 = p_25;
+    let _e17 = p_27;
     let _e18 = octaves_3;
     let _e20 = lacunarity_3;
     let _e21 = gain_3;
@@ -1362,16 +1410,16 @@ fn inoise_fractal3(p: vec3<f32>, octaves: i32, lacunarity: f32, gain: f32, offse
 }
 
 fn inoise_fbm3(p: vec3<f32>, octaves: i32, lacunarity: f32, gain: f32) -> f32 {
-    var p_27: vec3<f32>;
+    var p_29: vec3<f32>;
     var octaves_5: i32;
     var lacunarity_5: f32;
     var gain_5: f32;
 
-    p_27 = p;
+    p_29 = p;
     octaves_5 = octaves;
     lacunarity_5 = lacunarity;
     gain_5 = gain;
-    let _e13 = p_27;
+    let _e13 = p_29;
     let _e14 = octaves_5;
     let _e15 = lacunarity_5;
     let _e16 = gain_5;
@@ -1380,16 +1428,16 @@ fn inoise_fbm3(p: vec3<f32>, octaves: i32, lacunarity: f32, gain: f32) -> f32 {
 }
 
 fn inoise_turbulence3(p: vec3<f32>, octaves: i32, lacunarity: f32, gain: f32) -> f32 {
-    var p_29: vec3<f32>;
+    var p_31: vec3<f32>;
     var octaves_7: i32;
     var lacunarity_7: f32;
     var gain_7: f32;
 
-    p_29 = p;
+    p_31 = p;
     octaves_7 = octaves;
     lacunarity_7 = lacunarity;
     gain_7 = gain;
-    let _e13 = p_29;
+    let _e13 = p_31;
     let _e14 = octaves_7;
     let _e15 = lacunarity_7;
     let _e16 = gain_7;
@@ -1398,18 +1446,18 @@ fn inoise_turbulence3(p: vec3<f32>, octaves: i32, lacunarity: f32, gain: f32) ->
 }
 
 fn inoise_ridged3(p: vec3<f32>, octaves: i32, lacunarity: f32, gain: f32, offset: f32) -> f32 {
-    var p_31: vec3<f32>;
+    var p_33: vec3<f32>;
     var octaves_9: i32;
     var lacunarity_9: f32;
     var gain_9: f32;
     var offset_7: f32;
 
-    p_31 = p;
+    p_33 = p;
     octaves_9 = octaves;
     lacunarity_9 = lacunarity;
     gain_9 = gain;
     offset_7 = offset;
-    let _e15 = p_31;
+    let _e15 = p_33;
     let _e16 = octaves_9;
     let _e17 = lacunarity_9;
     let _e18 = gain_9;
@@ -1419,7 +1467,7 @@ fn inoise_ridged3(p: vec3<f32>, octaves: i32, lacunarity: f32, gain: f32, offset
 }
 
 fn inoise_fractal2(p: vec2<f32>, octaves: i32, frequency: f32, lacunarity: f32, gain: f32, offset: f32, shape: i32, norm: f32) -> f32 {
-    var p_33: vec2<f32>;
+    var p_35: vec2<f32>;
     var octaves_11: i32;
     var frequency_3: f32;
     var lacunarity_11: f32;
@@ -1434,7 +1482,7 @@ fn inoise_fractal2(p: vec2<f32>, octaves: i32, frequency: f32, lacunarity: f32, 
     var q_1: vec2<f32>;
     var r_16: f32;
 
-    p_33 = p;
+    p_35 = p;
     octaves_11 = octaves;
     frequency_3 = frequency;
     lacunarity_11 = lacunarity;
@@ -1451,7 +1499,7 @@ fn inoise_fractal2(p: vec2<f32>, octaves: i32, frequency: f32, lacunarity: f32, 
             break;
         }
         {
-            let _e36 = p_33;
+            let _e36 = p_35;
             let _e37 = freq_1;
             q_1 = (_e36 * _e37);
             let _e40 = sum_1;
@@ -1482,16 +1530,16 @@ fn inoise_fractal2(p: vec2<f32>, octaves: i32, frequency: f32, lacunarity: f32, 
 }
 
 fn inoise_fbm2(p: vec2<f32>, octaves: i32, lacunarity: f32, gain: f32) -> f32 {
-    var p_35: vec2<f32>;
+    var p_37: vec2<f32>;
     var octaves_13: i32;
     var lacunarity_13: f32;
     var gain_13: f32;
 
-    p_35 = p;
+    p_37 = p;
     octaves_13 = octaves;
     lacunarity_13 = lacunarity;
     gain_13 = gain;
-    let _e13 = p_35;
+    let _e13 = p_37;
     let _e14 = octaves_13;
     let _e16 = lacunarity_13;
     let _e17 = gain_13;
@@ -1500,16 +1548,16 @@ fn inoise_fbm2(p: vec2<f32>, octaves: i32, lacunarity: f32, gain: f32) -> f32 {
 }
 
 fn inoise_turbulence2(p: vec2<f32>, octaves: i32, lacunarity: f32, gain: f32) -> f32 {
-    var p_37: vec2<f32>;
+    var p_39: vec2<f32>;
     var octaves_15: i32;
     var lacunarity_15: f32;
     var gain_15: f32;
 
-    p_37 = p;
+    p_39 = p;
     octaves_15 = octaves;
     lacunarity_15 = lacunarity;
     gain_15 = gain;
-    let _e13 = p_37;
+    let _e13 = p_39;
     let _e14 = octaves_15;
     let _e16 = lacunarity_15;
     let _e17 = gain_15;
@@ -1518,18 +1566,18 @@ fn inoise_turbulence2(p: vec2<f32>, octaves: i32, lacunarity: f32, gain: f32) ->
 }
 
 fn inoise_ridged2(p: vec2<f32>, octaves: i32, lacunarity: f32, gain: f32, offset: f32) -> f32 {
-    var p_39: vec2<f32>;
+    var p_41: vec2<f32>;
     var octaves_17: i32;
     var lacunarity_17: f32;
     var gain_17: f32;
     var offset_11: f32;
 
-    p_39 = p;
+    p_41 = p;
     octaves_17 = octaves;
     lacunarity_17 = lacunarity;
     gain_17 = gain;
     offset_11 = offset;
-    let _e15 = p_39;
+    let _e15 = p_41;
     let _e16 = octaves_17;
     let _e18 = lacunarity_17;
     let _e19 = gain_17;
@@ -1544,7 +1592,7 @@ fn inoise_fractal_norm(octaves: i32, gain: f32) -> f32 {
     var total: f32 = 0f;
     var amp_2: f32 = 1f;
     var i_6: i32 = 0i;
-    var local_6: f32;
+    var local_7: f32;
 
     octaves_19 = octaves;
     gain_19 = gain;
@@ -1569,17 +1617,17 @@ fn inoise_fractal_norm(octaves: i32, gain: f32) -> f32 {
     }
     let _e28 = octaves_19;
     if (_e28 <= 0i) {
-        local_6 = 1f;
+        local_7 = 1f;
     } else {
         let _e33 = total;
-        local_6 = (1f / _e33);
+        local_7 = (1f / _e33);
     }
-    let _e36 = local_6;
+    let _e36 = local_7;
     return _e36;
 }
 
 fn inoise_tiled2(p: vec2<f32>, octaves: i32, frequency: f32, lacunarity: f32, gain: f32, offset: f32, shape: i32, norm: f32, period: vec2<i32>) -> f32 {
-    var p_41: vec2<f32>;
+    var p_43: vec2<f32>;
     var octaves_21: i32;
     var frequency_5: f32;
     var lacunarity_19: f32;
@@ -1587,19 +1635,21 @@ fn inoise_tiled2(p: vec2<f32>, octaves: i32, frequency: f32, lacunarity: f32, ga
     var offset_13: f32;
     var shape_9: i32;
     var norm_5: f32;
-    var period_9: vec2<i32>;
+    var period_11: vec2<i32>;
     var sum_2: f32 = 0f;
     var amp_3: f32 = 1f;
     var freq_2: f32;
     var i_7: i32 = 0i;
     var q_2: vec2<f32>;
     var cells: vec2<f32>;
-    var c0_31: vec2<i32>;
-    var c1_31: vec2<i32>;
+    var period_i: vec2<i32>;
+    var fl_7: vec2<f32>;
+    var x_8: vec2<i32>;
+    var y_8: vec2<i32>;
     var f_25: vec2<f32>;
     var r_17: f32;
 
-    p_41 = p;
+    p_43 = p;
     octaves_21 = octaves;
     frequency_5 = frequency;
     lacunarity_19 = lacunarity;
@@ -1607,7 +1657,7 @@ fn inoise_tiled2(p: vec2<f32>, octaves: i32, frequency: f32, lacunarity: f32, ga
     offset_13 = offset;
     shape_9 = shape;
     norm_5 = norm;
-    period_9 = period;
+    period_11 = period;
     let _e27 = frequency_5;
     freq_2 = _e27;
     loop {
@@ -1617,46 +1667,60 @@ fn inoise_tiled2(p: vec2<f32>, octaves: i32, frequency: f32, lacunarity: f32, ga
             break;
         }
         {
-            let _e38 = p_41;
+            let _e38 = p_43;
             let _e39 = freq_2;
             q_2 = (_e38 * _e39);
-            let _e42 = period_9;
+            let _e42 = period_11;
             let _e44 = freq_2;
             cells = (vec2<f32>(_e42) * _e44);
+            let _e47 = cells;
+            period_i = vec2<i32>(_e47);
             let _e50 = q_2;
-            let _e51 = cells;
-            inoise_i_periodic_axes2(_e50, vec2<i32>(_e51), (&c0_31), (&c1_31), (&f_25));
-            let _e59 = sum_2;
-            let _e60 = amp_3;
-            let _e61 = c0_31;
-            let _e62 = c1_31;
-            let _e63 = f_25;
-            let _e64 = inoise_i_value2_at(_e61, _e62, _e63);
-            let _e65 = shape_9;
-            let _e66 = offset_13;
-            let _e67 = inoise_i_shape(_e64, _e65, _e66);
-            sum_2 = (_e59 + (_e60 * _e67));
-            let _e70 = freq_2;
-            let _e71 = lacunarity_19;
-            freq_2 = (_e70 * _e71);
-            let _e73 = amp_3;
-            let _e74 = gain_21;
-            amp_3 = (_e73 * _e74);
+            fl_7 = floor(_e50);
+            let _e53 = fl_7;
+            let _e55 = period_i;
+            let _e57 = inoise_i_tile_cells(_e53.x, _e55.x);
+            x_8 = _e57;
+            let _e59 = fl_7;
+            let _e61 = period_i;
+            let _e63 = inoise_i_tile_cells(_e59.y, _e61.y);
+            y_8 = _e63;
+            let _e65 = q_2;
+            let _e66 = fl_7;
+            f_25 = (_e65 - _e66);
+            let _e69 = sum_2;
+            let _e70 = amp_3;
+            let _e71 = x_8;
+            let _e73 = y_8;
+            let _e76 = x_8;
+            let _e78 = y_8;
+            let _e81 = f_25;
+            let _e82 = inoise_i_value2_at(vec2<i32>(_e71.x, _e73.x), vec2<i32>(_e76.y, _e78.y), _e81);
+            let _e83 = shape_9;
+            let _e84 = offset_13;
+            let _e85 = inoise_i_shape(_e82, _e83, _e84);
+            sum_2 = (_e69 + (_e70 * _e85));
+            let _e88 = freq_2;
+            let _e89 = lacunarity_19;
+            freq_2 = (_e88 * _e89);
+            let _e91 = amp_3;
+            let _e92 = gain_21;
+            amp_3 = (_e91 * _e92);
         }
         continuing {
             let _e35 = i_7;
             i_7 = (_e35 + 1i);
         }
     }
-    let _e76 = sum_2;
-    let _e77 = norm_5;
-    r_17 = (_e76 * _e77);
-    let _e80 = r_17;
-    return _e80;
+    let _e94 = sum_2;
+    let _e95 = norm_5;
+    r_17 = (_e94 * _e95);
+    let _e98 = r_17;
+    return _e98;
 }
 
 fn inoise_tiled3(p: vec3<f32>, octaves: i32, frequency: f32, lacunarity: f32, gain: f32, offset: f32, shape: i32, norm: f32, period: vec3<i32>) -> f32 {
-    var p_43: vec3<f32>;
+    var p_45: vec3<f32>;
     var octaves_23: i32;
     var frequency_7: f32;
     var lacunarity_21: f32;
@@ -1664,19 +1728,23 @@ fn inoise_tiled3(p: vec3<f32>, octaves: i32, frequency: f32, lacunarity: f32, ga
     var offset_15: f32;
     var shape_11: i32;
     var norm_7: f32;
-    var period_11: vec3<i32>;
+    var period_13: vec3<i32>;
     var sum_3: f32 = 0f;
     var amp_4: f32 = 1f;
     var freq_3: f32;
     var i_8: i32 = 0i;
     var q_3: vec3<f32>;
     var cells_1: vec3<f32>;
-    var c0_32: vec3<i32>;
-    var c1_32: vec3<i32>;
+    var period_i_1: vec3<i32>;
+    var fl_8: vec3<f32>;
+    var x_9: vec2<i32>;
+    var y_9: vec2<i32>;
+    var z_8: vec2<i32>;
     var f_26: vec3<f32>;
+    var n_12: f32;
     var r_18: f32;
 
-    p_43 = p;
+    p_45 = p;
     octaves_23 = octaves;
     frequency_7 = frequency;
     lacunarity_21 = lacunarity;
@@ -1684,7 +1752,7 @@ fn inoise_tiled3(p: vec3<f32>, octaves: i32, frequency: f32, lacunarity: f32, ga
     offset_15 = offset;
     shape_11 = shape;
     norm_7 = norm;
-    period_11 = period;
+    period_13 = period;
     let _e27 = frequency_7;
     freq_3 = _e27;
     loop {
@@ -1694,42 +1762,64 @@ fn inoise_tiled3(p: vec3<f32>, octaves: i32, frequency: f32, lacunarity: f32, ga
             break;
         }
         {
-            let _e38 = p_43;
+            let _e38 = p_45;
             let _e39 = freq_3;
             q_3 = (_e38 * _e39);
-            let _e42 = period_11;
+            let _e42 = period_13;
             let _e44 = freq_3;
             cells_1 = (vec3<f32>(_e42) * _e44);
+            let _e47 = cells_1;
+            period_i_1 = vec3<i32>(_e47);
             let _e50 = q_3;
-            let _e51 = cells_1;
-            inoise_i_periodic_axes(_e50, vec3<i32>(_e51), (&c0_32), (&c1_32), (&f_26));
-            let _e59 = sum_3;
-            let _e60 = amp_4;
-            let _e61 = c0_32;
-            let _e62 = c1_32;
-            let _e63 = f_26;
-            let _e64 = inoise_i_value_wrapped(_e61, _e62, _e63);
-            let _e65 = shape_11;
-            let _e66 = offset_15;
-            let _e67 = inoise_i_shape(_e64, _e65, _e66);
-            sum_3 = (_e59 + (_e60 * _e67));
-            let _e70 = freq_3;
-            let _e71 = lacunarity_21;
-            freq_3 = (_e70 * _e71);
-            let _e73 = amp_4;
-            let _e74 = gain_23;
-            amp_4 = (_e73 * _e74);
+            fl_8 = floor(_e50);
+            let _e53 = fl_8;
+            let _e55 = period_i_1;
+            let _e57 = inoise_i_tile_cells(_e53.x, _e55.x);
+            x_9 = _e57;
+            let _e59 = fl_8;
+            let _e61 = period_i_1;
+            let _e63 = inoise_i_tile_cells(_e59.y, _e61.y);
+            y_9 = _e63;
+            let _e65 = fl_8;
+            let _e67 = period_i_1;
+            let _e69 = inoise_i_tile_cells(_e65.z, _e67.z);
+            z_8 = _e69;
+            let _e71 = q_3;
+            let _e72 = fl_8;
+            f_26 = (_e71 - _e72);
+            let _e75 = x_9;
+            let _e77 = y_9;
+            let _e79 = z_8;
+            let _e82 = x_9;
+            let _e84 = y_9;
+            let _e86 = z_8;
+            let _e89 = f_26;
+            let _e90 = inoise_i_value_wrapped(vec3<i32>(_e75.x, _e77.x, _e79.x), vec3<i32>(_e82.y, _e84.y, _e86.y), _e89);
+            n_12 = _e90;
+            let _e92 = sum_3;
+            let _e93 = amp_4;
+            let _e94 = n_12;
+            let _e95 = shape_11;
+            let _e96 = offset_15;
+            let _e97 = inoise_i_shape(_e94, _e95, _e96);
+            sum_3 = (_e92 + (_e93 * _e97));
+            let _e100 = freq_3;
+            let _e101 = lacunarity_21;
+            freq_3 = (_e100 * _e101);
+            let _e103 = amp_4;
+            let _e104 = gain_23;
+            amp_4 = (_e103 * _e104);
         }
         continuing {
             let _e35 = i_8;
             i_8 = (_e35 + 1i);
         }
     }
-    let _e76 = sum_3;
-    let _e77 = norm_7;
-    r_18 = (_e76 * _e77);
-    let _e80 = r_18;
-    return _e80;
+    let _e106 = sum_3;
+    let _e107 = norm_7;
+    r_18 = (_e106 * _e107);
+    let _e110 = r_18;
+    return _e110;
 }
 
 fn inoise_point_index() -> u32 {

@@ -1107,6 +1107,54 @@ fn inoise_i_periodic_axes2(p: vec2<f32>, period: vec2<i32>, c0: ptr<function, ve
     return;
 }
 
+fn inoise_i_tile_mod(a: i32, p: i32) -> i32 {
+    var a_7: i32;
+    var p_11: i32;
+    var up: u32;
+    var bias: u32;
+
+    a_7 = a;
+    p_11 = p;
+    let _e11 = p_11;
+    up = u32(_e11);
+    let _e15 = up;
+    let _e17 = up;
+    let _e20 = up;
+    bias = (2147483648u + ((_e15 - (2147483648u % _e17)) % _e20));
+    let _e24 = a_7;
+    let _e26 = bias;
+    let _e28 = up;
+    return i32(((u32(_e24) + _e26) % _e28));
+}
+
+fn inoise_i_tile_cells(fl: f32, period: i32) -> vec2<i32> {
+    var fl_6: f32;
+    var period_5: i32;
+    var c0_23: i32;
+    var local_6: i32;
+    var c1_23: i32;
+
+    fl_6 = fl;
+    period_5 = period;
+    let _e11 = fl_6;
+    let _e13 = period_5;
+    let _e14 = inoise_i_tile_mod(i32(_e11), _e13);
+    c0_23 = (_e14 & 255i);
+    let _e18 = c0_23;
+    let _e21 = period_5;
+    if ((_e18 + 1i) == _e21) {
+        local_6 = 0i;
+    } else {
+        let _e24 = c0_23;
+        local_6 = (_e24 + 1i);
+    }
+    let _e28 = local_6;
+    c1_23 = _e28;
+    let _e30 = c0_23;
+    let _e31 = c1_23;
+    return vec2<i32>(_e30, (_e31 & 255i));
+}
+
 fn inoise_i_shape(n: f32, shape: i32, offset: f32) -> f32 {
     var n_11: f32;
     var shape_1: i32;
@@ -1146,16 +1194,16 @@ fn inoise_i_shape(n: f32, shape: i32, offset: f32) -> f32 {
 }
 
 fn inoise_noise3(p: vec3<f32>) -> f32 {
-    var p_11: vec3<f32>;
-    var c0_23: vec3<i32>;
-    var c1_23: vec3<i32>;
+    var p_13: vec3<f32>;
+    var c0_24: vec3<i32>;
+    var c1_24: vec3<i32>;
     var f_17: vec3<f32>;
 
-    p_11 = p;
-    let _e12 = p_11;
-    inoise_i_axes(_e12, (&c0_23), (&c1_23), (&f_17));
-    let _e19 = c0_23;
-    let _e20 = c1_23;
+    p_13 = p;
+    let _e12 = p_13;
+    inoise_i_axes(_e12, (&c0_24), (&c1_24), (&f_17));
+    let _e19 = c0_24;
+    let _e20 = c1_24;
     let _e21 = f_17;
     let _e22 = inoise_i_value_at(_e19, _e20, _e21);
     return _e22;
@@ -1164,33 +1212,33 @@ fn inoise_noise3(p: vec3<f32>) -> f32 {
 fn inoise_noise3_cell(cell: vec3<i32>, frac: vec3<f32>) -> f32 {
     var cell_3: vec3<i32>;
     var frac_3: vec3<f32>;
-    var c0_24: vec3<i32>;
-    var c1_24: vec3<i32>;
+    var c0_25: vec3<i32>;
+    var c1_25: vec3<i32>;
     var f_18: vec3<f32>;
 
     cell_3 = cell;
     frac_3 = frac;
     let _e14 = cell_3;
     let _e15 = frac_3;
-    inoise_i_cell_axes(_e14, _e15, (&c0_24), (&c1_24), (&f_18));
-    let _e22 = c0_24;
-    let _e23 = c1_24;
+    inoise_i_cell_axes(_e14, _e15, (&c0_25), (&c1_25), (&f_18));
+    let _e22 = c0_25;
+    let _e23 = c1_25;
     let _e24 = f_18;
     let _e25 = inoise_i_value_at(_e22, _e23, _e24);
     return _e25;
 }
 
 fn inoise_noise3_grad(p: vec3<f32>) -> vec4<f32> {
-    var p_13: vec3<f32>;
-    var c0_25: vec3<i32>;
-    var c1_25: vec3<i32>;
+    var p_15: vec3<f32>;
+    var c0_26: vec3<i32>;
+    var c1_26: vec3<i32>;
     var f_19: vec3<f32>;
 
-    p_13 = p;
-    let _e12 = p_13;
-    inoise_i_axes(_e12, (&c0_25), (&c1_25), (&f_19));
-    let _e19 = c0_25;
-    let _e20 = c1_25;
+    p_15 = p;
+    let _e12 = p_15;
+    inoise_i_axes(_e12, (&c0_26), (&c1_26), (&f_19));
+    let _e19 = c0_26;
+    let _e20 = c1_26;
     let _e21 = f_19;
     let _e22 = inoise_i_grad_at(_e19, _e20, _e21);
     return _e22;
@@ -1199,94 +1247,94 @@ fn inoise_noise3_grad(p: vec3<f32>) -> vec4<f32> {
 fn inoise_noise3_cell_grad(cell: vec3<i32>, frac: vec3<f32>) -> vec4<f32> {
     var cell_5: vec3<i32>;
     var frac_5: vec3<f32>;
-    var c0_26: vec3<i32>;
-    var c1_26: vec3<i32>;
+    var c0_27: vec3<i32>;
+    var c1_27: vec3<i32>;
     var f_20: vec3<f32>;
 
     cell_5 = cell;
     frac_5 = frac;
     let _e14 = cell_5;
     let _e15 = frac_5;
-    inoise_i_cell_axes(_e14, _e15, (&c0_26), (&c1_26), (&f_20));
-    let _e22 = c0_26;
-    let _e23 = c1_26;
+    inoise_i_cell_axes(_e14, _e15, (&c0_27), (&c1_27), (&f_20));
+    let _e22 = c0_27;
+    let _e23 = c1_27;
     let _e24 = f_20;
     let _e25 = inoise_i_grad_at(_e22, _e23, _e24);
     return _e25;
 }
 
 fn inoise_noise3_periodic(p: vec3<f32>, period: vec3<i32>) -> f32 {
-    var p_15: vec3<f32>;
-    var period_5: vec3<i32>;
-    var c0_27: vec3<i32>;
-    var c1_27: vec3<i32>;
+    var p_17: vec3<f32>;
+    var period_7: vec3<i32>;
+    var c0_28: vec3<i32>;
+    var c1_28: vec3<i32>;
     var f_21: vec3<f32>;
 
-    p_15 = p;
-    period_5 = period;
-    let _e14 = p_15;
-    let _e15 = period_5;
-    inoise_i_periodic_axes(_e14, _e15, (&c0_27), (&c1_27), (&f_21));
-    let _e22 = c0_27;
-    let _e23 = c1_27;
+    p_17 = p;
+    period_7 = period;
+    let _e14 = p_17;
+    let _e15 = period_7;
+    inoise_i_periodic_axes(_e14, _e15, (&c0_28), (&c1_28), (&f_21));
+    let _e22 = c0_28;
+    let _e23 = c1_28;
     let _e24 = f_21;
     let _e25 = inoise_i_value_wrapped(_e22, _e23, _e24);
     return _e25;
 }
 
 fn inoise_noise2(p: vec2<f32>) -> f32 {
-    var p_17: vec2<f32>;
-    var c0_28: vec2<i32>;
-    var c1_28: vec2<i32>;
+    var p_19: vec2<f32>;
+    var c0_29: vec2<i32>;
+    var c1_29: vec2<i32>;
     var f_22: vec2<f32>;
 
-    p_17 = p;
-    let _e12 = p_17;
-    inoise_i_axes2(_e12, (&c0_28), (&c1_28), (&f_22));
-    let _e19 = c0_28;
-    let _e20 = c1_28;
+    p_19 = p;
+    let _e12 = p_19;
+    inoise_i_axes2(_e12, (&c0_29), (&c1_29), (&f_22));
+    let _e19 = c0_29;
+    let _e20 = c1_29;
     let _e21 = f_22;
     let _e22 = inoise_i_value2_at(_e19, _e20, _e21);
     return _e22;
 }
 
 fn inoise_noise2_grad(p: vec2<f32>) -> vec3<f32> {
-    var p_19: vec2<f32>;
-    var c0_29: vec2<i32>;
-    var c1_29: vec2<i32>;
+    var p_21: vec2<f32>;
+    var c0_30: vec2<i32>;
+    var c1_30: vec2<i32>;
     var f_23: vec2<f32>;
 
-    p_19 = p;
-    let _e12 = p_19;
-    inoise_i_axes2(_e12, (&c0_29), (&c1_29), (&f_23));
-    let _e19 = c0_29;
-    let _e20 = c1_29;
+    p_21 = p;
+    let _e12 = p_21;
+    inoise_i_axes2(_e12, (&c0_30), (&c1_30), (&f_23));
+    let _e19 = c0_30;
+    let _e20 = c1_30;
     let _e21 = f_23;
     let _e22 = inoise_i_grad2_at(_e19, _e20, _e21);
     return _e22;
 }
 
 fn inoise_noise2_periodic(p: vec2<f32>, period: vec2<i32>) -> f32 {
-    var p_21: vec2<f32>;
-    var period_7: vec2<i32>;
-    var c0_30: vec2<i32>;
-    var c1_30: vec2<i32>;
+    var p_23: vec2<f32>;
+    var period_9: vec2<i32>;
+    var c0_31: vec2<i32>;
+    var c1_31: vec2<i32>;
     var f_24: vec2<f32>;
 
-    p_21 = p;
-    period_7 = period;
-    let _e14 = p_21;
-    let _e15 = period_7;
-    inoise_i_periodic_axes2(_e14, _e15, (&c0_30), (&c1_30), (&f_24));
-    let _e22 = c0_30;
-    let _e23 = c1_30;
+    p_23 = p;
+    period_9 = period;
+    let _e14 = p_23;
+    let _e15 = period_9;
+    inoise_i_periodic_axes2(_e14, _e15, (&c0_31), (&c1_31), (&f_24));
+    let _e22 = c0_31;
+    let _e23 = c1_31;
     let _e24 = f_24;
     let _e25 = inoise_i_value2_at(_e22, _e23, _e24);
     return _e25;
 }
 
 fn inoise_fractal3_scaled(p: vec3<f32>, octaves: i32, frequency: f32, lacunarity: f32, gain: f32, offset: f32, shape: i32, norm: f32) -> f32 {
-    var p_23: vec3<f32>;
+    var p_25: vec3<f32>;
     var octaves_1: i32;
     var frequency_1: f32;
     var lacunarity_1: f32;
@@ -1301,7 +1349,7 @@ fn inoise_fractal3_scaled(p: vec3<f32>, octaves: i32, frequency: f32, lacunarity
     var q: vec3<f32>;
     var r_15: f32;
 
-    p_23 = p;
+    p_25 = p;
     octaves_1 = octaves;
     frequency_1 = frequency;
     lacunarity_1 = lacunarity;
@@ -1318,7 +1366,7 @@ fn inoise_fractal3_scaled(p: vec3<f32>, octaves: i32, frequency: f32, lacunarity
             break;
         }
         {
-            let _e38 = p_23;
+            let _e38 = p_25;
             let _e39 = freq;
             q = (_e38 * _e39);
             let _e42 = sum;
@@ -1349,20 +1397,20 @@ fn inoise_fractal3_scaled(p: vec3<f32>, octaves: i32, frequency: f32, lacunarity
 }
 
 fn inoise_fractal3(p: vec3<f32>, octaves: i32, lacunarity: f32, gain: f32, offset: f32, shape: i32) -> f32 {
-    var p_25: vec3<f32>;
+    var p_27: vec3<f32>;
     var octaves_3: i32;
     var lacunarity_3: f32;
     var gain_3: f32;
     var offset_5: f32;
     var shape_5: i32;
 
-    p_25 = p;
+    p_27 = p;
     octaves_3 = octaves;
     lacunarity_3 = lacunarity;
     gain_3 = gain;
     offset_5 = offset;
     shape_5 = shape;
-    let _e19 = p_25;
+    let _e19 = p_27;
     let _e20 = octaves_3;
     let _e22 = lacunarity_3;
     let _e23 = gain_3;
@@ -1373,16 +1421,16 @@ fn inoise_fractal3(p: vec3<f32>, octaves: i32, lacunarity: f32, gain: f32, offse
 }
 
 fn inoise_fbm3(p: vec3<f32>, octaves: i32, lacunarity: f32, gain: f32) -> f32 {
-    var p_27: vec3<f32>;
+    var p_29: vec3<f32>;
     var octaves_5: i32;
     var lacunarity_5: f32;
     var gain_5: f32;
 
-    p_27 = p;
+    p_29 = p;
     octaves_5 = octaves;
     lacunarity_5 = lacunarity;
     gain_5 = gain;
-    let _e15 = p_27;
+    let _e15 = p_29;
     let _e16 = octaves_5;
     let _e17 = lacunarity_5;
     let _e18 = gain_5;
@@ -1391,16 +1439,16 @@ fn inoise_fbm3(p: vec3<f32>, octaves: i32, lacunarity: f32, gain: f32) -> f32 {
 }
 
 fn inoise_turbulence3(p: vec3<f32>, octaves: i32, lacunarity: f32, gain: f32) -> f32 {
-    var p_29: vec3<f32>;
+    var p_31: vec3<f32>;
     var octaves_7: i32;
     var lacunarity_7: f32;
     var gain_7: f32;
 
-    p_29 = p;
+    p_31 = p;
     octaves_7 = octaves;
     lacunarity_7 = lacunarity;
     gain_7 = gain;
-    let _e15 = p_29;
+    let _e15 = p_31;
     let _e16 = octaves_7;
     let _e17 = lacunarity_7;
     let _e18 = gain_7;
@@ -1409,18 +1457,18 @@ fn inoise_turbulence3(p: vec3<f32>, octaves: i32, lacunarity: f32, gain: f32) ->
 }
 
 fn inoise_ridged3(p: vec3<f32>, octaves: i32, lacunarity: f32, gain: f32, offset: f32) -> f32 {
-    var p_31: vec3<f32>;
+    var p_33: vec3<f32>;
     var octaves_9: i32;
     var lacunarity_9: f32;
     var gain_9: f32;
     var offset_7: f32;
 
-    p_31 = p;
+    p_33 = p;
     octaves_9 = octaves;
     lacunarity_9 = lacunarity;
     gain_9 = gain;
     offset_7 = offset;
-    let _e17 = p_31;
+    let _e17 = p_33;
     let _e18 = octaves_9;
     let _e19 = lacunarity_9;
     let _e20 = gain_9;
@@ -1430,7 +1478,7 @@ fn inoise_ridged3(p: vec3<f32>, octaves: i32, lacunarity: f32, gain: f32, offset
 }
 
 fn inoise_fractal2(p: vec2<f32>, octaves: i32, frequency: f32, lacunarity: f32, gain: f32, offset: f32, shape: i32, norm: f32) -> f32 {
-    var p_33: vec2<f32>;
+    var p_35: vec2<f32>;
     var octaves_11: i32;
     var frequency_3: f32;
     var lacunarity_11: f32;
@@ -1445,7 +1493,7 @@ fn inoise_fractal2(p: vec2<f32>, octaves: i32, frequency: f32, lacunarity: f32, 
     var q_1: vec2<f32>;
     var r_16: f32;
 
-    p_33 = p;
+    p_35 = p;
     octaves_11 = octaves;
     frequency_3 = frequency;
     lacunarity_11 = lacunarity;
@@ -1462,7 +1510,7 @@ fn inoise_fractal2(p: vec2<f32>, octaves: i32, frequency: f32, lacunarity: f32, 
             break;
         }
         {
-            let _e38 = p_33;
+            let _e38 = p_35;
             let _e39 = freq_1;
             q_1 = (_e38 * _e39);
             let _e42 = sum_1;
@@ -1493,16 +1541,16 @@ fn inoise_fractal2(p: vec2<f32>, octaves: i32, frequency: f32, lacunarity: f32, 
 }
 
 fn inoise_fbm2(p: vec2<f32>, octaves: i32, lacunarity: f32, gain: f32) -> f32 {
-    var p_35: vec2<f32>;
+    var p_37: vec2<f32>;
     var octaves_13: i32;
     var lacunarity_13: f32;
     var gain_13: f32;
 
-    p_35 = p;
+    p_37 = p;
     octaves_13 = octaves;
     lacunarity_13 = lacunarity;
     gain_13 = gain;
-    let _e15 = p_35;
+    let _e15 = p_37;
     let _e16 = octaves_13;
     let _e18 = lacunarity_13;
     let _e19 = gain_13;
@@ -1511,16 +1559,16 @@ fn inoise_fbm2(p: vec2<f32>, octaves: i32, lacunarity: f32, gain: f32) -> f32 {
 }
 
 fn inoise_turbulence2(p: vec2<f32>, octaves: i32, lacunarity: f32, gain: f32) -> f32 {
-    var p_37: vec2<f32>;
+    var p_39: vec2<f32>;
     var octaves_15: i32;
     var lacunarity_15: f32;
     var gain_15: f32;
 
-    p_37 = p;
+    p_39 = p;
     octaves_15 = octaves;
     lacunarity_15 = lacunarity;
     gain_15 = gain;
-    let _e15 = p_37;
+    let _e15 = p_39;
     let _e16 = octaves_15;
     let _e18 = lacunarity_15;
     let _e19 = gain_15;
@@ -1529,18 +1577,18 @@ fn inoise_turbulence2(p: vec2<f32>, octaves: i32, lacunarity: f32, gain: f32) ->
 }
 
 fn inoise_ridged2(p: vec2<f32>, octaves: i32, lacunarity: f32, gain: f32, offset: f32) -> f32 {
-    var p_39: vec2<f32>;
+    var p_41: vec2<f32>;
     var octaves_17: i32;
     var lacunarity_17: f32;
     var gain_17: f32;
     var offset_11: f32;
 
-    p_39 = p;
+    p_41 = p;
     octaves_17 = octaves;
     lacunarity_17 = lacunarity;
     gain_17 = gain;
     offset_11 = offset;
-    let _e17 = p_39;
+    let _e17 = p_41;
     let _e18 = octaves_17;
     let _e20 = lacunarity_17;
     let _e21 = gain_17;
@@ -1555,7 +1603,7 @@ fn inoise_fractal_norm(octaves: i32, gain: f32) -> f32 {
     var total: f32 = 0f;
     var amp_2: f32 = 1f;
     var i_6: i32 = 0i;
-    var local_6: f32;
+    var local_7: f32;
 
     octaves_19 = octaves;
     gain_19 = gain;
@@ -1580,17 +1628,17 @@ fn inoise_fractal_norm(octaves: i32, gain: f32) -> f32 {
     }
     let _e30 = octaves_19;
     if (_e30 <= 0i) {
-        local_6 = 1f;
+        local_7 = 1f;
     } else {
         let _e35 = total;
-        local_6 = (1f / _e35);
+        local_7 = (1f / _e35);
     }
-    let _e38 = local_6;
+    let _e38 = local_7;
     return _e38;
 }
 
 fn inoise_tiled2(p: vec2<f32>, octaves: i32, frequency: f32, lacunarity: f32, gain: f32, offset: f32, shape: i32, norm: f32, period: vec2<i32>) -> f32 {
-    var p_41: vec2<f32>;
+    var p_43: vec2<f32>;
     var octaves_21: i32;
     var frequency_5: f32;
     var lacunarity_19: f32;
@@ -1598,19 +1646,21 @@ fn inoise_tiled2(p: vec2<f32>, octaves: i32, frequency: f32, lacunarity: f32, ga
     var offset_13: f32;
     var shape_9: i32;
     var norm_5: f32;
-    var period_9: vec2<i32>;
+    var period_11: vec2<i32>;
     var sum_2: f32 = 0f;
     var amp_3: f32 = 1f;
     var freq_2: f32;
     var i_7: i32 = 0i;
     var q_2: vec2<f32>;
     var cells: vec2<f32>;
-    var c0_31: vec2<i32>;
-    var c1_31: vec2<i32>;
+    var period_i: vec2<i32>;
+    var fl_7: vec2<f32>;
+    var x_8: vec2<i32>;
+    var y_8: vec2<i32>;
     var f_25: vec2<f32>;
     var r_17: f32;
 
-    p_41 = p;
+    p_43 = p;
     octaves_21 = octaves;
     frequency_5 = frequency;
     lacunarity_19 = lacunarity;
@@ -1618,7 +1668,7 @@ fn inoise_tiled2(p: vec2<f32>, octaves: i32, frequency: f32, lacunarity: f32, ga
     offset_13 = offset;
     shape_9 = shape;
     norm_5 = norm;
-    period_9 = period;
+    period_11 = period;
     let _e29 = frequency_5;
     freq_2 = _e29;
     loop {
@@ -1628,46 +1678,60 @@ fn inoise_tiled2(p: vec2<f32>, octaves: i32, frequency: f32, lacunarity: f32, ga
             break;
         }
         {
-            let _e40 = p_41;
+            let _e40 = p_43;
             let _e41 = freq_2;
             q_2 = (_e40 * _e41);
-            let _e44 = period_9;
+            let _e44 = period_11;
             let _e46 = freq_2;
             cells = (vec2<f32>(_e44) * _e46);
+            let _e49 = cells;
+            period_i = vec2<i32>(_e49);
             let _e52 = q_2;
-            let _e53 = cells;
-            inoise_i_periodic_axes2(_e52, vec2<i32>(_e53), (&c0_31), (&c1_31), (&f_25));
-            let _e61 = sum_2;
-            let _e62 = amp_3;
-            let _e63 = c0_31;
-            let _e64 = c1_31;
-            let _e65 = f_25;
-            let _e66 = inoise_i_value2_at(_e63, _e64, _e65);
-            let _e67 = shape_9;
-            let _e68 = offset_13;
-            let _e69 = inoise_i_shape(_e66, _e67, _e68);
-            sum_2 = (_e61 + (_e62 * _e69));
-            let _e72 = freq_2;
-            let _e73 = lacunarity_19;
-            freq_2 = (_e72 * _e73);
-            let _e75 = amp_3;
-            let _e76 = gain_21;
-            amp_3 = (_e75 * _e76);
+            fl_7 = floor(_e52);
+            let _e55 = fl_7;
+            let _e57 = period_i;
+            let _e59 = inoise_i_tile_cells(_e55.x, _e57.x);
+            x_8 = _e59;
+            let _e61 = fl_7;
+            let _e63 = period_i;
+            let _e65 = inoise_i_tile_cells(_e61.y, _e63.y);
+            y_8 = _e65;
+            let _e67 = q_2;
+            let _e68 = fl_7;
+            f_25 = (_e67 - _e68);
+            let _e71 = sum_2;
+            let _e72 = amp_3;
+            let _e73 = x_8;
+            let _e75 = y_8;
+            let _e78 = x_8;
+            let _e80 = y_8;
+            let _e83 = f_25;
+            let _e84 = inoise_i_value2_at(vec2<i32>(_e73.x, _e75.x), vec2<i32>(_e78.y, _e80.y), _e83);
+            let _e85 = shape_9;
+            let _e86 = offset_13;
+            let _e87 = inoise_i_shape(_e84, _e85, _e86);
+            sum_2 = (_e71 + (_e72 * _e87));
+            let _e90 = freq_2;
+            let _e91 = lacunarity_19;
+            freq_2 = (_e90 * _e91);
+            let _e93 = amp_3;
+            let _e94 = gain_21;
+            amp_3 = (_e93 * _e94);
         }
         continuing {
             let _e37 = i_7;
             i_7 = (_e37 + 1i);
         }
     }
-    let _e78 = sum_2;
-    let _e79 = norm_5;
-    r_17 = (_e78 * _e79);
-    let _e82 = r_17;
-    return _e82;
+    let _e96 = sum_2;
+    let _e97 = norm_5;
+    r_17 = (_e96 * _e97);
+    let _e100 = r_17;
+    return _e100;
 }
 
 fn inoise_tiled3(p: vec3<f32>, octaves: i32, frequency: f32, lacunarity: f32, gain: f32, offset: f32, shape: i32, norm: f32, period: vec3<i32>) -> f32 {
-    var p_43: vec3<f32>;
+    var p_45: vec3<f32>;
     var octaves_23: i32;
     var frequency_7: f32;
     var lacunarity_21: f32;
@@ -1675,19 +1739,23 @@ fn inoise_tiled3(p: vec3<f32>, octaves: i32, frequency: f32, lacunarity: f32, ga
     var offset_15: f32;
     var shape_11: i32;
     var norm_7: f32;
-    var period_11: vec3<i32>;
+    var period_13: vec3<i32>;
     var sum_3: f32 = 0f;
     var amp_4: f32 = 1f;
     var freq_3: f32;
     var i_8: i32 = 0i;
     var q_3: vec3<f32>;
     var cells_1: vec3<f32>;
-    var c0_32: vec3<i32>;
-    var c1_32: vec3<i32>;
+    var period_i_1: vec3<i32>;
+    var fl_8: vec3<f32>;
+    var x_9: vec2<i32>;
+    var y_9: vec2<i32>;
+    var z_8: vec2<i32>;
     var f_26: vec3<f32>;
+    var n_12: f32;
     var r_18: f32;
 
-    p_43 = p;
+    p_45 = p;
     octaves_23 = octaves;
     frequency_7 = frequency;
     lacunarity_21 = lacunarity;
@@ -1695,7 +1763,7 @@ fn inoise_tiled3(p: vec3<f32>, octaves: i32, frequency: f32, lacunarity: f32, ga
     offset_15 = offset;
     shape_11 = shape;
     norm_7 = norm;
-    period_11 = period;
+    period_13 = period;
     let _e29 = frequency_7;
     freq_3 = _e29;
     loop {
@@ -1705,42 +1773,64 @@ fn inoise_tiled3(p: vec3<f32>, octaves: i32, frequency: f32, lacunarity: f32, ga
             break;
         }
         {
-            let _e40 = p_43;
+            let _e40 = p_45;
             let _e41 = freq_3;
             q_3 = (_e40 * _e41);
-            let _e44 = period_11;
+            let _e44 = period_13;
             let _e46 = freq_3;
             cells_1 = (vec3<f32>(_e44) * _e46);
+            let _e49 = cells_1;
+            period_i_1 = vec3<i32>(_e49);
             let _e52 = q_3;
-            let _e53 = cells_1;
-            inoise_i_periodic_axes(_e52, vec3<i32>(_e53), (&c0_32), (&c1_32), (&f_26));
-            let _e61 = sum_3;
-            let _e62 = amp_4;
-            let _e63 = c0_32;
-            let _e64 = c1_32;
-            let _e65 = f_26;
-            let _e66 = inoise_i_value_wrapped(_e63, _e64, _e65);
-            let _e67 = shape_11;
-            let _e68 = offset_15;
-            let _e69 = inoise_i_shape(_e66, _e67, _e68);
-            sum_3 = (_e61 + (_e62 * _e69));
-            let _e72 = freq_3;
-            let _e73 = lacunarity_21;
-            freq_3 = (_e72 * _e73);
-            let _e75 = amp_4;
-            let _e76 = gain_23;
-            amp_4 = (_e75 * _e76);
+            fl_8 = floor(_e52);
+            let _e55 = fl_8;
+            let _e57 = period_i_1;
+            let _e59 = inoise_i_tile_cells(_e55.x, _e57.x);
+            x_9 = _e59;
+            let _e61 = fl_8;
+            let _e63 = period_i_1;
+            let _e65 = inoise_i_tile_cells(_e61.y, _e63.y);
+            y_9 = _e65;
+            let _e67 = fl_8;
+            let _e69 = period_i_1;
+            let _e71 = inoise_i_tile_cells(_e67.z, _e69.z);
+            z_8 = _e71;
+            let _e73 = q_3;
+            let _e74 = fl_8;
+            f_26 = (_e73 - _e74);
+            let _e77 = x_9;
+            let _e79 = y_9;
+            let _e81 = z_8;
+            let _e84 = x_9;
+            let _e86 = y_9;
+            let _e88 = z_8;
+            let _e91 = f_26;
+            let _e92 = inoise_i_value_wrapped(vec3<i32>(_e77.x, _e79.x, _e81.x), vec3<i32>(_e84.y, _e86.y, _e88.y), _e91);
+            n_12 = _e92;
+            let _e94 = sum_3;
+            let _e95 = amp_4;
+            let _e96 = n_12;
+            let _e97 = shape_11;
+            let _e98 = offset_15;
+            let _e99 = inoise_i_shape(_e96, _e97, _e98);
+            sum_3 = (_e94 + (_e95 * _e99));
+            let _e102 = freq_3;
+            let _e103 = lacunarity_21;
+            freq_3 = (_e102 * _e103);
+            let _e105 = amp_4;
+            let _e106 = gain_23;
+            amp_4 = (_e105 * _e106);
         }
         continuing {
             let _e37 = i_8;
             i_8 = (_e37 + 1i);
         }
     }
-    let _e78 = sum_3;
-    let _e79 = norm_7;
-    r_18 = (_e78 * _e79);
-    let _e82 = r_18;
-    return _e82;
+    let _e108 = sum_3;
+    let _e109 = norm_7;
+    r_18 = (_e108 * _e109);
+    let _e112 = r_18;
+    return _e112;
 }
 
 fn main_1() {

@@ -23,8 +23,8 @@ static NOISE2_BUFFER_SPV: Spirv<[u8; 12276]> = Spirv(*include_bytes!("../assets/
 static NOISE2_GRAD_SPV: Spirv<[u8; 17028]> = Spirv(*include_bytes!("../assets/spirv/noise2_grad.spv"));
 static NOISE2_GRAD_BUFFER_SPV: Spirv<[u8; 14020]> = Spirv(*include_bytes!("../assets/spirv/noise2_grad_buffer.spv"));
 static FRACTAL2_GRID_SPV: Spirv<[u8; 18676]> = Spirv(*include_bytes!("../assets/spirv/fractal2_grid.spv"));
-static TILED2_SPV: Spirv<[u8; 16808]> = Spirv(*include_bytes!("../assets/spirv/tiled2.spv"));
-static TILED3_SPV: Spirv<[u8; 21988]> = Spirv(*include_bytes!("../assets/spirv/tiled3.spv"));
+static TILED2_SPV: Spirv<[u8; 16528]> = Spirv(*include_bytes!("../assets/spirv/tiled2.spv"));
+static TILED3_SPV: Spirv<[u8; 22212]> = Spirv(*include_bytes!("../assets/spirv/tiled3.spv"));
 static NOISE_HASH_SHARED_SPV: Spirv<[u8; 17212]> = Spirv(*include_bytes!("../assets/spirv/noise_hash_shared.spv"));
 static NOISE_GP_SHARED_SPV: Spirv<[u8; 17660]> = Spirv(*include_bytes!("../assets/spirv/noise_gp_shared.spv"));
 static NOISE_GRID_SPV: Spirv<[u8; 17800]> = Spirv(*include_bytes!("../assets/spirv/noise_grid.spv"));
@@ -1241,7 +1241,7 @@ pub static FRACTAL2_GRID: Module = Module {
 pub static TILED2: Module = Module {
     name: "tiled2",
     spirv: TILED2_SPV.words(),
-    sha256: "d4b4c21c0885020d274e87df744998bd57bdc588803ccaa1fc0ed70cd75d102e",
+    sha256: "a8a4526316594bc0c0ec7218c7eecea72e285c9284650009f9aa3e8fe24ddf44",
     source: "glsl/kernels/tiled.comp",
     defines: &["INOISE_NO_CLASSIC", "INOISE_TABLES_BUFFER"],
     kind: Kind::Grid(GridFn::Tiled2),
@@ -1276,7 +1276,7 @@ pub static TILED2: Module = Module {
     ],
 };
 
-/// `tiled3`: `glsl/kernels/tiled.comp` with `INOISE_NO_CLASSIC`, `INOISE_TABLES_BUFFER`, `INOISE_TILED_3D`.
+/// `tiled3`: `glsl/kernels/tiled.comp` with `INOISE_NO_CLASSIC`, `INOISE_TABLES_BUFFER`, `INOISE_TABLES_COPY`, `INOISE_TILED_3D`.
 ///
 /// **Computes** `Kind::Grid(GridFn::Tiled3)`: [`GridFn::Tiled3`] at each pixel of a grid; makes its own points from the push constants and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing. Its pixel is `first + i`; output `i` is that pixel's value.
 /// Tables: the table buffer at set 0, binding 2 (`docs/SPEC.md` §11: any seeded permutation). Checked: bit for bit against the f32 mirror by `inoise check` (zero sign aside).
@@ -1315,9 +1315,9 @@ pub static TILED2: Module = Module {
 pub static TILED3: Module = Module {
     name: "tiled3",
     spirv: TILED3_SPV.words(),
-    sha256: "c40da4fd1fd92c1fa7b9f7ee9b48b63ef478582ec99773cadb6ae9ddbc304571",
+    sha256: "5d533f6e8bcf66b7cf1edea370a9c05d2976f9fdd1cdb6e8872f483ba510dfca",
     source: "glsl/kernels/tiled.comp",
-    defines: &["INOISE_NO_CLASSIC", "INOISE_TABLES_BUFFER", "INOISE_TILED_3D"],
+    defines: &["INOISE_NO_CLASSIC", "INOISE_TABLES_BUFFER", "INOISE_TABLES_COPY", "INOISE_TILED_3D"],
     kind: Kind::Grid(GridFn::Tiled3),
     tables: Tables::Buffer,
     check: Check::Exact,

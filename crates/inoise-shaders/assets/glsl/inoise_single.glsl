@@ -22,6 +22,11 @@
 //   INOISE_TABLES_BUFFER      read P and GP from a storage buffer (docs/SPEC.md §11) bound at
 //                             INOISE_TABLES_SET (default 0) / INOISE_TABLES_BINDING (default 2);
 //                             needs GLSL 4.30+ / ES 3.10+. Default: tables embedded in the shader.
+//   INOISE_TABLES_COPY        with INOISE_TABLES_BUFFER: read the tables from a private copy of the
+//                             buffer that each invocation makes by calling inoise_tables_copy_init()
+//                             first (256 loads); the shipped tiled3 kernel does, because SwiftShader's
+//                             compiler grew without bound on the 3-D walk's dependent buffer loads
+//                             inside an octave loop (measured)
 //   INOISE_EMBED_CONST        embedded tables as `const` arrays instead of private globals
 //   INOISE_NO_CLASSIC         leave out classic (1985) noise and its 768-word gradient table
 //   INOISE_TABLES_SHARED      compute shaders only: the value walk reads pair tables that every
@@ -157,8 +162,8 @@ float inoise_fractal_norm(int octaves, float gain);
 // cells per axis at p * freq_i, otherwise as inoise_fractal2 / inoise_fractal3_scaled:
 // inoise::Noise::tiled2 / tiled3. The host must have validated the periods with
 // inoise::Fractal::check_tiling (each octave's a whole number in 1..=256 in f32 arithmetic);
-// other periods give an unspecified value. The result tiles with period / frequency along
-// each axis. inoise_tiled2 uses the 2-D walk.
+// other periods give an unspecified value, as do points with |p * freq_i| >= 2^31 - 256. The
+// result tiles with period / frequency along each axis. inoise_tiled2 uses the 2-D walk.
 float inoise_tiled2(vec2 p, int octaves, float frequency, float lacunarity, float gain, float offset, int shape, float norm, ivec2 period);
 float inoise_tiled3(vec3 p, int octaves, float frequency, float lacunarity, float gain, float offset, int shape, float norm, ivec3 period);
 
@@ -218,8 +223,21 @@ layout(std430, binding = INOISE_TABLES_BINDING)
 readonly buffer inoise_TablesBuffer {
     uint inoise_tables_words[256];
 };
+#if defined(INOISE_TABLES_COPY)
+// The private copy of INOISE_TABLES_COPY; inoise_tables_copy_init() fills it (call it first).
+uint inoise_i_tables_copy[256];
+void inoise_tables_copy_init()
+{
+    for (int i = 0; i < 256; ++i) {
+        inoise_i_tables_copy[i] = inoise_tables_words[i];
+    }
+}
+uint inoise_i_p_word(int i) { return inoise_i_tables_copy[i]; }
+uint inoise_i_gp_word(int i) { return inoise_i_tables_copy[128 + i]; }
+#else
 uint inoise_i_p_word(int i) { return inoise_tables_words[i]; }
 uint inoise_i_gp_word(int i) { return inoise_tables_words[128 + i]; }
+#endif
 #else
 INOISE_I_TABLE_STORAGE uint inoise_i_p_words[128] = INOISE_TABLE_P_WORDS;
 INOISE_I_TABLE_STORAGE uint inoise_i_gp_words[128] = INOISE_TABLE_GP_WORDS;
@@ -653,6 +671,26 @@ void inoise_i_periodic_axes2(vec2 p, ivec2 period, out ivec2 c0, out ivec2 c1, o
     f = r;
 }
 
+// The tiling fractals' cells: a mod p in 0..p for p in 1..=256 and |a| < 2^31 - 256, with
+// unsigned operations only: a plus the least multiple of p at or above 2^31 is in 0..2^32, so its
+// unsigned remainder is a mod p. Not inoise_i_imod: inside an octave loop its signed remainder
+// and select made SwiftShader's compiler (Subzero) grow without bound in the 3-D walk (measured:
+// > 4 GB in 50 s; this form compiles at once).
+int inoise_i_tile_mod(int a, int p)
+{
+    uint up = uint(p);
+    uint bias = 0x80000000u + (up - 0x80000000u % up) % up;
+    return int((uint(a) + bias) % up);
+}
+
+// The cell of one axis of an octave of a tiling fractal and the next one, wrapped by period.
+ivec2 inoise_i_tile_cells(float fl, int period)
+{
+    int c0 = inoise_i_tile_mod(int(fl), period) & 255;
+    int c1 = c0 + 1 == period ? 0 : c0 + 1;
+    return ivec2(c0, c1 & 255);
+}
+
 // What an octave of a fractal adds before its amplitude: n, |n| or (offset - |n|)^2.
 float inoise_i_shape(float n, int shape, float offset)
 {
@@ -901,10 +939,11 @@ float inoise_tiled2(vec2 p, int octaves, float frequency, float lacunarity, floa
     for (int i = 0; i < octaves; ++i) {
         INOISE_PRECISE vec2 q = p * freq;
         INOISE_PRECISE vec2 cells = vec2(period) * freq;
-        ivec2 c0, c1;
-        vec2 f;
-        inoise_i_periodic_axes2(q, ivec2(cells), c0, c1, f);
-        sum = sum + amp * inoise_i_shape(inoise_i_value2_at(c0, c1, f), shape, offset);
+        ivec2 period_i = ivec2(cells);
+        vec2 fl = floor(q);
+        ivec2 x = inoise_i_tile_cells(fl.x, period_i.x), y = inoise_i_tile_cells(fl.y, period_i.y);
+        INOISE_PRECISE vec2 f = q - fl;
+        sum = sum + amp * inoise_i_shape(inoise_i_value2_at(ivec2(x.x, y.x), ivec2(x.y, y.y), f), shape, offset);
         freq = freq * lacunarity;
         amp = amp * gain;
     }
@@ -921,10 +960,13 @@ float inoise_tiled3(vec3 p, int octaves, float frequency, float lacunarity, floa
     for (int i = 0; i < octaves; ++i) {
         INOISE_PRECISE vec3 q = p * freq;
         INOISE_PRECISE vec3 cells = vec3(period) * freq;
-        ivec3 c0, c1;
-        vec3 f;
-        inoise_i_periodic_axes(q, ivec3(cells), c0, c1, f);
-        sum = sum + amp * inoise_i_shape(inoise_i_value_wrapped(c0, c1, f), shape, offset);
+        ivec3 period_i = ivec3(cells);
+        vec3 fl = floor(q);
+        ivec2 x = inoise_i_tile_cells(fl.x, period_i.x), y = inoise_i_tile_cells(fl.y, period_i.y),
+              z = inoise_i_tile_cells(fl.z, period_i.z);
+        INOISE_PRECISE vec3 f = q - fl;
+        float n = inoise_i_value_wrapped(ivec3(x.x, y.x, z.x), ivec3(x.y, y.y, z.y), f);
+        sum = sum + amp * inoise_i_shape(n, shape, offset);
         freq = freq * lacunarity;
         amp = amp * gain;
     }

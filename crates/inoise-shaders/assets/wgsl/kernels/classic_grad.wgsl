@@ -1113,6 +1113,54 @@ fn inoise_i_periodic_axes2(p: vec2<f32>, period: vec2<i32>, c0: ptr<function, ve
     return;
 }
 
+fn inoise_i_tile_mod(a: i32, p: i32) -> i32 {
+    var a_7: i32;
+    var p_11: i32;
+    var up: u32;
+    var bias: u32;
+
+    a_7 = a;
+    p_11 = p;
+    let _e10 = p_11;
+    up = u32(_e10);
+    let _e14 = up;
+    let _e16 = up;
+    let _e19 = up;
+    bias = (2147483648u + ((_e14 - (2147483648u % _e16)) % _e19));
+    let _e23 = a_7;
+    let _e25 = bias;
+    let _e27 = up;
+    return i32(((u32(_e23) + _e25) % _e27));
+}
+
+fn inoise_i_tile_cells(fl: f32, period: i32) -> vec2<i32> {
+    var fl_6: f32;
+    var period_5: i32;
+    var c0_23: i32;
+    var local_6: i32;
+    var c1_23: i32;
+
+    fl_6 = fl;
+    period_5 = period;
+    let _e10 = fl_6;
+    let _e12 = period_5;
+    let _e13 = inoise_i_tile_mod(i32(_e10), _e12);
+    c0_23 = (_e13 & 255i);
+    let _e17 = c0_23;
+    let _e20 = period_5;
+    if ((_e17 + 1i) == _e20) {
+        local_6 = 0i;
+    } else {
+        let _e23 = c0_23;
+        local_6 = (_e23 + 1i);
+    }
+    let _e27 = local_6;
+    c1_23 = _e27;
+    let _e29 = c0_23;
+    let _e30 = c1_23;
+    return vec2<i32>(_e29, (_e30 & 255i));
+}
+
 fn inoise_i_shape(n: f32, shape: i32, offset: f32) -> f32 {
     var n_11: f32;
     var shape_1: i32;
@@ -1152,16 +1200,16 @@ fn inoise_i_shape(n: f32, shape: i32, offset: f32) -> f32 {
 }
 
 fn inoise_noise3(p: vec3<f32>) -> f32 {
-    var p_11: vec3<f32>;
-    var c0_23: vec3<i32>;
-    var c1_23: vec3<i32>;
+    var p_13: vec3<f32>;
+    var c0_24: vec3<i32>;
+    var c1_24: vec3<i32>;
     var f_17: vec3<f32>;
 
-    p_11 = p;
-    let _e11 = p_11;
-    inoise_i_axes(_e11, (&c0_23), (&c1_23), (&f_17));
-    let _e18 = c0_23;
-    let _e19 = c1_23;
+    p_13 = p;
+    let _e11 = p_13;
+    inoise_i_axes(_e11, (&c0_24), (&c1_24), (&f_17));
+    let _e18 = c0_24;
+    let _e19 = c1_24;
     let _e20 = f_17;
     let _e21 = inoise_i_value_at(_e18, _e19, _e20);
     return _e21;
@@ -1170,33 +1218,33 @@ fn inoise_noise3(p: vec3<f32>) -> f32 {
 fn inoise_noise3_cell(cell: vec3<i32>, frac: vec3<f32>) -> f32 {
     var cell_3: vec3<i32>;
     var frac_3: vec3<f32>;
-    var c0_24: vec3<i32>;
-    var c1_24: vec3<i32>;
+    var c0_25: vec3<i32>;
+    var c1_25: vec3<i32>;
     var f_18: vec3<f32>;
 
     cell_3 = cell;
     frac_3 = frac;
     let _e13 = cell_3;
     let _e14 = frac_3;
-    inoise_i_cell_axes(_e13, _e14, (&c0_24), (&c1_24), (&f_18));
-    let _e21 = c0_24;
-    let _e22 = c1_24;
+    inoise_i_cell_axes(_e13, _e14, (&c0_25), (&c1_25), (&f_18));
+    let _e21 = c0_25;
+    let _e22 = c1_25;
     let _e23 = f_18;
     let _e24 = inoise_i_value_at(_e21, _e22, _e23);
     return _e24;
 }
 
 fn inoise_noise3_grad(p: vec3<f32>) -> vec4<f32> {
-    var p_13: vec3<f32>;
-    var c0_25: vec3<i32>;
-    var c1_25: vec3<i32>;
+    var p_15: vec3<f32>;
+    var c0_26: vec3<i32>;
+    var c1_26: vec3<i32>;
     var f_19: vec3<f32>;
 
-    p_13 = p;
-    let _e11 = p_13;
-    inoise_i_axes(_e11, (&c0_25), (&c1_25), (&f_19));
-    let _e18 = c0_25;
-    let _e19 = c1_25;
+    p_15 = p;
+    let _e11 = p_15;
+    inoise_i_axes(_e11, (&c0_26), (&c1_26), (&f_19));
+    let _e18 = c0_26;
+    let _e19 = c1_26;
     let _e20 = f_19;
     let _e21 = inoise_i_grad_at(_e18, _e19, _e20);
     return _e21;
@@ -1205,87 +1253,87 @@ fn inoise_noise3_grad(p: vec3<f32>) -> vec4<f32> {
 fn inoise_noise3_cell_grad(cell: vec3<i32>, frac: vec3<f32>) -> vec4<f32> {
     var cell_5: vec3<i32>;
     var frac_5: vec3<f32>;
-    var c0_26: vec3<i32>;
-    var c1_26: vec3<i32>;
+    var c0_27: vec3<i32>;
+    var c1_27: vec3<i32>;
     var f_20: vec3<f32>;
 
     cell_5 = cell;
     frac_5 = frac;
     let _e13 = cell_5;
     let _e14 = frac_5;
-    inoise_i_cell_axes(_e13, _e14, (&c0_26), (&c1_26), (&f_20));
-    let _e21 = c0_26;
-    let _e22 = c1_26;
+    inoise_i_cell_axes(_e13, _e14, (&c0_27), (&c1_27), (&f_20));
+    let _e21 = c0_27;
+    let _e22 = c1_27;
     let _e23 = f_20;
     let _e24 = inoise_i_grad_at(_e21, _e22, _e23);
     return _e24;
 }
 
 fn inoise_noise3_periodic(p: vec3<f32>, period: vec3<i32>) -> f32 {
-    var p_15: vec3<f32>;
-    var period_5: vec3<i32>;
-    var c0_27: vec3<i32>;
-    var c1_27: vec3<i32>;
+    var p_17: vec3<f32>;
+    var period_7: vec3<i32>;
+    var c0_28: vec3<i32>;
+    var c1_28: vec3<i32>;
     var f_21: vec3<f32>;
 
-    p_15 = p;
-    period_5 = period;
-    let _e13 = p_15;
-    let _e14 = period_5;
-    inoise_i_periodic_axes(_e13, _e14, (&c0_27), (&c1_27), (&f_21));
-    let _e21 = c0_27;
-    let _e22 = c1_27;
+    p_17 = p;
+    period_7 = period;
+    let _e13 = p_17;
+    let _e14 = period_7;
+    inoise_i_periodic_axes(_e13, _e14, (&c0_28), (&c1_28), (&f_21));
+    let _e21 = c0_28;
+    let _e22 = c1_28;
     let _e23 = f_21;
     let _e24 = inoise_i_value_wrapped(_e21, _e22, _e23);
     return _e24;
 }
 
 fn inoise_noise2(p: vec2<f32>) -> f32 {
-    var p_17: vec2<f32>;
-    var c0_28: vec2<i32>;
-    var c1_28: vec2<i32>;
+    var p_19: vec2<f32>;
+    var c0_29: vec2<i32>;
+    var c1_29: vec2<i32>;
     var f_22: vec2<f32>;
 
-    p_17 = p;
-    let _e11 = p_17;
-    inoise_i_axes2(_e11, (&c0_28), (&c1_28), (&f_22));
-    let _e18 = c0_28;
-    let _e19 = c1_28;
+    p_19 = p;
+    let _e11 = p_19;
+    inoise_i_axes2(_e11, (&c0_29), (&c1_29), (&f_22));
+    let _e18 = c0_29;
+    let _e19 = c1_29;
     let _e20 = f_22;
     let _e21 = inoise_i_value2_at(_e18, _e19, _e20);
     return _e21;
 }
 
 fn inoise_noise2_grad(p: vec2<f32>) -> vec3<f32> {
-    var p_19: vec2<f32>;
-    var c0_29: vec2<i32>;
-    var c1_29: vec2<i32>;
+    var p_21: vec2<f32>;
+    var c0_30: vec2<i32>;
+    var c1_30: vec2<i32>;
     var f_23: vec2<f32>;
 
-    p_19 = p;
-    let _e11 = p_19;
-    inoise_i_axes2(_e11, (&c0_29), (&c1_29), (&f_23));
-    let _e18 = c0_29;
-    let _e19 = c1_29;
+    p_21 = p;
+    let _e11 = p_21;
+    inoise_i_axes2(_e11, (&c0_30), (&c1_30), (&f_23));
+    let _e18 = c0_30;
+    let _e19 = c1_30;
     let _e20 = f_23;
     let _e21 = inoise_i_grad2_at(_e18, _e19, _e20);
     return _e21;
 }
 
 fn inoise_noise2_periodic(p: vec2<f32>, period: vec2<i32>) -> f32 {
-    var p_21: vec2<f32>;
-    var period_7: vec2<i32>;
-    var c0_30: vec2<i32>;
-    var c1_30: vec2<i32>;
+    var p_23: vec2<f32>;
+    var period_9: vec2<i32>;
+    var c0_31: vec2<i32>;
+    var c1_31: vec2<i32>;
     var f_24: vec2<f32>;
 
-    p_21 = p;
-    period_7 = period;
-    let _e13 = p_21;
-    let _e14 = period_7;
-    inoise_i_periodic_axes2(_e13, _e14, (&c0_30), (&c1_30), (&f_24));
-    let _e21 = c0_30;
-    let _e22 = c1_30;
+    p_23 = p;
+    period_9 = period;
+    let _e13 = p_23;
+    let _e14 = period_9;
+    inoise_i_periodic_axes2(_e13, _e14, (&c0_31), (&c1_31), (&f_24));
+    let _e21 = c0_31;
+    let _e22 = c1_31;
     let _e23 = f_24;
     let _e24 = inoise_i_value2_at(_e21, _e22, _e23);
     return _e24;
@@ -1336,9 +1384,9 @@ fn inoise_i_classic_corner_dual(n: i32, x_10: f32, y_10: f32, z_10: f32) -> vec4
 }
 
 fn inoise_classic3(p: vec3<f32>) -> f32 {
-    var p_23: vec3<f32>;
-    var c0_31: vec3<i32>;
-    var c1_31: vec3<i32>;
+    var p_25: vec3<f32>;
+    var c0_32: vec3<i32>;
+    var c1_32: vec3<i32>;
     var f_25: vec3<f32>;
     var n0_3: vec4<i32>;
     var n1_3: vec4<i32>;
@@ -1350,11 +1398,11 @@ fn inoise_classic3(p: vec3<f32>) -> f32 {
     var z1_2: f32;
     var t_18: vec3<f32>;
 
-    p_23 = p;
-    let _e11 = p_23;
-    inoise_i_axes(_e11, (&c0_31), (&c1_31), (&f_25));
-    let _e20 = c0_31;
-    let _e21 = c1_31;
+    p_25 = p;
+    let _e11 = p_25;
+    inoise_i_axes(_e11, (&c0_32), (&c1_32), (&f_25));
+    let _e20 = c0_32;
+    let _e21 = c1_32;
     inoise_i_corners(_e20, _e21, (&n0_3), (&n1_3));
     let _e26 = f_25;
     x0_4 = _e26.x;
@@ -1421,9 +1469,9 @@ fn inoise_classic3(p: vec3<f32>) -> f32 {
 }
 
 fn inoise_classic3_grad(p: vec3<f32>) -> vec4<f32> {
-    var p_25: vec3<f32>;
-    var c0_32: vec3<i32>;
-    var c1_32: vec3<i32>;
+    var p_27: vec3<f32>;
+    var c0_33: vec3<i32>;
+    var c1_33: vec3<i32>;
     var f_26: vec3<f32>;
     var n0_4: vec4<i32>;
     var n1_4: vec4<i32>;
@@ -1437,11 +1485,11 @@ fn inoise_classic3_grad(p: vec3<f32>) -> vec4<f32> {
     var v_6: vec4<f32>;
     var w_4: vec4<f32>;
 
-    p_25 = p;
-    let _e11 = p_25;
-    inoise_i_axes(_e11, (&c0_32), (&c1_32), (&f_26));
-    let _e20 = c0_32;
-    let _e21 = c1_32;
+    p_27 = p;
+    let _e11 = p_27;
+    inoise_i_axes(_e11, (&c0_33), (&c1_33), (&f_26));
+    let _e20 = c0_33;
+    let _e21 = c1_33;
     inoise_i_corners(_e20, _e21, (&n0_4), (&n1_4));
     let _e26 = f_26;
     x0_5 = _e26.x;
@@ -1518,7 +1566,7 @@ fn inoise_classic3_grad(p: vec3<f32>) -> vec4<f32> {
 }
 
 fn inoise_fractal3_scaled(p: vec3<f32>, octaves: i32, frequency: f32, lacunarity: f32, gain: f32, offset: f32, shape: i32, norm: f32) -> f32 {
-    var p_27: vec3<f32>;
+    var p_29: vec3<f32>;
     var octaves_1: i32;
     var frequency_1: f32;
     var lacunarity_1: f32;
@@ -1533,7 +1581,7 @@ fn inoise_fractal3_scaled(p: vec3<f32>, octaves: i32, frequency: f32, lacunarity
     var q: vec3<f32>;
     var r_15: f32;
 
-    p_27 = p;
+    p_29 = p;
     octaves_1 = octaves;
     frequency_1 = frequency;
     lacunarity_1 = lacunarity;
@@ -1550,7 +1598,7 @@ fn inoise_fractal3_scaled(p: vec3<f32>, octaves: i32, frequency: f32, lacunarity
             break;
         }
         {
-            let _e37 = p_27;
+            let _e37 = p_29;
             let _e38 = freq;
             q = (_e37 * _e38);
             let _e41 = sum;
@@ -1581,20 +1629,20 @@ fn inoise_fractal3_scaled(p: vec3<f32>, octaves: i32, frequency: f32, lacunarity
 }
 
 fn inoise_fractal3(p: vec3<f32>, octaves: i32, lacunarity: f32, gain: f32, offset: f32, shape: i32) -> f32 {
-    var p_29: vec3<f32>;
+    var p_31: vec3<f32>;
     var octaves_3: i32;
     var lacunarity_3: f32;
     var gain_3: f32;
     var offset_5: f32;
     var shape_5: i32;
 
-    p_29 = p;
+    p_31 = p;
     octaves_3 = octaves;
     lacunarity_3 = lacunarity;
     gain_3 = gain;
     offset_5 = offset;
     shape_5 = shape;
-    let _e18 = p_29;
+    let _e18 = p_31;
     let _e19 = octaves_3;
     let _e21 = lacunarity_3;
     let _e22 = gain_3;
@@ -1605,16 +1653,16 @@ fn inoise_fractal3(p: vec3<f32>, octaves: i32, lacunarity: f32, gain: f32, offse
 }
 
 fn inoise_fbm3(p: vec3<f32>, octaves: i32, lacunarity: f32, gain: f32) -> f32 {
-    var p_31: vec3<f32>;
+    var p_33: vec3<f32>;
     var octaves_5: i32;
     var lacunarity_5: f32;
     var gain_5: f32;
 
-    p_31 = p;
+    p_33 = p;
     octaves_5 = octaves;
     lacunarity_5 = lacunarity;
     gain_5 = gain;
-    let _e14 = p_31;
+    let _e14 = p_33;
     let _e15 = octaves_5;
     let _e16 = lacunarity_5;
     let _e17 = gain_5;
@@ -1623,16 +1671,16 @@ fn inoise_fbm3(p: vec3<f32>, octaves: i32, lacunarity: f32, gain: f32) -> f32 {
 }
 
 fn inoise_turbulence3(p: vec3<f32>, octaves: i32, lacunarity: f32, gain: f32) -> f32 {
-    var p_33: vec3<f32>;
+    var p_35: vec3<f32>;
     var octaves_7: i32;
     var lacunarity_7: f32;
     var gain_7: f32;
 
-    p_33 = p;
+    p_35 = p;
     octaves_7 = octaves;
     lacunarity_7 = lacunarity;
     gain_7 = gain;
-    let _e14 = p_33;
+    let _e14 = p_35;
     let _e15 = octaves_7;
     let _e16 = lacunarity_7;
     let _e17 = gain_7;
@@ -1641,18 +1689,18 @@ fn inoise_turbulence3(p: vec3<f32>, octaves: i32, lacunarity: f32, gain: f32) ->
 }
 
 fn inoise_ridged3(p: vec3<f32>, octaves: i32, lacunarity: f32, gain: f32, offset: f32) -> f32 {
-    var p_35: vec3<f32>;
+    var p_37: vec3<f32>;
     var octaves_9: i32;
     var lacunarity_9: f32;
     var gain_9: f32;
     var offset_7: f32;
 
-    p_35 = p;
+    p_37 = p;
     octaves_9 = octaves;
     lacunarity_9 = lacunarity;
     gain_9 = gain;
     offset_7 = offset;
-    let _e16 = p_35;
+    let _e16 = p_37;
     let _e17 = octaves_9;
     let _e18 = lacunarity_9;
     let _e19 = gain_9;
@@ -1662,7 +1710,7 @@ fn inoise_ridged3(p: vec3<f32>, octaves: i32, lacunarity: f32, gain: f32, offset
 }
 
 fn inoise_fractal2(p: vec2<f32>, octaves: i32, frequency: f32, lacunarity: f32, gain: f32, offset: f32, shape: i32, norm: f32) -> f32 {
-    var p_37: vec2<f32>;
+    var p_39: vec2<f32>;
     var octaves_11: i32;
     var frequency_3: f32;
     var lacunarity_11: f32;
@@ -1677,7 +1725,7 @@ fn inoise_fractal2(p: vec2<f32>, octaves: i32, frequency: f32, lacunarity: f32, 
     var q_1: vec2<f32>;
     var r_16: f32;
 
-    p_37 = p;
+    p_39 = p;
     octaves_11 = octaves;
     frequency_3 = frequency;
     lacunarity_11 = lacunarity;
@@ -1694,7 +1742,7 @@ fn inoise_fractal2(p: vec2<f32>, octaves: i32, frequency: f32, lacunarity: f32, 
             break;
         }
         {
-            let _e37 = p_37;
+            let _e37 = p_39;
             let _e38 = freq_1;
             q_1 = (_e37 * _e38);
             let _e41 = sum_1;
@@ -1725,16 +1773,16 @@ fn inoise_fractal2(p: vec2<f32>, octaves: i32, frequency: f32, lacunarity: f32, 
 }
 
 fn inoise_fbm2(p: vec2<f32>, octaves: i32, lacunarity: f32, gain: f32) -> f32 {
-    var p_39: vec2<f32>;
+    var p_41: vec2<f32>;
     var octaves_13: i32;
     var lacunarity_13: f32;
     var gain_13: f32;
 
-    p_39 = p;
+    p_41 = p;
     octaves_13 = octaves;
     lacunarity_13 = lacunarity;
     gain_13 = gain;
-    let _e14 = p_39;
+    let _e14 = p_41;
     let _e15 = octaves_13;
     let _e17 = lacunarity_13;
     let _e18 = gain_13;
@@ -1743,16 +1791,16 @@ fn inoise_fbm2(p: vec2<f32>, octaves: i32, lacunarity: f32, gain: f32) -> f32 {
 }
 
 fn inoise_turbulence2(p: vec2<f32>, octaves: i32, lacunarity: f32, gain: f32) -> f32 {
-    var p_41: vec2<f32>;
+    var p_43: vec2<f32>;
     var octaves_15: i32;
     var lacunarity_15: f32;
     var gain_15: f32;
 
-    p_41 = p;
+    p_43 = p;
     octaves_15 = octaves;
     lacunarity_15 = lacunarity;
     gain_15 = gain;
-    let _e14 = p_41;
+    let _e14 = p_43;
     let _e15 = octaves_15;
     let _e17 = lacunarity_15;
     let _e18 = gain_15;
@@ -1761,18 +1809,18 @@ fn inoise_turbulence2(p: vec2<f32>, octaves: i32, lacunarity: f32, gain: f32) ->
 }
 
 fn inoise_ridged2(p: vec2<f32>, octaves: i32, lacunarity: f32, gain: f32, offset: f32) -> f32 {
-    var p_43: vec2<f32>;
+    var p_45: vec2<f32>;
     var octaves_17: i32;
     var lacunarity_17: f32;
     var gain_17: f32;
     var offset_11: f32;
 
-    p_43 = p;
+    p_45 = p;
     octaves_17 = octaves;
     lacunarity_17 = lacunarity;
     gain_17 = gain;
     offset_11 = offset;
-    let _e16 = p_43;
+    let _e16 = p_45;
     let _e17 = octaves_17;
     let _e19 = lacunarity_17;
     let _e20 = gain_17;
@@ -1787,7 +1835,7 @@ fn inoise_fractal_norm(octaves: i32, gain: f32) -> f32 {
     var total: f32 = 0f;
     var amp_2: f32 = 1f;
     var i_8: i32 = 0i;
-    var local_6: f32;
+    var local_7: f32;
 
     octaves_19 = octaves;
     gain_19 = gain;
@@ -1812,17 +1860,17 @@ fn inoise_fractal_norm(octaves: i32, gain: f32) -> f32 {
     }
     let _e29 = octaves_19;
     if (_e29 <= 0i) {
-        local_6 = 1f;
+        local_7 = 1f;
     } else {
         let _e34 = total;
-        local_6 = (1f / _e34);
+        local_7 = (1f / _e34);
     }
-    let _e37 = local_6;
+    let _e37 = local_7;
     return _e37;
 }
 
 fn inoise_tiled2(p: vec2<f32>, octaves: i32, frequency: f32, lacunarity: f32, gain: f32, offset: f32, shape: i32, norm: f32, period: vec2<i32>) -> f32 {
-    var p_45: vec2<f32>;
+    var p_47: vec2<f32>;
     var octaves_21: i32;
     var frequency_5: f32;
     var lacunarity_19: f32;
@@ -1830,19 +1878,21 @@ fn inoise_tiled2(p: vec2<f32>, octaves: i32, frequency: f32, lacunarity: f32, ga
     var offset_13: f32;
     var shape_9: i32;
     var norm_5: f32;
-    var period_9: vec2<i32>;
+    var period_11: vec2<i32>;
     var sum_2: f32 = 0f;
     var amp_3: f32 = 1f;
     var freq_2: f32;
     var i_9: i32 = 0i;
     var q_2: vec2<f32>;
     var cells: vec2<f32>;
-    var c0_33: vec2<i32>;
-    var c1_33: vec2<i32>;
+    var period_i: vec2<i32>;
+    var fl_7: vec2<f32>;
+    var x_12: vec2<i32>;
+    var y_12: vec2<i32>;
     var f_27: vec2<f32>;
     var r_17: f32;
 
-    p_45 = p;
+    p_47 = p;
     octaves_21 = octaves;
     frequency_5 = frequency;
     lacunarity_19 = lacunarity;
@@ -1850,7 +1900,7 @@ fn inoise_tiled2(p: vec2<f32>, octaves: i32, frequency: f32, lacunarity: f32, ga
     offset_13 = offset;
     shape_9 = shape;
     norm_5 = norm;
-    period_9 = period;
+    period_11 = period;
     let _e28 = frequency_5;
     freq_2 = _e28;
     loop {
@@ -1860,46 +1910,60 @@ fn inoise_tiled2(p: vec2<f32>, octaves: i32, frequency: f32, lacunarity: f32, ga
             break;
         }
         {
-            let _e39 = p_45;
+            let _e39 = p_47;
             let _e40 = freq_2;
             q_2 = (_e39 * _e40);
-            let _e43 = period_9;
+            let _e43 = period_11;
             let _e45 = freq_2;
             cells = (vec2<f32>(_e43) * _e45);
+            let _e48 = cells;
+            period_i = vec2<i32>(_e48);
             let _e51 = q_2;
-            let _e52 = cells;
-            inoise_i_periodic_axes2(_e51, vec2<i32>(_e52), (&c0_33), (&c1_33), (&f_27));
-            let _e60 = sum_2;
-            let _e61 = amp_3;
-            let _e62 = c0_33;
-            let _e63 = c1_33;
-            let _e64 = f_27;
-            let _e65 = inoise_i_value2_at(_e62, _e63, _e64);
-            let _e66 = shape_9;
-            let _e67 = offset_13;
-            let _e68 = inoise_i_shape(_e65, _e66, _e67);
-            sum_2 = (_e60 + (_e61 * _e68));
-            let _e71 = freq_2;
-            let _e72 = lacunarity_19;
-            freq_2 = (_e71 * _e72);
-            let _e74 = amp_3;
-            let _e75 = gain_21;
-            amp_3 = (_e74 * _e75);
+            fl_7 = floor(_e51);
+            let _e54 = fl_7;
+            let _e56 = period_i;
+            let _e58 = inoise_i_tile_cells(_e54.x, _e56.x);
+            x_12 = _e58;
+            let _e60 = fl_7;
+            let _e62 = period_i;
+            let _e64 = inoise_i_tile_cells(_e60.y, _e62.y);
+            y_12 = _e64;
+            let _e66 = q_2;
+            let _e67 = fl_7;
+            f_27 = (_e66 - _e67);
+            let _e70 = sum_2;
+            let _e71 = amp_3;
+            let _e72 = x_12;
+            let _e74 = y_12;
+            let _e77 = x_12;
+            let _e79 = y_12;
+            let _e82 = f_27;
+            let _e83 = inoise_i_value2_at(vec2<i32>(_e72.x, _e74.x), vec2<i32>(_e77.y, _e79.y), _e82);
+            let _e84 = shape_9;
+            let _e85 = offset_13;
+            let _e86 = inoise_i_shape(_e83, _e84, _e85);
+            sum_2 = (_e70 + (_e71 * _e86));
+            let _e89 = freq_2;
+            let _e90 = lacunarity_19;
+            freq_2 = (_e89 * _e90);
+            let _e92 = amp_3;
+            let _e93 = gain_21;
+            amp_3 = (_e92 * _e93);
         }
         continuing {
             let _e36 = i_9;
             i_9 = (_e36 + 1i);
         }
     }
-    let _e77 = sum_2;
-    let _e78 = norm_5;
-    r_17 = (_e77 * _e78);
-    let _e81 = r_17;
-    return _e81;
+    let _e95 = sum_2;
+    let _e96 = norm_5;
+    r_17 = (_e95 * _e96);
+    let _e99 = r_17;
+    return _e99;
 }
 
 fn inoise_tiled3(p: vec3<f32>, octaves: i32, frequency: f32, lacunarity: f32, gain: f32, offset: f32, shape: i32, norm: f32, period: vec3<i32>) -> f32 {
-    var p_47: vec3<f32>;
+    var p_49: vec3<f32>;
     var octaves_23: i32;
     var frequency_7: f32;
     var lacunarity_21: f32;
@@ -1907,19 +1971,23 @@ fn inoise_tiled3(p: vec3<f32>, octaves: i32, frequency: f32, lacunarity: f32, ga
     var offset_15: f32;
     var shape_11: i32;
     var norm_7: f32;
-    var period_11: vec3<i32>;
+    var period_13: vec3<i32>;
     var sum_3: f32 = 0f;
     var amp_4: f32 = 1f;
     var freq_3: f32;
     var i_10: i32 = 0i;
     var q_3: vec3<f32>;
     var cells_1: vec3<f32>;
-    var c0_34: vec3<i32>;
-    var c1_34: vec3<i32>;
+    var period_i_1: vec3<i32>;
+    var fl_8: vec3<f32>;
+    var x_13: vec2<i32>;
+    var y_13: vec2<i32>;
+    var z_12: vec2<i32>;
     var f_28: vec3<f32>;
+    var n_16: f32;
     var r_18: f32;
 
-    p_47 = p;
+    p_49 = p;
     octaves_23 = octaves;
     frequency_7 = frequency;
     lacunarity_21 = lacunarity;
@@ -1927,7 +1995,7 @@ fn inoise_tiled3(p: vec3<f32>, octaves: i32, frequency: f32, lacunarity: f32, ga
     offset_15 = offset;
     shape_11 = shape;
     norm_7 = norm;
-    period_11 = period;
+    period_13 = period;
     let _e28 = frequency_7;
     freq_3 = _e28;
     loop {
@@ -1937,42 +2005,64 @@ fn inoise_tiled3(p: vec3<f32>, octaves: i32, frequency: f32, lacunarity: f32, ga
             break;
         }
         {
-            let _e39 = p_47;
+            let _e39 = p_49;
             let _e40 = freq_3;
             q_3 = (_e39 * _e40);
-            let _e43 = period_11;
+            let _e43 = period_13;
             let _e45 = freq_3;
             cells_1 = (vec3<f32>(_e43) * _e45);
+            let _e48 = cells_1;
+            period_i_1 = vec3<i32>(_e48);
             let _e51 = q_3;
-            let _e52 = cells_1;
-            inoise_i_periodic_axes(_e51, vec3<i32>(_e52), (&c0_34), (&c1_34), (&f_28));
-            let _e60 = sum_3;
-            let _e61 = amp_4;
-            let _e62 = c0_34;
-            let _e63 = c1_34;
-            let _e64 = f_28;
-            let _e65 = inoise_i_value_wrapped(_e62, _e63, _e64);
-            let _e66 = shape_11;
-            let _e67 = offset_15;
-            let _e68 = inoise_i_shape(_e65, _e66, _e67);
-            sum_3 = (_e60 + (_e61 * _e68));
-            let _e71 = freq_3;
-            let _e72 = lacunarity_21;
-            freq_3 = (_e71 * _e72);
-            let _e74 = amp_4;
-            let _e75 = gain_23;
-            amp_4 = (_e74 * _e75);
+            fl_8 = floor(_e51);
+            let _e54 = fl_8;
+            let _e56 = period_i_1;
+            let _e58 = inoise_i_tile_cells(_e54.x, _e56.x);
+            x_13 = _e58;
+            let _e60 = fl_8;
+            let _e62 = period_i_1;
+            let _e64 = inoise_i_tile_cells(_e60.y, _e62.y);
+            y_13 = _e64;
+            let _e66 = fl_8;
+            let _e68 = period_i_1;
+            let _e70 = inoise_i_tile_cells(_e66.z, _e68.z);
+            z_12 = _e70;
+            let _e72 = q_3;
+            let _e73 = fl_8;
+            f_28 = (_e72 - _e73);
+            let _e76 = x_13;
+            let _e78 = y_13;
+            let _e80 = z_12;
+            let _e83 = x_13;
+            let _e85 = y_13;
+            let _e87 = z_12;
+            let _e90 = f_28;
+            let _e91 = inoise_i_value_wrapped(vec3<i32>(_e76.x, _e78.x, _e80.x), vec3<i32>(_e83.y, _e85.y, _e87.y), _e90);
+            n_16 = _e91;
+            let _e93 = sum_3;
+            let _e94 = amp_4;
+            let _e95 = n_16;
+            let _e96 = shape_11;
+            let _e97 = offset_15;
+            let _e98 = inoise_i_shape(_e95, _e96, _e97);
+            sum_3 = (_e93 + (_e94 * _e98));
+            let _e101 = freq_3;
+            let _e102 = lacunarity_21;
+            freq_3 = (_e101 * _e102);
+            let _e104 = amp_4;
+            let _e105 = gain_23;
+            amp_4 = (_e104 * _e105);
         }
         continuing {
             let _e36 = i_10;
             i_10 = (_e36 + 1i);
         }
     }
-    let _e77 = sum_3;
-    let _e78 = norm_7;
-    r_18 = (_e77 * _e78);
-    let _e81 = r_18;
-    return _e81;
+    let _e107 = sum_3;
+    let _e108 = norm_7;
+    r_18 = (_e107 * _e108);
+    let _e111 = r_18;
+    return _e111;
 }
 
 fn inoise_point_index() -> u32 {
