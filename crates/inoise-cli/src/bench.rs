@@ -149,9 +149,12 @@ fn cpu_paths(pts: &[[f32; 3]], repeat: u64, best: bool) -> Vec<Measure> {
     m
 }
 
-/// Whether `m` has a timing loop: a figure, or a fractal grid, is not per-point noise.
+/// Whether `m` has a timing loop: a figure, or a fractal or tiling grid, is not per-point noise.
 fn timeable(m: &LoadedModule) -> bool {
-    !matches!(m.kind, Kind::Figure(_) | Kind::Grid(GridFn::Fractal))
+    !matches!(
+        m.kind,
+        Kind::Figure(_) | Kind::Grid(GridFn::Fractal | GridFn::Fractal2 | GridFn::Tiled2 | GridFn::Tiled3)
+    )
 }
 
 pub fn run(args: &Args) -> Result<(), Failure> {
