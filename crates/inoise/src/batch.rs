@@ -45,7 +45,7 @@
 
 #![allow(clippy::needless_range_loop, reason = "lane-wise loops index several arrays by the same lane")]
 
-use crate::lattice::{Index, corner_indices, corner_offsets, trilinear};
+use crate::lattice::{Index, bilinear, corner_indices, corner_indices2, corner_offsets, corner_offsets2, trilinear};
 use crate::noise::{Fade, Noise};
 
 /// Points per chunk (each step is written over `[_; LANES]` arrays).
@@ -82,6 +82,26 @@ pub fn noise3_batch_f32(noise: &Noise, points: &[[f32; 3]], out: &mut [f32]) -> 
     }
     let k = Kernel::new(noise);
     dispatch(&k, Input::Aos(points), out);
+    Ok(())
+}
+
+/// 2-D Improved Noise in the f32 profile at each of `points`, written to `out`
+/// (`out[i]` gets the bits of `noise.noise2(points[i])`): the 3-D kernel's hashing of the
+/// `z = 0` face (`lattice::corner_indices2`), four corners a point.
+///
+/// Returns [`BatchError`] without writing anything if the lengths differ.
+pub fn noise2_batch_f32(noise: &Noise, points: &[[f32; 2]], out: &mut [f32]) -> Result<(), BatchError> {
+    noise2_batch_f32_with(Isa::best(), noise, points, out)
+}
+
+/// [`noise2_batch_f32`] with a chosen kernel copy: `isa` if the processor can run it,
+/// otherwise the best one below it that it can. Same bits.
+pub fn noise2_batch_f32_with(isa: Isa, noise: &Noise, points: &[[f32; 2]], out: &mut [f32]) -> Result<(), BatchError> {
+    if points.len() != out.len() {
+        return Err(BatchError { input: points.len(), output: out.len() });
+    }
+    let k = Kernel::new(noise);
+    dispatch_to(isa, &k, Input::Aos2(points), out);
     Ok(())
 }
 
@@ -144,6 +164,8 @@ pub fn noise3_batch_soa_f32_par(
 #[derive(Clone, Copy)]
 enum Input<'a> {
     Aos(&'a [[f32; 3]]),
+    /// 2-D points (the `z = 0` face).
+    Aos2(&'a [[f32; 2]]),
     Soa(&'a [f32], &'a [f32], &'a [f32]),
 }
 
@@ -270,6 +292,16 @@ fn run_as<const ISA: u8, const POW2: bool>(k: &Kernel, input: Input, out: &mut [
                 *o = chunk::<ISA, POW2>(k, &x, &y, &z);
             }
         }
+        Input::Aos2(points) => {
+            for (o, p) in out[..full].chunks_exact_mut(LANES).zip(points[..full].chunks_exact(LANES)) {
+                let (mut x, mut y) = ([0.0f32; LANES], [0.0f32; LANES]);
+                for l in 0..LANES {
+                    (x[l], y[l]) = (p[l][0], p[l][1]);
+                }
+                let o: &mut FL = o.try_into().unwrap();
+                *o = chunk2::<ISA, POW2>(k, &x, &y);
+            }
+        }
         Input::Soa(xs, ys, zs) => {
             for (i, o) in out[..full].chunks_exact_mut(LANES).enumerate() {
                 let r = i * LANES..(i + 1) * LANES;
@@ -287,11 +319,15 @@ fn run_as<const ISA: u8, const POW2: bool>(k: &Kernel, input: Input, out: &mut [
         for l in 0..n - full {
             let p = match input {
                 Input::Aos(points) => points[full + l],
+                Input::Aos2(points) => [points[full + l][0], points[full + l][1], 0.0],
                 Input::Soa(xs, ys, zs) => [xs[full + l], ys[full + l], zs[full + l]],
             };
             (x[l], y[l], z[l]) = (p[0], p[1], p[2]);
         }
-        let v = chunk::<ISA, POW2>(k, &x, &y, &z);
+        let v = match input {
+            Input::Aos2(_) => chunk2::<ISA, POW2>(k, &x, &y),
+            _ => chunk::<ISA, POW2>(k, &x, &y, &z),
+        };
         out[full..].copy_from_slice(&v[..n - full]);
     }
 }
@@ -351,7 +387,7 @@ fn axis16<const POW2: bool>(x: &FL, period: u32) -> Axis16 {
 /// with selects rather than the scalar path's index tables (`noise::grad`) so that it
 /// vectorizes lane-wise; the tests hold the two to the same bits.
 #[inline(always)]
-fn grad(hash: u32, x: f32, y: f32, z: f32) -> f32 {
+pub(crate) fn grad_select(hash: u32, x: f32, y: f32, z: f32) -> f32 {
     let h = hash & 15;
     let u = if h < 8 { x } else { y };
     let v = if h < 4 {
@@ -452,7 +488,7 @@ fn chunk<const ISA: u8, const POW2: bool>(k: &Kernel, x: &FL, y: &FL, z: &FL) ->
         let f = [ax.f[l], ay.f[l], az.f[l]];
         let d = corner_offsets(f);
         let w = [Fade::Quintic.value(f[0]), Fade::Quintic.value(f[1]), Fade::Quintic.value(f[2])];
-        let c = |k: usize| grad(h[k][l], d[k][0], d[k][1], d[k][2]);
+        let c = |k: usize| grad_select(h[k][l], d[k][0], d[k][1], d[k][2]);
         out[l] = trilinear(w, [c(0), c(1), c(2), c(3), c(4), c(5), c(6), c(7)]);
     }
     let ok = (0..LANES).all(|l| ax.ok[l] & ay.ok[l] & az.ok[l]);
@@ -460,6 +496,34 @@ fn chunk<const ISA: u8, const POW2: bool>(k: &Kernel, x: &FL, y: &FL, z: &FL) ->
         for l in 0..LANES {
             if !(ax.ok[l] & ay.ok[l] & az.ok[l]) {
                 out[l] = k.noise.noise([x[l], y[l], z[l]]);
+            }
+        }
+    }
+    out
+}
+
+/// One chunk of 2-D points: [`chunk`]'s steps on the `z = 0` face ([`corner_indices2`],
+/// then per lane [`corner_offsets2`], `grad` at `z = +0` and [`bilinear`]), as
+/// `Noise::value2_at` does for one point.
+#[inline(always)]
+fn chunk2<const ISA: u8, const POW2: bool>(k: &Kernel, x: &FL, y: &FL) -> FL {
+    let ax = axis16::<POW2>(x, k.period[0]);
+    let ay = axis16::<POW2>(y, k.period[1]);
+    let p = &k.p;
+    let n = corner_indices2(|i: UL| gather::<ISA>(p, &i), [[ax.c0, ax.c1], [ay.c0, ay.c1]]);
+    let h = [0, 1, 2, 3].map(|k| gather::<ISA>(p, &n[k]));
+    let mut out = [0.0f32; LANES];
+    for l in 0..LANES {
+        let f = [ax.f[l], ay.f[l]];
+        let d = corner_offsets2(f);
+        let w = [Fade::Quintic.value(f[0]), Fade::Quintic.value(f[1])];
+        let c = |k: usize| grad_select(h[k][l], d[k][0], d[k][1], 0.0);
+        out[l] = bilinear(w, [c(0), c(1), c(2), c(3)]);
+    }
+    if !(0..LANES).all(|l| ax.ok[l] & ay.ok[l]) {
+        for l in 0..LANES {
+            if !(ax.ok[l] & ay.ok[l]) {
+                out[l] = k.noise.noise2([x[l], y[l]]);
             }
         }
     }

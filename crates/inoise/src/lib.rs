@@ -40,6 +40,7 @@ pub mod batch;
 pub mod corpus;
 pub mod figures;
 mod fractal;
+pub mod grid;
 mod lattice;
 mod noise;
 #[cfg(feature = "noise")]
@@ -50,8 +51,11 @@ pub mod profile;
 mod real;
 pub mod tables;
 
-pub use batch::{BatchError, noise3_batch_f32, noise3_batch_soa_f32};
+pub use batch::{BatchError, noise2_batch_f32, noise3_batch_f32, noise3_batch_soa_f32};
 pub use fractal::{Fractal, FractalNoise, Shape, TileError};
+pub use grid::{GridError, fill_grid_2d, fill_grid_3d};
+#[cfg(feature = "rayon")]
+pub use grid::{fill_grid_2d_par, fill_grid_3d_par};
 pub use noise::{Basis, Fade, Noise, PeriodError, grad};
 pub use perm::{GPU_WORDS, NotAPermutation, Perm};
 #[cfg(feature = "std")]

@@ -1,9 +1,9 @@
 //! The batch API against the scalar f32 profile: the same bits at every point.
 
-use inoise::batch::{Isa, noise3_batch_f32_with};
+use inoise::batch::{Isa, noise2_batch_f32_with, noise3_batch_f32_with};
 use inoise::corpus::corpora;
 use inoise::prng::SplitMix64;
-use inoise::{BatchError, Noise, noise3_batch_f32, noise3_batch_soa_f32, noise3_f32};
+use inoise::{BatchError, Noise, noise2_batch_f32, noise3_batch_f32, noise3_batch_soa_f32, noise3_f32};
 
 /// Equal bits, or both NaN.
 fn same(a: f32, b: f32) -> bool {
@@ -313,4 +313,56 @@ fn parallel_path_over_several_tasks() {
     let points = uniform(&mut r, 3 * inoise::batch::PAR_CHUNK + 13);
     check(&Noise::PERLIN, &points, "par");
     check(&Noise::seeded(2).periodic([9, 256, 12]).unwrap(), &points, "par periodic");
+}
+
+/// The 2-D batch (every copy) equals `noise.noise2` at each point, and `noise.noise` at
+/// `z = 0` up to the sign of a zero.
+fn check2(noise: &Noise, points: &[[f32; 2]], what: &str) {
+    for isa in [Isa::Portable, Isa::Avx2, Isa::Avx512] {
+        let mut o = vec![f32::from_bits(0x7fc0_dead); points.len()];
+        noise2_batch_f32_with(isa, noise, points, &mut o).unwrap();
+        for (i, p) in points.iter().enumerate() {
+            let s = noise.noise2(*p);
+            assert!(same(o[i], s), "{what} #{i} {p:?}: {isa:?} {:e} vs {s:e}", o[i]);
+            let s3 = noise.noise([p[0], p[1], 0.0]);
+            assert!(o[i] == s3 || (o[i].is_nan() && s3.is_nan()), "{what} #{i} {p:?}: {:e} vs 3-D {s3:e}", o[i]);
+        }
+    }
+}
+
+#[test]
+fn batch_2d_over_uniform_points_odd_values_every_length_seeds_and_periods() {
+    let mut r = SplitMix64::new(11);
+    let pts: Vec<[f32; 2]> = uniform(&mut r, 200_000).iter().map(|p| [p[0], p[1]]).collect();
+    let odd = [
+        0.0,
+        -0.0,
+        0.5,
+        -1.0e-45,
+        255.5,
+        -256.25,
+        1.0e9,
+        2_147_483_648.0,
+        -2_147_483_648.0,
+        3.0e38,
+        f32::INFINITY,
+        f32::NEG_INFINITY,
+        f32::NAN,
+    ];
+    let odd: Vec<[f32; 2]> = odd.iter().flat_map(|&a| odd.iter().map(move |&b| [a, b])).collect();
+    for noise in [
+        Noise::PERLIN,
+        Noise::seeded(9),
+        Noise::PERLIN.periodic([5, 7, 256]).unwrap(),
+        Noise::seeded(3).periodic([256, 1, 3]).unwrap(),
+    ] {
+        check2(&noise, &pts, "uniform");
+        check2(&noise, &odd, "odd");
+        for n in 0..40 {
+            check2(&noise, &pts[..n], "prefix");
+        }
+    }
+    let mut out = [0.0f32; 3];
+    assert_eq!(noise2_batch_f32(&Noise::PERLIN, &pts[..4], &mut out), Err(BatchError { input: 4, output: 3 }));
+    assert_eq!(out, [0.0; 3]);
 }
