@@ -70,10 +70,26 @@ fn bench(c: &mut Criterion) {
             black_box(&out);
         })
     });
-    for (name, isa) in [("inoise_batch_f32_avx2", Isa::Avx2), ("inoise_batch_f32_portable", Isa::Portable)] {
+    for (name, isa) in [
+        ("inoise_batch_f32_avx2", Isa::Avx2),
+        ("inoise_batch_f32_avx2_loads", Isa::Avx2Loads),
+        ("inoise_batch_f32_portable", Isa::Portable),
+    ] {
         g.bench_function(name, |b| {
             b.iter(|| {
                 noise3_batch_f32_with(isa, &perlin, black_box(&p32), &mut out).unwrap();
+                black_box(&out);
+            })
+        });
+    }
+    // A period other than 256 on one axis: no pair table, the 14 lookups of the walk.
+    let p128 = Noise::PERLIN.periodic([128, 256, 256]).unwrap();
+    for (name, isa) in
+        [("inoise_batch_f32_avx2_period128", Isa::Avx2), ("inoise_batch_f32_avx2_loads_period128", Isa::Avx2Loads)]
+    {
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                noise3_batch_f32_with(isa, &p128, black_box(&p32), &mut out).unwrap();
                 black_box(&out);
             })
         });

@@ -170,13 +170,20 @@ enum Input<'a> {
 }
 
 /// What a chunk needs: the permutation widened to `u32` (so lookups can be 32-bit
-/// gathers) and the period per axis.
+/// gathers), its pair table, and the period per axis.
 struct Kernel<'a> {
     noise: &'a Noise,
     p: [u32; 512],
+    /// `pp[i] = P[i] | P[i + 1] << 8` (`P[512]` read as `P[0]`): both neighbours of a
+    /// walk step in one lookup. With period 256 on every axis the far cell is `c0 + 1`
+    /// modulo 256, and `P[a + c1] = P[a + c0 + 1]` because `P` repeats, so 7 lookups give
+    /// the 14 of the walk.
+    pp: [u32; 512],
     period: [u32; 3],
     /// Every period is a power of two (256 included): wrap by masking.
     pow2: bool,
+    /// Every period is 256: the pair table applies.
+    pairs: bool,
 }
 
 impl<'a> Kernel<'a> {
@@ -185,8 +192,12 @@ impl<'a> Kernel<'a> {
         for (d, &s) in p.iter_mut().zip(noise.perm().table()) {
             *d = s as u32;
         }
+        let mut pp = [0u32; 512];
+        for i in 0..512 {
+            pp[i] = p[i] | p[(i + 1) & 511] << 8;
+        }
         let period = noise.period();
-        Kernel { noise, p, period, pow2: period.iter().all(|p| p.is_power_of_two()) }
+        Kernel { noise, p, pp, period, pow2: period.iter().all(|p| p.is_power_of_two()), pairs: period == [256; 3] }
     }
 }
 
@@ -194,6 +205,11 @@ type FL = [f32; LANES];
 type UL = [u32; LANES];
 
 const PORTABLE: u8 = 0;
+#[cfg_attr(
+    not(all(feature = "std", target_arch = "x86_64")),
+    allow(dead_code, reason = "only the run-time-chosen copies use it")
+)]
+const AVX2_LOADS: u8 = 3;
 const AVX2: u8 = 1;
 const AVX512: u8 = 2;
 
@@ -202,6 +218,9 @@ const AVX512: u8 = 2;
 pub enum Isa {
     /// Plain Rust, vectorised for the compilation target (SSE2 on baseline x86-64).
     Portable,
+    /// Compiled for AVX2, with the table lookups as scalar loads instead of gathers
+    /// (for processors whose gathers are slow; chosen at run time; needs `std`).
+    Avx2Loads,
     /// Compiled for AVX2, with AVX2 gathers (chosen at run time; needs `std`).
     Avx2,
     /// Compiled for AVX-512F, with 16-lane gathers (chosen at run time; needs `std`).
@@ -214,7 +233,7 @@ impl Isa {
         match self {
             Isa::Portable => true,
             #[cfg(all(feature = "std", target_arch = "x86_64"))]
-            Isa::Avx2 => std::is_x86_feature_detected!("avx2"),
+            Isa::Avx2 | Isa::Avx2Loads => std::is_x86_feature_detected!("avx2"),
             #[cfg(all(feature = "std", target_arch = "x86_64"))]
             Isa::Avx512 => std::is_x86_feature_detected!("avx512f"),
             #[cfg(not(all(feature = "std", target_arch = "x86_64")))]
@@ -222,10 +241,45 @@ impl Isa {
         }
     }
 
-    /// The fastest copy this processor can run: what [`noise3_batch_f32`] uses.
+    /// The copy [`noise3_batch_f32`] uses: AVX-512F where the processor has it, else
+    /// AVX2 with gathers, except on AMD family 23 (Zen, Zen 2), whose gathers are slow,
+    /// where it is AVX2 with scalar loads; else the portable copy. (The AMD rule is
+    /// reasoned, not measured here: `docs/BENCHMARKS.md`.)
     pub fn best() -> Isa {
-        [Isa::Avx512, Isa::Avx2].into_iter().find(|i| i.available()).unwrap_or(Isa::Portable)
+        if Isa::Avx512.available() {
+            Isa::Avx512
+        } else if Isa::Avx2.available() {
+            if slow_gathers() { Isa::Avx2Loads } else { Isa::Avx2 }
+        } else {
+            Isa::Portable
+        }
     }
+}
+
+/// An AMD processor of family 23 (0x17: Zen, Zen+, Zen 2), where an 8-lane gather is
+/// slower than eight scalar loads.
+fn slow_gathers() -> bool {
+    #[cfg(all(feature = "std", target_arch = "x86_64"))]
+    {
+        use core::arch::x86_64::__cpuid;
+        use core::sync::atomic::{AtomicU8, Ordering};
+        // 0: not asked yet, 1: no, 2: yes (`cpuid` traps to the hypervisor in a VM: ask once).
+        static SLOW: AtomicU8 = AtomicU8::new(0);
+        match SLOW.load(Ordering::Relaxed) {
+            0 => {}
+            known => return known == 2,
+        }
+        let v = __cpuid(0);
+        let amd = (v.ebx, v.edx, v.ecx) == (0x6874_7541, 0x6974_6e65, 0x444d_4163); // "AuthenticAMD"
+        let eax = __cpuid(1).eax;
+        let base = (eax >> 8) & 0xf;
+        let family = if base == 0xf { base + ((eax >> 20) & 0xff) } else { base };
+        let slow = amd && family == 0x17;
+        SLOW.store(1 + slow as u8, Ordering::Relaxed);
+        slow
+    }
+    #[cfg(not(all(feature = "std", target_arch = "x86_64")))]
+    false
 }
 
 /// [`noise3_batch_f32`] with a chosen kernel copy (for testing and benchmarking each):
@@ -240,7 +294,7 @@ pub fn noise3_batch_f32_with(isa: Isa, noise: &Noise, points: &[[f32; 3]], out: 
 }
 
 fn dispatch(k: &Kernel, input: Input, out: &mut [f32]) {
-    dispatch_to(Isa::Avx512, k, input, out)
+    dispatch_to(Isa::best(), k, input, out)
 }
 
 fn dispatch_to(isa: Isa, k: &Kernel, input: Input, out: &mut [f32]) {
@@ -256,32 +310,56 @@ fn dispatch_to(isa: Isa, k: &Kernel, input: Input, out: &mut [f32]) {
         unsafe { run_avx2(k, input, out) };
         return;
     }
+    #[cfg(all(feature = "std", target_arch = "x86_64"))]
+    if isa >= Isa::Avx2Loads && Isa::Avx2Loads.available() {
+        // SAFETY: the processor has AVX2, checked just above.
+        unsafe { run_avx2_loads(k, input, out) };
+        return;
+    }
     let _ = isa;
     run(k, input, out);
+}
+
+/// `run_as` for the kernel's period kind: pairs (every period 256), a mask (powers of
+/// two) or a remainder.
+macro_rules! by_period {
+    ($isa:expr, $k:expr, $input:expr, $out:expr) => {
+        match ($k.pairs, $k.pow2) {
+            (true, _) => run_as::<{ $isa }, true, true>($k, $input, $out),
+            (false, true) => run_as::<{ $isa }, true, false>($k, $input, $out),
+            (false, false) => run_as::<{ $isa }, false, false>($k, $input, $out),
+        }
+    };
 }
 
 #[cfg(all(feature = "std", target_arch = "x86_64"))]
 #[target_feature(enable = "avx2")]
 fn run_avx2(k: &Kernel, input: Input, out: &mut [f32]) {
-    if k.pow2 { run_as::<AVX2, true>(k, input, out) } else { run_as::<AVX2, false>(k, input, out) }
+    by_period!(AVX2, k, input, out)
+}
+
+#[cfg(all(feature = "std", target_arch = "x86_64"))]
+#[target_feature(enable = "avx2")]
+fn run_avx2_loads(k: &Kernel, input: Input, out: &mut [f32]) {
+    by_period!(AVX2_LOADS, k, input, out)
 }
 
 #[cfg(all(feature = "std", target_arch = "x86_64"))]
 #[target_feature(enable = "avx512f")]
 fn run_avx512(k: &Kernel, input: Input, out: &mut [f32]) {
-    if k.pow2 { run_as::<AVX512, true>(k, input, out) } else { run_as::<AVX512, false>(k, input, out) }
+    by_period!(AVX512, k, input, out)
 }
 
 /// The portable copy (SSE2 on baseline x86-64).
 fn run(k: &Kernel, input: Input, out: &mut [f32]) {
-    if k.pow2 { run_as::<PORTABLE, true>(k, input, out) } else { run_as::<PORTABLE, false>(k, input, out) }
+    by_period!(PORTABLE, k, input, out)
 }
 
-/// `ISA`: which copy ([`PORTABLE`], [`AVX2`], [`AVX512`]); the AVX2 and AVX-512 copies
-/// run only where the processor has those (their lookups are gathers). `POW2`: every
-/// period is a power of two.
+/// `ISA`: which copy ([`PORTABLE`], [`AVX2_LOADS`], [`AVX2`], [`AVX512`]); all but the
+/// portable one run only where the processor has AVX2 or AVX-512F. `POW2`: every period is
+/// a power of two; `PAIRS`: every period is 256 (the pair table, [`Kernel::pp`]).
 #[inline(always)]
-fn run_as<const ISA: u8, const POW2: bool>(k: &Kernel, input: Input, out: &mut [f32]) {
+fn run_as<const ISA: u8, const POW2: bool, const PAIRS: bool>(k: &Kernel, input: Input, out: &mut [f32]) {
     let n = out.len();
     let full = n - n % LANES;
     match input {
@@ -289,7 +367,7 @@ fn run_as<const ISA: u8, const POW2: bool>(k: &Kernel, input: Input, out: &mut [
             for (o, p) in out[..full].chunks_exact_mut(LANES).zip(points[..full].chunks_exact(LANES)) {
                 let (x, y, z) = split(p);
                 let o: &mut FL = o.try_into().unwrap();
-                *o = chunk::<ISA, POW2>(k, &x, &y, &z);
+                *o = chunk::<ISA, POW2, PAIRS>(k, &x, &y, &z);
             }
         }
         Input::Aos2(points) => {
@@ -299,7 +377,7 @@ fn run_as<const ISA: u8, const POW2: bool>(k: &Kernel, input: Input, out: &mut [
                     (x[l], y[l]) = (p[l][0], p[l][1]);
                 }
                 let o: &mut FL = o.try_into().unwrap();
-                *o = chunk2::<ISA, POW2>(k, &x, &y);
+                *o = chunk2::<ISA, POW2, PAIRS>(k, &x, &y);
             }
         }
         Input::Soa(xs, ys, zs) => {
@@ -309,7 +387,7 @@ fn run_as<const ISA: u8, const POW2: bool>(k: &Kernel, input: Input, out: &mut [
                 let y: &FL = ys[r.clone()].try_into().unwrap();
                 let z: &FL = zs[r].try_into().unwrap();
                 let o: &mut FL = o.try_into().unwrap();
-                *o = chunk::<ISA, POW2>(k, x, y, z);
+                *o = chunk::<ISA, POW2, PAIRS>(k, x, y, z);
             }
         }
     }
@@ -325,8 +403,8 @@ fn run_as<const ISA: u8, const POW2: bool>(k: &Kernel, input: Input, out: &mut [
             (x[l], y[l], z[l]) = (p[0], p[1], p[2]);
         }
         let v = match input {
-            Input::Aos2(_) => chunk2::<ISA, POW2>(k, &x, &y),
-            _ => chunk::<ISA, POW2>(k, &x, &y, &z),
+            Input::Aos2(_) => chunk2::<ISA, POW2, PAIRS>(k, &x, &y),
+            _ => chunk::<ISA, POW2, PAIRS>(k, &x, &y, &z),
         };
         out[full..].copy_from_slice(&v[..n - full]);
     }
@@ -412,6 +490,16 @@ impl Index for UL {
     }
 }
 
+/// A pair-table entry's two permutation values, lane-wise: `(P[i], P[i + 1])`.
+#[inline(always)]
+fn split_pair(v: &UL) -> (UL, UL) {
+    let (mut lo, mut hi) = ([0u32; LANES], [0u32; LANES]);
+    for l in 0..LANES {
+        (lo[l], hi[l]) = (v[l] & 255, v[l] >> 8);
+    }
+    (lo, hi)
+}
+
 /// `p[i & 511]` lane-wise (the mask changes nothing: every index is a cell or an
 /// [`Index::plus`], at most 511; it only drops the bounds checks).
 #[inline(always)]
@@ -473,16 +561,30 @@ fn gather_avx512(p: &[u32; 512], idx: &UL) -> UL {
 /// then per lane [`corner_offsets`] and [`trilinear`]) with the Improved Noise weight
 /// and corner.
 #[inline(always)]
-fn chunk<const ISA: u8, const POW2: bool>(k: &Kernel, x: &FL, y: &FL, z: &FL) -> FL {
+fn chunk<const ISA: u8, const POW2: bool, const PAIRS: bool>(k: &Kernel, x: &FL, y: &FL, z: &FL) -> FL {
     let ax = axis16::<POW2>(x, k.period[0]);
     let ay = axis16::<POW2>(y, k.period[1]);
     let az = axis16::<POW2>(z, k.period[2]);
     let p = &k.p;
-    let n = corner_indices(|i: UL| gather::<ISA>(p, &i), [[ax.c0, ax.c1], [ay.c0, ay.c1], [az.c0, az.c1]]);
-    let g = |k: usize| gather::<ISA>(p, &n[k]);
-    // The eight last lookups here, 16 lanes wide, so that the lane loop below is plain
-    // f32 arithmetic, which is what the compiler vectorises at the machine's width.
-    let h = [g(0), g(1), g(2), g(3), g(4), g(5), g(6), g(7)];
+    // The eight corner hashes, 16 lanes wide, so that the lane loop below is plain f32
+    // arithmetic, which is what the compiler vectorises at the machine's width.
+    let h = if PAIRS {
+        // `corner_indices`' lookups two at a time: `pp[i]` holds `P[i]` and `P[i + 1]`,
+        // and each far cell is the near one plus one (modulo 256, which `P` repeats).
+        let pp = &k.pp;
+        let (pa, pb) = split_pair(&gather::<ISA>(pp, &ax.c0));
+        let (a0, a1) = split_pair(&gather::<ISA>(pp, &pa.plus(ay.c0)));
+        let (b0, b1) = split_pair(&gather::<ISA>(pp, &pb.plus(ay.c0)));
+        let (h0, h4) = split_pair(&gather::<ISA>(pp, &a0.plus(az.c0)));
+        let (h1, h5) = split_pair(&gather::<ISA>(pp, &b0.plus(az.c0)));
+        let (h2, h6) = split_pair(&gather::<ISA>(pp, &a1.plus(az.c0)));
+        let (h3, h7) = split_pair(&gather::<ISA>(pp, &b1.plus(az.c0)));
+        [h0, h1, h2, h3, h4, h5, h6, h7]
+    } else {
+        let n = corner_indices(|i: UL| gather::<ISA>(p, &i), [[ax.c0, ax.c1], [ay.c0, ay.c1], [az.c0, az.c1]]);
+        let g = |k: usize| gather::<ISA>(p, &n[k]);
+        [g(0), g(1), g(2), g(3), g(4), g(5), g(6), g(7)]
+    };
     let mut out = [0.0f32; LANES];
     for l in 0..LANES {
         let f = [ax.f[l], ay.f[l], az.f[l]];
@@ -506,11 +608,19 @@ fn chunk<const ISA: u8, const POW2: bool>(k: &Kernel, x: &FL, y: &FL, z: &FL) ->
 /// then per lane [`corner_offsets2`], `grad` at `z = +0` and [`bilinear`]), as
 /// `Noise::value2_at` does for one point.
 #[inline(always)]
-fn chunk2<const ISA: u8, const POW2: bool>(k: &Kernel, x: &FL, y: &FL) -> FL {
+fn chunk2<const ISA: u8, const POW2: bool, const PAIRS: bool>(k: &Kernel, x: &FL, y: &FL) -> FL {
     let ax = axis16::<POW2>(x, k.period[0]);
     let ay = axis16::<POW2>(y, k.period[1]);
     let p = &k.p;
-    let n = corner_indices2(|i: UL| gather::<ISA>(p, &i), [[ax.c0, ax.c1], [ay.c0, ay.c1]]);
+    let n = if PAIRS {
+        let pp = &k.pp;
+        let (pa, pb) = split_pair(&gather::<ISA>(pp, &ax.c0));
+        let (a0, a1) = split_pair(&gather::<ISA>(pp, &pa.plus(ay.c0)));
+        let (b0, b1) = split_pair(&gather::<ISA>(pp, &pb.plus(ay.c0)));
+        [a0, b0, a1, b1]
+    } else {
+        corner_indices2(|i: UL| gather::<ISA>(p, &i), [[ax.c0, ax.c1], [ay.c0, ay.c1]])
+    };
     let h = [0, 1, 2, 3].map(|k| gather::<ISA>(p, &n[k]));
     let mut out = [0.0f32; LANES];
     for l in 0..LANES {

@@ -18,8 +18,8 @@
 //! use inoise::{Noise, fill_grid_2d};
 //! let mut out = [0.0f32; 6];
 //! fill_grid_2d(&Noise::PERLIN, [0.25, -1.5], [0.5, 0.75], [3, 2], &mut out).unwrap();
-//! let y = -1.5 + 1.0 * 0.75;
-//! assert_eq!(out[3 + 2].to_bits(), Noise::PERLIN.noise2([0.25 + 2.0 * 0.5, y]).to_bits());
+//! let y = -1.5f32 + 1.0 * 0.75;
+//! assert_eq!(out[3 + 2].to_bits(), Noise::PERLIN.noise2([0.25f32 + 2.0 * 0.5, y]).to_bits());
 //! assert!(fill_grid_2d(&Noise::PERLIN, [0.0; 2], [1.0; 2], [3, 2], &mut [0.0; 5]).is_err());
 //! ```
 
@@ -212,7 +212,8 @@ fn dispatch<const D3: bool>(isa: Isa, g: &Grid, row0: usize, out: &mut [f32]) {
         return;
     }
     #[cfg(all(feature = "std", target_arch = "x86_64"))]
-    if isa >= Isa::Avx2 && Isa::Avx2.available() {
+    // No gathers here: both AVX2 copies are the one AVX2 build.
+    if isa >= Isa::Avx2Loads && Isa::Avx2.available() {
         // SAFETY: the processor has AVX2, checked just above.
         unsafe { rows_avx2::<D3>(g, row0, out) };
         return;

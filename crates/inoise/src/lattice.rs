@@ -28,6 +28,13 @@ impl<T: Real> Axis<T> {
     /// The axis of coordinate `x` for a lattice of `period` cells (`1..=256`).
     #[inline(always)]
     pub fn of(x: T, period: u32) -> Self {
+        // The common case, `|x| < 2^31`: the floor and its integer from one truncation.
+        if let Some((fl, i)) = x.floor_i32() {
+            let c0 =
+                if period.is_power_of_two() { i as u32 & (period - 1) } else { i.rem_euclid(period as i32) as u32 };
+            let c1 = if c0 + 1 == period { 0 } else { c0 + 1 };
+            return Axis { c0: c0 as usize, c1: c1 as usize, f: x - fl };
+        }
         // `x.floor()` is exact, so its widening is `floor(x.to_f64())`: the cell is
         // `floor_mod(x.to_f64(), period)`, computed from the one floor.
         let fl = x.floor();
@@ -195,4 +202,134 @@ pub(crate) fn walk<T: Real, V: Lerp>(
     let w = [weight(0, ax.f), weight(1, ay.f), weight(2, az.f)];
     let c = |k: usize| corner(n[k], d[k]);
     trilinear(w, [c(0), c(1), c(2), c(3), c(4), c(5), c(6), c(7)])
+}
+
+/// The f32 walk's corner half with the eight corners as the lanes of two SSE2 vectors
+/// (baseline x86-64, so no run-time detection): the same IEEE-754 operations as
+/// [`walk`] with Improved Noise's weight and `grad` ([`crate::Noise`]'s `value3_at`), lane
+/// by lane, in the same order, never fused, so the same bits; only the instructions
+/// differ. `grad`'s `u`/`v` choice is a mask select instead of an index into `[x, y, z]`
+/// (which the scalar code spills to the stack), and the x, y and z interpolation
+/// steps are 4, 2 and 1 lanes wide.
+#[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
+#[inline(always)]
+pub(crate) fn improved3_sse2(p: &[u8; 512], cells: [[usize; 2]; 3], f: [f32; 3]) -> f32 {
+    use core::arch::x86_64::*;
+    // SAFETY: SSE2 is part of every x86-64 target (checked by the `cfg`); the intrinsic
+    // touches registers only.
+    let f0 = unsafe { _mm_set_ps(0.0, f[2], f[1], f[0]) };
+    corners_sse2(p, cells, f0)
+}
+
+/// Improved Noise in f32 at `x` with SSE2, the cell split included: the three floors at
+/// once, exactly `Real::floor` and `Axis::of` (one truncation, stepped down where it
+/// rounded up; the zeros are their own floor, so the fraction of `-0` is `+0`), then
+/// [`corners_sse2`]. `None` unless every `|x| < 2^23` (NaN, infinities and larger values
+/// take the generic walk, which handles every magnitude).
+#[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
+#[inline(always)]
+pub(crate) fn noise3_sse2(p: &[u8; 512], period: [u32; 3], x: [f32; 3]) -> Option<f32> {
+    use core::arch::x86_64::*;
+    // SAFETY: SSE2 is part of every x86-64 target (checked by the `cfg`); the intrinsics
+    // touch registers only, and the store is to a local `[i32; 4]`.
+    let (fi, f0) = unsafe {
+        let v = _mm_set_ps(0.0, x[2], x[1], x[0]);
+        let abs = _mm_and_ps(v, _mm_castsi128_ps(_mm_set1_epi32(i32::MAX)));
+        // `|x| < 2^23` in every lane (false for NaN): the truncation fits an i32.
+        if _mm_movemask_ps(_mm_cmplt_ps(abs, _mm_set1_ps(8_388_608.0))) != 0b1111 {
+            return None;
+        }
+        let t = _mm_cvttps_epi32(v);
+        // Truncation rounds negative non-integers up: add -1 (the all-ones mask) there.
+        let fi = _mm_add_epi32(t, _mm_castps_si128(_mm_cmpgt_ps(_mm_cvtepi32_ps(t), v)));
+        let nonzero = _mm_cmpneq_ps(v, _mm_setzero_ps());
+        let fl = _mm_or_ps(_mm_and_ps(nonzero, _mm_cvtepi32_ps(fi)), _mm_andnot_ps(nonzero, v));
+        let mut out = [0i32; 4];
+        _mm_storeu_si128(out.as_mut_ptr().cast(), fi);
+        (out, _mm_sub_ps(v, fl))
+    };
+    let cell = |a: usize| {
+        let q = period[a];
+        let c0 = if q.is_power_of_two() { fi[a] as u32 & (q - 1) } else { fi[a].rem_euclid(q as i32) as u32 };
+        [c0 as usize, if c0 + 1 == q { 0 } else { c0 as usize + 1 }]
+    };
+    Some(corners_sse2(p, [cell(0), cell(1), cell(2)], f0))
+}
+
+/// The corner half of [`improved3_sse2`] from the fractions in lanes 0..3 of `f0`.
+#[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
+#[inline(always)]
+fn corners_sse2(p: &[u8; 512], cells: [[usize; 2]; 3], f0: core::arch::x86_64::__m128) -> f32 {
+    use core::arch::x86_64::*;
+    // Every cell is below its period (at most 256), so `u8` indices keep each lookup,
+    // `P[u8] + u8 <= 510`, in bounds without a mask.
+    // [`corner_indices`]' lookups in its order, and the last one.
+    let [[x0, x1], [y0, y1], [z0, z1]] = cells.map(|a| a.map(|v| v as u8 as usize));
+    let at = |i: usize| p[i] as usize;
+    let (pa, pb) = (at(x0), at(x1));
+    let (a0, a1, b0, b1) = (at(pa + y0), at(pa + y1), at(pb + y0), at(pb + y1));
+    let n = [a0 + z0, b0 + z0, a1 + z0, b1 + z0, a0 + z1, b0 + z1, a1 + z1, b1 + z1];
+    let h = |k: usize| p[n[k]] as i32;
+    // SAFETY: SSE2 is part of every x86-64 target (checked by the `cfg`); the intrinsics
+    // touch registers only.
+    unsafe {
+        let (lo_h, hi_h) = (_mm_set_epi32(h(3), h(2), h(1), h(0)), _mm_set_epi32(h(7), h(6), h(5), h(4)));
+        // The fractions less one, lane-wise (the far corners' offsets).
+        let f1 = _mm_sub_ps(f0, _mm_set1_ps(1.0));
+        // Corner k is the far one along x if bit 0 of k is set, along y if bit 1.
+        let x01 = _mm_unpacklo_ps(f0, f1); // [x0, x1, y0, y1]
+        let dx = _mm_movelh_ps(x01, x01); // [x0, x1, x0, x1]
+        let dy = _mm_shuffle_ps::<0b1111_1010>(x01, x01); // [y0, y0, y1, y1]
+        let dz0 = _mm_shuffle_ps::<0b1010_1010>(f0, f0);
+        let dz1 = _mm_shuffle_ps::<0b1010_1010>(f1, f1);
+        let lo = grad_sse2(lo_h, dx, dy, dz0);
+        let hi = grad_sse2(hi_h, dx, dy, dz1);
+        // The quintic fade of the three fractions at once: t*t*t*(t*(t*6-15)+10).
+        let t = f0;
+        let inner = _mm_sub_ps(_mm_mul_ps(t, _mm_set1_ps(6.0)), _mm_set1_ps(15.0));
+        let mid = _mm_add_ps(_mm_mul_ps(t, inner), _mm_set1_ps(10.0));
+        let w = _mm_mul_ps(_mm_mul_ps(_mm_mul_ps(t, t), t), mid);
+        let lerp = |t: __m128, a: __m128, b: __m128| _mm_add_ps(a, _mm_mul_ps(t, _mm_sub_ps(b, a)));
+        // x: (c0, c1), (c2, c3), (c4, c5), (c6, c7).
+        let a = _mm_shuffle_ps::<0b10_00_10_00>(lo, hi);
+        let b = _mm_shuffle_ps::<0b11_01_11_01>(lo, hi);
+        let lx = lerp(_mm_shuffle_ps::<0>(w, w), a, b); // [l01, l23, l45, l67]
+        // y: (l01, l23), (l45, l67).
+        let a = _mm_shuffle_ps::<0b00_00_10_00>(lx, lx);
+        let b = _mm_shuffle_ps::<0b00_00_11_01>(lx, lx);
+        let ly = lerp(_mm_shuffle_ps::<0b01_01_01_01>(w, w), a, b); // [near z, far z, _, _]
+        // z.
+        let a = _mm_cvtss_f32(ly);
+        let b = _mm_cvtss_f32(_mm_shuffle_ps::<0b01_01_01_01>(ly, ly));
+        let wz = _mm_cvtss_f32(_mm_shuffle_ps::<0b10_10_10_10>(w, w));
+        a + wz * (b - a)
+    }
+}
+
+/// The reference `grad` on four lanes: `u = h < 8 ? x : y`, `v = h < 4 ? y : (h == 12 ||
+/// h == 14 ? x : z)`, `(h & 1 ? -u : u) + (h & 2 ? -v : v)`, the negations as sign-bit
+/// flips (the bits of `-u`, as `Real::neg_if`).
+#[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
+#[inline(always)]
+fn grad_sse2(
+    hash: core::arch::x86_64::__m128i,
+    x: core::arch::x86_64::__m128,
+    y: core::arch::x86_64::__m128,
+    z: core::arch::x86_64::__m128,
+) -> core::arch::x86_64::__m128 {
+    use core::arch::x86_64::*;
+    // SAFETY: as in `improved3_sse2`.
+    unsafe {
+        let h = _mm_and_si128(hash, _mm_set1_epi32(15));
+        let sel = |m: __m128i, a: __m128, b: __m128| {
+            let m = _mm_castsi128_ps(m);
+            _mm_or_ps(_mm_and_ps(m, a), _mm_andnot_ps(m, b))
+        };
+        let u = sel(_mm_cmplt_epi32(h, _mm_set1_epi32(8)), x, y);
+        let x_or_z = sel(_mm_cmpeq_epi32(_mm_and_si128(h, _mm_set1_epi32(13)), _mm_set1_epi32(12)), x, z);
+        let v = sel(_mm_cmplt_epi32(h, _mm_set1_epi32(4)), y, x_or_z);
+        let su = _mm_castsi128_ps(_mm_slli_epi32::<31>(h));
+        let sv = _mm_castsi128_ps(_mm_and_si128(_mm_slli_epi32::<30>(h), _mm_set1_epi32(i32::MIN)));
+        _mm_add_ps(_mm_xor_ps(u, su), _mm_xor_ps(v, sv))
+    }
 }

@@ -165,6 +165,10 @@ impl Noise {
     #[inline(always)]
     pub(crate) fn value3_at<T: Real>(&self, axes: [Axis<T>; 3]) -> T {
         let p = &self.perm;
+        let [ax, ay, az] = axes;
+        if let Some(v) = T::improved3(p.table(), [[ax.c0, ax.c1], [ay.c0, ay.c1], [az.c0, az.c1]], [ax.f, ay.f, az.f]) {
+            return v;
+        }
         walk(p, axes, |_, t| Fade::Quintic.value(t), |n, d| grad(p.table()[n], d[0], d[1], d[2]))
     }
 
@@ -191,7 +195,22 @@ impl Noise {
     }
 
     /// Improved Noise at `p`: in f64 the reference's bits, in f32 the GPU profile.
+    #[inline]
     pub fn noise<T: Real>(&self, p: [T; 3]) -> T {
+        if T::FAST3 {
+            return match T::noise3(self.perm.table(), self.period, p) {
+                Some(v) => v,
+                None => self.noise_wide(p),
+            };
+        }
+        self.value3_at(self.axes(p))
+    }
+
+    /// [`Noise::noise`]'s generic walk where a type's fast path declines (f32 beyond
+    /// `2^23`, NaN, infinities), out of line so that the fast path stays small.
+    #[cold]
+    #[inline(never)]
+    fn noise_wide<T: Real>(&self, p: [T; 3]) -> T {
         self.value3_at(self.axes(p))
     }
 

@@ -58,6 +58,56 @@ pub(crate) mod sealed {
         fn add_mul(c: Self, a: Self, b: Self) -> Self;
         /// `c - a * b`.
         fn sub_mul(c: Self, a: Self, b: Self) -> Self;
+        /// Improved Noise's value from the wrapped cells and the fractions, where this
+        /// type has a faster way to the same bits than the generic walk (f32 on x86-64:
+        /// `lattice::improved3_sse2`); `None` where it has not.
+        #[inline(always)]
+        fn improved3(_p: &[u8; 512], _cells: [[usize; 2]; 3], _f: [Self; 3]) -> Option<Self> {
+            None
+        }
+        /// Improved Noise's value at `x` for the table `p` and `period`, where this type
+        /// has a faster way to the same bits than the generic walk (f32 on x86-64 for
+        /// `|x| < 2^23`: `lattice::noise3_sse2`); `None` where it has not.
+        #[inline(always)]
+        fn noise3(_p: &[u8; 512], _period: [u32; 3], _x: [Self; 3]) -> Option<Self> {
+            None
+        }
+        /// Whether [`Sealed::noise3`] ever answers (so that the generic walk behind it can
+        /// be out of line).
+        const FAST3: bool = false;
+        /// `floor(self)` (exactly [`super::Real::floor`], sign of zero included) and the
+        /// same integer as an `i32`, for `|self| < 2^31`; `None` otherwise (NaN,
+        /// infinities, huge values) and for the device models (which take the generic
+        /// path).
+        #[inline(always)]
+        fn floor_i32(self) -> Option<(Self, i32)> {
+            None
+        }
+    }
+
+    /// `floor_i32` for f32 and f64: one truncation gives the floor as an integer, and
+    /// the float floor is that integer converted back (exact below 2^31), or the value
+    /// itself for the zeros and for values too large to have a fraction.
+    macro_rules! floor_i32 {
+        ($t:ty, $integers_from:expr) => {
+            #[inline(always)]
+            fn floor_i32(self) -> Option<(Self, i32)> {
+                let a = self.abs();
+                if a < $integers_from {
+                    // SAFETY: |self| < 2^31 (checked), so the truncation fits an i32.
+                    let t = unsafe { self.to_int_unchecked::<i32>() };
+                    // Truncation rounds negative non-integers up: step down one.
+                    let fi = t - ((t as $t) > self) as i32;
+                    Some((if self != 0.0 { fi as $t } else { self }, fi))
+                } else if a < 2_147_483_648.0 {
+                    // An integer already (every value this large is): its own floor.
+                    // SAFETY: |self| < 2^31 (checked), so it fits an i32.
+                    Some((self, unsafe { self.to_int_unchecked::<i32>() }))
+                } else {
+                    None
+                }
+            }
+        };
     }
 
     /// The four multiply-add forms as the plain expressions (never fused).
@@ -89,6 +139,19 @@ pub(crate) mod sealed {
             f32::from_bits(self.to_bits() ^ ((neg as u32) << 31))
         }
         unfused!();
+        floor_i32!(f32, 8_388_608.0);
+        #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
+        #[inline(always)]
+        fn improved3(p: &[u8; 512], cells: [[usize; 2]; 3], f: [f32; 3]) -> Option<f32> {
+            Some(crate::lattice::improved3_sse2(p, cells, f))
+        }
+        #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
+        #[inline(always)]
+        fn noise3(p: &[u8; 512], period: [u32; 3], x: [f32; 3]) -> Option<f32> {
+            crate::lattice::noise3_sse2(p, period, x)
+        }
+        #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
+        const FAST3: bool = true;
     }
     impl Sealed for f64 {
         #[inline(always)]
@@ -96,6 +159,7 @@ pub(crate) mod sealed {
             f64::from_bits(self.to_bits() ^ ((neg as u64) << 63))
         }
         unfused!();
+        floor_i32!(f64, 2_147_483_648.0);
     }
 }
 

@@ -22,7 +22,7 @@ fn check(noise: &Noise, points: &[[f32; 3]], what: &str) {
     let mut soa = vec![f32::from_bits(0x7fc0_dead); points.len()];
     noise3_batch_soa_f32(noise, &xs, &ys, &zs, &mut soa).unwrap();
     // Each kernel copy this processor can run (the others fall back to one it can).
-    let copies: Vec<Vec<f32>> = [Isa::Portable, Isa::Avx2, Isa::Avx512]
+    let copies: Vec<Vec<f32>> = [Isa::Portable, Isa::Avx2Loads, Isa::Avx2, Isa::Avx512]
         .into_iter()
         .map(|isa| {
             let mut o = vec![f32::from_bits(0x7fc0_dead); points.len()];
@@ -318,7 +318,7 @@ fn parallel_path_over_several_tasks() {
 /// The 2-D batch (every copy) equals `noise.noise2` at each point, and `noise.noise` at
 /// `z = 0` up to the sign of a zero.
 fn check2(noise: &Noise, points: &[[f32; 2]], what: &str) {
-    for isa in [Isa::Portable, Isa::Avx2, Isa::Avx512] {
+    for isa in [Isa::Portable, Isa::Avx2Loads, Isa::Avx2, Isa::Avx512] {
         let mut o = vec![f32::from_bits(0x7fc0_dead); points.len()];
         noise2_batch_f32_with(isa, noise, points, &mut o).unwrap();
         for (i, p) in points.iter().enumerate() {

@@ -2,6 +2,8 @@
 //! `Noise::noise2` / `Noise::noise` at `origin + (i as f32) * step` (computed here, per
 //! point, in that form), for every kernel copy, and with rayon.
 
+#![allow(clippy::approx_constant, reason = "3.14 is Perlin's published test input, not pi")]
+
 use inoise::batch::Isa;
 use inoise::grid::{fill_grid_2d_with, fill_grid_3d_with};
 use inoise::{GridError, Noise, fill_grid_2d, fill_grid_3d};
@@ -11,7 +13,7 @@ fn same(a: f32, b: f32) -> bool {
     a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan())
 }
 
-const COPIES: [Isa; 3] = [Isa::Portable, Isa::Avx2, Isa::Avx512];
+const COPIES: [Isa; 4] = [Isa::Portable, Isa::Avx2Loads, Isa::Avx2, Isa::Avx512];
 
 /// Every entry point for a 2-D grid equals `noise.noise2` at each point.
 fn check2(noise: &Noise, origin: [f32; 2], step: [f32; 2], size: [usize; 2]) -> usize {
