@@ -82,6 +82,13 @@ fn group(c: &mut Criterion, name: &str, size: usize, step: f32, full: bool) {
             }
             black_box(&out);
         });
+        bench_fn(&mut g, "inoise_noise3_f32_fn_loop", || {
+            for (o, p) in out.iter_mut().zip(&pts) {
+                let q = black_box([p[0], p[1], Z]);
+                *o = inoise::noise3_f32(q[0], q[1], q[2]);
+            }
+            black_box(&out);
+        });
         bench_fn(&mut g, "inoise_noise3_f32_loop", || {
             for (o, p) in out.iter_mut().zip(&pts) {
                 *o = perlin.noise(black_box([p[0], p[1], Z]));

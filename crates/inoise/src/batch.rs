@@ -1,31 +1,37 @@
 //! Batch evaluation of Improved Noise in the f32 profile: many points into a slice,
-//! bit-identical to [`Noise::noise`]`::<f32>` (and so to [`crate::noise3_f32`]).
+//! bit-identical to [`Noise::noise`]`::<f32>` (and so to [`crate::noise3_f32`]), and the
+//! same for 2-D points ([`noise2_batch_f32`], bit-identical to [`Noise::noise2`]).
 //!
 //! The points are processed in chunks of [`LANES`] (16). A chunk runs the scalar walk's
-//! own two halves (`crate::lattice`): `corner_indices` over `[u32; 16]` lanes, the
-//! lookups being gathers, then, lane by lane, `corner_offsets` and `trilinear` with the
-//! quintic [`Fade`]. Two parts are written here again. The cell split (`Axis16`): the
-//! scalar's `Axis::of` is exact at every magnitude through a branch to a cold path; here
-//! a lane is split only for `|x| < 2^31`, and the others are redone by the scalar
-//! function (below). And `grad`: selects instead of `noise::grad`'s index tables, which
-//! became gathers here (measured: 0.34x the speed with AVX-512F, 0.52x with AVX2, 0.81x
-//! with SSE2), while the selects cost the scalar walk about 20% (`docs/BENCHMARKS.md`).
-//! `tests/batch.rs` holds the batch to `Noise::noise` bit for bit, and both to a
+//! own two halves (`crate::lattice`): the hashing over `[u32; 16]` lanes, then, lane by
+//! lane, `corner_offsets` and `trilinear` with the quintic [`Fade`]. With period 256 on
+//! every axis (Perlin's and every seeded noise) the hashing reads a pair table, `PP[i] =
+//! P[i] | P[i + 1] << 8`: the far cell is the near one plus one modulo 256 and `P`
+//! repeats, so one lookup gives both neighbours of a walk step, 7 lookups a point instead
+//! of `lattice::corner_indices`' 14 (which other periods use). Two parts are written here
+//! again. The cell split (`Axis16`): the scalar's `Axis::of` is exact at every magnitude
+//! through a branch to a cold path; here a lane is split only for `|x| < 2^31`, and the
+//! others are redone by the scalar function (below). And `grad`: selects instead of
+//! `noise::grad`'s index tables, which became gathers here (measured: 0.34x the speed
+//! with AVX-512F, 0.52x with AVX2, 0.81x with SSE2; `docs/BENCHMARKS.md`).
+//! `tests/batch.rs` holds every copy to `Noise::noise` bit for bit, and both to a
 //! transcription of the reference that notices a changed nesting or gradient slot.
 //!
 //! The per-lane half is one loop over the chunk, which the compiler vectorises at the
 //! machine's width: two interleaved 8-lane vectors with AVX2, one 16-lane vector with
 //! AVX-512, four with SSE2. (The whole walk over `[f32; 16]` values kept the bits but
 //! ran the AVX-512F and AVX2 copies at 0.74-0.91x: every value then takes two or four
-//! registers, and they spill.) It is the scalar walk's sequence of IEEE-754 operations,
-//! in the same order, never fused (Rust does not contract `a * b + c`, and nothing here
-//! asks for `mul_add`), so every lane gives the scalar's bits, signed zeros and NaNs
-//! included.
+//! registers, and they spill. The walk written with AVX2 intrinsics, in registers
+//! throughout, ran at 0.88-0.90x of this one.) It is the scalar walk's sequence of
+//! IEEE-754 operations, in the same order, never fused (Rust does not contract `a * b +
+//! c`, and nothing here asks for `mul_add`), so every lane gives the scalar's bits,
+//! signed zeros and NaNs included.
 //!
 //! With the `std` feature (the default) on x86-64, a copy of the kernel compiled for
-//! AVX-512F or for AVX2 (with the table lookups as gathers) is chosen at run time when
-//! the processor has it ([`Isa::best`]); otherwise the portable copy runs (SSE2 on
-//! baseline x86-64). FMA is never enabled.
+//! AVX-512F (lookups as 16-lane gathers) or for AVX2 (8-lane gathers, or scalar loads in
+//! [`Isa::Avx2Loads`] for processors whose gathers are slow) is chosen at run time
+//! ([`Isa::best`]); otherwise the portable copy runs (SSE2 on baseline x86-64, scalar
+//! loads). FMA is never enabled.
 //!
 //! Cells are computed exactly as [`Noise::noise`] does for every input: the vector path
 //! handles lanes with `|x| < 2^31` (an exact floor, then `as i32`), and a chunk with any

@@ -4,7 +4,7 @@
 //! Point `(i, j[, k])` is `origin + [i, j, k] as f32 * step`, each coordinate
 //! `origin[a] + (i as f32) * step[a]` in f32 (what the GPU grid kernels compute), so a
 //! column's x, and with it its cell, fraction and fade weight, is the same in every row:
-//! they are computed once per column ([`Axis::of`], exact at every magnitude, NaN and
+//! they are computed once per column (`lattice::Axis::of`, exact at every magnitude, NaN and
 //! infinities included), and a row's y (and z) once per row. A run of neighbouring
 //! columns in the same x cell shares every corner hash of the row, so the hashing is
 //! done once per run with scalar table reads and the hashes are broadcast over the run;

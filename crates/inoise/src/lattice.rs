@@ -11,6 +11,12 @@
 //! kernel (`batch.rs`) calls them separately: the hashing over 16 lanes at a time, the
 //! interpolation per lane. What the batch writes again, its cell split and its `grad`,
 //! is listed (with the measured reasons) in its module docs.
+//!
+//! One more copy lives here: on x86-64, `Noise::noise::<f32>` runs [`noise3_sse2`], the
+//! same walk with the three cell splits in one SSE2 vector and the eight corners as the
+//! lanes of two (about 1.6x the speed of the generic walk in f32, `docs/BENCHMARKS.md`);
+//! the generic walk stays the definition, and the f64 reference, the device models and
+//! every other function use it. The tests hold both to the reference transcriptions.
 
 use crate::perm::Perm;
 use crate::real::{Real, floor_mod, floor_mod_of_integer};
@@ -233,7 +239,10 @@ pub(crate) fn noise3_sse2(p: &[u8; 512], period: [u32; 3], x: [f32; 3]) -> Optio
     // SAFETY: SSE2 is part of every x86-64 target (checked by the `cfg`); the intrinsics
     // touch registers only, and the store is to a local `[i32; 4]`.
     let (fi, f0) = unsafe {
-        let v = _mm_set_ps(0.0, x[2], x[1], x[0]);
+        // Lane by lane (a `movss` each): a point just stored as three f32s and read back
+        // as one wider load would stall on store forwarding.
+        let (a, b, c) = (_mm_set_ss(x[0]), _mm_set_ss(x[1]), _mm_set_ss(x[2]));
+        let v = _mm_movelh_ps(_mm_unpacklo_ps(a, b), c);
         let abs = _mm_and_ps(v, _mm_castsi128_ps(_mm_set1_epi32(i32::MAX)));
         // `|x| < 2^23` in every lane (false for NaN): the truncation fits an i32.
         if _mm_movemask_ps(_mm_cmplt_ps(abs, _mm_set1_ps(8_388_608.0))) != 0b1111 {
