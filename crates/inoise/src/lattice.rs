@@ -14,9 +14,12 @@
 //!
 //! One more copy lives here: on x86-64, `Noise::noise::<f32>` runs [`noise3_sse2`], the
 //! same walk with the three cell splits in one SSE2 vector and the eight corners as the
-//! lanes of two (about 1.6x the speed of the generic walk in f32, `docs/BENCHMARKS.md`);
-//! the generic walk stays the definition, and the f64 reference, the device models and
-//! every other function use it. The tests hold both to the reference transcriptions.
+//! lanes of two (`docs/BENCHMARKS.md`, issue 13), and the other f32 Improved Noise values
+//! that go through `Noise::value3_at` (`noise_cell`, the tiling fractals) run its corner
+//! half, [`improved3_sse2`]. The generic walk stays the definition: the f64 reference,
+//! the device models, the gradients, the expanded-table, classic and 2-D functions use
+//! it, and so does `Noise::noise::<f32>` for `|x| >= 2^23`, NaN and infinities. The tests
+//! hold both to the reference transcriptions.
 
 use crate::perm::Perm;
 use crate::real::{Real, floor_mod, floor_mod_of_integer};
