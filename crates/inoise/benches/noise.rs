@@ -110,6 +110,53 @@ fn bench(c: &mut Criterion) {
     fnl.set_frequency(Some(1.0));
     scalar(&mut g, "fastnoise_lite_perlin_f32", &p32, |p| fnl.get_noise_3d(p[0], p[1], p[2]));
     g.finish();
+
+    // 2-D against 3-D at the same (x, y): the 2-D walk is the 3-D one at z = 0 without its
+    // far face, so this is what dropping it buys (the 3-D rows take z = 0 too, and random z).
+    let mut g = c.benchmark_group("noise2");
+    g.throughput(Throughput::Elements(n as u64))
+        .sample_size(10)
+        .sampling_mode(SamplingMode::Flat)
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(3));
+    let q32: Vec<[f32; 2]> = p32.iter().map(|p| [p[0], p[1]]).collect();
+    let q64: Vec<[f64; 2]> = q32.iter().map(|p| p.map(f64::from)).collect();
+    scalar2(&mut g, "inoise_noise2_f64", &q64, |p| inoise::noise2(p[0], p[1]));
+    scalar2(&mut g, "inoise_noise3_z0_f64", &q64, |p| inoise::noise3(p[0], p[1], 0.0));
+    scalar2(&mut g, "inoise_noise2_f32", &q32, |p| inoise::noise2_f32(p[0], p[1]));
+    scalar2(&mut g, "inoise_noise3_z0_f32", &q32, |p| inoise::noise3_f32(p[0], p[1], 0.0));
+    scalar(&mut g, "inoise_noise3_f32", &p32, |p| inoise::noise3_f32(p[0], p[1], p[2]));
+    scalar2(&mut g, "inoise_noise2_grad_f32", &q32, |p| inoise::noise2_grad_f32(p[0], p[1]));
+    scalar2(&mut g, "inoise_noise3_grad_z0_f32", &q32, |p| inoise::noise3_grad_f32(p[0], p[1], 0.0));
+    g.bench_function("inoise_noise2_batch_f32", |b| {
+        b.iter(|| {
+            inoise::batch::noise2_batch_f32(&perlin, black_box(&q32), &mut out).unwrap();
+            black_box(&out);
+        })
+    });
+    g.bench_function("inoise_noise3_batch_f32", |b| {
+        b.iter(|| {
+            noise3_batch_f32(&perlin, black_box(&p32), &mut out).unwrap();
+            black_box(&out);
+        })
+    });
+    scalar2(&mut g, "fastnoise_lite_perlin_2d_f32", &q32, |p| fnl.get_noise_2d(p[0], p[1]));
+    g.finish();
+}
+
+fn scalar2<T: Copy, R>(g: &mut BenchmarkGroup<WallTime>, name: &str, pts: &[[T; 2]], f: impl Fn([T; 2]) -> R)
+where
+    R: Default + Clone,
+{
+    let mut out = vec![R::default(); pts.len()];
+    g.bench_function(name, |b| {
+        b.iter(|| {
+            for (o, p) in out.iter_mut().zip(pts) {
+                *o = f(black_box(*p));
+            }
+            black_box(&out);
+        })
+    });
 }
 
 fn main() {
