@@ -10,7 +10,7 @@ use crate::Failure;
 use crate::kinds::{Params, point};
 use crate::modules::{LoadedModule, Source};
 use anyhow::{Context, anyhow};
-use inoise::{Fractal, Noise, Real};
+use inoise::{Fractal, Noise, Real, Shape};
 use inoise_shaders::{Kind, PointFn, Tables};
 use inoise_vk::{ContextOptions, DeviceSelector};
 use std::io::{BufRead, BufWriter, Read, Write};
@@ -63,15 +63,20 @@ pub struct Args {
     /// With `--impl vk` only: the module to run (default: the one the other options select).
     #[arg(long, value_name = "NAME")]
     kernel: Option<String>,
-    /// Print `value dx dy dz` (the analytic gradient).
+    /// Dimensions of a point: 3 reads `x y z` lines, 2 reads `x y` lines and computes the
+    /// 2-D noise (exactly the 3-D function at z = 0).
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u8).range(2..=3))]
+    dims: u8,
+    /// Print `value dx dy dz` (the analytic gradient); with `--dims 2`, `value dx dy`.
     #[arg(long)]
     gradient: bool,
     /// Permutation seed (0 = Perlin's table).
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// Period per axis, each 1..=256, e.g. `--period 16,16,256`.
-    #[arg(long, value_name = "PX,PY,PZ", value_parser = parse_period)]
-    period: Option<[u32; 3]>,
+    /// Period per axis, each 1..=256, e.g. `--period 16,16,256`; with `--dims 2` two of
+    /// them, `--period 16,16`.
+    #[arg(long, value_name = "PX,PY[,PZ]", value_parser = parse_period)]
+    period: Option<Period>,
     /// Classic (1985) noise instead of Improved Noise.
     #[arg(long, conflicts_with_all = ["fbm", "turbulence", "ridged", "expanded"])]
     classic: bool,
@@ -90,6 +95,10 @@ pub struct Args {
     #[arg(long, value_name = "OCTAVES", value_parser = clap::value_parser!(u32).range(1..=32),
           conflicts_with_all = ["gradient", "expanded"])]
     ridged: Option<u32>,
+    /// With --fbm, --turbulence or --ridged: frequency of the first octave, the point is
+    /// scaled by it (default 1; any finite number, negative too).
+    #[arg(long, value_name = "X", value_parser = parse_param, allow_hyphen_values = true)]
+    frequency: Option<Param>,
     /// With --fbm, --turbulence or --ridged: frequency ratio between octaves (default 2;
     /// any finite number, negative too).
     #[arg(long, value_name = "X", value_parser = parse_param, allow_hyphen_values = true)]
@@ -102,18 +111,37 @@ pub struct Args {
     /// finite number, negative too).
     #[arg(long, value_name = "X", value_parser = parse_param, allow_hyphen_values = true)]
     offset: Option<Param>,
+    /// With --fbm, --turbulence or --ridged: multiply the sum by 1 / (the sum of the
+    /// amplitudes `1 + gain + gain^2 + ...`), so fBm stays in about [-1, 1].
+    #[arg(long)]
+    normalize: bool,
 }
 
-fn parse_period(s: &str) -> Result<[u32; 3], String> {
+/// `--period` as given: two or three periods, each in `1..=256`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Period {
+    /// The periods given, then 256 (the table's own) for an axis not given.
+    pub axes: [u32; 3],
+    /// How many were given (2 or 3).
+    pub given: usize,
+}
+
+/// Parses `--period`: `PX,PY,PZ` or `PX,PY` (whether that many fit `--dims` is checked with
+/// the other options).
+fn parse_period(s: &str) -> Result<Period, String> {
     let parts: Vec<&str> = s.split(',').collect();
-    let [a, b, c] = parts[..] else {
-        return Err(format!("expected three periods PX,PY,PZ, got {s:?}"));
-    };
-    let one = |t: &str| -> Result<u32, String> {
+    if !(2..=3).contains(&parts.len()) {
+        return Err(format!("expected periods PX,PY,PZ (or PX,PY with --dims 2), got {s:?}"));
+    }
+    let mut axes = [256; 3];
+    for (a, t) in parts.iter().enumerate() {
         let v: u32 = t.trim().parse().map_err(|_| format!("{t:?} is not a whole number"))?;
-        if (1..=256).contains(&v) { Ok(v) } else { Err(format!("period {v} is outside 1..=256")) }
-    };
-    Ok([one(a)?, one(b)?, one(c)?])
+        if !(1..=256).contains(&v) {
+            return Err(format!("period {v} is outside 1..=256"));
+        }
+        axes[a] = v;
+    }
+    Ok(Period { axes, given: parts.len() })
 }
 
 /// A fractal parameter as written, rounded once to each precision from the decimal (an f32
@@ -140,11 +168,23 @@ fn parse_param(s: &str) -> Result<Param, String> {
 /// What to compute at each point.
 #[derive(Clone, Copy)]
 enum Function {
-    Noise { expanded: bool, gradient: bool },
-    Classic { gradient: bool },
-    Fbm(Fractal),
-    Turbulence(Fractal),
-    Ridged(Fractal),
+    Noise {
+        expanded: bool,
+        gradient: bool,
+    },
+    /// 2-D Improved Noise (`--dims 2`).
+    Noise2 {
+        gradient: bool,
+    },
+    Classic {
+        gradient: bool,
+    },
+    /// A fractal sum in `dims` dimensions.
+    Fractal {
+        shape: Shape,
+        fractal: Fractal,
+        dims: u8,
+    },
 }
 
 fn usage(msg: String) -> Failure {
@@ -169,7 +209,12 @@ impl Args {
             }
         }
         let fractal = self.fbm.is_some() || self.turbulence.is_some() || self.ridged.is_some();
-        for (name, given) in [("--lacunarity", self.lacunarity.is_some()), ("--gain", self.gain.is_some())] {
+        for (name, given) in [
+            ("--lacunarity", self.lacunarity.is_some()),
+            ("--gain", self.gain.is_some()),
+            ("--frequency", self.frequency.is_some()),
+            ("--normalize", self.normalize),
+        ] {
             if given && !fractal {
                 return Err(usage(format!(
                     "{name} applies only to a fractal sum: add --fbm, --turbulence or --ridged OCTAVES"
@@ -179,8 +224,29 @@ impl Args {
         if self.offset.is_some() && self.ridged.is_none() {
             return Err(usage("--offset is the ridge height of --ridged and applies only with it".into()));
         }
+        if let Some(p) = self.period
+            && p.given != self.dims as usize
+        {
+            return Err(usage(match self.dims {
+                2 => "--dims 2 takes two periods, --period PX,PY (a 2-D point has no z to tile)".into(),
+                _ => "--period needs three periods PX,PY,PZ for 3-D points (two only with --dims 2)".into(),
+            }));
+        }
+        if self.dims == 2 {
+            for (name, given) in [("--classic", self.classic), ("--expanded", self.expanded)] {
+                if given {
+                    return Err(usage(format!("{name} has no 2-D form: leave out --dims 2 and give `x y 0`")));
+                }
+            }
+        }
+        let params = [
+            ("--lacunarity", self.lacunarity),
+            ("--gain", self.gain),
+            ("--offset", self.offset),
+            ("--frequency", self.frequency),
+        ];
         if self.imp == Impl::RefF32 {
-            for (name, p) in [("--lacunarity", self.lacunarity), ("--gain", self.gain), ("--offset", self.offset)] {
+            for (name, p) in params {
                 if let Some(p) = p.filter(|p| !p.f32.is_finite()) {
                     return Err(usage(format!(
                         "{name} {:e} overflows f32 (largest {:e}), the precision of --impl ref-f32",
@@ -188,6 +254,30 @@ impl Args {
                         f32::MAX
                     )));
                 }
+            }
+        }
+        if let Function::Fractal { fractal, .. } = self.function()
+            && fractal.normalize
+        {
+            // The sum in the precision that normalises: 1 / 0 or 1 / inf would make every
+            // value NaN, infinite or 0, never a normalised sum.
+            let (sum, precision) = match self.imp {
+                Impl::Ref => (fractal.amplitude_sum::<f64>(), "f64"),
+                _ => (fractal.amplitude_sum::<f32>() as f64, "f32"),
+            };
+            if sum == 0.0 {
+                return Err(usage(format!(
+                    "--normalize divides by the sum of the amplitudes, which is 0 here ({} octaves of gain {}: \
+                     1 + gain + gain^2 + ... = 0); change --gain or the number of octaves",
+                    fractal.octaves, fractal.gain
+                )));
+            }
+            if !sum.is_finite() {
+                return Err(usage(format!(
+                    "--normalize divides by the sum of the amplitudes, which overflows {precision} here \
+                     ({} octaves of gain {})",
+                    fractal.octaves, fractal.gain
+                )));
             }
         }
         Ok(())
@@ -205,6 +295,11 @@ impl Args {
             Function::Noise { expanded: true, .. } => Kind::Point(PointFn::NoiseGp),
             Function::Noise { .. } if self.period.is_some() => Kind::Point(PointFn::NoisePeriodic),
             Function::Noise { .. } => Kind::Point(PointFn::Noise),
+            Function::Noise2 { .. } => {
+                return Err(Failure::input(anyhow!(
+                    "--impl vk --dims 2: the 2-D point kernels are not built yet; use --impl ref-f32"
+                )));
+            }
             Function::Classic { gradient: true } => Kind::Point(PointFn::ClassicGrad),
             Function::Classic { gradient: false } => Kind::Point(PointFn::Classic),
             _ => return Err(unsupported("fractal sums (the device's fractal grid kernel renders images, not points)")),
@@ -245,18 +340,24 @@ impl Args {
             (Some(p), Impl::Ref) => p.f64,
             (Some(p), _) => p.f32 as f64,
         };
-        let fractal = |octaves| Fractal {
-            octaves,
-            lacunarity: value(self.lacunarity, d.lacunarity),
-            gain: value(self.gain, d.gain),
-            offset: value(self.offset, d.offset),
-            ..Fractal::DEFAULT
+        let fractal = |shape, octaves| Function::Fractal {
+            shape,
+            fractal: Fractal {
+                octaves,
+                frequency: value(self.frequency, d.frequency),
+                lacunarity: value(self.lacunarity, d.lacunarity),
+                gain: value(self.gain, d.gain),
+                offset: value(self.offset, d.offset),
+                normalize: self.normalize,
+            },
+            dims: self.dims,
         };
         match (self.classic, self.fbm, self.turbulence, self.ridged) {
             (true, ..) => Function::Classic { gradient: self.gradient },
-            (_, Some(o), ..) => Function::Fbm(fractal(o)),
-            (_, _, Some(o), _) => Function::Turbulence(fractal(o)),
-            (_, _, _, Some(o)) => Function::Ridged(fractal(o)),
+            (_, Some(o), ..) => fractal(Shape::Fbm, o),
+            (_, _, Some(o), _) => fractal(Shape::Turbulence, o),
+            (_, _, _, Some(o)) => fractal(Shape::Ridged, o),
+            _ if self.dims == 2 => Function::Noise2 { gradient: self.gradient },
             _ => Function::Noise { expanded: self.expanded, gradient: self.gradient },
         }
     }
@@ -264,7 +365,7 @@ impl Args {
     fn noise(&self) -> anyhow::Result<Noise> {
         let n = Noise::seeded(self.seed);
         match self.period {
-            Some(p) => Ok(n.periodic(p)?),
+            Some(p) => Ok(n.periodic(p.axes)?),
             None => Ok(n),
         }
     }
@@ -283,18 +384,25 @@ fn unsupported(what: &str) -> Failure {
     Failure::input(anyhow!("--impl vk: no shipped kernel computes {what}; use --impl ref-f32"))
 }
 
-/// Evaluates `f` at `p` in precision `T`, writing one output line.
-fn eval_line<T: Real>(noise: &Noise, f: Function, p: [T; 3], out: &mut impl Write) -> std::io::Result<()> {
+/// Evaluates `f` at the point `p` (`x y z`, or `x y` for a 2-D function) in precision
+/// `T`, writing one output line.
+fn eval_line<T: Real>(noise: &Noise, f: Function, p: &[T], out: &mut impl Write) -> std::io::Result<()> {
     let one = |v: T| [v, T::ZERO, T::ZERO, T::ZERO];
+    let p3 = || [p[0], p[1], p[2]];
+    let p2 = [p[0], p[1]];
     let (vals, n) = match f {
-        Function::Noise { gradient: true, .. } => (noise.noise_grad(p), 4),
-        Function::Noise { expanded: true, .. } => (one(noise.noise_gp(p)), 1),
-        Function::Noise { .. } => (one(noise.noise(p)), 1),
-        Function::Classic { gradient: true } => (noise.classic_grad(p), 4),
-        Function::Classic { gradient: false } => (one(noise.classic(p)), 1),
-        Function::Fbm(fr) => (one(noise.fbm(p, &fr)), 1),
-        Function::Turbulence(fr) => (one(noise.turbulence(p, &fr)), 1),
-        Function::Ridged(fr) => (one(noise.ridged(p, &fr)), 1),
+        Function::Noise { gradient: true, .. } => (noise.noise_grad(p3()), 4),
+        Function::Noise { expanded: true, .. } => (one(noise.noise_gp(p3())), 1),
+        Function::Noise { .. } => (one(noise.noise(p3())), 1),
+        Function::Noise2 { gradient: true } => {
+            let [v, dx, dy] = noise.noise2_grad(p2);
+            ([v, dx, dy, T::ZERO], 3)
+        }
+        Function::Noise2 { gradient: false } => (one(noise.noise2(p2)), 1),
+        Function::Classic { gradient: true } => (noise.classic_grad(p3()), 4),
+        Function::Classic { gradient: false } => (one(noise.classic(p3())), 1),
+        Function::Fractal { shape, fractal, dims: 2 } => (one(noise.fractal2(p2, &fractal, shape)), 1),
+        Function::Fractal { shape, fractal, .. } => (one(noise.fractal(p3(), &fractal, shape)), 1),
     };
     write_values(&vals[..n], out)
 }
@@ -320,13 +428,22 @@ pub fn excerpt(s: &str) -> String {
 
 /// Parses a data line (trimmed, not blank, not a comment) as `x y z`, each number rounded
 /// once from the decimal to `T` (`str::parse` rounds correctly).
-pub fn parse_point<T: FromStr>(t: &str) -> Result<[T; 3], String> {
-    let mut fields = t.split_whitespace();
-    let (Some(x), Some(y), Some(z), None) = (fields.next(), fields.next(), fields.next(), fields.next()) else {
-        return Err(format!("expected three numbers `x y z`, found {}", t.split_whitespace().count()));
-    };
-    let num = |f: &str| f.parse::<T>().map_err(|_| format!("{} is not a number", excerpt(f)));
-    Ok([num(x)?, num(y)?, num(z)?])
+pub fn parse_point<T: FromStr + Copy + Default>(t: &str) -> Result<[T; 3], String> {
+    parse_coords(t)
+}
+
+/// [`parse_point`] for `N` coordinates: `x y` for `N = 2`, `x y z` for `N = 3`.
+pub fn parse_coords<T: FromStr + Copy + Default, const N: usize>(t: &str) -> Result<[T; N], String> {
+    let count = t.split_whitespace().count();
+    if count != N {
+        let what = if N == 2 { "two numbers `x y` (--dims 2)" } else { "three numbers `x y z`" };
+        return Err(format!("expected {what}, found {count}"));
+    }
+    let mut p = [T::default(); N];
+    for (v, f) in p.iter_mut().zip(t.split_whitespace()) {
+        *v = f.parse::<T>().map_err(|_| format!("{} is not a number", excerpt(f)))?;
+    }
+    Ok(p)
 }
 
 /// Calls `each(number, text)` for every data line of `reader`: the line trimmed, its number
@@ -423,7 +540,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         Some(module) => Some(Device {
             ctx: inoise_vk::Context::new(&args.context_options()).map_err(Failure::device)?,
             module,
-            params: Params { seed: args.seed, period: args.period.unwrap_or([256; 3]) },
+            params: Params { seed: args.seed, period: args.period.map_or([256; 3], |p| p.axes) },
         }),
         None => None,
     };
@@ -432,9 +549,13 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     let mut chunk: Vec<[f32; 3]> = Vec::with_capacity(if device.is_some() { CHUNK } else { 0 });
     for_each_line(reader, |n, t| {
         match (&device, args.imp) {
+            (_, Impl::Ref) if args.dims == 2 => {
+                let p = parse_coords::<f64, 2>(t).map_err(|why| bad(n, why, t))?;
+                eval_line(&noise, function, &p, &mut out).map_err(Failure::stdout)?;
+            }
             (_, Impl::Ref) => {
                 let p = parse_point::<f64>(t).map_err(|why| bad(n, why, t))?;
-                eval_line(&noise, function, p, &mut out).map_err(Failure::stdout)?;
+                eval_line(&noise, function, &p, &mut out).map_err(Failure::stdout)?;
             }
             (Some(device), _) => {
                 chunk.push(parse_point::<f32>(t).map_err(|why| bad(n, why, t))?);
@@ -443,9 +564,13 @@ pub fn run(args: &Args) -> Result<(), Failure> {
                     chunk.clear();
                 }
             }
+            (None, _) if args.dims == 2 => {
+                let p = parse_coords::<f32, 2>(t).map_err(|why| bad(n, why, t))?;
+                eval_line(&noise, function, &p, &mut out).map_err(Failure::stdout)?;
+            }
             (None, _) => {
                 let p = parse_point::<f32>(t).map_err(|why| bad(n, why, t))?;
-                eval_line(&noise, function, p, &mut out).map_err(Failure::stdout)?;
+                eval_line(&noise, function, &p, &mut out).map_err(Failure::stdout)?;
             }
         }
         Ok(())

@@ -437,3 +437,222 @@ fn device_eval_to_a_full_disk_is_exit_3() {
     assert_eq!(code, Some(3), "{err}");
     assert!(err.contains("cannot write to standard output"), "{err}");
 }
+
+// Issue 13, item 1: `--dims 2` reads `x y` lines and is the 3-D function at z = 0.
+
+/// Coordinates for the 2-D/3-D comparison: cell corners and centres, negative and huge
+/// values, signed zeros, subnormals, the edge of i32, NaN and infinities.
+fn plane_points() -> Vec<String> {
+    let specials = [
+        "0",
+        "-0",
+        "0.5",
+        "-0.5",
+        "1",
+        "-1",
+        "3.14",
+        "42",
+        "255.75",
+        "256",
+        "-256.25",
+        "1e-310",
+        "-1e-40",
+        "1e-7",
+        "123456.789",
+        "2147483647.5",
+        "-2147483648.5",
+        "1e300",
+        "-1e300",
+        "inf",
+        "-inf",
+        "NaN",
+    ];
+    let mut lines = Vec::new();
+    for x in specials {
+        for y in specials {
+            lines.push(format!("{x} {y}"));
+        }
+    }
+    // And a spread of ordinary points.
+    for i in 0..500 {
+        let x = (i as f64 * 0.7548776662466927).fract() * 600.0 - 300.0;
+        let y = (i as f64 * 0.5698402909980532).fract() * 40.0 - 20.0;
+        lines.push(format!("{x} {y}"));
+    }
+    lines
+}
+
+/// Whether two printed numbers are the same bits, or both zeros (2-D noise equals the 3-D
+/// function at z = 0 up to the sign of a zero, docs/SPEC.md §14).
+fn same_number(a: &str, b: &str) -> bool {
+    a == b || (a.parse::<f64>() == Ok(0.0) && b.parse::<f64>() == Ok(0.0))
+}
+
+#[test]
+fn dims_2_equals_the_3d_function_at_z_0() {
+    let points = plane_points();
+    let input2: String = points.iter().map(|p| format!("{p}\n")).collect();
+    let input3: String = points.iter().map(|p| format!("{p} 0\n")).collect();
+    for imp in ["ref", "ref-f32"] {
+        for (opts2, opts3, fields) in [
+            (&[][..], &[][..], 1),
+            (&["--gradient"], &["--gradient"], 3),
+            (&["--seed", "77"], &["--seed", "77"], 1),
+            (&["--seed", "77", "--gradient"], &["--seed", "77", "--gradient"], 3),
+            // The third period is never sampled at z = 0: any value gives the same face.
+            (&["--period", "5,12"], &["--period", "5,12,3"], 1),
+            (&["--period", "256,1", "--gradient"], &["--period", "256,1,256", "--gradient"], 3),
+            (
+                &["--fbm", "5", "--frequency", "0.75", "--gain", "-0.6"],
+                &["--fbm", "5", "--frequency", "0.75", "--gain", "-0.6"],
+                1,
+            ),
+            (&["--ridged", "3", "--normalize"], &["--ridged", "3", "--normalize"], 1),
+        ] {
+            let two = eval(&[&["--impl", imp, "--dims", "2"], opts2].concat(), &input2);
+            let three = eval(&[&["--impl", imp], opts3].concat(), &input3);
+            let (two, three) = (stdout(&two), stdout(&three));
+            assert_eq!(two.lines().count(), points.len(), "{imp} {opts2:?}");
+            for ((p, a), b) in points.iter().zip(two.lines()).zip(three.lines()) {
+                let (a, b): (Vec<&str>, Vec<&str>) = (a.split(' ').collect(), b.split(' ').collect());
+                assert_eq!(a.len(), fields, "{imp} {opts2:?} at {p}: {a:?}");
+                for k in 0..fields {
+                    assert!(same_number(a[k], b[k]), "{imp} {opts2:?} at {p}: 2-D {a:?}, 3-D at z = 0 {b:?}");
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn dims_2_gives_the_library_values() {
+    let p = [1.25f64, -7.5];
+    let line = "1.25 -7.5\n";
+    let n = inoise::Noise::seeded(3).periodic([6, 9, 256]).unwrap();
+    let o = eval(&["--dims", "2", "--seed", "3", "--period", "6,9"], line);
+    assert_eq!(stdout(&o), format!("{}\n", n.noise2(p)));
+    let g = inoise::noise2_grad_f32(1.25, -7.5);
+    let o = eval(&["--dims", "2", "--impl", "ref-f32", "--gradient"], line);
+    assert_eq!(stdout(&o), format!("{} {} {}\n", g[0], g[1], g[2]));
+}
+
+#[test]
+fn dims_2_refuses_a_line_that_is_not_two_numbers() {
+    for (input, why) in [
+        ("1 2\n1 2 0\n", "line 2: expected two numbers `x y` (--dims 2), found 3"),
+        ("0.5\n", "line 1: expected two numbers `x y` (--dims 2), found 1"),
+        ("1 zebra\n", "line 1: \"zebra\" is not a number"),
+    ] {
+        for imp in ["ref", "ref-f32"] {
+            let (code, err) = code_and_stderr(&eval(&["--dims", "2", "--impl", imp], input));
+            assert_eq!(code, Some(2), "{input:?}: {err}");
+            assert!(err.contains(why), "{imp} {input:?}: {err}");
+        }
+    }
+    // The default is still three.
+    let (code, err) = code_and_stderr(&eval(&[], "1 2\n"));
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("expected three numbers `x y z`, found 2"), "{err}");
+}
+
+#[test]
+fn dims_2_options_that_do_not_fit_are_refused() {
+    for (args, why) in [
+        (&["--dims", "2", "--period", "4,4,4"][..], "--dims 2 takes two periods"),
+        (&["--period", "4,4"], "--period needs three periods PX,PY,PZ"),
+        (&["--dims", "2", "--classic"], "--classic has no 2-D form"),
+        (&["--dims", "2", "--expanded"], "--expanded has no 2-D form"),
+        (&["--dims", "4"], "--dims"),
+        (&["--dims", "2", "--period", "4"], "expected periods"),
+    ] {
+        let (code, err) = code_and_stderr(&eval(args, "1 2\n"));
+        assert_eq!(code, Some(2), "{args:?}: {err}");
+        assert!(err.contains(why), "{args:?}: {err}");
+    }
+}
+
+// Issue 13, item 3: --frequency and --normalize, in 2-D and 3-D, as the library computes them.
+#[test]
+fn frequency_and_normalize_give_the_library_values() {
+    use inoise::{Fractal, Noise, Shape};
+    let (p3, p2) = ([1.25f64, -7.5, 30.75], [1.25f64, -7.5]);
+    let (q3, q2) = ([1.25f32, -7.5, 30.75], [1.25f32, -7.5]);
+    let n = Noise::seeded(5);
+    for (flag, shape) in [("--fbm", Shape::Fbm), ("--turbulence", Shape::Turbulence), ("--ridged", Shape::Ridged)] {
+        for (extra, frequency, normalize) in [
+            (&["--frequency", "0.37"][..], 0.37f64, false),
+            (&["--normalize"], 1.0, false),
+            (&["--frequency", "-3", "--normalize", "--gain", "0.7"], -3.0, true),
+        ] {
+            let normalize = normalize || extra.contains(&"--normalize");
+            let gain = if extra.contains(&"0.7") { 0.7 } else { 0.5 };
+            let f = Fractal { octaves: 4, frequency, gain, normalize, ..Fractal::DEFAULT };
+            let f32_of = |v: f64| v as f32 as f64;
+            let g = Fractal { frequency: f32_of(frequency), gain: f32_of(gain), ..f };
+            let args = |imp: &'static str, dims: &'static str| {
+                [&["--impl", imp, "--dims", dims, flag, "4", "--seed", "5"], extra].concat()
+            };
+            for (imp, dims, line, want) in [
+                ("ref", "3", "1.25 -7.5 30.75\n", n.fractal(p3, &f, shape).to_string()),
+                ("ref", "2", "1.25 -7.5\n", n.fractal2(p2, &f, shape).to_string()),
+                ("ref-f32", "3", "1.25 -7.5 30.75\n", n.fractal(q3, &g, shape).to_string()),
+                ("ref-f32", "2", "1.25 -7.5\n", n.fractal2(q2, &g, shape).to_string()),
+            ] {
+                let a = args(imp, dims);
+                assert_eq!(stdout(&eval(&a, line)), format!("{want}\n"), "{a:?}");
+            }
+        }
+    }
+}
+
+/// The same options checked without the library's fractal code: one octave at frequency F
+/// is the noise at the scaled point, and normalising multiplies by 1 / (1 + gain + ...).
+#[test]
+fn frequency_and_normalize_follow_their_definitions() {
+    // 1 octave at frequency 2.5: noise(p * 2.5), with p * 2.5 exact here.
+    let o = eval(&["--fbm", "1", "--frequency", "2.5"], "1.25 -7.5 30.75\n");
+    assert_eq!(stdout(&o), format!("{}\n", inoise::noise3(3.125, -18.75, 76.875)));
+    let o = eval(&["--dims", "2", "--fbm", "1", "--frequency", "2.5"], "1.25 -7.5\n");
+    assert_eq!(stdout(&o), format!("{}\n", inoise::noise3(3.125, -18.75, 0.0)));
+    // Three octaves of gain 0.5 sum to 1.75: normalised = plain * (1 / 1.75).
+    for dims in ["2", "3"] {
+        let line = if dims == "2" { "0.3 -4.1\n" } else { "0.3 -4.1 9.9\n" };
+        let plain: f64 = stdout(&eval(&["--dims", dims, "--turbulence", "3"], line)).trim().parse().unwrap();
+        let normed: f64 =
+            stdout(&eval(&["--dims", dims, "--turbulence", "3", "--normalize"], line)).trim().parse().unwrap();
+        assert_eq!(normed, plain * (1.0 / 1.75), "--dims {dims}");
+        assert!(normed < plain && normed > 0.0, "--dims {dims}: {plain} -> {normed}");
+    }
+}
+
+#[test]
+fn frequency_and_normalize_are_checked() {
+    for (args, why) in [
+        (&["--frequency", "2"][..], "--frequency applies only to a fractal sum"),
+        (&["--normalize"], "--normalize applies only to a fractal sum"),
+        (&["--dims", "2", "--normalize"], "--normalize applies only to a fractal sum"),
+        (&["--fbm", "3", "--frequency", "nan"], "is not a finite number"),
+        (&["--fbm", "3", "--frequency=-inf"], "is not a finite number"),
+        // 1 + (-1) = 0: nothing to divide by.
+        (&["--fbm", "2", "--gain", "-1", "--normalize"], "sum of the amplitudes, which is 0"),
+        (&["--dims", "2", "--ridged", "4", "--gain", "-1", "--normalize"], "which is 0"),
+        (&["--impl", "ref-f32", "--fbm", "2", "--gain", "-1", "--normalize"], "which is 0"),
+        (&["--impl", "ref-f32", "--fbm", "3", "--gain", "1e30", "--normalize"], "overflows f32"),
+        (&["--fbm", "3", "--gain", "1e200", "--normalize"], "overflows f64"),
+        (&["--impl", "ref-f32", "--fbm", "3", "--frequency", "1e39"], "--frequency 1e39 overflows f32"),
+    ] {
+        let (code, err) = code_and_stderr(&eval(args, "1 2 3\n"));
+        assert_eq!(code, Some(2), "{args:?}: {err}");
+        assert!(err.contains(why), "{args:?}: {err}");
+    }
+    // Without --normalize an amplitude sum of 0 is a valid sum.
+    let o = eval(&["--fbm", "2", "--gain", "-1"], "1.25 -7.5 30.75\n");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+#[test]
+fn device_eval_dims_2_is_refused_until_its_kernels_exist() {
+    let (code, err) = code_and_stderr(&eval(&["--impl", "vk", "--dims", "2"], "1 2\n"));
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("not built yet"), "{err}");
+}
