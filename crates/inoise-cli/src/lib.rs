@@ -1,6 +1,7 @@
 //! The `inoise` command's library: each subcommand as a module, so the conformance
 //! suite and the xtask can call the same code the binary runs.
 
+pub mod bake;
 pub mod bench;
 pub mod check;
 pub mod devices;

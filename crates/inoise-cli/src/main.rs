@@ -1,7 +1,7 @@
 //! `inoise`: evaluate Improved Noise from the command line.
 
 use clap::{Parser, Subcommand};
-use inoise_cli::{bench, check, devices, eval, paper_cmd};
+use inoise_cli::{bake, bench, check, devices, eval, paper_cmd};
 use std::process::ExitCode;
 
 #[derive(Parser)]
@@ -13,7 +13,7 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Cmd {
-    /// Evaluate noise at points read from stdin or a file, one `x y z` per line.
+    /// Evaluate noise at points read from stdin or a file, one `x y z` (or `x y`) per line.
     Eval(eval::Args),
     /// List the Vulkan devices with the properties and limits that matter here.
     Devices,
@@ -23,6 +23,8 @@ enum Cmd {
     Bench(bench::Args),
     /// The paper's Figures 1 and 2 as PNG, rendered on the device, and its defects measured.
     Paper(paper_cmd::Args),
+    /// A tileable texture (periodic noise or a tiling fractal) as 16-bit PNG or float EXR.
+    Bake(bake::Args),
 }
 
 fn main() -> ExitCode {
@@ -33,6 +35,7 @@ fn main() -> ExitCode {
         Cmd::Check(args) => check::run(&args),
         Cmd::Bench(args) => bench::run(&args),
         Cmd::Paper(args) => paper_cmd::run(&args),
+        Cmd::Bake(args) => bake::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

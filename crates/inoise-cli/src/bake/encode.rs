@@ -1,0 +1,156 @@
+//! Writing a baked texture: the value-to-grey mapping of the PNG, the one-channel EXR, and
+//! the temporary file that becomes the output only once it is complete.
+//!
+//! The image is written to a hidden temporary file in the output's own directory (so the
+//! final rename cannot cross file systems) and renamed over `--out` when it is complete; on
+//! any error the temporary file is removed, so `--out` never names a partial file.
+
+use anyhow::{Context as _, anyhow};
+use std::io::{BufWriter, Write as _};
+use std::path::{Path, PathBuf};
+
+/// The file format of a baked texture.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Format {
+    /// 16-bit grayscale PNG: each value mapped through --range to 0..=65535.
+    Png,
+    /// One-channel (Y) 32-bit float OpenEXR, ZIP-compressed (lossless): the values themselves.
+    Exr,
+}
+
+/// The image written: `width` x `height` pixels, row-major, top row first (a volume's
+/// slices one below the other).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Layout {
+    pub width: u32,
+    pub height: u32,
+}
+
+/// The grey level of `v` with `range = [lo, hi]`:
+/// `round(clamp((v - lo) / (hi - lo), 0, 1) * 65535)` in f64 (`v` is exact in it), rounding
+/// half away from zero. NaN is 0.
+pub fn level(v: f32, [lo, hi]: [f64; 2]) -> u16 {
+    let t = (v as f64 - lo) / (hi - lo);
+    if t.is_nan() { 0 } else { (t.clamp(0.0, 1.0) * 65535.0).round() as u16 }
+}
+
+/// Every value's grey level ([`level`]).
+pub fn to_u16(values: &[f32], range: [f64; 2]) -> Vec<u16> {
+    values.iter().map(|&v| level(v, range)).collect()
+}
+
+/// What the run prints about its values.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Stats {
+    /// The smallest and largest finite value.
+    pub min: f32,
+    pub max: f32,
+    /// Values below `lo` and above `hi` of the range (clamped in a PNG).
+    pub below: u64,
+    pub above: u64,
+    /// Values that are NaN or infinite (a ridged `--offset` near the f32 limit can overflow).
+    pub not_finite: u64,
+}
+
+impl Stats {
+    pub fn of(values: &[f32], [lo, hi]: [f64; 2]) -> Stats {
+        let mut s = Stats { min: f32::INFINITY, max: f32::NEG_INFINITY, below: 0, above: 0, not_finite: 0 };
+        for &v in values {
+            if !v.is_finite() {
+                s.not_finite += 1;
+                continue;
+            }
+            s.min = s.min.min(v);
+            s.max = s.max.max(v);
+            s.below += u64::from((v as f64) < lo);
+            s.above += u64::from((v as f64) > hi);
+        }
+        s
+    }
+}
+
+/// The output file while it is written: a temporary file beside it, removed when dropped
+/// unless [`Output::write_png`] or [`Output::write_exr`] completed and renamed it.
+pub struct Output {
+    temp: tempfile::NamedTempFile,
+    path: PathBuf,
+}
+
+impl Output {
+    /// The directory and file name of `path`, refused where `path` is a directory or its
+    /// directory does not exist; nothing is made.
+    pub fn check(path: &Path) -> anyhow::Result<(&Path, &std::ffi::OsStr)> {
+        if path.is_dir() {
+            return Err(anyhow!("--out {}: is a directory; name the file to write", path.display()));
+        }
+        let name = path.file_name().ok_or_else(|| anyhow!("--out {}: names no file", path.display()))?;
+        let dir = match path.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d,
+            _ => Path::new("."),
+        };
+        if !dir.is_dir() {
+            let why = if dir.exists() { "is not a directory" } else { "does not exist" };
+            return Err(anyhow!("--out {}: {} {why}", path.display(), dir.display()));
+        }
+        Ok((dir, name))
+    }
+
+    /// Makes the temporary file for `path`. Fails (with the reason) where `path` is a
+    /// directory, its directory does not exist, or nothing can be written there.
+    pub fn create(path: &Path) -> anyhow::Result<Output> {
+        let (dir, name) = Output::check(path)?;
+        let prefix = format!(".{}.", name.to_string_lossy());
+        let mut builder = tempfile::Builder::new();
+        builder.prefix(&prefix).suffix(".tmp");
+        // A temporary file is private (0600) by default; the texture gets what the umask
+        // gives any new file, as if it were written in place.
+        #[cfg(unix)]
+        builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666));
+        let temp = builder
+            .tempfile_in(dir)
+            .with_context(|| format!("--out {}: cannot write in {}", path.display(), dir.display()))?;
+        Ok(Output { temp, path: path.to_path_buf() })
+    }
+
+    /// Writes a 16-bit grayscale PNG of `levels` and renames it to the output.
+    pub fn write_png(self, layout: Layout, levels: &[u16]) -> anyhow::Result<()> {
+        let image = image::ImageBuffer::<image::Luma<u16>, &[u16]>::from_raw(layout.width, layout.height, levels)
+            .ok_or_else(|| anyhow!("{} levels are not a {}x{} image", levels.len(), layout.width, layout.height))?;
+        let mut w = BufWriter::new(self.temp.as_file());
+        image.write_to(&mut w, image::ImageFormat::Png).with_context(|| self.failed())?;
+        w.flush().with_context(|| self.failed())?;
+        drop(w);
+        self.finish()
+    }
+
+    /// Writes a one-channel (`Y`) f32 OpenEXR of `values` and renames it to the output.
+    pub fn write_exr(self, layout: Layout, values: Vec<f32>) -> anyhow::Result<()> {
+        use exr::prelude::*;
+        let channel = AnyChannel::new("Y", FlatSamples::F32(values));
+        let layer = Layer::new(
+            (layout.width as usize, layout.height as usize),
+            LayerAttributes::default(),
+            Encoding::SMALL_LOSSLESS,
+            AnyChannels::sort(SmallVec::from_vec(vec![channel])),
+        );
+        let mut w = BufWriter::new(self.temp.as_file());
+        Image::from_layer(layer).write().to_buffered(&mut w).with_context(|| self.failed())?;
+        w.flush().with_context(|| self.failed())?;
+        drop(w);
+        self.finish()
+    }
+
+    fn failed(&self) -> String {
+        format!("writing {} failed (nothing is left there)", self.path.display())
+    }
+
+    /// Flushes the file to disk and renames it to the output.
+    fn finish(self) -> anyhow::Result<()> {
+        self.temp.as_file().sync_all().with_context(|| self.failed())?;
+        let path = self.path;
+        self.temp.persist(&path).map_err(|e| anyhow::Error::new(e.error)).with_context(|| {
+            format!("cannot rename the finished file to {} (nothing is left there)", path.display())
+        })?;
+        Ok(())
+    }
+}
