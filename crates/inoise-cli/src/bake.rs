@@ -10,15 +10,17 @@
 //! leaves no partial file.
 
 mod encode;
-pub mod spec;
 
 use crate::devices::DeviceArgs;
+use crate::kinds::tiled::{self, TileSpec};
+use crate::modules::{LoadedModule, Source};
 use crate::{Failure, outln};
 use anyhow::anyhow;
 use indicatif::{ProgressBar, ProgressStyle};
 use inoise::{Fractal, Noise, Shape};
+use inoise_shaders::{GridFn, Kind};
+use inoise_vk::Context;
 use rayon::prelude::*;
-use spec::TileSpec;
 use std::path::PathBuf;
 
 pub use encode::{Format, Layout};
@@ -35,7 +37,7 @@ pub const MAX_PIXELS: u64 = 1 << 26;
 pub enum Impl {
     /// The f32 profile on the CPU, on all cores.
     Ref,
-    /// The tiling grid kernel on a Vulkan device (the same bits).
+    /// The tiling grid kernel (`tiled2` / `tiled3`) on a Vulkan device: the same bits.
     Vk,
 }
 
@@ -290,6 +292,14 @@ pub fn render_cpu(noise: &Noise, spec: &TileSpec, progress: &(dyn Fn(u64) + Sync
     values
 }
 
+/// The shipped tiling kernel for `spec` (they all read a table buffer, which takes any seed).
+fn device_module(spec: &TileSpec) -> Result<LoadedModule, Failure> {
+    let kind = Kind::Grid(if spec.dims == 2 { GridFn::Tiled2 } else { GridFn::Tiled3 });
+    Source::Shipped.first(kind, |t| t.buffer())?.ok_or_else(|| {
+        usage(format!("--impl vk: no shipped kernel renders {kind:?} with a table buffer; use --impl ref"))
+    })
+}
+
 pub fn run(args: &Args) -> Result<(), Failure> {
     let spec = args.spec()?;
     encode::Output::check(&args.out).map_err(Failure::input)?;
@@ -297,15 +307,18 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     if args.range.is_some() && format == Format::Exr {
         return Err(usage("--range maps values to PNG grey levels; an .exr holds the values themselves".into()));
     }
-    if args.imp == Impl::Vk {
-        return Err(usage(
-            "--impl vk: the tiling grid kernels are not built yet (docs/BAKE.md); use --impl ref, which gives \
-             the f32 profile's bits"
-                .into(),
-        ));
-    }
     let range = args.range.unwrap_or([-1.0, 1.0]);
-    // The temporary file is made first: an --out that cannot be written fails before the work.
+    // The module and the device before any file: a missing kernel is exit 2, a missing
+    // device exit 3, and neither leaves anything behind.
+    let device = match args.imp {
+        Impl::Vk => Some(device_module(&spec)?),
+        Impl::Ref => None,
+    };
+    let device = match device {
+        Some(m) => Some((m, Context::new(&args.device.options(false)).map_err(Failure::device)?)),
+        None => None,
+    };
+    // The temporary file next: an --out that cannot be written fails before the work.
     let file = encode::Output::create(&args.out).map_err(Failure::input)?;
     let noise = Noise::seeded(args.seed);
 
@@ -314,7 +327,10 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         ProgressStyle::with_template("{msg:>10} [{bar:30}] {percent}% ({eta})").expect("static").progress_chars("=> "),
     );
     bar.set_message("baking");
-    let values = render_cpu(&noise, &spec, &|n| bar.inc(n));
+    let values = match &device {
+        Some((m, ctx)) => tiled::render(ctx, m, &noise, &spec, &mut |done, _| bar.set_position(done))?,
+        None => render_cpu(&noise, &spec, &|n| bar.inc(n)),
+    };
     bar.set_message("writing");
     let layout = Layout { width: spec.size[0], height: spec.size[1] * spec.size[2] };
     let stats = encode::Stats::of(&values, range);
@@ -336,7 +352,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     };
     outln!("{}: {what}, {size}", args.out.display());
     outln!(
-        "  {} of {} octave(s), period {} cells, lacunarity {}, gain {}{}{}, seed {}, on the CPU (f32 profile)",
+        "  {} of {} octave(s), period {} cells, lacunarity {}, gain {}{}{}, seed {}, {}",
         args.shape.name(),
         spec.fractal.octaves,
         period_text(spec.period, spec.dims),
@@ -344,7 +360,11 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         spec.fractal.gain,
         if spec.shape == Shape::Ridged { format!(", offset {}", spec.fractal.offset) } else { String::new() },
         if spec.fractal.normalize { ", normalised" } else { "" },
-        args.seed
+        args.seed,
+        match &device {
+            Some((m, ctx)) => format!("on {} by {}", ctx.device_info().name, m.name),
+            None => "on the CPU (the f32 profile)".to_string(),
+        }
     );
     outln!("  values in [{}, {}]", stats.min, stats.max);
     if format == Format::Png {

@@ -295,11 +295,11 @@ impl Args {
             Function::Noise { expanded: true, .. } => Kind::Point(PointFn::NoiseGp),
             Function::Noise { .. } if self.period.is_some() => Kind::Point(PointFn::NoisePeriodic),
             Function::Noise { .. } => Kind::Point(PointFn::Noise),
-            Function::Noise2 { .. } => {
-                return Err(Failure::input(anyhow!(
-                    "--impl vk --dims 2: the 2-D point kernels are not built yet; use --impl ref-f32"
-                )));
+            Function::Noise2 { .. } if self.period.is_some() => {
+                return Err(unsupported("2-D periodic noise (--dims 2 with --period)"));
             }
+            Function::Noise2 { gradient: true } => Kind::Point(PointFn::Noise2Grad),
+            Function::Noise2 { gradient: false } => Kind::Point(PointFn::Noise2),
             Function::Classic { gradient: true } => Kind::Point(PointFn::ClassicGrad),
             Function::Classic { gradient: false } => Kind::Point(PointFn::Classic),
             _ => return Err(unsupported("fractal sums (the device's fractal grid kernel renders images, not points)")),
@@ -558,7 +558,14 @@ pub fn run(args: &Args) -> Result<(), Failure> {
                 eval_line(&noise, function, &p, &mut out).map_err(Failure::stdout)?;
             }
             (Some(device), _) => {
-                chunk.push(parse_point::<f32>(t).map_err(|why| bad(n, why, t))?);
+                // A 2-D kernel takes the same vec3 points and reads x and y.
+                chunk.push(match args.dims {
+                    2 => {
+                        let [x, y] = parse_coords::<f32, 2>(t).map_err(|why| bad(n, why, t))?;
+                        [x, y, 0.0]
+                    }
+                    _ => parse_point::<f32>(t).map_err(|why| bad(n, why, t))?,
+                });
                 if chunk.len() == CHUNK {
                     device.run(&chunk, &mut out)?;
                     chunk.clear();

@@ -335,12 +335,79 @@ fn bad_arguments_are_exit_2_and_leave_no_file() {
     assert_eq!(listing(d.path()), ["keep.png", "plain-file"], "nothing left behind");
 }
 
+/// `--impl vk` on the default Vulkan device (lavapipe here) writes the same files as the
+/// CPU, byte for byte: the same f32 bits, encoded alike. Fails without a device.
 #[test]
-fn device_bake_is_refused_until_its_kernels_exist() {
+fn device_bake_gives_the_cpu_s_bits() {
+    let d = dir();
+    for (name, args) in [
+        ("tile.png", &["--size", "256", "--period", "8"][..]),
+        ("fbm.exr", &["--size", "200,120", "--period", "5,3", "--octaves", "5", "--normalize", "--seed", "4"]),
+        (
+            "ridged.exr",
+            &[
+                "--size",
+                "96",
+                "--period",
+                "2",
+                "--octaves",
+                "4",
+                "--shape",
+                "ridged",
+                "--lacunarity",
+                "3",
+                "--gain",
+                "-0.7",
+                "--offset",
+                "0.8",
+            ],
+        ),
+        (
+            "turb.png",
+            &[
+                "--size",
+                "64,32",
+                "--period",
+                "1,2",
+                "--octaves",
+                "6",
+                "--shape",
+                "turbulence",
+                "--lacunarity",
+                "2",
+                "--range",
+                "0,1.2",
+            ],
+        ),
+        ("volume.exr", &["--size", "24,16,20", "--period", "3,2,5", "--octaves", "3", "--seed", "2002"]),
+        // More pixels than one dispatch of the runner (2^20) holds.
+        ("big.exr", &["--size", "1100,1000", "--period", "11,10", "--octaves", "2"]),
+    ] {
+        let (cpu, vk) = (path(&d, &format!("cpu-{name}")), path(&d, &format!("vk-{name}")));
+        ok(&bake(&[args, &["--out", cpu.to_str().unwrap()]].concat()));
+        let o = bake(&[args, &["--impl", "vk", "--out", vk.to_str().unwrap()]].concat());
+        assert!(
+            o.status.success(),
+            "--impl vk {args:?} failed (a Vulkan device is needed: apt-get install mesa-vulkan-drivers libvulkan1): {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        assert!(String::from_utf8_lossy(&o.stdout).contains(" by tiled"), "{}", String::from_utf8_lossy(&o.stdout));
+        if name.ends_with(".exr") {
+            let (a, b) = (read_exr(&cpu).2, read_exr(&vk).2);
+            let diff = a.iter().zip(&b).position(|(x, y)| x.to_bits() != y.to_bits());
+            assert_eq!(diff, None, "{args:?}: pixel {diff:?} differs");
+        }
+        assert!(std::fs::read(&cpu).unwrap() == std::fs::read(&vk).unwrap(), "{args:?}: the files differ");
+    }
+}
+
+#[test]
+fn device_options_apply_only_with_impl_vk_and_a_bad_device_leaves_no_file() {
     let d = dir();
     let out = path(&d, "t.png");
-    let (code, err) = code_and_stderr(&bake(&["--impl", "vk", "--out", out.to_str().unwrap()]));
+    let (code, err) =
+        code_and_stderr(&bake(&["--impl", "vk", "--device", "no-such-device", "--out", out.to_str().unwrap()]));
     assert_eq!(code, Some(2), "{err}");
-    assert!(err.contains("not built yet"), "{err}");
+    assert!(err.contains("no-such-device"), "{err}");
     assert!(listing(d.path()).is_empty());
 }

@@ -650,9 +650,40 @@ fn frequency_and_normalize_are_checked() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }
 
+/// `--impl vk --dims 2` on the default Vulkan device (lavapipe here) prints what the CPU's
+/// f32 profile prints, bit for bit, with Perlin's table and a seeded one. Fails without a device.
 #[test]
-fn device_eval_dims_2_is_refused_until_its_kernels_exist() {
-    let (code, err) = code_and_stderr(&eval(&["--impl", "vk", "--dims", "2"], "1 2\n"));
-    assert_eq!(code, Some(2), "{err}");
-    assert!(err.contains("not built yet"), "{err}");
+fn device_eval_dims_2_equals_the_f32_profile() {
+    // The ordinary points of the 2-D corpus and finite specials: cell corners, signed zeros,
+    // a subnormal (lavapipe preserves them), far from the origin.
+    let corners = ["0", "-0", "0.5", "-0.5", "1", "255.75", "256", "-256.25", "-1e-40", "1e-7", "123456.789"];
+    let mut input: String = corners.iter().flat_map(|x| corners.iter().map(move |y| format!("{x} {y}\n"))).collect();
+    input.extend(plane_points().into_iter().skip(22 * 22).map(|p| format!("{p}\n")));
+    for opts in [&[][..], &["--gradient"], &["--seed", "9"], &["--seed", "9", "--gradient"]] {
+        let vk = eval(&[&["--impl", "vk", "--dims", "2"], opts].concat(), &input);
+        assert!(
+            vk.status.success(),
+            "--impl vk --dims 2 {opts:?} failed (a Vulkan device is needed: apt-get install mesa-vulkan-drivers libvulkan1): {}",
+            String::from_utf8_lossy(&vk.stderr)
+        );
+        let cpu = eval(&[&["--impl", "ref-f32", "--dims", "2"], opts].concat(), &input);
+        let (vk, cpu) = (stdout(&vk), stdout(&cpu));
+        assert_eq!(vk.lines().count(), input.lines().count(), "{opts:?}");
+        for ((p, a), b) in input.lines().zip(vk.lines()).zip(cpu.lines()) {
+            assert_eq!(a, b, "{opts:?} at {p}: device vs f32 profile");
+        }
+    }
+}
+
+#[test]
+fn device_eval_dims_2_refuses_what_no_kernel_computes() {
+    for (opts, why) in [
+        (&["--period", "4,4"][..], "2-D periodic noise"),
+        (&["--fbm", "3"], "fractal sums"),
+        (&["--gradient", "--kernel", "noise2"], "not what the options ask for"),
+    ] {
+        let (code, err) = code_and_stderr(&eval(&[&["--impl", "vk", "--dims", "2"][..], opts].concat(), "1 2\n"));
+        assert_eq!(code, Some(2), "{opts:?}: {err}");
+        assert!(err.contains(why), "{opts:?}: {err}");
+    }
 }
