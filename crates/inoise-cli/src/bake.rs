@@ -229,20 +229,24 @@ impl Args {
             _ => fractal.check_tiling::<f32, 3>(period),
         };
         tiling.map_err(|e| {
-            usage(format!("--period {} with --lacunarity {}: {e}", period_text(period, dims), fractal.lacunarity))
+            usage(format!(
+                "--period {} with --lacunarity {}: {e}",
+                period_text(period, dims),
+                fractal.lacunarity as f32
+            ))
         })?;
         let sum = fractal.amplitude_sum::<f32>();
         if !sum.is_finite() {
             return Err(usage(format!(
                 "--gain {} over {} octaves: the amplitudes overflow f32, so the texture would be infinite",
-                fractal.gain, fractal.octaves
+                fractal.gain as f32, fractal.octaves
             )));
         }
         if self.normalize && sum == 0.0 {
             return Err(usage(format!(
                 "--normalize divides by the sum of the amplitudes, which is 0 here ({} octaves of gain {}: \
                  1 + gain + gain^2 + ... = 0); change --gain or --octaves",
-                fractal.octaves, fractal.gain
+                fractal.octaves, fractal.gain as f32
             )));
         }
         Ok(TileSpec { fractal, shape: self.shape.shape(), period, size, dims })
@@ -356,9 +360,10 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         args.shape.name(),
         spec.fractal.octaves,
         period_text(spec.period, spec.dims),
-        spec.fractal.lacunarity,
-        spec.fractal.gain,
-        if spec.shape == Shape::Ridged { format!(", offset {}", spec.fractal.offset) } else { String::new() },
+        // The f32 values the texture is computed with, in f32's shortest form.
+        spec.fractal.lacunarity as f32,
+        spec.fractal.gain as f32,
+        if spec.shape == Shape::Ridged { format!(", offset {}", spec.fractal.offset as f32) } else { String::new() },
         if spec.fractal.normalize { ", normalised" } else { "" },
         args.seed,
         match &device {

@@ -411,3 +411,33 @@ fn device_options_apply_only_with_impl_vk_and_a_bad_device_leaves_no_file() {
     assert!(err.contains("no-such-device"), "{err}");
     assert!(listing(d.path()).is_empty());
 }
+
+/// Ctrl-C (SIGINT), SIGTERM or SIGHUP during a bake removes the temporary file: the process
+/// ends with `128 + signal` and leaves nothing.
+#[cfg(unix)]
+#[test]
+fn a_signal_during_the_bake_leaves_no_file() {
+    for signal in [libc::SIGINT, libc::SIGTERM, libc::SIGHUP] {
+        let d = dir();
+        let out = path(&d, "big.exr");
+        // Long enough on two cores (seconds) that the signal comes while it works.
+        let mut child = Command::new(env!("CARGO_BIN_EXE_inoise"))
+            .args(["bake", "--size", "8192", "--period", "32", "--octaves", "4", "--quiet", "--out"])
+            .arg(&out)
+            .stdout(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        // A watchdog, not a timing assertion: wait for the temporary file to appear.
+        let start = std::time::Instant::now();
+        while listing(d.path()).is_empty() {
+            assert!(child.try_wait().unwrap().is_none(), "the bake ended before it could be interrupted");
+            assert!(start.elapsed() < std::time::Duration::from_secs(120), "no temporary file after 120 s");
+            std::thread::sleep(std::time::Duration::from_millis(5));
+        }
+        // SAFETY: kill sends a signal to our own child, which has not been waited for.
+        assert_eq!(unsafe { libc::kill(child.id() as libc::pid_t, signal) }, 0);
+        let status = child.wait().unwrap();
+        assert_eq!(status.code(), Some(128 + signal), "signal {signal}: {status:?}");
+        assert_eq!(listing(d.path()), Vec::<String>::new(), "signal {signal} left a file");
+    }
+}

@@ -3,11 +3,42 @@
 //!
 //! The image is written to a hidden temporary file in the output's own directory (so the
 //! final rename cannot cross file systems) and renamed over `--out` when it is complete; on
-//! any error the temporary file is removed, so `--out` never names a partial file.
+//! any error the temporary file is removed, so `--out` never names a partial file. On Unix a
+//! SIGINT, SIGTERM or SIGHUP (Ctrl-C, `timeout`, a closed terminal) removes it too before the
+//! process exits with `128 + signal`; only a signal that cannot be caught (SIGKILL) leaves it.
 
 use anyhow::{Context as _, anyhow};
 use std::io::{BufWriter, Write as _};
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+/// The temporary file being written, for the signal thread to remove.
+static PENDING: Mutex<Option<PathBuf>> = Mutex::new(None);
+
+/// Starts (once) a thread that, on SIGINT, SIGTERM or SIGHUP, removes the [`PENDING`] file
+/// and ends the process with `128 + signal`, as the default action's status reads in a shell.
+#[cfg(unix)]
+fn remove_on_signal() -> anyhow::Result<()> {
+    use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+    static STARTED: std::sync::Once = std::sync::Once::new();
+    let mut result = Ok(());
+    STARTED.call_once(|| {
+        result = signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP])
+            .context("cannot install the signal handlers that remove the temporary file")
+            .map(|mut signals| {
+                std::thread::spawn(move || {
+                    if let Some(signal) = signals.forever().next() {
+                        let pending = PENDING.lock().unwrap_or_else(|e| e.into_inner()).take();
+                        if let Some(path) = pending {
+                            std::fs::remove_file(path).ok();
+                        }
+                        std::process::exit(128 + signal);
+                    }
+                });
+            });
+    });
+    result
+}
 
 /// The file format of a baked texture.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -106,9 +137,14 @@ impl Output {
         // gives any new file, as if it were written in place.
         #[cfg(unix)]
         builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666));
+        #[cfg(unix)]
+        remove_on_signal()?;
+        // Held while the file is made, so that a signal in between waits until it is known.
+        let mut pending = PENDING.lock().unwrap_or_else(|e| e.into_inner());
         let temp = builder
             .tempfile_in(dir)
             .with_context(|| format!("--out {}: cannot write in {}", path.display(), dir.display()))?;
+        *pending = Some(temp.path().to_path_buf());
         Ok(Output { temp, path: path.to_path_buf() })
     }
 
@@ -151,6 +187,8 @@ impl Output {
         self.temp.persist(&path).map_err(|e| anyhow::Error::new(e.error)).with_context(|| {
             format!("cannot rename the finished file to {} (nothing is left there)", path.display())
         })?;
+        // Only now: a signal before the rename must still find the temporary file to remove.
+        PENDING.lock().unwrap_or_else(|e| e.into_inner()).take();
         Ok(())
     }
 }
