@@ -1,31 +1,37 @@
 //! Batch evaluation of Improved Noise in the f32 profile: many points into a slice,
-//! bit-identical to [`Noise::noise`]`::<f32>` (and so to [`crate::noise3_f32`]).
+//! bit-identical to [`Noise::noise`]`::<f32>` (and so to [`crate::noise3_f32`]), and the
+//! same for 2-D points ([`noise2_batch_f32`], bit-identical to [`Noise::noise2`]).
 //!
 //! The points are processed in chunks of [`LANES`] (16). A chunk runs the scalar walk's
-//! own two halves (`crate::lattice`): `corner_indices` over `[u32; 16]` lanes, the
-//! lookups being gathers, then, lane by lane, `corner_offsets` and `trilinear` with the
-//! quintic [`Fade`]. Two parts are written here again. The cell split (`Axis16`): the
-//! scalar's `Axis::of` is exact at every magnitude through a branch to a cold path; here
-//! a lane is split only for `|x| < 2^31`, and the others are redone by the scalar
-//! function (below). And `grad`: selects instead of `noise::grad`'s index tables, which
-//! became gathers here (measured: 0.34x the speed with AVX-512F, 0.52x with AVX2, 0.81x
-//! with SSE2), while the selects cost the scalar walk about 20% (`docs/BENCHMARKS.md`).
-//! `tests/batch.rs` holds the batch to `Noise::noise` bit for bit, and both to a
+//! own two halves (`crate::lattice`): the hashing over `[u32; 16]` lanes, then, lane by
+//! lane, `corner_offsets` and `trilinear` with the quintic [`Fade`]. With period 256 on
+//! every axis (Perlin's and every seeded noise) the hashing reads a pair table, `PP[i] =
+//! P[i] | P[i + 1] << 8`: the far cell is the near one plus one modulo 256 and `P`
+//! repeats, so one lookup gives both neighbours of a walk step, 7 lookups a point instead
+//! of `lattice::corner_indices`' 14 (which other periods use). Two parts are written here
+//! again. The cell split (`Axis16`): the scalar's `Axis::of` is exact at every magnitude
+//! through a branch to a cold path; here a lane is split only for `|x| < 2^31`, and the
+//! others are redone by the scalar function (below). And `grad`: selects instead of
+//! `noise::grad`'s index tables, which became gathers here (measured: 0.34x the speed
+//! with AVX-512F, 0.52x with AVX2, 0.81x with SSE2; `docs/BENCHMARKS.md`).
+//! `tests/batch.rs` holds every copy to `Noise::noise` bit for bit, and both to a
 //! transcription of the reference that notices a changed nesting or gradient slot.
 //!
 //! The per-lane half is one loop over the chunk, which the compiler vectorises at the
 //! machine's width: two interleaved 8-lane vectors with AVX2, one 16-lane vector with
 //! AVX-512, four with SSE2. (The whole walk over `[f32; 16]` values kept the bits but
 //! ran the AVX-512F and AVX2 copies at 0.74-0.91x: every value then takes two or four
-//! registers, and they spill.) It is the scalar walk's sequence of IEEE-754 operations,
-//! in the same order, never fused (Rust does not contract `a * b + c`, and nothing here
-//! asks for `mul_add`), so every lane gives the scalar's bits, signed zeros and NaNs
-//! included.
+//! registers, and they spill. The walk written with AVX2 intrinsics, in registers
+//! throughout, ran at 0.88-0.90x of this one.) It is the scalar walk's sequence of
+//! IEEE-754 operations, in the same order, never fused (Rust does not contract `a * b +
+//! c`, and nothing here asks for `mul_add`), so every lane gives the scalar's bits,
+//! signed zeros and NaNs included.
 //!
 //! With the `std` feature (the default) on x86-64, a copy of the kernel compiled for
-//! AVX-512F or for AVX2 (with the table lookups as gathers) is chosen at run time when
-//! the processor has it ([`Isa::best`]); otherwise the portable copy runs (SSE2 on
-//! baseline x86-64). FMA is never enabled.
+//! AVX-512F (lookups as 16-lane gathers) or for AVX2 (8-lane gathers, or scalar loads in
+//! [`Isa::Avx2Loads`] for processors whose gathers are slow) is chosen at run time
+//! ([`Isa::best`]); otherwise the portable copy runs (SSE2 on baseline x86-64, scalar
+//! loads). FMA is never enabled.
 //!
 //! Cells are computed exactly as [`Noise::noise`] does for every input: the vector path
 //! handles lanes with `|x| < 2^31` (an exact floor, then `as i32`), and a chunk with any
@@ -45,7 +51,7 @@
 
 #![allow(clippy::needless_range_loop, reason = "lane-wise loops index several arrays by the same lane")]
 
-use crate::lattice::{Index, corner_indices, corner_offsets, trilinear};
+use crate::lattice::{Index, bilinear, corner_indices, corner_indices2, corner_offsets, corner_offsets2, trilinear};
 use crate::noise::{Fade, Noise};
 
 /// Points per chunk (each step is written over `[_; LANES]` arrays).
@@ -82,6 +88,26 @@ pub fn noise3_batch_f32(noise: &Noise, points: &[[f32; 3]], out: &mut [f32]) -> 
     }
     let k = Kernel::new(noise);
     dispatch(&k, Input::Aos(points), out);
+    Ok(())
+}
+
+/// 2-D Improved Noise in the f32 profile at each of `points`, written to `out`
+/// (`out[i]` gets the bits of `noise.noise2(points[i])`): the 3-D kernel's hashing of the
+/// `z = 0` face (`lattice::corner_indices2`), four corners a point.
+///
+/// Returns [`BatchError`] without writing anything if the lengths differ.
+pub fn noise2_batch_f32(noise: &Noise, points: &[[f32; 2]], out: &mut [f32]) -> Result<(), BatchError> {
+    noise2_batch_f32_with(Isa::best(), noise, points, out)
+}
+
+/// [`noise2_batch_f32`] with a chosen kernel copy: `isa` if the processor can run it,
+/// otherwise the best one below it that it can. Same bits.
+pub fn noise2_batch_f32_with(isa: Isa, noise: &Noise, points: &[[f32; 2]], out: &mut [f32]) -> Result<(), BatchError> {
+    if points.len() != out.len() {
+        return Err(BatchError { input: points.len(), output: out.len() });
+    }
+    let k = Kernel::new(noise);
+    dispatch_to(isa, &k, Input::Aos2(points), out);
     Ok(())
 }
 
@@ -144,17 +170,26 @@ pub fn noise3_batch_soa_f32_par(
 #[derive(Clone, Copy)]
 enum Input<'a> {
     Aos(&'a [[f32; 3]]),
+    /// 2-D points (the `z = 0` face).
+    Aos2(&'a [[f32; 2]]),
     Soa(&'a [f32], &'a [f32], &'a [f32]),
 }
 
 /// What a chunk needs: the permutation widened to `u32` (so lookups can be 32-bit
-/// gathers) and the period per axis.
+/// gathers), its pair table, and the period per axis.
 struct Kernel<'a> {
     noise: &'a Noise,
     p: [u32; 512],
+    /// `pp[i] = P[i] | P[i + 1] << 8` (`P[512]` read as `P[0]`): both neighbours of a
+    /// walk step in one lookup. With period 256 on every axis the far cell is `c0 + 1`
+    /// modulo 256, and `P[a + c1] = P[a + c0 + 1]` because `P` repeats, so 7 lookups give
+    /// the 14 of the walk.
+    pp: [u32; 512],
     period: [u32; 3],
     /// Every period is a power of two (256 included): wrap by masking.
     pow2: bool,
+    /// Every period is 256: the pair table applies.
+    pairs: bool,
 }
 
 impl<'a> Kernel<'a> {
@@ -163,8 +198,12 @@ impl<'a> Kernel<'a> {
         for (d, &s) in p.iter_mut().zip(noise.perm().table()) {
             *d = s as u32;
         }
+        let mut pp = [0u32; 512];
+        for i in 0..512 {
+            pp[i] = p[i] | p[(i + 1) & 511] << 8;
+        }
         let period = noise.period();
-        Kernel { noise, p, period, pow2: period.iter().all(|p| p.is_power_of_two()) }
+        Kernel { noise, p, pp, period, pow2: period.iter().all(|p| p.is_power_of_two()), pairs: period == [256; 3] }
     }
 }
 
@@ -172,6 +211,11 @@ type FL = [f32; LANES];
 type UL = [u32; LANES];
 
 const PORTABLE: u8 = 0;
+#[cfg_attr(
+    not(all(feature = "std", target_arch = "x86_64")),
+    allow(dead_code, reason = "only the run-time-chosen copies use it")
+)]
+const AVX2_LOADS: u8 = 3;
 const AVX2: u8 = 1;
 const AVX512: u8 = 2;
 
@@ -180,6 +224,9 @@ const AVX512: u8 = 2;
 pub enum Isa {
     /// Plain Rust, vectorised for the compilation target (SSE2 on baseline x86-64).
     Portable,
+    /// Compiled for AVX2, with the table lookups as scalar loads instead of gathers
+    /// (for processors whose gathers are slow; chosen at run time; needs `std`).
+    Avx2Loads,
     /// Compiled for AVX2, with AVX2 gathers (chosen at run time; needs `std`).
     Avx2,
     /// Compiled for AVX-512F, with 16-lane gathers (chosen at run time; needs `std`).
@@ -192,7 +239,7 @@ impl Isa {
         match self {
             Isa::Portable => true,
             #[cfg(all(feature = "std", target_arch = "x86_64"))]
-            Isa::Avx2 => std::is_x86_feature_detected!("avx2"),
+            Isa::Avx2 | Isa::Avx2Loads => std::is_x86_feature_detected!("avx2"),
             #[cfg(all(feature = "std", target_arch = "x86_64"))]
             Isa::Avx512 => std::is_x86_feature_detected!("avx512f"),
             #[cfg(not(all(feature = "std", target_arch = "x86_64")))]
@@ -200,10 +247,45 @@ impl Isa {
         }
     }
 
-    /// The fastest copy this processor can run: what [`noise3_batch_f32`] uses.
+    /// The copy [`noise3_batch_f32`] uses: AVX-512F where the processor has it, else
+    /// AVX2 with gathers, except on AMD family 23 (Zen, Zen 2), whose gathers are slow,
+    /// where it is AVX2 with scalar loads; else the portable copy. (The AMD rule is
+    /// reasoned, not measured here: `docs/BENCHMARKS.md`.)
     pub fn best() -> Isa {
-        [Isa::Avx512, Isa::Avx2].into_iter().find(|i| i.available()).unwrap_or(Isa::Portable)
+        if Isa::Avx512.available() {
+            Isa::Avx512
+        } else if Isa::Avx2.available() {
+            if slow_gathers() { Isa::Avx2Loads } else { Isa::Avx2 }
+        } else {
+            Isa::Portable
+        }
     }
+}
+
+/// An AMD processor of family 23 (0x17: Zen, Zen+, Zen 2), where an 8-lane gather is
+/// slower than eight scalar loads.
+fn slow_gathers() -> bool {
+    #[cfg(all(feature = "std", target_arch = "x86_64"))]
+    {
+        use core::arch::x86_64::__cpuid;
+        use core::sync::atomic::{AtomicU8, Ordering};
+        // 0: not asked yet, 1: no, 2: yes (`cpuid` traps to the hypervisor in a VM: ask once).
+        static SLOW: AtomicU8 = AtomicU8::new(0);
+        match SLOW.load(Ordering::Relaxed) {
+            0 => {}
+            known => return known == 2,
+        }
+        let v = __cpuid(0);
+        let amd = (v.ebx, v.edx, v.ecx) == (0x6874_7541, 0x6974_6e65, 0x444d_4163); // "AuthenticAMD"
+        let eax = __cpuid(1).eax;
+        let base = (eax >> 8) & 0xf;
+        let family = if base == 0xf { base + ((eax >> 20) & 0xff) } else { base };
+        let slow = amd && family == 0x17;
+        SLOW.store(1 + slow as u8, Ordering::Relaxed);
+        slow
+    }
+    #[cfg(not(all(feature = "std", target_arch = "x86_64")))]
+    false
 }
 
 /// [`noise3_batch_f32`] with a chosen kernel copy (for testing and benchmarking each):
@@ -218,7 +300,7 @@ pub fn noise3_batch_f32_with(isa: Isa, noise: &Noise, points: &[[f32; 3]], out: 
 }
 
 fn dispatch(k: &Kernel, input: Input, out: &mut [f32]) {
-    dispatch_to(Isa::Avx512, k, input, out)
+    dispatch_to(Isa::best(), k, input, out)
 }
 
 fn dispatch_to(isa: Isa, k: &Kernel, input: Input, out: &mut [f32]) {
@@ -234,32 +316,56 @@ fn dispatch_to(isa: Isa, k: &Kernel, input: Input, out: &mut [f32]) {
         unsafe { run_avx2(k, input, out) };
         return;
     }
+    #[cfg(all(feature = "std", target_arch = "x86_64"))]
+    if isa >= Isa::Avx2Loads && Isa::Avx2Loads.available() {
+        // SAFETY: the processor has AVX2, checked just above.
+        unsafe { run_avx2_loads(k, input, out) };
+        return;
+    }
     let _ = isa;
     run(k, input, out);
+}
+
+/// `run_as` for the kernel's period kind: pairs (every period 256), a mask (powers of
+/// two) or a remainder.
+macro_rules! by_period {
+    ($isa:expr, $k:expr, $input:expr, $out:expr) => {
+        match ($k.pairs, $k.pow2) {
+            (true, _) => run_as::<{ $isa }, true, true>($k, $input, $out),
+            (false, true) => run_as::<{ $isa }, true, false>($k, $input, $out),
+            (false, false) => run_as::<{ $isa }, false, false>($k, $input, $out),
+        }
+    };
 }
 
 #[cfg(all(feature = "std", target_arch = "x86_64"))]
 #[target_feature(enable = "avx2")]
 fn run_avx2(k: &Kernel, input: Input, out: &mut [f32]) {
-    if k.pow2 { run_as::<AVX2, true>(k, input, out) } else { run_as::<AVX2, false>(k, input, out) }
+    by_period!(AVX2, k, input, out)
+}
+
+#[cfg(all(feature = "std", target_arch = "x86_64"))]
+#[target_feature(enable = "avx2")]
+fn run_avx2_loads(k: &Kernel, input: Input, out: &mut [f32]) {
+    by_period!(AVX2_LOADS, k, input, out)
 }
 
 #[cfg(all(feature = "std", target_arch = "x86_64"))]
 #[target_feature(enable = "avx512f")]
 fn run_avx512(k: &Kernel, input: Input, out: &mut [f32]) {
-    if k.pow2 { run_as::<AVX512, true>(k, input, out) } else { run_as::<AVX512, false>(k, input, out) }
+    by_period!(AVX512, k, input, out)
 }
 
 /// The portable copy (SSE2 on baseline x86-64).
 fn run(k: &Kernel, input: Input, out: &mut [f32]) {
-    if k.pow2 { run_as::<PORTABLE, true>(k, input, out) } else { run_as::<PORTABLE, false>(k, input, out) }
+    by_period!(PORTABLE, k, input, out)
 }
 
-/// `ISA`: which copy ([`PORTABLE`], [`AVX2`], [`AVX512`]); the AVX2 and AVX-512 copies
-/// run only where the processor has those (their lookups are gathers). `POW2`: every
-/// period is a power of two.
+/// `ISA`: which copy ([`PORTABLE`], [`AVX2_LOADS`], [`AVX2`], [`AVX512`]); all but the
+/// portable one run only where the processor has AVX2 or AVX-512F. `POW2`: every period is
+/// a power of two; `PAIRS`: every period is 256 (the pair table, [`Kernel::pp`]).
 #[inline(always)]
-fn run_as<const ISA: u8, const POW2: bool>(k: &Kernel, input: Input, out: &mut [f32]) {
+fn run_as<const ISA: u8, const POW2: bool, const PAIRS: bool>(k: &Kernel, input: Input, out: &mut [f32]) {
     let n = out.len();
     let full = n - n % LANES;
     match input {
@@ -267,7 +373,17 @@ fn run_as<const ISA: u8, const POW2: bool>(k: &Kernel, input: Input, out: &mut [
             for (o, p) in out[..full].chunks_exact_mut(LANES).zip(points[..full].chunks_exact(LANES)) {
                 let (x, y, z) = split(p);
                 let o: &mut FL = o.try_into().unwrap();
-                *o = chunk::<ISA, POW2>(k, &x, &y, &z);
+                *o = chunk::<ISA, POW2, PAIRS>(k, &x, &y, &z);
+            }
+        }
+        Input::Aos2(points) => {
+            for (o, p) in out[..full].chunks_exact_mut(LANES).zip(points[..full].chunks_exact(LANES)) {
+                let (mut x, mut y) = ([0.0f32; LANES], [0.0f32; LANES]);
+                for l in 0..LANES {
+                    (x[l], y[l]) = (p[l][0], p[l][1]);
+                }
+                let o: &mut FL = o.try_into().unwrap();
+                *o = chunk2::<ISA, POW2, PAIRS>(k, &x, &y);
             }
         }
         Input::Soa(xs, ys, zs) => {
@@ -277,7 +393,7 @@ fn run_as<const ISA: u8, const POW2: bool>(k: &Kernel, input: Input, out: &mut [
                 let y: &FL = ys[r.clone()].try_into().unwrap();
                 let z: &FL = zs[r].try_into().unwrap();
                 let o: &mut FL = o.try_into().unwrap();
-                *o = chunk::<ISA, POW2>(k, x, y, z);
+                *o = chunk::<ISA, POW2, PAIRS>(k, x, y, z);
             }
         }
     }
@@ -287,11 +403,15 @@ fn run_as<const ISA: u8, const POW2: bool>(k: &Kernel, input: Input, out: &mut [
         for l in 0..n - full {
             let p = match input {
                 Input::Aos(points) => points[full + l],
+                Input::Aos2(points) => [points[full + l][0], points[full + l][1], 0.0],
                 Input::Soa(xs, ys, zs) => [xs[full + l], ys[full + l], zs[full + l]],
             };
             (x[l], y[l], z[l]) = (p[0], p[1], p[2]);
         }
-        let v = chunk::<ISA, POW2>(k, &x, &y, &z);
+        let v = match input {
+            Input::Aos2(_) => chunk2::<ISA, POW2, PAIRS>(k, &x, &y),
+            _ => chunk::<ISA, POW2, PAIRS>(k, &x, &y, &z),
+        };
         out[full..].copy_from_slice(&v[..n - full]);
     }
 }
@@ -351,7 +471,7 @@ fn axis16<const POW2: bool>(x: &FL, period: u32) -> Axis16 {
 /// with selects rather than the scalar path's index tables (`noise::grad`) so that it
 /// vectorizes lane-wise; the tests hold the two to the same bits.
 #[inline(always)]
-fn grad(hash: u32, x: f32, y: f32, z: f32) -> f32 {
+pub(crate) fn grad_select(hash: u32, x: f32, y: f32, z: f32) -> f32 {
     let h = hash & 15;
     let u = if h < 8 { x } else { y };
     let v = if h < 4 {
@@ -374,6 +494,16 @@ impl Index for UL {
         }
         r
     }
+}
+
+/// A pair-table entry's two permutation values, lane-wise: `(P[i], P[i + 1])`.
+#[inline(always)]
+fn split_pair(v: &UL) -> (UL, UL) {
+    let (mut lo, mut hi) = ([0u32; LANES], [0u32; LANES]);
+    for l in 0..LANES {
+        (lo[l], hi[l]) = (v[l] & 255, v[l] >> 8);
+    }
+    (lo, hi)
 }
 
 /// `p[i & 511]` lane-wise (the mask changes nothing: every index is a cell or an
@@ -437,22 +567,36 @@ fn gather_avx512(p: &[u32; 512], idx: &UL) -> UL {
 /// then per lane [`corner_offsets`] and [`trilinear`]) with the Improved Noise weight
 /// and corner.
 #[inline(always)]
-fn chunk<const ISA: u8, const POW2: bool>(k: &Kernel, x: &FL, y: &FL, z: &FL) -> FL {
+fn chunk<const ISA: u8, const POW2: bool, const PAIRS: bool>(k: &Kernel, x: &FL, y: &FL, z: &FL) -> FL {
     let ax = axis16::<POW2>(x, k.period[0]);
     let ay = axis16::<POW2>(y, k.period[1]);
     let az = axis16::<POW2>(z, k.period[2]);
     let p = &k.p;
-    let n = corner_indices(|i: UL| gather::<ISA>(p, &i), [[ax.c0, ax.c1], [ay.c0, ay.c1], [az.c0, az.c1]]);
-    let g = |k: usize| gather::<ISA>(p, &n[k]);
-    // The eight last lookups here, 16 lanes wide, so that the lane loop below is plain
-    // f32 arithmetic, which is what the compiler vectorises at the machine's width.
-    let h = [g(0), g(1), g(2), g(3), g(4), g(5), g(6), g(7)];
+    // The eight corner hashes, 16 lanes wide, so that the lane loop below is plain f32
+    // arithmetic, which is what the compiler vectorises at the machine's width.
+    let h = if PAIRS {
+        // `corner_indices`' lookups two at a time: `pp[i]` holds `P[i]` and `P[i + 1]`,
+        // and each far cell is the near one plus one (modulo 256, which `P` repeats).
+        let pp = &k.pp;
+        let (pa, pb) = split_pair(&gather::<ISA>(pp, &ax.c0));
+        let (a0, a1) = split_pair(&gather::<ISA>(pp, &pa.plus(ay.c0)));
+        let (b0, b1) = split_pair(&gather::<ISA>(pp, &pb.plus(ay.c0)));
+        let (h0, h4) = split_pair(&gather::<ISA>(pp, &a0.plus(az.c0)));
+        let (h1, h5) = split_pair(&gather::<ISA>(pp, &b0.plus(az.c0)));
+        let (h2, h6) = split_pair(&gather::<ISA>(pp, &a1.plus(az.c0)));
+        let (h3, h7) = split_pair(&gather::<ISA>(pp, &b1.plus(az.c0)));
+        [h0, h1, h2, h3, h4, h5, h6, h7]
+    } else {
+        let n = corner_indices(|i: UL| gather::<ISA>(p, &i), [[ax.c0, ax.c1], [ay.c0, ay.c1], [az.c0, az.c1]]);
+        let g = |k: usize| gather::<ISA>(p, &n[k]);
+        [g(0), g(1), g(2), g(3), g(4), g(5), g(6), g(7)]
+    };
     let mut out = [0.0f32; LANES];
     for l in 0..LANES {
         let f = [ax.f[l], ay.f[l], az.f[l]];
         let d = corner_offsets(f);
         let w = [Fade::Quintic.value(f[0]), Fade::Quintic.value(f[1]), Fade::Quintic.value(f[2])];
-        let c = |k: usize| grad(h[k][l], d[k][0], d[k][1], d[k][2]);
+        let c = |k: usize| grad_select(h[k][l], d[k][0], d[k][1], d[k][2]);
         out[l] = trilinear(w, [c(0), c(1), c(2), c(3), c(4), c(5), c(6), c(7)]);
     }
     let ok = (0..LANES).all(|l| ax.ok[l] & ay.ok[l] & az.ok[l]);
@@ -460,6 +604,42 @@ fn chunk<const ISA: u8, const POW2: bool>(k: &Kernel, x: &FL, y: &FL, z: &FL) ->
         for l in 0..LANES {
             if !(ax.ok[l] & ay.ok[l] & az.ok[l]) {
                 out[l] = k.noise.noise([x[l], y[l], z[l]]);
+            }
+        }
+    }
+    out
+}
+
+/// One chunk of 2-D points: [`chunk`]'s steps on the `z = 0` face ([`corner_indices2`],
+/// then per lane [`corner_offsets2`], `grad` at `z = +0` and [`bilinear`]), as
+/// `Noise::value2_at` does for one point.
+#[inline(always)]
+fn chunk2<const ISA: u8, const POW2: bool, const PAIRS: bool>(k: &Kernel, x: &FL, y: &FL) -> FL {
+    let ax = axis16::<POW2>(x, k.period[0]);
+    let ay = axis16::<POW2>(y, k.period[1]);
+    let p = &k.p;
+    let n = if PAIRS {
+        let pp = &k.pp;
+        let (pa, pb) = split_pair(&gather::<ISA>(pp, &ax.c0));
+        let (a0, a1) = split_pair(&gather::<ISA>(pp, &pa.plus(ay.c0)));
+        let (b0, b1) = split_pair(&gather::<ISA>(pp, &pb.plus(ay.c0)));
+        [a0, b0, a1, b1]
+    } else {
+        corner_indices2(|i: UL| gather::<ISA>(p, &i), [[ax.c0, ax.c1], [ay.c0, ay.c1]])
+    };
+    let h = [0, 1, 2, 3].map(|k| gather::<ISA>(p, &n[k]));
+    let mut out = [0.0f32; LANES];
+    for l in 0..LANES {
+        let f = [ax.f[l], ay.f[l]];
+        let d = corner_offsets2(f);
+        let w = [Fade::Quintic.value(f[0]), Fade::Quintic.value(f[1])];
+        let c = |k: usize| grad_select(h[k][l], d[k][0], d[k][1], 0.0);
+        out[l] = bilinear(w, [c(0), c(1), c(2), c(3)]);
+    }
+    if !(0..LANES).all(|l| ax.ok[l] & ay.ok[l]) {
+        for l in 0..LANES {
+            if !(ax.ok[l] & ay.ok[l]) {
+                out[l] = k.noise.noise2([x[l], y[l]]);
             }
         }
     }
