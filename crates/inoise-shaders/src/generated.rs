@@ -15,7 +15,7 @@ static NOISE_CELL_GRAD_SPV: Spirv<[u8; 21040]> = Spirv(*include_bytes!("../asset
 static NOISE_PERIODIC_SPV: Spirv<[u8; 21368]> = Spirv(*include_bytes!("../assets/spirv/noise_periodic.spv"));
 static CLASSIC_SPV: Spirv<[u8; 32620]> = Spirv(*include_bytes!("../assets/spirv/classic.spv"));
 static CLASSIC_GRAD_SPV: Spirv<[u8; 34244]> = Spirv(*include_bytes!("../assets/spirv/classic_grad.spv"));
-static FBM_GRID_SPV: Spirv<[u8; 24432]> = Spirv(*include_bytes!("../assets/spirv/fbm_grid.spv"));
+static FBM_GRID_SPV: Spirv<[u8; 23844]> = Spirv(*include_bytes!("../assets/spirv/fbm_grid.spv"));
 static PAPER_FIG1_SPV: Spirv<[u8; 49712]> = Spirv(*include_bytes!("../assets/spirv/paper_fig1.spv"));
 static PAPER_FIG2_SPV: Spirv<[u8; 42760]> = Spirv(*include_bytes!("../assets/spirv/paper_fig2.spv"));
 static NOISE2_SPV: Spirv<[u8; 15284]> = Spirv(*include_bytes!("../assets/spirv/noise2.spv"));
@@ -803,10 +803,12 @@ pub static CLASSIC_GRAD: Module = Module {
 /// | 2 | `gain` | `f32` | 0.5 |
 /// | 3 | `offset` | `f32` | 1.0 |
 /// | 4 | `mode` | `i32` | 0 |
+/// | 5 | `frequency` | `f32` | 1.0 |
+/// | 6 | `norm` | `f32` | 1.0 |
 pub static FBM_GRID: Module = Module {
     name: "fbm_grid",
     spirv: FBM_GRID_SPV.words(),
-    sha256: "6c1c167de990430a1a4d711118fe29cccab9c7658c9372d667afb657cd27c366",
+    sha256: "2533c7e304967f249883a5a9ab14b31e8ed8b414d05732905fa224fd90d9197c",
     source: "glsl/kernels/fbm_grid.comp",
     defines: &["INOISE_NO_CLASSIC"],
     kind: Kind::Grid(GridFn::Fractal),
@@ -835,6 +837,8 @@ pub static FBM_GRID: Module = Module {
         SpecConstant { id: 2, name: "gain", ty: ValueType::Scalar(Scalar::F32), default: SpecValue::F32(f32::from_bits(0x3f000000)) /* 0.5 */ },
         SpecConstant { id: 3, name: "offset", ty: ValueType::Scalar(Scalar::F32), default: SpecValue::F32(f32::from_bits(0x3f800000)) /* 1.0 */ },
         SpecConstant { id: 4, name: "mode", ty: ValueType::Scalar(Scalar::I32), default: SpecValue::I32(0) },
+        SpecConstant { id: 5, name: "frequency", ty: ValueType::Scalar(Scalar::F32), default: SpecValue::F32(f32::from_bits(0x3f800000)) /* 1.0 */ },
+        SpecConstant { id: 6, name: "norm", ty: ValueType::Scalar(Scalar::F32), default: SpecValue::F32(f32::from_bits(0x3f800000)) /* 1.0 */ },
     ],
 };
 

@@ -197,12 +197,20 @@ const TILED: &[PushMember] = &[
 ];
 const FIGURE: &[PushMember] = &[("count", "u32"), ("size", "u32"), ("inv_size", "f32"), ("basis", "u32")];
 
-/// The specialization constants of a fractal grid kernel: id, name, type.
-pub const FRACTAL_SPEC: &[(u32, &str, &str)] =
-    &[(0, "octaves", "i32"), (1, "lacunarity", "f32"), (2, "gain", "f32"), (3, "offset", "f32"), (4, "mode", "i32")];
+/// The specialization constants of the 3-D fractal grid kernel: id, name, type. Frequency
+/// (5) and the normalising factor (6) default to 1.0 (no change).
+pub const FRACTAL_SPEC: &[(u32, &str, &str)] = &[
+    (0, "octaves", "i32"),
+    (1, "lacunarity", "f32"),
+    (2, "gain", "f32"),
+    (3, "offset", "f32"),
+    (4, "mode", "i32"),
+    (5, "frequency", "f32"),
+    (6, "norm", "f32"),
+];
 
 /// The specialization constants of the 2-D fractal grid and the tiling kernels: those of
-/// [`FRACTAL_SPEC`] and the first octave's frequency.
+/// [`FRACTAL_SPEC`] but the norm, which is a push constant there.
 pub const FRACTAL2_SPEC: &[(u32, &str, &str)] = &[
     (0, "octaves", "i32"),
     (1, "lacunarity", "f32"),

@@ -79,12 +79,7 @@ impl FractalShape {
     /// The fractal sum at `p` computed in `T` (f32, or a mirror of it), with the parameters
     /// as the device sees them: rounded once to f32, as the specialization values are.
     pub fn profile<T: Real + From<f32>>(self, noise: &Noise, f: &Fractal, p: [T; 3]) -> T {
-        let f = Fractal {
-            lacunarity: f.lacunarity as f32 as f64,
-            gain: f.gain as f32 as f64,
-            offset: f.offset as f32 as f64,
-            ..*f
-        };
+        let f = device_fractal(f);
         match self {
             FractalShape::Fbm => noise.fbm(p, &f),
             FractalShape::Turbulence => noise.turbulence(p, &f),
@@ -97,23 +92,34 @@ impl FractalShape {
         (self.profile(noise, f, p), self.profile(noise, f, p.map(|v| v as f64)))
     }
 
-    /// The specialization values (ids 0..=4: octaves, lacunarity, gain, offset, mode).
+    /// The specialization values (ids 0..=6: octaves, lacunarity, gain, offset, mode,
+    /// frequency, and the host's normalising factor, 1.0 without normalisation).
     pub fn spec(self, f: &Fractal) -> Vec<(u32, [u8; 4])> {
+        let norm = if f.normalize { f.norm::<f32>() } else { 1.0 };
         vec![
             (0, (f.octaves as i32).to_le_bytes()),
             (1, (f.lacunarity as f32).to_le_bytes()),
             (2, (f.gain as f32).to_le_bytes()),
             (3, (f.offset as f32).to_le_bytes()),
             (4, self.mode().to_le_bytes()),
+            (5, (f.frequency as f32).to_le_bytes()),
+            (6, norm.to_le_bytes()),
         ]
     }
 }
 
-/// The fractal settings a fractal grid is checked with, one per shape.
-pub const CHECK_FRACTALS: [(FractalShape, Fractal); 3] = [
+/// The fractal settings the 3-D fractal grid is checked with: each shape at frequency 1 and
+/// not normalised (what hosts that set only constants 0-4 get), and fBm and ridged with a
+/// frequency and normalised (the device gets `Fractal::norm::<f32>()`).
+pub const CHECK_FRACTALS: [(FractalShape, Fractal); 5] = [
     (FractalShape::Fbm, Fractal { octaves: 5, lacunarity: 2.0, gain: 0.5, offset: 1.0, ..Fractal::DEFAULT }),
     (FractalShape::Turbulence, Fractal { octaves: 4, lacunarity: 1.9, gain: 0.55, offset: 1.0, ..Fractal::DEFAULT }),
     (FractalShape::Ridged, Fractal { octaves: 6, lacunarity: 2.1, gain: 0.45, offset: 0.9, ..Fractal::DEFAULT }),
+    (FractalShape::Fbm, Fractal { octaves: 4, frequency: 0.43, gain: 0.6, normalize: true, ..Fractal::DEFAULT }),
+    (
+        FractalShape::Ridged,
+        Fractal { octaves: 3, frequency: 2.7, lacunarity: 1.8, gain: 0.5, offset: 1.1, normalize: true },
+    ),
 ];
 
 /// The 2-D fractal settings the 2-D fractal grid is checked with: each shape, frequencies
