@@ -54,72 +54,36 @@ impl Grid {
     }
 }
 
-/// The fractal sums of `inoise::Fractal`, as the fractal grid's `mode` constant selects them
-/// (the GLSL include's `INOISE_FRACTAL_*` values).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum FractalShape {
-    /// fBm: the sum of the octaves.
-    Fbm,
-    /// Turbulence: the sum of their absolute values.
-    Turbulence,
-    /// Ridged: the sum of `(offset - |v|)^2`.
-    Ridged,
+/// The 3-D fractal sum of `shape` at `p` computed in `T` (f32, or a mirror of it), with the
+/// parameters as the device sees them: rounded once to f32, as the specialization values are.
+fn fractal_profile<T: Real + From<f32>>(shape: Shape, noise: &Noise, f: &Fractal, p: [T; 3]) -> T {
+    noise.fractal(p, &device_fractal(f), shape)
 }
 
-impl FractalShape {
-    /// The value of the kernel's `mode` specialization constant.
-    pub fn mode(self) -> i32 {
-        match self {
-            FractalShape::Fbm => 0,
-            FractalShape::Turbulence => 1,
-            FractalShape::Ridged => 2,
-        }
-    }
-
-    /// The fractal sum at `p` computed in `T` (f32, or a mirror of it), with the parameters
-    /// as the device sees them: rounded once to f32, as the specialization values are.
-    pub fn profile<T: Real + From<f32>>(self, noise: &Noise, f: &Fractal, p: [T; 3]) -> T {
-        let f = device_fractal(f);
-        match self {
-            FractalShape::Fbm => noise.fbm(p, &f),
-            FractalShape::Turbulence => noise.turbulence(p, &f),
-            FractalShape::Ridged => noise.ridged(p, &f),
-        }
-    }
-
-    /// The f32 mirror and the f64 reference at `p`.
-    pub fn reference(self, noise: &Noise, f: &Fractal, p: [f32; 3]) -> (f32, f64) {
-        (self.profile(noise, f, p), self.profile(noise, f, p.map(|v| v as f64)))
-    }
-
-    /// The specialization values (ids 0..=6: octaves, lacunarity, gain, offset, mode,
-    /// frequency, and the host's normalising factor, 1.0 without normalisation).
-    pub fn spec(self, f: &Fractal) -> Vec<(u32, [u8; 4])> {
-        let norm = if f.normalize { f.norm::<f32>() } else { 1.0 };
-        vec![
-            (0, (f.octaves as i32).to_le_bytes()),
-            (1, (f.lacunarity as f32).to_le_bytes()),
-            (2, (f.gain as f32).to_le_bytes()),
-            (3, (f.offset as f32).to_le_bytes()),
-            (4, self.mode().to_le_bytes()),
-            (5, (f.frequency as f32).to_le_bytes()),
-            (6, norm.to_le_bytes()),
-        ]
-    }
+/// The specialization values of the 3-D fractal grid (ids 0..=6: octaves, lacunarity, gain,
+/// offset, mode, frequency, and the host's normalising factor, 1.0 without normalisation).
+fn fractal_spec(shape: Shape, f: &Fractal) -> Vec<(u32, [u8; 4])> {
+    let norm = if f.normalize { f.norm::<f32>() } else { 1.0 };
+    vec![
+        (0, (f.octaves as i32).to_le_bytes()),
+        (1, (f.lacunarity as f32).to_le_bytes()),
+        (2, (f.gain as f32).to_le_bytes()),
+        (3, (f.offset as f32).to_le_bytes()),
+        (4, shape.glsl_id().to_le_bytes()),
+        (5, (f.frequency as f32).to_le_bytes()),
+        (6, norm.to_le_bytes()),
+    ]
 }
 
 /// The fractal settings the 3-D fractal grid is checked with: each shape at frequency 1 and
 /// not normalised (what hosts that set only constants 0-4 get), and fBm and ridged with a
 /// frequency and normalised (the device gets `Fractal::norm::<f32>()`).
-pub const CHECK_FRACTALS: [(FractalShape, Fractal); 5] = [
-    (FractalShape::Fbm, Fractal { octaves: 5, lacunarity: 2.0, gain: 0.5, offset: 1.0, ..Fractal::DEFAULT }),
-    (FractalShape::Turbulence, Fractal { octaves: 4, lacunarity: 1.9, gain: 0.55, offset: 1.0, ..Fractal::DEFAULT }),
-    (FractalShape::Ridged, Fractal { octaves: 6, lacunarity: 2.1, gain: 0.45, offset: 0.9, ..Fractal::DEFAULT }),
-    (FractalShape::Fbm, Fractal { octaves: 4, frequency: 0.43, gain: 0.6, normalize: true, ..Fractal::DEFAULT }),
-    (
-        FractalShape::Ridged,
-        Fractal { octaves: 3, frequency: 2.7, lacunarity: 1.8, gain: 0.5, offset: 1.1, normalize: true },
-    ),
+pub const CHECK_FRACTALS: [(Shape, Fractal); 5] = [
+    (Shape::Fbm, Fractal { octaves: 5, lacunarity: 2.0, gain: 0.5, offset: 1.0, ..Fractal::DEFAULT }),
+    (Shape::Turbulence, Fractal { octaves: 4, lacunarity: 1.9, gain: 0.55, offset: 1.0, ..Fractal::DEFAULT }),
+    (Shape::Ridged, Fractal { octaves: 6, lacunarity: 2.1, gain: 0.45, offset: 0.9, ..Fractal::DEFAULT }),
+    (Shape::Fbm, Fractal { octaves: 4, frequency: 0.43, gain: 0.6, normalize: true, ..Fractal::DEFAULT }),
+    (Shape::Ridged, Fractal { octaves: 3, frequency: 2.7, lacunarity: 1.8, gain: 0.5, offset: 1.1, normalize: true }),
 ];
 
 /// The 2-D fractal settings the 2-D fractal grid is checked with: each shape, frequencies
@@ -148,7 +112,7 @@ enum Work {
     /// `noise` or `noise_gp`.
     Noise { expanded: bool },
     /// A fractal sum.
-    Fractal(FractalShape, Fractal),
+    Fractal(Shape, Fractal),
     /// A 2-D fractal sum at the pixel's (x, y), with frequency and normalisation.
     Fractal2(Shape, Fractal),
 }
@@ -163,7 +127,7 @@ impl Work {
         f32::from(match self {
             Work::Noise { expanded: true } => noise.noise_gp(p),
             Work::Noise { expanded: false } => noise.noise(p),
-            Work::Fractal(shape, f) => shape.profile(noise, f, p),
+            Work::Fractal(shape, f) => fractal_profile(*shape, noise, f, p),
             Work::Fractal2(shape, f) => noise.fractal2([p[0], p[1]], f, *shape),
         })
     }
@@ -174,7 +138,7 @@ impl Work {
         let w = p.map(|v| v as f64);
         let reference = match self {
             Work::Noise { .. } => noise.noise(w),
-            Work::Fractal(shape, f) => shape.profile(noise, f, w),
+            Work::Fractal(shape, f) => fractal_profile(*shape, noise, f, w),
             Work::Fractal2(shape, f) => noise.fractal2([w[0], w[1]], &device_fractal(f), *shape),
         };
         Expected {
@@ -188,7 +152,7 @@ impl Work {
     fn spec(&self) -> Vec<(u32, [u8; 4])> {
         match self {
             Work::Noise { .. } => Vec::new(),
-            Work::Fractal(shape, f) => shape.spec(f),
+            Work::Fractal(shape, f) => fractal_spec(*shape, f),
             Work::Fractal2(shape, f) => vec![
                 (0, (f.octaves as i32).to_le_bytes()),
                 (1, (f.lacunarity as f32).to_le_bytes()),
