@@ -26,6 +26,7 @@ fn commands(dir: &std::path::Path) -> Vec<Vec<String>> {
     let points = dir.join("points.txt");
     std::fs::write(&points, "0.5 0.25 0.125\n".repeat(1000)).unwrap();
     let out = dir.join("figures");
+    let tile = dir.join("tile.png");
     let s = |v: &[&str]| v.iter().map(|s| s.to_string()).collect::<Vec<_>>();
     vec![
         s(&["devices"]),
@@ -44,6 +45,7 @@ fn commands(dir: &std::path::Path) -> Vec<Vec<String>> {
             "--out",
             out.to_str().unwrap(),
         ]),
+        s(&["bake", "--size", "32", "--period", "4", "--quiet", "--out", tile.to_str().unwrap()]),
     ]
 }
 
