@@ -10,7 +10,7 @@ use std::time::Duration;
 
 use criterion::{BenchmarkGroup, Criterion, SamplingMode, Throughput, measurement::WallTime};
 use fastnoise_lite::{FastNoiseLite, NoiseType};
-use inoise::batch::{Isa, noise3_batch_f32_with};
+use inoise::batch::{Isa, noise2_batch_f32_with, noise3_batch_f32_with};
 use inoise::prng::SplitMix64;
 use inoise::{Noise, noise3_batch_f32, noise3_batch_soa_f32};
 use noise::NoiseFn;
@@ -137,6 +137,28 @@ fn bench(c: &mut Criterion) {
     g.bench_function("inoise_noise3_batch_f32", |b| {
         b.iter(|| {
             noise3_batch_f32(&perlin, black_box(&p32), &mut out).unwrap();
+            black_box(&out);
+        })
+    });
+    // Each kernel copy in 2-D and in 3-D, and a period other than 256 (no pair tables).
+    for (name, isa) in [("avx2", Isa::Avx2), ("avx2_loads", Isa::Avx2Loads), ("portable", Isa::Portable)] {
+        g.bench_function(format!("inoise_noise2_batch_f32_{name}"), |b| {
+            b.iter(|| {
+                noise2_batch_f32_with(isa, &perlin, black_box(&q32), &mut out).unwrap();
+                black_box(&out);
+            })
+        });
+        g.bench_function(format!("inoise_noise3_batch_f32_{name}"), |b| {
+            b.iter(|| {
+                noise3_batch_f32_with(isa, &perlin, black_box(&p32), &mut out).unwrap();
+                black_box(&out);
+            })
+        });
+    }
+    let p128 = Noise::PERLIN.periodic([128, 256, 256]).unwrap();
+    g.bench_function("inoise_noise2_batch_f32_period128", |b| {
+        b.iter(|| {
+            noise2_batch_f32_with(Isa::best(), &p128, black_box(&q32), &mut out).unwrap();
             black_box(&out);
         })
     });

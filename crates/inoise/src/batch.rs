@@ -51,7 +51,7 @@
 
 #![allow(clippy::needless_range_loop, reason = "lane-wise loops index several arrays by the same lane")]
 
-use crate::lattice::{Index, bilinear, corner_indices, corner_indices2, corner_offsets, corner_offsets2, trilinear};
+use crate::lattice::{Index, bilinear, corner_hashes2, corner_indices, corner_offsets, corner_offsets2, trilinear};
 use crate::noise::{Fade, Noise};
 
 /// Points per chunk (each step is written over `[_; LANES]` arrays).
@@ -92,8 +92,8 @@ pub fn noise3_batch_f32(noise: &Noise, points: &[[f32; 3]], out: &mut [f32]) -> 
 }
 
 /// 2-D Improved Noise in the f32 profile at each of `points`, written to `out`
-/// (`out[i]` gets the bits of `noise.noise2(points[i])`): the 3-D kernel's hashing of the
-/// `z = 0` face (`lattice::corner_indices2`), four corners a point.
+/// (`out[i]` gets the bits of `noise.noise2(points[i])`): the hashing of the `z = 0` face
+/// through `P2 = P[P[i]]` (`lattice::corner_hashes2`), four corners a point.
 ///
 /// Returns [`BatchError`] without writing anything if the lengths differ.
 pub fn noise2_batch_f32(noise: &Noise, points: &[[f32; 2]], out: &mut [f32]) -> Result<(), BatchError> {
@@ -106,7 +106,7 @@ pub fn noise2_batch_f32_with(isa: Isa, noise: &Noise, points: &[[f32; 2]], out: 
     if points.len() != out.len() {
         return Err(BatchError { input: points.len(), output: out.len() });
     }
-    let k = Kernel::new(noise);
+    let k = Kernel::new2(noise);
     dispatch_to(isa, &k, Input::Aos2(points), out);
     Ok(())
 }
@@ -176,19 +176,27 @@ enum Input<'a> {
 }
 
 /// What a chunk needs: the permutation widened to `u32` (so lookups can be 32-bit
-/// gathers), its pair table, and the period per axis.
+/// gathers), its pair table, and the period per axis; for 2-D points also the composed
+/// permutation and its pair table.
 struct Kernel<'a> {
     noise: &'a Noise,
     p: [u32; 512],
+    /// 2-D only (else zeros): `p2[i] = P[P[i]]`, so that a corner hash of the `z = 0` face,
+    /// `P[P[P[x] + y] + 0]`, is one lookup `P2[P[x] + y]` (`lattice::corner_hashes2`).
+    p2: [u32; 512],
+    /// 2-D only (else zeros): `pq[i] = P2[i] | P2[i + 1] << 8`. With periods 256 in x and
+    /// y, `pq[P[x0] + y0]` gives the hashes of the corners `(x0, y0)` and `(x0, y0 + 1)`:
+    /// with `pp[x0]` (`P[x0]`, `P[x0 + 1]`) 3 lookups a point.
+    pq: [u32; 512],
     /// `pp[i] = P[i] | P[i + 1] << 8` (`P[512]` read as `P[0]`): both neighbours of a
     /// walk step in one lookup. With period 256 on every axis the far cell is `c0 + 1`
     /// modulo 256, and `P[a + c1] = P[a + c0 + 1]` because `P` repeats, so 7 lookups give
     /// the 14 of the walk.
     pp: [u32; 512],
     period: [u32; 3],
-    /// Every period is a power of two (256 included): wrap by masking.
+    /// Every period (of the axes used) is a power of two (256 included): wrap by masking.
     pow2: bool,
-    /// Every period is 256: the pair table applies.
+    /// Every period (of the axes used) is 256: the pair tables apply.
     pairs: bool,
 }
 
@@ -203,7 +211,34 @@ impl<'a> Kernel<'a> {
             pp[i] = p[i] | p[(i + 1) & 511] << 8;
         }
         let period = noise.period();
-        Kernel { noise, p, pp, period, pow2: period.iter().all(|p| p.is_power_of_two()), pairs: period == [256; 3] }
+        let (p2, pq) = ([0; 512], [0; 512]);
+        Kernel {
+            noise,
+            p,
+            pp,
+            p2,
+            pq,
+            period,
+            pow2: period.iter().all(|p| p.is_power_of_two()),
+            pairs: period == [256; 3],
+        }
+    }
+
+    /// The kernel for 2-D points: the composed tables too, and only the x and y periods
+    /// decide the wrap and the pairs (the z cell of `z = 0` is 0 for every period).
+    fn new2(noise: &'a Noise) -> Self {
+        let mut k = Kernel::new(noise);
+        let c = noise.composed();
+        for i in 0..512 {
+            k.p2[i] = c[i] as u32;
+        }
+        for i in 0..512 {
+            k.pq[i] = k.p2[i] | k.p2[(i + 1) & 511] << 8;
+        }
+        let xy = [k.period[0], k.period[1]];
+        k.pow2 = xy.iter().all(|p| p.is_power_of_two());
+        k.pairs = xy == [256; 2];
+        k
     }
 }
 
@@ -610,24 +645,27 @@ fn chunk<const ISA: u8, const POW2: bool, const PAIRS: bool>(k: &Kernel, x: &FL,
     out
 }
 
-/// One chunk of 2-D points: [`chunk`]'s steps on the `z = 0` face ([`corner_indices2`],
+/// One chunk of 2-D points: [`chunk`]'s steps on the `z = 0` face ([`corner_hashes2`],
 /// then per lane [`corner_offsets2`], `grad` at `z = +0` and [`bilinear`]), as
 /// `Noise::value2_at` does for one point.
 #[inline(always)]
 fn chunk2<const ISA: u8, const POW2: bool, const PAIRS: bool>(k: &Kernel, x: &FL, y: &FL) -> FL {
     let ax = axis16::<POW2>(x, k.period[0]);
     let ay = axis16::<POW2>(y, k.period[1]);
-    let p = &k.p;
-    let n = if PAIRS {
-        let pp = &k.pp;
-        let (pa, pb) = split_pair(&gather::<ISA>(pp, &ax.c0));
-        let (a0, a1) = split_pair(&gather::<ISA>(pp, &pa.plus(ay.c0)));
-        let (b0, b1) = split_pair(&gather::<ISA>(pp, &pb.plus(ay.c0)));
-        [a0, b0, a1, b1]
+    let h = if PAIRS {
+        // `corner_hashes2`' lookups two at a time: `pp[x0]` is `P[x0]` and `P[x0 + 1]`,
+        // `pq[i]` is `P2[i]` and `P2[i + 1]`, and each far cell is the near one plus one.
+        let (pa, pb) = split_pair(&gather::<ISA>(&k.pp, &ax.c0));
+        let (h0, h2) = split_pair(&gather::<ISA>(&k.pq, &pa.plus(ay.c0)));
+        let (h1, h3) = split_pair(&gather::<ISA>(&k.pq, &pb.plus(ay.c0)));
+        [h0, h1, h2, h3]
     } else {
-        corner_indices2(|i: UL| gather::<ISA>(p, &i), [[ax.c0, ax.c1], [ay.c0, ay.c1]])
+        corner_hashes2(
+            |i: UL| gather::<ISA>(&k.p, &i),
+            |i: UL| gather::<ISA>(&k.p2, &i),
+            [[ax.c0, ax.c1], [ay.c0, ay.c1]],
+        )
     };
-    let h = [0, 1, 2, 3].map(|k| gather::<ISA>(p, &n[k]));
     let mut out = [0.0f32; LANES];
     for l in 0..LANES {
         let f = [ax.f[l], ay.f[l]];

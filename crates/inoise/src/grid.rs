@@ -287,6 +287,7 @@ fn rows<const D3: bool>(g: &Grid, row0: usize, out: &mut [f32]) {
     let nrows = out.len() / w;
     let period = g.noise.period();
     let p = g.noise.perm().table();
+    let p2 = g.noise.composed();
     // The row's corner hashes per column, reused by every row (not zeroed per row).
     let mut hash = [[0u32; TILE]; 8];
     let mut i0 = 0;
@@ -301,7 +302,7 @@ fn rows<const D3: bool>(g: &Grid, row0: usize, out: &mut [f32]) {
                 let az = Axis::<f32>::of(g.coord(2, row / h), period[2]);
                 row3(p, &cols, ay, az, &mut hash, o);
             } else {
-                row2(p, &cols, ay, &mut hash, o);
+                row2(p, p2, &cols, ay, &mut hash, o);
             }
         }
         i0 += n;
@@ -315,16 +316,15 @@ fn at(p: &[u8; 512], i: usize) -> usize {
 }
 
 /// One row of the 2-D walk over a tile: per run, the four hashes of the `z = 0` face
-/// (`lattice::corner_indices2` and the last lookup); per column, `Noise::value2_at`.
+/// (`lattice::corner_hashes2`, through `p2 = P[P[i]]`); per column, `Noise::value2_at`.
 #[inline(always)]
-fn row2(p: &[u8; 512], cols: &Cols, ay: Axis<f32>, hash: &mut [[u32; TILE]; 8], out: &mut [f32]) {
+fn row2(p: &[u8; 512], p2: &[u8; 512], cols: &Cols, ay: Axis<f32>, hash: &mut [[u32; TILE]; 8], out: &mut [f32]) {
     let mut start = 0;
     for r in 0..cols.runs {
         let end = cols.run_end[r] as usize;
         let (pa, pb) = (at(p, cols.c0[start] as usize), at(p, cols.c1[start] as usize));
-        // `P[P[P[x] + y] + 0]`: the 3-D hash with the z cell of `z = 0`.
-        let hk =
-            [at(p, at(p, pa + ay.c0)), at(p, at(p, pb + ay.c0)), at(p, at(p, pa + ay.c1)), at(p, at(p, pb + ay.c1))];
+        // `P[P[P[x] + y] + 0] = P2[P[x] + y]`: the 3-D hash with the z cell of `z = 0`.
+        let hk = [at(p2, pa + ay.c0), at(p2, pb + ay.c0), at(p2, pa + ay.c1), at(p2, pb + ay.c1)];
         for k in 0..4 {
             hash[k][start..end].fill(hk[k] as u32);
         }

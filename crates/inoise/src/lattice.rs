@@ -12,14 +12,20 @@
 //! interpolation per lane. What the batch writes again, its cell split and its `grad`,
 //! is listed (with the measured reasons) in its module docs.
 //!
+//! The 2-D walk ([`walk2`]) hashes through the permutation composed with itself, `P2[i] =
+//! P[P[i]]` (kept in `Noise`): the `z = 0` face's hash `P[P[P[x] + y] + 0]` is `P2[P[x] +
+//! y]`, 6 lookups two deep instead of 10 three deep ([`corner_hashes2`]).
+//!
 //! One more copy lives here: on x86-64, `Noise::noise::<f32>` runs [`noise3_sse2`], the
 //! same walk with the three cell splits in one SSE2 vector and the eight corners as the
 //! lanes of two (`docs/BENCHMARKS.md`, issue 13), and the other f32 Improved Noise values
 //! that go through `Noise::value3_at` (`noise_cell`, the tiling fractals) run its corner
-//! half, [`improved3_sse2`]. The generic walk stays the definition: the f64 reference,
-//! the device models, the gradients, the expanded-table, classic and 2-D functions use
-//! it, and so does `Noise::noise::<f32>` for `|x| >= 2^23`, NaN and infinities. The tests
-//! hold both to the reference transcriptions.
+//! half, [`improved3_sse2`]. In 2-D the same: `Noise::noise2::<f32>` runs [`noise2_sse2`]
+//! (the four corners are one vector) and `Noise::value2_at` (the 2-D tiling fractals)
+//! [`improved2_sse2`]. The generic walks stay the definition: the f64 reference, the
+//! device models, the gradients, the expanded-table and classic functions use them, and
+//! so do `Noise::noise::<f32>` and `Noise::noise2::<f32>` for `|x| >= 2^23`, NaN and
+//! infinities. The tests hold both to the reference transcriptions.
 
 use crate::perm::Perm;
 use crate::real::{Real, floor_mod, floor_mod_of_integer};
@@ -136,14 +142,15 @@ pub(crate) fn corner_indices<I: Index>(perm: impl Fn(I) -> I, cells: [[I; 2]; 3]
     [a0.plus(z0), b0.plus(z0), a1.plus(z0), b1.plus(z0), a0.plus(z1), b0.plus(z1), a1.plus(z1), b1.plus(z1)]
 }
 
-/// The hashing half of the 2-D walk: the table indices of the four corners of the
-/// `z = 0` face, in [`bilinear`]'s order. The z cell of `z = 0` is 0 for every period, so
-/// each index is the 3-D one, `P[P[x] + y] + 0`, and the hashes are the 3-D face's.
+/// The hashing half of the 2-D walk: the four corner hashes of the `z = 0` face, in
+/// [`bilinear`]'s order, from the lookups `perm(i) = P[i & 511]` and `perm2(i) = P2[i &
+/// 511]`, where `P2[i] = P[P[i]]`. The z cell of `z = 0` is 0 for every period, so each
+/// 3-D hash `P[P[P[x] + y] + 0]` is `P2[P[x] + y]`: the hashes are the 3-D face's.
 #[inline(always)]
-pub(crate) fn corner_indices2<I: Index>(perm: impl Fn(I) -> I, cells: [[I; 2]; 2]) -> [I; 4] {
+pub(crate) fn corner_hashes2<I: Index>(perm: impl Fn(I) -> I, perm2: impl Fn(I) -> I, cells: [[I; 2]; 2]) -> [I; 4] {
     let [[x0, x1], [y0, y1]] = cells;
     let (pa, pb) = (perm(x0), perm(x1));
-    [perm(pa.plus(y0)), perm(pb.plus(y0)), perm(pa.plus(y1)), perm(pb.plus(y1))]
+    [perm2(pa.plus(y0)), perm2(pb.plus(y0)), perm2(pa.plus(y1)), perm2(pb.plus(y1))]
 }
 
 /// The offset of the point from each corner of the `z = 0` face (z offset +0 dropped).
@@ -161,19 +168,22 @@ pub(crate) fn bilinear<V: Lerp>(w: [V; 2], c: [V; 4]) -> V {
     l(w[1], l(w[0], c[0], c[1]), l(w[0], c[2], c[3]))
 }
 
-/// [`walk`] on the `z = 0` face: four corners, no z step.
+/// [`walk`] on the `z = 0` face: four corners, no z step. `p` is the permutation, `p2`
+/// its composition with itself ([`corner_hashes2`]); `corner(h, d)` is the contribution of
+/// the corner whose hash is `h`.
 #[inline(always)]
 pub(crate) fn walk2<T: Real, V: Lerp>(
-    perm: &Perm,
+    p: &[u8; 512],
+    p2: &[u8; 512],
     axes: [Axis<T>; 2],
     weight: impl Fn(usize, T) -> V,
-    corner: impl Fn(usize, [T; 2]) -> V,
+    corner: impl Fn(u8, [T; 2]) -> V,
 ) -> V {
     let [ax, ay] = axes;
-    let n = corner_indices2(|i| perm.at(i & 511), [[ax.c0, ax.c1], [ay.c0, ay.c1]]);
+    let h = corner_hashes2(|i| p[i & 511] as usize, |i| p2[i & 511] as usize, [[ax.c0, ax.c1], [ay.c0, ay.c1]]);
     let d = corner_offsets2([ax.f, ay.f]);
     let w = [weight(0, ax.f), weight(1, ay.f)];
-    let c = |k: usize| corner(n[k], d[k]);
+    let c = |k: usize| corner(h[k] as u8, d[k]);
     bilinear(w, [c(0), c(1), c(2), c(3)])
 }
 
@@ -240,12 +250,28 @@ pub(crate) fn improved3_sse2(p: &[u8; 512], cells: [[usize; 2]; 3], f: [f32; 3])
 pub(crate) fn noise3_sse2(p: &[u8; 512], period: [u32; 3], x: [f32; 3]) -> Option<f32> {
     use core::arch::x86_64::*;
     // SAFETY: SSE2 is part of every x86-64 target (checked by the `cfg`); the intrinsics
-    // touch registers only, and the store is to a local `[i32; 4]`.
-    let (fi, f0) = unsafe {
+    // touch registers only.
+    let v = unsafe {
         // Lane by lane (a `movss` each): a point just stored as three f32s and read back
         // as one wider load would stall on store forwarding.
         let (a, b, c) = (_mm_set_ss(x[0]), _mm_set_ss(x[1]), _mm_set_ss(x[2]));
-        let v = _mm_movelh_ps(_mm_unpacklo_ps(a, b), c);
+        _mm_movelh_ps(_mm_unpacklo_ps(a, b), c)
+    };
+    let (fi, f0) = split_sse2(v)?;
+    Some(corners_sse2(p, [wrap(fi[0], period[0]), wrap(fi[1], period[1]), wrap(fi[2], period[2])], f0))
+}
+
+/// The cell split of every lane of `v` at once: `floor(v)` as i32s and the fraction `v -
+/// floor(v)`, exactly `Real::floor` and `Axis::of` (one truncation, stepped down where it
+/// rounded up; the zeros are their own floor, so the fraction of `-0` is `+0`). `None`
+/// unless every lane is below `2^23` in magnitude (false for NaN).
+#[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
+#[inline(always)]
+fn split_sse2(v: core::arch::x86_64::__m128) -> Option<([i32; 4], core::arch::x86_64::__m128)> {
+    use core::arch::x86_64::*;
+    // SAFETY: SSE2 is part of every x86-64 target (checked by the `cfg`); the intrinsics
+    // touch registers only, and the store is to a local `[i32; 4]`.
+    unsafe {
         let abs = _mm_and_ps(v, _mm_castsi128_ps(_mm_set1_epi32(i32::MAX)));
         // `|x| < 2^23` in every lane (false for NaN): the truncation fits an i32.
         if _mm_movemask_ps(_mm_cmplt_ps(abs, _mm_set1_ps(8_388_608.0))) != 0b1111 {
@@ -258,14 +284,81 @@ pub(crate) fn noise3_sse2(p: &[u8; 512], period: [u32; 3], x: [f32; 3]) -> Optio
         let fl = _mm_or_ps(_mm_and_ps(nonzero, _mm_cvtepi32_ps(fi)), _mm_andnot_ps(nonzero, v));
         let mut out = [0i32; 4];
         _mm_storeu_si128(out.as_mut_ptr().cast(), fi);
-        (out, _mm_sub_ps(v, fl))
-    };
-    let cell = |a: usize| {
-        let q = period[a];
-        let c0 = if q.is_power_of_two() { fi[a] as u32 & (q - 1) } else { fi[a].rem_euclid(q as i32) as u32 };
-        [c0 as usize, if c0 + 1 == q { 0 } else { c0 as usize + 1 }]
-    };
-    Some(corners_sse2(p, [cell(0), cell(1), cell(2)], f0))
+        Some((out, _mm_sub_ps(v, fl)))
+    }
+}
+
+/// The wrapped cells `[c0, c1]` of a floor `i` for `period` (`Axis::of`'s).
+#[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
+#[inline(always)]
+fn wrap(i: i32, period: u32) -> [usize; 2] {
+    let c0 = if period.is_power_of_two() { i as u32 & (period - 1) } else { i.rem_euclid(period as i32) as u32 };
+    [c0 as usize, if c0 + 1 == period { 0 } else { c0 as usize + 1 }]
+}
+
+/// 2-D Improved Noise in f32 at `x` with SSE2: the two cell splits in one vector
+/// ([`split_sse2`]), then [`corners2_sse2`]. `None` unless both `|x| < 2^23` (NaN,
+/// infinities and larger values take the generic walk).
+#[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
+#[inline(always)]
+pub(crate) fn noise2_sse2(p: &[u8; 512], p2: &[u8; 512], period: [u32; 2], x: [f32; 2]) -> Option<f32> {
+    use core::arch::x86_64::*;
+    // SAFETY: SSE2 is part of every x86-64 target (checked by the `cfg`); the intrinsics
+    // touch registers only. Lanes 2 and 3 are zeros.
+    let v = unsafe { _mm_unpacklo_ps(_mm_set_ss(x[0]), _mm_set_ss(x[1])) };
+    let (fi, f0) = split_sse2(v)?;
+    Some(corners2_sse2(p, p2, [wrap(fi[0], period[0]), wrap(fi[1], period[1])], f0))
+}
+
+/// The 2-D walk's corner half from the wrapped cells and the fractions (`value2_at`).
+#[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
+#[inline(always)]
+pub(crate) fn improved2_sse2(p: &[u8; 512], p2: &[u8; 512], cells: [[usize; 2]; 2], f: [f32; 2]) -> f32 {
+    use core::arch::x86_64::*;
+    // SAFETY: as in `improved3_sse2`.
+    let f0 = unsafe { _mm_set_ps(0.0, 0.0, f[1], f[0]) };
+    corners2_sse2(p, p2, cells, f0)
+}
+
+/// The `z = 0` face's four corners as the lanes of one SSE2 vector: the same IEEE-754
+/// operations as [`walk2`] with Improved Noise's weight and `grad` at `z = +0`
+/// (`Noise::value2_at`), lane by lane, in the same order, never fused, so the same bits.
+/// The hashes are [`corner_hashes2`]' (`P2 = P[P[i]]`: 6 lookups, two deep); the x
+/// interpolation is 2 lanes wide, the y one scalar.
+#[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
+#[inline(always)]
+fn corners2_sse2(p: &[u8; 512], p2: &[u8; 512], cells: [[usize; 2]; 2], f0: core::arch::x86_64::__m128) -> f32 {
+    use core::arch::x86_64::*;
+    // Every cell is below its period (at most 256), so `u8` indices keep each lookup,
+    // `P[u8] + u8 <= 510`, in bounds without a mask.
+    let [[x0, x1], [y0, y1]] = cells.map(|a| a.map(|v| v as u8 as usize));
+    let (pa, pb) = (p[x0] as usize, p[x1] as usize);
+    let h = |i: usize| p2[i] as i32;
+    // SAFETY: SSE2 is part of every x86-64 target (checked by the `cfg`); the intrinsics
+    // touch registers only.
+    unsafe {
+        let hash = _mm_set_epi32(h(pb + y1), h(pa + y1), h(pb + y0), h(pa + y0));
+        let f1 = _mm_sub_ps(f0, _mm_set1_ps(1.0));
+        // Corner k is the far one along x if bit 0 of k is set, along y if bit 1.
+        let x01 = _mm_unpacklo_ps(f0, f1); // [x0, x1, y0, y1]
+        let dx = _mm_movelh_ps(x01, x01); // [x0, x1, x0, x1]
+        let dy = _mm_shuffle_ps::<0b1111_1010>(x01, x01); // [y0, y0, y1, y1]
+        let c = grad_sse2(hash, dx, dy, _mm_setzero_ps());
+        // The quintic fade of both fractions at once: t*t*t*(t*(t*6-15)+10).
+        let t = f0;
+        let inner = _mm_sub_ps(_mm_mul_ps(t, _mm_set1_ps(6.0)), _mm_set1_ps(15.0));
+        let mid = _mm_add_ps(_mm_mul_ps(t, inner), _mm_set1_ps(10.0));
+        let w = _mm_mul_ps(_mm_mul_ps(_mm_mul_ps(t, t), t), mid);
+        // x: (c0, c1), (c2, c3).
+        let a = _mm_shuffle_ps::<0b10_00_10_00>(c, c);
+        let b = _mm_shuffle_ps::<0b11_01_11_01>(c, c);
+        let lx = _mm_add_ps(a, _mm_mul_ps(_mm_shuffle_ps::<0>(w, w), _mm_sub_ps(b, a))); // [l01, l23, ..]
+        // y.
+        let a = _mm_cvtss_f32(lx);
+        let b = _mm_cvtss_f32(_mm_shuffle_ps::<0b01_01_01_01>(lx, lx));
+        let wy = _mm_cvtss_f32(_mm_shuffle_ps::<0b01_01_01_01>(w, w));
+        a + wy * (b - a)
+    }
 }
 
 /// The corner half of [`improved3_sse2`] from the fractions in lanes 0..3 of `f0`.

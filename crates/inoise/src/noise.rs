@@ -3,7 +3,7 @@
 use crate::lattice::{Axis, Dual, Jet, walk, walk2};
 use crate::perm::Perm;
 use crate::real::Real;
-use crate::tables::GRAD16;
+use crate::tables::{GRAD16, PERM};
 
 /// The interpolant of a noise function.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -100,10 +100,32 @@ impl core::fmt::Display for PeriodError {
 }
 
 /// A noise function: a permutation and a period per axis (256 = the table's own).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, PartialEq)]
 pub struct Noise {
     perm: Perm,
     period: [u32; 3],
+    /// `P2[i] = P[P[i]]`, the permutation composed with itself: the 2-D walk's corner hash
+    /// `P[P[P[x] + y] + 0]` is `P2[P[x] + y]`, one lookup instead of two (a function of
+    /// `perm`, so it changes nothing about equality).
+    p2: [u8; 512],
+}
+
+impl core::fmt::Debug for Noise {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("Noise").field("perm", &self.perm).field("period", &self.period).finish()
+    }
+}
+
+/// `P[P[i]]` for `i` in `0..512`, from the 256 entries `t` of `P` (`P[i] = t[i & 255]`,
+/// and `P[i] <= 255`, so `P[P[i]] = t[t[i & 255]]`).
+const fn composed(t: &[u8; 256]) -> [u8; 512] {
+    let mut p2 = [0u8; 512];
+    let mut i = 0;
+    while i < 512 {
+        p2[i] = t[t[i & 255] as usize];
+        i += 1;
+    }
+    p2
 }
 
 impl Default for Noise {
@@ -114,7 +136,7 @@ impl Default for Noise {
 
 impl Noise {
     /// Perlin's reference noise: the standard table, period 256.
-    pub const PERLIN: Noise = Noise { perm: Perm::PERLIN, period: [256; 3] };
+    pub const PERLIN: Noise = Noise { perm: Perm::PERLIN, period: [256; 3], p2: composed(&PERM) };
 
     /// Noise over the permutation selected by `seed` (0 is Perlin's).
     pub fn seeded(seed: u64) -> Noise {
@@ -123,7 +145,8 @@ impl Noise {
 
     /// Noise over a given permutation.
     pub fn with_perm(perm: Perm) -> Noise {
-        Noise { perm, period: [256; 3] }
+        let p2 = composed(&perm.table256());
+        Noise { perm, period: [256; 3], p2 }
     }
 
     /// The same noise, tiling with `period[a]` cells along axis `a` (each `1..=256`).
@@ -144,6 +167,11 @@ impl Noise {
     /// The period per axis.
     pub fn period(&self) -> [u32; 3] {
         self.period
+    }
+
+    /// `P2[i] = P[P[i]]` (the 2-D walk's corner hash is `P2[P[x] + y]`).
+    pub(crate) fn composed(&self) -> &[u8; 512] {
+        &self.p2
     }
 
     #[inline(always)]
@@ -176,8 +204,12 @@ impl Noise {
     /// `z = +0` (the fraction of `z = 0`), interpolated x then y (`docs/SPEC.md` §14).
     #[inline(always)]
     pub(crate) fn value2_at<T: Real>(&self, axes: [Axis<T>; 2]) -> T {
-        let p = &self.perm;
-        walk2(p, axes, |_, t| Fade::Quintic.value(t), |n, d| grad(p.table()[n], d[0], d[1], T::ZERO))
+        let p = self.perm.table();
+        let [ax, ay] = axes;
+        if let Some(v) = T::improved2(p, &self.p2, [[ax.c0, ax.c1], [ay.c0, ay.c1]], [ax.f, ay.f]) {
+            return v;
+        }
+        walk2(p, &self.p2, axes, |_, t| Fade::Quintic.value(t), |h, d| grad(h, d[0], d[1], T::ZERO))
     }
 
     fn grad_at<T: Real>(&self, axes: [Axis<T>; 3]) -> [T; 4] {
@@ -224,7 +256,22 @@ impl Noise {
     /// assert_eq!(n.noise2([3.14, 42.5]), n.noise([3.14, 42.5, 0.0]));
     /// assert_eq!(n.noise2([1.5f32, -2.25]).to_bits(), n.noise([1.5f32, -2.25, 0.0]).to_bits());
     /// ```
+    #[inline]
     pub fn noise2<T: Real>(&self, p: [T; 2]) -> T {
+        if T::FAST2 {
+            return match T::noise2(self.perm.table(), &self.p2, [self.period[0], self.period[1]], p) {
+                Some(v) => v,
+                None => self.noise2_wide(p),
+            };
+        }
+        self.value2_at(self.axes2(p))
+    }
+
+    /// [`Noise::noise2`]'s generic walk where a type's fast path declines, out of line
+    /// (as [`Noise::noise_wide`]).
+    #[cold]
+    #[inline(never)]
+    fn noise2_wide<T: Real>(&self, p: [T; 2]) -> T {
         self.value2_at(self.axes2(p))
     }
 
@@ -233,15 +280,12 @@ impl Noise {
     /// `d/dz` there is not 0: it is the bilinear blend of the face corners' z gradients,
     /// `docs/SPEC.md` §14.)
     pub fn noise2_grad<T: Real>(&self, p: [T; 2]) -> [T; 3] {
-        let perm = &self.perm;
         let r = walk2(
-            perm,
+            self.perm.table(),
+            &self.p2,
             self.axes2(p),
             |a, t| weight_dual(Fade::Quintic, a, t),
-            |n, d| {
-                let h = perm.table()[n];
-                Dual { v: grad(h, d[0], d[1], T::ZERO), d: i8v(GRAD16[(h & 15) as usize]) }
-            },
+            |h, d| Dual { v: grad(h, d[0], d[1], T::ZERO), d: i8v(GRAD16[(h & 15) as usize]) },
         );
         [r.v, r.d[0], r.d[1]]
     }

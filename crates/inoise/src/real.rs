@@ -75,6 +75,20 @@ pub(crate) mod sealed {
         /// Whether [`Sealed::noise3`] ever answers (so that the generic walk behind it can
         /// be out of line).
         const FAST3: bool = false;
+        /// [`Sealed::improved3`] for the 2-D walk (`p2[i] = p[p[i]]`; f32 on x86-64:
+        /// `lattice::improved2_sse2`).
+        #[inline(always)]
+        fn improved2(_p: &[u8; 512], _p2: &[u8; 512], _cells: [[usize; 2]; 2], _f: [Self; 2]) -> Option<Self> {
+            None
+        }
+        /// [`Sealed::noise3`] for 2-D Improved Noise (f32 on x86-64 for `|x| < 2^23`:
+        /// `lattice::noise2_sse2`).
+        #[inline(always)]
+        fn noise2(_p: &[u8; 512], _p2: &[u8; 512], _period: [u32; 2], _x: [Self; 2]) -> Option<Self> {
+            None
+        }
+        /// Whether [`Sealed::noise2`] ever answers.
+        const FAST2: bool = false;
         /// `floor(self)` (exactly [`super::Real::floor`], sign of zero included) and the
         /// same integer as an `i32`, for `|self| < 2^31`; `None` otherwise (NaN,
         /// infinities, huge values) and for the device models (which take the generic
@@ -152,6 +166,18 @@ pub(crate) mod sealed {
         }
         #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
         const FAST3: bool = true;
+        #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
+        #[inline(always)]
+        fn improved2(p: &[u8; 512], p2: &[u8; 512], cells: [[usize; 2]; 2], f: [f32; 2]) -> Option<f32> {
+            Some(crate::lattice::improved2_sse2(p, p2, cells, f))
+        }
+        #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
+        #[inline(always)]
+        fn noise2(p: &[u8; 512], p2: &[u8; 512], period: [u32; 2], x: [f32; 2]) -> Option<f32> {
+            crate::lattice::noise2_sse2(p, p2, period, x)
+        }
+        #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
+        const FAST2: bool = true;
     }
     impl Sealed for f64 {
         #[inline(always)]

@@ -366,3 +366,87 @@ fn batch_2d_over_uniform_points_odd_values_every_length_seeds_and_periods() {
     assert_eq!(noise2_batch_f32(&Noise::PERLIN, &pts[..4], &mut out), Err(BatchError { input: 4, output: 3 }));
     assert_eq!(out, [0.0; 3]);
 }
+
+/// 2-D Improved Noise transcribed from the reference in f32 (period 256): the four
+/// corners of the `z = 0` face, each `grad(P[P[P[x] + y] + 0], dx, dy, 0)`, interpolated
+/// over x, then y. Independent of the crate's walks and tables (but `tables::P`).
+fn transcription2(p: [f32; 2]) -> f32 {
+    fn grad(h: u8, x: f32, y: f32, z: f32) -> f32 {
+        let h = h & 15;
+        let u = if h < 8 { x } else { y };
+        let v = if h < 4 {
+            y
+        } else if h == 12 || h == 14 {
+            x
+        } else {
+            z
+        };
+        (if h & 1 == 0 { u } else { -u }) + (if h & 2 == 0 { v } else { -v })
+    }
+    let perm = |i: usize| inoise::tables::P[i] as usize;
+    let cell = p.map(|v| (v.floor() as i32 & 255) as usize);
+    let f = p.map(|v| v - v.floor());
+    let w = f.map(|t| t * t * t * (t * (t * 6.0 - 15.0) + 10.0));
+    let z = 0.0f32 - 0.0f32.floor();
+    let c = |i: usize, j: usize| {
+        let h = perm(perm(perm(cell[0] + i) + cell[1] + j)) as u8;
+        grad(h, f[0] - i as f32, f[1] - j as f32, z)
+    };
+    let lerp = |t: f32, a: f32, b: f32| a + t * (b - a);
+    lerp(w[1], lerp(w[0], c(0, 0), c(1, 0)), lerp(w[0], c(0, 1), c(1, 1)))
+}
+
+/// The scalar 2-D f32 path (`Noise::noise2`: SSE2 on x86-64 below `2^23`, the generic walk
+/// above) and every batch copy equal the transcription bit for bit, signed zeros
+/// included, at uniform points, lattice points, zeros, the smallest subnormal and both
+/// sides of `2^23` (where the scalar path changes) and `2^24`.
+#[test]
+fn the_2d_paths_equal_a_transcription_of_the_reference_bit_for_bit() {
+    let mut r = SplitMix64::new(12);
+    let mut pts: Vec<[f32; 2]> = uniform(&mut r, 300_000).iter().map(|p| [p[0], p[1]]).collect();
+    let odd = [
+        0.0,
+        -0.0,
+        1.0e-45,
+        -1.0e-45,
+        0.5,
+        -0.5,
+        1.0,
+        -1.0,
+        255.0,
+        -256.0,
+        8_388_607.5,
+        -8_388_607.5,
+        8_388_608.0,
+        -8_388_608.0,
+        8_388_609.0,
+        -8_388_609.0,
+        16_777_216.0,
+        -16_777_218.0,
+        1.0e9,
+    ];
+    pts.extend(odd.iter().flat_map(|&a| odd.iter().map(move |&b| [a, b])));
+    for i in -20..=20 {
+        for j in -20..=20 {
+            pts.push([i as f32 * 0.25, j as f32 * 0.5]);
+        }
+    }
+    let mut zeros = 0;
+    for (i, p) in pts.iter().enumerate() {
+        let t = transcription2(*p);
+        let s = Noise::PERLIN.noise2(*p);
+        assert_eq!(s.to_bits(), t.to_bits(), "#{i} {p:?}: noise2 {s:e} vs transcription {t:e}");
+        assert_eq!(inoise::noise2_f32(p[0], p[1]).to_bits(), t.to_bits(), "#{i} {p:?}: noise2_f32");
+        zeros += (t == 0.0 && t.is_sign_negative()) as usize;
+    }
+    // Some points give -0, so the signs of zeros are really compared.
+    assert!(zeros > 0);
+    for isa in [Isa::Portable, Isa::Avx2Loads, Isa::Avx2, Isa::Avx512] {
+        let mut o = vec![f32::from_bits(0x7fc0_dead); pts.len()];
+        noise2_batch_f32_with(isa, &Noise::PERLIN, &pts, &mut o).unwrap();
+        for (i, p) in pts.iter().enumerate() {
+            let t = transcription2(*p);
+            assert_eq!(o[i].to_bits(), t.to_bits(), "#{i} {p:?}: {isa:?} {:e} vs transcription {t:e}", o[i]);
+        }
+    }
+}
