@@ -2,13 +2,17 @@
 //! bit-identical to [`Noise::noise`]`::<f32>` (and so to [`crate::noise3_f32`]), and the
 //! same for 2-D points ([`noise2_batch_f32`], bit-identical to [`Noise::noise2`]).
 //!
-//! The points are processed in chunks of [`LANES`] (16). A chunk runs the scalar walk's
-//! own two halves (`crate::lattice`): the hashing over `[u32; 16]` lanes, then, lane by
-//! lane, `corner_offsets` and `trilinear` with the quintic [`Fade`]. With period 256 on
+//! The points are processed in chunks of [`LANES`] (16) in the portable copy and of
+//! `2 * LANES` in the AVX2 and AVX-512F copies (more independent lookups in flight: 1.3-1.5x
+//! for AVX2 in 3-D, `docs/BENCHMARKS.md`). A chunk runs the scalar walk's own two halves
+//! (`crate::lattice`): the hashing over `[u32; N]` lanes, then, lane by lane,
+//! `corner_offsets` and `trilinear` with the quintic [`Fade`]. With period 256 on
 //! every axis (Perlin's and every seeded noise) the hashing reads a pair table, `PP[i] =
 //! P[i] | P[i + 1] << 8`: the far cell is the near one plus one modulo 256 and `P`
 //! repeats, so one lookup gives both neighbours of a walk step, 7 lookups a point instead
-//! of `lattice::corner_indices`' 14 (which other periods use). Two parts are written here
+//! of `lattice::corner_indices`' 14 (which other periods use). In 2-D the corner hash is
+//! `P2[P[x] + y]` with `P2 = P[P[i]]` (`lattice::corner_hashes2`), and a second pair table
+//! of `P2` makes it 3 lookups a point with periods 256 in x and y (6 otherwise). Two parts are written here
 //! again. The cell split (`Axis16`): the scalar's `Axis::of` is exact at every magnitude
 //! through a branch to a cold path; here a lane is split only for `|x| < 2^31`, and the
 //! others are redone by the scalar function (below). And `grad`: selects instead of
@@ -18,8 +22,8 @@
 //! transcription of the reference that notices a changed nesting or gradient slot.
 //!
 //! The per-lane half is one loop over the chunk, which the compiler vectorises at the
-//! machine's width: two interleaved 8-lane vectors with AVX2, one 16-lane vector with
-//! AVX-512, four with SSE2. (The whole walk over `[f32; 16]` values kept the bits but
+//! machine's width: 8-lane vectors with AVX2, 16-lane ones with AVX-512, 4-lane ones with
+//! SSE2. (The whole walk over `[f32; 16]` values kept the bits but
 //! ran the AVX-512F and AVX2 copies at 0.74-0.91x: every value then takes two or four
 //! registers, and they spill. The walk written with AVX2 intrinsics, in registers
 //! throughout, ran at 0.88-0.90x of this one.) It is the scalar walk's sequence of
@@ -54,7 +58,8 @@
 use crate::lattice::{Index, bilinear, corner_hashes2, corner_indices, corner_offsets, corner_offsets2, trilinear};
 use crate::noise::{Fade, Noise};
 
-/// Points per chunk (each step is written over `[_; LANES]` arrays).
+/// Points per chunk of the portable copy (each step is written over `[_; N]` arrays); the
+/// AVX2 and AVX-512F copies take `2 * LANES`.
 pub const LANES: usize = 16;
 
 /// Points per task of [`noise3_batch_f32_par`].
@@ -242,8 +247,9 @@ impl<'a> Kernel<'a> {
     }
 }
 
-type FL = [f32; LANES];
-type UL = [u32; LANES];
+/// `N` lanes of f32 values / u32 indices (`N` = the copy's chunk width, [`LANES`] or twice it).
+type FL<const N: usize> = [f32; N];
+type UL<const N: usize> = [u32; N];
 
 const PORTABLE: u8 = 0;
 #[cfg_attr(
@@ -364,11 +370,11 @@ fn dispatch_to(isa: Isa, k: &Kernel, input: Input, out: &mut [f32]) {
 /// `run_as` for the kernel's period kind: pairs (every period 256), a mask (powers of
 /// two) or a remainder.
 macro_rules! by_period {
-    ($isa:expr, $k:expr, $input:expr, $out:expr) => {
+    ($isa:expr, $w:expr, $k:expr, $input:expr, $out:expr) => {
         match ($k.pairs, $k.pow2) {
-            (true, _) => run_as::<{ $isa }, true, true>($k, $input, $out),
-            (false, true) => run_as::<{ $isa }, true, false>($k, $input, $out),
-            (false, false) => run_as::<{ $isa }, false, false>($k, $input, $out),
+            (true, _) => run_as::<{ $isa }, { $w }, true, true>($k, $input, $out),
+            (false, true) => run_as::<{ $isa }, { $w }, true, false>($k, $input, $out),
+            (false, false) => run_as::<{ $isa }, { $w }, false, false>($k, $input, $out),
         }
     };
 }
@@ -376,65 +382,69 @@ macro_rules! by_period {
 #[cfg(all(feature = "std", target_arch = "x86_64"))]
 #[target_feature(enable = "avx2")]
 fn run_avx2(k: &Kernel, input: Input, out: &mut [f32]) {
-    by_period!(AVX2, k, input, out)
+    by_period!(AVX2, 2 * LANES, k, input, out)
 }
 
 #[cfg(all(feature = "std", target_arch = "x86_64"))]
 #[target_feature(enable = "avx2")]
 fn run_avx2_loads(k: &Kernel, input: Input, out: &mut [f32]) {
-    by_period!(AVX2_LOADS, k, input, out)
+    by_period!(AVX2_LOADS, 2 * LANES, k, input, out)
 }
 
 #[cfg(all(feature = "std", target_arch = "x86_64"))]
 #[target_feature(enable = "avx512f")]
 fn run_avx512(k: &Kernel, input: Input, out: &mut [f32]) {
-    by_period!(AVX512, k, input, out)
+    by_period!(AVX512, 2 * LANES, k, input, out)
 }
 
 /// The portable copy (SSE2 on baseline x86-64).
 fn run(k: &Kernel, input: Input, out: &mut [f32]) {
-    by_period!(PORTABLE, k, input, out)
+    by_period!(PORTABLE, LANES, k, input, out)
 }
 
 /// `ISA`: which copy ([`PORTABLE`], [`AVX2_LOADS`], [`AVX2`], [`AVX512`]); all but the
 /// portable one run only where the processor has AVX2 or AVX-512F. `POW2`: every period is
 /// a power of two; `PAIRS`: every period is 256 (the pair table, [`Kernel::pp`]).
 #[inline(always)]
-fn run_as<const ISA: u8, const POW2: bool, const PAIRS: bool>(k: &Kernel, input: Input, out: &mut [f32]) {
+fn run_as<const ISA: u8, const W: usize, const POW2: bool, const PAIRS: bool>(
+    k: &Kernel,
+    input: Input,
+    out: &mut [f32],
+) {
     let n = out.len();
-    let full = n - n % LANES;
+    let full = n - n % W;
     match input {
         Input::Aos(points) => {
-            for (o, p) in out[..full].chunks_exact_mut(LANES).zip(points[..full].chunks_exact(LANES)) {
+            for (o, p) in out[..full].chunks_exact_mut(W).zip(points[..full].chunks_exact(W)) {
                 let (x, y, z) = split(p);
-                let o: &mut FL = o.try_into().unwrap();
-                *o = chunk::<ISA, POW2, PAIRS>(k, &x, &y, &z);
+                let o: &mut FL<W> = o.try_into().unwrap();
+                *o = chunk::<ISA, W, POW2, PAIRS>(k, &x, &y, &z);
             }
         }
         Input::Aos2(points) => {
-            for (o, p) in out[..full].chunks_exact_mut(LANES).zip(points[..full].chunks_exact(LANES)) {
-                let (mut x, mut y) = ([0.0f32; LANES], [0.0f32; LANES]);
-                for l in 0..LANES {
+            for (o, p) in out[..full].chunks_exact_mut(W).zip(points[..full].chunks_exact(W)) {
+                let (mut x, mut y) = ([0.0f32; W], [0.0f32; W]);
+                for l in 0..W {
                     (x[l], y[l]) = (p[l][0], p[l][1]);
                 }
-                let o: &mut FL = o.try_into().unwrap();
-                *o = chunk2::<ISA, POW2, PAIRS>(k, &x, &y);
+                let o: &mut FL<W> = o.try_into().unwrap();
+                *o = chunk2::<ISA, W, POW2, PAIRS>(k, &x, &y);
             }
         }
         Input::Soa(xs, ys, zs) => {
-            for (i, o) in out[..full].chunks_exact_mut(LANES).enumerate() {
-                let r = i * LANES..(i + 1) * LANES;
-                let x: &FL = xs[r.clone()].try_into().unwrap();
-                let y: &FL = ys[r.clone()].try_into().unwrap();
-                let z: &FL = zs[r].try_into().unwrap();
-                let o: &mut FL = o.try_into().unwrap();
-                *o = chunk::<ISA, POW2, PAIRS>(k, x, y, z);
+            for (i, o) in out[..full].chunks_exact_mut(W).enumerate() {
+                let r = i * W..(i + 1) * W;
+                let x: &FL<W> = xs[r.clone()].try_into().unwrap();
+                let y: &FL<W> = ys[r.clone()].try_into().unwrap();
+                let z: &FL<W> = zs[r].try_into().unwrap();
+                let o: &mut FL<W> = o.try_into().unwrap();
+                *o = chunk::<ISA, W, POW2, PAIRS>(k, x, y, z);
             }
         }
     }
     if full < n {
         // The tail: pad with zeros, evaluate one chunk, keep the real lanes.
-        let (mut x, mut y, mut z) = ([0.0f32; LANES], [0.0f32; LANES], [0.0f32; LANES]);
+        let (mut x, mut y, mut z) = ([0.0f32; W], [0.0f32; W], [0.0f32; W]);
         for l in 0..n - full {
             let p = match input {
                 Input::Aos(points) => points[full + l],
@@ -444,38 +454,38 @@ fn run_as<const ISA: u8, const POW2: bool, const PAIRS: bool>(k: &Kernel, input:
             (x[l], y[l], z[l]) = (p[0], p[1], p[2]);
         }
         let v = match input {
-            Input::Aos2(_) => chunk2::<ISA, POW2, PAIRS>(k, &x, &y),
-            _ => chunk::<ISA, POW2, PAIRS>(k, &x, &y, &z),
+            Input::Aos2(_) => chunk2::<ISA, W, POW2, PAIRS>(k, &x, &y),
+            _ => chunk::<ISA, W, POW2, PAIRS>(k, &x, &y, &z),
         };
         out[full..].copy_from_slice(&v[..n - full]);
     }
 }
 
 #[inline(always)]
-fn split(p: &[[f32; 3]]) -> (FL, FL, FL) {
-    let (mut x, mut y, mut z) = ([0.0f32; LANES], [0.0f32; LANES], [0.0f32; LANES]);
-    for l in 0..LANES {
+fn split<const N: usize>(p: &[[f32; 3]]) -> (FL<N>, FL<N>, FL<N>) {
+    let (mut x, mut y, mut z) = ([0.0f32; N], [0.0f32; N], [0.0f32; N]);
+    for l in 0..N {
         (x[l], y[l], z[l]) = (p[l][0], p[l][1], p[l][2]);
     }
     (x, y, z)
 }
 
-/// One axis of a chunk of [`LANES`] (16) points, the lane-wise `lattice::Axis`: both
+/// One axis of a chunk of `N` points, the lane-wise `lattice::Axis`: both
 /// wrapped cells, the fraction, and whether the lane is in the vector path's range
 /// (`|x| < 2^31`; false for NaN and infinities).
-struct Axis16 {
-    c0: UL,
-    c1: UL,
-    f: FL,
-    ok: [bool; LANES],
+struct Axis16<const N: usize> {
+    c0: UL<N>,
+    c1: UL<N>,
+    f: FL<N>,
+    ok: [bool; N],
 }
 
 /// `floor` and the cell exactly as [`crate::real::floor_mod`] and `Axis::of` give them
 /// for `|x| < 2^31`; other lanes get in-range garbage and `ok = false`.
 #[inline(always)]
-fn axis16<const POW2: bool>(x: &FL, period: u32) -> Axis16 {
-    let mut a = Axis16 { c0: [0; LANES], c1: [0; LANES], f: [0.0; LANES], ok: [false; LANES] };
-    for l in 0..LANES {
+fn axis16<const N: usize, const POW2: bool>(x: &FL<N>, period: u32) -> Axis16<N> {
+    let mut a = Axis16 { c0: [0; N], c1: [0; N], f: [0.0; N], ok: [false; N] };
+    for l in 0..N {
         let v = x[l];
         let ok = v.abs() < 2_147_483_648.0;
         let vc = if ok { v } else { 0.0 };
@@ -520,11 +530,11 @@ pub(crate) fn grad_select(hash: u32, x: f32, y: f32, z: f32) -> f32 {
 }
 
 /// A chunk's table indices are formed as one point's are ([`Index::plus`]), lane-wise.
-impl Index for UL {
+impl<const N: usize> Index for UL<N> {
     #[inline(always)]
-    fn plus(self, cell: UL) -> UL {
-        let mut r = [0u32; LANES];
-        for l in 0..LANES {
+    fn plus(self, cell: UL<N>) -> UL<N> {
+        let mut r = [0u32; N];
+        for l in 0..N {
             r[l] = (self[l] + cell[l]) & 511;
         }
         r
@@ -533,9 +543,9 @@ impl Index for UL {
 
 /// A pair-table entry's two permutation values, lane-wise: `(P[i], P[i + 1])`.
 #[inline(always)]
-fn split_pair(v: &UL) -> (UL, UL) {
-    let (mut lo, mut hi) = ([0u32; LANES], [0u32; LANES]);
-    for l in 0..LANES {
+fn split_pair<const N: usize>(v: &UL<N>) -> (UL<N>, UL<N>) {
+    let (mut lo, mut hi) = ([0u32; N], [0u32; N]);
+    for l in 0..N {
         (lo[l], hi[l]) = (v[l] & 255, v[l] >> 8);
     }
     (lo, hi)
@@ -544,7 +554,7 @@ fn split_pair(v: &UL) -> (UL, UL) {
 /// `p[i & 511]` lane-wise (the mask changes nothing: every index is a cell or an
 /// [`Index::plus`], at most 511; it only drops the bounds checks).
 #[inline(always)]
-fn gather<const ISA: u8>(p: &[u32; 512], i: &UL) -> UL {
+fn gather<const ISA: u8, const N: usize>(p: &[u32; 512], i: &UL<N>) -> UL<N> {
     #[cfg(target_arch = "x86_64")]
     if ISA == AVX512 {
         // SAFETY: the AVX-512 copy of the kernel runs only on processors with AVX-512F.
@@ -555,8 +565,8 @@ fn gather<const ISA: u8>(p: &[u32; 512], i: &UL) -> UL {
         // SAFETY: the AVX2 copy of the kernel runs only on processors with AVX2.
         return unsafe { gather_avx2(p, i) };
     }
-    let mut r = [0u32; LANES];
-    for l in 0..LANES {
+    let mut r = [0u32; N];
+    for l in 0..N {
         r[l] = p[(i[l] & 511) as usize];
     }
     r
@@ -565,12 +575,12 @@ fn gather<const ISA: u8>(p: &[u32; 512], i: &UL) -> UL {
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 #[inline]
-fn gather_avx2(p: &[u32; 512], idx: &UL) -> UL {
+fn gather_avx2<const N: usize>(p: &[u32; 512], idx: &UL<N>) -> UL<N> {
     use core::arch::x86_64::*;
     // SAFETY: the loads and the store are of 8 u32s from/to `[u32; 8]`s, and every
     // gathered index is masked to 0..512, inside `p`.
-    let mut r = [0u32; LANES];
-    for h in 0..LANES / 8 {
+    let mut r = [0u32; N];
+    for h in 0..N / 8 {
         unsafe {
             let i = _mm256_loadu_si256(idx[8 * h..].as_ptr().cast());
             let i = _mm256_and_si256(i, _mm256_set1_epi32(511));
@@ -584,16 +594,18 @@ fn gather_avx2(p: &[u32; 512], idx: &UL) -> UL {
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 #[inline]
-fn gather_avx512(p: &[u32; 512], idx: &UL) -> UL {
+fn gather_avx512<const N: usize>(p: &[u32; 512], idx: &UL<N>) -> UL<N> {
     use core::arch::x86_64::*;
-    let mut r = [0u32; LANES];
-    // SAFETY: the load and the store are of 16 u32s from/to `[u32; 16]`s, and every
-    // gathered index is masked to 0..512, inside `p`.
-    unsafe {
-        let i = _mm512_loadu_si512(idx.as_ptr().cast());
-        let i = _mm512_and_si512(i, _mm512_set1_epi32(511));
-        let v = _mm512_i32gather_epi32::<4>(i, p.as_ptr().cast());
-        _mm512_storeu_si512(r.as_mut_ptr().cast(), v);
+    let mut r = [0u32; N];
+    // SAFETY: the loads and the stores are of 16 u32s from/to `[u32; N]`s (`N` a multiple
+    // of 16), and every gathered index is masked to 0..512, inside `p`.
+    for h in 0..N / 16 {
+        unsafe {
+            let i = _mm512_loadu_si512(idx[16 * h..].as_ptr().cast());
+            let i = _mm512_and_si512(i, _mm512_set1_epi32(511));
+            let v = _mm512_i32gather_epi32::<4>(i, p.as_ptr().cast());
+            _mm512_storeu_si512(r[16 * h..].as_mut_ptr().cast(), v);
+        }
     }
     r
 }
@@ -602,41 +614,46 @@ fn gather_avx512(p: &[u32; 512], idx: &UL) -> UL {
 /// then per lane [`corner_offsets`] and [`trilinear`]) with the Improved Noise weight
 /// and corner.
 #[inline(always)]
-fn chunk<const ISA: u8, const POW2: bool, const PAIRS: bool>(k: &Kernel, x: &FL, y: &FL, z: &FL) -> FL {
-    let ax = axis16::<POW2>(x, k.period[0]);
-    let ay = axis16::<POW2>(y, k.period[1]);
-    let az = axis16::<POW2>(z, k.period[2]);
+fn chunk<const ISA: u8, const N: usize, const POW2: bool, const PAIRS: bool>(
+    k: &Kernel,
+    x: &FL<N>,
+    y: &FL<N>,
+    z: &FL<N>,
+) -> FL<N> {
+    let ax = axis16::<N, POW2>(x, k.period[0]);
+    let ay = axis16::<N, POW2>(y, k.period[1]);
+    let az = axis16::<N, POW2>(z, k.period[2]);
     let p = &k.p;
-    // The eight corner hashes, 16 lanes wide, so that the lane loop below is plain f32
+    // The eight corner hashes, `N` lanes wide, so that the lane loop below is plain f32
     // arithmetic, which is what the compiler vectorises at the machine's width.
     let h = if PAIRS {
         // `corner_indices`' lookups two at a time: `pp[i]` holds `P[i]` and `P[i + 1]`,
         // and each far cell is the near one plus one (modulo 256, which `P` repeats).
         let pp = &k.pp;
-        let (pa, pb) = split_pair(&gather::<ISA>(pp, &ax.c0));
-        let (a0, a1) = split_pair(&gather::<ISA>(pp, &pa.plus(ay.c0)));
-        let (b0, b1) = split_pair(&gather::<ISA>(pp, &pb.plus(ay.c0)));
-        let (h0, h4) = split_pair(&gather::<ISA>(pp, &a0.plus(az.c0)));
-        let (h1, h5) = split_pair(&gather::<ISA>(pp, &b0.plus(az.c0)));
-        let (h2, h6) = split_pair(&gather::<ISA>(pp, &a1.plus(az.c0)));
-        let (h3, h7) = split_pair(&gather::<ISA>(pp, &b1.plus(az.c0)));
+        let (pa, pb) = split_pair(&gather::<ISA, N>(pp, &ax.c0));
+        let (a0, a1) = split_pair(&gather::<ISA, N>(pp, &pa.plus(ay.c0)));
+        let (b0, b1) = split_pair(&gather::<ISA, N>(pp, &pb.plus(ay.c0)));
+        let (h0, h4) = split_pair(&gather::<ISA, N>(pp, &a0.plus(az.c0)));
+        let (h1, h5) = split_pair(&gather::<ISA, N>(pp, &b0.plus(az.c0)));
+        let (h2, h6) = split_pair(&gather::<ISA, N>(pp, &a1.plus(az.c0)));
+        let (h3, h7) = split_pair(&gather::<ISA, N>(pp, &b1.plus(az.c0)));
         [h0, h1, h2, h3, h4, h5, h6, h7]
     } else {
-        let n = corner_indices(|i: UL| gather::<ISA>(p, &i), [[ax.c0, ax.c1], [ay.c0, ay.c1], [az.c0, az.c1]]);
-        let g = |k: usize| gather::<ISA>(p, &n[k]);
+        let n = corner_indices(|i: UL<N>| gather::<ISA, N>(p, &i), [[ax.c0, ax.c1], [ay.c0, ay.c1], [az.c0, az.c1]]);
+        let g = |k: usize| gather::<ISA, N>(p, &n[k]);
         [g(0), g(1), g(2), g(3), g(4), g(5), g(6), g(7)]
     };
-    let mut out = [0.0f32; LANES];
-    for l in 0..LANES {
+    let mut out = [0.0f32; N];
+    for l in 0..N {
         let f = [ax.f[l], ay.f[l], az.f[l]];
         let d = corner_offsets(f);
         let w = [Fade::Quintic.value(f[0]), Fade::Quintic.value(f[1]), Fade::Quintic.value(f[2])];
         let c = |k: usize| grad_select(h[k][l], d[k][0], d[k][1], d[k][2]);
         out[l] = trilinear(w, [c(0), c(1), c(2), c(3), c(4), c(5), c(6), c(7)]);
     }
-    let ok = (0..LANES).all(|l| ax.ok[l] & ay.ok[l] & az.ok[l]);
+    let ok = (0..N).all(|l| ax.ok[l] & ay.ok[l] & az.ok[l]);
     if !ok {
-        for l in 0..LANES {
+        for l in 0..N {
             if !(ax.ok[l] & ay.ok[l] & az.ok[l]) {
                 out[l] = k.noise.noise([x[l], y[l], z[l]]);
             }
@@ -649,33 +666,37 @@ fn chunk<const ISA: u8, const POW2: bool, const PAIRS: bool>(k: &Kernel, x: &FL,
 /// then per lane [`corner_offsets2`], `grad` at `z = +0` and [`bilinear`]), as
 /// `Noise::value2_at` does for one point.
 #[inline(always)]
-fn chunk2<const ISA: u8, const POW2: bool, const PAIRS: bool>(k: &Kernel, x: &FL, y: &FL) -> FL {
-    let ax = axis16::<POW2>(x, k.period[0]);
-    let ay = axis16::<POW2>(y, k.period[1]);
+fn chunk2<const ISA: u8, const N: usize, const POW2: bool, const PAIRS: bool>(
+    k: &Kernel,
+    x: &FL<N>,
+    y: &FL<N>,
+) -> FL<N> {
+    let ax = axis16::<N, POW2>(x, k.period[0]);
+    let ay = axis16::<N, POW2>(y, k.period[1]);
     let h = if PAIRS {
         // `corner_hashes2`' lookups two at a time: `pp[x0]` is `P[x0]` and `P[x0 + 1]`,
         // `pq[i]` is `P2[i]` and `P2[i + 1]`, and each far cell is the near one plus one.
-        let (pa, pb) = split_pair(&gather::<ISA>(&k.pp, &ax.c0));
-        let (h0, h2) = split_pair(&gather::<ISA>(&k.pq, &pa.plus(ay.c0)));
-        let (h1, h3) = split_pair(&gather::<ISA>(&k.pq, &pb.plus(ay.c0)));
+        let (pa, pb) = split_pair(&gather::<ISA, N>(&k.pp, &ax.c0));
+        let (h0, h2) = split_pair(&gather::<ISA, N>(&k.pq, &pa.plus(ay.c0)));
+        let (h1, h3) = split_pair(&gather::<ISA, N>(&k.pq, &pb.plus(ay.c0)));
         [h0, h1, h2, h3]
     } else {
         corner_hashes2(
-            |i: UL| gather::<ISA>(&k.p, &i),
-            |i: UL| gather::<ISA>(&k.p2, &i),
+            |i: UL<N>| gather::<ISA, N>(&k.p, &i),
+            |i: UL<N>| gather::<ISA, N>(&k.p2, &i),
             [[ax.c0, ax.c1], [ay.c0, ay.c1]],
         )
     };
-    let mut out = [0.0f32; LANES];
-    for l in 0..LANES {
+    let mut out = [0.0f32; N];
+    for l in 0..N {
         let f = [ax.f[l], ay.f[l]];
         let d = corner_offsets2(f);
         let w = [Fade::Quintic.value(f[0]), Fade::Quintic.value(f[1])];
         let c = |k: usize| grad_select(h[k][l], d[k][0], d[k][1], 0.0);
         out[l] = bilinear(w, [c(0), c(1), c(2), c(3)]);
     }
-    if !(0..LANES).all(|l| ax.ok[l] & ay.ok[l]) {
-        for l in 0..LANES {
+    if !(0..N).all(|l| ax.ok[l] & ay.ok[l]) {
+        for l in 0..N {
             if !(ax.ok[l] & ay.ok[l]) {
                 out[l] = k.noise.noise2([x[l], y[l]]);
             }
