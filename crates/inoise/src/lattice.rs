@@ -361,6 +361,89 @@ fn corners2_sse2(p: &[u8; 512], p2: &[u8; 512], cells: [[usize; 2]; 2], f0: core
     }
 }
 
+/// The x and y components of the 16 gradient slots as f32 (`GRAD16`, the zeros `+0`, as
+/// `noise::i8v` converts them).
+#[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
+const GRAD_XY: [[f32; 16]; 2] = {
+    let mut g = [[0.0f32; 16]; 2];
+    let mut i = 0;
+    while i < 16 {
+        g[0][i] = crate::tables::GRAD16[i][0] as f32;
+        g[1][i] = crate::tables::GRAD16[i][1] as f32;
+        i += 1;
+    }
+    g
+};
+
+/// 2-D Improved Noise and its gradient, `[value, d/dx, d/dy]`, in f32 with SSE2: the same
+/// IEEE-754 operations as `Noise::noise2_grad`'s generic walk (the dual-number lerp of
+/// [`Dual`], weights `(fade(t), fade'(t) on its own axis, +0 on the other)`), in the same
+/// order, so the same bits. The x step runs the two pairs of corners in two lanes (value)
+/// and four (both derivatives), the y step is scalar. `None` unless both `|x| < 2^23`.
+#[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
+#[inline(always)]
+pub(crate) fn noise2_grad_sse2(p: &[u8; 512], p2: &[u8; 512], period: [u32; 2], x: [f32; 2]) -> Option<[f32; 3]> {
+    use core::arch::x86_64::*;
+    // SAFETY: SSE2 is part of every x86-64 target (checked by the `cfg`); the intrinsics
+    // touch registers only. Lanes 2 and 3 are zeros.
+    let v = unsafe { _mm_unpacklo_ps(_mm_set_ss(x[0]), _mm_set_ss(x[1])) };
+    let (fi, f0) = split_sse2(v)?;
+    let [[x0, x1], [y0, y1]] = [wrap(fi[0], period[0]), wrap(fi[1], period[1])].map(|a| a.map(|v| v as u8 as usize));
+    let (pa, pb) = (p[x0] as usize, p[x1] as usize);
+    // The corner hashes in `bilinear`'s order (`P[u8] + u8 <= 510`: in bounds).
+    let h = [p2[pa + y0], p2[pb + y0], p2[pa + y1], p2[pb + y1]].map(|h| (h & 15) as usize);
+    let (gx, gy) = (&GRAD_XY[0], &GRAD_XY[1]);
+    // SAFETY: as above.
+    unsafe {
+        let hash = _mm_set_epi32(h[3] as i32, h[2] as i32, h[1] as i32, h[0] as i32);
+        let f1 = _mm_sub_ps(f0, _mm_set1_ps(1.0));
+        let x01 = _mm_unpacklo_ps(f0, f1); // [x0, x1, y0, y1]
+        let dx = _mm_movelh_ps(x01, x01); // [x0, x1, x0, x1]
+        let dy = _mm_shuffle_ps::<0b1111_1010>(x01, x01); // [y0, y0, y1, y1]
+        let c = grad_sse2(hash, dx, dy, _mm_setzero_ps());
+        // The fade and its derivative t*t*(t*(t*30-60)+30) of both fractions at once.
+        let t = f0;
+        let tt = _mm_mul_ps(t, t);
+        let mid = _mm_add_ps(
+            _mm_mul_ps(t, _mm_sub_ps(_mm_mul_ps(t, _mm_set1_ps(6.0)), _mm_set1_ps(15.0))),
+            _mm_set1_ps(10.0),
+        );
+        let w = _mm_mul_ps(_mm_mul_ps(tt, t), mid);
+        let mid1 = _mm_add_ps(
+            _mm_mul_ps(t, _mm_sub_ps(_mm_mul_ps(t, _mm_set1_ps(30.0)), _mm_set1_ps(60.0))),
+            _mm_set1_ps(30.0),
+        );
+        let dw = _mm_mul_ps(tt, mid1);
+        // x: near corners (c0, c2), far ones (c1, c3); the derivatives as [d/dx of both,
+        // d/dy of both]; the x weight's derivative is dw.x for d/dx and +0 for d/dy.
+        let a = _mm_shuffle_ps::<0b10_00_10_00>(c, c);
+        let b = _mm_shuffle_ps::<0b11_01_11_01>(c, c);
+        let dv = _mm_sub_ps(b, a); // [dv01, dv23, dv01, dv23]
+        let wx = _mm_shuffle_ps::<0>(w, w);
+        let lv = _mm_add_ps(a, _mm_mul_ps(wx, dv)); // [l01, l23, ..]
+        let ga = _mm_set_ps(gy[h[2]], gy[h[0]], gx[h[2]], gx[h[0]]);
+        let gb = _mm_set_ps(gy[h[3]], gy[h[1]], gx[h[3]], gx[h[1]]);
+        let tdx = _mm_movelh_ps(_mm_shuffle_ps::<0>(dw, dw), _mm_setzero_ps()); // [dw.x, dw.x, 0, 0]
+        let ld = _mm_add_ps(_mm_add_ps(ga, _mm_mul_ps(tdx, dv)), _mm_mul_ps(wx, _mm_sub_ps(gb, ga)));
+        // y, scalar: a = (l01, d/dx, d/dy), b = (l23, ...); the y weight's derivative is +0
+        // for d/dx and dw.y for d/dy.
+        let lane = |v: __m128, i: i32| -> f32 {
+            let s = match i {
+                0 => v,
+                1 => _mm_shuffle_ps::<0b01_01_01_01>(v, v),
+                2 => _mm_shuffle_ps::<0b10_10_10_10>(v, v),
+                _ => _mm_shuffle_ps::<0b11_11_11_11>(v, v),
+            };
+            _mm_cvtss_f32(s)
+        };
+        let (av, bv) = (lane(lv, 0), lane(lv, 1));
+        let (adx, bdx, ady, bdy) = (lane(ld, 0), lane(ld, 1), lane(ld, 2), lane(ld, 3));
+        let (wy, dwy) = (lane(w, 1), lane(dw, 1));
+        let dv = bv - av;
+        Some([av + wy * dv, (adx + 0.0 * dv) + wy * (bdx - adx), (ady + dwy * dv) + wy * (bdy - ady)])
+    }
+}
+
 /// The corner half of [`improved3_sse2`] from the fractions in lanes 0..3 of `f0`.
 #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
 #[inline(always)]

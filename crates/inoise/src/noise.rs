@@ -279,7 +279,26 @@ impl Noise {
     /// of [`Noise::noise_grad`] at `[p[0], p[1], 0]`, up to the sign of a zero. (The 3-D
     /// `d/dz` there is not 0: it is the bilinear blend of the face corners' z gradients,
     /// `docs/SPEC.md` §14.)
+    #[inline]
     pub fn noise2_grad<T: Real>(&self, p: [T; 2]) -> [T; 3] {
+        if T::FAST2 {
+            return match T::noise2_grad(self.perm.table(), &self.p2, [self.period[0], self.period[1]], p) {
+                Some(v) => v,
+                None => self.noise2_grad_wide(p),
+            };
+        }
+        self.noise2_grad_walk(p)
+    }
+
+    /// [`Noise::noise2_grad`]'s generic walk where a type's fast path declines, out of line.
+    #[cold]
+    #[inline(never)]
+    fn noise2_grad_wide<T: Real>(&self, p: [T; 2]) -> [T; 3] {
+        self.noise2_grad_walk(p)
+    }
+
+    #[inline(always)]
+    fn noise2_grad_walk<T: Real>(&self, p: [T; 2]) -> [T; 3] {
         let r = walk2(
             self.perm.table(),
             &self.p2,

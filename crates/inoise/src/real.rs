@@ -87,7 +87,13 @@ pub(crate) mod sealed {
         fn noise2(_p: &[u8; 512], _p2: &[u8; 512], _period: [u32; 2], _x: [Self; 2]) -> Option<Self> {
             None
         }
-        /// Whether [`Sealed::noise2`] ever answers.
+        /// [`Sealed::noise2`] for 2-D Improved Noise and its gradient, `[value, d/dx, d/dy]`
+        /// (f32 on x86-64 for `|x| < 2^23`: `lattice::noise2_grad_sse2`).
+        #[inline(always)]
+        fn noise2_grad(_p: &[u8; 512], _p2: &[u8; 512], _period: [u32; 2], _x: [Self; 2]) -> Option<[Self; 3]> {
+            None
+        }
+        /// Whether [`Sealed::noise2`] and [`Sealed::noise2_grad`] ever answer.
         const FAST2: bool = false;
         /// `floor(self)` (exactly [`super::Real::floor`], sign of zero included) and the
         /// same integer as an `i32`, for `|self| < 2^31`; `None` otherwise (NaN,
@@ -175,6 +181,11 @@ pub(crate) mod sealed {
         #[inline(always)]
         fn noise2(p: &[u8; 512], p2: &[u8; 512], period: [u32; 2], x: [f32; 2]) -> Option<f32> {
             crate::lattice::noise2_sse2(p, p2, period, x)
+        }
+        #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
+        #[inline(always)]
+        fn noise2_grad(p: &[u8; 512], p2: &[u8; 512], period: [u32; 2], x: [f32; 2]) -> Option<[f32; 3]> {
+            crate::lattice::noise2_grad_sse2(p, p2, period, x)
         }
         #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
         const FAST2: bool = true;

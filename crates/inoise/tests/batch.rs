@@ -367,22 +367,47 @@ fn batch_2d_over_uniform_points_odd_values_every_length_seeds_and_periods() {
     assert_eq!(out, [0.0; 3]);
 }
 
+/// The reference's `grad`, transcribed.
+fn grad_ref(h: u8, x: f32, y: f32, z: f32) -> f32 {
+    let h = h & 15;
+    let u = if h < 8 { x } else { y };
+    let v = if h < 4 {
+        y
+    } else if h == 12 || h == 14 {
+        x
+    } else {
+        z
+    };
+    (if h & 1 == 0 { u } else { -u }) + (if h & 2 == 0 { v } else { -v })
+}
+
+/// [`transcription2`] with its gradient by forward-mode differentiation (docs/SPEC.md
+/// §14): each corner is `(grad, slot's x and y)`, each weight `(fade(t), fade'(t) on its
+/// own axis, 0 on the other)`, `fade'(t) = t*t*(t*(t*30-60)+30)`, and a lerp of duals is
+/// `v = a + t(b - a)`, `d = (a' + t'(b - a)) + t(b' - a')`.
+fn transcription2_grad(p: [f32; 2]) -> [f32; 3] {
+    let perm = |i: usize| inoise::tables::P[i] as usize;
+    let cell = p.map(|v| (v.floor() as i32 & 255) as usize);
+    let f = p.map(|v| v - v.floor());
+    let w = f.map(|t| t * t * t * (t * (t * 6.0 - 15.0) + 10.0));
+    let dw = f.map(|t| t * t * (t * (t * 30.0 - 60.0) + 30.0));
+    let c = |i: usize, j: usize| {
+        let h = perm(perm(perm(cell[0] + i) + cell[1] + j)) as u8;
+        let g = inoise::tables::GRAD16[(h & 15) as usize];
+        [grad_ref(h, f[0] - i as f32, f[1] - j as f32, 0.0), g[0] as f32, g[1] as f32]
+    };
+    let lerp = |t: [f32; 3], a: [f32; 3], b: [f32; 3]| {
+        let dv = b[0] - a[0];
+        [a[0] + t[0] * dv, (a[1] + t[1] * dv) + t[0] * (b[1] - a[1]), (a[2] + t[2] * dv) + t[0] * (b[2] - a[2])]
+    };
+    let (wx, wy) = ([w[0], dw[0], 0.0], [w[1], 0.0, dw[1]]);
+    lerp(wy, lerp(wx, c(0, 0), c(1, 0)), lerp(wx, c(0, 1), c(1, 1)))
+}
+
 /// 2-D Improved Noise transcribed from the reference in f32 (period 256): the four
 /// corners of the `z = 0` face, each `grad(P[P[P[x] + y] + 0], dx, dy, 0)`, interpolated
 /// over x, then y. Independent of the crate's walks and tables (but `tables::P`).
 fn transcription2(p: [f32; 2]) -> f32 {
-    fn grad(h: u8, x: f32, y: f32, z: f32) -> f32 {
-        let h = h & 15;
-        let u = if h < 8 { x } else { y };
-        let v = if h < 4 {
-            y
-        } else if h == 12 || h == 14 {
-            x
-        } else {
-            z
-        };
-        (if h & 1 == 0 { u } else { -u }) + (if h & 2 == 0 { v } else { -v })
-    }
     let perm = |i: usize| inoise::tables::P[i] as usize;
     let cell = p.map(|v| (v.floor() as i32 & 255) as usize);
     let f = p.map(|v| v - v.floor());
@@ -390,14 +415,14 @@ fn transcription2(p: [f32; 2]) -> f32 {
     let z = 0.0f32 - 0.0f32.floor();
     let c = |i: usize, j: usize| {
         let h = perm(perm(perm(cell[0] + i) + cell[1] + j)) as u8;
-        grad(h, f[0] - i as f32, f[1] - j as f32, z)
+        grad_ref(h, f[0] - i as f32, f[1] - j as f32, z)
     };
     let lerp = |t: f32, a: f32, b: f32| a + t * (b - a);
     lerp(w[1], lerp(w[0], c(0, 0), c(1, 0)), lerp(w[0], c(0, 1), c(1, 1)))
 }
 
-/// The scalar 2-D f32 path (`Noise::noise2`: SSE2 on x86-64 below `2^23`, the generic walk
-/// above) and every batch copy equal the transcription bit for bit, signed zeros
+/// The scalar 2-D f32 paths (`Noise::noise2` and `noise2_grad`: SSE2 on x86-64 below
+/// `2^23`, the generic walk above) and every batch copy equal the transcriptions bit for bit, signed zeros
 /// included, at uniform points, lattice points, zeros, the smallest subnormal and both
 /// sides of `2^23` (where the scalar path changes) and `2^24`.
 #[test]
@@ -437,6 +462,9 @@ fn the_2d_paths_equal_a_transcription_of_the_reference_bit_for_bit() {
         let s = Noise::PERLIN.noise2(*p);
         assert_eq!(s.to_bits(), t.to_bits(), "#{i} {p:?}: noise2 {s:e} vs transcription {t:e}");
         assert_eq!(inoise::noise2_f32(p[0], p[1]).to_bits(), t.to_bits(), "#{i} {p:?}: noise2_f32");
+        let (g, tg) = (Noise::PERLIN.noise2_grad(*p), transcription2_grad(*p));
+        assert_eq!(g.map(f32::to_bits), tg.map(f32::to_bits), "#{i} {p:?}: noise2_grad {g:?} vs {tg:?}");
+        assert_eq!(g[0].to_bits(), t.to_bits(), "#{i} {p:?}: the gradient's value");
         zeros += (t == 0.0 && t.is_sign_negative()) as usize;
     }
     // Some points give -0, so the signs of zeros are really compared.
