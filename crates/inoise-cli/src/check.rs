@@ -24,7 +24,8 @@ pub struct Args {
     pub module: Option<String>,
     /// A GLSL file of functions (no `#version`; it may `#include "inoise.glsl"`) holding the
     /// noise function `--function` names: it is wrapped in the point-kernel interface for each
-    /// signature it has (`float|vec4 NAME(vec3)`, `float|vec4 NAME(ivec3, vec3)`), compiled,
+    /// signature it has (`float|vec4 NAME(vec3)`, `float|vec4 NAME(ivec3, vec3)`, and the 2-D
+    /// `float|vec3 NAME(vec2)`), compiled,
     /// audited and checked like a shipped module.
     #[arg(long, value_name = "FILE", requires = "function")]
     pub glsl: Option<PathBuf>,
@@ -317,6 +318,9 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             for (sig, spv) in &w.modules {
                 let mut m = LoadedModule::user_file(spv).map_err(Failure::input)?;
                 m.name = format!("{function} ({})", sig.label);
+                // The interface cannot tell a 2-D value from a 3-D one (both vec4 in, float out):
+                // the wrapper says which it calls.
+                m.kind = sig.kind;
                 modules.push(m);
             }
             (Some(w), modules)

@@ -111,7 +111,8 @@ impl LoadedModule {
 
     /// A user's own module implementing the point-kernel interface (SPEC §12): checked with
     /// `spirv-val` before naga reads its interface and anything reaches the driver. Its kind follows from its
-    /// strides (16 or 32 bytes in, 4 or 16 out), its tables from binding 2.
+    /// strides (16 or 32 bytes in, 4 or 16 out; 16 in and 12 out is the 2-D value + gradient, and
+    /// `check --glsl` sets the 2-D value's kind, which the strides cannot tell from the 3-D one), its tables from binding 2.
     pub fn user_file(path: &Path) -> Result<LoadedModule> {
         let module = Validated::new(read_words(path)?, path)?;
         for warning in aliased_bindings(&module.words) {
@@ -124,11 +125,12 @@ impl LoadedModule {
         let kind = match (stride(0), stride(1)) {
             (Some(16), Some(4)) => Kind::Point(PointFn::Noise),
             (Some(16), Some(16)) => Kind::Point(PointFn::NoiseGrad),
+            (Some(16), Some(12)) => Kind::Point(PointFn::Noise2Grad),
             (Some(32), Some(4)) => Kind::Cell(CellFn::Noise),
             (Some(32), Some(16)) => Kind::Cell(CellFn::NoiseGrad),
             (a, b) => bail!(
                 "{}: not the point-kernel interface of docs/SPEC.md §12: input stride {a:?} and output stride \
-                 {b:?}, want 16 or 32 in, 4 or 16 out",
+                 {b:?}, want 16 or 32 in, 4 or 16 out (or 16 in, 12 out)",
                 path.display()
             ),
         };

@@ -182,6 +182,39 @@ fn a_port_of_the_reference_is_certified_and_a_cubic_fade_is_not() {
     assert!(text(&o).contains("no function `no_such_function`"), "{}", text(&o));
 }
 
+/// `inoise check --glsl` on 2-D functions: the 3-D port at z = 0 is certified as 2-D noise
+/// (docs/SPEC.md §14: the same function, sign of a zero aside, which the check allows), at
+/// z = 0.5 it fails; a `vec3 f(vec2)` is checked as the 2-D value and gradient.
+#[test]
+fn two_d_functions_are_checked_against_noise2() {
+    let dir = tempfile::tempdir().unwrap();
+    let port = reference_port("t * t * t * (t * (t * 6.0 - 15.0) + 10.0)");
+    let file = dir.path().join("port2.glsl");
+    std::fs::write(
+        &file,
+        format!(
+            "{port}\nfloat port2_at0(vec2 p) {{ return port_noise(vec3(p, 0.0)); }}\n\
+             float port2_at_half(vec2 p) {{ return port_noise(vec3(p, 0.5)); }}\n\
+             #include \"inoise.glsl\"\nvec3 shipped2_grad(vec2 p) {{ return inoise_noise2_grad(p); }}\n"
+        ),
+    )
+    .unwrap();
+    let check = |function: &str| {
+        inoise(&["check", "--quiet", "--points", "300", "--glsl", file.to_str().unwrap(), "--function", function])
+    };
+    let o = check("port2_at0");
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(0), "{t}");
+    assert!(t.contains("port2_at0 (2-D value)") && t.trim_end().ends_with("1 passed, 0 failed"), "{t}");
+    let o = check("port2_at_half");
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("FAIL"), "{}", text(&o));
+    let o = check("shipped2_grad");
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(0), "{t}");
+    assert!(t.contains("shipped2_grad (2-D value+gradient)"), "{t}");
+}
+
 /// The same port without `precise` (what GLSL 330 or ES 3.00 can say): bit-exact here, since
 /// lavapipe never contracts, but not certifiable; with `--tolerance contracted` it passes, and
 /// a cubic fade fails that too.
