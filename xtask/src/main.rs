@@ -10,7 +10,7 @@ mod shaders;
 mod swiftshader;
 mod test;
 
-use anyhow::Result;
+use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use std::path::{Path, PathBuf};
 
@@ -92,12 +92,47 @@ fn package(args: &PackageArgs) -> Result<()> {
     if args.allow_dirty {
         cmd.push("--allow-dirty");
     }
+    forget_unpacked_members()?;
     cargo(&cmd)?;
     println!(
         "package: every crate packed and verified ({:.0?}) in {}",
         start.elapsed(),
         target_dir()?.join("package").display()
     );
+    Ok(())
+}
+
+/// Verification builds each crate against the others' `.crate` files, which cargo publishes
+/// to a temporary local registry and unpacks under `$CARGO_HOME/registry/src/-<hash>/` (a
+/// local registry's directory name starts with `-`; crates.io's is `index.crates.io-…`).
+/// Cargo unpacks a `name-version` only if that directory does not exist yet, so after a code
+/// change without a version bump the verification compiled against the previous run's sources
+/// (seen: `inoise-cli` failing on `inoise::Shape`, new since the last run). Removing our own
+/// crates' unpacked copies there makes every run verify the sources it packs; cargo unpacks
+/// them again from the new `.crate` files. crates.io's sources are not touched.
+fn forget_unpacked_members() -> Result<()> {
+    let home = match std::env::var_os("CARGO_HOME") {
+        Some(h) => PathBuf::from(h),
+        None => match std::env::var_os("HOME") {
+            Some(h) => PathBuf::from(h).join(".cargo"),
+            None => return Ok(()),
+        },
+    };
+    let src = home.join("registry").join("src");
+    let Ok(registries) = std::fs::read_dir(&src) else { return Ok(()) };
+    let members = ["inoise-", "xtask-"];
+    for registry in registries.flatten() {
+        if !registry.file_name().to_string_lossy().starts_with('-') {
+            continue;
+        }
+        for entry in std::fs::read_dir(registry.path())?.flatten() {
+            let name = entry.file_name().to_string_lossy().into_owned();
+            if members.iter().any(|m| name.starts_with(m)) {
+                std::fs::remove_dir_all(entry.path())
+                    .with_context(|| format!("removing the stale unpacked {}", entry.path().display()))?;
+            }
+        }
+    }
     Ok(())
 }
 
