@@ -93,6 +93,12 @@ fn package(args: &PackageArgs) -> Result<()> {
         cmd.push("--allow-dirty");
     }
     forget_unpacked_members()?;
+    // The same for what was compiled from them: cargo fingerprints a registry crate by name,
+    // version and source, not by its contents, so the previous run's build of a member that
+    // others depend on would be reused too (seen: `inoise-cli` verified against a stale
+    // `inoise-shaders`). `cargo clean -p` removes every build of the named packages, whatever
+    // their source; the workspace build compiles them again next time.
+    cargo(&["clean", "-p", "inoise", "-p", "inoise-shaders", "-p", "inoise-vk", "-p", "inoise-reflect"])?;
     cargo(&cmd)?;
     println!(
         "package: every crate packed and verified ({:.0?}) in {}",
