@@ -144,11 +144,12 @@ impl Fractal {
 
     /// The period of each octave of a tiling fractal whose first octave has `period`
     /// cells along an axis: `period * freq_i`, each of which must be a whole number in
-    /// `1..=256`. Calls `each(octave, axis, period)` and stops at the first that is not.
+    /// `1..=256`. Calls `each(periods, freq_i)` for each octave in order and stops at the
+    /// first octave whose periods are not.
     fn octave_periods<T: Real, const N: usize>(
         &self,
         period: [u32; N],
-        mut each: impl FnMut(u32, [u32; N]),
+        mut each: impl FnMut([u32; N], T),
     ) -> Result<(), TileError> {
         let lacunarity = T::from_f64(self.lacunarity);
         let mut freq = T::from_f64(self.frequency);
@@ -161,7 +162,7 @@ impl Fractal {
                 }
                 q[a] = v as u32;
             }
-            each(i, q);
+            each(q, freq);
             freq = freq * lacunarity;
         }
         Ok(())
@@ -243,27 +244,29 @@ impl Noise {
     /// assert!(n.tiled2([0.0f32, 0.0], &f, Shape::Fbm, [100, 8]).is_err()); // 800 > 256
     /// ```
     pub fn tiled2<T: Real>(&self, p: [T; 2], f: &Fractal, shape: Shape, period: [u32; 2]) -> Result<T, TileError> {
-        let (gain, offset) = (T::from_f64(f.gain), T::from_f64(f.offset));
-        let lacunarity = T::from_f64(f.lacunarity);
-        let (mut sum, mut amp, mut freq) = (T::ZERO, T::ONE, T::from_f64(f.frequency));
-        f.octave_periods::<T, 2>(period, |_, q| {
-            let axes = [Axis::of(p[0] * freq, q[0]), Axis::of(p[1] * freq, q[1])];
-            sum = T::add_mul(sum, amp, shape.apply(self.value2_at(axes), offset));
-            freq = freq * lacunarity;
-            amp = amp * gain;
-        })?;
-        Ok(f.finish(sum))
+        self.tiled(p, f, shape, period, |axes| self.value2_at(axes))
     }
 
     /// [`Noise::tiled2`] in 3-D: a volume that tiles along every axis.
     pub fn tiled3<T: Real>(&self, p: [T; 3], f: &Fractal, shape: Shape, period: [u32; 3]) -> Result<T, TileError> {
+        self.tiled(p, f, shape, period, |axes| self.value3_at(axes))
+    }
+
+    /// The tiling sum over `N` axes, each octave's noise the walk `value` on its periodic axes.
+    #[inline(always)]
+    fn tiled<T: Real, const N: usize>(
+        &self,
+        p: [T; N],
+        f: &Fractal,
+        shape: Shape,
+        period: [u32; N],
+        value: impl Fn([Axis<T>; N]) -> T,
+    ) -> Result<T, TileError> {
         let (gain, offset) = (T::from_f64(f.gain), T::from_f64(f.offset));
-        let lacunarity = T::from_f64(f.lacunarity);
-        let (mut sum, mut amp, mut freq) = (T::ZERO, T::ONE, T::from_f64(f.frequency));
-        f.octave_periods::<T, 3>(period, |_, q| {
-            let axes = [Axis::of(p[0] * freq, q[0]), Axis::of(p[1] * freq, q[1]), Axis::of(p[2] * freq, q[2])];
-            sum = T::add_mul(sum, amp, shape.apply(self.value3_at(axes), offset));
-            freq = freq * lacunarity;
+        let (mut sum, mut amp) = (T::ZERO, T::ONE);
+        f.octave_periods::<T, N>(period, |q, freq| {
+            let axes: [Axis<T>; N] = core::array::from_fn(|a| Axis::of(p[a] * freq, q[a]));
+            sum = T::add_mul(sum, amp, shape.apply(value(axes), offset));
             amp = amp * gain;
         })?;
         Ok(f.finish(sum))
