@@ -81,7 +81,7 @@ fn only_the_sign_of_a_zero_may_differ() {
             }
         }
     }
-    // Lattice points give zeros: at least one of them has a -0 face value.
+    // Only zeros may differ, and they are rare (tests/batch.rs asserts that -0 results occur).
     assert!(differ < 100, "{differ}");
 }
 

@@ -176,7 +176,7 @@ impl Work {
 
 /// The fractal parameters as the device sees them: rounded once to f32, as the
 /// specialization values are (the f32 profile rounds them itself; the f64 value needs it).
-fn device_fractal(f: &Fractal) -> Fractal {
+pub(crate) fn device_fractal(f: &Fractal) -> Fractal {
     let r = |v: f64| v as f32 as f64;
     Fractal { frequency: r(f.frequency), lacunarity: r(f.lacunarity), gain: r(f.gain), offset: r(f.offset), ..*f }
 }

@@ -104,15 +104,7 @@ impl TileSpec {
     /// The f64 reference of pixel `i` with the parameters as the device sees them (rounded
     /// once to f32), for the distance a report shows.
     fn reference64(&self, noise: &Noise, i: u64) -> f64 {
-        let f = &self.fractal;
-        let r = |v: f64| v as f32 as f64;
-        let fractal = Fractal {
-            frequency: r(f.frequency),
-            lacunarity: r(f.lacunarity),
-            gain: r(f.gain),
-            offset: r(f.offset),
-            ..*f
-        };
+        let fractal = super::grid::device_fractal(&self.fractal);
         let p = self.point::<f64>(i);
         let v = match self.dims {
             2 => noise.tiled2([p[0], p[1]], &fractal, self.shape, [self.period[0], self.period[1]]),
