@@ -11,6 +11,7 @@
 //! harness's plain `KernelLayout`, so shipped and user modules reach the harness the same way.
 
 pub mod audit;
+pub mod loops;
 pub mod manifest;
 #[cfg(feature = "vk")]
 mod vk;
@@ -168,6 +169,69 @@ pub struct Interface {
     pub push_constants: Option<PushConstants>,
     /// Specialization constants, by id.
     pub specialization_constants: Vec<SpecConstant>,
+}
+
+impl Interface {
+    /// Checks that `module`, the interface reflected from a module's words, has the layout this
+    /// one records: the entry point, workgroup size and memory, each binding's place, stride,
+    /// length and access, the push-constant block's size and members' offsets and types, the
+    /// specialization constants' ids, types and defaults. Names are not compared (an optimiser
+    /// or a round trip through another language renames them); the first difference is the
+    /// error. What runs a module with a recorded interface relies on exactly these.
+    pub fn same_layout(&self, module: &Interface) -> std::result::Result<(), String> {
+        let differs = |what: &str, recorded: String, found: String| {
+            Err(format!("{what}: the record says {recorded}, the module {found}"))
+        };
+        if (&self.entry_point, &self.stage) != (&module.entry_point, &module.stage) {
+            return differs(
+                "entry point",
+                format!("{} ({})", self.entry_point, self.stage),
+                module.entry_point.clone(),
+            );
+        }
+        let size = |i: &Interface| (i.local_size, i.local_size_x_id, i.workgroup_memory);
+        if size(self) != size(module) {
+            return differs(
+                "workgroup (size, size id, memory)",
+                format!("{:?}", size(self)),
+                format!("{:?}", size(module)),
+            );
+        }
+        let bindings = |i: &Interface| -> Vec<_> {
+            i.bindings.iter().map(|b| (b.set, b.binding, b.kind.clone(), b.readonly, b.stride)).collect()
+        };
+        // A fixed length recorded where the module's array is runtime-sized is what the host
+        // binds (HLSL cannot declare the table buffer's 256 words); the other way round is not.
+        let lengths_fit =
+            self.bindings.iter().zip(&module.bindings).all(|(r, m)| m.length.is_none() || r.length == m.length);
+        if bindings(self) != bindings(module) || !lengths_fit {
+            let show = |i: &Interface| {
+                format!(
+                    "{:?}",
+                    i.bindings
+                        .iter()
+                        .map(|b| (b.set, b.binding, b.kind.clone(), b.readonly, b.stride, b.length))
+                        .collect::<Vec<_>>()
+                )
+            };
+            return differs("bindings (set, binding, kind, readonly, stride, length)", show(self), show(module));
+        }
+        let push = |i: &Interface| {
+            i.push_constants
+                .as_ref()
+                .map(|p| (p.size, p.members.iter().map(|m| (m.offset, m.ty.clone(), m.size)).collect::<Vec<_>>()))
+        };
+        if push(self) != push(module) {
+            return differs("push constants", format!("{:?}", push(self)), format!("{:?}", push(module)));
+        }
+        let spec = |i: &Interface| -> Vec<_> {
+            i.specialization_constants.iter().map(|s| (s.id, s.ty.clone(), s.default.clone())).collect()
+        };
+        if spec(self) != spec(module) {
+            return differs("specialization constants", format!("{:?}", spec(self)), format!("{:?}", spec(module)));
+        }
+        Ok(())
+    }
 }
 
 /// Parses SPIR-V with naga's front end. A specialized workgroup size is read as its default
