@@ -42,11 +42,17 @@
 //! all leaked, because destroying an object a running submission uses, or the
 //! device under it, is undefined behaviour (the driver may crash or block).
 //! The memory returns to the system when the process exits; a long-lived
-//! program that wants to go on opens a new context. Exiting does not wait for
-//! the kernel either: on lavapipe the driver's threads still running it end
-//! with the process, no exit handler joins them (inoise-cli's
-//! `tests/faults.rs` runs such a kernel in a child that must exit by itself,
-//! and `tests/compute.rs` drops a faulted context under a hang guard).
+//! program that wants to go on opens a new context. The process must then end
+//! through [`exit`], not by returning from `main`: the C runtime's exit
+//! handlers would run while the driver's threads still run (or compile) the
+//! work, and lavapipe's handler joins its threads while LLVM's state is torn
+//! down under them (SIGSEGV at exit). `_exit` ends every thread at once
+//! (inoise-cli's `tests/exits.rs` counts signals over many such exits, and
+//! `tests/compute.rs` drops a faulted context under a hang guard).
+//!
+//! A pipeline whose creation does not return within the compile timeout is a
+//! fault too ([`Fault::CompileTimeout`]): the driver is still compiling in the
+//! thread that called it, which is left there.
 
 use std::mem::ManuallyDrop;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -60,6 +66,37 @@ use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, Allocator, Allocat
 use crate::device::{self, DeviceInfo, DeviceSelector};
 use crate::error::{Error, Fault, Result, VkContext};
 use crate::instance::{InstanceGuard, ValidationMessage};
+
+/// Set for good once any context of this process faulted: its driver may still be running
+/// (or compiling) work in threads of its own, which [`exit`] must not tear down.
+static WORK_LEFT_IN_DRIVER: AtomicBool = AtomicBool::new(false);
+
+/// Whether a context of this process faulted ([`Context::fault`]), so that driver threads
+/// may still be running its work: then the process must end through [`exit`].
+pub fn driver_work_left() -> bool {
+    WORK_LEFT_IN_DRIVER.load(Ordering::Acquire)
+}
+
+/// Ends the process with `code`, after flushing standard output and error.
+///
+/// Returning from `main` (or `std::process::exit`) runs the C runtime's exit handlers and
+/// the libraries' destructors. After a fault a driver thread may still be running or
+/// compiling the work of the leaked context, and those handlers tear down what it uses:
+/// Mesa's lavapipe joins its queue threads while LLVM compiles in one of them, and the
+/// process ended by SIGSEGV after its last line (most runs with a cold shader cache and two
+/// CPU-bound processes beside it). So where [`driver_work_left`], the process ends with
+/// `_exit`, which runs no handler and ends every thread at once; otherwise it exits as usual.
+pub fn exit(code: i32) -> ! {
+    use std::io::Write as _;
+    let _ = std::io::stdout().flush();
+    let _ = std::io::stderr().flush();
+    #[cfg(unix)]
+    if driver_work_left() {
+        // SAFETY: `_exit` only ends the process; the standard streams were flushed above.
+        unsafe { libc::_exit(code) }
+    }
+    std::process::exit(code)
+}
 
 /// Destroys Vulkan objects once no submission uses them (see the module docs).
 pub(crate) type Destroy = Box<dyn FnOnce(&ash::Device, &Mutex<Allocator>) + Send>;
@@ -87,6 +124,18 @@ pub struct ContextOptions {
     /// How long to wait for any one submission before [`Error::Timeout`],
     /// after which the context runs nothing more (see [`Context::fault`]).
     pub fence_timeout: Duration,
+    /// How long pipeline creation may take before [`Error::CompileTimeout`] (the
+    /// context then runs nothing more, as after a fence timeout). A driver may
+    /// also compile at the first dispatch of a pipeline (lavapipe does), so the
+    /// first submission that runs a new [`Kernel`](crate::Kernel) is waited
+    /// for up to `compile_timeout + fence_timeout`.
+    pub compile_timeout: Duration,
+    /// Enable the `robustBufferAccess` feature (every Vulkan device has it): an
+    /// access outside a descriptor's range then reads zeros or values of the
+    /// buffer and writes nothing outside it, instead of being undefined
+    /// behaviour (a far read crashed SwiftShader). Ignored with `gpu_assisted`,
+    /// whose bounds checks skip robust accesses.
+    pub robust_buffer_access: bool,
     /// Upper bound, in bytes, for the chunk buffers of
     /// [`Context::run_elementwise`] (device plus staging memory).
     pub memory_budget: u64,
@@ -99,6 +148,8 @@ impl Default for ContextOptions {
             gpu_assisted: false,
             device: DeviceSelector::Default,
             fence_timeout: Duration::from_secs(60),
+            compile_timeout: Duration::from_secs(300),
+            robust_buffer_access: false,
             memory_budget: 256 << 20,
         }
     }
@@ -209,19 +260,30 @@ impl Submitter {
         Ok((s, retire))
     }
 
-    /// Wait for the submitted work, if any; once nothing is in flight, clear
-    /// `pending` and destroy what drops handed over meanwhile. A timeout or
-    /// failure records the fault and leaves `pending` set for good.
-    fn wait(&mut self, what: &'static str) -> Result<()> {
+    /// Record a fault: from now on nothing is submitted or waited for, drops
+    /// hand their objects over for good, and the process must end through
+    /// [`exit`] (driver threads may still run the work).
+    pub(crate) fn record(&mut self, fault: Fault) {
+        self.pending.store(true, Ordering::Release);
+        WORK_LEFT_IN_DRIVER.store(true, Ordering::Release);
+        self.fault = Some(fault);
+    }
+
+    /// Wait for the submitted work, if any, up to the fence timeout plus
+    /// `allowance`; once nothing is in flight, clear `pending` and destroy what
+    /// drops handed over meanwhile. A timeout or failure records the fault and
+    /// leaves `pending` set for good.
+    fn wait(&mut self, what: &'static str, allowance: Duration) -> Result<()> {
         if self.pending.load(Ordering::Relaxed) {
-            let ns = u64::try_from(self.timeout.as_nanos()).unwrap_or(u64::MAX);
+            let ns = u64::try_from(self.timeout.saturating_add(allowance).as_nanos()).unwrap_or(u64::MAX);
             // SAFETY: valid fence.
             match unsafe { self.device.wait_for_fences(&[self.fence], true, ns) } {
                 // Release: a drop that reads `false` sees the work finished.
                 Ok(()) => self.pending.store(false, Ordering::Release),
                 Err(vk::Result::TIMEOUT) => {
-                    self.fault = Some(Fault::Timeout { what, after: self.timeout });
-                    return Err(Error::Timeout { what, after: self.timeout });
+                    let after = self.timeout;
+                    self.record(Fault::Timeout { what, after, allowance });
+                    return Err(Error::Timeout { what, after, allowance });
                 }
                 Err(r) => return Err(self.failed("vkWaitForFences", r, true)),
             }
@@ -236,12 +298,12 @@ impl Submitter {
     fn failed(&mut self, call: &'static str, result: vk::Result, waiting: bool) -> Error {
         match result {
             vk::Result::ERROR_DEVICE_LOST => {
-                self.fault = Some(Fault::DeviceLost { call });
+                self.record(Fault::DeviceLost { call });
                 Error::DeviceLost { call }
             }
             result => {
                 if waiting {
-                    self.fault = Some(Fault::WaitFailed { result });
+                    self.record(Fault::WaitFailed { result });
                 }
                 Error::Vk { call, result }
             }
@@ -257,11 +319,14 @@ impl Submitter {
         }
     }
 
-    /// Record with `record`, submit, and wait for completion. After a fault,
-    /// refuse at once ([`Error::Unusable`]).
+    /// Record with `record`, submit, and wait for completion, up to the fence
+    /// timeout plus `allowance` (the compile timeout, where the work runs a
+    /// pipeline for the first time). After a fault, refuse at once
+    /// ([`Error::Unusable`]).
     pub(crate) fn run(
         &mut self,
         what: &'static str,
+        allowance: Duration,
         record: impl FnOnce(&ash::Device, vk::CommandBuffer) -> Result<()>,
     ) -> Result<()> {
         if let Some(fault) = self.fault {
@@ -269,7 +334,7 @@ impl Submitter {
         }
         // Without a fault nothing is in flight (every run waited for its
         // fence): this only destroys what drops retired meanwhile.
-        self.wait(what)?;
+        self.wait(what, Duration::ZERO)?;
         let (d, cmd) = (self.device.clone(), self.cmd);
         // SAFETY: the command buffer is not pending (no fault: its last
         // submission's fence signalled).
@@ -286,7 +351,7 @@ impl Submitter {
                 d.reset_fences(&[self.fence]).vk("vkResetFences")
             })()
         };
-        match submitted.and_then(|()| self.submit(what)) {
+        match submitted.and_then(|()| self.submit(what, allowance)) {
             Ok(()) => {}
             Err(Error::Vk { call, result }) => return Err(self.failed(call, result, false)),
             Err(e) => return Err(e),
@@ -294,7 +359,7 @@ impl Submitter {
         // Only a successful submit can leave work in flight; a failed one
         // must not make every later call wait for a fence that never signals.
         self.pending.store(true, Ordering::Release);
-        self.wait(what)
+        self.wait(what, allowance)
     }
 
     /// Submit the recorded command buffer with the fence. Where the submit itself may wait
@@ -303,7 +368,7 @@ impl Submitter {
     /// thread left where it is (blocked in the driver or the layer until the process ends;
     /// with the fault set, nothing else uses the queue, and dropping the context waits for
     /// nothing: module docs).
-    fn submit(&mut self, what: &'static str) -> Result<()> {
+    fn submit(&mut self, what: &'static str, allowance: Duration) -> Result<()> {
         let (d, queue, cmd, fence) = (self.device.clone(), self.queue, self.cmd, self.fence);
         // SAFETY: the command buffer is recorded and not pending; the fence is unsignalled;
         // the queue is used by this submitter alone, under the submit lock (or, after a
@@ -322,12 +387,12 @@ impl Submitter {
                 let _ = sent.send(submit());
             })
             .map_err(|_| Error::Vk { call: "vkQueueSubmit (thread)", result: vk::Result::ERROR_OUT_OF_HOST_MEMORY })?;
-        match received.recv_timeout(self.timeout) {
+        let after = self.timeout;
+        match received.recv_timeout(after.saturating_add(allowance)) {
             Ok(r) => r.vk("vkQueueSubmit"),
             Err(_) => {
-                self.pending.store(true, Ordering::Release);
-                self.fault = Some(Fault::Timeout { what, after: self.timeout });
-                Err(Error::Timeout { what, after: self.timeout })
+                self.record(Fault::Timeout { what, after, allowance });
+                Err(Error::Timeout { what, after, allowance })
             }
         }
     }
@@ -395,7 +460,7 @@ impl Inner {
         record: impl FnOnce(&ash::Device, vk::CommandBuffer) -> Result<()>,
     ) -> Result<()> {
         let mut submitter = self.submitter();
-        submitter.run(what, record)
+        submitter.run(what, Duration::ZERO, record)
     }
 
     /// What the allocator holds, for tests.
@@ -493,11 +558,14 @@ impl Context {
 
         let priorities = [1.0f32];
         let queues = [vk::DeviceQueueCreateInfo::default().queue_family_index(family).queue_priorities(&priorities)];
-        // SAFETY: `pd` belongs to this instance; `queues` outlives the call.
-        let device = unsafe {
-            instance.instance.create_device(pd, &vk::DeviceCreateInfo::default().queue_create_infos(&queues), None)
-        }
-        .vk("vkCreateDevice")?;
+        // Vulkan 1.0 requires every device to support robustBufferAccess; asked all the same.
+        // SAFETY: `pd` belongs to this instance.
+        let supported = unsafe { instance.instance.get_physical_device_features(pd) };
+        let robust = options.robust_buffer_access && !options.gpu_assisted && supported.robust_buffer_access != 0;
+        let features = vk::PhysicalDeviceFeatures::default().robust_buffer_access(robust);
+        let create = vk::DeviceCreateInfo::default().queue_create_infos(&queues).enabled_features(&features);
+        // SAFETY: `pd` belongs to this instance; `queues` and `features` outlive the call.
+        let device = unsafe { instance.instance.create_device(pd, &create, None) }.vk("vkCreateDevice")?;
         let device = DeviceGuard(device);
         if options.gpu_assisted {
             // A status note, not a finding: without shaderInt64 (SwiftShader) GPU-assisted
@@ -570,6 +638,12 @@ impl Context {
     /// How many validation messages are waiting in [`Context::take_messages`].
     pub fn messages_count(&self) -> usize {
         lock(&self.inner.instance.messages.findings).len()
+    }
+
+    /// Remove and return the advice of the layer's best-practices checks collected so far
+    /// (on where the user enabled them): style and speed, not invalid use (`instance.rs`).
+    pub fn take_advice(&self) -> Vec<ValidationMessage> {
+        std::mem::take(&mut *lock(&self.inner.instance.messages.advice))
     }
 
     /// Remove and return the general warnings and errors collected so far:

@@ -163,7 +163,7 @@ impl Context {
         let mut guards = GuardCheck::new(&self.inner, bound.len())?;
         let mut sub = self.inner.submitter();
         let query_pool = sub.query_pool;
-        sub.run("dispatch", |d, cmd| {
+        sub.run("dispatch", kernel.allowance(), |d, cmd| {
             write_set(d, kernel, &bound);
             barrier(d, cmd, PRIOR_WRITES, TRANSFER_WRITE);
             GuardCheck::record_fill(d, cmd, &bound);

@@ -127,12 +127,30 @@ pub enum Error {
     /// ([`Error::Unusable`]) and, when dropped, leaks its Vulkan objects instead
     /// of waiting for the device.
     #[error(
-        "{what} did not finish within {after:?}: raise ContextOptions::fence_timeout \
-         or dispatch less work per call (the work may still be running, so this context runs nothing more)"
+        "{what} did not finish within {:?}{}: raise ContextOptions::fence_timeout \
+         or dispatch less work per call (the work may still be running, so this context runs nothing more)",
+        *.after + *.allowance,
+        first_run(*.allowance)
     )]
     Timeout {
         /// The operation that was waited for.
         what: &'static str,
+        /// The fence timeout.
+        after: Duration,
+        /// What the wait was given on top: the compile timeout, where the submission was the
+        /// first to run a pipeline (a driver may compile it then), else zero.
+        allowance: Duration,
+    },
+
+    /// `vkCreateComputePipelines` (or `vkCreateShaderModule`) did not return
+    /// within `ContextOptions::compile_timeout`. The driver may still be
+    /// compiling, so the context runs nothing more ([`Error::Unusable`]) and
+    /// leaks its objects when dropped.
+    #[error(
+        "creating the pipeline did not finish within {after:?}: raise ContextOptions::compile_timeout \
+         (the driver may still be compiling, so this context runs nothing more)"
+    )]
+    CompileTimeout {
         /// The timeout that elapsed.
         after: Duration,
     },
@@ -389,6 +407,23 @@ pub enum Error {
     },
 }
 
+impl Error {
+    /// Whether memory ran out: the allocator or a Vulkan call could not have it (with a
+    /// limited address space, most often the limit's doing).
+    pub fn is_out_of_memory(&self) -> bool {
+        match self {
+            Error::Alloc { .. } | Error::AllocatorCreation(_) | Error::AddressSpace { .. } => true,
+            Error::Vk { result, .. } => matches!(
+                *result,
+                vk::Result::ERROR_OUT_OF_HOST_MEMORY
+                    | vk::Result::ERROR_OUT_OF_DEVICE_MEMORY
+                    | vk::Result::ERROR_OUT_OF_POOL_MEMORY
+            ),
+            _ => false,
+        }
+    }
+}
+
 /// Why a [`Context`](crate::Context) runs no more work: a submission that may
 /// still be running, or a lost device. See [`Context::fault`](crate::Context::fault).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -398,8 +433,10 @@ pub enum Fault {
     Timeout {
         /// The operation that was waited for.
         what: &'static str,
-        /// The timeout that elapsed.
+        /// The fence timeout.
         after: Duration,
+        /// The compile timeout added for the first run of a pipeline, else zero.
+        allowance: Duration,
     },
     /// A call returned `VK_ERROR_DEVICE_LOST` ([`Error::DeviceLost`]).
     DeviceLost {
@@ -411,14 +448,33 @@ pub enum Fault {
         /// What `vkWaitForFences` returned.
         result: vk::Result,
     },
+    /// Creating a pipeline did not return within the compile timeout
+    /// ([`Error::CompileTimeout`]).
+    CompileTimeout {
+        /// The timeout that elapsed.
+        after: Duration,
+    },
 }
 
 impl fmt::Display for Fault {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Fault::Timeout { what, after } => write!(f, "the {what} did not finish within {after:?}"),
+            Fault::Timeout { what, after, allowance } => {
+                write!(f, "the {what} did not finish within {:?}{}", *after + *allowance, first_run(*allowance))
+            }
             Fault::DeviceLost { call } => write!(f, "{call} reported the device lost"),
             Fault::WaitFailed { result } => write!(f, "vkWaitForFences failed with {result:?}"),
+            Fault::CompileTimeout { after } => write!(f, "creating a pipeline did not finish within {after:?}"),
+        }
+    }
+}
+
+/// How a timeout's message says that the wait included the compile timeout.
+fn first_run(allowance: Duration) -> String {
+    match allowance {
+        Duration::ZERO => String::new(),
+        a => {
+            format!(" (the first run of a pipeline, which a driver may compile then: {a:?} of it the compile timeout)")
         }
     }
 }

@@ -16,6 +16,14 @@
 //! message with either type is a finding; a GENERAL-only one is a note, kept
 //! apart ([`crate::Context::take_notes`]) so that a loader remark cannot fail
 //! a check.
+//!
+//! The layer's best-practices checks (enabled by the user, e.g. with
+//! `VK_LAYER_ENABLES=VK_VALIDATION_FEATURE_ENABLE_BEST_PRACTICES_EXT`) send
+//! warnings of the same types, with ids that name them (`UNASSIGNED-BestPractices-...`
+//! on 1.3.239, `BestPractices-...` on newer layers): advice on style and speed
+//! ("the debug-utils extension is for debugging", "SPIR-V 1.6 deprecates the
+//! WorkgroupSize built-in"), not invalid use. They are kept apart too
+//! ([`crate::Context::take_advice`]).
 
 use std::ffi::{CStr, c_void};
 use std::fmt;
@@ -61,13 +69,20 @@ impl fmt::Display for ValidationMessage {
 pub(crate) struct Sink {
     pub(crate) findings: Mutex<Vec<ValidationMessage>>,
     pub(crate) notes: Mutex<Vec<ValidationMessage>>,
+    pub(crate) advice: Mutex<Vec<ValidationMessage>>,
 }
 
 impl Sink {
-    /// Which list a message of these types belongs in.
-    fn list(&self, types: vk::DebugUtilsMessageTypeFlagsEXT) -> &Mutex<Vec<ValidationMessage>> {
+    /// Which list a message of these types and this id belongs in.
+    fn list(&self, types: vk::DebugUtilsMessageTypeFlagsEXT, id_name: &str) -> &Mutex<Vec<ValidationMessage>> {
         let finding = vk::DebugUtilsMessageTypeFlagsEXT::VALIDATION | vk::DebugUtilsMessageTypeFlagsEXT::PERFORMANCE;
-        if types.intersects(finding) { &self.findings } else { &self.notes }
+        if id_name.starts_with("UNASSIGNED-BestPractices-") || id_name.starts_with("BestPractices-") {
+            &self.advice
+        } else if types.intersects(finding) {
+            &self.findings
+        } else {
+            &self.notes
+        }
     }
 }
 
@@ -101,7 +116,7 @@ unsafe extern "system" fn collect(
         let text = |s: Option<&CStr>| s.map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
         // SAFETY: the pointers inside `data` are valid for the callback's duration.
         let (id_name, message) = unsafe { (text(data.message_id_name_as_c_str()), text(data.message_as_c_str())) };
-        let list = sink.list(types);
+        let list = sink.list(types, &id_name);
         list.lock().unwrap_or_else(PoisonError::into_inner).push(ValidationMessage { severity, id_name, message });
     });
     // VK_FALSE: never abort the Vulkan call that triggered the message.
@@ -426,7 +441,8 @@ mod tests {
     }
 
     /// The loader's `VK_INSTANCE_LAYERS` warning (GENERAL, `Loader Message`) is a note; a
-    /// message with the validation or performance type is a finding, also with GENERAL set.
+    /// message with the validation or performance type is a finding, also with GENERAL set,
+    /// unless its id says it is best-practices advice.
     #[test]
     fn general_messages_are_notes_and_validation_messages_findings() {
         use vk::DebugUtilsMessageTypeFlagsEXT as T;
@@ -438,8 +454,17 @@ mod tests {
         deliver_typed(&sink, T::GENERAL | T::VALIDATION, c"VUID-c", c"c");
         let ids =
             |l: &Mutex<Vec<ValidationMessage>>| l.lock().unwrap().iter().map(|m| m.id_name.clone()).collect::<Vec<_>>();
+        deliver_typed(&sink, T::VALIDATION, c"UNASSIGNED-BestPractices-SpirvDeprecated_WorkgroupSize", c"d");
+        deliver_typed(&sink, T::PERFORMANCE, c"BestPractices-vkAllocateMemory-small-allocation", c"e");
         assert_eq!(ids(&sink.findings), ["VUID-a", "UNASSIGNED-b", "VUID-c"]);
         assert_eq!(ids(&sink.notes), ["Loader Message"]);
+        assert_eq!(
+            ids(&sink.advice),
+            [
+                "UNASSIGNED-BestPractices-SpirvDeprecated_WorkgroupSize",
+                "BestPractices-vkAllocateMemory-small-allocation"
+            ]
+        );
     }
 
     #[test]

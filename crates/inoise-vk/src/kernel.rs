@@ -9,11 +9,13 @@
 //! "Why `Drop` never takes the submit lock" in `context.rs`.
 
 use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
 
 use ash::vk;
 
 use crate::context::{Context, Inner};
-use crate::error::{Error, Result, SpirvDefect, VkContext};
+use crate::error::{Error, Fault, Result, SpirvDefect, VkContext};
 
 const SPIRV_MAGIC: u32 = 0x0723_0203;
 
@@ -80,6 +82,9 @@ pub struct Kernel {
     pub(crate) pipeline: vk::Pipeline,
     pool: vk::DescriptorPool,
     pub(crate) set: vk::DescriptorSet,
+    /// Cleared by the first submission that runs the pipeline, which may
+    /// include the driver's compilation (lavapipe compiles at first dispatch).
+    not_run_yet: AtomicBool,
 }
 
 /// Reject what is obviously not a SPIR-V module before the driver sees it.
@@ -182,6 +187,9 @@ impl Kernel {
         check_spirv(words)?;
         let layout = &specialized(layout, spec_values);
         check_layout(ctx, layout, spec_values)?;
+        if let Some(fault) = ctx.fault() {
+            return Err(Error::Unusable { what: "pipeline creation", fault });
+        }
         let inner = &ctx.inner;
         let d = &inner.device.0;
         let mut k = Kernel {
@@ -193,6 +201,7 @@ impl Kernel {
             pipeline: vk::Pipeline::null(),
             pool: vk::DescriptorPool::null(),
             set: vk::DescriptorSet::null(),
+            not_run_yet: AtomicBool::new(true),
         };
         let bindings: Vec<_> = layout
             .bindings
@@ -209,13 +218,6 @@ impl Kernel {
             .stage_flags(vk::ShaderStageFlags::COMPUTE)
             .size(layout.push_constant_size)];
         let ranges = if layout.push_constant_size > 0 { &ranges[..] } else { &[] };
-        let entries: Vec<_> = spec_values
-            .iter()
-            .enumerate()
-            .map(|(i, (id, _))| vk::SpecializationMapEntry::default().constant_id(*id).offset(4 * i as u32).size(4))
-            .collect();
-        let spec_data: Vec<u8> = spec_values.iter().flat_map(|(_, v)| *v).collect();
-        let spec = vk::SpecializationInfo::default().map_entries(&entries).data(&spec_data);
         // check_layout ruled out interior NULs; map the error anyway.
         let entry = std::ffi::CString::new(layout.entry_point.as_str())
             .map_err(|_| Error::EntryPointName { name: layout.entry_point.clone() })?;
@@ -233,19 +235,7 @@ impl Kernel {
                     None,
                 )
                 .vk("vkCreatePipelineLayout")?;
-            let module = d
-                .create_shader_module(&vk::ShaderModuleCreateInfo::default().code(words), None)
-                .vk("vkCreateShaderModule")?;
-            let stage = vk::PipelineShaderStageCreateInfo::default()
-                .stage(vk::ShaderStageFlags::COMPUTE)
-                .module(module)
-                .name(&entry)
-                .specialization_info(&spec);
-            let info = vk::ComputePipelineCreateInfo::default().stage(stage).layout(k.pipeline_layout);
-            let pipeline = d.create_compute_pipelines(vk::PipelineCache::null(), &[info], None);
-            // The module is only needed while the pipeline is created.
-            d.destroy_shader_module(module, None);
-            k.pipeline = pipeline.map_err(|(_, r)| Error::Vk { call: "vkCreateComputePipelines", result: r })?[0];
+            k.pipeline = compile(inner, words.to_vec(), entry, spec_values.to_vec(), k.pipeline_layout)?;
 
             // A pool of size 0 is invalid, so always reserve one descriptor.
             let sizes = [vk::DescriptorPoolSize::default()
@@ -263,6 +253,16 @@ impl Kernel {
         Ok(k)
     }
 
+    /// How much longer than the fence timeout the next submission that runs
+    /// this kernel may take: the compile timeout the first time, when the
+    /// driver may compile the pipeline then, else nothing.
+    pub(crate) fn allowance(&self) -> Duration {
+        match self.not_run_yet.swap(false, Ordering::Relaxed) {
+            true => self.inner.options.compile_timeout,
+            false => Duration::ZERO,
+        }
+    }
+
     pub(crate) fn belongs_to(&self, inner: &Arc<Inner>) -> bool {
         Arc::ptr_eq(&self.inner, inner)
     }
@@ -270,6 +270,65 @@ impl Kernel {
     /// The layout this kernel was built with, its `local_size` as specialized.
     pub fn layout(&self) -> &KernelLayout {
         &self.layout
+    }
+}
+
+/// Creates the shader module and the compute pipeline on a thread of its own and waits for
+/// it up to the compile timeout: a driver's compiler may take as long and as much memory as
+/// a module makes it (SwiftShader grew to 8 GB in 200 s on a user's loop), and no Vulkan
+/// call can be interrupted. Past the timeout the context faults ([`Fault::CompileTimeout`])
+/// and the thread is left in the driver.
+fn compile(
+    inner: &Arc<Inner>,
+    words: Vec<u32>,
+    entry: std::ffi::CString,
+    spec_values: Vec<(u32, [u8; 4])>,
+    layout: vk::PipelineLayout,
+) -> Result<vk::Pipeline> {
+    let d = inner.device.0.clone();
+    let build = move || {
+        let entries: Vec<_> = spec_values
+            .iter()
+            .enumerate()
+            .map(|(i, (id, _))| vk::SpecializationMapEntry::default().constant_id(*id).offset(4 * i as u32).size(4))
+            .collect();
+        let spec_data: Vec<u8> = spec_values.iter().flat_map(|(_, v)| *v).collect();
+        let spec = vk::SpecializationInfo::default().map_entries(&entries).data(&spec_data);
+        // SAFETY: valid device and pipeline layout (a fault leaks both rather than destroy
+        // them under this thread); every create-info outlives its call.
+        unsafe {
+            let module = d
+                .create_shader_module(&vk::ShaderModuleCreateInfo::default().code(&words), None)
+                .vk("vkCreateShaderModule")?;
+            let stage = vk::PipelineShaderStageCreateInfo::default()
+                .stage(vk::ShaderStageFlags::COMPUTE)
+                .module(module)
+                .name(&entry)
+                .specialization_info(&spec);
+            let info = vk::ComputePipelineCreateInfo::default().stage(stage).layout(layout);
+            let pipeline = d.create_compute_pipelines(vk::PipelineCache::null(), &[info], None);
+            // The module is only needed while the pipeline is created.
+            d.destroy_shader_module(module, None);
+            pipeline.map(|p| p[0]).map_err(|(_, r)| Error::Vk { call: "vkCreateComputePipelines", result: r })
+        }
+    };
+    let (sent, received) = std::sync::mpsc::channel();
+    std::thread::Builder::new()
+        .name("inoise-vk compile".into())
+        .spawn(move || {
+            let _ = sent.send(build());
+        })
+        .map_err(|_| Error::Vk {
+            call: "vkCreateComputePipelines (thread)",
+            result: vk::Result::ERROR_OUT_OF_HOST_MEMORY,
+        })?;
+    let after = inner.options.compile_timeout;
+    match received.recv_timeout(after) {
+        Ok(pipeline) => pipeline,
+        Err(_) => {
+            inner.submitter().record(Fault::CompileTimeout { after });
+            Err(Error::CompileTimeout { after })
+        }
     }
 }
 

@@ -19,7 +19,7 @@ mod kernel;
 mod stream;
 
 pub use buffer::{Buffer, GUARD_BYTES, GUARD_WORD};
-pub use context::{Context, ContextOptions};
+pub use context::{Context, ContextOptions, driver_work_left, exit};
 pub use device::{DeviceInfo, DeviceLimits, DeviceSelector, MemoryHeap};
 pub use dispatch::Dispatch;
 pub use error::{Access, BoundsCheck, DriverEnv, Error, Fault, Result, SpirvDefect};

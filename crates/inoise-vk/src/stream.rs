@@ -238,7 +238,7 @@ impl Context {
 
             let mut sub = self.inner.submitter();
             let query_pool = sub.query_pool;
-            sub.run("element-wise chunk", |d, cmd| {
+            sub.run("element-wise chunk", kernel.allowance(), |d, cmd| {
                 write_set(d, kernel, &bound);
                 record_chunk(d, cmd, count, &ins, &outs, &bound, &guards, || {
                     record_dispatch(d, cmd, query_pool, kernel, &push, groups)

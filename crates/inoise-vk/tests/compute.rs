@@ -4,7 +4,10 @@ mod common;
 
 use std::cell::Cell;
 
-use common::{assert_clean, context, endless_spirv, layout, options, push, run_f32, sized_kernel, spirv, table_kernel};
+use common::{
+    assert_clean, context, endless_spirv, in_child_process, layout, options, push, run_f32, sized_kernel, spirv,
+    table_kernel,
+};
 use inoise_vk::{Buffer, ContextOptions, DeviceSelector, ElementwiseJob, Error, Kernel};
 
 const SCALE_2: [(u32, [u8; 4]); 1] = [(0, 2.0f32.to_le_bytes())];
@@ -264,8 +267,13 @@ fn validation_messages_are_collected() {
 
 #[test]
 fn fence_timeout_is_reported_and_the_context_runs_nothing_more() {
+    in_child_process("fence_timeout_is_reported_and_the_context_runs_nothing_more", fence_timeout_body);
+}
+
+fn fence_timeout_body() {
     // A 1 ns timeout almost certainly expires while lavapipe runs 4M
-    // elements; either way the results must be exact or the error a Timeout.
+    // elements (the first chunk has the compile timeout on top, the others
+    // not); either way the results must be exact or the error a Timeout.
     // After a timeout the context refuses work at once (no second wait for
     // the device) and says why; dropping everything leaks rather than
     // destroying what the submission may still use (the validation layer
@@ -278,15 +286,19 @@ fn fence_timeout_is_reported_and_the_context_runs_nothing_more() {
     let (result, output) = run_f32(&ctx, &kernel, &input, &[], &|c| push(c, 0));
     eprintln!("1 ns fence timeout gave: {:?}", result.as_ref().map(|_| ()));
     match result {
-        Err(Error::Timeout { after, what }) => {
+        Err(Error::Timeout { after, what, allowance }) => {
             assert_eq!(after, opts.fence_timeout);
-            assert_eq!(ctx.fault(), Some(inoise_vk::Fault::Timeout { what, after }));
+            assert!(allowance == opts.compile_timeout || allowance.is_zero(), "{allowance:?}");
+            assert_eq!(ctx.fault(), Some(inoise_vk::Fault::Timeout { what, after, allowance }));
+            assert!(inoise_vk::driver_work_left(), "a fault marks the process");
             let again = Buffer::from_bytes(&ctx, &[1, 2, 3, 4]).expect_err("no work after a timeout");
             match again {
                 Error::Unusable { what: "upload", fault } => assert_eq!(Some(fault), ctx.fault()),
                 e => panic!("unexpected error: {e}"),
             }
             assert!(again.to_string().contains("runs nothing more"), "{again}");
+            let refused = Kernel::new(&ctx, spirv(), &layout(), &SCALE_2).expect_err("no pipeline after a fault");
+            assert!(matches!(refused, Error::Unusable { .. }), "{refused}");
         }
         Err(e) => panic!("unexpected error: {e}"),
         Ok(_) => {
@@ -298,19 +310,25 @@ fn fence_timeout_is_reported_and_the_context_runs_nothing_more() {
     assert_clean(&ctx);
 }
 
-/// A kernel that never ends: the fence wait gives up after the timeout, later
-/// work is refused at once, and dropping the context does not wait for the
-/// device. The channel's 60 s limit is a hang guard (a drop that waited would
-/// wait for hours), not a timing assertion.
+/// A kernel that never ends: the fence wait gives up after the timeout (the first run of
+/// the pipeline after the fence and compile timeouts together), later work is refused at
+/// once, and dropping the context does not wait for the device. The channel's 60 s limit is
+/// a hang guard (a drop that waited would wait for hours), not a timing assertion. The
+/// process then ends by itself, with status 0 ([`in_child_process`]).
 #[test]
 fn a_kernel_that_never_ends_times_out_and_the_context_drops_without_waiting() {
-    let opts = ContextOptions { fence_timeout: std::time::Duration::from_secs(1), ..options() };
+    in_child_process("a_kernel_that_never_ends_times_out_and_the_context_drops_without_waiting", endless_body);
+}
+
+fn endless_body() {
+    let second = std::time::Duration::from_secs(1);
+    let opts = ContextOptions { fence_timeout: second, compile_timeout: 2 * second, ..options() };
     let ctx = context(&opts);
     let kernel = Kernel::new(&ctx, endless_spirv(), &layout(), &SCALE_2).expect("kernel");
     let n = 4096;
     let (result, _) = run_f32(&ctx, &kernel, &vec![0.0f32; n], &[], &|c| push(c, 0));
     match result {
-        Err(Error::Timeout { after, .. }) => assert_eq!(after, opts.fence_timeout),
+        Err(Error::Timeout { after, allowance, .. }) => assert_eq!((after, allowance), (second, 2 * second)),
         Err(e) => panic!("unexpected error: {e}"),
         Ok(_) => panic!("a kernel that never ends finished"),
     }
@@ -326,6 +344,24 @@ fn a_kernel_that_never_ends_times_out_and_the_context_drops_without_waiting() {
         let _ = tx.send(());
     });
     assert!(rx.recv_timeout(std::time::Duration::from_secs(60)).is_ok(), "dropping the context waited for the device");
+}
+
+/// Pipeline creation that does not return within the compile timeout (here 1 ns, shorter than
+/// any driver's) is a fault: the driver may still be compiling in the thread left behind, so
+/// the context refuses work and leaks, and the process must end by `inoise_vk::exit`.
+#[test]
+fn pipeline_creation_past_the_compile_timeout_faults_the_context() {
+    in_child_process("pipeline_creation_past_the_compile_timeout_faults_the_context", || {
+        let opts = ContextOptions { compile_timeout: std::time::Duration::from_nanos(1), ..options() };
+        let ctx = context(&opts);
+        match Kernel::new(&ctx, endless_spirv(), &layout(), &SCALE_2) {
+            Err(Error::CompileTimeout { after }) => assert_eq!(after, opts.compile_timeout),
+            other => panic!("a 1 ns compile timeout gave {other:?}"),
+        }
+        assert_eq!(ctx.fault(), Some(inoise_vk::Fault::CompileTimeout { after: opts.compile_timeout }));
+        let refused = Buffer::from_bytes(&ctx, &[0; 4]).expect_err("work after the fault");
+        assert!(refused.to_string().contains("creating a pipeline did not finish"), "{refused}");
+    });
 }
 
 #[test]
@@ -394,17 +430,18 @@ fn readonly_output_binding_is_refused() {
 
 #[test]
 fn buffers_and_kernels_drop_on_other_threads_while_the_context_is_busy() {
-    // No Drop takes the submit lock (it used to): two workers keep the queue
-    // busy while a third thread drops each worker's buffers and kernel, and
-    // staging buffers drop around every upload and download. A deadlock
-    // shows up as the bounded wait running out; plain (not scoped) threads,
-    // so a stuck one cannot keep the test from failing.
+    // No Drop takes the submit lock: two workers keep the queue busy while a
+    // third thread drops each worker's buffers and kernel, and staging
+    // buffers drop around every upload and download. A deadlock shows up as
+    // the bounded wait running out; plain (not scoped) threads, so a stuck one
+    // cannot keep the test from failing.
     let ctx = std::sync::Arc::new(context(&options()));
     let n = 4096usize;
     let (done_tx, done_rx) = std::sync::mpsc::channel();
+    let mut workers = Vec::new();
     for worker in 0..2u32 {
         let (ctx, done) = (ctx.clone(), done_tx.clone());
-        std::thread::spawn(move || {
+        workers.push(std::thread::spawn(move || {
             let input: Vec<f32> = (0..n).map(|i| i as f32).collect();
             for round in 0..8u32 {
                 let kernel = Kernel::new(&ctx, spirv(), &layout(), &SCALE_2).expect("kernel");
@@ -419,7 +456,7 @@ fn buffers_and_kernels_drop_on_other_threads_while_the_context_is_busy() {
                 std::thread::spawn(move || drop((kernel, inb, outb))).join().expect("dropping thread");
             }
             done.send(worker).expect("main thread waits");
-        });
+        }));
     }
     // A worker that panics drops its sender, so the wait ends early then.
     drop(done_tx);
@@ -427,6 +464,15 @@ fn buffers_and_kernels_drop_on_other_threads_while_the_context_is_busy() {
         let r = done_rx.recv_timeout(std::time::Duration::from_secs(300));
         assert!(r.is_ok(), "a worker failed or is stuck: {r:?}");
     }
+    // A worker drops its clone of the context after it sends: joined, the last
+    // reference is this thread's. Without the join a worker could destroy the
+    // context (and the loader unload the driver) while this process exits,
+    // which crashed it by SIGSEGV after `test result: ok`: the exiting thread
+    // called an exit handler in the driver library the worker had unloaded.
+    for w in workers {
+        w.join().expect("worker");
+    }
+    assert_eq!(std::sync::Arc::strong_count(&ctx), 1, "only this thread holds the context");
     assert_clean(&ctx);
 }
 

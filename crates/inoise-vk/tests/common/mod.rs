@@ -184,6 +184,28 @@ pub fn context(options: &ContextOptions) -> Context {
     Context::new(options).unwrap_or_else(|e| panic!("Context::new failed: {e}"))
 }
 
+/// Runs `body` in a child process, this test executable running the test `name` alone, and
+/// asserts that the child ended by itself with status 0. For tests whose context faults: the
+/// process then ends through `inoise_vk::exit` (driver threads may still run the work, and the
+/// C runtime's exit handlers would tear down what they use), so the test's own process must
+/// not be the one; and the child's exit status shows a crash at exit, which a test that
+/// returned could not.
+pub fn in_child_process(name: &str, body: impl FnOnce()) {
+    const VAR: &str = "INOISE_VK_TEST_CHILD";
+    if std::env::var(VAR).as_deref() == Ok(name) {
+        body();
+        inoise_vk::exit(0);
+    }
+    let exe = std::env::current_exe().expect("the test executable");
+    let out = Command::new(exe)
+        .args(["--exact", name, "--nocapture", "--test-threads=1"])
+        .env(VAR, name)
+        .output()
+        .expect("run the test in a child process");
+    let text = format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    assert_eq!(out.status.code(), Some(0), "the child running {name} ended with {}:\n{text}", out.status);
+}
+
 /// Fail if the validation layer said anything.
 pub fn assert_clean(ctx: &Context) {
     let messages = ctx.take_messages();
