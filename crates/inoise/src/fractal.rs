@@ -110,7 +110,29 @@ impl core::fmt::Display for TileError {
 
 impl core::error::Error for TileError {}
 
+/// A bound on `|noise|` in 2-D and 3-D for every permutation: `docs/SPEC.md` §10 derives the
+/// largest value, 1.03635 (published analyses of Improved Noise give the same).
+pub const NOISE_BOUND: f64 = 1.0364;
+
 impl Fractal {
+    /// A bound on the magnitude of every term and partial sum of `shape`'s octave sum in exact
+    /// arithmetic (before [`Fractal::norm`]): `sum |amp_i| * t`, where a term is at most
+    /// `t = NOISE_BOUND` (fBm, turbulence) or `(|offset| + NOISE_BOUND)^2` (ridged). Computed
+    /// in f64, where it is finite whenever the f32 sum could be: above `f32::MAX` (less a
+    /// margin for rounding), the f32 sum may overflow to an infinity.
+    pub fn magnitude_bound(&self, shape: Shape) -> f64 {
+        let term = match shape {
+            Shape::Fbm | Shape::Turbulence => NOISE_BOUND,
+            Shape::Ridged => (self.offset.abs() + NOISE_BOUND).powi(2),
+        };
+        let (mut total, mut amp) = (0.0f64, 1.0f64);
+        for _ in 0..self.octaves {
+            total += amp.abs() * term;
+            amp *= self.gain;
+        }
+        total
+    }
+
     /// The sum of the amplitudes, `1 + gain + gain^2 + ...` over the octaves, accumulated
     /// in `T` in octave order (0 for no octaves).
     pub fn amplitude_sum<T: Real>(&self) -> T {

@@ -52,7 +52,7 @@ mod real;
 pub mod tables;
 
 pub use batch::{BatchError, noise2_batch_f32, noise3_batch_f32, noise3_batch_soa_f32};
-pub use fractal::{Fractal, FractalNoise, Shape, TileError};
+pub use fractal::{Fractal, FractalNoise, NOISE_BOUND, Shape, TileError};
 pub use grid::{GridError, fill_grid_2d, fill_grid_3d};
 #[cfg(feature = "rayon")]
 pub use grid::{fill_grid_2d_par, fill_grid_3d_par};
