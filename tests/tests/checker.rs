@@ -91,7 +91,7 @@ fn malformed_and_mismatched_modules_are_refused_before_the_driver() {
     let periodic = spv(shipped(Kind::Point(PointFn::NoisePeriodic), Tables::Embedded));
     case("periodic.spv", &periodic, "push constants must be exactly { uint count; }");
     let missing = format!("{:#}", LoadedModule::user_file(&dir.path().join("missing.spv")).unwrap_err());
-    assert!(missing.contains("cannot read"), "{missing}");
+    assert!(missing.contains("cannot open it"), "{missing}");
 }
 
 /// The module of the issue: the embedded-table noise kernel with every `NoContraction`
@@ -133,4 +133,72 @@ fn a_module_without_no_contraction_is_not_certified() {
     let verdict = row.verdict();
     assert!(verdict.failed(), "{verdict}");
     assert!(verdict.to_string().contains("lack NoContraction"), "{verdict}");
+}
+
+/// A read far past the input, checked with validation off (so no GPU-assisted run finds it
+/// first and keeps the module from running): the checker's context enables
+/// `robustBufferAccess`, so the read is defined and cannot crash the driver or change a value
+/// (without it the read was undefined behaviour: on SwiftShader it crashed the process by
+/// SIGSEGV, or read what made a value differ). The values are right, and the row says that
+/// bounds were checked by guard regions only.
+#[test]
+fn a_far_read_with_validation_off_does_not_crash_the_device() {
+    use inoise_cli::isolate::{Job, Selector};
+    let dir = tempfile::tempdir().unwrap();
+    let src = dir.path().join("read_far.comp");
+    std::fs::write(
+        &src,
+        "#version 450\n\
+         #extension GL_GOOGLE_include_directive : require\n\
+         layout(local_size_x = 64, local_size_y = 1, local_size_z = 1) in;\n\
+         #include \"inoise.glsl\"\n\
+         layout(std430, set = 0, binding = 0) readonly buffer inoise_Inputs { vec4 inoise_in[]; };\n\
+         layout(std430, set = 0, binding = 1) buffer inoise_Outputs { float inoise_out[]; };\n\
+         layout(push_constant) uniform inoise_Push { uint count; } inoise_push;\n\
+         void main() {\n\
+             uint i = gl_GlobalInvocationID.y * (gl_NumWorkGroups.x * gl_WorkGroupSize.x) + gl_GlobalInvocationID.x;\n\
+             if (i >= inoise_push.count) { return; }\n\
+             inoise_out[i] = inoise_noise3(inoise_in[i].xyz);\n\
+             if (inoise_in[inoise_push.count + (1u << 22) + i].w == 12345.0) { inoise_out[i] = 1.0; }\n\
+         }\n",
+    )
+    .unwrap();
+    let spv = dir.path().join("read_far.spv");
+    let status = Command::new("glslangValidator")
+        .args(["-V", "--target-env", "vulkan1.0"])
+        .arg(format!("-I{}", root().join("glsl").display()))
+        .arg("-o")
+        .arg(&spv)
+        .arg(&src)
+        .status()
+        .expect("glslangValidator (glslang-tools)");
+    assert!(status.success());
+    let m = LoadedModule::user_file(&spv).unwrap();
+    // The options a checking child opens its context with.
+    let job = Job {
+        words: m.words.len(),
+        module: m.clone(),
+        seed: 7,
+        points: 20_000,
+        tolerance: inoise_cli::kinds::Tolerance::Exact,
+        device: Selector::from(&inoise_conformance::device()),
+        validation: false,
+        fence_timeout: std::time::Duration::from_secs(60),
+        compile_timeout: std::time::Duration::from_secs(300),
+        memory_limit: 4 << 30,
+    };
+    assert!(job.options().robust_buffer_access);
+    let ctx = inoise_vk::Context::new(&job.options()).expect("the device");
+    // 20,000 points a corpus: where, on SwiftShader without robust access, the read lands in
+    // memory that holds the value the kernel looks for (a value then differs) or is unmapped.
+    let corpora = inoise_cli::check::Corpora::new(7, 20_000);
+    let av: inoise_cli::check::GpuAssisted = Err("--no-validation".into());
+    let row =
+        inoise_cli::check::check_module(&ctx, &av, &m, &corpora, inoise_cli::kinds::Tolerance::Exact, &|_| {}).unwrap();
+    assert!(row.tally.passed() && row.tally.values == 160_006, "{:?}", row.tally);
+    assert!(
+        row.verdict().to_string().starts_with("pass (bounds checked by guard regions only, --no-validation"),
+        "{}",
+        row.verdict()
+    );
 }

@@ -481,16 +481,16 @@ fn a_new_catalogue_entry_is_built_described_and_checked() {
     assert_eq!(entry["kind"], serde_json::json!({ "point": "noise" }));
     assert!(t.path().join("spirv/added_by_a_test.spv").is_file());
 
-    use clap::Parser;
-    #[derive(Parser)]
-    struct Check {
-        #[command(flatten)]
-        args: inoise_cli::check::Args,
-    }
-    let manifest = path.to_str().unwrap();
-    let args = ["check", "--quiet", "--points", "300", "--manifest", manifest, "--module", "added_by_a_test"];
-    let check = Check::try_parse_from(args).unwrap();
-    inoise_cli::check::run(&check.args).unwrap_or_else(|f| panic!("inoise check: {:#}", f.error));
+    // What `inoise check --manifest` does for the module, in this process (the command runs
+    // each module in a child `inoise`, which this test has no path to).
+    use inoise_cli::check::{Corpora, check_module, open_gpu_assisted};
+    let m = inoise_cli::modules::Source::Manifest(path.clone()).module("added_by_a_test").unwrap();
+    let options = inoise_vk::ContextOptions { validation: true, ..Default::default() };
+    let ctx = inoise_vk::Context::new(&options).expect("a Vulkan device: apt-get install mesa-vulkan-drivers");
+    let av = open_gpu_assisted(ctx.options(), 1);
+    let row = check_module(&ctx, &av, &m, &Corpora::new(1, 300), inoise_cli::kinds::Tolerance::Exact, &|_| {}).unwrap();
+    assert!(row.passed(), "inoise check: {}", row.verdict());
+    assert!(matches!(row.bounds, inoise_cli::report::Bounds::GuardsAndGpuAssisted { .. }), "{}", row.bounds);
 }
 
 /// A catalogue entry whose kind is not what its SPIR-V has is refused by the build.

@@ -108,7 +108,7 @@ pub struct Args {
     #[arg(long)]
     pub normalize: bool,
     /// Permutation seed (0 = Perlin's table).
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = crate::parse_seed, allow_hyphen_values = true)]
     pub seed: u64,
     /// PNG only: the values mapped to 0 and 65535, clamped outside [default: -1,1].
     #[arg(long, value_name = "LO,HI", value_parser = parse_range, allow_hyphen_values = true)]
@@ -242,6 +242,22 @@ impl Args {
                 fractal.gain as f32, fractal.octaves
             )));
         }
+        // Each option is finite, but a sum can still pass f32::MAX: a ridged octave adds
+        // (offset - |n|)^2, which for |offset| near 1.8e19 already overflows.
+        let bound = fractal.magnitude_bound(self.shape.shape());
+        if bound * (1.0 + 1e-5) > f64::from(f32::MAX) {
+            let ridged = self.shape == ShapeArg::Ridged;
+            return Err(usage(format!(
+                "--shape {}, {} octave(s), gain {}{}: the sum can reach {bound:.3e}, past f32's largest value {:.3e}, \
+                 so the texture would hold infinities; lower {}",
+                self.shape.name(),
+                fractal.octaves,
+                fractal.gain as f32,
+                if ridged { format!(", offset {}", fractal.offset as f32) } else { String::new() },
+                f32::MAX,
+                if ridged { "--offset or --gain" } else { "--gain or --octaves" }
+            )));
+        }
         if self.normalize && sum == 0.0 {
             return Err(usage(format!(
                 "--normalize divides by the sum of the amplitudes, which is 0 here ({} octaves of gain {}: \
@@ -319,7 +335,10 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         Impl::Ref => None,
     };
     let device = match device {
-        Some(m) => Some((m, Context::new(&args.device.options(false)).map_err(Failure::device)?)),
+        Some(m) => {
+            args.device.watch_memory();
+            Some((m, Context::new(&args.device.options(false)).map_err(Failure::device)?))
+        }
         None => None,
     };
     // The temporary file next: an --out that cannot be written fails before the work.
@@ -338,6 +357,14 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     bar.set_message("writing");
     let layout = Layout { width: spec.size[0], height: spec.size[1] * spec.size[2] };
     let stats = encode::Stats::of(&values, range);
+    // The options are refused up front where the sum can overflow ([`Args::spec`]); a value
+    // that is not finite all the same is a bug, and no texture of it is written.
+    if stats.not_finite > 0 {
+        return Err(Failure {
+            code: 1,
+            error: anyhow!("{} values of the texture are not finite; nothing was written", stats.not_finite),
+        });
+    }
     match format {
         Format::Png => file.write_png(layout, &encode::to_u16(&values, range)),
         Format::Exr => file.write_exr(layout, values),

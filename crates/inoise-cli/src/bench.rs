@@ -173,6 +173,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     }
     let json = args.json.as_deref().map(JsonOut::open).transpose()?;
     let options = args.device.options(false);
+    args.device.watch_memory();
     let ctx = Context::new(&options).map_err(Failure::device)?;
     outln!("device: {}", ctx.device_info());
     let stat = if args.best { "fastest" } else { "median" };

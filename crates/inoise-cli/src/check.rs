@@ -42,7 +42,7 @@ pub struct Args {
     pub points: Option<u64>,
     /// Seed of the generated corpora [default: 1]; like `--points`, only where a module
     /// reads the corpora.
-    #[arg(long)]
+    #[arg(long, value_parser = crate::parse_seed, allow_hyphen_values = true)]
     pub seed: Option<u64>,
     /// Also write the results as JSON (the file is opened before the run, so a path that
     /// cannot be written is refused at once).
@@ -70,14 +70,6 @@ pub const GPU_ASSISTED_POINTS: usize = 64;
 /// The second context, with GPU-assisted validation, and the sample it runs; or why there is none.
 pub type GpuAssisted = Result<(Context, Corpora), String>;
 
-/// Open the GPU-assisted context, unless validation is off or the layer cannot do it.
-pub fn gpu_assisted(args: &Args) -> GpuAssisted {
-    if args.no_validation {
-        return Err("--no-validation".into());
-    }
-    open_gpu_assisted(&args.device.options(true), args.seed.unwrap_or(DEFAULT_SEED))
-}
-
 /// The GPU-assisted context on the device `options` select (validation forced on), and the
 /// sample of the corpora of `seed`.
 pub fn open_gpu_assisted(options: &inoise_vk::ContextOptions, seed: u64) -> GpuAssisted {
@@ -88,6 +80,7 @@ pub fn open_gpu_assisted(options: &inoise_vk::ContextOptions, seed: u64) -> GpuA
     for msg in ctx.take_messages() {
         eprintln!("note: GPU-assisted validation setup: {msg}");
     }
+    print_advice(&ctx, "GPU-assisted validation setup");
     Ok((ctx, Corpora::new(seed, GPU_ASSISTED_POINTS)))
 }
 
@@ -107,6 +100,7 @@ fn gpu_assisted_run(av: &GpuAssisted, m: &LoadedModule, tolerance: Tolerance) ->
     for msg in &messages {
         eprintln!("validation, GPU-assisted ({}): {msg}", m.name);
     }
+    print_advice(ctx, &m.name);
     match r {
         Ok(checked) if messages.is_empty() => Ok(Bounds::GuardsAndGpuAssisted { points: checked.points }),
         Ok(_) => Err(Box::new(Row::failed(&m.name, format!("{} GPU-assisted validation messages", messages.len())))),
@@ -182,30 +176,45 @@ pub fn check_module(
     tolerance: Tolerance,
     progress: &dyn Fn(u64),
 ) -> anyhow::Result<Row> {
-    let bounds = match gpu_assisted_run(av, m, tolerance) {
+    let start = std::time::Instant::now();
+    let bounds = gpu_assisted_run(av, m, tolerance);
+    let ran = av.is_ok() && !matches!(m.kind, Kind::Figure(_));
+    let gpu_assisted_time = if ran { start.elapsed() } else { std::time::Duration::ZERO };
+    let bounds = match bounds {
         Ok(bounds) => bounds,
-        Err(failed) => return Ok(*failed),
+        Err(failed) => return Ok(Row { gpu_assisted_time, ..*failed }),
     };
     // The module is run and compared either way; without NoContraction everywhere it is
     // not certified, since a device that contracts may return other bits (lavapipe and
     // SwiftShader never do, so only the module itself can tell). With the contracted
     // tolerance contraction is what is allowed for, so the audit does not apply.
     let audit = inoise_reflect::audit::contraction_audit(&m.words)?;
+    // CPU drivers stop a runaway loop themselves (lavapipe after 65535 iterations), so a loop
+    // that would hang a GPU can compute the right values here: each loop must be proven to end.
+    let loops = inoise_reflect::loops::loop_audit(&m.words)?;
     let r = kinds::check(ctx, m, c, tolerance, progress)?;
     let validation_messages = ctx.take_messages();
     for msg in &validation_messages {
         eprintln!("validation ({}): {msg}", m.name);
     }
     print_notes(ctx);
+    print_advice(ctx, &m.name);
     Ok(Row {
         module: m.name.clone(),
         points: r.points,
         tally: r.tally,
         time: r.time,
         gpu_time: r.gpu_time,
+        gpu_assisted_time,
         validation_messages: validation_messages.len(),
         uncontracted: if tolerance == Tolerance::Exact { audit.lacking() } else { 0 },
+        unproven_loops: loops
+            .unproven
+            .iter()
+            .map(|l| format!("{l}, so it may not end on a GPU (CPU drivers stop such a loop themselves)"))
+            .collect(),
         not_supported: None,
+        not_checked: None,
         error: None,
         bounds,
         out_of_bounds: None,
@@ -217,6 +226,14 @@ pub fn check_module(
 fn print_notes(ctx: &Context) {
     for note in ctx.take_notes() {
         eprintln!("note: {note}");
+    }
+}
+
+/// The best-practices advice the layer gave on `what` (where the user enabled those checks),
+/// on stderr: advice on style and speed, not a finding about the module, so it fails nothing.
+fn print_advice(ctx: &Context, what: &str) {
+    for advice in ctx.take_advice() {
+        eprintln!("note: best practices ({what}): {advice}");
     }
 }
 
@@ -306,6 +323,9 @@ impl Drop for JsonOut {
     }
 }
 
+/// `inoise check`. Each module is checked in a child process of this executable, started as
+/// `<exe> check-one` ([`crate::isolate`]): the `inoise` binary, or any other whose `main`
+/// hands that command to [`crate::isolate::run_child`].
 pub fn run(args: &Args) -> Result<(), Failure> {
     manifest_applies(args.manifest.as_deref(), args.module.as_deref(), args.glsl.is_some())?;
     // Every module checked bit for bit; those compared within a bound (`inoise paper`) and
@@ -313,11 +333,12 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     let source = source(args.manifest.as_deref());
     let (wrapped, modules) = match (&args.glsl, &args.function) {
         (Some(file), Some(function)) => {
-            let w = crate::glsl::wrap(file, function).map_err(Failure::input)?;
+            let w = crate::glsl::wrap(file, function)?;
             let mut modules = Vec::new();
             for (sig, spv) in &w.modules {
-                let mut m = LoadedModule::user_file(spv).map_err(Failure::input)?;
-                m.name = format!("{function} ({})", sig.label);
+                let label = format!("{function} ({})", sig.label);
+                let shown = format!("{} (--function {label})", file.display());
+                let mut m = LoadedModule::user_file_as(spv, &shown, label).map_err(Failure::input)?;
                 // The interface cannot tell a 2-D value from a 3-D one (both vec4 in, float out):
                 // the wrapper says which it calls.
                 m.kind = sig.kind;
@@ -327,6 +348,17 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         }
         _ => (None, select(&source, args.module.as_deref(), |m| m.check == Check::Exact).map_err(Failure::input)?),
     };
+    // Nothing to check certifies nothing: a manifest without a module checked bit for bit is
+    // refused rather than reported as `0 passed, 0 failed`.
+    if modules.is_empty() {
+        let what = match &args.manifest {
+            Some(path) => format!("--manifest {}", path.display()),
+            None => "the shipped manifest".to_string(),
+        };
+        return Err(Failure::input(anyhow!(
+            "{what} has no module that is checked bit for bit (`check = \"exact\"`): nothing to certify"
+        )));
+    }
     // The contracted bound is stated for point and cell kernels: the others are left out,
     // or refused when named.
     let contracted = |m: &LoadedModule| matches!(m.kind, Kind::Point(_) | Kind::Cell(_));
@@ -337,6 +369,11 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         }
         _ => modules,
     };
+    if modules.is_empty() {
+        return Err(Failure::input(anyhow!(
+            "--tolerance contracted: no module is a point or cell kernel, the kinds the contracted bound is stated for"
+        )));
+    }
     if let Some(m) = modules.iter().find(|m| m.check != Check::Exact) {
         let why = match m.check {
             Check::Bound => "is compared within a stated bound by `inoise paper`, not bit for bit",
@@ -356,14 +393,20 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         }
     }
     let json = args.json.as_deref().map(JsonOut::open).transpose()?;
-    let options = args.device.options(!args.no_validation);
-    let ctx = Context::new(&options).map_err(Failure::device)?;
-    let info = ctx.device_info();
+    let validation = !args.no_validation;
+    // The device is opened here once, before any module: for the line that names it, and so
+    // that the environment's errors (no device, no validation layer, an address space too
+    // small to open it) end the command with their exit status. Each module is then checked
+    // in a process of its own (`isolate`), so that one module's crash, runaway compilation
+    // or device fault cannot change another module's verdict.
+    let info = {
+        let ctx = Context::new(&args.device.options(validation)).map_err(Failure::device)?;
+        print_notes(&ctx);
+        print_advice(&ctx, "opening the device");
+        ctx.device_info().clone()
+    };
     outln!("device: {info}");
-    print_notes(&ctx);
-    let av = gpu_assisted(args);
-    let points = args.points.unwrap_or(DEFAULT_POINTS);
-    let corpora = Corpora::new(args.seed.unwrap_or(DEFAULT_SEED), points as usize);
+    let corpora = Corpora::new(args.seed.unwrap_or(DEFAULT_SEED), args.points.unwrap_or(DEFAULT_POINTS) as usize);
     let total: u64 = modules.iter().map(|m| kinds::check_len(m, &corpora)).sum();
     let bar = if args.quiet { ProgressBar::hidden() } else { ProgressBar::new(total) };
     bar.set_style(
@@ -372,44 +415,45 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             .progress_chars("=> "),
     );
     let mut rows = Vec::new();
-    let mut stopped = None;
     for m in &modules {
         bar.set_message(m.name.clone());
-        // The run goes on: a module the device cannot run is `not supported`, one whose run
-        // fails is `FAIL` with the reason, and the next module runs. Except after a device
-        // fault (a fence timeout, a lost device): the context runs nothing more, so the
-        // remaining modules are not tried and the command ends with the reason.
-        let row = match check_module(&ctx, &av, m, &corpora, args.tolerance, &|n| bar.inc(n)) {
-            Ok(row) => row,
-            Err(e) => match kinds::not_supported(&e) {
-                Some(limit) => Row::not_supported(&m.name, limit.to_string()),
-                None => {
-                    let row = Row { out_of_bounds: OutOfBounds::find(&e), ..Row::failed(&m.name, format!("{e:#}")) };
-                    if let Some(fault) = ctx.fault() {
-                        stopped = Some(Failure::device_fault(fault, e.context(format!("module {}", m.name))));
-                    }
-                    row
-                }
-            },
-        };
-        rows.push(row);
-        if stopped.is_some() {
-            break;
+        let job = crate::isolate::job(m, args, validation);
+        let echo = bar.clone();
+        let (row, advice) = crate::isolate::check_in_child(&job, &m.words, &|n| bar.inc(n), move |line| {
+            echo.suspend(|| eprintln!("{line}"))
+        })
+        .map_err(|error| Failure { code: 3, error })?;
+        // A device fault ends the module's child, not the run: the next module runs in a
+        // fresh process. What the user can do about the fault is said here.
+        if let Some(advice) = advice {
+            bar.suspend(|| eprintln!("inoise: module {}: {advice}", m.name));
         }
+        rows.push(row);
     }
     bar.finish_and_clear();
     // The file first: a reader of stdout that goes away (`| head`) does not lose it.
     if let Some(json) = json {
-        json.write(&report::to_json(info, &rows))?;
+        json.write(&report::to_json(&info, &rows))?;
     }
     let mut out = std::io::stdout().lock();
     report::print_table(&rows, &mut out).map_err(Failure::stdout)?;
     drop(wrapped);
-    if let Some(failure) = stopped {
-        return Err(failure);
+    let c = report::counts(&rows);
+    let n = rows.len();
+    if c.failed > 0 {
+        return Err(Failure { code: 1, error: anyhow!("{} of {n} modules failed", c.failed) });
     }
-    match report::counts(&rows).1 {
-        0 => Ok(()),
-        n => Err(Failure { code: 1, error: anyhow!("{n} of {} modules failed", rows.len()) }),
+    if c.not_checked > 0 {
+        return Err(Failure {
+            code: 3,
+            error: anyhow!("{} of {n} modules could not be checked here (the reason is in the table)", c.not_checked),
+        });
     }
+    if c.passed == 0 {
+        return Err(Failure {
+            code: 3,
+            error: anyhow!("nothing is certified: no module of the {n} is supported by this device"),
+        });
+    }
+    Ok(())
 }

@@ -17,34 +17,66 @@ pub struct DeviceArgs {
     /// [default: 60].
     #[arg(long, value_name = "SECONDS", value_parser = parse_fence_timeout)]
     pub fence_timeout: Option<Duration>,
+    /// Seconds creating one pipeline may take (a driver may also compile at a pipeline's first
+    /// run, which then has this much longer than --fence-timeout) [default: 300].
+    #[arg(long, value_name = "SECONDS", value_parser = parse_fence_timeout)]
+    pub compile_timeout: Option<Duration>,
+    /// MiB of resident memory the process may reach while a driver compiles or runs a module;
+    /// past it the run stops (`check` fails that module and goes on) [default: 4096].
+    #[arg(long, value_name = "MIB", value_parser = clap::value_parser!(u64).range(64..=1 << 30))]
+    pub memory_limit: Option<u64>,
 }
 
 impl DeviceArgs {
-    /// The context options these arguments select.
+    /// The context options these arguments select. Robust buffer access is on: an access
+    /// outside a buffer (a user's module, a kernel with a bug) then cannot crash the driver.
     pub fn options(&self, validation: bool) -> ContextOptions {
         let defaults = ContextOptions::default();
         ContextOptions {
             validation,
             device: self.device.clone().unwrap_or(DeviceSelector::Default),
             fence_timeout: self.fence_timeout.unwrap_or(defaults.fence_timeout),
+            compile_timeout: self.compile_timeout.unwrap_or(defaults.compile_timeout),
+            robust_buffer_access: true,
             ..defaults
         }
+    }
+
+    /// `--memory-limit` in bytes.
+    pub fn memory_limit(&self) -> u64 {
+        self.memory_limit.unwrap_or(crate::limits::DEFAULT_MEMORY_LIMIT_MIB) << 20
+    }
+
+    /// Starts watching the process's memory against `--memory-limit`: past it, the command
+    /// ends at once with exit status 1 and says so (`check` runs each module in a process of
+    /// its own, which reports the module failed instead).
+    pub fn watch_memory(&self) {
+        let limit = self.memory_limit();
+        crate::limits::watch_memory(limit, move |rss| {
+            eprintln!(
+                "inoise: stopped at {} MiB of resident memory, past --memory-limit {} MiB (a driver compiling or \
+                 running a module); raise --memory-limit if the work needs more",
+                rss >> 20,
+                limit >> 20
+            )
+        });
     }
 
     /// The first of these options given on the command line, if any (for a usage error
     /// where no device is used).
     pub fn given(&self) -> Option<&'static str> {
-        if self.device.is_some() {
-            Some("--device")
-        } else if self.fence_timeout.is_some() {
-            Some("--fence-timeout")
-        } else {
-            None
-        }
+        [
+            (self.device.is_some(), "--device"),
+            (self.fence_timeout.is_some(), "--fence-timeout"),
+            (self.compile_timeout.is_some(), "--compile-timeout"),
+            (self.memory_limit.is_some(), "--memory-limit"),
+        ]
+        .into_iter()
+        .find_map(|(given, name)| given.then_some(name))
     }
 }
 
-/// Parses `--fence-timeout`: a finite number of seconds in 0.001..=86400.
+/// Parses `--fence-timeout` and `--compile-timeout`: a finite number of seconds in 0.001..=86400.
 pub fn parse_fence_timeout(s: &str) -> Result<Duration, String> {
     let secs: f64 = s.trim().parse().map_err(|_| format!("`{s}` is not a number of seconds"))?;
     if !secs.is_finite() || !(0.001..=86_400.0).contains(&secs) {

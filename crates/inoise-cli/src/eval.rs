@@ -60,6 +60,10 @@ pub struct Args {
     /// with an error (exit 1); default 60. After a timeout the device is not waited for again.
     #[arg(long, value_name = "SECONDS", value_parser = crate::devices::parse_fence_timeout)]
     fence_timeout: Option<Duration>,
+    /// With `--impl vk` only: seconds creating the pipeline may take, and the first run of it
+    /// more than --fence-timeout (a driver may compile it then); default 300.
+    #[arg(long, value_name = "SECONDS", value_parser = crate::devices::parse_fence_timeout)]
+    compile_timeout: Option<Duration>,
     /// With `--impl vk` only: the module to run (default: the one the other options select).
     #[arg(long, value_name = "NAME")]
     kernel: Option<String>,
@@ -71,7 +75,7 @@ pub struct Args {
     #[arg(long)]
     gradient: bool,
     /// Permutation seed (0 = Perlin's table).
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = crate::parse_seed, allow_hyphen_values = true)]
     seed: u64,
     /// Period per axis, each 1..=256, e.g. `--period 16,16,256`; with `--dims 2` two of
     /// them, `--period 16,16`.
@@ -200,6 +204,7 @@ impl Args {
                 ("--kernel", self.kernel.is_some()),
                 ("--device", self.device.is_some()),
                 ("--fence-timeout", self.fence_timeout.is_some()),
+                ("--compile-timeout", self.compile_timeout.is_some()),
             ];
             if let Some((name, _)) = given.iter().find(|(_, g)| *g) {
                 return Err(usage(format!(
@@ -375,6 +380,8 @@ impl Args {
         ContextOptions {
             device: self.device.clone().unwrap_or_else(|| d.device.clone()),
             fence_timeout: self.fence_timeout.unwrap_or(d.fence_timeout),
+            compile_timeout: self.compile_timeout.unwrap_or(d.compile_timeout),
+            robust_buffer_access: true,
             ..d
         }
     }
@@ -529,6 +536,11 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         _ => None,
     };
     let reader: Box<dyn BufRead> = match &args.input {
+        // A stream of any length is fine (a FIFO, a device): it is read a line at a time. A
+        // directory is not something to read points from.
+        Some(path) if path.is_dir() => {
+            return Err(usage(format!("--input {}: is a directory; name a file of points", path.display())));
+        }
         Some(path) => Box::new(std::io::BufReader::new(
             std::fs::File::open(path)
                 .with_context(|| format!("cannot open {}", path.display()))

@@ -1,8 +1,7 @@
 //! `inoise`: evaluate Improved Noise from the command line.
 
 use clap::{Parser, Subcommand};
-use inoise_cli::{bake, bench, check, devices, eval, paper_cmd};
-use std::process::ExitCode;
+use inoise_cli::{bake, bench, check, devices, eval, isolate, paper_cmd};
 
 #[derive(Parser)]
 #[command(name = "inoise", version, about = "Ken Perlin's Improved Noise: evaluate, check, measure")]
@@ -25,9 +24,13 @@ enum Cmd {
     Paper(paper_cmd::Args),
     /// A tileable texture (periodic noise or a tiling fractal) as 16-bit PNG or float EXR.
     Bake(bake::Args),
+    /// What `inoise check` runs for each module, in a process of its own: reads the job on
+    /// stdin, reports on stdout (docs/CONFORMANCE.md, "One process a module").
+    #[command(hide = true)]
+    CheckOne,
 }
 
-fn main() -> ExitCode {
+fn main() {
     let cli = Cli::parse();
     let result = match cli.cmd {
         Cmd::Eval(args) => eval::run(&args),
@@ -36,17 +39,17 @@ fn main() -> ExitCode {
         Cmd::Bench(args) => bench::run(&args),
         Cmd::Paper(args) => paper_cmd::run(&args),
         Cmd::Bake(args) => bake::run(&args),
+        Cmd::CheckOne => isolate::run_child(),
     };
-    match result {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(f) if is_broken_pipe(&f.error) => ExitCode::SUCCESS,
+    let code = match result {
+        Ok(()) => 0,
+        Err(f) if f.is_stdout_closed() => 0,
         Err(f) => {
             eprintln!("inoise: {:#}", f.error);
-            ExitCode::from(f.code)
+            i32::from(f.code)
         }
-    }
-}
-
-fn is_broken_pipe(e: &anyhow::Error) -> bool {
-    e.downcast_ref::<std::io::Error>().is_some_and(|e| e.kind() == std::io::ErrorKind::BrokenPipe)
+    };
+    // Not a return from main: after a device fault the driver may still be running the work
+    // in threads of its own, which the C runtime's exit handlers would tear down under it.
+    inoise_vk::exit(code)
 }

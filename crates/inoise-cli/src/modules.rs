@@ -3,14 +3,16 @@
 //! point-kernel interface. Whatever the source, a [`LoadedModule`] carries its SPIR-V, its reflected
 //! interface and the catalogue's typed meaning; nothing here knows a module by its name.
 
+use crate::limits::{self, MAX_MODULE_BYTES, MAX_TEXT_BYTES};
 use anyhow::{Context as _, Result, anyhow, bail, ensure};
 use inoise_reflect::Interface;
 use inoise_reflect::manifest::{Manifest, conforms};
 use inoise_shaders::{CellFn, Check, Kind, PointFn, Tables, Workgroup};
+use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 /// A module ready to run.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct LoadedModule {
     /// Its name in the manifest, or a user file's name.
     pub name: String,
@@ -60,21 +62,13 @@ impl Source {
                     .collect()
             }
             Source::Manifest(path) => {
-                let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+                let bytes = limits::read_file(path, "--manifest", MAX_TEXT_BYTES)?;
+                let text =
+                    String::from_utf8(bytes).with_context(|| format!("--manifest {}: not UTF-8", path.display()))?;
                 let manifest = Manifest::parse(&text).with_context(|| format!("{}", path.display()))?;
                 // `file` is relative to the tree the manifest was built in: spirv/manifest.json's grandparent.
                 let root = path.parent().and_then(Path::parent).unwrap_or(Path::new("."));
-                manifest
-                    .modules
-                    .into_iter()
-                    .map(|e| {
-                        let file = root.join(&e.file);
-                        let words = read_words(&file)?;
-                        let sha = inoise_reflect::manifest::sha256_hex(&std::fs::read(&file)?);
-                        ensure!(sha == e.sha256, "{}: sha256 {sha} is not the manifest's {}", file.display(), e.sha256);
-                        Ok(LoadedModule::from_entry(e, words))
-                    })
-                    .collect()
+                manifest.modules.into_iter().map(|e| LoadedModule::from_file_entry(e, root)).collect()
             }
         }
     }
@@ -109,17 +103,44 @@ impl LoadedModule {
         }
     }
 
+    /// A module another tree's manifest names: read from its file (a regular file, at most
+    /// [`MAX_MODULE_BYTES`]), held to the manifest's sha256, run through `spirv-val` like a
+    /// user's module, and its interface read from the words, whose layout must be the one the
+    /// manifest records ([`Interface::same_layout`]: a manifest can name a module that is not
+    /// what it says). It runs with the manifest's record, whose names a round trip through
+    /// another language may have lost in the module.
+    fn from_file_entry(e: inoise_reflect::manifest::ModuleEntry, root: &Path) -> Result<LoadedModule> {
+        let file = root.join(&e.file);
+        let bytes = limits::read_file(&file, &format!("module {}", e.name()), MAX_MODULE_BYTES)?;
+        let sha = inoise_reflect::manifest::sha256_hex(&bytes);
+        ensure!(sha == e.sha256, "{}: sha256 {sha} is not the manifest's {}", file.display(), e.sha256);
+        let module = Validated::new(words_of(&bytes, &file)?, &file)?;
+        let interface =
+            module.reflect().with_context(|| format!("{}: naga cannot read the module's interface", file.display()))?;
+        e.interface.same_layout(&interface).map_err(|problem| {
+            anyhow!("{}: not the module the manifest describes as {}: {problem}", file.display(), e.name())
+        })?;
+        Ok(LoadedModule::from_entry(e, module.words))
+    }
+
     /// A user's own module implementing the point-kernel interface (SPEC §12): checked with
     /// `spirv-val` before naga reads its interface and anything reaches the driver. Its kind follows from its
     /// strides (16 or 32 bytes in, 4 or 16 out; 16 in and 12 out is the 2-D value + gradient, and
     /// `check --glsl` sets the 2-D value's kind, which the strides cannot tell from the 3-D one), its tables from binding 2.
     pub fn user_file(path: &Path) -> Result<LoadedModule> {
-        let module = Validated::new(read_words(path)?, path)?;
+        let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "module".into());
+        LoadedModule::user_file_as(path, &path.display().to_string(), name)
+    }
+
+    /// [`LoadedModule::user_file`] for a module the checker made (`check --glsl`): messages
+    /// name it `shown` (the user's file and function, not a temporary path), the row `name`.
+    pub fn user_file_as(path: &Path, shown: &str, name: String) -> Result<LoadedModule> {
+        let module = Validated::new(read_words(path)?, Path::new(shown))?;
         for warning in aliased_bindings(&module.words) {
-            eprintln!("warning: {}: {warning}", path.display());
+            eprintln!("warning: {shown}: {warning}");
         }
         let interface =
-            module.reflect().with_context(|| format!("{}: naga cannot read the module's interface", path.display()))?;
+            module.reflect().with_context(|| format!("{shown}: naga cannot read the module's interface"))?;
         let words = module.words;
         let stride = |n: u32| interface.bindings.iter().find(|b| b.set == 0 && b.binding == n).map(|b| b.stride);
         let kind = match (stride(0), stride(1)) {
@@ -129,9 +150,8 @@ impl LoadedModule {
             (Some(32), Some(4)) => Kind::Cell(CellFn::Noise),
             (Some(32), Some(16)) => Kind::Cell(CellFn::NoiseGrad),
             (a, b) => bail!(
-                "{}: not the point-kernel interface of docs/SPEC.md §12: input stride {a:?} and output stride \
-                 {b:?}, want 16 or 32 in, 4 or 16 out (or 16 in, 12 out)",
-                path.display()
+                "{shown}: not the point-kernel interface of docs/SPEC.md §12: input stride {a:?} and output stride \
+                 {b:?}, want 16 or 32 in, 4 or 16 out (or 16 in, 12 out)"
             ),
         };
         let tables = if stride(2).is_some() { Tables::Buffer } else { Tables::Embedded };
@@ -140,8 +160,7 @@ impl LoadedModule {
             .and_then(
                 |()| if exact_push { Ok(()) } else { Err("push constants must be exactly { uint count; }".into()) },
             )
-            .map_err(|e| anyhow!("{}: not the point-kernel interface of docs/SPEC.md §12: {e}", path.display()))?;
-        let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "module".into());
+            .map_err(|e| anyhow!("{shown}: not the point-kernel interface of docs/SPEC.md §12: {e}"))?;
         Ok(LoadedModule { name, words, interface, kind, tables, check: Check::Exact, timed: true, workgroup: None })
     }
 
@@ -247,11 +266,17 @@ impl Push<'_> {
     }
 }
 
-/// A module's words from a file, refusing what cannot be SPIR-V before anything else reads it.
+/// A module's words from a file (a regular file, at most [`MAX_MODULE_BYTES`]), refusing
+/// what cannot be SPIR-V before anything else reads it.
 fn read_words(path: &Path) -> Result<Vec<u32>> {
-    let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let bytes = limits::read_file(path, "--module", MAX_MODULE_BYTES)?;
+    words_of(&bytes, path)
+}
+
+/// `bytes` (read from `path`) as SPIR-V words, refusing what cannot be SPIR-V.
+fn words_of(bytes: &[u8], path: &Path) -> Result<Vec<u32>> {
     ensure!(
-        !bytes.is_empty() && bytes.len() % 4 == 0,
+        !bytes.is_empty() && bytes.len().is_multiple_of(4),
         "{}: {} bytes is not a whole number of SPIR-V words",
         path.display(),
         bytes.len()
@@ -277,24 +302,11 @@ impl Validated {
     /// Runs `spirv-val --target-env vulkan1.0` on `words` (read from `origin`, named in the
     /// error); a missing tool names its Debian package.
     fn new(words: Vec<u32>, origin: &Path) -> Result<Validated> {
-        use std::io::Write as _;
-        use std::process::{Command, Stdio};
-        let mut child = Command::new("spirv-val")
-            .args(["--target-env", "vulkan1.0", "-"])
-            .stdin(Stdio::piped())
-            .stdout(Stdio::piped())
-            .stderr(Stdio::piped())
-            .spawn()
-            .map_err(|e| {
-                anyhow!("cannot run spirv-val ({e}): install spirv-tools (Debian: apt-get install spirv-tools)")
-            })?;
         let bytes: Vec<u8> = words.iter().flat_map(|w| w.to_le_bytes()).collect();
-        let mut stdin = child.stdin.take().expect("stdin is piped");
-        // spirv-val may stop reading early (it exits on a bad header): a broken pipe here is
-        // its refusal, which its status and message below report.
-        let written = stdin.write_all(&bytes);
-        drop(stdin);
-        let out = child.wait_with_output().context("waiting for spirv-val")?;
+        let mut cmd = std::process::Command::new("spirv-val");
+        cmd.args(["--target-env", "vulkan1.0", "-"]);
+        let out = limits::run_tool(cmd, "spirv-val", "spirv-tools", Some(&bytes))
+            .with_context(|| format!("{}: validating the module", origin.display()))?;
         if !out.status.success() {
             let why = [out.stderr, out.stdout]
                 .iter()
@@ -302,7 +314,6 @@ impl Validated {
                 .collect::<Vec<_>>();
             bail!("{}: spirv-val rejects the module:\n{}", origin.display(), why.join("\n").trim());
         }
-        written.with_context(|| format!("{}: writing the module to spirv-val", origin.display()))?;
         Ok(Validated { words })
     }
 

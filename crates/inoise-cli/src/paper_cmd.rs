@@ -159,7 +159,7 @@ fn print_defects(a: &Defects, b: &Defects) -> Result<(), Failure> {
     Ok(())
 }
 
-/// The `--out` directory, made with the first figure written. Until [`OutDir::keep`] (every
+/// The `--out` directory, made before the work. Until [`OutDir::keep`] (every
 /// figure written) the files and directories it made are removed when it is dropped, so a
 /// run that fails before it has all its figures leaves nothing behind (files that were
 /// there before are overwritten, not removed).
@@ -173,18 +173,30 @@ struct OutDir {
 }
 
 impl OutDir {
-    /// Refuses (exit 2) a directory that cannot be made because a file is in its way,
-    /// before any work is done; nothing is created yet.
+    /// Makes the directory (with its parents) and tries a file in it, before any work is
+    /// done: one that cannot be made or written in (a file in its way, `/proc`, no
+    /// permission) is refused with exit status 2. What it made goes again on failure.
     fn new(dir: &Path) -> Result<OutDir, Failure> {
         if let Some(file) = dir.ancestors().find(|a| a.exists() && !a.is_dir()) {
             let why = format!("{} is not a directory", file.display());
             return Err(Failure::input(anyhow!("--out {}: {why}", dir.display())));
         }
-        Ok(OutDir { dir: dir.to_path_buf(), made_dirs: Vec::new(), made_files: Vec::new(), keep: false })
+        let mut out = OutDir { dir: dir.to_path_buf(), made_dirs: Vec::new(), made_files: Vec::new(), keep: false };
+        out.make()
+            .and_then(|()| {
+                tempfile::Builder::new()
+                    .prefix(".inoise-paper")
+                    .tempfile_in(&out.dir)
+                    .map(drop)
+                    .map_err(anyhow::Error::from)
+            })
+            .with_context(|| format!("--out {}: cannot write there", dir.display()))
+            .map_err(Failure::input)?;
+        Ok(out)
     }
 
-    /// The path of `name` in the directory, which is made (with its parents) if need be.
-    fn file(&mut self, name: &str) -> anyhow::Result<PathBuf> {
+    /// Makes the directory and its missing parents, remembering which it made.
+    fn make(&mut self) -> anyhow::Result<()> {
         if !self.dir.is_dir() {
             let missing: Vec<PathBuf> = self
                 .dir
@@ -195,6 +207,12 @@ impl OutDir {
             std::fs::create_dir_all(&self.dir).with_context(|| format!("cannot create {}", self.dir.display()))?;
             self.made_dirs.extend(missing.into_iter().rev());
         }
+        Ok(())
+    }
+
+    /// The path of `name` in the directory, which is made (with its parents) if need be.
+    fn file(&mut self, name: &str) -> anyhow::Result<PathBuf> {
+        self.make()?;
         let path = self.dir.join(name);
         if !path.exists() {
             self.made_files.push(path.clone());
@@ -239,6 +257,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     let ctx = match args.imp {
         Renderer::Vk => {
             let options = args.device.options(false);
+            args.device.watch_memory();
             Some(Context::new(&options).map_err(Failure::device)?)
         }
         Renderer::Ref => None,

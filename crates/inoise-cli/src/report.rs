@@ -2,8 +2,32 @@
 //! suites (Amber, VkRunner, the CTS) do: on a mismatch the index, the input, both
 //! values in decimal and hex bits and the ULP distance; one summary row per module.
 
+use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::time::Duration;
+
+/// An f32 kept as its bits in JSON (a NaN or an infinity is no JSON number), for the rows a
+/// checking child process sends to `inoise check`.
+mod f32_bits {
+    use serde::{Deserialize, Deserializer, Serializer};
+    pub fn serialize<S: Serializer>(v: &f32, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_u32(v.to_bits())
+    }
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f32, D::Error> {
+        u32::deserialize(d).map(f32::from_bits)
+    }
+}
+
+/// An f64 kept as its bits in JSON, as [`f32_bits`].
+mod f64_bits {
+    use serde::{Deserialize, Deserializer, Serializer};
+    pub fn serialize<S: Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_u64(v.to_bits())
+    }
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+        u64::deserialize(d).map(f64::from_bits)
+    }
+}
 
 /// Distance in units in the last place between two f32 values: the number of
 /// representable floats between them. `+0` and `-0` are 0 apart; NaN against NaN is
@@ -27,7 +51,7 @@ pub fn same(a: f32, b: f32) -> bool {
 }
 
 /// One value that differed.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Mismatch {
     /// Index of the point in the module's point list.
     pub index: u64,
@@ -36,8 +60,10 @@ pub struct Mismatch {
     /// Which output component (0 = value, 1..=3 = gradient).
     pub component: usize,
     /// What the device computed.
+    #[serde(with = "f32_bits")]
     pub got: f32,
     /// What the Rust f32 mirror computes.
+    #[serde(with = "f32_bits")]
     pub want: f32,
 }
 
@@ -59,7 +85,7 @@ impl fmt::Display for Mismatch {
 }
 
 /// The comparison of one module's outputs with the reference.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct Tally {
     /// Values compared.
     pub values: u64,
@@ -68,6 +94,7 @@ pub struct Tally {
     /// Largest ULP distance to the f32 mirror.
     pub max_ulp: u64,
     /// Largest |device - f64 reference|.
+    #[serde(with = "f64_bits")]
     pub max_err_f64: f64,
     /// Values that differ from the preserving mirror but equal the flush-to-zero mirror
     /// (a device may flush f32 subnormals: docs/SPEC.md).
@@ -168,8 +195,9 @@ pub enum Match {
     Mismatch,
 }
 
-/// A module's verdict, as the Vulkan CTS reports: pass, not supported (with the reason) or
-/// fail; the run goes on either way.
+/// A module's verdict, as the Vulkan CTS reports: pass, not supported (with the reason),
+/// fail, or not checked when the environment stopped the run (the CTS's resource error);
+/// the run goes on either way.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum Verdict {
     /// Every value matched; `flushed` points needed the flush-to-zero mirror.
@@ -184,20 +212,21 @@ pub enum Verdict {
     },
     /// The device lacks what the module needs (a limit or feature); nothing was compared.
     NotSupported(String),
-    /// Every value matched, but float operations lack `NoContraction`, so a device that
-    /// contracts may differ: the module is not certified.
-    NotCertifiable {
-        /// How many.
-        operations: usize,
-    },
+    /// Every value matched, but the module is not certified: float operations lack
+    /// `NoContraction` (a device that contracts may differ), or a loop is not proven to end
+    /// (CPU drivers stop such loops, a GPU may hang). Each reason, in that order.
+    NotCertifiable(Vec<String>),
     /// Values differ, the layer reported messages, or the run failed.
     Fail(String),
+    /// The environment stopped the check before it could conclude (the process ran out of
+    /// address space, say): nothing is said about the module.
+    NotChecked(String),
 }
 
 impl Verdict {
     /// Whether the verdict counts as a failure (exit status 1).
     pub fn failed(&self) -> bool {
-        matches!(self, Verdict::Fail(_) | Verdict::NotCertifiable { .. })
+        matches!(self, Verdict::Fail(_) | Verdict::NotCertifiable(_))
     }
 }
 
@@ -222,17 +251,16 @@ impl fmt::Display for Verdict {
                 if notes.is_empty() { write!(f, "pass") } else { write!(f, "pass ({})", notes.join("; ")) }
             }
             Verdict::NotSupported(why) => write!(f, "not supported ({why})"),
-            Verdict::NotCertifiable { operations } => {
-                write!(f, "not certifiable: {operations} float operations lack NoContraction")
-            }
+            Verdict::NotCertifiable(why) => write!(f, "not certifiable: {}", why.join("; ")),
             Verdict::Fail(why) if why.is_empty() => write!(f, "FAIL"),
             Verdict::Fail(why) => write!(f, "FAIL ({why})"),
+            Verdict::NotChecked(why) => write!(f, "not checked ({why})"),
         }
     }
 }
 
 /// One row of the conformance table.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Row {
     /// Module name.
     pub module: String,
@@ -244,14 +272,21 @@ pub struct Row {
     pub time: Duration,
     /// Whether `time` comes from timestamp queries.
     pub gpu_time: bool,
+    /// Wall time of the run under GPU-assisted validation (its pipelines' compilation
+    /// included), zero where it did not run.
+    pub gpu_assisted_time: Duration,
     /// Validation messages collected while the module ran.
     pub validation_messages: usize,
     /// Float operations without `NoContraction` (the contraction audit; 0: certifiable).
     pub uncontracted: usize,
+    /// The loops not proven to end (the loop audit), one line each.
+    pub unproven_loops: Vec<String>,
     /// Why the module could not run on this device, if it could not.
     pub not_supported: Option<String>,
     /// The error that stopped the run, if one did.
     pub error: Option<String>,
+    /// Why the environment stopped the check, if it did ([`Verdict::NotChecked`]).
+    pub not_checked: Option<String>,
     /// How accesses outside the module's buffers were checked.
     pub bounds: Bounds,
     /// The access outside a buffer that failed the module, if one did.
@@ -259,7 +294,7 @@ pub struct Row {
 }
 
 /// How a row's accesses outside its buffers were checked (docs/CONFORMANCE.md, "Bounds").
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Bounds {
     /// Guard regions on every dispatch of the run, and GPU-assisted validation on a run of
     /// `points` points.
@@ -283,16 +318,16 @@ impl fmt::Display for Bounds {
 }
 
 /// An access outside a buffer, as [`inoise_vk::Error::OutOfBounds`] reports it.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct OutOfBounds {
     /// The binding, where the access was traced to one.
     pub binding: Option<u32>,
     /// Byte offset from the start of the binding's data (negative: before it).
     pub offset: i64,
     /// `read`, `write` or `unknown`.
-    pub access: &'static str,
+    pub access: String,
     /// `guard` or `gpu-assisted validation`.
-    pub found_by: &'static str,
+    pub found_by: String,
 }
 
 impl OutOfBounds {
@@ -306,11 +341,13 @@ impl OutOfBounds {
                     inoise_vk::Access::Read => "read",
                     inoise_vk::Access::Write => "write",
                     _ => "unknown",
-                },
+                }
+                .into(),
                 found_by: match check {
                     inoise_vk::BoundsCheck::Guard { .. } => "guard",
                     _ => "gpu-assisted validation",
-                },
+                }
+                .into(),
             }),
             _ => None,
         })
@@ -328,6 +365,11 @@ impl Row {
         Row { error: Some(error), ..Row::empty(module) }
     }
 
+    /// A row for a module whose check the environment stopped ([`Verdict::NotChecked`]).
+    pub fn not_checked(module: &str, why: String) -> Row {
+        Row { not_checked: Some(why), ..Row::empty(module) }
+    }
+
     fn empty(module: &str) -> Row {
         Row {
             module: module.into(),
@@ -335,10 +377,13 @@ impl Row {
             tally: Tally::default(),
             time: Duration::ZERO,
             gpu_time: true,
+            gpu_assisted_time: Duration::ZERO,
             validation_messages: 0,
             uncontracted: 0,
+            unproven_loops: Vec::new(),
             not_supported: None,
             error: None,
+            not_checked: None,
             bounds: Bounds::GuardsOnly("not run".into()),
             out_of_bounds: None,
         }
@@ -346,6 +391,9 @@ impl Row {
 
     /// The verdict.
     pub fn verdict(&self) -> Verdict {
+        if let Some(why) = &self.not_checked {
+            return Verdict::NotChecked(why.clone());
+        }
         if let Some(why) = &self.not_supported {
             return Verdict::NotSupported(why.clone());
         }
@@ -362,8 +410,13 @@ impl Row {
         if !why.is_empty() {
             return Verdict::Fail(why.join(", "));
         }
+        let mut uncertified = Vec::new();
         if self.uncontracted > 0 {
-            return Verdict::NotCertifiable { operations: self.uncontracted };
+            uncertified.push(format!("{} float operations lack NoContraction", self.uncontracted));
+        }
+        uncertified.extend(self.unproven_loops.iter().cloned());
+        if !uncertified.is_empty() {
+            return Verdict::NotCertifiable(uncertified);
         }
         let guards_only = match &self.bounds {
             Bounds::GuardsOnly(why) => Some(why.clone()),
@@ -383,20 +436,28 @@ pub fn print_table(rows: &[Row], out: &mut impl std::io::Write) -> std::io::Resu
     let w = rows.iter().map(|r| r.module.len()).max().unwrap_or(6).max(6);
     writeln!(
         out,
-        "{:<w$}  {:>9}  {:>9}  {:>7}  {:>13}  {:>10}  result",
-        "module", "points", "exact", "max ULP", "max |err| f64", "time"
+        "{:<w$}  {:>9}  {:>9}  {:>7}  {:>13}  {:>10}  {:>7}  result",
+        "module", "points", "exact", "max ULP", "max |err| f64", "time", "GPU-AV"
     )?;
     for r in rows {
         let t = &r.tally;
         let time = format!("{:.1} ms{}", r.time.as_secs_f64() * 1e3, if r.gpu_time { "" } else { "*" });
+        let av = match r.gpu_assisted_time {
+            Duration::ZERO => "-".to_string(),
+            d => format!("{:.1} s", d.as_secs_f64()),
+        };
         let verdict = r.verdict();
-        if let Verdict::NotSupported(_) = verdict {
-            writeln!(out, "{:<w$}  {:>9}  {:>9}  {:>7}  {:>13}  {:>10}  {verdict}", r.module, "-", "-", "-", "-", "-")?;
+        if let Verdict::NotSupported(_) | Verdict::NotChecked(_) = verdict {
+            writeln!(
+                out,
+                "{:<w$}  {:>9}  {:>9}  {:>7}  {:>13}  {:>10}  {:>7}  {verdict}",
+                r.module, "-", "-", "-", "-", "-", "-"
+            )?;
             continue;
         }
         writeln!(
             out,
-            "{:<w$}  {:>9}  {:>9}  {:>7}  {:>13.3e}  {:>10}  {verdict}",
+            "{:<w$}  {:>9}  {:>9}  {:>7}  {:>13.3e}  {:>10}  {av:>7}  {verdict}",
             r.module, r.points, t.exact, t.max_ulp, t.max_err_f64, time
         )?;
     }
@@ -416,17 +477,42 @@ pub fn print_table(rows: &[Row], out: &mut impl std::io::Write) -> std::io::Resu
             writeln!(out, "  {m}")?;
         }
     }
-    let (passed, failed, unsupported) = counts(rows);
-    let also = if unsupported > 0 { format!(", {unsupported} not supported") } else { String::new() };
-    writeln!(out, "\n{passed} passed, {failed} failed{also}")
+    let c = counts(rows);
+    let mut also = String::new();
+    if c.not_supported > 0 {
+        also += &format!(", {} not supported", c.not_supported);
+    }
+    if c.not_checked > 0 {
+        also += &format!(", {} not checked", c.not_checked);
+    }
+    writeln!(out, "\n{} passed, {} failed{also}", c.passed, c.failed)
 }
 
-/// Rows passed, failed (fail or not certifiable) and not supported.
-pub fn counts(rows: &[Row]) -> (usize, usize, usize) {
-    let v: Vec<Verdict> = rows.iter().map(Row::verdict).collect();
-    let failed = v.iter().filter(|v| v.failed()).count();
-    let unsupported = v.iter().filter(|v| matches!(v, Verdict::NotSupported(_))).count();
-    (rows.len() - failed - unsupported, failed, unsupported)
+/// How many rows ended in each verdict.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Counts {
+    /// Passed.
+    pub passed: usize,
+    /// Failed or not certifiable.
+    pub failed: usize,
+    /// Not supported by the device.
+    pub not_supported: usize,
+    /// Not checked: the environment stopped the check.
+    pub not_checked: usize,
+}
+
+/// Rows passed, failed (fail or not certifiable), not supported and not checked.
+pub fn counts(rows: &[Row]) -> Counts {
+    let mut c = Counts::default();
+    for v in rows.iter().map(Row::verdict) {
+        match v {
+            Verdict::Pass { .. } => c.passed += 1,
+            Verdict::Fail(_) | Verdict::NotCertifiable(_) => c.failed += 1,
+            Verdict::NotSupported(_) => c.not_supported += 1,
+            Verdict::NotChecked(_) => c.not_checked += 1,
+        }
+    }
+    c
 }
 
 /// The table as JSON, with the device it ran on.
@@ -447,6 +533,8 @@ pub fn to_json(device: &inoise_vk::DeviceInfo, rows: &[Row]) -> serde_json::Valu
                 "flushed_values": r.tally.flushed,
                 "flushed_points": r.tally.flushed_points,
                 "uncontracted_operations": r.uncontracted,
+                "unproven_loops": r.unproven_loops,
+                "gpu_assisted_seconds": r.gpu_assisted_time.as_secs_f64(),
                 "verdict": r.verdict().to_string(),
                 "bounds": r.bounds.to_string(),
                 "out_of_bounds": r.out_of_bounds.as_ref().map(|o| serde_json::json!({
@@ -466,9 +554,10 @@ pub fn to_json(device: &inoise_vk::DeviceInfo, rows: &[Row]) -> serde_json::Valu
         "device": { "name": device.name, "type": device.device_type, "driver": device.driver_name,
                     "driver_info": device.driver_info, "api_version": device.api_version },
         "modules": modules,
-        "passed": counts(rows).0,
-        "failed": counts(rows).1,
-        "not_supported": counts(rows).2,
+        "passed": counts(rows).passed,
+        "failed": counts(rows).failed,
+        "not_supported": counts(rows).not_supported,
+        "not_checked": counts(rows).not_checked,
     })
 }
 
@@ -550,6 +639,15 @@ mod tests {
         assert_eq!(row.verdict().to_string(), "pass (flushes subnormals: 1 points)");
         let audit = Row { points: 2, tally: flushed, uncontracted: 16, ..Row::empty("m") };
         assert_eq!(audit.verdict().to_string(), "not certifiable: 16 float operations lack NoContraction");
+        let endless = Row { unproven_loops: vec!["a loop of f(vf3; has no exit".into()], ..audit.clone() };
+        assert_eq!(
+            endless.verdict().to_string(),
+            "not certifiable: 16 float operations lack NoContraction; a loop of f(vf3; has no exit"
+        );
+        assert!(endless.verdict().failed());
+        let stopped = Row::not_checked("m", "out of address space".into());
+        assert!(!stopped.verdict().failed() && !stopped.passed());
+        assert_eq!(counts(&[stopped]), Counts { not_checked: 1, ..Counts::default() });
         assert!(audit.verdict().failed());
         let unsupported = Row::not_supported("big", "local size 512 > 256".into());
         assert!(!unsupported.verdict().failed() && !unsupported.passed());

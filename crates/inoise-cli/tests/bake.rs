@@ -309,6 +309,15 @@ fn bad_arguments_are_exit_2_and_leave_no_file() {
         (vec!["--fence-timeout".into(), "5".into()], "--fence-timeout applies only with --impl vk"),
         (vec!["--format".into(), "bmp".into()], "bmp"),
         (vec!["--frequency".into(), "2".into()], "--frequency"),
+        // Each octave adds (offset - |n|)^2 = 9e76 here: past f32, every pixel infinite.
+        (
+            vec!["--shape".into(), "ridged".into(), "--offset".into(), "3e38".into(), "--octaves".into(), "2".into()],
+            "the sum can reach 1.350e77, past f32's largest value 3.403e38",
+        ),
+        (
+            vec!["--shape".into(), "ridged".into(), "--offset".into(), "2e19".into()],
+            "so the texture would hold infinities; lower --offset or --gain",
+        ),
     ];
     for (args, why) in cases {
         let all: Vec<&str> = args.iter().map(String::as_str).chain(["--out", &keep_s]).collect();
@@ -333,6 +342,44 @@ fn bad_arguments_are_exit_2_and_leave_no_file() {
         assert!(err.contains(why), "{out}: {err}");
     }
     assert_eq!(listing(d.path()), ["keep.png", "plain-file"], "nothing left behind");
+}
+
+/// `--out` names a regular file, which the finished texture replaces, or a new name: a
+/// symbolic link, a FIFO, a directory (also spelled with a trailing `/`) is refused before any
+/// pixel is computed, and left as it was.
+#[cfg(unix)]
+#[test]
+fn anything_but_a_regular_file_at_out_is_refused_and_left_alone() {
+    let d = dir();
+    let target = path(&d, "target.png");
+    std::fs::write(&target, b"the link's target").unwrap();
+    let link = path(&d, "link.png");
+    std::os::unix::fs::symlink(&target, &link).unwrap();
+    let fifo = path(&d, "fifo.png");
+    let c = std::ffi::CString::new(fifo.to_str().unwrap()).unwrap();
+    // SAFETY: mkfifo reads the path it is given.
+    assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
+    let slash = format!("{}/", path(&d, "new.png").display());
+    // A device that does not exist: were --out checked only after the device is opened (or
+    // the texture computed), the error would be about the device.
+    let before_any_work = ["--impl", "vk", "--device", "no-such-device"];
+    for (out, why) in [
+        (link.to_str().unwrap(), "is a symbolic link; bake writes only to a regular file or a new name"),
+        (fifo.to_str().unwrap(), "is a FIFO; bake writes only to a regular file or a new name"),
+        (slash.as_str(), "ends with `/`, so it names a directory"),
+    ] {
+        let mut args = vec!["--out", out, "--format", "png"];
+        args.extend(before_any_work);
+        let (code, err) = code_and_stderr(&bake(&args));
+        assert_eq!(code, Some(2), "{out}: {err}");
+        assert!(err.contains(why) && !err.contains("no Vulkan device"), "{out}: {err}");
+    }
+    let meta = std::fs::symlink_metadata(&link).unwrap();
+    assert!(meta.file_type().is_symlink(), "the link is still a link");
+    assert_eq!(std::fs::read(&target).unwrap(), b"the link's target");
+    use std::os::unix::fs::FileTypeExt as _;
+    assert!(std::fs::symlink_metadata(&fifo).unwrap().file_type().is_fifo(), "the FIFO is still a FIFO");
+    assert_eq!(listing(d.path()), ["fifo.png", "link.png", "target.png"], "nothing made");
 }
 
 /// `--impl vk` on the default Vulkan device (lavapipe here) writes the same files as the

@@ -1,6 +1,6 @@
-//! The CLI under faults of its environment and its device (issue 11, items 2, 4 and 13): the
-//! layer variable, a kernel that never ends, a small address space. Each case is a child
-//! process, since the loader reads its variables and the kernel hangs a whole process.
+//! The CLI under faults of its environment and its device: the layer variable, a kernel that
+//! never ends, a memory bound, a small address space. Each case is a child process, since the
+//! loader reads its variables and the kernel hangs a whole process.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
@@ -12,18 +12,37 @@ fn text(o: &Output) -> String {
 
 /// Runs `cmd` to the end, or kills it after `limit`. The limit is a hang guard, far above
 /// anything these commands need, not a timing assertion: a child still running then is stuck.
+/// Its output is read while it runs, so a child that writes much cannot block on a full pipe.
 fn run_guarded(mut cmd: Command, limit: Duration) -> Output {
+    use std::io::Read as _;
     let mut child = cmd.stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().expect("run inoise");
+    let drain = |mut pipe: Box<dyn std::io::Read + Send>| {
+        std::thread::spawn(move || {
+            let mut out = Vec::new();
+            let _ = pipe.read_to_end(&mut out);
+            out
+        })
+    };
+    let stdout = drain(Box::new(child.stdout.take().unwrap()));
+    let stderr = drain(Box::new(child.stderr.take().unwrap()));
     let start = Instant::now();
-    while child.try_wait().expect("wait for inoise").is_none() {
+    let status = loop {
+        if let Some(status) = child.try_wait().expect("wait for inoise") {
+            break status;
+        }
         if start.elapsed() > limit {
             let _ = child.kill();
-            let o = child.wait_with_output().expect("collect inoise's output");
+            let _ = child.wait();
+            let o = Output {
+                status: child.wait().unwrap(),
+                stdout: stdout.join().unwrap(),
+                stderr: stderr.join().unwrap(),
+            };
             panic!("inoise did not exit within {limit:?} (hang guard), killed:\n{}", text(&o));
         }
         std::thread::sleep(Duration::from_millis(50));
-    }
-    child.wait_with_output().expect("collect inoise's output")
+    };
+    Output { status, stdout: stdout.join().unwrap(), stderr: stderr.join().unwrap() }
 }
 
 fn inoise(args: &[&str]) -> Command {
@@ -58,21 +77,20 @@ fn any_instance_layers_value_leaves_a_clean_module_passing() {
     }
 }
 
-/// What the layer itself reports still fails a module with the variable set: its
-/// best-practices checks (enabled through the layer's own variable) warn that the debug-utils
-/// extension is for debugging, among others.
+/// The layer's best-practices checks (enabled through its own variable) are advice about the
+/// API usage of the harness and the module's style, not findings about what it computes: a
+/// shipped module still passes, and the advice is printed as notes.
 #[test]
-fn layer_findings_still_fail_a_module_with_instance_layers_set() {
+fn best_practices_advice_is_a_note_and_fails_no_module() {
     let mut cmd = inoise(&["check", "--quiet", "--module", "noise_hash", "--points", "64"]);
     cmd.env("VK_INSTANCE_LAYERS", "VK_LAYER_KHRONOS_validation")
         .env("VK_LAYER_ENABLES", "VK_VALIDATION_FEATURE_ENABLE_BEST_PRACTICES_EXT");
     let o = run_guarded(cmd, GUARD);
     let t = text(&o);
-    assert_eq!(o.status.code(), Some(1), "{t}");
-    let stdout = String::from_utf8_lossy(&o.stdout);
-    assert!(stdout.contains("validation messages)") && stdout.trim_end().ends_with("0 passed, 1 failed"), "{t}");
-    // The GPU-assisted sample runs first and reports them (`validation, GPU-assisted (noise_hash): ...`).
-    assert!(t.contains("(noise_hash): [Warning] UNASSIGNED-BestPractices-"), "{t}");
+    assert_eq!(o.status.code(), Some(0), "{t}");
+    assert!(String::from_utf8_lossy(&o.stdout).trim_end().ends_with("1 passed, 0 failed"), "{t}");
+    // The layer does give advice here (the debug-utils extension is for debugging, ...).
+    assert!(t.contains("note: best practices (noise_hash): [Warning] UNASSIGNED-BestPractices-"), "{t}");
 }
 
 /// 4096 dependent multiply-adds: lavapipe's JIT ends any loop after 65535 iterations
@@ -117,29 +135,32 @@ fn endless_module(dir: &Path) -> PathBuf {
     spv
 }
 
-/// The error names the option a CLI user can change, and the command ends at once.
+/// The error names the options a CLI user can change, and the command ends by itself (the
+/// first run of a pipeline had --compile-timeout on top of --fence-timeout).
 fn assert_stopped_by_the_timeout(o: &Output) {
     let t = text(o);
     assert_eq!(o.status.code(), Some(1), "{t}");
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert!(
-        stderr.contains("did not finish within --fence-timeout 1 s") && stderr.contains("raise --fence-timeout"),
+        stderr.contains("did not finish within --fence-timeout 1 s plus --compile-timeout 2 s")
+            && stderr.contains("raise --fence-timeout"),
         "{t}"
     );
 }
 
 /// A kernel that never ends: `check` reports the module failed, names the timeout, and exits
-/// by itself (before, it waited for the device without limit after the message).
+/// by itself.
 #[test]
 fn a_kernel_that_never_ends_stops_check_at_the_fence_timeout() {
     let dir = tempfile::tempdir().unwrap();
     let spv = endless_module(dir.path());
-    let o =
-        run_guarded(inoise(&["check", "--quiet", "--module", spv.to_str().unwrap(), "--fence-timeout", "1"]), GUARD);
+    let args =
+        ["check", "--quiet", "--module", spv.to_str().unwrap(), "--fence-timeout", "1", "--compile-timeout", "2"];
+    let o = run_guarded(inoise(&args), GUARD);
     assert_stopped_by_the_timeout(&o);
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(
-        stdout.contains("loop.spv") && stdout.contains("FAIL (element-wise chunk did not finish within 1s"),
+        stdout.contains("loop.spv") && stdout.contains("FAIL (element-wise chunk did not finish within 3s"),
         "{}",
         text(&o)
     );
@@ -150,33 +171,71 @@ fn a_kernel_that_never_ends_stops_check_at_the_fence_timeout() {
 fn a_kernel_that_never_ends_stops_bench_at_the_fence_timeout() {
     let dir = tempfile::tempdir().unwrap();
     let spv = endless_module(dir.path());
-    let args =
-        ["bench", "--quiet", "--no-cpu", "--n", "65536", "--module", spv.to_str().unwrap(), "--fence-timeout", "1"];
+    let spv = spv.to_str().unwrap();
+    let args = [
+        "bench",
+        "--quiet",
+        "--no-cpu",
+        "--n",
+        "65536",
+        "--module",
+        spv,
+        "--fence-timeout",
+        "1",
+        "--compile-timeout",
+        "2",
+    ];
     let o = run_guarded(inoise(&args), GUARD);
     assert_stopped_by_the_timeout(&o);
     assert!(String::from_utf8_lossy(&o.stderr).contains("module loop.spv"), "{}", text(&o));
 }
 
-/// A function with two signatures is two modules; after the first times out the device may
-/// still be running it, so `check` tries no further module: one row, then the reason.
+/// A function with two signatures is two modules, each checked in a process of its own: the
+/// first never ends and times out (under GPU-assisted validation, then in the full run), and
+/// the second, Perlin's noise itself, is checked as if nothing had happened: its own
+/// GPU-assisted run, its verdict `pass`.
 #[test]
-fn check_tries_no_further_module_after_a_timeout() {
+fn a_timeout_in_one_module_changes_nothing_for_the_next() {
     let dir = tempfile::tempdir().unwrap();
-    // The loop's condition is the length of the input buffer (never 0 when a kernel runs),
-    // which the compiler cannot know.
+    // The loop ends only at a NaN pattern no corpus holds, which the compiler cannot know.
     let glsl = format!(
-        "{HEAVY_BODY}\
-         float endless(vec3 p) {{ float acc = p.x; while (inoise_in.length() > 0) {{ S4096 }} return acc; }}\n\
-         float endless(ivec3 c, vec3 f) {{ float acc = f.x; while (inoise_in.length() > 0) {{ S4096 }} return acc; }}\n"
+        "#include \"inoise.glsl\"\n{HEAVY_BODY}\
+         float endless(vec3 p) {{ float acc = p.x; while (floatBitsToUint(p.x) != 0x7fc0deadu) {{ S4096 }} return acc; }}\n\
+         float endless(ivec3 c, vec3 f) {{ return inoise_noise3_cell(c, f); }}\n"
     );
     let file = dir.path().join("endless.glsl");
     std::fs::write(&file, glsl).unwrap();
-    let args = ["check", "--quiet", "--glsl", file.to_str().unwrap(), "--function", "endless", "--fence-timeout", "1"];
+    let file = file.to_str().unwrap();
+    let args =
+        ["check", "--quiet", "--glsl", file, "--function", "endless", "--fence-timeout", "1", "--compile-timeout", "2"];
     let o = run_guarded(inoise(&args), GUARD);
     assert_stopped_by_the_timeout(&o);
-    let stdout = String::from_utf8_lossy(&o.stdout);
-    assert!(stdout.contains("endless (value)") && !stdout.contains("endless (cell)"), "{}", text(&o));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("module endless (value)"), "{}", text(&o));
+    let (t, stdout) = (text(&o), String::from_utf8_lossy(&o.stdout));
+    let row =
+        |label: &str| stdout.lines().find(|l| l.starts_with(label)).unwrap_or_else(|| panic!("no row {label}: {t}"));
+    assert!(row("endless (value) ").contains("FAIL (element-wise chunk did not finish"), "{t}");
+    let cell = row("endless (cell) ");
+    assert!(cell.trim_end().ends_with("  pass"), "the next module's own verdict, GPU-assisted run included: {t}");
+    assert!(stdout.trim_end().ends_with("1 passed, 1 failed"), "{t}");
+    assert!(String::from_utf8_lossy(&o.stderr).contains("module endless (value)"), "{t}");
+}
+
+/// `--memory-limit` bounds the resident memory of each module's check (here below what
+/// lavapipe itself takes): the module fails with the bound named, and the run goes on to the
+/// next, which meets the same bound.
+#[test]
+fn a_module_past_the_memory_limit_fails_and_the_run_goes_on() {
+    let args = ["check", "--quiet", "--points", "64", "--memory-limit", "64", "--module", "noise_hash"];
+    let o = run_guarded(inoise(&args), GUARD);
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(1), "{t}");
+    assert!(t.contains("FAIL (stopped at") && t.contains("MiB of resident memory, past --memory-limit 64 MiB"), "{t}");
+    assert!(String::from_utf8_lossy(&o.stdout).trim_end().ends_with("0 passed, 1 failed"), "{t}");
+    // bench runs its modules in one process: it stops there, and says why.
+    let o = run_guarded(inoise(&["bench", "--quiet", "--no-cpu", "--n", "65536", "--memory-limit", "64"]), GUARD);
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(1), "{t}");
+    assert!(t.contains("inoise: stopped at") && t.contains("past --memory-limit 64 MiB"), "{t}");
 }
 
 /// Runs `args` with the address space limited to `mib` MiB (RLIMIT_AS, as `prlimit --as` or
@@ -213,21 +272,26 @@ fn a_small_address_space_is_named_with_exit_status_3() {
 }
 
 /// `eval --impl vk` goes through the same context. Its kernels are the shipped ones, which
-/// end, so a timeout of 1 ms over a million points is only likely (it fired in 6 of 6 runs on
-/// lavapipe here): either the values are all there, or the command stops with the same line.
+/// end, so timeouts of 1 ms over a million points are only likely to fire: either the values
+/// are all there, or the command stops naming the timeout that fired.
 #[test]
 fn eval_on_the_device_stops_at_the_fence_timeout_too() {
     let dir = tempfile::tempdir().unwrap();
     let input = dir.path().join("points.txt");
     let n = 1_000_000;
     std::fs::write(&input, "0.5 0.5 0.5\n".repeat(n)).unwrap();
-    let args = ["eval", "--impl", "vk", "--fence-timeout", "0.001", "--input", input.to_str().unwrap()];
+    let input = input.to_str().unwrap();
+    let args = ["eval", "--impl", "vk", "--fence-timeout", "0.001", "--compile-timeout", "0.001", "--input", input];
     let o = run_guarded(inoise(&args), GUARD);
     let stderr = String::from_utf8_lossy(&o.stderr);
     match o.status.code() {
         // noise(0.5, 0.5, 0.5) = -0.25 (Perlin's current code, docs/SPEC.md).
         Some(0) => assert!(String::from_utf8_lossy(&o.stdout).lines().filter(|l| *l == "-0.25").count() == n),
-        Some(1) => assert!(stderr.contains("did not finish within --fence-timeout 0.001 s"), "{stderr}"),
+        Some(1) => assert!(
+            stderr.contains("did not finish within --fence-timeout 0.001 s")
+                || stderr.contains("creating the pipeline did not finish within --compile-timeout 0.001 s"),
+            "{stderr}"
+        ),
         c => panic!("exit status {c:?}: {stderr}"),
     }
 }

@@ -108,11 +108,32 @@ pub struct Output {
 }
 
 impl Output {
-    /// The directory and file name of `path`, refused where `path` is a directory or its
-    /// directory does not exist; nothing is made.
+    /// The directory and file name of `path`, refused unless `path` is a regular file (which
+    /// the finished texture replaces) or a new name in a directory that exists: a directory,
+    /// a symbolic link, a FIFO, a device or a socket at `path` is left as it is, and so is a
+    /// path that ends in `/`. Nothing is made.
     pub fn check(path: &Path) -> anyhow::Result<(&Path, &std::ffi::OsStr)> {
-        if path.is_dir() {
-            return Err(anyhow!("--out {}: is a directory; name the file to write", path.display()));
+        if path.as_os_str().as_encoded_bytes().ends_with(b"/") {
+            return Err(anyhow!(
+                "--out {}: ends with `/`, so it names a directory; name the file to write",
+                path.display()
+            ));
+        }
+        match std::fs::symlink_metadata(path) {
+            Ok(meta) if meta.is_dir() => {
+                return Err(anyhow!("--out {}: is a directory; name the file to write", path.display()));
+            }
+            Ok(meta) if !meta.is_file() => {
+                return Err(anyhow!(
+                    "--out {}: is {}; bake writes only to a regular file or a new name, and leaves this one as it is",
+                    path.display(),
+                    crate::limits::file_type(&meta)
+                ));
+            }
+            Ok(_) => {}
+            // A missing directory on the way is said below, naming it.
+            Err(e) if matches!(e.kind(), std::io::ErrorKind::NotFound | std::io::ErrorKind::NotADirectory) => {}
+            Err(e) => return Err(anyhow!("--out {}: {e}", path.display())),
         }
         let name = path.file_name().ok_or_else(|| anyhow!("--out {}: names no file", path.display()))?;
         let dir = match path.parent() {
@@ -180,9 +201,11 @@ impl Output {
         format!("writing {} failed (nothing is left there)", self.path.display())
     }
 
-    /// Flushes the file to disk and renames it to the output.
+    /// Flushes the file to disk and renames it to the output, unless something other than a
+    /// regular file took the output's place meanwhile.
     fn finish(self) -> anyhow::Result<()> {
         self.temp.as_file().sync_all().with_context(|| self.failed())?;
+        Output::check(&self.path)?;
         let path = self.path;
         self.temp.persist(&path).map_err(|e| anyhow::Error::new(e.error)).with_context(|| {
             format!("cannot rename the finished file to {} (nothing is left there)", path.display())

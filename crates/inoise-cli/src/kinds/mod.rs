@@ -46,7 +46,7 @@ impl Params {
 }
 
 /// What a check accepts besides the two mirrors (the f32 profile and its flush-to-zero form).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum, serde::Serialize, serde::Deserialize)]
 pub enum Tolerance {
     /// Bit for bit.
     #[default]

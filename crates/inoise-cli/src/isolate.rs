@@ -1,0 +1,332 @@
+//! `inoise check` checks each module in a child process of its own, as the Vulkan CTS
+//! runner isolates its tests: a driver that crashes, compiles without end, grows without
+//! bound or loses its device on one module takes that child with it, and the run goes on
+//! with the next module in a fresh process, so nothing one module does can change another
+//! module's verdict. The child is this executable's hidden `check-one` command.
+//!
+//! The parent writes a [`Job`] to the child's stdin as one JSON line followed by the
+//! module's words, and reads [`Report`]s from its stdout, one JSON line each: progress, then
+//! the row (and, after a device fault, the advice to print). The child's stderr (validation
+//! messages, notes) is passed on line by line. How the child ended decides what a row
+//! without a report means ([`outcome`]).
+
+use crate::Failure;
+use crate::check::{Corpora, GpuAssisted, check_module, open_gpu_assisted};
+use crate::kinds::{self, Tolerance};
+use crate::modules::LoadedModule;
+use crate::report::{OutOfBounds, Row};
+use anyhow::Context as _;
+use inoise_vk::{ContextOptions, DeviceSelector};
+use serde::{Deserialize, Serialize};
+use std::io::{BufRead as _, Read as _, Write as _};
+use std::process::{Command, ExitStatus, Stdio};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+/// What one child checks, and how.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Job {
+    /// The module (its words follow the JSON line: [`Job::words`] of them).
+    pub module: LoadedModule,
+    /// How many words follow.
+    pub words: usize,
+    /// The corpora's seed and size.
+    pub seed: u64,
+    /// Points in each corpus.
+    pub points: u64,
+    /// Bit for bit or within the contracted bound.
+    pub tolerance: Tolerance,
+    /// The device and the bounds of the run.
+    pub device: Selector,
+    /// The Khronos validation layer (and GPU-assisted validation) on.
+    pub validation: bool,
+    /// `--fence-timeout`.
+    pub fence_timeout: Duration,
+    /// `--compile-timeout`.
+    pub compile_timeout: Duration,
+    /// `--memory-limit`, in bytes.
+    pub memory_limit: u64,
+}
+
+/// [`DeviceSelector`] as JSON.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub enum Selector {
+    /// The first device.
+    Default,
+    /// An index of `inoise devices`.
+    Index(usize),
+    /// A name substring.
+    Name(String),
+}
+
+impl From<&DeviceSelector> for Selector {
+    fn from(d: &DeviceSelector) -> Self {
+        match d {
+            DeviceSelector::Index(i) => Selector::Index(*i),
+            DeviceSelector::Name(n) => Selector::Name(n.clone()),
+            _ => Selector::Default,
+        }
+    }
+}
+
+impl From<&Selector> for DeviceSelector {
+    fn from(s: &Selector) -> Self {
+        match s {
+            Selector::Default => DeviceSelector::Default,
+            Selector::Index(i) => DeviceSelector::Index(*i),
+            Selector::Name(n) => DeviceSelector::Name(n.clone()),
+        }
+    }
+}
+
+impl Job {
+    /// The context options of the child's main context (robust buffer access on: a far read
+    /// of a user's module must not crash the driver; GPU-assisted validation sees it).
+    pub fn options(&self) -> ContextOptions {
+        ContextOptions {
+            validation: self.validation,
+            device: DeviceSelector::from(&self.device),
+            fence_timeout: self.fence_timeout,
+            compile_timeout: self.compile_timeout,
+            robust_buffer_access: true,
+            ..ContextOptions::default()
+        }
+    }
+}
+
+/// One line from the child.
+#[derive(Debug, Serialize, Deserialize)]
+pub enum Report {
+    /// More points were evaluated.
+    Progress(u64),
+    /// The module's row: the last report of a child that concluded.
+    Row(Box<Row>),
+    /// The device faulted (a timeout, a lost device): what a user can do about it.
+    Fault(String),
+    /// The process passed `--memory-limit` and stops at once.
+    Memory {
+        /// Resident memory when it was seen, in bytes.
+        rss: u64,
+    },
+}
+
+/// Writes one report line to stdout (the pipe to the parent).
+fn send(report: &Report) {
+    let line = serde_json::to_string(report).expect("reports serialize");
+    let mut out = std::io::stdout().lock();
+    // The parent reads until the child ends; a write it cannot take means it is gone, and
+    // then nobody is left to tell.
+    let _ = writeln!(out, "{line}").and_then(|()| out.flush());
+}
+
+/// The child: reads the job from stdin, checks the module, reports the row.
+pub fn run_child() -> Result<(), Failure> {
+    let mut stdin = std::io::stdin().lock();
+    let mut line = String::new();
+    stdin.read_line(&mut line).map_err(Failure::from)?;
+    let job: Job = serde_json::from_str(&line).context("inoise check-one: the job").map_err(Failure::input)?;
+    let mut bytes = vec![0u8; job.words * 4];
+    stdin.read_exact(&mut bytes).context("inoise check-one: the module's words").map_err(Failure::input)?;
+    let mut m = job.module.clone();
+    m.words = bytes.chunks_exact(4).map(|w| u32::from_le_bytes([w[0], w[1], w[2], w[3]])).collect();
+
+    crate::limits::watch_memory(job.memory_limit, |rss| send(&Report::Memory { rss }));
+    let ctx = inoise_vk::Context::new(&job.options()).map_err(Failure::device)?;
+    let av: GpuAssisted = match job.validation {
+        true => open_gpu_assisted(&job.options(), job.seed),
+        false => Err("--no-validation".into()),
+    };
+    let corpora = Corpora::new(job.seed, job.points as usize);
+    let last = Mutex::new(Instant::now());
+    let pending = Mutex::new(0u64);
+    let progress = |n: u64| {
+        // At most ten reports a second: the parent's bar needs no more.
+        let mut p = pending.lock().unwrap_or_else(|e| e.into_inner());
+        *p += n;
+        let mut t = last.lock().unwrap_or_else(|e| e.into_inner());
+        if t.elapsed() > Duration::from_millis(100) {
+            send(&Report::Progress(std::mem::take(&mut *p)));
+            *t = Instant::now();
+        }
+    };
+    let row = match check_module(&ctx, &av, &m, &corpora, job.tolerance, &progress) {
+        Ok(row) => row,
+        Err(e) => match (kinds::not_supported(&e), out_of_resources(&e)) {
+            (Some(limit), _) => Row::not_supported(&m.name, limit.to_string()),
+            (None, Some(why)) => Row::not_checked(&m.name, why),
+            (None, None) => {
+                if let Some(fault) = ctx.fault() {
+                    send(&Report::Fault(crate::fault_advice(fault)));
+                }
+                Row { out_of_bounds: OutOfBounds::find(&e), ..Row::failed(&m.name, format!("{e:#}")) }
+            }
+        },
+    };
+    let rest = std::mem::take(&mut *pending.lock().unwrap_or_else(|e| e.into_inner()));
+    if rest > 0 {
+        send(&Report::Progress(rest));
+    }
+    send(&Report::Row(Box::new(row)));
+    Ok(())
+}
+
+/// Why the environment, not the module, stopped the check, where `e` says so: memory could
+/// not be had (the allocator, the driver), which with a limited address space (`RLIMIT_AS`)
+/// is the limit's doing.
+fn out_of_resources(e: &anyhow::Error) -> Option<String> {
+    let out_of_memory =
+        e.chain().filter_map(|c| c.downcast_ref::<inoise_vk::Error>()).any(inoise_vk::Error::is_out_of_memory);
+    out_of_memory.then(|| format!("out of memory: {e:#}{}", address_space_note()))
+}
+
+/// `; the address space is limited to N MiB (RLIMIT_AS) ...` where it is.
+fn address_space_note() -> String {
+    match crate::limits::address_space_limit() {
+        Some(limit) => format!(
+            "; the address space is limited to {} MiB (RLIMIT_AS, `ulimit -v`), which is the likely cause: \
+             raise the limit (docs/CONFORMANCE.md, \"Address-space limits\")",
+            limit >> 20
+        ),
+        None => String::new(),
+    }
+}
+
+/// Checks `job` in a child process, with `words`. `progress` is told the points evaluated,
+/// `echo` gets each line the child writes to stderr. Returns the row, and the advice to
+/// print where the device faulted; an error only if the child could not be started.
+pub fn check_in_child(
+    job: &Job,
+    words: &[u32],
+    progress: &dyn Fn(u64),
+    echo: impl Fn(&str) + Send + Sync + 'static,
+) -> anyhow::Result<(Row, Option<String>)> {
+    let echo = Arc::new(echo);
+    let exe = std::env::current_exe().context("cannot find the inoise executable to check a module in")?;
+    let mut child = Command::new(&exe)
+        .arg("check-one")
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .with_context(|| format!("cannot start {} check-one", exe.display()))?;
+    let mut head = serde_json::to_string(job)?;
+    head.push('\n');
+    let mut input: Vec<u8> = head.into_bytes();
+    input.extend(words.iter().flat_map(|w| w.to_le_bytes()));
+    let mut stdin = child.stdin.take().expect("stdin is piped");
+    // A child that dies early stops reading: how it ended says why, so a failed write here
+    // is not reported itself.
+    let writer = std::thread::spawn(move || {
+        let _ = stdin.write_all(&input);
+    });
+    let tail = Arc::new(Mutex::new(Vec::<String>::new()));
+    let stderr = child.stderr.take().expect("stderr is piped");
+    let (kept, echo_err) = (tail.clone(), echo.clone());
+    let echoer = std::thread::spawn(move || {
+        for line in std::io::BufReader::new(stderr).lines().map_while(Result::ok) {
+            echo_err(&line);
+            let mut t = kept.lock().unwrap_or_else(|e| e.into_inner());
+            t.push(line);
+            if t.len() > 8 {
+                t.remove(0);
+            }
+        }
+    });
+    let (mut row, mut advice, mut memory) = (None, None, None);
+    let stdout = child.stdout.take().expect("stdout is piped");
+    for line in std::io::BufReader::new(stdout).lines().map_while(Result::ok) {
+        match serde_json::from_str::<Report>(&line) {
+            Ok(Report::Progress(n)) => progress(n),
+            Ok(Report::Row(r)) => row = Some(*r),
+            Ok(Report::Fault(a)) => advice = Some(a),
+            Ok(Report::Memory { rss }) => memory = Some(rss),
+            Err(_) => echo(&line),
+        }
+    }
+    let status = child.wait().context("waiting for the checking process")?;
+    let _ = writer.join();
+    let _ = echoer.join();
+    let last = tail.lock().unwrap_or_else(|e| e.into_inner()).clone();
+    let row = outcome(job, row, memory, status, &last);
+    Ok((row, advice))
+}
+
+/// The row of a child that ended with `status`, having reported `row` (or not) and passed
+/// the memory bound at `memory` bytes (or not); `stderr` is the end of what it wrote there.
+pub fn outcome(job: &Job, row: Option<Row>, memory: Option<u64>, status: ExitStatus, stderr: &[String]) -> Row {
+    let name = &job.module.name;
+    if let Some(rss) = memory {
+        return Row::failed(
+            name,
+            format!(
+                "stopped at {} MiB of resident memory, past --memory-limit {} MiB, while the driver compiled or ran \
+                 the module",
+                rss >> 20,
+                job.memory_limit >> 20
+            ),
+        );
+    }
+    let signal = signal_of(status);
+    match (row, signal) {
+        (Some(row), None) => row,
+        // A crash is a bug wherever it happens: after the row too.
+        (Some(row), Some(sig)) => {
+            let why = format!("the checking process crashed at exit ({sig}) after its check");
+            let error = row.error.as_ref().map_or(why.clone(), |e| format!("{e}; {why}"));
+            Row { error: Some(error), ..row }
+        }
+        (None, Some(sig)) => match crate::limits::address_space_limit() {
+            Some(_) => Row::not_checked(name, format!("the driver crashed ({sig}){}", address_space_note())),
+            None => Row::failed(name, format!("the driver crashed: the checking process ended by {sig}")),
+        },
+        (None, None) => {
+            let said = stderr.iter().rev().find(|l| l.starts_with("inoise: ")).or(stderr.last());
+            let said = said.map_or("no message".to_string(), |l| l.trim_start_matches("inoise: ").to_string());
+            match status.code() {
+                // The environment (no device, no layer, no address space to open it).
+                Some(3) => Row::not_checked(name, said),
+                code => Row::failed(name, format!("the check ended with exit status {code:?}: {said}")),
+            }
+        }
+    }
+}
+
+/// `signal 11 (SIGSEGV)` where the process ended by a signal.
+fn signal_of(status: ExitStatus) -> Option<String> {
+    #[cfg(unix)]
+    {
+        let sig = std::os::unix::process::ExitStatusExt::signal(&status)?;
+        let name = match sig {
+            libc::SIGSEGV => " (SIGSEGV)",
+            libc::SIGABRT => " (SIGABRT)",
+            libc::SIGBUS => " (SIGBUS)",
+            libc::SIGKILL => " (SIGKILL)",
+            libc::SIGILL => " (SIGILL)",
+            libc::SIGFPE => " (SIGFPE)",
+            _ => "",
+        };
+        Some(format!("signal {sig}{name}"))
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = status;
+        None
+    }
+}
+
+/// The parent's job for `m`: everything but the words, which follow.
+pub fn job(m: &LoadedModule, args: &crate::check::Args, validation: bool) -> Job {
+    let options = args.device.options(validation);
+    Job {
+        module: LoadedModule { words: Vec::new(), ..m.clone() },
+        words: m.words.len(),
+        seed: args.seed.unwrap_or(crate::check::DEFAULT_SEED),
+        points: args.points.unwrap_or(crate::check::DEFAULT_POINTS),
+        tolerance: args.tolerance,
+        device: Selector::from(&options.device),
+        validation,
+        fence_timeout: options.fence_timeout,
+        compile_timeout: options.compile_timeout,
+        memory_limit: args.device.memory_limit(),
+    }
+}
