@@ -177,7 +177,7 @@ fn a_far_read_with_validation_off_does_not_crash_the_device() {
     // The options a checking child opens its context with.
     let job = Job {
         words: m.words.len(),
-        module: m.clone(),
+        module: Some(m.clone()),
         seed: 7,
         points: 20_000,
         tolerance: inoise_cli::kinds::Tolerance::Exact,

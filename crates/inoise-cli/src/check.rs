@@ -197,8 +197,7 @@ pub fn check_module(
     for msg in &validation_messages {
         eprintln!("validation ({}): {msg}", m.name);
     }
-    print_notes(ctx);
-    print_advice(ctx, &m.name);
+    print_notes(ctx, &m.name);
     Ok(Row {
         module: m.name.clone(),
         points: r.points,
@@ -221,12 +220,14 @@ pub fn check_module(
     })
 }
 
-/// The loader's and the layer's general remarks (e.g. that `VK_INSTANCE_LAYERS` added layers),
-/// on stderr: they are about the environment, so they never fail a module.
-fn print_notes(ctx: &Context) {
+/// The loader's and the layer's general remarks (e.g. that `VK_INSTANCE_LAYERS` added layers)
+/// and the best-practices advice, on stderr: they are about the environment or the style, so
+/// they never fail a module.
+pub fn print_notes(ctx: &Context, what: &str) {
     for note in ctx.take_notes() {
         eprintln!("note: {note}");
     }
+    print_advice(ctx, what);
 }
 
 /// The best-practices advice the layer gave on `what` (where the user enabled those checks),
@@ -394,18 +395,14 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     }
     let json = args.json.as_deref().map(JsonOut::open).transpose()?;
     let validation = !args.no_validation;
-    // The device is opened here once, before any module: for the line that names it, and so
-    // that the environment's errors (no device, no validation layer, an address space too
-    // small to open it) end the command with their exit status. Each module is then checked
-    // in a process of its own (`isolate`), so that one module's crash, runaway compilation
-    // or device fault cannot change another module's verdict.
-    let info = {
-        let ctx = Context::new(&args.device.options(validation)).map_err(Failure::device)?;
-        print_notes(&ctx);
-        print_advice(&ctx, "opening the device");
-        ctx.device_info().clone()
-    };
-    outln!("device: {info}");
+    // The device is opened once before any module, in a child process (this one never
+    // loads the driver): for the line that names it, and so that the environment's errors
+    // (no device, no validation layer, an address space too small to open it) end the
+    // command with their exit status. Each module is then checked in a process of its own
+    // (`isolate`), so that one module's crash, runaway compilation or device fault cannot
+    // change another module's verdict.
+    let info = crate::isolate::probe(&crate::isolate::job(None, args, validation))?;
+    outln!("device: {}", info.line);
     let corpora = Corpora::new(args.seed.unwrap_or(DEFAULT_SEED), args.points.unwrap_or(DEFAULT_POINTS) as usize);
     let total: u64 = modules.iter().map(|m| kinds::check_len(m, &corpora)).sum();
     let bar = if args.quiet { ProgressBar::hidden() } else { ProgressBar::new(total) };
@@ -417,7 +414,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     let mut rows = Vec::new();
     for m in &modules {
         bar.set_message(m.name.clone());
-        let job = crate::isolate::job(m, args, validation);
+        let job = crate::isolate::job(Some(m), args, validation);
         let echo = bar.clone();
         let (row, advice) = crate::isolate::check_in_child(&job, &m.words, &|n| bar.inc(n), move |line| {
             echo.suspend(|| eprintln!("{line}"))

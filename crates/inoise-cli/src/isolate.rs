@@ -14,7 +14,7 @@ use crate::Failure;
 use crate::check::{Corpora, GpuAssisted, check_module, open_gpu_assisted};
 use crate::kinds::{self, Tolerance};
 use crate::modules::LoadedModule;
-use crate::report::{OutOfBounds, Row};
+use crate::report::{DeviceSummary, OutOfBounds, Row};
 use anyhow::Context as _;
 use inoise_vk::{ContextOptions, DeviceSelector};
 use serde::{Deserialize, Serialize};
@@ -26,8 +26,9 @@ use std::time::{Duration, Instant};
 /// What one child checks, and how.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Job {
-    /// The module (its words follow the JSON line: [`Job::words`] of them).
-    pub module: LoadedModule,
+    /// The module (its words follow the JSON line: [`Job::words`] of them), or none: the
+    /// child then only opens the device and reports it ([`probe`]).
+    pub module: Option<LoadedModule>,
     /// How many words follow.
     pub words: usize,
     /// The corpora's seed and size.
@@ -97,6 +98,8 @@ impl Job {
 /// One line from the child.
 #[derive(Debug, Serialize, Deserialize)]
 pub enum Report {
+    /// The device the child opened (the probe's one report).
+    Device(DeviceSummary),
     /// More points were evaluated.
     Progress(u64),
     /// The module's row: the last report of a child that concluded.
@@ -127,11 +130,17 @@ pub fn run_child() -> Result<(), Failure> {
     let job: Job = serde_json::from_str(&line).context("inoise check-one: the job").map_err(Failure::input)?;
     let mut bytes = vec![0u8; job.words * 4];
     stdin.read_exact(&mut bytes).context("inoise check-one: the module's words").map_err(Failure::input)?;
-    let mut m = job.module.clone();
-    m.words = bytes.chunks_exact(4).map(|w| u32::from_le_bytes([w[0], w[1], w[2], w[3]])).collect();
-
-    crate::limits::watch_memory(job.memory_limit, |rss| send(&Report::Memory { rss }));
+    // What a module makes the driver do is bounded, not what opening the device takes.
+    if job.module.is_some() {
+        crate::limits::watch_memory(job.memory_limit, |rss| send(&Report::Memory { rss }));
+    }
     let ctx = inoise_vk::Context::new(&job.options()).map_err(Failure::device)?;
+    let Some(mut m) = job.module.clone() else {
+        crate::check::print_notes(&ctx, "opening the device");
+        send(&Report::Device(DeviceSummary::from(ctx.device_info())));
+        return Ok(());
+    };
+    m.words = bytes.chunks_exact(4).map(|w| u32::from_le_bytes([w[0], w[1], w[2], w[3]])).collect();
     let av: GpuAssisted = match job.validation {
         true => open_gpu_assisted(&job.options(), job.seed),
         false => Err("--no-validation".into()),
@@ -191,15 +200,24 @@ fn address_space_note() -> String {
     }
 }
 
-/// Checks `job` in a child process, with `words`. `progress` is told the points evaluated,
-/// `echo` gets each line the child writes to stderr. Returns the row, and the advice to
-/// print where the device faulted; an error only if the child could not be started.
-pub fn check_in_child(
+/// How a child ended: what it reported, its status and the end of its stderr.
+struct Ended {
+    row: Option<Row>,
+    device: Option<DeviceSummary>,
+    advice: Option<String>,
+    memory: Option<u64>,
+    status: ExitStatus,
+    stderr: Vec<String>,
+}
+
+/// Runs `job` in a child process, with `words`. `progress` is told the points evaluated,
+/// `echo` gets each line the child writes to stderr.
+fn run(
     job: &Job,
     words: &[u32],
     progress: &dyn Fn(u64),
     echo: impl Fn(&str) + Send + Sync + 'static,
-) -> anyhow::Result<(Row, Option<String>)> {
+) -> anyhow::Result<Ended> {
     let echo = Arc::new(echo);
     let exe = std::env::current_exe().context("cannot find the inoise executable to check a module in")?;
     let mut child = Command::new(&exe)
@@ -232,11 +250,12 @@ pub fn check_in_child(
             }
         }
     });
-    let (mut row, mut advice, mut memory) = (None, None, None);
+    let (mut row, mut device, mut advice, mut memory) = (None, None, None, None);
     let stdout = child.stdout.take().expect("stdout is piped");
     for line in std::io::BufReader::new(stdout).lines().map_while(Result::ok) {
         match serde_json::from_str::<Report>(&line) {
             Ok(Report::Progress(n)) => progress(n),
+            Ok(Report::Device(d)) => device = Some(d),
             Ok(Report::Row(r)) => row = Some(*r),
             Ok(Report::Fault(a)) => advice = Some(a),
             Ok(Report::Memory { rss }) => memory = Some(rss),
@@ -246,15 +265,61 @@ pub fn check_in_child(
     let status = child.wait().context("waiting for the checking process")?;
     let _ = writer.join();
     let _ = echoer.join();
-    let last = tail.lock().unwrap_or_else(|e| e.into_inner()).clone();
-    let row = outcome(job, row, memory, status, &last);
-    Ok((row, advice))
+    let stderr = tail.lock().unwrap_or_else(|e| e.into_inner()).clone();
+    Ok(Ended { row, device, advice, memory, status, stderr })
+}
+
+/// Checks `job` in a child process, with `words`. `progress` is told the points evaluated,
+/// `echo` gets each line the child writes to stderr. Returns the row, and the advice to
+/// print where the device faulted; an error only if the child could not be started.
+pub fn check_in_child(
+    job: &Job,
+    words: &[u32],
+    progress: &dyn Fn(u64),
+    echo: impl Fn(&str) + Send + Sync + 'static,
+) -> anyhow::Result<(Row, Option<String>)> {
+    let ended = run(job, words, progress, echo)?;
+    let advice = ended.advice.clone();
+    Ok((outcome(job, ended.row, ended.memory, ended.status, &ended.stderr), advice))
+}
+
+/// Opens the device of `job` in a child process and returns what it says about it: so the
+/// process that runs the whole check never loads the driver, which under a small address
+/// space crashed inside `vkCreateDevice`. The child's errors are the command's: the device
+/// selector (exit 2), no driver or layer (exit 3); a crash is the environment's (3).
+pub fn probe(job: &Job) -> Result<DeviceSummary, Failure> {
+    let probe = Job { module: None, words: 0, ..job.clone() };
+    // The child's own error line comes back as this command's error: not printed twice.
+    let echo = |line: &str| {
+        if !line.starts_with("inoise: ") {
+            eprintln!("{line}")
+        }
+    };
+    let ended = run(&probe, &[], &|_| {}, echo).map_err(|error| Failure { code: 3, error })?;
+    if let Some(device) = ended.device {
+        return Ok(device);
+    }
+    let said = last_message(&ended.stderr);
+    let error = match (signal_of(ended.status), ended.status.code()) {
+        (Some(sig), _) => {
+            anyhow::anyhow!("opening the Vulkan device crashed the driver ({sig}){}", address_space_note())
+        }
+        (None, Some(code @ (2 | 3))) => return Err(Failure { code: code as u8, error: anyhow::anyhow!("{said}") }),
+        (None, code) => anyhow::anyhow!("opening the Vulkan device failed (exit status {code:?}): {said}"),
+    };
+    Err(Failure { code: 3, error })
+}
+
+/// What the child said last as `inoise: ...` (its error), else its last line.
+fn last_message(stderr: &[String]) -> String {
+    let said = stderr.iter().rev().find(|l| l.starts_with("inoise: ")).or(stderr.last());
+    said.map_or("no message".to_string(), |l| l.trim_start_matches("inoise: ").to_string())
 }
 
 /// The row of a child that ended with `status`, having reported `row` (or not) and passed
 /// the memory bound at `memory` bytes (or not); `stderr` is the end of what it wrote there.
 pub fn outcome(job: &Job, row: Option<Row>, memory: Option<u64>, status: ExitStatus, stderr: &[String]) -> Row {
-    let name = &job.module.name;
+    let name = job.module.as_ref().map_or("module", |m| m.name.as_str());
     if let Some(rss) = memory {
         return Row::failed(
             name,
@@ -280,12 +345,18 @@ pub fn outcome(job: &Job, row: Option<Row>, memory: Option<u64>, status: ExitSta
             None => Row::failed(name, format!("the driver crashed: the checking process ended by {sig}")),
         },
         (None, None) => {
-            let said = stderr.iter().rev().find(|l| l.starts_with("inoise: ")).or(stderr.last());
-            let said = said.map_or("no message".to_string(), |l| l.trim_start_matches("inoise: ").to_string());
-            match status.code() {
+            let said = last_message(stderr);
+            match (status.code(), crate::limits::address_space_limit()) {
                 // The environment (no device, no layer, no address space to open it).
-                Some(3) => Row::not_checked(name, said),
-                code => Row::failed(name, format!("the check ended with exit status {code:?}: {said}")),
+                (Some(3), _) => Row::not_checked(name, said),
+                // glibc ends a process that cannot set up a thread (`cannot allocate memory
+                // for thread-local data`, status 127), the C++ runtime one whose exception Rust
+                // cannot catch: with a limited address space, the limit's doing.
+                (code, Some(_)) => Row::not_checked(
+                    name,
+                    format!("the check ended with exit status {code:?}: {said}{}", address_space_note()),
+                ),
+                (code, None) => Row::failed(name, format!("the check ended with exit status {code:?}: {said}")),
             }
         }
     }
@@ -315,11 +386,11 @@ fn signal_of(status: ExitStatus) -> Option<String> {
 }
 
 /// The parent's job for `m`: everything but the words, which follow.
-pub fn job(m: &LoadedModule, args: &crate::check::Args, validation: bool) -> Job {
+pub fn job(m: Option<&LoadedModule>, args: &crate::check::Args, validation: bool) -> Job {
     let options = args.device.options(validation);
     Job {
-        module: LoadedModule { words: Vec::new(), ..m.clone() },
-        words: m.words.len(),
+        module: m.map(|m| LoadedModule { words: Vec::new(), ..m.clone() }),
+        words: m.map_or(0, |m| m.words.len()),
         seed: args.seed.unwrap_or(crate::check::DEFAULT_SEED),
         points: args.points.unwrap_or(crate::check::DEFAULT_POINTS),
         tolerance: args.tolerance,

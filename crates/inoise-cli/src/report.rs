@@ -515,8 +515,38 @@ pub fn counts(rows: &[Row]) -> Counts {
     c
 }
 
+/// What a report says about the device: the line `check` prints and the fields of the JSON.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct DeviceSummary {
+    /// `inoise_vk::DeviceInfo`'s one-line description.
+    pub line: String,
+    /// The device's name.
+    pub name: String,
+    /// `cpu`, `discrete-gpu`, ...
+    pub device_type: String,
+    /// The driver's name and its info string.
+    pub driver: String,
+    /// The driver's info string.
+    pub driver_info: String,
+    /// The Vulkan version it supports.
+    pub api_version: String,
+}
+
+impl From<&inoise_vk::DeviceInfo> for DeviceSummary {
+    fn from(d: &inoise_vk::DeviceInfo) -> Self {
+        DeviceSummary {
+            line: d.to_string(),
+            name: d.name.clone(),
+            device_type: d.device_type.clone(),
+            driver: d.driver_name.clone(),
+            driver_info: d.driver_info.clone(),
+            api_version: d.api_version.clone(),
+        }
+    }
+}
+
 /// The table as JSON, with the device it ran on.
-pub fn to_json(device: &inoise_vk::DeviceInfo, rows: &[Row]) -> serde_json::Value {
+pub fn to_json(device: &DeviceSummary, rows: &[Row]) -> serde_json::Value {
     let modules: Vec<serde_json::Value> = rows
         .iter()
         .map(|r| {
@@ -551,7 +581,7 @@ pub fn to_json(device: &inoise_vk::DeviceInfo, rows: &[Row]) -> serde_json::Valu
         })
         .collect();
     serde_json::json!({
-        "device": { "name": device.name, "type": device.device_type, "driver": device.driver_name,
+        "device": { "name": device.name, "type": device.device_type, "driver": device.driver,
                     "driver_info": device.driver_info, "api_version": device.api_version },
         "modules": modules,
         "passed": counts(rows).passed,

@@ -142,11 +142,14 @@ fn a_tool_that_stops_reading_is_an_error_not_a_quiet_success() {
     // It closes its input at once, so the module cannot be written to it, and then says yes.
     std::fs::write(&tool, "#!/bin/sh\nexec 0<&-\nsleep 0.3\nexit 0\n").unwrap();
     std::fs::set_permissions(&tool, std::fs::Permissions::from_mode(0o755)).unwrap();
-    let module = root().join("spirv/classic.spv");
-    let copy = dir.path().join("classic.spv");
-    std::fs::copy(&module, &copy).unwrap();
+    // A module larger than a pipe's buffer (64 KiB), so that its write cannot complete before
+    // the tool has closed its end: the header of a shipped module, then zero words.
+    let mut bytes = std::fs::read(root().join("spirv/classic.spv")).unwrap()[..20].to_vec();
+    bytes.resize(1 << 20, 0);
+    let module = dir.path().join("big.spv");
+    std::fs::write(&module, bytes).unwrap();
     let path = format!("{}:{}", dir.path().display(), std::env::var("PATH").unwrap_or_default());
-    let o = inoise_env(&["check", "--quiet", "--module", copy.to_str().unwrap()], &[("PATH", path.as_ref())]);
+    let o = inoise_env(&["check", "--quiet", "--module", module.to_str().unwrap()], &[("PATH", path.as_ref())]);
     let t = text(&o);
     assert_ne!(o.status.code(), Some(0), "{t}");
     assert!(t.contains("spirv-val exited with status 0 without reading all of its input"), "{t}");
