@@ -271,6 +271,26 @@ fn a_small_address_space_is_named_with_exit_status_3() {
     }
 }
 
+/// Between what lavapipe needs to start and what it needs to check a module, a limited
+/// address space made the driver crash (SIGSEGV, or an abort: a C++ exception Rust cannot
+/// catch) or a correct module FAIL. The driver now runs only in child processes, so whatever
+/// happens there, the verdict is the environment's: `not checked`, exit status 3, naming the
+/// limit; or, where the limit is enough, a pass.
+#[cfg(unix)]
+#[test]
+fn any_address_space_limit_is_a_pass_or_the_environment_never_a_crash_or_a_fail() {
+    for mib in [300, 500, 700, 900, 1100, 1300] {
+        let o = with_address_space(mib, &["check", "--quiet", "--module", "noise_hash", "--points", "64"]);
+        let t = text(&o);
+        match o.status.code() {
+            Some(0) => assert!(t.contains("1 passed, 0 failed"), "{mib} MiB: {t}"),
+            Some(3) => assert!(t.contains(&format!("limited to {mib} MiB")), "{mib} MiB: {t}"),
+            other => panic!("{mib} MiB: exit status {other:?} ({}):\n{t}", o.status),
+        }
+        assert!(!t.contains("FAIL") && !t.contains("crashed at exit"), "{mib} MiB: {t}");
+    }
+}
+
 /// `eval --impl vk` goes through the same context. Its kernels are the shipped ones, which
 /// end, so timeouts of 1 ms over a million points are only likely to fire: either the values
 /// are all there, or the command stops naming the timeout that fired.
