@@ -70,7 +70,7 @@ fn read_exr(p: &Path) -> (String, (usize, usize), Vec<f32>) {
     (c.name.to_string(), (layer.size.0, layer.size.1), values.clone())
 }
 
-// Issue 13's "done means": `inoise bake --size 256 --period 8 --out tile.png` writes a
+// The tile engines ask for first: `inoise bake --size 256 --period 8 --out tile.png` writes a
 // 256x256 16-bit PNG that tiles.
 #[test]
 fn the_issue_s_tile_is_a_16_bit_png_that_tiles() {

@@ -1,5 +1,5 @@
 //! `inoise check --module` on kernels that compute correct noise but touch memory outside
-//! their buffers (issue 11, item 3): each is `FAIL` with exit status 1, naming the binding.
+//! their buffers: each is `FAIL` with exit status 1, naming the binding.
 //! The kernels are user GLSL implementing the point-kernel interface (docs/SPEC.md §12),
 //! compiled here with glslangValidator.
 

@@ -1,5 +1,5 @@
 //! A `--device` that matches nothing is bad input, exit status 2, for every device command
-//! (issue 11 found `check` at 2 but asked for all of them to agree).
+//! alike.
 
 use std::io::Write as _;
 use std::process::{Command, Stdio};

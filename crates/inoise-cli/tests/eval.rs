@@ -167,7 +167,7 @@ fn device_eval_refuses_what_no_kernel_computes() {
     }
 }
 
-// Issue 11, item 5: input is bytes; a data line that is not UTF-8 is exit status 2 naming
+// Input is bytes; a data line that is not UTF-8 is exit status 2 naming
 // it, and a comment may hold any bytes.
 #[test]
 fn a_line_that_is_not_utf8_is_exit_2_and_a_comment_may_hold_any_bytes() {
@@ -191,7 +191,7 @@ fn one_up() -> f32 {
 /// rounds (to even) to 1.0.
 const ABOVE_MIDPOINT: &str = "1.0000000596046447753906250000001";
 
-// Issue 11, item 6: f32 coordinates are rounded once, from the decimal.
+// f32 coordinates are rounded once, from the decimal.
 #[test]
 fn f32_coordinates_are_rounded_once_from_the_decimal() {
     let line = format!("{ABOVE_MIDPOINT} 0.5 0.5\n");
@@ -225,7 +225,7 @@ fn f32_fractal_parameters_are_rounded_once_from_the_decimal() {
     }
 }
 
-// Issue 11, item 7: fractal parameters are finite, and a negative one is accepted however
+// Fractal parameters are finite, and a negative one is accepted however
 // it is written.
 #[test]
 fn fractal_parameters_must_be_finite() {
@@ -269,7 +269,7 @@ fn negative_fractal_parameters_are_accepted_in_every_spelling() {
     }
 }
 
-// Issue 11, item 8: a long line is neither echoed whole nor read without limit.
+// A long line is neither echoed whole nor read without limit.
 #[test]
 fn a_long_line_is_quoted_briefly() {
     let long_field = format!("1 2 {}\n", "z".repeat(60_000));
@@ -355,7 +355,7 @@ fn device_peak_rss_kb(n: usize) -> libc::c_long {
     usage.ru_maxrss
 }
 
-// Issue 11, item 9: `--impl vk` runs the input in chunks, so its memory does not grow with it.
+// `--impl vk` runs the input in chunks, so its memory does not grow with it.
 #[test]
 fn device_eval_streams_in_bounded_memory() {
     let floor = device_peak_rss_kb(1);
@@ -370,7 +370,7 @@ fn device_eval_streams_in_bounded_memory() {
     assert!(excess < 64 << 10, "peak RSS {peak} kB, {excess} kB above one point's: --impl vk holds more than a chunk");
 }
 
-// Issue 11, item 10: a bad option fails before any input is read (stdin stays open and
+// A bad option fails before any input is read (stdin stays open and
 // empty here: reading it would block, and the watchdog would end the test).
 #[test]
 fn bad_options_fail_before_any_input_is_read() {
@@ -399,7 +399,7 @@ fn bad_options_fail_before_any_input_is_read() {
     }
 }
 
-// Issue 11, item 12: an option that would do nothing is a usage error that says why.
+// An option that would do nothing is a usage error that says why.
 #[test]
 fn options_that_do_not_apply_are_refused() {
     for (args, why) in [
@@ -438,7 +438,7 @@ fn device_eval_to_a_full_disk_is_exit_3() {
     assert!(err.contains("cannot write to standard output"), "{err}");
 }
 
-// Issue 13, item 1: `--dims 2` reads `x y` lines and is the 3-D function at z = 0.
+// `--dims 2` reads `x y` lines and is the 3-D function at z = 0.
 
 /// Coordinates for the 2-D/3-D comparison: cell corners and centres, negative and huge
 /// values, signed zeros, subnormals, the edge of i32, NaN and infinities.
@@ -571,7 +571,7 @@ fn dims_2_options_that_do_not_fit_are_refused() {
     }
 }
 
-// Issue 13, item 3: --frequency and --normalize, in 2-D and 3-D, as the library computes them.
+// --frequency and --normalize, in 2-D and 3-D, as the library computes them.
 #[test]
 fn frequency_and_normalize_give_the_library_values() {
     use inoise::{Fractal, Noise, Shape};

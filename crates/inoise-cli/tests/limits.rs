@@ -77,9 +77,9 @@ fn peak_rss(args: &[&str]) -> (Option<i32>, u64) {
     (code, usage.ru_maxrss as u64 * 1024)
 }
 
-/// `check` takes its corpora a chunk at a time. Built whole, they made it peak at 1.6 GB at
-/// 2,000,000 points a corpus (issue 11; measured here before the change: 1.08 GB at
-/// 1,000,000 and 7.6 GB at 10,000,000, about 760 bytes a point). Streamed, the peak is the
+/// `check` takes its corpora a chunk at a time. Built whole, they would make it peak at 1.6 GB
+/// at 2,000,000 points a corpus (1.08 GB at 1,000,000 and 7.6 GB at 10,000,000, about 760
+/// bytes a point). Streamed, the peak is the
 /// process's base (the Vulkan loader, lavapipe, the validation layer) plus one chunk: 107 MB
 /// at 2M, 108 MB at 1M, the same at 10M (`/usr/bin/time -v`, lavapipe). 400 MB leaves
 /// room for other driver and layer versions and still fails a check that holds even a fifth

@@ -18,7 +18,7 @@
 //!
 //! One more copy lives here: on x86-64, `Noise::noise::<f32>` runs [`noise3_sse2`], the
 //! same walk with the three cell splits in one SSE2 vector and the eight corners as the
-//! lanes of two (`docs/BENCHMARKS.md`, issue 13), and the other f32 Improved Noise values
+//! lanes of two (`docs/BENCHMARKS.md`), and the other f32 Improved Noise values
 //! that go through `Noise::value3_at` (`noise_cell`, the tiling fractals) run its corner
 //! half, [`improved3_sse2`]. In 2-D the same: `Noise::noise2::<f32>` runs [`noise2_sse2`]
 //! (the four corners are one vector) and `Noise::value2_at` (the 2-D tiling fractals)

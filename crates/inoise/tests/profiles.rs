@@ -68,7 +68,7 @@ fn ftz_values_are_never_subnormal_and_differ_where_subnormals_appear() {
 
 #[test]
 fn ftz_mirror_reproduces_swiftshader() {
-    // Published by issue 10 from `inoise check` on SwiftShader (Subzero), an independent
+    // Measured with `inoise check` on SwiftShader (Subzero), an independent
     // implementation: the device's bits, and the exact profile's.
     let n = Noise::PERLIN;
     let tiny = [1.148e-41f32, 3.0092655e-36, 9.1835e-41];
