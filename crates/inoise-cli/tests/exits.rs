@@ -7,45 +7,14 @@
 //! a fresh shader cache each, two busy threads, and `check` (whose module runs in a child
 //! process), `bench` and `eval` (which fault in their own process).
 
-use std::path::Path;
+mod common;
+
 use std::process::{Command, Output};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 fn text(o: &Output) -> String {
     format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr))
-}
-
-/// The endless point kernel of `tests/faults.rs`: 4096 dependent multiply-adds an iteration
-/// (lavapipe ends any loop after 65535 iterations), until a NaN pattern no input holds.
-fn endless_module(dir: &Path) -> String {
-    let source = "#version 450\n\
-        layout(local_size_x = 64) in;\n\
-        layout(set = 0, binding = 0) volatile readonly buffer In { vec4 p[]; } inp;\n\
-        layout(set = 0, binding = 1) buffer Out { float v[]; } outp;\n\
-        layout(push_constant) uniform Pc { uint count; } pc;\n\
-        #define S acc = acc * 0.9999999 + 1.0;\n\
-        #define S8 S S S S S S S S\n\
-        #define S64 S8 S8 S8 S8 S8 S8 S8 S8\n\
-        #define S512 S64 S64 S64 S64 S64 S64 S64 S64\n\
-        void main() {\n\
-            uint i = gl_GlobalInvocationID.y * (gl_NumWorkGroups.x * gl_WorkGroupSize.x) + gl_GlobalInvocationID.x;\n\
-            if (i >= pc.count) return;\n\
-            float acc = 0.0;\n\
-            while (floatBitsToUint(inp.p[i].w) != 0x7fc0deadu) { S512 S512 S512 S512 S512 S512 S512 S512 }\n\
-            outp.v[i] = acc;\n\
-        }\n";
-    let comp = dir.join("loop.comp");
-    let spv = dir.join("loop.spv");
-    std::fs::write(&comp, source).unwrap();
-    let out = Command::new("glslangValidator")
-        .args(["-V", "--target-env", "vulkan1.0", "-o"])
-        .arg(&spv)
-        .arg(&comp)
-        .output()
-        .expect("glslangValidator not found: install glslang-tools");
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stdout));
-    spv.to_str().unwrap().to_string()
 }
 
 /// One way to end: the command, the exit status it must end with, and a line its output holds.
@@ -62,7 +31,8 @@ fn every_exit_path_ends_with_a_status_under_load() {
     let dir = tempfile::tempdir().unwrap();
     let layers = dir.path().join("layers");
     inoise_fault_layer::manifest(&layers).expect("the fault layer's manifest");
-    let spv = endless_module(dir.path());
+    let spv = common::endless_module(dir.path());
+    let spv = spv.to_str().unwrap().to_string();
     let points = dir.path().join("points.txt");
     std::fs::write(&points, "0.5 0.5 0.5\n".repeat(100)).unwrap();
     let points = points.to_str().unwrap();
