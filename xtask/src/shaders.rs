@@ -2,9 +2,9 @@
 //! and the one-file `glsl/inoise_single.glsl`, compile every module of the catalogue
 //! (`glsl/kernels/catalogue.toml`) with glslang, validate it with spirv-val and naga, refuse
 //! it unless its reflected interface is the one its kind promises, and write
-//! `spirv/<name>.spv`, `spirv/manifest.json` and `crates/inoise-shaders/src/generated.rs`, and
-//! the crate's copies of its assets under `crates/inoise-shaders/assets/` (a published crate
-//! cannot reach `glsl/` and `spirv/`, which stay the sources of truth).
+//! `spirv/<name>.spv`, `spirv/manifest.json` and `crates/inoise-shaders/src/generated.rs`.
+//! The crate reaches `glsl/` and `spirv/` through the symbolic links `crates/inoise-shaders/glsl`
+//! and `spirv` (cargo follows them when it packs the crate), so each file has one copy.
 //!
 //! Everything is built in a staging tree (a copy of `glsl/` with the fresh tables) with fixed
 //! flags and relative paths, so the outputs are byte-reproducible; `--check` builds into a
@@ -44,14 +44,6 @@ pub const FLAGS: &[&str] = &["-V", "--target-env", "vulkan1.0", "-Iglsl"];
 
 /// The generated Rust data of `crates/inoise-shaders`.
 pub const GENERATED_RS: &str = "crates/inoise-shaders/src/generated.rs";
-
-/// Where `crates/inoise-shaders` keeps its copies of `spirv/` and of the include files, so
-/// the packaged crate holds everything it `include_bytes!`s.
-pub const CRATE_ASSETS: &str = "crates/inoise-shaders/assets";
-
-/// The files of `glsl/` that the crate embeds (the include and what it `#include`s).
-pub const CRATE_GLSL: &[&str] =
-    &["glsl/inoise.glsl", "glsl/inoise_tables.glsl", "glsl/inoise_shared.glsl", "glsl/inoise_single.glsl"];
 
 /// Reads and checks the catalogue of the tree at `root`: known keys only, unique names,
 /// each entry consistent with its defines.
@@ -94,7 +86,7 @@ pub fn run(args: &Args) -> Result<()> {
             std::fs::copy(stage.join(&rel), &to).with_context(|| format!("writing {rel}"))?;
         }
         // Outputs from a previous build that no longer exist are removed.
-        for rel in [list_dir(&root, "spirv")?, list_dir(&root, "wgsl")?, list_dir(&root, CRATE_ASSETS)?].concat() {
+        for rel in [list_dir(&root, "spirv")?, list_dir(&root, "wgsl")?].concat() {
             if !stage.join(&rel).exists() {
                 std::fs::remove_file(root.join(&rel))?;
             }
@@ -150,22 +142,7 @@ pub fn build(stage: &Path) -> Result<usize> {
     std::fs::create_dir_all(path.parent().unwrap())?;
     std::fs::write(path, rs)?;
     wgsl::generate(stage, &kernels)?;
-    copy_crate_assets(stage)?;
     Ok(manifest.modules.len())
-}
-
-/// Copies every file of `spirv/` and `wgsl/` and the include files into the crate's `assets/` (same
-/// relative paths below it), in the tree at `stage`.
-fn copy_crate_assets(stage: &Path) -> Result<()> {
-    let files =
-        [list_dir(stage, "spirv")?, list_dir(stage, "wgsl")?, CRATE_GLSL.iter().map(|s| s.to_string()).collect()]
-            .concat();
-    for rel in files {
-        let to = stage.join(CRATE_ASSETS).join(&rel);
-        std::fs::create_dir_all(to.parent().unwrap())?;
-        std::fs::copy(stage.join(&rel), &to).with_context(|| format!("copying {rel} into {CRATE_ASSETS}"))?;
-    }
-    Ok(())
 }
 
 fn build_one(stage: &Path, k: &CatalogueEntry, version: &str) -> Result<ModuleEntry> {
@@ -236,7 +213,6 @@ fn outputs(stage: &Path) -> Result<Vec<String>> {
     v.extend(list_dir(stage, "spirv")?);
     v.push(wgsl::KERNELS_RS.to_string());
     v.extend(list_dir(stage, "wgsl")?);
-    v.extend(list_dir(stage, CRATE_ASSETS)?);
     Ok(v)
 }
 
@@ -272,7 +248,7 @@ fn check(root: &Path, stage: &Path) -> Result<()> {
             Ok(_) => {}
         }
     }
-    for rel in [list_dir(root, "spirv")?, list_dir(root, "wgsl")?, list_dir(root, CRATE_ASSETS)?].concat() {
+    for rel in [list_dir(root, "spirv")?, list_dir(root, "wgsl")?].concat() {
         if !fresh.contains(&rel) {
             problems.push(format!("{rel}: extra (no module builds it)"));
         }

@@ -108,52 +108,32 @@ fn two_builds_are_byte_identical() {
     }
 }
 
-/// The `inoise-shaders` crate embeds copies of `spirv/` and the include files (a packaged crate
-/// cannot reach the workspace's): a build writes them byte-identical to the sources, and
-/// `--check` fails on a stale, a missing and an extra copy, naming each.
+/// `inoise-shaders` reaches `glsl/` and `spirv/` through symbolic links, so each file has one
+/// committed copy; cargo follows the links when it packs the crate, so the package holds every
+/// file the crate embeds.
 #[test]
-fn crate_asset_copies_are_written_and_held_by_check() {
-    let t = copy_glsl();
-    let root_arg = t.path().to_str().unwrap();
-    let out = xtask(&["shaders", "--root", root_arg]);
+fn the_crate_packs_the_one_copy_of_its_assets() {
+    let krate = root().join("crates/inoise-shaders");
+    for dir in ["glsl", "spirv"] {
+        let link = std::fs::read_link(krate.join(dir)).unwrap_or_else(|e| panic!("crates/inoise-shaders/{dir}: {e}"));
+        assert_eq!(link, Path::new("../..").join(dir), "crates/inoise-shaders/{dir} points elsewhere");
+    }
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let out = Command::new(cargo)
+        .args(["package", "--list", "--allow-dirty", "-p", "inoise-shaders"])
+        .current_dir(root())
+        .output()
+        .unwrap();
     assert!(out.status.success(), "{}", text(&out));
-    let assets = t.path().join("crates/inoise-shaders/assets");
-    let mut sources: Vec<String> =
-        ["glsl/inoise.glsl", "glsl/inoise_tables.glsl", "glsl/inoise_shared.glsl"].map(String::from).to_vec();
-    for e in std::fs::read_dir(t.path().join("spirv")).unwrap() {
-        sources.push(format!("spirv/{}", e.unwrap().file_name().to_string_lossy()));
+    let listed = String::from_utf8_lossy(&out.stdout);
+    let mut want = vec!["glsl/inoise.glsl".to_string(), "glsl/inoise_tables.glsl".into(), "spirv/manifest.json".into()];
+    for e in std::fs::read_dir(root().join("spirv")).unwrap() {
+        want.push(format!("spirv/{}", e.unwrap().file_name().to_string_lossy()));
     }
-    assert!(sources.len() > 20, "{sources:?}");
-    for f in &sources {
-        let copy = std::fs::read(assets.join(f)).unwrap_or_else(|e| panic!("assets/{f}: {e}"));
-        assert!(copy == std::fs::read(t.path().join(f)).unwrap(), "assets/{f} is not a copy of {f}");
-        // And what is committed is this build's.
-        assert!(copy == std::fs::read(root().join("crates/inoise-shaders/assets").join(f)).unwrap(), "{f}");
+    assert!(want.len() > 20, "{want:?}");
+    for f in &want {
+        assert!(listed.lines().any(|l| l == f), "the package lacks {f}:\n{listed}");
     }
-    let check = xtask(&["shaders", "--check", "--root", root_arg]);
-    assert!(check.status.success(), "{}", text(&check));
-
-    let mut stale = std::fs::read(assets.join("spirv/noise_hash.spv")).unwrap();
-    stale[100] ^= 1;
-    std::fs::write(assets.join("spirv/noise_hash.spv"), stale).unwrap();
-    std::fs::remove_file(assets.join("glsl/inoise.glsl")).unwrap();
-    std::fs::write(assets.join("spirv/old.spv"), b"").unwrap();
-    let check = xtask(&["shaders", "--check", "--root", root_arg]);
-    assert!(!check.status.success());
-    let msg = text(&check);
-    for line in [
-        "crates/inoise-shaders/assets/spirv/noise_hash.spv: stale",
-        "crates/inoise-shaders/assets/glsl/inoise.glsl: missing",
-        "crates/inoise-shaders/assets/spirv/old.spv: extra",
-    ] {
-        assert!(msg.contains(line), "no `{line}` in:\n{msg}");
-    }
-    // A build puts them right and removes the extra one.
-    let out = xtask(&["shaders", "--root", root_arg]);
-    assert!(out.status.success(), "{}", text(&out));
-    assert!(!assets.join("spirv/old.spv").exists());
-    let check = xtask(&["shaders", "--check", "--root", root_arg]);
-    assert!(check.status.success(), "{}", text(&check));
 }
 
 #[test]

@@ -4,32 +4,32 @@
 #[allow(unused_imports)]
 use crate::{Binding, BindingKind, CellFn, Check, Figure, GridFn, Kind, Member, Module, PointFn, PushConstants, PushStruct, Scalar, SpecConstant, SpecValue, Spirv, Tables, ValueType, Workgroup};
 
-static NOISE_HASH_SPV: Spirv<[u8; 20292]> = Spirv(*include_bytes!("../assets/spirv/noise_hash.spv"));
-static NOISE_HASH_BUFFER_SPV: Spirv<[u8; 17284]> = Spirv(*include_bytes!("../assets/spirv/noise_hash_buffer.spv"));
-static NOISE_GP_SPV: Spirv<[u8; 20420]> = Spirv(*include_bytes!("../assets/spirv/noise_gp.spv"));
-static NOISE_GP_BUFFER_SPV: Spirv<[u8; 17452]> = Spirv(*include_bytes!("../assets/spirv/noise_gp_buffer.spv"));
-static NOISE_GRAD_SPV: Spirv<[u8; 20420]> = Spirv(*include_bytes!("../assets/spirv/noise_grad.spv"));
-static NOISE_GRAD_BUFFER_SPV: Spirv<[u8; 17412]> = Spirv(*include_bytes!("../assets/spirv/noise_grad_buffer.spv"));
-static NOISE_CELL_SPV: Spirv<[u8; 20908]> = Spirv(*include_bytes!("../assets/spirv/noise_cell.spv"));
-static NOISE_CELL_GRAD_SPV: Spirv<[u8; 21040]> = Spirv(*include_bytes!("../assets/spirv/noise_cell_grad.spv"));
-static NOISE_PERIODIC_SPV: Spirv<[u8; 21368]> = Spirv(*include_bytes!("../assets/spirv/noise_periodic.spv"));
-static CLASSIC_SPV: Spirv<[u8; 32620]> = Spirv(*include_bytes!("../assets/spirv/classic.spv"));
-static CLASSIC_GRAD_SPV: Spirv<[u8; 34244]> = Spirv(*include_bytes!("../assets/spirv/classic_grad.spv"));
-static FBM_GRID_SPV: Spirv<[u8; 23844]> = Spirv(*include_bytes!("../assets/spirv/fbm_grid.spv"));
-static PAPER_FIG1_SPV: Spirv<[u8; 49712]> = Spirv(*include_bytes!("../assets/spirv/paper_fig1.spv"));
-static PAPER_FIG2_SPV: Spirv<[u8; 42760]> = Spirv(*include_bytes!("../assets/spirv/paper_fig2.spv"));
-static NOISE2_SPV: Spirv<[u8; 15284]> = Spirv(*include_bytes!("../assets/spirv/noise2.spv"));
-static NOISE2_BUFFER_SPV: Spirv<[u8; 12276]> = Spirv(*include_bytes!("../assets/spirv/noise2_buffer.spv"));
-static NOISE2_GRAD_SPV: Spirv<[u8; 17028]> = Spirv(*include_bytes!("../assets/spirv/noise2_grad.spv"));
-static NOISE2_GRAD_BUFFER_SPV: Spirv<[u8; 14020]> = Spirv(*include_bytes!("../assets/spirv/noise2_grad_buffer.spv"));
-static FRACTAL2_GRID_SPV: Spirv<[u8; 18676]> = Spirv(*include_bytes!("../assets/spirv/fractal2_grid.spv"));
-static TILED2_SPV: Spirv<[u8; 16528]> = Spirv(*include_bytes!("../assets/spirv/tiled2.spv"));
-static TILED3_SPV: Spirv<[u8; 22212]> = Spirv(*include_bytes!("../assets/spirv/tiled3.spv"));
-static NOISE_HASH_SHARED_SPV: Spirv<[u8; 17212]> = Spirv(*include_bytes!("../assets/spirv/noise_hash_shared.spv"));
-static NOISE_GP_SHARED_SPV: Spirv<[u8; 17660]> = Spirv(*include_bytes!("../assets/spirv/noise_gp_shared.spv"));
-static NOISE_GRID_SPV: Spirv<[u8; 17800]> = Spirv(*include_bytes!("../assets/spirv/noise_grid.spv"));
-static NOISE_GP_GRID_SPV: Spirv<[u8; 18248]> = Spirv(*include_bytes!("../assets/spirv/noise_gp_grid.spv"));
-static PEER_MOD289_SPV: Spirv<[u8; 8636]> = Spirv(*include_bytes!("../assets/spirv/peer_mod289.spv"));
+static NOISE_HASH_SPV: Spirv<[u8; 20292]> = Spirv(*include_bytes!("../spirv/noise_hash.spv"));
+static NOISE_HASH_BUFFER_SPV: Spirv<[u8; 17284]> = Spirv(*include_bytes!("../spirv/noise_hash_buffer.spv"));
+static NOISE_GP_SPV: Spirv<[u8; 20420]> = Spirv(*include_bytes!("../spirv/noise_gp.spv"));
+static NOISE_GP_BUFFER_SPV: Spirv<[u8; 17452]> = Spirv(*include_bytes!("../spirv/noise_gp_buffer.spv"));
+static NOISE_GRAD_SPV: Spirv<[u8; 20420]> = Spirv(*include_bytes!("../spirv/noise_grad.spv"));
+static NOISE_GRAD_BUFFER_SPV: Spirv<[u8; 17412]> = Spirv(*include_bytes!("../spirv/noise_grad_buffer.spv"));
+static NOISE_CELL_SPV: Spirv<[u8; 20908]> = Spirv(*include_bytes!("../spirv/noise_cell.spv"));
+static NOISE_CELL_GRAD_SPV: Spirv<[u8; 21040]> = Spirv(*include_bytes!("../spirv/noise_cell_grad.spv"));
+static NOISE_PERIODIC_SPV: Spirv<[u8; 21368]> = Spirv(*include_bytes!("../spirv/noise_periodic.spv"));
+static CLASSIC_SPV: Spirv<[u8; 32620]> = Spirv(*include_bytes!("../spirv/classic.spv"));
+static CLASSIC_GRAD_SPV: Spirv<[u8; 34244]> = Spirv(*include_bytes!("../spirv/classic_grad.spv"));
+static FBM_GRID_SPV: Spirv<[u8; 23844]> = Spirv(*include_bytes!("../spirv/fbm_grid.spv"));
+static PAPER_FIG1_SPV: Spirv<[u8; 49712]> = Spirv(*include_bytes!("../spirv/paper_fig1.spv"));
+static PAPER_FIG2_SPV: Spirv<[u8; 42760]> = Spirv(*include_bytes!("../spirv/paper_fig2.spv"));
+static NOISE2_SPV: Spirv<[u8; 15284]> = Spirv(*include_bytes!("../spirv/noise2.spv"));
+static NOISE2_BUFFER_SPV: Spirv<[u8; 12276]> = Spirv(*include_bytes!("../spirv/noise2_buffer.spv"));
+static NOISE2_GRAD_SPV: Spirv<[u8; 17028]> = Spirv(*include_bytes!("../spirv/noise2_grad.spv"));
+static NOISE2_GRAD_BUFFER_SPV: Spirv<[u8; 14020]> = Spirv(*include_bytes!("../spirv/noise2_grad_buffer.spv"));
+static FRACTAL2_GRID_SPV: Spirv<[u8; 18676]> = Spirv(*include_bytes!("../spirv/fractal2_grid.spv"));
+static TILED2_SPV: Spirv<[u8; 16528]> = Spirv(*include_bytes!("../spirv/tiled2.spv"));
+static TILED3_SPV: Spirv<[u8; 22212]> = Spirv(*include_bytes!("../spirv/tiled3.spv"));
+static NOISE_HASH_SHARED_SPV: Spirv<[u8; 17212]> = Spirv(*include_bytes!("../spirv/noise_hash_shared.spv"));
+static NOISE_GP_SHARED_SPV: Spirv<[u8; 17660]> = Spirv(*include_bytes!("../spirv/noise_gp_shared.spv"));
+static NOISE_GRID_SPV: Spirv<[u8; 17800]> = Spirv(*include_bytes!("../spirv/noise_grid.spv"));
+static NOISE_GP_GRID_SPV: Spirv<[u8; 18248]> = Spirv(*include_bytes!("../spirv/noise_gp_grid.spv"));
+static PEER_MOD289_SPV: Spirv<[u8; 8636]> = Spirv(*include_bytes!("../spirv/peer_mod289.spv"));
 
 /// The push constants `inoise_Push` (4 bytes) of [`NOISE_HASH`], [`NOISE_HASH_BUFFER`], [`NOISE_GP`], [`NOISE_GP_BUFFER`], [`NOISE_GRAD`], [`NOISE_GRAD_BUFFER`], [`NOISE_CELL`], [`NOISE_CELL_GRAD`], [`CLASSIC`], [`CLASSIC_GRAD`], [`NOISE2`], [`NOISE2_BUFFER`], [`NOISE2_GRAD`], [`NOISE2_GRAD_BUFFER`], [`NOISE_HASH_SHARED`], [`NOISE_GP_SHARED`], [`PEER_MOD289`].
 ///

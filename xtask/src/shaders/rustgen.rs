@@ -1,8 +1,7 @@
 //! `crates/inoise-shaders/src/generated.rs`: the manifest as typed Rust data, so an engine
 //! gets every module's interface without a JSON parser. The SPIR-V itself is pulled in with
-//! `include_bytes!` from the crate's `assets/spirv/` (the copy of `spirv/` that the build
-//! writes next to it, so the packaged crate holds it), not spelled out as numbers, which keeps
-//! the file small.
+//! `include_bytes!` from the crate's `spirv/` (a symbolic link to the workspace's, which cargo
+//! follows when it packs the crate), not spelled out as numbers, which keeps the file small.
 
 use inoise_reflect::manifest::{Manifest, ModuleEntry};
 use inoise_reflect::{Binding, PushConstants, SpecConstant};
@@ -22,7 +21,7 @@ pub fn generated_rs(manifest: &Manifest) -> String {
     for m in &manifest.modules {
         writeln!(
             s,
-            "static {}_SPV: Spirv<[u8; {}]> = Spirv(*include_bytes!(\"../assets/{}\"));",
+            "static {}_SPV: Spirv<[u8; {}]> = Spirv(*include_bytes!(\"../{}\"));",
             m.name().to_uppercase(),
             m.size,
             m.file

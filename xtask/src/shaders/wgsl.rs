@@ -77,7 +77,7 @@ pub fn generate(stage: &Path, kernels: &[CatalogueEntry]) -> Result<()> {
     for k in kernels.iter().filter(|k| has_variant(k)) {
         let text = kernel(stage, k).with_context(|| format!("WGSL variant of `{}`", k.name))?;
         std::fs::write(stage.join(format!("{KERNELS}/{}.wgsl", k.name)), text)?;
-        rs.push_str(&format!("    (\"{0}\", include_str!(\"../assets/wgsl/kernels/{0}.wgsl\")),\n", k.name));
+        rs.push_str(&format!("    (\"{0}\", include_str!(\"../wgsl/kernels/{0}.wgsl\")),\n", k.name));
     }
     rs.push_str("];\n");
     std::fs::write(stage.join(KERNELS_RS), rs)?;
