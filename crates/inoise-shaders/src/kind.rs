@@ -43,6 +43,122 @@ pub enum PointFn {
     Noise2Grad,
 }
 
+/// A point as binding 0 carries it (a `vec4`): the first [`PointFn::dimension`] components
+/// are the coordinates, the rest are 0 (the kernel does not read them).
+pub type Point = [f32; 4];
+
+impl PointFn {
+    /// Every point function, in catalogue order.
+    pub const ALL: [PointFn; 8] = [
+        PointFn::Noise,
+        PointFn::NoiseGp,
+        PointFn::NoiseGrad,
+        PointFn::NoisePeriodic,
+        PointFn::Classic,
+        PointFn::ClassicGrad,
+        PointFn::Noise2,
+        PointFn::Noise2Grad,
+    ];
+
+    /// How many coordinates a point has: 2 (x, y) or 3 (x, y, z). Binding 0 holds a `vec4`
+    /// whatever the dimension; the components past it are 0.
+    pub const fn dimension(self) -> usize {
+        match self {
+            PointFn::Noise2 | PointFn::Noise2Grad => 2,
+            _ => 3,
+        }
+    }
+
+    /// Floats written per point at binding 1: the value, and with a gradient its
+    /// [`dimension`](PointFn::dimension) partial derivatives.
+    pub const fn outputs(self) -> usize {
+        match self {
+            PointFn::NoiseGrad | PointFn::ClassicGrad | PointFn::Noise2Grad => 1 + self.dimension(),
+            _ => 1,
+        }
+    }
+}
+
+/// The Rust reference of each point function (`inoise::Noise`'s methods), so that every
+/// harness (the CLI, the conformance suite, the WebGPU tests) maps a [`PointFn`] to the same
+/// code. `noise` is the configuration the kernel computes with: seeded where it reads a
+/// table buffer, and already [`periodic`](inoise::Noise::periodic) for
+/// [`PointFn::NoisePeriodic`] (whose reference is then plain `noise`).
+#[cfg(feature = "reference")]
+impl PointFn {
+    /// The function at `p` in the profile `T`, the first [`outputs`](PointFn::outputs)
+    /// components meaningful and the rest 0: `f32` is the f32 profile, `inoise::Ftz32` its
+    /// flush-to-zero mirror, `inoise::Contracted32` the contracted one.
+    pub fn f32_profile<T: inoise::Real + From<f32>>(self, noise: &inoise::Noise, p: Point) -> [f32; 4]
+    where
+        f32: From<T>,
+    {
+        let p = p.map(T::from);
+        let one = |v: T| [f32::from(v), 0.0, 0.0, 0.0];
+        match self {
+            PointFn::Noise | PointFn::NoisePeriodic => one(noise.noise([p[0], p[1], p[2]])),
+            PointFn::NoiseGp => one(noise.noise_gp([p[0], p[1], p[2]])),
+            PointFn::NoiseGrad => noise.noise_grad([p[0], p[1], p[2]]).map(f32::from),
+            PointFn::Classic => one(noise.classic([p[0], p[1], p[2]])),
+            PointFn::ClassicGrad => noise.classic_grad([p[0], p[1], p[2]]).map(f32::from),
+            PointFn::Noise2 => one(noise.noise2([p[0], p[1]])),
+            PointFn::Noise2Grad => {
+                let [v, dx, dy] = noise.noise2_grad([p[0], p[1]]).map(f32::from);
+                [v, dx, dy, 0.0]
+            }
+        }
+    }
+
+    /// The f64 reference at `p` (the f32 coordinates widened exactly), laid out as
+    /// [`f32_profile`](PointFn::f32_profile). The expanded-table form has no f64 walk of
+    /// its own: it is the same function, so its reference is `noise`'s.
+    pub fn reference64(self, noise: &inoise::Noise, p: Point) -> [f64; 4] {
+        let w = p.map(f64::from);
+        let one = |v: f64| [v, 0.0, 0.0, 0.0];
+        match self {
+            PointFn::Noise | PointFn::NoisePeriodic | PointFn::NoiseGp => one(noise.noise([w[0], w[1], w[2]])),
+            PointFn::NoiseGrad => noise.noise_grad([w[0], w[1], w[2]]),
+            PointFn::Classic => one(noise.classic([w[0], w[1], w[2]])),
+            PointFn::ClassicGrad => noise.classic_grad([w[0], w[1], w[2]]),
+            PointFn::Noise2 => one(noise.noise2([w[0], w[1]])),
+            PointFn::Noise2Grad => {
+                let [v, dx, dy] = noise.noise2_grad([w[0], w[1]]);
+                [v, dx, dy, 0.0]
+            }
+        }
+    }
+}
+
+/// The Rust reference of each cell function, as [`PointFn`]'s: `frac` in the profile `T`.
+#[cfg(feature = "reference")]
+impl CellFn {
+    /// The function at `cell + frac` in the profile `T` (see [`PointFn::f32_profile`]).
+    pub fn f32_profile<T: inoise::Real + From<f32>>(
+        self,
+        noise: &inoise::Noise,
+        cell: [i32; 3],
+        frac: [f32; 3],
+    ) -> [f32; 4]
+    where
+        f32: From<T>,
+    {
+        let frac = frac.map(T::from);
+        match self {
+            CellFn::Noise => [f32::from(noise.noise_cell(cell, frac)), 0.0, 0.0, 0.0],
+            CellFn::NoiseGrad => noise.noise_cell_grad(cell, frac).map(f32::from),
+        }
+    }
+
+    /// The f64 reference at `cell + frac`.
+    pub fn reference64(self, noise: &inoise::Noise, cell: [i32; 3], frac: [f32; 3]) -> [f64; 4] {
+        let w = frac.map(f64::from);
+        match self {
+            CellFn::Noise => [noise.noise_cell(cell, w), 0.0, 0.0, 0.0],
+            CellFn::NoiseGrad => noise.noise_cell_grad(cell, w),
+        }
+    }
+}
+
 /// The reference function of a [`Kind::Cell`] kernel.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(rename_all = "snake_case"))]
@@ -230,12 +346,12 @@ impl Kind {
         }
     }
 
-    /// Floats written per point at binding 1: 4 for value + 3-D gradient, 3 for value + 2-D
-    /// gradient, else 1.
+    /// Floats written per point at binding 1: the value, and with a gradient one partial
+    /// derivative per coordinate ([`PointFn::outputs`]).
     pub const fn outputs(self) -> u32 {
         match self {
-            Kind::Point(PointFn::NoiseGrad | PointFn::ClassicGrad) | Kind::Cell(CellFn::NoiseGrad) => 4,
-            Kind::Point(PointFn::Noise2Grad) => 3,
+            Kind::Point(f) => f.outputs() as u32,
+            Kind::Cell(CellFn::NoiseGrad) => 4,
             _ => 1,
         }
     }
@@ -264,7 +380,44 @@ impl Kind {
 
 #[cfg(test)]
 mod tests {
-    use super::Workgroup;
+    use super::{CellFn, Kind, PointFn, Workgroup};
+
+    #[test]
+    fn outputs_are_the_value_and_one_derivative_per_coordinate() {
+        let outputs = PointFn::ALL.map(|f| Kind::Point(f).outputs());
+        // noise, noise_gp, noise_grad, periodic, classic, classic_grad, noise2, noise2_grad.
+        assert_eq!(outputs, [1, 1, 4, 1, 1, 4, 1, 3]);
+        let dims = PointFn::ALL.map(PointFn::dimension);
+        assert_eq!(dims, [3, 3, 3, 3, 3, 3, 2, 2]);
+        assert_eq!(Kind::Cell(CellFn::NoiseGrad).outputs(), 4);
+        assert_eq!(Kind::Cell(CellFn::Noise).outputs(), 1);
+    }
+
+    #[cfg(feature = "reference")]
+    #[test]
+    #[allow(clippy::approx_constant, reason = "3.14 is Perlin's published test input, not pi")]
+    fn the_reference_is_perlins_published_value() {
+        use inoise::Noise;
+        // Perlin's Java reference prints 0.13691995878400012 for noise(3.14, 42, 7); the f32
+        // point nearest 3.14 is not 3.14, so the f64 reference is compared within 1e-6.
+        let r = PointFn::Noise.reference64(&Noise::PERLIN, [3.14, 42.0, 7.0, 0.0]);
+        assert!((r[0] - 0.136_919_958_784_000_12).abs() < 1e-6, "{r:?}");
+        assert_eq!(r[1..], [0.0; 3]);
+        let f = PointFn::Noise.f32_profile::<f32>(&Noise::PERLIN, [3.14, 42.0, 7.0, 0.0]);
+        assert!((f64::from(f[0]) - r[0]).abs() < 1e-5, "{f:?} {r:?}");
+        // At a lattice point noise and its gradient's partials are 0; the 2-D gradient has
+        // three outputs and a fourth component of 0.
+        assert_eq!(PointFn::NoiseGrad.reference64(&Noise::PERLIN, [1.0, 2.0, 3.0, 0.0])[0], 0.0);
+        assert_eq!(PointFn::Noise2Grad.f32_profile::<f32>(&Noise::PERLIN, [0.5, 0.25, 9.0, 0.0])[3], 0.0);
+        // The 2-D functions ignore the third coordinate.
+        let a = PointFn::Noise2.reference64(&Noise::PERLIN, [0.3, 0.7, 0.0, 0.0]);
+        let b = PointFn::Noise2.reference64(&Noise::PERLIN, [0.3, 0.7, 5.0, 0.0]);
+        assert_eq!(a, b);
+        // The cell form is the same function at cell + frac.
+        let cell = CellFn::Noise.reference64(&Noise::PERLIN, [3, 42, 7], [0.5, 0.25, 0.125]);
+        let point = PointFn::Noise.reference64(&Noise::PERLIN, [3.5, 42.25, 7.125, 0.0]);
+        assert_eq!(cell[0], point[0]);
+    }
 
     const SHARED: Workgroup = Workgroup { size_id: 100, preferred: 512 };
 
