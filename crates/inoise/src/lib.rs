@@ -38,6 +38,7 @@
 pub mod batch;
 #[cfg(feature = "std")]
 pub mod corpus;
+mod fast;
 pub mod figures;
 mod fractal;
 pub mod grid;

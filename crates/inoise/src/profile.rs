@@ -183,6 +183,8 @@ macro_rules! f32_newtype {
 
 f32_newtype!(Ftz32, flush_f32);
 
+impl crate::fast::FastPaths for Ftz32 {}
+
 impl sealed::Sealed for Ftz32 {
     #[inline(always)]
     fn neg_if(self, neg: bool) -> Self {
@@ -194,6 +196,9 @@ impl sealed::Sealed for Ftz32 {
 
 #[cfg(feature = "std")]
 f32_newtype!(Contracted32, core::convert::identity);
+
+#[cfg(feature = "std")]
+impl crate::fast::FastPaths for Contracted32 {}
 
 #[cfg(feature = "std")]
 impl sealed::Sealed for Contracted32 {
@@ -311,6 +316,7 @@ mod stage_tests {
             crate::tables::CLASSIC_GRAD_F32[i].map(Probe)
         }
     }
+    impl crate::fast::FastPaths for Probe {}
     impl sealed::Sealed for Probe {
         fn neg_if(self, neg: bool) -> Self {
             Probe(sealed::Sealed::neg_if(self.0, neg))

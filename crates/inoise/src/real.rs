@@ -46,7 +46,7 @@ pub(crate) mod sealed {
     /// (GLSL without `precise`, WGSL, ...) may fuse. Each is written as exactly the
     /// expression it replaces, so for f32, f64 and `Ftz32` they compile to that
     /// expression (two roundings); only `Contracted32` fuses them (one rounding).
-    pub trait Sealed: Sized {
+    pub trait Sealed: Sized + crate::fast::FastPaths {
         /// `-self` if `neg`, else `self`: the negation's sign-bit flip done by an xor
         /// (the same bits as `-self`, NaNs included), so it compiles without a branch.
         fn neg_if(self, neg: bool) -> Self;
@@ -58,43 +58,6 @@ pub(crate) mod sealed {
         fn add_mul(c: Self, a: Self, b: Self) -> Self;
         /// `c - a * b`.
         fn sub_mul(c: Self, a: Self, b: Self) -> Self;
-        /// Improved Noise's value from the wrapped cells and the fractions, where this
-        /// type has a faster way to the same bits than the generic walk (f32 on x86-64:
-        /// `lattice::improved3_sse2`); `None` where it has not.
-        #[inline(always)]
-        fn improved3(_p: &[u8; 512], _cells: [[usize; 2]; 3], _f: [Self; 3]) -> Option<Self> {
-            None
-        }
-        /// Improved Noise's value at `x` for the table `p` and `period`, where this type
-        /// has a faster way to the same bits than the generic walk (f32 on x86-64 for
-        /// `|x| < 2^23`: `lattice::noise3_sse2`); `None` where it has not.
-        #[inline(always)]
-        fn noise3(_p: &[u8; 512], _period: [u32; 3], _x: [Self; 3]) -> Option<Self> {
-            None
-        }
-        /// Whether [`Sealed::noise3`] ever answers (so that the generic walk behind it can
-        /// be out of line).
-        const FAST3: bool = false;
-        /// [`Sealed::improved3`] for the 2-D walk (`p2[i] = p[p[i]]`; f32 on x86-64:
-        /// `lattice::improved2_sse2`).
-        #[inline(always)]
-        fn improved2(_p: &[u8; 512], _p2: &[u8; 512], _cells: [[usize; 2]; 2], _f: [Self; 2]) -> Option<Self> {
-            None
-        }
-        /// [`Sealed::noise3`] for 2-D Improved Noise (f32 on x86-64 for `|x| < 2^23`:
-        /// `lattice::noise2_sse2`).
-        #[inline(always)]
-        fn noise2(_p: &[u8; 512], _p2: &[u8; 512], _period: [u32; 2], _x: [Self; 2]) -> Option<Self> {
-            None
-        }
-        /// [`Sealed::noise2`] for 2-D Improved Noise and its gradient, `[value, d/dx, d/dy]`
-        /// (f32 on x86-64 for `|x| < 2^23`: `lattice::noise2_grad_sse2`).
-        #[inline(always)]
-        fn noise2_grad(_p: &[u8; 512], _p2: &[u8; 512], _period: [u32; 2], _x: [Self; 2]) -> Option<[Self; 3]> {
-            None
-        }
-        /// Whether [`Sealed::noise2`] and [`Sealed::noise2_grad`] ever answer.
-        const FAST2: bool = false;
         /// `floor(self)` (exactly [`super::Real::floor`], sign of zero included) and the
         /// same integer as an `i32`, for `|self| < 2^31`; `None` otherwise (NaN,
         /// infinities, huge values) and for the device models (which take the generic
@@ -160,35 +123,6 @@ pub(crate) mod sealed {
         }
         unfused!();
         floor_i32!(f32, 8_388_608.0);
-        #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
-        #[inline(always)]
-        fn improved3(p: &[u8; 512], cells: [[usize; 2]; 3], f: [f32; 3]) -> Option<f32> {
-            Some(crate::lattice::improved3_sse2(p, cells, f))
-        }
-        #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
-        #[inline(always)]
-        fn noise3(p: &[u8; 512], period: [u32; 3], x: [f32; 3]) -> Option<f32> {
-            crate::lattice::noise3_sse2(p, period, x)
-        }
-        #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
-        const FAST3: bool = true;
-        #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
-        #[inline(always)]
-        fn improved2(p: &[u8; 512], p2: &[u8; 512], cells: [[usize; 2]; 2], f: [f32; 2]) -> Option<f32> {
-            Some(crate::lattice::improved2_sse2(p, p2, cells, f))
-        }
-        #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
-        #[inline(always)]
-        fn noise2(p: &[u8; 512], p2: &[u8; 512], period: [u32; 2], x: [f32; 2]) -> Option<f32> {
-            crate::lattice::noise2_sse2(p, p2, period, x)
-        }
-        #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
-        #[inline(always)]
-        fn noise2_grad(p: &[u8; 512], p2: &[u8; 512], period: [u32; 2], x: [f32; 2]) -> Option<[f32; 3]> {
-            crate::lattice::noise2_grad_sse2(p, p2, period, x)
-        }
-        #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
-        const FAST2: bool = true;
     }
     impl Sealed for f64 {
         #[inline(always)]
