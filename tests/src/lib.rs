@@ -6,7 +6,8 @@
 
 pub mod mutants;
 
-use inoise_cli::check::{Corpora, check_module, open_gpu_assisted};
+use inoise_cli::certify::{check_module, open_gpu_assisted};
+use inoise_cli::conformance::Corpora;
 use inoise_cli::modules::{LoadedModule, Source};
 use inoise_cli::report::Row;
 use inoise_vk::{Context, ContextOptions, DeviceSelector};

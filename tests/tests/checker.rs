@@ -57,7 +57,7 @@ fn a_kernel_with_the_cubic_fade_is_not_conformant() {
     // Only lattice-plane points (fade 0 or 1 either way) can agree.
     assert!(row.tally.exact * 2 < row.tally.values, "{} of {} exact", row.tally.exact, row.tally.values);
     assert!(row.tally.max_ulp > 1000 && row.tally.max_err_f64 > 0.01, "{:?}", row.tally);
-    assert_eq!(row.tally.mismatches.len(), inoise_cli::report::Tally::KEEP);
+    assert_eq!(row.tally.mismatches.len(), inoise_cli::conformance::Tally::KEEP);
 }
 
 #[test]
@@ -191,10 +191,10 @@ fn a_far_read_with_validation_off_does_not_crash_the_device() {
     let ctx = inoise_vk::Context::new(&job.options()).expect("the device");
     // 20,000 points a corpus: where, on SwiftShader without robust access, the read lands in
     // memory that holds the value the kernel looks for (a value then differs) or is unmapped.
-    let corpora = inoise_cli::check::Corpora::new(7, 20_000);
-    let av: inoise_cli::check::GpuAssisted = Err("--no-validation".into());
+    let corpora = inoise_cli::conformance::Corpora::new(7, 20_000);
+    let av: inoise_cli::certify::GpuAssisted = Err("--no-validation".into());
     let row =
-        inoise_cli::check::check_module(&ctx, &av, &m, &corpora, inoise_cli::kinds::Tolerance::Exact, &|_| {}).unwrap();
+        inoise_cli::certify::check_module(&ctx, &av, &m, &corpora, inoise_cli::kinds::Tolerance::Exact, &|_| {}).unwrap();
     assert!(row.tally.passed() && row.tally.values == 160_006, "{:?}", row.tally);
     assert!(
         row.verdict().to_string().starts_with("pass (bounds checked by guard regions only, --no-validation"),

@@ -2,7 +2,8 @@
 //! modules (`inoise_conformance::mutants`) through the loader `inoise check --module` uses.
 //! Each is refused with a reason or checked; none panics, crashes or hangs.
 
-use inoise_cli::check::{Corpora, check_module};
+use inoise_cli::certify::check_module;
+use inoise_cli::conformance::Corpora;
 use inoise_cli::kinds::Tolerance;
 use inoise_cli::modules::LoadedModule;
 use inoise_conformance::mutants::{MUTATIONS, Mutation, mutant};
@@ -61,7 +62,7 @@ fn mutants_through_the_check_loader_are_refused_or_checked() {
     let corpora = Corpora::new(7, 64);
     // Loading is what is under test: bounds are checked by the guards alone (GPU-assisted
     // validation would only make the loaded mutants' checks slower).
-    let av: inoise_cli::check::GpuAssisted = Err("not used for mutants".into());
+    let av: inoise_cli::certify::GpuAssisted = Err("not used for mutants".into());
     let mut outcomes: BTreeMap<(Mutation, Outcome), usize> = BTreeMap::new();
     for (name, bytes) in shipped_bytes() {
         for index in 0..PER_MODULE {

@@ -2,8 +2,8 @@
 //! against thresholds measured here (docs/PAPER.md has the full-size figures).
 
 use inoise::Noise;
-use inoise_cli::paper::{self, Panel};
-use inoise_cli::paper_cmd::{FIG1_LEVELS_BOUND, compare, render_cpu, render_device};
+use inoise_cli::figures::{self, Panel};
+use inoise_cli::paper::{FIG1_LEVELS_BOUND, compare, render_cpu, render_device};
 use inoise_conformance::context;
 use inoise_shaders::Figure;
 
@@ -31,8 +31,8 @@ fn device_figures_match_the_cpu_figures() {
 #[test]
 fn the_two_defects_as_numbers() {
     let (a, b) = (
-        paper::defects(&Noise::PERLIN, Panel::Classic, 1_000_000, 2002),
-        paper::defects(&Noise::PERLIN, Panel::Improved, 1_000_000, 2002),
+        figures::defects(&Noise::PERLIN, Panel::Classic, 1_000_000, 2002),
+        figures::defects(&Noise::PERLIN, Panel::Improved, 1_000_000, 2002),
     );
     println!("classic {a:?}\nimproved {b:?}");
     // Second-order discontinuity (measured: classic 12.4, improved 1.7e-12; the bump

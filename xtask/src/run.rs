@@ -16,7 +16,7 @@ pub fn run() -> Result<()> {
 
     step("the reference: published values");
     let input = "3.14 42 7\n0.5 0.5 0.5\n";
-    for (imp, label) in [("ref", "f64 reference"), ("ref-f32", "f32 profile")] {
+    for (imp, label) in [("ref", "f64 reference"), ("f32", "f32 profile")] {
         let out = crate::pipe(&exe, &["eval", "--impl", imp], input)?;
         let vals: Vec<&str> = out.lines().collect();
         println!("  {label:<14} noise(3.14, 42, 7) = {:<22} noise(0.5, 0.5, 0.5) = {}", vals[0], vals[1]);

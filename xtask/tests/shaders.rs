@@ -463,7 +463,8 @@ fn a_new_catalogue_entry_is_built_described_and_checked() {
 
     // What `inoise check --manifest` does for the module, in this process (the command runs
     // each module in a child `inoise`, which this test has no path to).
-    use inoise_cli::check::{Corpora, check_module, open_gpu_assisted};
+    use inoise_cli::certify::{check_module, open_gpu_assisted};
+    use inoise_cli::conformance::Corpora;
     let m = inoise_cli::modules::Source::Manifest(path.clone()).module("added_by_a_test").unwrap();
     let options = inoise_vk::ContextOptions { validation: true, ..Default::default() };
     let ctx = inoise_vk::Context::new(&options).expect("a Vulkan device: apt-get install mesa-vulkan-drivers");

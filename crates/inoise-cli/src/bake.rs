@@ -14,6 +14,7 @@ mod encode;
 use crate::devices::DeviceArgs;
 use crate::kinds::tiled::{self, TileSpec};
 use crate::modules::{LoadedModule, Source};
+use crate::options::ShapeArg;
 use crate::{Failure, outln};
 use anyhow::anyhow;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -36,38 +37,9 @@ pub const MAX_PIXELS: u64 = 1 << 26;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Impl {
     /// The f32 profile on the CPU, on all cores.
-    Ref,
+    F32,
     /// The tiling grid kernel (`tiled2` / `tiled3`) on a Vulkan device: the same bits.
     Vk,
-}
-
-/// What each octave adds (`--shape`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum ShapeArg {
-    /// fBm: `amp * n` (with one octave, the periodic noise itself).
-    Fbm,
-    /// Turbulence: `amp * |n|`.
-    Turbulence,
-    /// Ridged: `amp * (offset - |n|)^2`.
-    Ridged,
-}
-
-impl ShapeArg {
-    fn shape(self) -> Shape {
-        match self {
-            ShapeArg::Fbm => Shape::Fbm,
-            ShapeArg::Turbulence => Shape::Turbulence,
-            ShapeArg::Ridged => Shape::Ridged,
-        }
-    }
-
-    fn name(self) -> &'static str {
-        match self {
-            ShapeArg::Fbm => "fBm",
-            ShapeArg::Turbulence => "turbulence",
-            ShapeArg::Ridged => "ridged",
-        }
-    }
 }
 
 #[derive(clap::Args, Debug)]
@@ -113,8 +85,9 @@ pub struct Args {
     /// PNG only: the values mapped to 0 and 65535, clamped outside [default: -1,1].
     #[arg(long, value_name = "LO,HI", value_parser = parse_range, allow_hyphen_values = true)]
     pub range: Option<[f64; 2]>,
-    /// Compute on the CPU (`ref`, the default) or on a Vulkan device (`vk`): the same bits.
-    #[arg(long = "impl", value_enum, default_value_t = Impl::Ref)]
+    /// Compute the f32 profile on the CPU (`f32`, the default) or on a Vulkan device (`vk`):
+    /// the same bits.
+    #[arg(long = "impl", value_enum, default_value_t = Impl::F32)]
     pub imp: Impl,
     #[command(flatten)]
     pub device: DeviceArgs,
@@ -171,10 +144,10 @@ impl Args {
     /// apply, a size or period out of range, octave periods that are not whole numbers in
     /// 1..=256, amplitudes that overflow or sum to 0 under --normalize.
     pub fn spec(&self) -> Result<TileSpec, Failure> {
-        if self.imp == Impl::Ref
+        if self.imp == Impl::F32
             && let Some(option) = self.device.given()
         {
-            return Err(usage(format!("{option} applies only with --impl vk: --impl ref runs on the CPU")));
+            return Err(usage(format!("{option} applies only with --impl vk: --impl f32 runs on the CPU")));
         }
         if self.offset.is_some() && self.shape != ShapeArg::Ridged {
             return Err(usage("--offset is the ridge height of --shape ridged and applies only with it".into()));
@@ -316,7 +289,7 @@ pub fn render_cpu(noise: &Noise, spec: &TileSpec, progress: &(dyn Fn(u64) + Sync
 fn device_module(spec: &TileSpec) -> Result<LoadedModule, Failure> {
     let kind = Kind::Grid(if spec.dims == 2 { GridFn::Tiled2 } else { GridFn::Tiled3 });
     Source::Shipped.first(kind, |t| t.buffer())?.ok_or_else(|| {
-        usage(format!("--impl vk: no shipped kernel renders {kind:?} with a table buffer; use --impl ref"))
+        usage(format!("--impl vk: no shipped kernel renders {kind:?} with a table buffer; use --impl f32"))
     })
 }
 
@@ -332,7 +305,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     // device exit 3, and neither leaves anything behind.
     let device = match args.imp {
         Impl::Vk => Some(device_module(&spec)?),
-        Impl::Ref => None,
+        Impl::F32 => None,
     };
     let device = match device {
         Some(m) => {

@@ -5,18 +5,17 @@
 //! kernels make their own points: they are timed on an image of the same size. Which
 //! modules are timed is the catalogue's `timed`; how, their kind's (`crate::kinds`).
 
-use crate::check::{JsonOut, manifest_applies, select, source};
 use crate::devices::DeviceArgs;
 use crate::kinds;
 use crate::modules::LoadedModule;
+use crate::options::{JsonOut, manifest_applies, select, source};
+use crate::timing::{median, points, time_cpu_runs};
 use crate::{Failure, outln};
 use anyhow::anyhow;
 use indicatif::{ProgressBar, ProgressStyle};
-use inoise::prng::SplitMix64;
 use inoise_shaders::{GridFn, Kind, PointFn, Tables};
 use inoise_vk::Context;
 use std::path::PathBuf;
-use std::time::Instant;
 
 /// What every ratio is taken against: the first module computing `noise` at vec3 points
 /// with its tables in a plain storage buffer (the simplest device path).
@@ -73,35 +72,9 @@ pub struct Measure {
     pub baseline: bool,
 }
 
-pub(crate) fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
-
 /// The statistic reported over the timed runs (throughputs).
 fn summary(v: Vec<f64>, best: bool) -> f64 {
     if best { v.into_iter().fold(0.0, f64::max) } else { median(v) }
-}
-
-pub(crate) fn points(n: u64) -> Vec<[f32; 3]> {
-    let mut r = SplitMix64::new(0xbe_c4);
-    (0..n).map(|_| [0; 3].map(|_: i32| (r.next_f64() * 512.0 - 256.0) as f32)).collect()
-}
-
-pub(crate) fn time_cpu(repeat: u64, f: impl FnMut() -> u64) -> f64 {
-    median(time_cpu_runs(repeat, f))
-}
-
-fn time_cpu_runs(repeat: u64, mut f: impl FnMut() -> u64) -> Vec<f64> {
-    let mut v = Vec::new();
-    for run in 0..=repeat {
-        let t = Instant::now();
-        let n = f();
-        if run > 0 {
-            v.push(n as f64 / t.elapsed().as_secs_f64() / 1e6);
-        }
-    }
-    v
 }
 
 fn summary_cpu(repeat: u64, best: bool, f: impl FnMut() -> u64) -> f64 {
@@ -189,7 +162,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         let runs = match kinds::time(&ctx, t, &pts, args.repeat) {
             Ok(runs) => runs,
             // A module the device cannot run is left out of the table; the others still run.
-            Err(e) if kinds::not_supported(&e).is_some() => {
+            Err(e) if crate::report::not_supported(&e).is_some() => {
                 bar.suspend(|| eprintln!("module {}: not supported on this device: {e:#}", t.name));
                 bar.inc(1);
                 continue;

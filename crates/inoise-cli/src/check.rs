@@ -2,17 +2,18 @@
 //! corpora and compare each output, bit for bit, with the Rust f32 mirror (and, for the
 //! record, with the f64 reference).
 
+use crate::conformance::{Corpora, DEFAULT_POINTS, DEFAULT_SEED};
 use crate::devices::DeviceArgs;
-use crate::kinds::{self, Tolerance, point::split_cell};
-use crate::modules::{LoadedModule, Source};
-use crate::report::{self, Bounds, OutOfBounds, Row};
+use crate::isolate::{Job, Selector};
+use crate::kinds::{self, Tolerance};
+use crate::modules::LoadedModule;
+use crate::options::{JsonOut, manifest_applies, select, source};
+use crate::report;
 use crate::{Failure, outln};
-use anyhow::{Context as _, anyhow};
+use anyhow::anyhow;
 use indicatif::{ProgressBar, ProgressStyle};
-use inoise::corpus::{CORPUS_NAMES, CellPoints, CorpusPoints};
 use inoise_shaders::{Check, Kind};
-use inoise_vk::Context;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -60,268 +61,6 @@ pub struct Args {
     /// bounds are checked by guard regions only).
     #[arg(long)]
     pub no_validation: bool,
-}
-
-/// Points in each generated corpus of the run under GPU-assisted validation (docs/CONFORMANCE.md,
-/// "Bounds"): 6 golden + 8 x 64 vec3 points, 64 + 518 cell points. It is 30 to almost 10000 times
-/// slower than a plain run on lavapipe (device time per module), so it runs on this sample, before the full run.
-pub const GPU_ASSISTED_POINTS: usize = 64;
-
-/// The second context, with GPU-assisted validation, and the sample it runs; or why there is none.
-pub type GpuAssisted = Result<(Context, Corpora), String>;
-
-/// The GPU-assisted context on the device `options` select (validation forced on), and the
-/// sample of the corpora of `seed`.
-pub fn open_gpu_assisted(options: &inoise_vk::ContextOptions, seed: u64) -> GpuAssisted {
-    let options = inoise_vk::ContextOptions { validation: true, gpu_assisted: true, ..options.clone() };
-    let ctx = Context::new(&options).map_err(|e| format!("GPU-assisted validation unavailable: {e}"))?;
-    // What the layer says while the context is made (its setup, the device's features) is
-    // about the environment, not about a module: a note, never a module's failure.
-    for msg in ctx.take_messages() {
-        eprintln!("note: GPU-assisted validation setup: {msg}");
-    }
-    print_advice(&ctx, "GPU-assisted validation setup");
-    Ok((ctx, Corpora::new(seed, GPU_ASSISTED_POINTS)))
-}
-
-/// Runs `m` under GPU-assisted validation where it can: `Ok(bounds)` when nothing was out of
-/// bounds, `Err(row)` (a FAIL row) when something was, or the layer said anything else. Figures are not run (their fixed image
-/// takes minutes under it: docs/CONFORMANCE.md).
-fn gpu_assisted_run(av: &GpuAssisted, m: &LoadedModule, tolerance: Tolerance) -> Result<Bounds, Box<Row>> {
-    let (ctx, sample) = match av {
-        Err(why) => return Ok(Bounds::GuardsOnly(why.clone())),
-        Ok(_) if matches!(m.kind, Kind::Figure(_)) => {
-            return Ok(Bounds::GuardsOnly("a figure is not run under GPU-assisted validation".into()));
-        }
-        Ok((ctx, sample)) => (ctx, sample),
-    };
-    let r = kinds::check(ctx, m, sample, tolerance, &|_| {});
-    let messages = ctx.take_messages();
-    for msg in &messages {
-        eprintln!("validation, GPU-assisted ({}): {msg}", m.name);
-    }
-    print_advice(ctx, &m.name);
-    match r {
-        Ok(checked) if messages.is_empty() => Ok(Bounds::GuardsAndGpuAssisted { points: checked.points }),
-        Ok(_) => Err(Box::new(Row::failed(&m.name, format!("{} GPU-assisted validation messages", messages.len())))),
-        Err(e) => match OutOfBounds::find(&e) {
-            Some(oob) => Err(Box::new(Row { out_of_bounds: Some(oob), ..Row::failed(&m.name, format!("{e:#}")) })),
-            // Any other failure shows again in the full run, which reports it.
-            None => Ok(Bounds::GuardsOnly(format!("the GPU-assisted run failed: {e:#}"))),
-        },
-    }
-}
-
-/// The point sets every module is checked on, as streams: a check takes them a chunk at a
-/// time ([`kinds::point::CHUNK`]), so its memory does not grow with the number of points.
-#[derive(Clone, Copy, Debug)]
-pub struct Corpora {
-    seed: u64,
-    n: usize,
-}
-
-/// `--points` when it is not given.
-pub const DEFAULT_POINTS: u64 = 20_000;
-/// `--seed` when it is not given.
-pub const DEFAULT_SEED: u64 = 1;
-
-/// Published and hand-picked points, always first.
-#[allow(clippy::approx_constant, reason = "3.14 is Perlin's published test input, not pi")]
-const GOLDEN: [[f32; 3]; 6] = [
-    [3.14, 42.0, 7.0],
-    [0.5, 0.5, 0.5],
-    [-0.5, -0.5, -0.5],
-    [255.5, 256.5, -256.5],
-    [1e-3, 0.999, 12.25],
-    [0.0, 0.0, 0.0],
-];
-
-impl Corpora {
-    /// The golden points, the adversarial corpora of `n` points each and the cell corpus.
-    pub fn new(seed: u64, n: usize) -> Corpora {
-        Corpora { seed, n }
-    }
-
-    /// The vec3 points with the name of their corpus: the golden points, then the corpora.
-    pub fn points(&self) -> impl Iterator<Item = ([f32; 3], &'static str)> + use<> {
-        let generated = CorpusPoints::new(self.seed, self.n).map(|(name, p)| (p, name));
-        GOLDEN.map(|p| (p, "golden")).into_iter().chain(generated)
-    }
-
-    /// How many vec3 points there are.
-    pub fn points_len(&self) -> u64 {
-        (GOLDEN.len() + CORPUS_NAMES.len() * self.n) as u64
-    }
-
-    /// The cell + fraction points: the cell corpus (|cell| up to 2^31), then every vec3
-    /// point split.
-    pub fn cells(&self) -> impl Iterator<Item = ([i32; 3], [f32; 3])> + use<> {
-        CellPoints::new(self.seed, self.n).chain(self.points().map(|(p, _)| split_cell(p)))
-    }
-
-    /// How many cell + fraction points there are.
-    pub fn cells_len(&self) -> u64 {
-        self.n as u64 + self.points_len()
-    }
-}
-
-/// Runs one module over the corpora and compares it with the reference, first under
-/// GPU-assisted validation where `av` has it: a module found out of bounds there is not run
-/// again (out-of-bounds reads have crashed SwiftShader).
-pub fn check_module(
-    ctx: &Context,
-    av: &GpuAssisted,
-    m: &LoadedModule,
-    c: &Corpora,
-    tolerance: Tolerance,
-    progress: &dyn Fn(u64),
-) -> anyhow::Result<Row> {
-    let start = std::time::Instant::now();
-    let bounds = gpu_assisted_run(av, m, tolerance);
-    let ran = av.is_ok() && !matches!(m.kind, Kind::Figure(_));
-    let gpu_assisted_time = if ran { start.elapsed() } else { std::time::Duration::ZERO };
-    let bounds = match bounds {
-        Ok(bounds) => bounds,
-        Err(failed) => return Ok(Row { gpu_assisted_time, ..*failed }),
-    };
-    // The module is run and compared either way; without NoContraction everywhere it is
-    // not certified, since a device that contracts may return other bits (lavapipe and
-    // SwiftShader never do, so only the module itself can tell). With the contracted
-    // tolerance contraction is what is allowed for, so the audit does not apply.
-    let audit = inoise_reflect::audit::contraction_audit(&m.words)?;
-    // CPU drivers stop a runaway loop themselves (lavapipe after 65535 iterations), so a loop
-    // that would hang a GPU can compute the right values here: each loop must be proven to end.
-    let loops = inoise_reflect::loops::loop_audit(&m.words)?;
-    let r = kinds::check(ctx, m, c, tolerance, progress)?;
-    let validation_messages = ctx.take_messages();
-    for msg in &validation_messages {
-        eprintln!("validation ({}): {msg}", m.name);
-    }
-    print_notes(ctx, &m.name);
-    Ok(Row {
-        module: m.name.clone(),
-        points: r.points,
-        tally: r.tally,
-        time: r.time,
-        gpu_time: r.gpu_time,
-        gpu_assisted_time,
-        validation_messages: validation_messages.len(),
-        uncontracted: if tolerance == Tolerance::Exact { audit.lacking() } else { 0 },
-        unproven_loops: loops
-            .unproven
-            .iter()
-            .map(|l| format!("{l}, so it may not end on a GPU (CPU drivers stop such a loop themselves)"))
-            .collect(),
-        not_supported: None,
-        not_checked: None,
-        error: None,
-        bounds,
-        out_of_bounds: None,
-    })
-}
-
-/// The loader's and the layer's general remarks (e.g. that `VK_INSTANCE_LAYERS` added layers)
-/// and the best-practices advice, on stderr: they are about the environment or the style, so
-/// they never fail a module.
-pub fn print_notes(ctx: &Context, what: &str) {
-    for note in ctx.take_notes() {
-        eprintln!("note: {note}");
-    }
-    print_advice(ctx, what);
-}
-
-/// The best-practices advice the layer gave on `what` (where the user enabled those checks),
-/// on stderr: advice on style and speed, not a finding about the module, so it fails nothing.
-fn print_advice(ctx: &Context, what: &str) {
-    for advice in ctx.take_advice() {
-        eprintln!("note: best practices ({what}): {advice}");
-    }
-}
-
-/// The modules to run: every module of `source` that `keep` accepts, or the one named (a
-/// manifest name, or a `.spv` file implementing SPEC §12).
-pub fn select(
-    source: &Source,
-    module: Option<&str>,
-    keep: impl Fn(&LoadedModule) -> bool,
-) -> anyhow::Result<Vec<LoadedModule>> {
-    match module {
-        None => Ok(source.modules()?.into_iter().filter(keep).collect()),
-        Some(m) if is_file(m) => Ok(vec![LoadedModule::user_file(Path::new(m))?]),
-        Some(name) => Ok(vec![source.module(name)?]),
-    }
-}
-
-/// The modules source of `--manifest`.
-pub fn source(manifest: Option<&Path>) -> Source {
-    manifest.map_or(Source::Shipped, |p| Source::Manifest(p.to_path_buf()))
-}
-
-/// `--manifest` names where modules come from by name: with `--glsl` or a `.spv` file there
-/// is no name to look up, so it does not apply.
-pub fn manifest_applies(manifest: Option<&Path>, module: Option<&str>, glsl: bool) -> Result<(), Failure> {
-    let Some(manifest) = manifest else { return Ok(()) };
-    let why = if glsl {
-        "--glsl wraps a function of its own"
-    } else if module.is_some_and(is_file) {
-        "--module names a .spv file"
-    } else {
-        return Ok(());
-    };
-    Err(Failure::input(anyhow!("--manifest {} does not apply: {why}, not a module of a manifest", manifest.display())))
-}
-
-/// Whether `--module` names a file rather than a manifest entry.
-fn is_file(module: &str) -> bool {
-    module.ends_with(".spv") || Path::new(module).is_file()
-}
-
-/// A `--json` file, opened (created if need be) before the run so that a path that cannot
-/// be written is a usage error at once rather than after the run; written at the end. A
-/// file this run created and never wrote is removed again, so a run that fails leaves
-/// nothing behind.
-pub struct JsonOut {
-    path: PathBuf,
-    file: std::fs::File,
-    created: bool,
-    written: bool,
-}
-
-impl JsonOut {
-    /// Opens `path` for writing without truncating it yet (exit 2 if it cannot be).
-    pub fn open(path: &Path) -> Result<JsonOut, Failure> {
-        let created = !path.exists();
-        let file = std::fs::OpenOptions::new()
-            .write(true)
-            .create(true)
-            .truncate(false)
-            .open(path)
-            .with_context(|| format!("--json {}: cannot be written", path.display()))
-            .map_err(Failure::input)?;
-        Ok(JsonOut { path: path.to_path_buf(), file, created, written: false })
-    }
-
-    /// Replaces the file's contents with `json`. A write that fails here (a full disk) is the
-    /// environment: exit 3.
-    pub fn write(mut self, json: &serde_json::Value) -> Result<(), Failure> {
-        use std::io::Write as _;
-        self.written = true;
-        let text = serde_json::to_string_pretty(json).map_err(anyhow::Error::from)?;
-        let mut f = &self.file;
-        f.set_len(0)
-            .and_then(|()| f.write_all(text.as_bytes()))
-            .and_then(|()| f.flush())
-            .with_context(|| format!("cannot write {}", self.path.display()))
-            .map_err(|error| Failure { code: 3, error })
-    }
-}
-
-impl Drop for JsonOut {
-    fn drop(&mut self) {
-        if self.created && !self.written {
-            std::fs::remove_file(&self.path).ok();
-        }
-    }
 }
 
 /// `inoise check`. Each module is checked in a child process of this executable, started as
@@ -401,7 +140,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     // command with their exit status. Each module is then checked in a process of its own
     // (`isolate`), so that one module's crash, runaway compilation or device fault cannot
     // change another module's verdict.
-    let info = crate::isolate::probe(&crate::isolate::job(None, args, validation))?;
+    let info = crate::isolate::probe(&job(None, args, validation))?;
     outln!("device: {}", info.line);
     let corpora = Corpora::new(args.seed.unwrap_or(DEFAULT_SEED), args.points.unwrap_or(DEFAULT_POINTS) as usize);
     let total: u64 = modules.iter().map(|m| kinds::check_len(m, &corpora)).sum();
@@ -414,7 +153,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     let mut rows = Vec::new();
     for m in &modules {
         bar.set_message(m.name.clone());
-        let job = crate::isolate::job(Some(m), args, validation);
+        let job = job(Some(m), args, validation);
         let echo = bar.clone();
         let (row, advice) = crate::isolate::check_in_child(&job, &m.words, &|n| bar.inc(n), move |line| {
             echo.suspend(|| eprintln!("{line}"))
@@ -453,4 +192,22 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         });
     }
     Ok(())
+}
+
+/// The child's job for `m` (`None`: the probe that opens the device): everything but the
+/// words, which follow.
+pub fn job(m: Option<&LoadedModule>, args: &Args, validation: bool) -> Job {
+    let options = args.device.options(validation);
+    Job {
+        module: m.map(|m| LoadedModule { words: Vec::new(), ..m.clone() }),
+        words: m.map_or(0, |m| m.words.len()),
+        seed: args.seed.unwrap_or(DEFAULT_SEED),
+        points: args.points.unwrap_or(DEFAULT_POINTS),
+        tolerance: args.tolerance,
+        device: Selector::from(&options.device),
+        validation,
+        fence_timeout: options.fence_timeout,
+        compile_timeout: options.compile_timeout,
+        memory_limit: args.device.memory_limit(),
+    }
 }

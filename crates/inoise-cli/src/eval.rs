@@ -9,6 +9,7 @@
 use crate::Failure;
 use crate::kinds::{Params, point};
 use crate::modules::{LoadedModule, Source};
+use crate::options::ShapeArg;
 use anyhow::{Context, anyhow};
 use inoise::{Fractal, Noise, Real, Shape};
 use inoise_shaders::{Kind, PointFn, Tables};
@@ -38,8 +39,7 @@ pub enum Impl {
     /// The f64 reference (Perlin's bits).
     Ref,
     /// The f32 profile on the CPU (what the GPU computes).
-    #[value(name = "ref-f32")]
-    RefF32,
+    F32,
     /// A shipped kernel on a Vulkan device (f32).
     Vk,
 }
@@ -66,7 +66,7 @@ pub struct Args {
     compile_timeout: Option<Duration>,
     /// With `--impl vk` only: the module to run (default: the one the other options select).
     #[arg(long, value_name = "NAME")]
-    kernel: Option<String>,
+    module: Option<String>,
     /// Dimensions of a point: 3 reads `x y z` lines, 2 reads `x y` lines and computes the
     /// 2-D noise (exactly the 3-D function at z = 0).
     #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u8).range(2..=3))]
@@ -82,40 +82,35 @@ pub struct Args {
     #[arg(long, value_name = "PX,PY[,PZ]", value_parser = parse_period)]
     period: Option<Period>,
     /// Classic (1985) noise instead of Improved Noise.
-    #[arg(long, conflicts_with_all = ["fbm", "turbulence", "ridged", "expanded"])]
+    #[arg(long, conflicts_with_all = ["octaves", "expanded"])]
     classic: bool,
     /// Use the expanded gradient table (paper §4); same values. It has no gradient form.
     #[arg(long, conflicts_with = "gradient")]
     expanded: bool,
-    /// fBm with this many octaves.
-    #[arg(long, value_name = "OCTAVES", value_parser = clap::value_parser!(u32).range(1..=32),
-          conflicts_with_all = ["turbulence", "ridged", "gradient", "expanded"])]
-    fbm: Option<u32>,
-    /// Turbulence (sum of |noise|) with this many octaves.
-    #[arg(long, value_name = "OCTAVES", value_parser = clap::value_parser!(u32).range(1..=32),
-          conflicts_with_all = ["ridged", "gradient", "expanded"])]
-    turbulence: Option<u32>,
-    /// Ridged noise with this many octaves.
-    #[arg(long, value_name = "OCTAVES", value_parser = clap::value_parser!(u32).range(1..=32),
+    /// A fractal sum of this many octaves (each of the shape --shape says) instead of the noise.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=32),
           conflicts_with_all = ["gradient", "expanded"])]
-    ridged: Option<u32>,
-    /// With --fbm, --turbulence or --ridged: frequency of the first octave, the point is
+    octaves: Option<u32>,
+    /// With --octaves: what each octave adds (default fbm).
+    #[arg(long, value_enum)]
+    shape: Option<ShapeArg>,
+    /// With --octaves: frequency of the first octave, the point is
     /// scaled by it (default 1; any finite number, negative too).
     #[arg(long, value_name = "X", value_parser = parse_param, allow_hyphen_values = true)]
     frequency: Option<Param>,
-    /// With --fbm, --turbulence or --ridged: frequency ratio between octaves (default 2;
+    /// With --octaves: frequency ratio between octaves (default 2;
     /// any finite number, negative too).
     #[arg(long, value_name = "X", value_parser = parse_param, allow_hyphen_values = true)]
     lacunarity: Option<Param>,
-    /// With --fbm, --turbulence or --ridged: amplitude ratio between octaves (default 0.5;
+    /// With --octaves: amplitude ratio between octaves (default 0.5;
     /// any finite number, negative too).
     #[arg(long, value_name = "X", value_parser = parse_param, allow_hyphen_values = true)]
     gain: Option<Param>,
-    /// With --ridged: the ridge height, each octave adds `(offset - |n|)^2` (default 1; any
+    /// With --shape ridged: the ridge height, each octave adds `(offset - |n|)^2` (default 1; any
     /// finite number, negative too).
     #[arg(long, value_name = "X", value_parser = parse_param, allow_hyphen_values = true)]
     offset: Option<Param>,
-    /// With --fbm, --turbulence or --ridged: multiply the sum by 1 / (the sum of the
+    /// With --octaves: multiply the sum by 1 / (the sum of the
     /// amplitudes `1 + gain + gain^2 + ...`), so fBm stays in about [-1, 1].
     #[arg(long)]
     normalize: bool,
@@ -201,7 +196,7 @@ impl Args {
     fn check_options_apply(&self) -> Result<(), Failure> {
         if self.imp != Impl::Vk {
             let given = [
-                ("--kernel", self.kernel.is_some()),
+                ("--module", self.module.is_some()),
                 ("--device", self.device.is_some()),
                 ("--fence-timeout", self.fence_timeout.is_some()),
                 ("--compile-timeout", self.compile_timeout.is_some()),
@@ -209,25 +204,24 @@ impl Args {
             if let Some((name, _)) = given.iter().find(|(_, g)| *g) {
                 return Err(usage(format!(
                     "{name} applies only with --impl vk: --impl {} runs on the CPU, not on a device",
-                    if self.imp == Impl::Ref { "ref" } else { "ref-f32" }
+                    if self.imp == Impl::Ref { "ref" } else { "f32" }
                 )));
             }
         }
-        let fractal = self.fbm.is_some() || self.turbulence.is_some() || self.ridged.is_some();
+        let fractal = self.octaves.is_some();
         for (name, given) in [
+            ("--shape", self.shape.is_some()),
             ("--lacunarity", self.lacunarity.is_some()),
             ("--gain", self.gain.is_some()),
             ("--frequency", self.frequency.is_some()),
             ("--normalize", self.normalize),
         ] {
             if given && !fractal {
-                return Err(usage(format!(
-                    "{name} applies only to a fractal sum: add --fbm, --turbulence or --ridged OCTAVES"
-                )));
+                return Err(usage(format!("{name} applies only to a fractal sum: add --octaves N")));
             }
         }
-        if self.offset.is_some() && self.ridged.is_none() {
-            return Err(usage("--offset is the ridge height of --ridged and applies only with it".into()));
+        if self.offset.is_some() && self.shape != Some(ShapeArg::Ridged) {
+            return Err(usage("--offset is the ridge height of --shape ridged and applies only with it".into()));
         }
         if let Some(p) = self.period
             && p.given != self.dims as usize
@@ -250,11 +244,11 @@ impl Args {
             ("--offset", self.offset),
             ("--frequency", self.frequency),
         ];
-        if self.imp == Impl::RefF32 {
+        if self.imp == Impl::F32 {
             for (name, p) in params {
                 if let Some(p) = p.filter(|p| !p.f32.is_finite()) {
                     return Err(usage(format!(
-                        "{name} {:e} overflows f32 (largest {:e}), the precision of --impl ref-f32",
+                        "{name} {:e} overflows f32 (largest {:e}), the precision of --impl f32",
                         p.f64,
                         f32::MAX
                     )));
@@ -289,7 +283,7 @@ impl Args {
     }
 
     /// The shipped module that computes `function` with these options on a device: the one
-    /// `--kernel` names, or the first of the catalogue whose kind and tables fit.
+    /// `--module` names, or the first of the catalogue whose kind and tables fit.
     fn device_module(&self, function: Function) -> Result<LoadedModule, Failure> {
         let seeded = self.seed != 0;
         let kind = match function {
@@ -314,7 +308,7 @@ impl Args {
         }
         // A seeded permutation needs a table buffer; Perlin's is in every kind of table.
         let tables_fit = |t: Tables| !seeded || t.buffer();
-        let m = match &self.kernel {
+        let m = match &self.module {
             Some(name) => Source::Shipped.module(name).map_err(Failure::input)?,
             None => Source::Shipped
                 .first(kind, |t| if seeded { t.buffer() } else { t == Tables::Embedded })?
@@ -326,7 +320,7 @@ impl Args {
         };
         if m.kind != kind || !tables_fit(m.tables) {
             return Err(Failure::input(anyhow!(
-                "kernel {} computes {:?} with {:?} tables, not what the options ask for ({kind:?}{})",
+                "module {} computes {:?} with {:?} tables, not what the options ask for ({kind:?}{})",
                 m.name,
                 m.kind,
                 m.tables,
@@ -357,11 +351,9 @@ impl Args {
             },
             dims: self.dims,
         };
-        match (self.classic, self.fbm, self.turbulence, self.ridged) {
-            (true, ..) => Function::Classic { gradient: self.gradient },
-            (_, Some(o), ..) => fractal(Shape::Fbm, o),
-            (_, _, Some(o), _) => fractal(Shape::Turbulence, o),
-            (_, _, _, Some(o)) => fractal(Shape::Ridged, o),
+        match (self.classic, self.octaves) {
+            (true, _) => Function::Classic { gradient: self.gradient },
+            (_, Some(o)) => fractal(self.shape.unwrap_or(ShapeArg::Fbm).shape(), o),
             _ if self.dims == 2 => Function::Noise2 { gradient: self.gradient },
             _ => Function::Noise { expanded: self.expanded, gradient: self.gradient },
         }
@@ -388,7 +380,7 @@ impl Args {
 }
 
 fn unsupported(what: &str) -> Failure {
-    Failure::input(anyhow!("--impl vk: no shipped kernel computes {what}; use --impl ref-f32"))
+    Failure::input(anyhow!("--impl vk: no shipped kernel computes {what}; use --impl f32"))
 }
 
 /// Evaluates `f` at the point `p` (`x y z`, or `x y` for a 2-D function) in precision

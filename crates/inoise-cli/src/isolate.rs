@@ -11,8 +11,9 @@
 //! without a report means ([`outcome`]).
 
 use crate::Failure;
-use crate::check::{Corpora, GpuAssisted, check_module, open_gpu_assisted};
-use crate::kinds::{self, Tolerance};
+use crate::certify::{GpuAssisted, check_module, open_gpu_assisted};
+use crate::conformance::Corpora;
+use crate::kinds::Tolerance;
 use crate::modules::LoadedModule;
 use crate::report::{DeviceSummary, OutOfBounds, Row};
 use anyhow::Context as _;
@@ -136,7 +137,7 @@ pub fn run_child() -> Result<(), Failure> {
     }
     let ctx = inoise_vk::Context::new(&job.options()).map_err(Failure::device)?;
     let Some(mut m) = job.module.clone() else {
-        crate::check::print_notes(&ctx, "opening the device");
+        crate::certify::print_notes(&ctx, "opening the device");
         send(&Report::Device(DeviceSummary::from(ctx.device_info())));
         return Ok(());
     };
@@ -160,7 +161,7 @@ pub fn run_child() -> Result<(), Failure> {
     };
     let row = match check_module(&ctx, &av, &m, &corpora, job.tolerance, &progress) {
         Ok(row) => row,
-        Err(e) => match (kinds::not_supported(&e), out_of_resources(&e)) {
+        Err(e) => match (crate::report::not_supported(&e), out_of_resources(&e)) {
             (Some(limit), _) => Row::not_supported(&m.name, limit.to_string()),
             (None, Some(why)) => Row::not_checked(&m.name, why),
             (None, None) => {
@@ -382,22 +383,5 @@ fn signal_of(status: ExitStatus) -> Option<String> {
     {
         let _ = status;
         None
-    }
-}
-
-/// The parent's job for `m`: everything but the words, which follow.
-pub fn job(m: Option<&LoadedModule>, args: &crate::check::Args, validation: bool) -> Job {
-    let options = args.device.options(validation);
-    Job {
-        module: m.map(|m| LoadedModule { words: Vec::new(), ..m.clone() }),
-        words: m.map_or(0, |m| m.words.len()),
-        seed: args.seed.unwrap_or(crate::check::DEFAULT_SEED),
-        points: args.points.unwrap_or(crate::check::DEFAULT_POINTS),
-        tolerance: args.tolerance,
-        device: Selector::from(&options.device),
-        validation,
-        fence_timeout: options.fence_timeout,
-        compile_timeout: options.compile_timeout,
-        memory_limit: args.device.memory_limit(),
     }
 }

@@ -1,19 +1,31 @@
 //! The `inoise` command's library: each subcommand as a module, so the conformance
 //! suite and the xtask can call the same code the binary runs.
 
+//!
+//! The layers, each using only those below it: the commands (`bake`, `bench`, `check`,
+//! `devices`, `eval`, `paper`) and the per-module child process (`isolate`); a module's
+//! certification (`certify`); the kinds' run loops (`kinds`); what the commands share
+//! (`options`, `timing`, `glsl`, the figures' CPU renders in `figures`); the report
+//! (`report`); the corpora and the comparison (`conformance`); the modules and the limits
+//! on input (`modules`, `limits`).
+
 pub mod bake;
 pub mod bench;
+pub mod certify;
 pub mod check;
+pub mod conformance;
 pub mod devices;
 pub mod eval;
+pub mod figures;
 pub mod glsl;
 pub mod isolate;
 pub mod kinds;
 pub mod limits;
 pub mod modules;
+pub mod options;
 pub mod paper;
-pub mod paper_cmd;
 pub mod report;
+pub mod timing;
 
 /// `println!` that returns the write error instead of panicking: `outln!(...)?` in a
 /// function returning `Result<_, Failure>`. A closed pipe ends the command quietly with

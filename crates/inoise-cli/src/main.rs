@@ -1,7 +1,7 @@
 //! `inoise`: evaluate Improved Noise from the command line.
 
 use clap::{Parser, Subcommand};
-use inoise_cli::{bake, bench, check, devices, eval, isolate, paper_cmd};
+use inoise_cli::{bake, bench, check, devices, eval, isolate, paper};
 
 #[derive(Parser)]
 #[command(name = "inoise", version, about = "Ken Perlin's Improved Noise: evaluate, check, measure")]
@@ -21,7 +21,7 @@ enum Cmd {
     /// Throughput of every kernel and of the CPU paths, as ratios to a baseline.
     Bench(bench::Args),
     /// The paper's Figures 1 and 2 as PNG, rendered on the device, and its defects measured.
-    Paper(paper_cmd::Args),
+    Paper(paper::Args),
     /// A tileable texture (periodic noise or a tiling fractal) as 16-bit PNG or float EXR.
     Bake(bake::Args),
     /// What `inoise check` runs for each module, in a process of its own: reads the job on
@@ -37,7 +37,7 @@ fn main() {
         Cmd::Devices => devices::run(),
         Cmd::Check(args) => check::run(&args),
         Cmd::Bench(args) => bench::run(&args),
-        Cmd::Paper(args) => paper_cmd::run(&args),
+        Cmd::Paper(args) => paper::run(&args),
         Cmd::Bake(args) => bake::run(&args),
         Cmd::CheckOne => isolate::run_child(),
     };

@@ -179,15 +179,15 @@ impl LoadedModule {
     /// A pipeline for this module on `ctx`, with specialization values and, where the
     /// catalogue gives the module a [`Workgroup`], the workgroup size chosen for this device
     /// ([`crate::kinds::workgroup_size`]). A device whose limits the module exceeds even at
-    /// its default size gives an error that [`crate::kinds::not_supported`] recognises.
-    pub fn kernel(&self, ctx: &inoise_vk::Context, spec: &[(u32, [u8; 4])]) -> Result<inoise_vk::Kernel> {
+    /// its default size gives an error that [`crate::report::not_supported`] recognises.
+    pub fn pipeline(&self, ctx: &inoise_vk::Context, spec: &[(u32, [u8; 4])]) -> Result<inoise_vk::Pipeline> {
         let mut spec = spec.to_vec();
         if let Some(size) = crate::kinds::workgroup_size(self, &ctx.device_info().limits)
             && let Some(w) = self.workgroup
         {
             spec.push((u32::from(w.size_id), size.to_le_bytes()));
         }
-        Ok(inoise_vk::Kernel::new(ctx, &self.words, &self.layout(), &spec)?)
+        Ok(inoise_vk::Pipeline::new(ctx, &self.words, &self.layout(), &spec)?)
     }
 
     /// An empty push-constant block of this module, to fill by member name.

@@ -1,217 +1,363 @@
-//! The paper's figures and defects (Perlin 2002, Figures 1 and 2, §2), computed on
-//! the CPU from the reference. The device kernels `glsl/kernels/paper_fig*.comp`
-//! mirror these formulas line by line in f32, so the two renders can be compared; both
-//! take the scene constants from [`inoise::figures`] (the kernels through the generated
-//! `glsl/kernels/paper_scene.glsl`).
+//! `inoise paper`: the paper's Figures 1 and 2 rendered by the kernels built from the
+//! include (or on the CPU, in the f32 profile, with `--impl f32`), written as PNG, and its defects measured.
 
-use inoise::{Basis, Noise};
+use crate::devices::DeviceArgs;
+use crate::figures::{self, Defects, Panel};
+use crate::kinds::figure;
+use crate::modules::Source;
+use crate::{Failure, outln};
+use anyhow::{Context as _, anyhow};
+use indicatif::{ProgressBar, ProgressStyle};
+use inoise::Noise;
+use inoise_shaders::{Figure, Kind, PointFn, Tables};
+use inoise_vk::Context;
+use std::path::{Path, PathBuf};
 
-/// Which noise a figure panel uses.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Panel {
-    /// (a): the 1985 noise, cubic interpolant and random unit gradients.
-    Classic,
-    /// (b): Improved Noise, quintic interpolant and the 12 edge gradients.
-    Improved,
+/// Largest image side: 4096^2 floats are 64 MiB, the most one chunk of the default
+/// memory budget holds with its staging copy.
+pub const MAX_SIZE: u32 = 4096;
+
+/// Where the figures are rendered.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Renderer {
+    /// On the Vulkan device, by the figure kernels (and compared with the CPU).
+    Vk,
+    /// On the CPU, from the Rust reference in the f32 profile (what the kernels compute).
+    F32,
 }
 
-impl Panel {
-    /// Both panels, (a) first.
-    pub const BOTH: [Panel; 2] = [Panel::Classic, Panel::Improved];
+/// Which figures (`--figure`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Figures {
+    /// Figure 1: the interpolants (creases on a shaded surface).
+    #[value(name = "1")]
+    One,
+    /// Figure 2: the gradients (clumping in high-frequency noise).
+    #[value(name = "2")]
+    Two,
+    /// Both.
+    All,
+}
 
-    /// `a` or `b`.
-    pub fn letter(self) -> char {
-        match self {
-            Panel::Classic => 'a',
-            Panel::Improved => 'b',
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    #[command(flatten)]
+    pub device: DeviceArgs,
+    /// Output directory for fig1a.png, fig1b.png, fig2a.png, fig2b.png, created with the first
+    /// figure; a run that fails removes what it created.
+    #[arg(long, default_value = "target/inoise")]
+    pub out: PathBuf,
+    /// Image side in pixels.
+    #[arg(long, default_value_t = 512, value_parser = clap::value_parser!(u32).range(16..=MAX_SIZE as i64))]
+    pub size: u32,
+    /// Render on the device (default) or on the CPU (`ref`: then `--device` and
+    /// `--fence-timeout` do not apply).
+    #[arg(long = "impl", value_enum, default_value_t = Renderer::Vk)]
+    pub imp: Renderer,
+    /// Which figures to render.
+    #[arg(long, value_enum, default_value_t = Figures::All)]
+    pub figure: Figures,
+    /// Samples for the distribution statistics.
+    #[arg(long, default_value_t = 2_000_000, value_parser = clap::value_parser!(u64).range(10_000..=100_000_000))]
+    pub samples: u64,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// How a device render compares with the CPU render of the same figure.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ImageDiff {
+    /// Pixels compared.
+    pub pixels: usize,
+    /// Pixels whose float value is bit-identical.
+    pub exact: usize,
+    /// Largest |device - cpu| of the float values.
+    pub max_abs: f32,
+    /// Largest difference of the 8-bit grey levels written to the PNG.
+    pub max_levels: u8,
+}
+
+/// Per-pixel bound between device and CPU renders of Figure 1 (sqrt and pow are not
+/// correctly rounded in Vulkan): one 8-bit grey level.
+pub const FIG1_LEVELS_BOUND: u8 = 1;
+
+fn grey(fig: Figure, panel: Panel, v: f32) -> u8 {
+    figures::to_u8(match fig {
+        Figure::Fig1 => v,
+        Figure::Fig2 => figures::fig2_intensity(panel, v),
+    })
+}
+
+/// 1 or 2.
+fn number(fig: Figure) -> u8 {
+    match fig {
+        Figure::Fig1 => 1,
+        Figure::Fig2 => 2,
+    }
+}
+
+/// Renders one panel of a figure on the CPU.
+pub fn render_cpu(noise: &Noise, fig: Figure, panel: Panel, size: u32, progress: &dyn Fn(u64)) -> Vec<f32> {
+    match fig {
+        Figure::Fig1 => figures::render(size, |x, y| figures::fig1_pixel(noise, panel, x, y, size), progress),
+        Figure::Fig2 => figures::render(size, |x, y| figures::fig2_value(noise, panel, x, y), progress),
+    }
+}
+
+/// Renders one panel of a figure on the device.
+pub fn render_device(ctx: &Context, fig: Figure, panel: Panel, size: u32) -> anyhow::Result<Vec<f32>> {
+    let m =
+        Source::Shipped.first(Kind::Figure(fig), |_| true)?.ok_or_else(|| anyhow!("no {fig:?} kernel is shipped"))?;
+    Ok(figure::render(ctx, &m, panel, size)?.0)
+}
+
+/// Compares a device render with the CPU render.
+pub fn compare(fig: Figure, panel: Panel, device: &[f32], cpu: &[f32]) -> ImageDiff {
+    let mut d = ImageDiff { pixels: device.len(), ..Default::default() };
+    for (&a, &b) in device.iter().zip(cpu) {
+        d.exact += usize::from(a.to_bits() == b.to_bits());
+        d.max_abs = d.max_abs.max((a - b).abs());
+        d.max_levels = d.max_levels.max(grey(fig, panel, a).abs_diff(grey(fig, panel, b)));
+    }
+    d
+}
+
+fn save(path: &Path, size: u32, fig: Figure, panel: Panel, values: &[f32]) -> anyhow::Result<()> {
+    let pixels: Vec<u8> = values.iter().map(|&v| grey(fig, panel, v)).collect();
+    image::save_buffer(path, &pixels, size, size, image::ColorType::L8)
+        .with_context(|| format!("cannot write {}", path.display()))
+}
+
+fn print_defects(a: &Defects, b: &Defects) -> Result<(), Failure> {
+    outln!("\n{:<58} {:>14} {:>14}", "defect (same points for both)", "(a) classic", "(b) improved");
+    let e = |what: &str, x: f64, y: f64, prec: usize| format!("{what:<58} {x:>14.prec$e} {y:>14.prec$e}");
+    let f = |what: &str, x: f64, y: f64, prec: usize| format!("{what:<58} {x:>14.prec$} {y:>14.prec$}");
+    let rows = [
+        e("largest jump of d2n/dx2 across a cell face", a.d2_jump, b.d2_jump, 2),
+        e(
+            "largest jump of d(bump normal)/dx across a cell face",
+            a.normal_derivative_jump,
+            b.normal_derivative_jump,
+            2,
+        ),
+        f("standard deviation of n", a.sigma, b.sigma, 4),
+        f("share of samples with |n| > 3 sigma (Gaussian: 0.0027)", a.share_high, b.share_high, 6),
+        f("99.99th percentile of |n| / sigma", a.q9999, b.q9999, 3),
+        f("largest |n| / sigma", a.max_abs, b.max_abs, 3),
+        f("kurtosis of n (Gaussian: 3)", a.kurtosis, b.kurtosis, 3),
+        f(
+            "directional bias: E[(grad . axis)^4] / E[(grad . diagonal)^4]",
+            a.axis_diagonal_ratio,
+            b.axis_diagonal_ratio,
+            3,
+        ),
+    ];
+    for row in rows {
+        outln!("{row}");
+    }
+    Ok(())
+}
+
+/// The `--out` directory, made before the work. Until [`OutDir::keep`] (every
+/// figure written) the files and directories it made are removed when it is dropped, so a
+/// run that fails before it has all its figures leaves nothing behind (files that were
+/// there before are overwritten, not removed).
+struct OutDir {
+    dir: PathBuf,
+    /// The directories made, outermost first.
+    made_dirs: Vec<PathBuf>,
+    /// The files written that did not exist before.
+    made_files: Vec<PathBuf>,
+    keep: bool,
+}
+
+impl OutDir {
+    /// Makes the directory (with its parents) and tries a file in it, before any work is
+    /// done: one that cannot be made or written in (a file in its way, `/proc`, no
+    /// permission) is refused with exit status 2. What it made goes again on failure.
+    fn new(dir: &Path) -> Result<OutDir, Failure> {
+        if let Some(file) = dir.ancestors().find(|a| a.exists() && !a.is_dir()) {
+            let why = format!("{} is not a directory", file.display());
+            return Err(Failure::input(anyhow!("--out {}: {why}", dir.display())));
+        }
+        let mut out = OutDir { dir: dir.to_path_buf(), made_dirs: Vec::new(), made_files: Vec::new(), keep: false };
+        out.make()
+            .and_then(|()| {
+                tempfile::Builder::new()
+                    .prefix(".inoise-paper")
+                    .tempfile_in(&out.dir)
+                    .map(drop)
+                    .map_err(anyhow::Error::from)
+            })
+            .with_context(|| format!("--out {}: cannot write there", dir.display()))
+            .map_err(Failure::input)?;
+        Ok(out)
+    }
+
+    /// Makes the directory and its missing parents, remembering which it made.
+    fn make(&mut self) -> anyhow::Result<()> {
+        if !self.dir.is_dir() {
+            let missing: Vec<PathBuf> = self
+                .dir
+                .ancestors()
+                .take_while(|a| !a.as_os_str().is_empty() && !a.exists())
+                .map(Path::to_path_buf)
+                .collect();
+            std::fs::create_dir_all(&self.dir).with_context(|| format!("cannot create {}", self.dir.display()))?;
+            self.made_dirs.extend(missing.into_iter().rev());
+        }
+        Ok(())
+    }
+
+    /// The path of `name` in the directory, which is made (with its parents) if need be.
+    fn file(&mut self, name: &str) -> anyhow::Result<PathBuf> {
+        self.make()?;
+        let path = self.dir.join(name);
+        if !path.exists() {
+            self.made_files.push(path.clone());
+        }
+        Ok(path)
+    }
+
+    /// The run went through: keep what was written.
+    fn keep(mut self) {
+        self.keep = true;
+    }
+}
+
+impl Drop for OutDir {
+    fn drop(&mut self) {
+        if self.keep {
+            return;
+        }
+        for f in &self.made_files {
+            std::fs::remove_file(f).ok();
+        }
+        for d in self.made_dirs.iter().rev() {
+            std::fs::remove_dir(d).ok();
         }
     }
 }
 
-/// The figures' scene constants: defined once in [`inoise::figures`], from which
-/// `cargo xtask shaders` generates `glsl/kernels/paper_scene.glsl` for the kernels.
-pub use inoise::figures::{fig1, fig2};
-
-fn dot(a: [f32; 3], b: [f32; 3]) -> f32 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-fn normalize(a: [f32; 3]) -> [f32; 3] {
-    let inv = 1.0 / dot(a, a).sqrt();
-    [a[0] * inv, a[1] * inv, a[2] * inv]
-}
-
-/// Figure 1 at pixel `(px, py)` of a `size`-pixel square: a superquadric
-/// `x^4 + y^4 + z^4 = 1` seen along -z, its normal tilted by the noise gradient
-/// (bump mapping) and lit with a tight specular highlight. Returns intensity in [0, 1].
-pub fn fig1_pixel(noise: &Noise, panel: Panel, px: u32, py: u32, size: u32) -> f32 {
-    use fig1::*;
-    // 1/size once, as the kernel receives it (a division there would not be exact).
-    let inv = 1.0 / size as f32;
-    let x = ((px as f32 + 0.5) * inv * 2.0 - 1.0) * EXTENT;
-    let y = (1.0 - (py as f32 + 0.5) * inv * 2.0) * EXTENT;
-    let r = 1.0 - x * x * x * x - y * y * y * y;
-    if r <= 0.0 {
-        return BACKGROUND;
+pub fn run(args: &Args) -> Result<(), Failure> {
+    if args.imp == Renderer::F32
+        && let Some(option) = args.device.given()
+    {
+        return Err(Failure::input(anyhow!(
+            "{option} does not apply with --impl f32: the figures are rendered on the CPU"
+        )));
     }
-    let z = r.sqrt().sqrt();
-    let n = normalize([x * x * x, y * y * y, z * z * z]);
-    let q = [x * FREQ, y * FREQ, z * FREQ];
-    let g = match panel {
-        Panel::Classic => noise.classic_grad(q),
-        Panel::Improved => noise.noise_grad(q),
+    let mut out = OutDir::new(&args.out)?;
+    let figs: &[Figure] = match args.figure {
+        Figures::One => &[Figure::Fig1],
+        Figures::Two => &[Figure::Fig2],
+        Figures::All => &[Figure::Fig1, Figure::Fig2],
     };
-    let amp = if panel == Panel::Classic { AMP_CLASSIC } else { AMP };
-    let g = [g[1] * FREQ, g[2] * FREQ, g[3] * FREQ];
-    let gn = dot(g, n);
-    let nb =
-        normalize([n[0] - amp * (g[0] - gn * n[0]), n[1] - amp * (g[1] - gn * n[1]), n[2] - amp * (g[2] - gn * n[2])]);
-    let l = normalize(LIGHT);
-    let h = normalize([l[0], l[1], l[2] + 1.0]);
-    // `pow` in the kernel; Rust's powf is more accurate, hence the comparison bound.
-    let diffuse = dot(nb, l).max(0.0);
-    let spec = dot(nb, h).max(0.0).powf(SHININESS);
-    (0.05 + 0.55 * diffuse + 0.9 * spec).min(1.0)
-}
-
-/// Figure 2 at pixel `(px, py)`: the noise value on the slice `z = Z`.
-pub fn fig2_value(noise: &Noise, panel: Panel, px: u32, py: u32) -> f32 {
-    use fig2::*;
-    let p = [(px as f32 + 0.5) * CELLS_PER_PIXEL, (py as f32 + 0.5) * CELLS_PER_PIXEL, Z];
-    match panel {
-        Panel::Classic => noise.classic(p),
-        Panel::Improved => noise.noise(p),
-    }
-}
-
-/// [`fig2_value`] in f64 at the same point (the reference, for the record).
-pub fn fig2_value_f64(noise: &Noise, panel: Panel, px: u32, py: u32) -> f64 {
-    use fig2::*;
-    let p = [(px as f32 + 0.5) * CELLS_PER_PIXEL, (py as f32 + 0.5) * CELLS_PER_PIXEL, Z].map(|v| v as f64);
-    match panel {
-        Panel::Classic => noise.classic(p),
-        Panel::Improved => noise.noise(p),
-    }
-}
-
-/// Figure 2's display mapping of a noise value to an intensity.
-pub fn fig2_intensity(panel: Panel, v: f32) -> f32 {
-    let gain = if panel == Panel::Classic { fig2::GAIN_CLASSIC } else { fig2::GAIN };
-    (0.5 + gain * v).clamp(0.0, 1.0)
-}
-
-/// An intensity in [0, 1] as an 8-bit grey level.
-pub fn to_u8(v: f32) -> u8 {
-    (v.clamp(0.0, 1.0) * 255.0 + 0.5) as u8
-}
-
-/// Renders a `size`-pixel square with `pixel`, row by row, reporting pixels to `progress`.
-pub fn render(size: u32, pixel: impl Fn(u32, u32) -> f32, progress: &dyn Fn(u64)) -> Vec<f32> {
-    let mut out = vec![0f32; (size * size) as usize];
-    for (py, row) in out.chunks_mut(size as usize).enumerate() {
-        for (px, v) in row.iter_mut().enumerate() {
-            *v = pixel(px as u32, py as u32);
+    let ctx = match args.imp {
+        Renderer::Vk => {
+            let options = args.device.options(false);
+            args.device.watch_memory();
+            Some(Context::new(&options).map_err(Failure::device)?)
         }
-        progress(size as u64);
-    }
-    out
-}
-
-/// The defect measurements of §2 of the paper, for one panel.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Defects {
-    /// Largest jump of d2n/dx2 across a cell face.
-    pub d2_jump: f64,
-    /// Largest jump across a cell face of the x-derivative of the bump-mapped normal
-    /// of a plane (`normalize((0,0,1) - AMP * grad n)`), the quantity a highlight shows.
-    pub normal_derivative_jump: f64,
-    /// Standard deviation of n; the statistics below are in units of it, so that
-    /// noises of different amplitude compare by the shape of their distributions.
-    pub sigma: f64,
-    /// Share of samples with |n| above [`CLUMP_SIGMAS`] standard deviations.
-    pub share_high: f64,
-    /// The 99.99th percentile of |n|, in standard deviations.
-    pub q9999: f64,
-    /// Largest |n| seen, in standard deviations.
-    pub max_abs: f64,
-    /// Kurtosis of n (3 for a Gaussian; higher means heavier tails: clumps).
-    pub kurtosis: f64,
-    /// Directional bias of the gradient: mean fourth power of the directional
-    /// derivative along the 3 axes over that along the 4 body diagonals (1 when the
-    /// field has no preferred direction).
-    pub axis_diagonal_ratio: f64,
-}
-
-/// |n| above this many standard deviations counts as "anomalously high".
-pub const CLUMP_SIGMAS: f64 = 3.0;
-
-/// Measures the defects of one panel's noise over `samples` seeded points.
-pub fn defects(noise: &Noise, panel: Panel, samples: usize, seed: u64) -> Defects {
-    let basis = match panel {
-        Panel::Classic => Basis::Classic,
-        Panel::Improved => Basis::Improved,
+        Renderer::F32 => None,
     };
-    let mut rng = inoise::prng::SplitMix64::new(seed);
-    let mut point = |s: f64| [0; 3].map(|_: i32| (rng.next_f64() * 2.0 - 1.0) * s);
-    let grad = |p: [f64; 3]| match panel {
-        Panel::Classic => noise.classic_grad(p),
-        Panel::Improved => noise.noise_grad(p),
-    };
-
-    // Continuity across faces: at the face and one ulp below it.
-    let (mut d2_jump, mut normal_jump) = (0f64, 0f64);
-    for f in inoise::corpus::face_pairs(seed ^ 0xface, (samples / 20).max(1000), 64.0) {
-        let (p, left, a) = (f.on, f.below, f.axis);
-        let (r, l) = (noise.axis_derivatives(basis, p, a), noise.axis_derivatives(basis, left, a));
-        d2_jump = d2_jump.max((r[2] - l[2]).abs());
-        if a == 0 {
-            let h = 1e-6;
-            let dn = |q: [f64; 3], dir: f64| {
-                let mut q2 = q;
-                q2[0] += dir * h;
-                let (n0, n1) = (bump_normal(grad(q)), bump_normal(grad(q2)));
-                [0, 1, 2].map(|k: usize| (n1[k] - n0[k]) / (dir * h))
+    let noise = Noise::PERLIN;
+    let pixels = (args.size as u64).pow(2);
+    let cpu_work = figs.len() as u64 * 2 * pixels;
+    let bar = if args.quiet { ProgressBar::hidden() } else { ProgressBar::new(cpu_work) };
+    bar.set_style(
+        ProgressStyle::with_template("{msg:>22} [{bar:30}] {percent}% ({eta})").expect("static").progress_chars("=> "),
+    );
+    let mut written = Vec::new();
+    let mut diffs = Vec::new();
+    for &fig in figs {
+        for panel in Panel::BOTH {
+            bar.set_message(format!("figure {}{}", number(fig), panel.letter()));
+            let cpu = render_cpu(&noise, fig, panel, args.size, &|n| bar.inc(n));
+            let image = match &ctx {
+                Some(ctx) => {
+                    let device = render_device(ctx, fig, panel, args.size)?;
+                    diffs.push((fig, panel, compare(fig, panel, &device, &cpu)));
+                    device
+                }
+                None => cpu,
             };
-            let (dr, dl) = (dn(p, 1.0), dn(left, -1.0));
-            let jump = ((dr[0] - dl[0]).powi(2) + (dr[1] - dl[1]).powi(2) + (dr[2] - dl[2]).powi(2)).sqrt();
-            normal_jump = normal_jump.max(jump);
+            let path = out.file(&format!("fig{}{}.png", number(fig), panel.letter()))?;
+            save(&path, args.size, fig, panel, &image)?;
+            written.push(path);
         }
     }
+    // Every figure is written: they are the run's result whatever follows (even where they
+    // differ beyond the bounds, or standard output closes).
+    out.keep();
+    bar.set_message("defects");
+    let a = figures::defects(&noise, Panel::Classic, args.samples as usize, 2002);
+    let b = figures::defects(&noise, Panel::Improved, args.samples as usize, 2002);
+    bar.finish_and_clear();
 
-    // Value distribution and directional bias over the same points for both panels.
-    let mut values = Vec::with_capacity(samples);
-    let (mut axis2, mut diag2) = (0f64, 0f64);
-    let diag = 1.0 / 3f64.sqrt();
-    let diagonals = [[diag, diag, diag], [diag, diag, -diag], [diag, -diag, diag], [-diag, diag, diag]];
-    for _ in 0..samples {
-        let g = grad(point(256.0));
-        values.push(g[0]);
-        axis2 += (g[1].powi(4) + g[2].powi(4) + g[3].powi(4)) / 3.0;
-        diag2 += diagonals.iter().map(|d| (g[1] * d[0] + g[2] * d[1] + g[3] * d[2]).powi(4)).sum::<f64>() / 4.0;
+    let on = match &ctx {
+        Some(c) => format!("rendered on {}", c.device_info().name),
+        None => "rendered on the CPU (--impl f32)".to_string(),
+    };
+    outln!("{on}, {0}x{0}:", args.size);
+    for p in &written {
+        outln!("  {}", p.display());
     }
-    let n = values.len() as f64;
-    let mean = values.iter().sum::<f64>() / n;
-    let m2 = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n;
-    let m4 = values.iter().map(|v| (v - mean).powi(4)).sum::<f64>() / n;
-    let sigma = m2.sqrt();
-    let mut abs: Vec<f64> = values.iter().map(|v| v.abs() / sigma).collect();
-    abs.sort_by(f64::total_cmp);
-    Defects {
-        d2_jump,
-        normal_derivative_jump: normal_jump,
-        sigma,
-        share_high: abs.iter().filter(|&&v| v > CLUMP_SIGMAS).count() as f64 / n,
-        q9999: abs[((n * 0.9999) as usize).min(abs.len() - 1)],
-        max_abs: *abs.last().unwrap_or(&0.0),
-        kurtosis: m4 / (m2 * m2),
-        axis_diagonal_ratio: axis2 / diag2,
+    for (fig, panel, d) in &diffs {
+        outln!(
+            "  device vs CPU, figure {}{}: {} of {} pixels bit-identical, max |diff| {:.2e}, max {} grey level(s){}",
+            number(*fig),
+            panel.letter(),
+            d.exact,
+            d.pixels,
+            d.max_abs,
+            d.max_levels,
+            if *fig == Figure::Fig1 { format!(" (bound {FIG1_LEVELS_BOUND})") } else { " (bound: exact)".into() }
+        );
     }
+    print_defects(&a, &b)?;
+    speed(ctx.as_ref())?;
+    let bad = diffs.iter().any(|(fig, _, d)| match fig {
+        Figure::Fig1 => d.max_levels > FIG1_LEVELS_BOUND,
+        Figure::Fig2 => d.exact != d.pixels,
+    });
+    if bad {
+        return Err(Failure {
+            code: 1,
+            error: anyhow!("the device's figures differ from the CPU's beyond the bounds above"),
+        });
+    }
+    Ok(())
 }
 
-/// The bump-mapped normal of the plane z = 0 under `grad = [n, dx, dy, dz]`.
-fn bump_normal(g: [f64; 4]) -> [f64; 3] {
-    let a = fig1::AMP as f64;
-    let v = [-a * g[1], -a * g[2], 1.0];
-    let len = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-    v.map(|c| c / len)
+/// Paper §4: "the new algorithm runs approximately ten percent faster than the original",
+/// as a ratio of throughputs measured in this run, on the CPU and (if any) on the device.
+fn speed(ctx: Option<&Context>) -> Result<(), Failure> {
+    let pts = crate::timing::points(1 << 20);
+    let mut sink = 0f32;
+    let improved = crate::timing::time_cpu(5, || {
+        sink += pts.iter().map(|p| inoise::noise3_f32(p[0], p[1], p[2])).sum::<f32>();
+        pts.len() as u64
+    });
+    let classic = crate::timing::time_cpu(5, || {
+        sink += pts.iter().map(|p| inoise::classic3_f32(p[0], p[1], p[2])).sum::<f32>();
+        pts.len() as u64
+    });
+    std::hint::black_box(sink);
+    outln!("\npaper §4, improved vs classic speed (1,048,576 points, median of 5):");
+    outln!("  CPU scalar f32: improved {improved:.1} M/s, classic {classic:.1} M/s, ratio {:.2}", improved / classic);
+    if let Some(ctx) = ctx {
+        // The two embedded-table point kernels, so the tables cost the same.
+        let t = |f: PointFn| -> anyhow::Result<(String, f64)> {
+            let m = Source::Shipped
+                .first(Kind::Point(f), |t| t == Tables::Embedded)?
+                .ok_or_else(|| anyhow!("no {f:?} kernel with embedded tables is shipped"))?;
+            let runs = crate::kinds::time(ctx, &m, &pts, 5)?;
+            Ok((m.name, crate::timing::median(runs)))
+        };
+        let ((ni, i), (nc, c)) = (t(PointFn::Noise)?, t(PointFn::Classic)?);
+        outln!("  device ({ni} vs {nc}, embedded tables): improved {i:.1} M/s, classic {c:.1} M/s, ratio {:.2}", i / c);
+    }
+    Ok(())
 }

@@ -52,7 +52,7 @@ fn prints_the_published_values() {
 
 #[test]
 fn f32_profile_and_gradient() {
-    let o = eval(&["--impl", "ref-f32"], "3.14 42 7\n");
+    let o = eval(&["--impl", "f32"], "3.14 42 7\n");
     assert_eq!(stdout(&o), format!("{}\n", inoise::noise3_f32(3.14, 42.0, 7.0)));
     let o = eval(&["--gradient"], "0.5 0.5 0.5\n");
     // At the cell centre every corner offset is (+-0.5, +-0.5, +-0.5) and the fade
@@ -71,7 +71,7 @@ fn options_select_the_library_functions() {
     let o = eval(&["--classic"], &line);
     assert_eq!(stdout(&o), format!("{}\n", inoise::classic3(p[0], p[1], p[2])));
     let f = inoise::Fractal { octaves: 5, lacunarity: 1.9, gain: 0.45, offset: 1.0, ..inoise::Fractal::DEFAULT };
-    let o = eval(&["--fbm", "5", "--lacunarity", "1.9", "--gain", "0.45"], &line);
+    let o = eval(&["--octaves", "5", "--lacunarity", "1.9", "--gain", "0.45"], &line);
     assert_eq!(stdout(&o), format!("{}\n", inoise::Noise::PERLIN.fbm(p, &f)));
     let o = eval(&["--expanded"], "3.14 42 7\n");
     assert_eq!(stdout(&o), "0.13691995878400012\n");
@@ -103,7 +103,7 @@ fn a_malformed_line_names_its_number_and_text() {
     }
     let o = eval(&["--period", "0,4,4"], "1 2 3\n");
     assert_eq!(o.status.code(), Some(2));
-    let o = eval(&["--fbm", "3", "--classic"], "1 2 3\n");
+    let o = eval(&["--octaves", "3", "--classic"], "1 2 3\n");
     assert_eq!(o.status.code(), Some(2));
 }
 
@@ -136,7 +136,7 @@ fn device_values_equal_the_f32_profile() {
         &["--period", "5,6,7"],
         &["--classic"],
         &["--classic", "--gradient"],
-        &["--kernel", buffer],
+        &["--module", buffer],
     ] {
         let vk = eval(&[&["--impl", "vk"], opts].concat(), input);
         assert!(
@@ -144,9 +144,9 @@ fn device_values_equal_the_f32_profile() {
             "--impl vk {opts:?} failed (a Vulkan device is needed: apt-get install mesa-vulkan-drivers libvulkan1): {}",
             String::from_utf8_lossy(&vk.stderr)
         );
-        // `--kernel` names a device module: the CPU computes the same function without it.
-        let cpu_opts: &[&str] = if opts.first() == Some(&"--kernel") { &[] } else { opts };
-        let cpu = eval(&[&["--impl", "ref-f32"], cpu_opts].concat(), input);
+        // `--module` names a device module: the CPU computes the same function without it.
+        let cpu_opts: &[&str] = if opts.first() == Some(&"--module") { &[] } else { opts };
+        let cpu = eval(&[&["--impl", "f32"], cpu_opts].concat(), input);
         assert_eq!(stdout(&vk), stdout(&cpu), "{opts:?}");
     }
 }
@@ -156,9 +156,9 @@ fn device_eval_refuses_what_no_kernel_computes() {
     use inoise_shaders::{Kind, PointFn, Tables};
     let classic = first(Kind::Point(PointFn::Classic), Tables::Embedded);
     for (opts, why) in [
-        (&["--fbm", "3"][..], "fractal sums"),
-        (&["--kernel", classic], "not what the options ask for"),
-        (&["--kernel", "no_such_kernel"], "no module"),
+        (&["--octaves", "3"][..], "fractal sums"),
+        (&["--module", classic], "not what the options ask for"),
+        (&["--module", "no_such_kernel"], "no module"),
         (&["--seed", "3", "--period", "4,4,4"], "--seed with --period"),
     ] {
         let o = eval(&[&["--impl", "vk"], opts].concat(), "1 2 3\n");
@@ -173,7 +173,7 @@ fn device_eval_refuses_what_no_kernel_computes() {
 fn a_line_that_is_not_utf8_is_exit_2_and_a_comment_may_hold_any_bytes() {
     let o = eval_bytes(&[], b"3.14 42 7\n  # caf\xe9 \xff\xfe\x00\n0.5 0.5 0.5\n".to_vec());
     assert_eq!(stdout(&o), "0.13691995878400012\n-0.25\n");
-    for imp in ["ref", "ref-f32"] {
+    for imp in ["ref", "f32"] {
         let o = eval_bytes(&["--impl", imp], b"3.14 42 7\n# ok\n1 2 \xff3\n".to_vec());
         let (code, err) = code_and_stderr(&o);
         assert_eq!(code, Some(2), "{imp}: {err}");
@@ -197,7 +197,7 @@ fn f32_coordinates_are_rounded_once_from_the_decimal() {
     let line = format!("{ABOVE_MIDPOINT} 0.5 0.5\n");
     // The figures: -0.25 at 1.0 (Perlin's published centre value), -0.24999994 at 1 + 2^-23.
     assert_eq!(inoise::noise3_f32(one_up(), 0.5, 0.5).to_string(), "-0.24999994");
-    let o = eval(&["--impl", "ref-f32"], &line);
+    let o = eval(&["--impl", "f32"], &line);
     assert_eq!(stdout(&o), "-0.24999994\n");
     let o = eval(&["--impl", "vk"], &line);
     assert_eq!(stdout(&o), "-0.24999994\n", "--impl vk (a Vulkan device is needed)");
@@ -220,7 +220,7 @@ fn f32_fractal_parameters_are_rounded_once_from_the_decimal() {
         [("--gain", fbm(2.0, one_up()), fbm(2.0, 1.0)), ("--lacunarity", fbm(one_up(), 0.5), fbm(1.0, 0.5))]
     {
         assert_ne!(want, twice, "{opt}: the point must tell the two roundings apart");
-        let o = eval(&["--impl", "ref-f32", "--fbm", "3", opt, ABOVE_MIDPOINT], "3.14 42 7\n");
+        let o = eval(&["--impl", "f32", "--octaves", "3", opt, ABOVE_MIDPOINT], "3.14 42 7\n");
         assert_eq!(stdout(&o), format!("{want}\n"), "{opt}");
     }
 }
@@ -230,21 +230,21 @@ fn f32_fractal_parameters_are_rounded_once_from_the_decimal() {
 #[test]
 fn fractal_parameters_must_be_finite() {
     for args in [
-        &["--fbm", "3", "--gain", "nan"][..],
-        &["--fbm", "3", "--lacunarity", "inf"],
-        &["--turbulence", "3", "--lacunarity=-inf"],
-        &["--fbm", "3", "--gain", "1e400"],
-        &["--ridged", "3", "--offset", "NaN"],
+        &["--octaves", "3", "--gain", "nan"][..],
+        &["--octaves", "3", "--lacunarity", "inf"],
+        &["--octaves", "3", "--shape", "turbulence", "--lacunarity=-inf"],
+        &["--octaves", "3", "--gain", "1e400"],
+        &["--octaves", "3", "--shape", "ridged", "--offset", "NaN"],
     ] {
         let (code, err) = code_and_stderr(&eval(args, "1 2 3\n"));
         assert_eq!(code, Some(2), "{args:?}: {err}");
         assert!(err.contains("is not a finite number"), "{args:?}: {err}");
     }
-    let (code, err) = code_and_stderr(&eval(&["--impl", "ref-f32", "--fbm", "3", "--gain", "1e39"], "1 2 3\n"));
+    let (code, err) = code_and_stderr(&eval(&["--impl", "f32", "--octaves", "3", "--gain", "1e39"], "1 2 3\n"));
     assert_eq!(code, Some(2), "{err}");
     assert!(err.contains("--gain 1e39 overflows f32"), "{err}");
     // A value that is an option's name is not a number.
-    let (code, err) = code_and_stderr(&eval(&["--fbm", "3", "--gain", "--classic"], "1 2 3\n"));
+    let (code, err) = code_and_stderr(&eval(&["--octaves", "3", "--gain", "--classic"], "1 2 3\n"));
     assert_eq!(code, Some(2), "{err}");
     assert!(err.contains("`--classic` is not a number"), "{err}");
 }
@@ -257,13 +257,16 @@ fn negative_fractal_parameters_are_accepted_in_every_spelling() {
     let f =
         |lacunarity, gain, offset| inoise::Fractal { octaves: 4, lacunarity, gain, offset, ..inoise::Fractal::DEFAULT };
     for (args, want) in [
-        (&["--fbm", "4", "--lacunarity", "-2"][..], n.fbm(p, &f(-2.0, 0.5, 1.0))),
-        (&["--fbm", "4", "--lacunarity=-2"], n.fbm(p, &f(-2.0, 0.5, 1.0))),
-        (&["--fbm", "4", "--gain", "-.5"], n.fbm(p, &f(2.0, -0.5, 1.0))),
-        (&["--fbm", "4", "--gain", "-5e-1"], n.fbm(p, &f(2.0, -0.5, 1.0))),
-        (&["--fbm", "4", "--gain=-0.5"], n.fbm(p, &f(2.0, -0.5, 1.0))),
-        (&["--ridged", "4", "--offset", "-0.25"], n.ridged(p, &f(2.0, 0.5, -0.25))),
-        (&["--turbulence", "4", "--lacunarity", "-1.5", "--gain", "-0.75"], n.turbulence(p, &f(-1.5, -0.75, 1.0))),
+        (&["--octaves", "4", "--lacunarity", "-2"][..], n.fbm(p, &f(-2.0, 0.5, 1.0))),
+        (&["--octaves", "4", "--lacunarity=-2"], n.fbm(p, &f(-2.0, 0.5, 1.0))),
+        (&["--octaves", "4", "--gain", "-.5"], n.fbm(p, &f(2.0, -0.5, 1.0))),
+        (&["--octaves", "4", "--gain", "-5e-1"], n.fbm(p, &f(2.0, -0.5, 1.0))),
+        (&["--octaves", "4", "--gain=-0.5"], n.fbm(p, &f(2.0, -0.5, 1.0))),
+        (&["--octaves", "4", "--shape", "ridged", "--offset", "-0.25"], n.ridged(p, &f(2.0, 0.5, -0.25))),
+        (
+            &["--octaves", "4", "--shape", "turbulence", "--lacunarity", "-1.5", "--gain", "-0.75"],
+            n.turbulence(p, &f(-1.5, -0.75, 1.0)),
+        ),
     ] {
         assert_eq!(stdout(&eval(args, line)), format!("{want}\n"), "{args:?}");
     }
@@ -375,8 +378,8 @@ fn device_eval_streams_in_bounded_memory() {
 #[test]
 fn bad_options_fail_before_any_input_is_read() {
     for (args, why) in [
-        (&["--impl", "vk", "--fbm", "3"][..], "fractal sums"),
-        (&["--impl", "vk", "--kernel", "no_such_kernel"], "no module"),
+        (&["--impl", "vk", "--octaves", "3"][..], "fractal sums"),
+        (&["--impl", "vk", "--module", "no_such_kernel"], "no module"),
         (&["--impl", "vk", "--device", "no-such-device-name"], "no-such-device-name"),
         (&["--gain", "0.3"], "applies only to a fractal sum"),
     ] {
@@ -403,12 +406,12 @@ fn bad_options_fail_before_any_input_is_read() {
 #[test]
 fn options_that_do_not_apply_are_refused() {
     for (args, why) in [
-        (&["--kernel", "noise_hash"][..], "--kernel applies only with --impl vk"),
-        (&["--impl", "ref-f32", "--device", "0"], "--device applies only with --impl vk"),
+        (&["--module", "noise_hash"][..], "--module applies only with --impl vk"),
+        (&["--impl", "f32", "--device", "0"], "--device applies only with --impl vk"),
         (&["--fence-timeout", "5"], "--fence-timeout applies only with --impl vk"),
         (&["--gain", "0.4"], "--gain applies only to a fractal sum"),
         (&["--classic", "--lacunarity", "3"], "--lacunarity applies only to a fractal sum"),
-        (&["--fbm", "3", "--offset", "0.5"], "--offset is the ridge height of --ridged"),
+        (&["--octaves", "3", "--offset", "0.5"], "--offset is the ridge height of --shape ridged"),
         (&["--expanded", "--gradient"], "cannot be used with"),
     ] {
         let (code, err) = code_and_stderr(&eval(args, "1 2 3\n"));
@@ -493,7 +496,7 @@ fn dims_2_equals_the_3d_function_at_z_0() {
     let points = plane_points();
     let input2: String = points.iter().map(|p| format!("{p}\n")).collect();
     let input3: String = points.iter().map(|p| format!("{p} 0\n")).collect();
-    for imp in ["ref", "ref-f32"] {
+    for imp in ["ref", "f32"] {
         for (opts2, opts3, fields) in [
             (&[][..], &[][..], 1),
             (&["--gradient"], &["--gradient"], 3),
@@ -503,11 +506,15 @@ fn dims_2_equals_the_3d_function_at_z_0() {
             (&["--period", "5,12"], &["--period", "5,12,3"], 1),
             (&["--period", "256,1", "--gradient"], &["--period", "256,1,256", "--gradient"], 3),
             (
-                &["--fbm", "5", "--frequency", "0.75", "--gain", "-0.6"],
-                &["--fbm", "5", "--frequency", "0.75", "--gain", "-0.6"],
+                &["--octaves", "5", "--frequency", "0.75", "--gain", "-0.6"],
+                &["--octaves", "5", "--frequency", "0.75", "--gain", "-0.6"],
                 1,
             ),
-            (&["--ridged", "3", "--normalize"], &["--ridged", "3", "--normalize"], 1),
+            (
+                &["--octaves", "3", "--shape", "ridged", "--normalize"],
+                &["--octaves", "3", "--shape", "ridged", "--normalize"],
+                1,
+            ),
         ] {
             let two = eval(&[&["--impl", imp, "--dims", "2"], opts2].concat(), &input2);
             let three = eval(&[&["--impl", imp], opts3].concat(), &input3);
@@ -532,7 +539,7 @@ fn dims_2_gives_the_library_values() {
     let o = eval(&["--dims", "2", "--seed", "3", "--period", "6,9"], line);
     assert_eq!(stdout(&o), format!("{}\n", n.noise2(p)));
     let g = inoise::noise2_grad_f32(1.25, -7.5);
-    let o = eval(&["--dims", "2", "--impl", "ref-f32", "--gradient"], line);
+    let o = eval(&["--dims", "2", "--impl", "f32", "--gradient"], line);
     assert_eq!(stdout(&o), format!("{} {} {}\n", g[0], g[1], g[2]));
 }
 
@@ -543,7 +550,7 @@ fn dims_2_refuses_a_line_that_is_not_two_numbers() {
         ("0.5\n", "line 1: expected two numbers `x y` (--dims 2), found 1"),
         ("1 zebra\n", "line 1: \"zebra\" is not a number"),
     ] {
-        for imp in ["ref", "ref-f32"] {
+        for imp in ["ref", "f32"] {
             let (code, err) = code_and_stderr(&eval(&["--dims", "2", "--impl", imp], input));
             assert_eq!(code, Some(2), "{input:?}: {err}");
             assert!(err.contains(why), "{imp} {input:?}: {err}");
@@ -578,7 +585,7 @@ fn frequency_and_normalize_give_the_library_values() {
     let (p3, p2) = ([1.25f64, -7.5, 30.75], [1.25f64, -7.5]);
     let (q3, q2) = ([1.25f32, -7.5, 30.75], [1.25f32, -7.5]);
     let n = Noise::seeded(5);
-    for (flag, shape) in [("--fbm", Shape::Fbm), ("--turbulence", Shape::Turbulence), ("--ridged", Shape::Ridged)] {
+    for (name, shape) in [("fbm", Shape::Fbm), ("turbulence", Shape::Turbulence), ("ridged", Shape::Ridged)] {
         for (extra, frequency, normalize) in [
             (&["--frequency", "0.37"][..], 0.37f64, false),
             (&["--normalize"], 1.0, false),
@@ -590,13 +597,13 @@ fn frequency_and_normalize_give_the_library_values() {
             let f32_of = |v: f64| v as f32 as f64;
             let g = Fractal { frequency: f32_of(frequency), gain: f32_of(gain), ..f };
             let args = |imp: &'static str, dims: &'static str| {
-                [&["--impl", imp, "--dims", dims, flag, "4", "--seed", "5"], extra].concat()
+                [&["--impl", imp, "--dims", dims, "--octaves", "4", "--shape", name, "--seed", "5"], extra].concat()
             };
             for (imp, dims, line, want) in [
                 ("ref", "3", "1.25 -7.5 30.75\n", n.fractal(p3, &f, shape).to_string()),
                 ("ref", "2", "1.25 -7.5\n", n.fractal2(p2, &f, shape).to_string()),
-                ("ref-f32", "3", "1.25 -7.5 30.75\n", n.fractal(q3, &g, shape).to_string()),
-                ("ref-f32", "2", "1.25 -7.5\n", n.fractal2(q2, &g, shape).to_string()),
+                ("f32", "3", "1.25 -7.5 30.75\n", n.fractal(q3, &g, shape).to_string()),
+                ("f32", "2", "1.25 -7.5\n", n.fractal2(q2, &g, shape).to_string()),
             ] {
                 let a = args(imp, dims);
                 assert_eq!(stdout(&eval(&a, line)), format!("{want}\n"), "{a:?}");
@@ -610,16 +617,20 @@ fn frequency_and_normalize_give_the_library_values() {
 #[test]
 fn frequency_and_normalize_follow_their_definitions() {
     // 1 octave at frequency 2.5: noise(p * 2.5), with p * 2.5 exact here.
-    let o = eval(&["--fbm", "1", "--frequency", "2.5"], "1.25 -7.5 30.75\n");
+    let o = eval(&["--octaves", "1", "--frequency", "2.5"], "1.25 -7.5 30.75\n");
     assert_eq!(stdout(&o), format!("{}\n", inoise::noise3(3.125, -18.75, 76.875)));
-    let o = eval(&["--dims", "2", "--fbm", "1", "--frequency", "2.5"], "1.25 -7.5\n");
+    let o = eval(&["--dims", "2", "--octaves", "1", "--frequency", "2.5"], "1.25 -7.5\n");
     assert_eq!(stdout(&o), format!("{}\n", inoise::noise3(3.125, -18.75, 0.0)));
     // Three octaves of gain 0.5 sum to 1.75: normalised = plain * (1 / 1.75).
     for dims in ["2", "3"] {
         let line = if dims == "2" { "0.3 -4.1\n" } else { "0.3 -4.1 9.9\n" };
-        let plain: f64 = stdout(&eval(&["--dims", dims, "--turbulence", "3"], line)).trim().parse().unwrap();
+        let plain: f64 =
+            stdout(&eval(&["--dims", dims, "--octaves", "3", "--shape", "turbulence"], line)).trim().parse().unwrap();
         let normed: f64 =
-            stdout(&eval(&["--dims", dims, "--turbulence", "3", "--normalize"], line)).trim().parse().unwrap();
+            stdout(&eval(&["--dims", dims, "--octaves", "3", "--shape", "turbulence", "--normalize"], line))
+                .trim()
+                .parse()
+                .unwrap();
         assert_eq!(normed, plain * (1.0 / 1.75), "--dims {dims}");
         assert!(normed < plain && normed > 0.0, "--dims {dims}: {plain} -> {normed}");
     }
@@ -631,22 +642,22 @@ fn frequency_and_normalize_are_checked() {
         (&["--frequency", "2"][..], "--frequency applies only to a fractal sum"),
         (&["--normalize"], "--normalize applies only to a fractal sum"),
         (&["--dims", "2", "--normalize"], "--normalize applies only to a fractal sum"),
-        (&["--fbm", "3", "--frequency", "nan"], "is not a finite number"),
-        (&["--fbm", "3", "--frequency=-inf"], "is not a finite number"),
+        (&["--octaves", "3", "--frequency", "nan"], "is not a finite number"),
+        (&["--octaves", "3", "--frequency=-inf"], "is not a finite number"),
         // 1 + (-1) = 0: nothing to divide by.
-        (&["--fbm", "2", "--gain", "-1", "--normalize"], "sum of the amplitudes, which is 0"),
-        (&["--dims", "2", "--ridged", "4", "--gain", "-1", "--normalize"], "which is 0"),
-        (&["--impl", "ref-f32", "--fbm", "2", "--gain", "-1", "--normalize"], "which is 0"),
-        (&["--impl", "ref-f32", "--fbm", "3", "--gain", "1e30", "--normalize"], "overflows f32"),
-        (&["--fbm", "3", "--gain", "1e200", "--normalize"], "overflows f64"),
-        (&["--impl", "ref-f32", "--fbm", "3", "--frequency", "1e39"], "--frequency 1e39 overflows f32"),
+        (&["--octaves", "2", "--gain", "-1", "--normalize"], "sum of the amplitudes, which is 0"),
+        (&["--dims", "2", "--octaves", "4", "--shape", "ridged", "--gain", "-1", "--normalize"], "which is 0"),
+        (&["--impl", "f32", "--octaves", "2", "--gain", "-1", "--normalize"], "which is 0"),
+        (&["--impl", "f32", "--octaves", "3", "--gain", "1e30", "--normalize"], "overflows f32"),
+        (&["--octaves", "3", "--gain", "1e200", "--normalize"], "overflows f64"),
+        (&["--impl", "f32", "--octaves", "3", "--frequency", "1e39"], "--frequency 1e39 overflows f32"),
     ] {
         let (code, err) = code_and_stderr(&eval(args, "1 2 3\n"));
         assert_eq!(code, Some(2), "{args:?}: {err}");
         assert!(err.contains(why), "{args:?}: {err}");
     }
     // Without --normalize an amplitude sum of 0 is a valid sum.
-    let o = eval(&["--fbm", "2", "--gain", "-1"], "1.25 -7.5 30.75\n");
+    let o = eval(&["--octaves", "2", "--gain", "-1"], "1.25 -7.5 30.75\n");
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }
 
@@ -666,7 +677,7 @@ fn device_eval_dims_2_equals_the_f32_profile() {
             "--impl vk --dims 2 {opts:?} failed (a Vulkan device is needed: apt-get install mesa-vulkan-drivers libvulkan1): {}",
             String::from_utf8_lossy(&vk.stderr)
         );
-        let cpu = eval(&[&["--impl", "ref-f32", "--dims", "2"], opts].concat(), &input);
+        let cpu = eval(&[&["--impl", "f32", "--dims", "2"], opts].concat(), &input);
         let (vk, cpu) = (stdout(&vk), stdout(&cpu));
         assert_eq!(vk.lines().count(), input.lines().count(), "{opts:?}");
         for ((p, a), b) in input.lines().zip(vk.lines()).zip(cpu.lines()) {
@@ -679,8 +690,8 @@ fn device_eval_dims_2_equals_the_f32_profile() {
 fn device_eval_dims_2_refuses_what_no_kernel_computes() {
     for (opts, why) in [
         (&["--period", "4,4"][..], "2-D periodic noise"),
-        (&["--fbm", "3"], "fractal sums"),
-        (&["--gradient", "--kernel", "noise2"], "not what the options ask for"),
+        (&["--octaves", "3"], "fractal sums"),
+        (&["--gradient", "--module", "noise2"], "not what the options ask for"),
     ] {
         let (code, err) = code_and_stderr(&eval(&[&["--impl", "vk", "--dims", "2"][..], opts].concat(), "1 2\n"));
         assert_eq!(code, Some(2), "{opts:?}: {err}");

@@ -158,7 +158,7 @@ fn paper_leaves_no_directory_when_it_fails() {
     let file = temp("file");
     std::fs::write(&file, "").unwrap();
     let under = file.join("figures");
-    refused(&["paper", "--quiet", "--impl", "ref", "--out", under.to_str().unwrap()], "is not a directory");
+    refused(&["paper", "--quiet", "--impl", "f32", "--out", under.to_str().unwrap()], "is not a directory");
     std::fs::remove_file(&file).unwrap();
 
     let made = temp("made").join("a/b");
@@ -166,7 +166,7 @@ fn paper_leaves_no_directory_when_it_fails() {
         "paper",
         "--quiet",
         "--impl",
-        "ref",
+        "f32",
         "--size",
         "16",
         "--samples",
@@ -192,9 +192,9 @@ fn options_that_do_not_apply_are_refused() {
     let grid = first(Kind::Grid(GridFn::Noise));
     let fractal = first(Kind::Grid(GridFn::Fractal));
     let fig2 = first(Kind::Figure(Figure::Fig2));
-    // paper --impl ref renders on the CPU: no device to choose or wait for.
-    refused(&["paper", "--impl", "ref", "--device", "0"], "--device does not apply with --impl ref");
-    refused(&["paper", "--impl", "ref", "--fence-timeout", "5"], "--fence-timeout does not apply with --impl ref");
+    // paper --impl f32 renders on the CPU: no device to choose or wait for.
+    refused(&["paper", "--impl", "f32", "--device", "0"], "--device does not apply with --impl f32");
+    refused(&["paper", "--impl", "f32", "--fence-timeout", "5"], "--fence-timeout does not apply with --impl f32");
     // Grid and figure kernels walk fixed images: no corpus to size or seed.
     for m in [grid, fractal, fig2] {
         refused(&["check", "--module", m, "--points", "100"], "--points does not apply");

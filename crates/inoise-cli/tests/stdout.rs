@@ -35,7 +35,7 @@ fn commands(dir: &std::path::Path) -> Vec<Vec<String>> {
         s(&[
             "paper",
             "--impl",
-            "ref",
+            "f32",
             "--figure",
             "1",
             "--size",

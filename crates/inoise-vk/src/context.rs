@@ -13,7 +13,7 @@
 //! submission that uses it is still executing (e.g.
 //! `VUID-vkDestroyBuffer-buffer-00922`), but `vkDestroy*` needs external
 //! synchronisation of the destroyed object only, not of the queue. A
-//! `Buffer` or `Kernel` drops only when nothing borrows it, so no submission
+//! `Buffer` or `Pipeline` drops only when nothing borrows it, so no submission
 //! can start using it meanwhile; the one that may still use it is an earlier
 //! submission whose fence wait timed out ([`Error::Timeout`]). The submitter
 //! publishes "a submission may be in flight" in an atomic flag, set after
@@ -127,7 +127,7 @@ pub struct ContextOptions {
     /// How long pipeline creation may take before [`Error::CompileTimeout`] (the
     /// context then runs nothing more, as after a fence timeout). A driver may
     /// also compile at the first dispatch of a pipeline (lavapipe does), so the
-    /// first submission that runs a new [`Kernel`](crate::Kernel) is waited
+    /// first submission that runs a new [`Pipeline`](crate::Pipeline) is waited
     /// for up to `compile_timeout + fence_timeout`.
     pub compile_timeout: Duration,
     /// Enable the `robustBufferAccess` feature (every Vulkan device has it): an

@@ -11,7 +11,7 @@ use crate::buffer::{Buffer, PRIOR_WRITES, barrier};
 use crate::context::Context;
 use crate::error::{Error, Result};
 use crate::guard::{Bound, GuardCheck, gpu_assisted_finding};
-use crate::kernel::{Kernel, within};
+use crate::pipeline::{Pipeline, within};
 
 /// Result of [`Context::dispatch`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -41,7 +41,7 @@ pub(crate) const HOST_READ: (vk::PipelineStageFlags, vk::AccessFlags) =
 /// Check that buffers and push constants match the kernel's layout.
 pub(crate) fn check_args(
     ctx: &Context,
-    kernel: &Kernel,
+    kernel: &Pipeline,
     buffers: &[Bound<'_>],
     push: &[u8],
     groups: [u32; 3],
@@ -81,7 +81,7 @@ pub(crate) fn check_args(
 
 /// Point the kernel's descriptor set at `buffers`. Call only with the submit
 /// lock held and the previous submission finished.
-pub(crate) fn write_set(d: &ash::Device, kernel: &Kernel, buffers: &[Bound<'_>]) {
+pub(crate) fn write_set(d: &ash::Device, kernel: &Pipeline, buffers: &[Bound<'_>]) {
     let infos: Vec<[vk::DescriptorBufferInfo; 1]> = buffers
         .iter()
         .map(|b| {
@@ -111,7 +111,7 @@ pub(crate) fn record_dispatch(
     d: &ash::Device,
     cmd: vk::CommandBuffer,
     query_pool: vk::QueryPool,
-    kernel: &Kernel,
+    kernel: &Pipeline,
     push: &[u8],
     groups: [u32; 3],
 ) {
@@ -136,7 +136,12 @@ pub(crate) fn record_dispatch(
 
 /// After a submission: an out-of-bounds access the guards or GPU-assisted
 /// validation saw, as [`Error::OutOfBounds`].
-pub(crate) fn check_bounds(ctx: &Context, kernel: &Kernel, guards: &mut GuardCheck, bound: &[Bound<'_>]) -> Result<()> {
+pub(crate) fn check_bounds(
+    ctx: &Context,
+    kernel: &Pipeline,
+    guards: &mut GuardCheck,
+    bound: &[Bound<'_>],
+) -> Result<()> {
     let bindings: Vec<u32> = kernel.layout.bindings.iter().map(|b| b.binding).collect();
     if ctx.options().gpu_assisted {
         // GPU-assisted validation reports in vkQueueSubmit, which waits for the work.
@@ -153,7 +158,7 @@ impl Context {
     /// or an access GPU-assisted validation saw, is [`Error::OutOfBounds`].
     pub fn dispatch(
         &self,
-        kernel: &Kernel,
+        kernel: &Pipeline,
         buffers: &[&Buffer],
         push_constants: &[u8],
         groups: [u32; 3],

@@ -15,7 +15,7 @@ mod dispatch;
 mod error;
 mod guard;
 mod instance;
-mod kernel;
+mod pipeline;
 mod stream;
 
 pub use buffer::{Buffer, GUARD_BYTES, GUARD_WORD};
@@ -24,7 +24,7 @@ pub use device::{DeviceInfo, DeviceLimits, DeviceSelector, MemoryHeap};
 pub use dispatch::Dispatch;
 pub use error::{Access, BoundsCheck, DriverEnv, Error, Fault, Result, SpirvDefect};
 pub use instance::{Severity, ValidationMessage, list_devices};
-pub use kernel::{BindingDesc, Kernel, KernelLayout, SpecDesc};
+pub use pipeline::{BindingDesc, KernelLayout, Pipeline, SpecDesc};
 pub use stream::{ElementwiseJob, RunStats};
 
 // The unit tests below share the integration tests' helpers, which name
@@ -43,7 +43,7 @@ mod tests {
     use std::time::Duration;
 
     use crate::common::{assert_clean, context, layout, options, spirv};
-    use crate::{Buffer, Context, Kernel};
+    use crate::{Buffer, Context, Pipeline};
 
     /// Contexts, buffers and kernels may be shared across threads: all
     /// queue access goes through the submit lock.
@@ -52,7 +52,7 @@ mod tests {
         fn check<T: Send + Sync>() {}
         check::<crate::Context>();
         check::<crate::Buffer>();
-        check::<crate::Kernel>();
+        check::<crate::Pipeline>();
     }
 
     fn live_allocations(ctx: &Context) -> usize {
@@ -62,7 +62,7 @@ mod tests {
     #[test]
     fn drops_do_not_wait_for_the_submit_lock() {
         let ctx = context(&options());
-        let kernel = Kernel::new(&ctx, spirv(), &layout(), &[]).expect("kernel");
+        let kernel = Pipeline::new(&ctx, spirv(), &layout(), &[]).expect("kernel");
         let buffer = Buffer::new(&ctx, 256).expect("buffer");
         // As if another thread were in the middle of a submission.
         let held = ctx.inner.submitter();
@@ -74,7 +74,7 @@ mod tests {
         // Bounded: a drop that takes the lock would block until `held` goes.
         let dropped = rx.recv_timeout(Duration::from_secs(60));
         drop(held);
-        assert!(dropped.is_ok(), "dropping a Buffer and a Kernel waited for the submit lock");
+        assert!(dropped.is_ok(), "dropping a Buffer and a Pipeline waited for the submit lock");
         assert_eq!(live_allocations(&ctx), 0);
         assert_clean(&ctx);
     }
@@ -83,7 +83,7 @@ mod tests {
     fn drops_while_a_submission_may_run_are_deferred_to_the_next_wait() {
         let ctx = context(&options());
         let buffer = Buffer::new(&ctx, 256).expect("buffer");
-        let kernel = Kernel::new(&ctx, spirv(), &layout(), &[]).expect("kernel");
+        let kernel = Pipeline::new(&ctx, spirv(), &layout(), &[]).expect("kernel");
         assert_eq!(live_allocations(&ctx), 1);
         {
             // What a timed-out submission leaves behind, without one: under

@@ -19,7 +19,7 @@ use crate::context::Context;
 use crate::dispatch::{SHADER_RW, check_args, check_bounds, record_dispatch, write_set};
 use crate::error::{Error, Result};
 use crate::guard::{Bound, GuardCheck};
-use crate::kernel::Kernel;
+use crate::pipeline::Pipeline;
 
 /// Host data and callbacks for [`Context::run_elementwise`].
 pub struct ElementwiseJob<'a> {
@@ -143,7 +143,7 @@ impl Stream {
 
 /// Check the job against the kernel layout; return the bytes per element
 /// of every array, inputs first.
-fn check_job(kernel: &Kernel, job: &ElementwiseJob<'_>) -> Result<Vec<u32>> {
+fn check_job(kernel: &Pipeline, job: &ElementwiseJob<'_>) -> Result<Vec<u32>> {
     let layout = &kernel.layout;
     let (inputs, outputs, resident) = (job.inputs.len(), job.outputs.len(), job.resident_buffers.len());
     if inputs + outputs + resident != layout.bindings.len() {
@@ -207,7 +207,7 @@ fn record_chunk(
 impl Context {
     /// Run a point kernel over `job.n` elements, streaming the host arrays
     /// through reused chunk buffers. See [`ElementwiseJob`] for binding order.
-    pub fn run_elementwise(&self, kernel: &Kernel, job: ElementwiseJob<'_>) -> Result<RunStats> {
+    pub fn run_elementwise(&self, kernel: &Pipeline, job: ElementwiseJob<'_>) -> Result<RunStats> {
         let start = Instant::now();
         let n = job.n;
         let sizes = check_job(kernel, &job)?;

@@ -5,7 +5,7 @@
 mod common;
 
 use common::{assert_clean, compile, context, options, run_f32};
-use inoise_vk::{Access, BindingDesc, BoundsCheck, Buffer, ContextOptions, Error, GUARD_BYTES, Kernel, KernelLayout};
+use inoise_vk::{Access, BindingDesc, BoundsCheck, Buffer, ContextOptions, Error, GUARD_BYTES, Pipeline, KernelLayout};
 
 /// `out[i] = in[i] + 1` for `i < count`, then `EXTRA` (a statement that may
 /// step outside the buffers; `i`, `count` are in scope).
@@ -45,7 +45,7 @@ fn layout() -> KernelLayout {
 fn run(opts: &ContextOptions, name: &str, extra: &str, n: usize) -> Result<Vec<f32>, Error> {
     let ctx = context(opts);
     let words = compile(name, &kernel_source(extra));
-    let kernel = Kernel::new(&ctx, &words, &layout(), &[]).expect("kernel");
+    let kernel = Pipeline::new(&ctx, &words, &layout(), &[]).expect("kernel");
     let table = Buffer::from_bytes(&ctx, bytemuck::cast_slice(&[1.0f32, 2.0, 3.0, 4.0])).expect("table");
     let input: Vec<f32> = (0..n).map(|i| i as f32).collect();
     let (r, output) = run_f32(&ctx, &kernel, &input, &[&table], &|c| c.to_le_bytes().to_vec());
@@ -138,7 +138,7 @@ fn gpu_assisted_validation_sees_what_guards_cannot() {
 fn dispatch_checks_the_guards_of_every_buffer() {
     let ctx = context(&options());
     let words = compile("dispatch", &kernel_source("if (i == 0u) outp.v[count + 3u] = -7.0;"));
-    let kernel = Kernel::new(&ctx, &words, &layout(), &[]).expect("kernel");
+    let kernel = Pipeline::new(&ctx, &words, &layout(), &[]).expect("kernel");
     let buffers: Vec<Buffer> = [256u64, 256, 16].iter().map(|&s| Buffer::new(&ctx, s).expect("buffer")).collect();
     let refs: Vec<&Buffer> = buffers.iter().collect();
     // 64 elements of 4 bytes: the store lands 12 bytes past the end of binding 1.

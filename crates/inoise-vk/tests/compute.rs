@@ -8,14 +8,14 @@ use common::{
     assert_clean, context, endless_spirv, in_child_process, layout, options, push, run_f32, sized_kernel, spirv,
     table_kernel,
 };
-use inoise_vk::{Buffer, ContextOptions, DeviceSelector, ElementwiseJob, Error, Kernel};
+use inoise_vk::{Buffer, ContextOptions, DeviceSelector, ElementwiseJob, Error, Pipeline};
 
 const SCALE_2: [(u32, [u8; 4]); 1] = [(0, 2.0f32.to_le_bytes())];
 
 /// Run the scale kernel over `n` elements and check every output exactly.
 fn run_scale(opts: &ContextOptions, n: usize, offset: u32) -> inoise_vk::RunStats {
     let ctx = context(opts);
-    let kernel = Kernel::new(&ctx, spirv(), &layout(), &SCALE_2).expect("kernel");
+    let kernel = Pipeline::new(&ctx, spirv(), &layout(), &SCALE_2).expect("kernel");
     let input: Vec<f32> = (0..n).map(|i| i as f32).collect();
     let mut output = vec![-1.0f32; n];
     let calls = Cell::new(0u64);
@@ -71,7 +71,7 @@ fn more_than_65535_groups_uses_2d_dispatch() {
 fn budget_too_small_for_one_element_is_an_error() {
     let opts = ContextOptions { memory_budget: 8, ..options() };
     let ctx = context(&opts);
-    let kernel = Kernel::new(&ctx, spirv(), &layout(), &SCALE_2).expect("kernel");
+    let kernel = Pipeline::new(&ctx, spirv(), &layout(), &SCALE_2).expect("kernel");
     let input = [0.0f32; 4];
     let mut output = [0.0f32; 4];
     let err = ctx
@@ -94,7 +94,7 @@ fn budget_too_small_for_one_element_is_an_error() {
 #[test]
 fn wrong_lengths_and_counts_are_errors() {
     let ctx = context(&options());
-    let kernel = Kernel::new(&ctx, spirv(), &layout(), &SCALE_2).expect("kernel");
+    let kernel = Pipeline::new(&ctx, spirv(), &layout(), &SCALE_2).expect("kernel");
     let input = [0.0f32; 3];
     let mut output = [0.0f32; 4];
     let err = ctx
@@ -123,7 +123,7 @@ fn wrong_lengths_and_counts_are_errors() {
     let err = ctx.dispatch(&kernel, &[&a], &push(64, 0), [1, 1, 1]).expect_err("one buffer");
     assert!(matches!(err, Error::BufferCount { given: 1, bindings: 2 }), "{err}");
     // Spec constant not in the layout.
-    let err = Kernel::new(&ctx, spirv(), &layout(), &[(9, [0; 4])]).expect_err("spec id 9");
+    let err = Pipeline::new(&ctx, spirv(), &layout(), &[(9, [0; 4])]).expect_err("spec id 9");
     assert!(matches!(&err, Error::UnknownSpecConstant { id: 9, declared } if declared == &[0]), "{err}");
     drop((a, b, kernel));
     assert_clean(&ctx);
@@ -133,7 +133,7 @@ fn wrong_lengths_and_counts_are_errors() {
 fn limit_errors_name_the_limit_and_both_numbers() {
     let ctx = context(&options());
     let limits = ctx.device_info().limits.clone();
-    let kernel = Kernel::new(&ctx, spirv(), &layout(), &SCALE_2).expect("kernel");
+    let kernel = Pipeline::new(&ctx, spirv(), &layout(), &SCALE_2).expect("kernel");
     let a = Buffer::new(&ctx, 256).expect("buffer");
     let b = Buffer::new(&ctx, 256).expect("buffer");
     let err = ctx.dispatch(&kernel, &[&a, &b], &push(64, 0), [1, u32::MAX, 1]).expect_err("too many groups");
@@ -150,7 +150,7 @@ fn limit_errors_name_the_limit_and_both_numbers() {
 
     let mut big = layout();
     big.local_size[0] = limits.max_compute_work_group_invocations + 1;
-    let err = Kernel::new(&ctx, spirv(), &big, &SCALE_2).expect_err("local size over the limit");
+    let err = Pipeline::new(&ctx, spirv(), &big, &SCALE_2).expect_err("local size over the limit");
     assert!(matches!(err, Error::DeviceLimit { .. }), "{err}");
     drop((a, b, kernel));
     assert_clean(&ctx);
@@ -159,7 +159,7 @@ fn limit_errors_name_the_limit_and_both_numbers() {
 #[test]
 fn dispatch_with_own_buffers_and_timestamps() {
     let ctx = context(&options());
-    let kernel = Kernel::new(&ctx, spirv(), &layout(), &SCALE_2).expect("kernel");
+    let kernel = Pipeline::new(&ctx, spirv(), &layout(), &SCALE_2).expect("kernel");
     let n = 256usize;
     let input: Vec<f32> = (0..n).map(|i| i as f32 * 0.5).collect();
     let inb = Buffer::from_bytes(&ctx, bytemuck::cast_slice(&input)).expect("input buffer");
@@ -202,14 +202,14 @@ fn upload_download_round_trip() {
 fn bad_spirv_is_rejected_before_the_driver() {
     let ctx = context(&options());
     for words in [&[][..], &[0xdead_beef; 16][..], &[0x0302_2307, 0, 0, 0, 0][..], &[0x0723_0203, 0][..]] {
-        let err = Kernel::new(&ctx, words, &layout(), &[]).expect_err("bad SPIR-V accepted");
+        let err = Pipeline::new(&ctx, words, &layout(), &[]).expect_err("bad SPIR-V accepted");
         assert!(matches!(err, Error::BadSpirv { .. }), "{err}");
     }
-    let err = Kernel::new(&ctx, &[0x0302_2307, 0, 0, 0, 0], &layout(), &[]).expect_err("byte-swapped");
+    let err = Pipeline::new(&ctx, &[0x0302_2307, 0, 0, 0, 0], &layout(), &[]).expect_err("byte-swapped");
     assert!(matches!(err, Error::BadSpirv { defect: inoise_vk::SpirvDefect::ByteSwapped }), "{err}");
     let mut bad = layout();
     bad.bindings[1].set = 1;
-    let err = Kernel::new(&ctx, spirv(), &bad, &[]).expect_err("set 1");
+    let err = Pipeline::new(&ctx, spirv(), &bad, &[]).expect_err("set 1");
     assert!(matches!(err, Error::UnsupportedSet { binding: 1, set: 1 }), "{err}");
     assert_clean(&ctx);
 }
@@ -257,7 +257,7 @@ fn validation_messages_are_collected() {
     let ctx = context(&options());
     let mut short = layout();
     short.push_constant_size = 4;
-    let kernel = Kernel::new(&ctx, spirv(), &short, &SCALE_2);
+    let kernel = Pipeline::new(&ctx, spirv(), &short, &SCALE_2);
     assert!(ctx.messages_count() > 0, "no validation message collected");
     let messages = ctx.take_messages();
     assert!(messages.iter().any(|m| m.severity == inoise_vk::Severity::Error), "{messages:?}");
@@ -280,7 +280,7 @@ fn fence_timeout_body() {
     // would report that).
     let opts = ContextOptions { fence_timeout: std::time::Duration::from_nanos(1), ..options() };
     let ctx = context(&opts);
-    let kernel = Kernel::new(&ctx, spirv(), &layout(), &SCALE_2).expect("kernel");
+    let kernel = Pipeline::new(&ctx, spirv(), &layout(), &SCALE_2).expect("kernel");
     let n = 65535 * 64 + 100;
     let input: Vec<f32> = (0..n).map(|i| i as f32).collect();
     let (result, output) = run_f32(&ctx, &kernel, &input, &[], &|c| push(c, 0));
@@ -297,7 +297,7 @@ fn fence_timeout_body() {
                 e => panic!("unexpected error: {e}"),
             }
             assert!(again.to_string().contains("runs nothing more"), "{again}");
-            let refused = Kernel::new(&ctx, spirv(), &layout(), &SCALE_2).expect_err("no pipeline after a fault");
+            let refused = Pipeline::new(&ctx, spirv(), &layout(), &SCALE_2).expect_err("no pipeline after a fault");
             assert!(matches!(refused, Error::Unusable { .. }), "{refused}");
         }
         Err(e) => panic!("unexpected error: {e}"),
@@ -324,7 +324,7 @@ fn endless_body() {
     let second = std::time::Duration::from_secs(1);
     let opts = ContextOptions { fence_timeout: second, compile_timeout: 2 * second, ..options() };
     let ctx = context(&opts);
-    let kernel = Kernel::new(&ctx, endless_spirv(), &layout(), &SCALE_2).expect("kernel");
+    let kernel = Pipeline::new(&ctx, endless_spirv(), &layout(), &SCALE_2).expect("kernel");
     let n = 4096;
     let (result, _) = run_f32(&ctx, &kernel, &vec![0.0f32; n], &[], &|c| push(c, 0));
     match result {
@@ -354,7 +354,7 @@ fn pipeline_creation_past_the_compile_timeout_faults_the_context() {
     in_child_process("pipeline_creation_past_the_compile_timeout_faults_the_context", || {
         let opts = ContextOptions { compile_timeout: std::time::Duration::from_nanos(1), ..options() };
         let ctx = context(&opts);
-        match Kernel::new(&ctx, endless_spirv(), &layout(), &SCALE_2) {
+        match Pipeline::new(&ctx, endless_spirv(), &layout(), &SCALE_2) {
             Err(Error::CompileTimeout { after }) => assert_eq!(after, opts.compile_timeout),
             other => panic!("a 1 ns compile timeout gave {other:?}"),
         }
@@ -369,7 +369,7 @@ fn constant_buffers_are_bound_after_outputs() {
     let opts = ContextOptions { memory_budget: 4 << 10, ..options() };
     let ctx = context(&opts);
     let (words, layout) = table_kernel();
-    let kernel = Kernel::new(&ctx, words, &layout, &[]).expect("kernel");
+    let kernel = Pipeline::new(&ctx, words, &layout, &[]).expect("kernel");
     let table = [0.25f32, 1.0, 100.0, -3.0];
     let table = Buffer::from_bytes(&ctx, bytemuck::cast_slice(&table)).expect("table");
     let n = 1001;
@@ -407,7 +407,7 @@ fn readonly_output_binding_is_refused() {
     ro.bindings[1].readonly = true;
     // The layout now disagrees with the module, which the layer does not
     // check; run_elementwise refuses before any GPU work.
-    let kernel = Kernel::new(&ctx, spirv(), &ro, &SCALE_2).expect("kernel");
+    let kernel = Pipeline::new(&ctx, spirv(), &ro, &SCALE_2).expect("kernel");
     let input = [0.0f32; 4];
     let mut output = [0.0f32; 4];
     let err = ctx
@@ -444,7 +444,7 @@ fn buffers_and_kernels_drop_on_other_threads_while_the_context_is_busy() {
         workers.push(std::thread::spawn(move || {
             let input: Vec<f32> = (0..n).map(|i| i as f32).collect();
             for round in 0..8u32 {
-                let kernel = Kernel::new(&ctx, spirv(), &layout(), &SCALE_2).expect("kernel");
+                let kernel = Pipeline::new(&ctx, spirv(), &layout(), &SCALE_2).expect("kernel");
                 let inb = Buffer::from_bytes(&ctx, bytemuck::cast_slice(&input)).expect("input");
                 let outb = Buffer::new(&ctx, (n * 4) as u64).expect("output");
                 let groups = [(n / 64) as u32, 1, 1];
@@ -476,7 +476,7 @@ fn buffers_and_kernels_drop_on_other_threads_while_the_context_is_busy() {
     assert_clean(&ctx);
 }
 
-/// A workgroup size set by a specialization constant is the size `Kernel::new` checks and the
+/// A workgroup size set by a specialization constant is the size `Pipeline::new` checks and the
 /// dispatch uses; beyond the device's limits it is a `DeviceLimit`, as is too much shared memory.
 #[test]
 fn specialized_workgroup_size_is_checked_and_dispatched() {
@@ -486,7 +486,7 @@ fn specialized_workgroup_size_is_checked_and_dispatched() {
     let n = 5000usize;
     let input: Vec<f32> = (0..n).map(|i| i as f32).collect();
     for size in [32u32, 128] {
-        let kernel = Kernel::new(&ctx, words, &layout, &[(1, size.to_le_bytes())]).expect("kernel");
+        let kernel = Pipeline::new(&ctx, words, &layout, &[(1, size.to_le_bytes())]).expect("kernel");
         assert_eq!(kernel.layout().local_size, [size, 1, 1]);
         let mut output = vec![-1.0f32; n];
         ctx.run_elementwise(
@@ -506,13 +506,13 @@ fn specialized_workgroup_size_is_checked_and_dispatched() {
         }
     }
     let too_big = limits.max_compute_work_group_invocations + 1;
-    match Kernel::new(&ctx, words, &layout, &[(1, too_big.to_le_bytes())]) {
+    match Pipeline::new(&ctx, words, &layout, &[(1, too_big.to_le_bytes())]) {
         Err(Error::DeviceLimit { requested, .. }) => assert_eq!(requested, u64::from(too_big)),
         other => panic!("{too_big} invocations: {other:?}"),
     }
     let mut hungry = layout.clone();
     hungry.workgroup_memory = limits.max_compute_shared_memory_size + 4;
-    match Kernel::new(&ctx, words, &hungry, &[]) {
+    match Pipeline::new(&ctx, words, &hungry, &[]) {
         Err(Error::DeviceLimit { limit, .. }) => assert_eq!(limit, "maxComputeSharedMemorySize"),
         other => panic!("too much shared memory: {other:?}"),
     }

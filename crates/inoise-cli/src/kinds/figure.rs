@@ -1,11 +1,11 @@
 //! Figure kernels (`Kind::Figure`): no input; pixel `i` of a `size`-pixel square, one panel
-//! (classic or improved noise) a run, with the scene of `crate::paper`. Figure 2 is checked
+//! (classic or improved noise) a run, with the scene of `crate::figures`. Figure 2 is checked
 //! bit for bit; Figure 1 shades with `sqrt` and `pow`, which Vulkan does not round correctly,
 //! so `inoise paper` compares it within a bound.
 
 use super::Checked;
+use crate::figures::{self, Panel};
 use crate::modules::LoadedModule;
-use crate::paper::{self, Panel};
 use anyhow::Result;
 use inoise::Noise;
 use inoise_shaders::Figure;
@@ -37,10 +37,10 @@ pub fn render(
 fn reference(noise: &Noise, f: Figure, panel: Panel, px: u32, py: u32, size: u32) -> (f32, f64) {
     match f {
         Figure::Fig1 => {
-            let v = paper::fig1_pixel(noise, panel, px, py, size);
+            let v = figures::fig1_pixel(noise, panel, px, py, size);
             (v, v as f64)
         }
-        Figure::Fig2 => (paper::fig2_value(noise, panel, px, py), paper::fig2_value_f64(noise, panel, px, py)),
+        Figure::Fig2 => (figures::fig2_value(noise, panel, px, py), figures::fig2_value_f64(noise, panel, px, py)),
     }
 }
 

@@ -7,8 +7,8 @@
 //! `tiled.rs`.)
 
 use super::{Checked, Params};
+use crate::conformance::{Expected, Match, same};
 use crate::modules::LoadedModule;
-use crate::report::{Expected, Match, same};
 use anyhow::{Result, ensure};
 use inoise::{Fractal, Ftz32, Noise, Real, Shape};
 use inoise_shaders::GridFn;

@@ -7,9 +7,8 @@ pub mod grid;
 pub mod point;
 pub mod tiled;
 
-use crate::check::Corpora;
+use crate::conformance::{Corpora, Tally};
 use crate::modules::LoadedModule;
-use crate::report::Tally;
 use anyhow::{Result, bail};
 use inoise::{Noise, Perm};
 use inoise_shaders::{Check, GridFn, Kind, PointFn};
@@ -72,9 +71,9 @@ impl Tolerance {
 /// harness choose it (`None`: the module's own `local_size`). Its [`Workgroup::preferred`]
 /// size clamped to `maxComputeWorkGroupInvocations` and `maxComputeWorkGroupSize[0]`
 /// ([`Workgroup::size_for`]); never below the default, so a device that cannot run the
-/// default is refused by `inoise_vk::Kernel::new` with its limit ([`not_supported`]).
+/// default is refused by `inoise_vk::Pipeline::new` with its limit ([`crate::report::not_supported`]).
 /// Workgroup memory does not grow with the size (the shared tables are 512 entries
-/// whatever the workgroup); it is checked by `Kernel::new` against
+/// whatever the workgroup); it is checked by `Pipeline::new` against
 /// `maxComputeSharedMemorySize`.
 ///
 /// [`Workgroup`]: inoise_shaders::Workgroup
@@ -84,15 +83,6 @@ pub fn workgroup_size(m: &LoadedModule, limits: &inoise_vk::DeviceLimits) -> Opt
     let w = m.workgroup?;
     let default = m.interface.local_size[0];
     Some(w.size_for(default, limits.max_compute_work_group_invocations, limits.max_compute_work_group_size[0]))
-}
-
-/// The device limit behind a failed run, if that is why it failed: the module needs more
-/// than the device has (workgroup size, workgroup memory, push constants, ...), so the
-/// verdict is `not supported` rather than `fail`, and the other modules still run.
-pub fn not_supported(e: &anyhow::Error) -> Option<&inoise_vk::Error> {
-    e.chain()
-        .filter_map(|c| c.downcast_ref::<inoise_vk::Error>())
-        .find(|v| matches!(v, inoise_vk::Error::DeviceLimit { .. }))
 }
 
 /// What a run of a module measured, for the conformance table.
@@ -134,10 +124,10 @@ fn run_image(
     resident: &[&inoise_vk::Buffer],
     n: u32,
 ) -> Result<(Vec<f32>, inoise_vk::RunStats)> {
-    let kernel = m.kernel(ctx, spec)?;
+    let pipeline = m.pipeline(ctx, spec)?;
     let mut out = vec![0u8; n as usize * 4];
     let stats = ctx.run_elementwise(
-        &kernel,
+        &pipeline,
         inoise_vk::ElementwiseJob {
             n: n as u64,
             inputs: &[],
@@ -226,18 +216,5 @@ mod tests {
         for m in modules.iter().filter(|m| m.workgroup.is_none()) {
             assert_eq!(workgroup_size(m, &limits(1024, 1024)), None, "{}: its own local size", m.name);
         }
-    }
-
-    #[test]
-    fn a_device_limit_is_not_supported_and_other_errors_are_not() {
-        let limit = inoise_vk::Error::DeviceLimit {
-            limit: "maxComputeWorkGroupInvocations",
-            what: "local_size x*y*z",
-            requested: 128,
-            max: 64,
-        };
-        let e = anyhow::Error::new(limit).context("module noise_hash_shared");
-        assert!(matches!(not_supported(&e), Some(inoise_vk::Error::DeviceLimit { max: 64, .. })));
-        assert!(not_supported(&anyhow::anyhow!("4 of 10 values differ")).is_none());
     }
 }

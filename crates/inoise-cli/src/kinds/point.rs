@@ -3,12 +3,11 @@
 //! harness. The vec3 and the cell + fraction layouts share one run loop.
 
 use super::{Checked, Params, Tolerance};
-use crate::check::Corpora;
+use crate::conformance::{Corpora, Expected, Match, same, split_cell};
 use crate::modules::{LoadedModule, Push};
-use crate::report::{Expected, Match, same};
 use anyhow::{Result, ensure};
-use inoise::{Ftz32, Noise, Real};
-use inoise_shaders::{CellFn, Input, Kind, PointFn};
+use inoise::{Ftz32, Noise};
+use inoise_shaders::{Input, Kind, PointFn};
 
 /// The points a point kernel is run on.
 #[derive(Clone, Copy, Debug)]
@@ -57,79 +56,6 @@ impl Points<'_> {
     }
 }
 
-/// A vec3 point as the cell + fraction input of the cell kernels (`floor` and the exact
-/// remainder, so `cell + frac` is the same point).
-pub fn split_cell(p: [f32; 3]) -> ([i32; 3], [f32; 3]) {
-    let c = p.map(f32::floor);
-    ([c[0] as i32, c[1] as i32, c[2] as i32], [p[0] - c[0], p[1] - c[1], p[2] - c[2]])
-}
-
-/// A point function at `p` in the profile `T` (unused components 0): `f32` is the f32
-/// profile, `Ftz32` its flush-to-zero mirror, `Contracted32` the contracted one.
-pub fn profile<T: Real + From<f32>>(noise: &Noise, f: PointFn, p: [f32; 3]) -> [f32; 4]
-where
-    f32: From<T>,
-{
-    let p = p.map(T::from);
-    let one = |v: T| [f32::from(v), 0.0, 0.0, 0.0];
-    match f {
-        PointFn::Noise | PointFn::NoisePeriodic => one(noise.noise(p)),
-        PointFn::NoiseGp => one(noise.noise_gp(p)),
-        PointFn::NoiseGrad => noise.noise_grad(p).map(f32::from),
-        PointFn::Classic => one(noise.classic(p)),
-        PointFn::ClassicGrad => noise.classic_grad(p).map(f32::from),
-        PointFn::Noise2 => one(noise.noise2([p[0], p[1]])),
-        PointFn::Noise2Grad => {
-            let [v, dx, dy] = noise.noise2_grad([p[0], p[1]]).map(f32::from);
-            [v, dx, dy, 0.0]
-        }
-    }
-}
-
-/// The f64 reference of a point function at `p`.
-pub fn reference64(noise: &Noise, f: PointFn, p: [f32; 3]) -> [f64; 4] {
-    let w = p.map(|v| v as f64);
-    let one = |v: f64| [v, 0.0, 0.0, 0.0];
-    match f {
-        PointFn::Noise | PointFn::NoisePeriodic | PointFn::NoiseGp => one(noise.noise(w)),
-        PointFn::NoiseGrad => noise.noise_grad(w),
-        PointFn::Classic => one(noise.classic(w)),
-        PointFn::ClassicGrad => noise.classic_grad(w),
-        PointFn::Noise2 => one(noise.noise2([w[0], w[1]])),
-        PointFn::Noise2Grad => {
-            let [v, dx, dy] = noise.noise2_grad([w[0], w[1]]);
-            [v, dx, dy, 0.0]
-        }
-    }
-}
-
-/// The f32 mirror and the f64 reference of a point function at `p`.
-pub fn reference(noise: &Noise, f: PointFn, p: [f32; 3]) -> ([f32; 4], [f64; 4]) {
-    (profile::<f32>(noise, f, p), reference64(noise, f, p))
-}
-
-/// A cell function at `cell + frac` in the profile `T`.
-pub fn profile_cell<T: Real + From<f32>>(noise: &Noise, f: CellFn, cell: [i32; 3], frac: [f32; 3]) -> [f32; 4]
-where
-    f32: From<T>,
-{
-    let frac = frac.map(T::from);
-    match f {
-        CellFn::Noise => [f32::from(noise.noise_cell(cell, frac)), 0.0, 0.0, 0.0],
-        CellFn::NoiseGrad => noise.noise_cell_grad(cell, frac).map(f32::from),
-    }
-}
-
-/// The f32 mirror and the f64 reference of a cell function at `cell + frac`.
-pub fn reference_cell(noise: &Noise, f: CellFn, cell: [i32; 3], frac: [f32; 3]) -> ([f32; 4], [f64; 4]) {
-    let w = frac.map(|v| v as f64);
-    let r = match f {
-        CellFn::Noise => [noise.noise_cell(cell, w), 0.0, 0.0, 0.0],
-        CellFn::NoiseGrad => noise.noise_cell_grad(cell, w),
-    };
-    (profile_cell::<f32>(noise, f, cell, frac), r)
-}
-
 /// What output `k` of point `i` is compared with: the f32 mirror, the flush-to-zero mirror
 /// and, with `--tolerance contracted`, the contracted bound.
 fn expected(
@@ -141,11 +67,16 @@ fn expected(
 ) -> Option<[Expected; 4]> {
     let (want, flushed, reference) = match (m.kind, points) {
         (Kind::Point(f), Points::Vec3(p)) => {
-            (profile::<f32>(noise, f, p[i]), profile::<Ftz32>(noise, f, p[i]), reference64(noise, f, p[i]))
+            let p = [p[i][0], p[i][1], p[i][2], 0.0];
+            (f.f32_profile::<f32>(noise, p), f.f32_profile::<Ftz32>(noise, p), f.reference64(noise, p))
         }
         (Kind::Cell(f), Points::Cells(c)) => {
-            let (w, r) = reference_cell(noise, f, c[i].0, c[i].1);
-            (w, profile_cell::<Ftz32>(noise, f, c[i].0, c[i].1), r)
+            let (cell, frac) = c[i];
+            (
+                f.f32_profile::<f32>(noise, cell, frac),
+                f.f32_profile::<Ftz32>(noise, cell, frac),
+                f.reference64(noise, cell, frac),
+            )
         }
         _ => return None,
     };
@@ -163,7 +94,7 @@ fn expected(
 pub struct Runner<'a> {
     ctx: &'a inoise_vk::Context,
     m: &'a LoadedModule,
-    kernel: inoise_vk::Kernel,
+    pipeline: inoise_vk::Pipeline,
     tables: Option<inoise_vk::Buffer>,
     push: Push<'a>,
 }
@@ -177,9 +108,9 @@ impl<'a> Runner<'a> {
             push.ivec4("period", [p[0], p[1], p[2], 0])?;
         }
         push.checked_count()?;
-        let kernel = m.kernel(ctx, &[])?;
+        let pipeline = m.pipeline(ctx, &[])?;
         let tables = params.table_bytes(m).map(|b| inoise_vk::Buffer::from_bytes(ctx, &b)).transpose()?;
-        Ok(Runner { ctx, m, kernel, tables, push })
+        Ok(Runner { ctx, m, pipeline, tables, push })
     }
 
     /// Runs the kernel over `points`: its outputs (`outputs()` floats per point) and the
@@ -197,7 +128,7 @@ impl<'a> Runner<'a> {
             last.set(done);
         };
         let stats = self.ctx.run_elementwise(
-            &self.kernel,
+            &self.pipeline,
             inoise_vk::ElementwiseJob {
                 n: points.len() as u64,
                 inputs: &[(&input, m.kind.input().stride())],

@@ -8,8 +8,8 @@
 //! the device may be 2.5 ULP off) are push constants.
 
 use super::{Checked, Params};
+use crate::conformance::{Expected, Match};
 use crate::modules::LoadedModule;
-use crate::report::{Expected, Match};
 use anyhow::{Context as _, Result, bail, ensure};
 use inoise::{Fractal, Ftz32, Noise, Real, Shape};
 use inoise_shaders::{GridFn, Kind};
@@ -178,7 +178,7 @@ fn render_in(
     if !m.tables.buffer() {
         bail!("{}: reads no table buffer, so it cannot take the noise's permutation", m.name);
     }
-    let kernel = m.kernel(ctx, &spec.spec_constants()?)?;
+    let pipeline = m.pipeline(ctx, &spec.spec_constants()?)?;
     let words: Vec<u8> = noise.perm().gpu_words().iter().flat_map(|w| w.to_le_bytes()).collect();
     let tables = inoise_vk::Buffer::from_bytes(ctx, &words)?;
     let s = spec.scale();
@@ -199,7 +199,7 @@ fn render_in(
         block.u32("first", first as u32)?;
         let out = &mut out[..(n * 4) as usize];
         let run = ctx.run_elementwise(
-            &kernel,
+            &pipeline,
             inoise_vk::ElementwiseJob {
                 n,
                 inputs: &[],

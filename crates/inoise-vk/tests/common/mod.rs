@@ -8,7 +8,7 @@ use std::process::Command;
 use std::sync::OnceLock;
 
 use inoise_vk::{
-    BindingDesc, Buffer, Context, ContextOptions, ElementwiseJob, Kernel, KernelLayout, RunStats, SpecDesc,
+    BindingDesc, Buffer, Context, ContextOptions, ElementwiseJob, KernelLayout, Pipeline, RunStats, SpecDesc,
 };
 
 /// `out[i] = in[i] * SCALE + float(pc.offset)` over the first `pc.count` elements.
@@ -220,7 +220,7 @@ pub fn assert_clean(ctx: &Context) {
 /// `resident` bound after them and `push` as the push constants of each chunk.
 pub fn run_f32(
     ctx: &Context,
-    kernel: &Kernel,
+    kernel: &Pipeline,
     input: &[f32],
     resident: &[&Buffer],
     push: &dyn Fn(u32) -> Vec<u8>,

@@ -1,11 +1,12 @@
-//! Compute kernels: SPIR-V module plus the layout the caller describes.
+//! Compute pipelines: a kernel (a SPIR-V module) made into a pipeline with the layout the
+//! caller describes.
 //!
 //! The layout is plain data the caller supplies, from its shader manifest or
-//! from reflection (`inoise_reflect::Interface::kernel_layout`); `Kernel::new` checks it
+//! from reflection (`inoise_reflect::Interface::kernel_layout`); `Pipeline::new` checks it
 //! against the device limits, not against the module, whose mismatches the
-//! validation layer reports. Each kernel owns one descriptor set that every
+//! validation layer reports. Each pipeline owns one descriptor set that every
 //! dispatch rewrites; this is safe because dispatches are serialised and
-//! waited for under the submit lock. Dropping a kernel never waits: see
+//! waited for under the submit lock. Dropping a pipeline never waits: see
 //! "Why `Drop` never takes the submit lock" in `context.rs`.
 
 use std::sync::Arc;
@@ -56,8 +57,8 @@ pub struct KernelLayout {
     pub local_size: [u32; 3],
     /// The specialization constant that sets `local_size_x` (`local_size_x_id` in GLSL), if
     /// one does. A value given for it in `spec_values` is the workgroup size that
-    /// [`Kernel::new`] checks against the device and that dispatches use
-    /// ([`Kernel::layout`] reports it as `local_size`).
+    /// [`Pipeline::new`] checks against the device and that dispatches use
+    /// ([`Pipeline::layout`] reports it as `local_size`).
     pub local_size_x_id: Option<u32>,
     /// Bytes of workgroup (`shared`) memory the shader declares; checked against
     /// `maxComputeSharedMemorySize` (0 is always safe to give, the driver then decides).
@@ -72,7 +73,7 @@ pub struct KernelLayout {
 
 /// A compute pipeline with its layouts and descriptor set. Freed on drop
 /// (after the submission, if one that uses it timed out and may still run).
-pub struct Kernel {
+pub struct Pipeline {
     inner: Arc<Inner>,
     pub(crate) layout: KernelLayout,
     /// The module, to trace what GPU-assisted validation reports to a binding.
@@ -178,12 +179,17 @@ fn check_layout(ctx: &Context, layout: &KernelLayout, spec_values: &[(u32, [u8; 
     Ok(())
 }
 
-impl Kernel {
+impl Pipeline {
     /// Build the pipeline for SPIR-V `words` described by `layout`, with
     /// specialization constants `spec_values` (id, 4 bytes); unset ones keep
     /// the shader's defaults. A value for the layout's `local_size_x_id` sets the
     /// workgroup size: the limits are checked against it, and it is what dispatches use.
-    pub fn new(ctx: &Context, words: &[u32], layout: &KernelLayout, spec_values: &[(u32, [u8; 4])]) -> Result<Kernel> {
+    pub fn new(
+        ctx: &Context,
+        words: &[u32],
+        layout: &KernelLayout,
+        spec_values: &[(u32, [u8; 4])],
+    ) -> Result<Pipeline> {
         check_spirv(words)?;
         let layout = &specialized(layout, spec_values);
         check_layout(ctx, layout, spec_values)?;
@@ -192,7 +198,7 @@ impl Kernel {
         }
         let inner = &ctx.inner;
         let d = &inner.device.0;
-        let mut k = Kernel {
+        let mut k = Pipeline {
             inner: inner.clone(),
             layout: layout.clone(),
             words: words.to_vec(),
@@ -332,13 +338,13 @@ fn compile(
     }
 }
 
-impl std::fmt::Debug for Kernel {
+impl std::fmt::Debug for Pipeline {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Kernel").field("layout", &self.layout).finish_non_exhaustive()
+        f.debug_struct("Pipeline").field("layout", &self.layout).finish_non_exhaustive()
     }
 }
 
-impl Drop for Kernel {
+impl Drop for Pipeline {
     fn drop(&mut self) {
         let (pool, pipeline, pipeline_layout, set_layout) =
             (self.pool, self.pipeline, self.pipeline_layout, self.set_layout);

@@ -1,0 +1,126 @@
+//! What the options commands share mean: which modules `--module` and `--manifest` select
+//! (`check`, `bench`), the `--json` file opened before the run, and the fractal sum's
+//! `--shape` (`eval`, `bake`).
+
+use crate::Failure;
+use crate::modules::{LoadedModule, Source};
+use anyhow::{Context as _, anyhow};
+use inoise::Shape;
+use std::path::{Path, PathBuf};
+
+/// What each octave adds (`--shape`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum ShapeArg {
+    /// fBm: `amp * n` (with one octave, the periodic noise itself).
+    Fbm,
+    /// Turbulence: `amp * |n|`.
+    Turbulence,
+    /// Ridged: `amp * (offset - |n|)^2`.
+    Ridged,
+}
+
+impl ShapeArg {
+    /// The shape it names.
+    pub fn shape(self) -> Shape {
+        match self {
+            ShapeArg::Fbm => Shape::Fbm,
+            ShapeArg::Turbulence => Shape::Turbulence,
+            ShapeArg::Ridged => Shape::Ridged,
+        }
+    }
+
+    /// How a message names it.
+    pub fn name(self) -> &'static str {
+        match self {
+            ShapeArg::Fbm => "fBm",
+            ShapeArg::Turbulence => "turbulence",
+            ShapeArg::Ridged => "ridged",
+        }
+    }
+}
+
+/// The modules to run: every module of `source` that `keep` accepts, or the one named (a
+/// manifest name, or a `.spv` file implementing SPEC §12).
+pub fn select(
+    source: &Source,
+    module: Option<&str>,
+    keep: impl Fn(&LoadedModule) -> bool,
+) -> anyhow::Result<Vec<LoadedModule>> {
+    match module {
+        None => Ok(source.modules()?.into_iter().filter(keep).collect()),
+        Some(m) if is_file(m) => Ok(vec![LoadedModule::user_file(Path::new(m))?]),
+        Some(name) => Ok(vec![source.module(name)?]),
+    }
+}
+
+/// The modules source of `--manifest`.
+pub fn source(manifest: Option<&Path>) -> Source {
+    manifest.map_or(Source::Shipped, |p| Source::Manifest(p.to_path_buf()))
+}
+
+/// `--manifest` names where modules come from by name: with `--glsl` or a `.spv` file there
+/// is no name to look up, so it does not apply.
+pub fn manifest_applies(manifest: Option<&Path>, module: Option<&str>, glsl: bool) -> Result<(), Failure> {
+    let Some(manifest) = manifest else { return Ok(()) };
+    let why = if glsl {
+        "--glsl wraps a function of its own"
+    } else if module.is_some_and(is_file) {
+        "--module names a .spv file"
+    } else {
+        return Ok(());
+    };
+    Err(Failure::input(anyhow!("--manifest {} does not apply: {why}, not a module of a manifest", manifest.display())))
+}
+
+/// Whether `--module` names a file rather than a manifest entry.
+fn is_file(module: &str) -> bool {
+    module.ends_with(".spv") || Path::new(module).is_file()
+}
+
+/// A `--json` file, opened (created if need be) before the run so that a path that cannot
+/// be written is a usage error at once rather than after the run; written at the end. A
+/// file this run created and never wrote is removed again, so a run that fails leaves
+/// nothing behind.
+pub struct JsonOut {
+    path: PathBuf,
+    file: std::fs::File,
+    created: bool,
+    written: bool,
+}
+
+impl JsonOut {
+    /// Opens `path` for writing without truncating it yet (exit 2 if it cannot be).
+    pub fn open(path: &Path) -> Result<JsonOut, Failure> {
+        let created = !path.exists();
+        let file = std::fs::OpenOptions::new()
+            .write(true)
+            .create(true)
+            .truncate(false)
+            .open(path)
+            .with_context(|| format!("--json {}: cannot be written", path.display()))
+            .map_err(Failure::input)?;
+        Ok(JsonOut { path: path.to_path_buf(), file, created, written: false })
+    }
+
+    /// Replaces the file's contents with `json`. A write that fails here (a full disk) is the
+    /// environment: exit 3.
+    pub fn write(mut self, json: &serde_json::Value) -> Result<(), Failure> {
+        use std::io::Write as _;
+        self.written = true;
+        let text = serde_json::to_string_pretty(json).map_err(anyhow::Error::from)?;
+        let mut f = &self.file;
+        f.set_len(0)
+            .and_then(|()| f.write_all(text.as_bytes()))
+            .and_then(|()| f.flush())
+            .with_context(|| format!("cannot write {}", self.path.display()))
+            .map_err(|error| Failure { code: 3, error })
+    }
+}
+
+impl Drop for JsonOut {
+    fn drop(&mut self) {
+        if self.created && !self.written {
+            std::fs::remove_file(&self.path).ok();
+        }
+    }
+}
