@@ -193,8 +193,8 @@ fn a_far_read_with_validation_off_does_not_crash_the_device() {
     // memory that holds the value the kernel looks for (a value then differs) or is unmapped.
     let corpora = inoise_cli::conformance::Corpora::new(7, 20_000);
     let av: inoise_cli::certify::GpuAssisted = Err("--no-validation".into());
-    let row =
-        inoise_cli::certify::check_module(&ctx, &av, &m, &corpora, inoise_cli::kinds::Tolerance::Exact, &|_| {}).unwrap();
+    let row = inoise_cli::certify::check_module(&ctx, &av, &m, &corpora, inoise_cli::kinds::Tolerance::Exact, &|_| {})
+        .unwrap();
     assert!(row.tally.passed() && row.tally.values == 160_006, "{:?}", row.tally);
     assert!(
         row.verdict().to_string().starts_with("pass (bounds checked by guard regions only, --no-validation"),
