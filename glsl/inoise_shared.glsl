@@ -1,7 +1,7 @@
 // inoise_shared.glsl: the INOISE_TABLES_SHARED mode of inoise.glsl (compute shaders only).
 //
-// Not included directly: inoise.glsl includes it where the tables are defined when
-// INOISE_TABLES_SHARED is defined, so a kernel only sets the macros. Every workgroup
+// Include it right after inoise.glsl, with INOISE_TABLES_SHARED defined before both; inoise.glsl
+// declares the functions this file defines and includes nothing itself. Every workgroup
 // copies P (and, with INOISE_GRADIENT_EXPANDED, the GP codes) from the embedded or buffer
 // tables into shared memory once, as pair tables, and the value walk (inoise_noise3,
 // _cell, _periodic, the fractals) then reads one entry for both neighbours: 7 table reads a
@@ -9,7 +9,7 @@
 // plain tables. Needs 2 KiB of shared memory (4 KiB with INOISE_GRADIENT_EXPANDED).
 //
 // Contract: a workgroup of local_size_x invocations (y = z = 1; local_size_x may be a
-// specialization constant, `layout(local_size_x_id = N)`), declared BEFORE inoise.glsl is
+// specialization constant, `layout(local_size_x_id = N)`), declared BEFORE this file is
 // included (define INOISE_TABLES_SHARED_AFTER_LAYOUT to say so; glsl/kernels/point.glsl does):
 // glslang reads gl_WorkGroupSize as (1, 1, 1) above the layout declaration, and every
 // invocation would then build the whole table (measured 30x slower on lavapipe). Call
@@ -19,8 +19,8 @@
 #ifndef INOISE_SHARED_GLSL
 #define INOISE_SHARED_GLSL
 
-#if !defined(INOISE_GLSL)
-#error "inoise_shared.glsl is included by inoise.glsl (define INOISE_TABLES_SHARED before including that)"
+#if !defined(INOISE_GLSL) || !defined(INOISE_TABLES_SHARED)
+#error "inoise_shared.glsl: define INOISE_TABLES_SHARED, include inoise.glsl, then this file"
 #endif
 
 // Pair tables, one entry per uint: inoise_i_shared_p2[n] = P[n] | P[n + 1] << 8 and (with
@@ -28,7 +28,7 @@
 // 0..512 (P[512] = P[0]). Because P repeats with period 256, P[a + c1] = P[a + c0 + 1] for every
 // index the walk forms (c1 = (c0 + 1) & 255), so one read gives both neighbours.
 #if !defined(INOISE_TABLES_SHARED_AFTER_LAYOUT)
-#error "INOISE_TABLES_SHARED: declare layout(local_size_x = ...) in; before including inoise.glsl, and define INOISE_TABLES_SHARED_AFTER_LAYOUT"
+#error "INOISE_TABLES_SHARED: declare layout(local_size_x = ...) in; before including inoise_shared.glsl, and define INOISE_TABLES_SHARED_AFTER_LAYOUT"
 #endif
 shared uint inoise_i_shared_p2[512];
 #if defined(INOISE_GRADIENT_EXPANDED)

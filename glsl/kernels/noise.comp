@@ -4,6 +4,9 @@
 // point.glsl first: it declares the workgroup size, which inoise_shared.glsl reads.
 #include "kernels/point.glsl"
 #include "inoise.glsl"
+#if defined(INOISE_TABLES_SHARED)
+#include "inoise_shared.glsl"
+#endif
 
 layout(std430, set = 0, binding = 0) readonly buffer inoise_Inputs { vec4 inoise_in[]; };
 layout(std430, set = 0, binding = 1) buffer inoise_Outputs { float inoise_out[]; };

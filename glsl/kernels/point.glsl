@@ -16,8 +16,8 @@ layout(local_size_x_id = INOISE_POINT_LOCAL_SIZE_ID, local_size_x = INOISE_POINT
 layout(local_size_x = INOISE_POINT_LOCAL_SIZE, local_size_y = 1, local_size_z = 1) in;
 #endif
 
-// The workgroup size is declared: INOISE_TABLES_SHARED may read gl_WorkGroupSize (include this
-// file before inoise.glsl).
+// The workgroup size is declared: inoise_shared.glsl may read gl_WorkGroupSize (include this
+// file before inoise.glsl and inoise_shared.glsl).
 #define INOISE_TABLES_SHARED_AFTER_LAYOUT
 
 uint inoise_point_index()

@@ -21,7 +21,7 @@ fn shipped(kind: Kind, tables: Tables) -> &'static inoise_shaders::Module {
 fn build_noise_kernel(dir: &Path, edit: impl Fn(String) -> String) -> PathBuf {
     let glsl = dir.join("glsl");
     std::fs::create_dir_all(glsl.join("kernels")).unwrap();
-    for f in ["inoise.glsl", "inoise_tables.glsl", "kernels/noise.comp", "kernels/point.glsl"] {
+    for f in ["inoise.glsl", "kernels/noise.comp", "kernels/point.glsl"] {
         let text = std::fs::read_to_string(root().join("glsl").join(f)).unwrap();
         let text = if f == "inoise.glsl" { edit(text) } else { text };
         std::fs::write(glsl.join(f), text).unwrap();

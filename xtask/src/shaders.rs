@@ -1,5 +1,5 @@
-//! `cargo xtask shaders`: regenerate `glsl/inoise_tables.glsl`, `glsl/kernels/paper_scene.glsl`
-//! and the one-file `glsl/inoise_single.glsl`, compile every module of the catalogue
+//! `cargo xtask shaders`: regenerate the tables region of `glsl/inoise.glsl` and
+//! `glsl/kernels/paper_scene.glsl`, compile every module of the catalogue
 //! (`glsl/kernels/catalogue.toml`) with glslang, validate it with spirv-val and naga, refuse
 //! it unless its reflected interface is the one its kind promises, and write
 //! `spirv/<name>.spv`, `spirv/manifest.json` and `crates/inoise-shaders/src/generated.rs`.
@@ -11,7 +11,6 @@
 //! temporary directory and compares, instead of writing.
 
 pub mod glsl_scene;
-pub mod glsl_single;
 pub mod glsl_tables;
 mod rustgen;
 pub mod tools;
@@ -46,7 +45,7 @@ pub const FLAGS: &[&str] = &["-V", "--target-env", "vulkan1.0", "-Iglsl"];
 pub const GENERATED_RS: &str = "crates/inoise-shaders/src/generated.rs";
 
 /// Reads and checks the catalogue of the tree at `root`: known keys only, unique names,
-/// each entry consistent with its defines.
+/// each entry consistent with itself.
 pub fn catalogue(root: &Path) -> Result<Vec<CatalogueEntry>> {
     let path = root.join(CATALOGUE);
     let text = std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
@@ -96,19 +95,17 @@ pub fn run(args: &Args) -> Result<()> {
     Ok(())
 }
 
-/// Copies `glsl/` into the staging tree and writes the fresh tables there.
+/// Copies `glsl/` into the staging tree and writes the fresh tables region and scene there.
 fn stage_tree(root: &Path, stage: &Path) -> Result<()> {
     for rel in list_dir(root, "glsl")? {
         let to = stage.join(&rel);
         std::fs::create_dir_all(to.parent().unwrap())?;
         std::fs::copy(root.join(&rel), to)?;
     }
-    std::fs::write(stage.join(glsl_tables::PATH), glsl_tables::text())?;
+    let include = stage.join(glsl_tables::PATH);
+    let text = std::fs::read_to_string(&include).with_context(|| format!("reading {}", glsl_tables::PATH))?;
+    std::fs::write(&include, glsl_tables::splice(&text)?)?;
     std::fs::write(stage.join(glsl_scene::PATH), glsl_scene::text())?;
-    let read = |rel: &str| std::fs::read_to_string(stage.join(rel)).with_context(|| format!("reading {rel}"));
-    let single =
-        glsl_single::text(&read("glsl/inoise.glsl")?, &glsl_tables::text(), &read("glsl/inoise_shared.glsl")?)?;
-    std::fs::write(stage.join(glsl_single::PATH), single)?;
     std::fs::create_dir_all(stage.join("spirv"))?;
     Ok(())
 }
@@ -149,7 +146,7 @@ fn build_one(stage: &Path, k: &CatalogueEntry, version: &str) -> Result<ModuleEn
     let source = format!("glsl/kernels/{}", k.source);
     let file = format!("spirv/{}.spv", k.name);
     let mut args: Vec<String> = FLAGS.iter().map(|s| s.to_string()).collect();
-    args.extend(k.defines.iter().map(|d| format!("-D{d}")));
+    args.extend(k.defines().iter().map(|d| format!("-D{d}")));
     args.extend(["-o".into(), file.clone(), source.clone()]);
     let out = GLSLANG.run(stage, &args)?;
     tools::ensure_success(&out, &format!("glslangValidator on {source}"))?;
@@ -204,12 +201,7 @@ fn include_closure(stage: &Path, file: &str) -> Result<Vec<String>> {
 
 /// The files a build produces, relative to its tree.
 fn outputs(stage: &Path) -> Result<Vec<String>> {
-    let mut v = vec![
-        glsl_tables::PATH.to_string(),
-        glsl_scene::PATH.to_string(),
-        glsl_single::PATH.to_string(),
-        GENERATED_RS.to_string(),
-    ];
+    let mut v = vec![glsl_tables::PATH.to_string(), glsl_scene::PATH.to_string(), GENERATED_RS.to_string()];
     v.extend(list_dir(stage, "spirv")?);
     v.push(wgsl::KERNELS_RS.to_string());
     v.extend(list_dir(stage, "wgsl")?);
@@ -254,7 +246,18 @@ fn check(root: &Path, stage: &Path) -> Result<()> {
         }
     }
     if !problems.is_empty() {
-        bail!("shader outputs are out of date (run `cargo xtask shaders`):\n  {}", problems.join("\n  "));
+        let note = recorded_glslang(root).and_then(|v| tools::glslang_note(&v, &tools::glslang_version().ok()?));
+        let note = note.map_or(String::new(), |n| format!("{n}\n"));
+        bail!("{note}shader outputs are out of date (run `cargo xtask shaders`):\n  {}", problems.join("\n  "));
     }
     Ok(())
+}
+
+/// The glslang versions the committed `spirv/manifest.json` of `root` records, one a module;
+/// `None` where there is no readable manifest.
+fn recorded_glslang(root: &Path) -> Option<Vec<String>> {
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(root.join("spirv/manifest.json")).ok()?).ok()?;
+    let modules = json.get("modules")?.as_array()?;
+    Some(modules.iter().filter_map(|m| Some(m.get("glslang")?.as_str()?.to_string())).collect())
 }

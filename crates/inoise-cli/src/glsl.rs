@@ -188,11 +188,7 @@ pub fn wrap(file: &Path, function: &str) -> Result<Wrapped, Failure> {
         .map_err(environment)?;
     let include = dir.path().join("include");
     let written = std::fs::create_dir_all(&include).and_then(|()| {
-        for (name, text) in [
-            ("inoise.glsl", inoise_shaders::INOISE_GLSL),
-            ("inoise_tables.glsl", inoise_shaders::INOISE_TABLES_GLSL),
-            ("inoise_shared.glsl", inoise_shaders::INOISE_SHARED_GLSL),
-        ] {
+        for (name, text) in inoise_shaders::INCLUDE_FILES {
             std::fs::write(include.join(name), text)?;
         }
         std::fs::write(dir.path().join("unit.comp"), unit(file_name))

@@ -18,9 +18,11 @@ pub struct CatalogueEntry {
     pub name: String,
     /// Kernel source under `glsl/kernels/`.
     pub source: String,
-    /// `-D` defines, in order.
-    #[serde(default)]
-    pub defines: Vec<String>,
+    /// The `-D` defines the typed fields do not imply, in order (the TOML and JSON key is
+    /// `defines`); [`CatalogueEntry::defines`] adds the ones that `tables`, `kind` and
+    /// `workgroup` imply.
+    #[serde(default, rename = "defines")]
+    pub extra_defines: Vec<String>,
     /// What it computes and how its points arrive.
     pub kind: Kind,
     /// Where it reads its tables from.
@@ -31,7 +33,7 @@ pub struct CatalogueEntry {
     pub timed: bool,
     /// A workgroup size the harness raises per device: which specialization constant sets
     /// `local_size_x` and the size to raise it to (`workgroup = { size_id = N, preferred = S }`,
-    /// with `INOISE_POINT_LOCAL_SIZE_ID=N` among the defines).
+    /// which defines `INOISE_POINT_LOCAL_SIZE_ID=N`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub workgroup: Option<Workgroup>,
 }
@@ -138,49 +140,50 @@ const SHARED: &str = "INOISE_TABLES_SHARED";
 const EXPANDED: &str = "INOISE_GRADIENT_EXPANDED";
 
 impl CatalogueEntry {
-    /// Checks the entry against itself: its defines build what its typed fields say.
-    pub fn consistent(&self) -> Result<(), String> {
-        let has = |d: &str| self.defines.iter().any(|x| x == d);
+    /// Every `-D` define the module is built with: [`extra_defines`](Self::extra_defines),
+    /// then the ones the typed fields imply, in this order: `INOISE_GRADIENT_EXPANDED` for the
+    /// expanded-gradient kinds, `INOISE_TABLES_BUFFER` for buffer and shared tables,
+    /// `INOISE_TABLES_SHARED` for shared tables, `INOISE_POINT_LOCAL_SIZE_ID=N` for a
+    /// `workgroup` with `size_id = N`.
+    pub fn defines(&self) -> Vec<String> {
         let expanded = matches!(self.kind, Kind::Point(PointFn::NoiseGp) | Kind::Grid(GridFn::NoiseGp));
-        let problems = [
-            (
-                has(BUFFER) != self.tables.buffer(),
-                format!("tables {:?} but {BUFFER} is {}", self.tables, on(has(BUFFER))),
-            ),
-            (
-                has(SHARED) != (self.tables == Tables::Shared),
-                format!("tables {:?} but {SHARED} is {}", self.tables, on(has(SHARED))),
-            ),
-            (has(EXPANDED) != expanded, format!("kind {:?} but {EXPANDED} is {}", self.kind, on(has(EXPANDED)))),
-            (
-                self.timed && matches!(self.kind, Kind::Grid(GridFn::Fractal) | Kind::Figure(_)),
-                format!("kind {:?} is not per-point noise: `inoise bench` has no loop to time it", self.kind),
-            ),
-            (
-                (self.kind == Kind::Peer) != (self.check == Check::None),
-                format!("kind {:?} with check {:?}: exactly the peers go unchecked", self.kind, self.check),
-            ),
-        ];
-        let size_define = self.defines.iter().find_map(|d| d.strip_prefix(LOCAL_SIZE_ID)?.strip_prefix('='));
-        let mut problems = Vec::from(problems);
-        match (self.workgroup, size_define) {
-            (None, None) => {}
-            (Some(w), Some(d)) if d == w.size_id.to_string() => {}
-            (w, d) => problems.push((
-                true,
-                format!(
-                    "workgroup {w:?} but {LOCAL_SIZE_ID} is {}",
-                    d.map_or("not defined".into(), |d| format!("={d}"))
-                ),
-            )),
+        let mut d = self.extra_defines.clone();
+        d.extend(
+            [(expanded, EXPANDED), (self.tables.buffer(), BUFFER), (self.tables == Tables::Shared, SHARED)]
+                .into_iter()
+                .filter(|(on, _)| *on)
+                .map(|(_, name)| name.to_string()),
+        );
+        if let Some(w) = self.workgroup {
+            d.push(format!("{LOCAL_SIZE_ID}={}", w.size_id));
         }
-        let problems: Vec<String> = problems.into_iter().filter(|(bad, _)| *bad).map(|(_, m)| m).collect();
+        d
+    }
+
+    /// Checks the entry against itself: no extra define restates what a typed field says
+    /// (so each fact is said once), only per-point kernels are timed, and exactly the peers go
+    /// unchecked.
+    pub fn consistent(&self) -> Result<(), String> {
+        let mut problems = Vec::new();
+        for d in &self.extra_defines {
+            let name = d.split('=').next().unwrap_or(d);
+            let field = match name {
+                BUFFER | SHARED => "tables",
+                EXPANDED => "kind",
+                LOCAL_SIZE_ID => "workgroup",
+                _ => continue,
+            };
+            problems.push(format!("`{name}` follows from `{field}`: remove it from `defines`"));
+        }
+        if self.timed && matches!(self.kind, Kind::Grid(GridFn::Fractal) | Kind::Figure(_)) {
+            problems
+                .push(format!("kind {:?} is not per-point noise: `inoise bench` has no loop to time it", self.kind));
+        }
+        if (self.kind == Kind::Peer) != (self.check == Check::None) {
+            problems.push(format!("kind {:?} with check {:?}: exactly the peers go unchecked", self.kind, self.check));
+        }
         if problems.is_empty() { Ok(()) } else { Err(problems.join("; ")) }
     }
-}
-
-fn on(b: bool) -> &'static str {
-    if b { "defined" } else { "not defined" }
 }
 
 /// Checks that a reflected interface is the one `kind`, `tables` and `workgroup` promise

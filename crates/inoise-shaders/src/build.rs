@@ -21,9 +21,8 @@ use std::path::{Path, PathBuf};
 /// The folder under `OUT_DIR` that [`write_includes`] fills.
 pub const DIR: &str = "inoise-glsl";
 
-/// Writes [`INCLUDE_FILES`](crate::INCLUDE_FILES) (`inoise.glsl`, `inoise_tables.glsl`,
-/// `inoise_shared.glsl`, `inoise_single.glsl`) into `out_dir/inoise-glsl/` and returns that
-/// folder, the `-I` path. A file that already holds the same text is left alone (its
+/// Writes [`INCLUDE_FILES`](crate::INCLUDE_FILES) (`inoise.glsl`, `inoise_shared.glsl`) into
+/// `out_dir/inoise-glsl/` and returns that folder, the `-I` path. A file that already holds the same text is left alone (its
 /// modification time too), so tools that compare times do not rebuild. The texts are this
 /// crate's own, so a build script needs no `cargo:rerun-if-changed` for them: a new version
 /// of the crate reruns it anyway.

@@ -1280,7 +1280,7 @@ pub static TILED2: Module = Module {
     ],
 };
 
-/// `tiled3`: `glsl/kernels/tiled.comp` with `INOISE_NO_CLASSIC`, `INOISE_TABLES_BUFFER`, `INOISE_TABLES_COPY`, `INOISE_TILED_3D`.
+/// `tiled3`: `glsl/kernels/tiled.comp` with `INOISE_NO_CLASSIC`, `INOISE_TABLES_COPY`, `INOISE_TILED_3D`, `INOISE_TABLES_BUFFER`.
 ///
 /// **Computes** `Kind::Grid(GridFn::Tiled3)`: [`GridFn::Tiled3`] at each pixel of a grid; makes its own points from the push constants and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing. Its pixel is `first + i`; output `i` is that pixel's value.
 /// Tables: the table buffer at set 0, binding 2 (`docs/SPEC.md` §11: any seeded permutation). Checked: bit for bit against the f32 mirror by `inoise check` (zero sign aside).
@@ -1321,7 +1321,7 @@ pub static TILED3: Module = Module {
     spirv: TILED3_SPV.words(),
     sha256: "5d533f6e8bcf66b7cf1edea370a9c05d2976f9fdd1cdb6e8872f483ba510dfca",
     source: "glsl/kernels/tiled.comp",
-    defines: &["INOISE_NO_CLASSIC", "INOISE_TABLES_BUFFER", "INOISE_TABLES_COPY", "INOISE_TILED_3D"],
+    defines: &["INOISE_NO_CLASSIC", "INOISE_TABLES_COPY", "INOISE_TILED_3D", "INOISE_TABLES_BUFFER"],
     kind: Kind::Grid(GridFn::Tiled3),
     tables: Tables::Buffer,
     check: Check::Exact,
@@ -1354,7 +1354,7 @@ pub static TILED3: Module = Module {
     ],
 };
 
-/// `noise_hash_shared`: `glsl/kernels/noise.comp` with `INOISE_NO_CLASSIC`, `INOISE_TABLES_BUFFER`, `INOISE_TABLES_SHARED`, `INOISE_POINT_LOCAL_SIZE=128`, `INOISE_POINT_LOCAL_SIZE_ID=100`.
+/// `noise_hash_shared`: `glsl/kernels/noise.comp` with `INOISE_NO_CLASSIC`, `INOISE_POINT_LOCAL_SIZE=128`, `INOISE_TABLES_BUFFER`, `INOISE_TABLES_SHARED`, `INOISE_POINT_LOCAL_SIZE_ID=100`.
 ///
 /// **Computes** `Kind::Point(PointFn::Noise)`: [`PointFn::Noise`] at each point; reads one `vec4` (`xyz` used) per point at binding 0 and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
 /// Tables: the table buffer at set 0, binding 2, copied by each workgroup into shared memory. Checked: bit for bit against the f32 mirror by `inoise check` (zero sign aside).
@@ -1383,9 +1383,9 @@ pub static TILED3: Module = Module {
 pub static NOISE_HASH_SHARED: Module = Module {
     name: "noise_hash_shared",
     spirv: NOISE_HASH_SHARED_SPV.words(),
-    sha256: "a4121e3866a94b7842a797f4b9210374bc952faa927bbfdc63841e7e02e8b1a3",
+    sha256: "442b4472112ffbd831c1c0ad9a399becdc8ff82e6a81391b1d57e3e006b6bb21",
     source: "glsl/kernels/noise.comp",
-    defines: &["INOISE_NO_CLASSIC", "INOISE_TABLES_BUFFER", "INOISE_TABLES_SHARED", "INOISE_POINT_LOCAL_SIZE=128", "INOISE_POINT_LOCAL_SIZE_ID=100"],
+    defines: &["INOISE_NO_CLASSIC", "INOISE_POINT_LOCAL_SIZE=128", "INOISE_TABLES_BUFFER", "INOISE_TABLES_SHARED", "INOISE_POINT_LOCAL_SIZE_ID=100"],
     kind: Kind::Point(PointFn::Noise),
     tables: Tables::Shared,
     check: Check::Exact,
@@ -1408,7 +1408,7 @@ pub static NOISE_HASH_SHARED: Module = Module {
     ],
 };
 
-/// `noise_gp_shared`: `glsl/kernels/noise.comp` with `INOISE_NO_CLASSIC`, `INOISE_GRADIENT_EXPANDED`, `INOISE_TABLES_BUFFER`, `INOISE_TABLES_SHARED`, `INOISE_POINT_LOCAL_SIZE=128`, `INOISE_POINT_LOCAL_SIZE_ID=100`.
+/// `noise_gp_shared`: `glsl/kernels/noise.comp` with `INOISE_NO_CLASSIC`, `INOISE_POINT_LOCAL_SIZE=128`, `INOISE_GRADIENT_EXPANDED`, `INOISE_TABLES_BUFFER`, `INOISE_TABLES_SHARED`, `INOISE_POINT_LOCAL_SIZE_ID=100`.
 ///
 /// **Computes** `Kind::Point(PointFn::NoiseGp)`: [`PointFn::NoiseGp`] at each point; reads one `vec4` (`xyz` used) per point at binding 0 and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
 /// Tables: the table buffer at set 0, binding 2, copied by each workgroup into shared memory. Checked: bit for bit against the f32 mirror by `inoise check` (zero sign aside).
@@ -1437,9 +1437,9 @@ pub static NOISE_HASH_SHARED: Module = Module {
 pub static NOISE_GP_SHARED: Module = Module {
     name: "noise_gp_shared",
     spirv: NOISE_GP_SHARED_SPV.words(),
-    sha256: "fcbcf8cb9160b9dd4d604b64a8a9f0c3939520b944de33e2a25ed68cee7a43e5",
+    sha256: "d3fe2165458b6bb186fc7c4e8ce1738d440ce5f62c85a8928601c9e95028c93c",
     source: "glsl/kernels/noise.comp",
-    defines: &["INOISE_NO_CLASSIC", "INOISE_GRADIENT_EXPANDED", "INOISE_TABLES_BUFFER", "INOISE_TABLES_SHARED", "INOISE_POINT_LOCAL_SIZE=128", "INOISE_POINT_LOCAL_SIZE_ID=100"],
+    defines: &["INOISE_NO_CLASSIC", "INOISE_POINT_LOCAL_SIZE=128", "INOISE_GRADIENT_EXPANDED", "INOISE_TABLES_BUFFER", "INOISE_TABLES_SHARED", "INOISE_POINT_LOCAL_SIZE_ID=100"],
     kind: Kind::Point(PointFn::NoiseGp),
     tables: Tables::Shared,
     check: Check::Exact,
@@ -1462,7 +1462,7 @@ pub static NOISE_GP_SHARED: Module = Module {
     ],
 };
 
-/// `noise_grid`: `glsl/kernels/noise_grid.comp` with `INOISE_NO_CLASSIC`, `INOISE_TABLES_BUFFER`, `INOISE_TABLES_SHARED`, `INOISE_POINT_LOCAL_SIZE=128`, `INOISE_POINT_LOCAL_SIZE_ID=100`.
+/// `noise_grid`: `glsl/kernels/noise_grid.comp` with `INOISE_NO_CLASSIC`, `INOISE_POINT_LOCAL_SIZE=128`, `INOISE_TABLES_BUFFER`, `INOISE_TABLES_SHARED`, `INOISE_POINT_LOCAL_SIZE_ID=100`.
 ///
 /// **Computes** `Kind::Grid(GridFn::Noise)`: [`GridFn::Noise`] at each pixel of a grid; makes its own points from the push constants and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
 /// Tables: the table buffer at set 0, binding 2, copied by each workgroup into shared memory. Checked: bit for bit against the f32 mirror by `inoise check` (zero sign aside).
@@ -1495,9 +1495,9 @@ pub static NOISE_GP_SHARED: Module = Module {
 pub static NOISE_GRID: Module = Module {
     name: "noise_grid",
     spirv: NOISE_GRID_SPV.words(),
-    sha256: "9b80fa2fad40947e7037673afad9c8af9483e80455b03f5d6453bb228e1a3972",
+    sha256: "d36f3cfcb36ccb68b1fd8900b96bbce01ef90c8679cda15ab511f174aafe0d55",
     source: "glsl/kernels/noise_grid.comp",
-    defines: &["INOISE_NO_CLASSIC", "INOISE_TABLES_BUFFER", "INOISE_TABLES_SHARED", "INOISE_POINT_LOCAL_SIZE=128", "INOISE_POINT_LOCAL_SIZE_ID=100"],
+    defines: &["INOISE_NO_CLASSIC", "INOISE_POINT_LOCAL_SIZE=128", "INOISE_TABLES_BUFFER", "INOISE_TABLES_SHARED", "INOISE_POINT_LOCAL_SIZE_ID=100"],
     kind: Kind::Grid(GridFn::Noise),
     tables: Tables::Shared,
     check: Check::Exact,
@@ -1524,7 +1524,7 @@ pub static NOISE_GRID: Module = Module {
     ],
 };
 
-/// `noise_gp_grid`: `glsl/kernels/noise_grid.comp` with `INOISE_NO_CLASSIC`, `INOISE_GRADIENT_EXPANDED`, `INOISE_TABLES_BUFFER`, `INOISE_TABLES_SHARED`, `INOISE_POINT_LOCAL_SIZE=128`, `INOISE_POINT_LOCAL_SIZE_ID=100`.
+/// `noise_gp_grid`: `glsl/kernels/noise_grid.comp` with `INOISE_NO_CLASSIC`, `INOISE_POINT_LOCAL_SIZE=128`, `INOISE_GRADIENT_EXPANDED`, `INOISE_TABLES_BUFFER`, `INOISE_TABLES_SHARED`, `INOISE_POINT_LOCAL_SIZE_ID=100`.
 ///
 /// **Computes** `Kind::Grid(GridFn::NoiseGp)`: [`GridFn::NoiseGp`] at each pixel of a grid; makes its own points from the push constants and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
 /// Tables: the table buffer at set 0, binding 2, copied by each workgroup into shared memory. Checked: bit for bit against the f32 mirror by `inoise check` (zero sign aside).
@@ -1557,9 +1557,9 @@ pub static NOISE_GRID: Module = Module {
 pub static NOISE_GP_GRID: Module = Module {
     name: "noise_gp_grid",
     spirv: NOISE_GP_GRID_SPV.words(),
-    sha256: "56d62bfa1654d5aba1d4a565234a05aa9ddff579dee4c3d7c47b41c7bf7e5ba3",
+    sha256: "87788f7d21cef7d6165d8977fff1ae8a35564739cfdcf88f1b238c977d905e95",
     source: "glsl/kernels/noise_grid.comp",
-    defines: &["INOISE_NO_CLASSIC", "INOISE_GRADIENT_EXPANDED", "INOISE_TABLES_BUFFER", "INOISE_TABLES_SHARED", "INOISE_POINT_LOCAL_SIZE=128", "INOISE_POINT_LOCAL_SIZE_ID=100"],
+    defines: &["INOISE_NO_CLASSIC", "INOISE_POINT_LOCAL_SIZE=128", "INOISE_GRADIENT_EXPANDED", "INOISE_TABLES_BUFFER", "INOISE_TABLES_SHARED", "INOISE_POINT_LOCAL_SIZE_ID=100"],
     kind: Kind::Grid(GridFn::NoiseGp),
     tables: Tables::Shared,
     check: Check::Exact,

@@ -83,10 +83,10 @@ fn write_includes_gives_an_include_path_glslang_compiles_against() {
     }
     // A second call leaves identical files untouched.
     let before = std::fs::metadata(dir.join("inoise.glsl")).unwrap().modified().unwrap();
-    std::fs::write(dir.join("inoise_tables.glsl"), "stale").unwrap();
+    std::fs::write(dir.join("inoise_shared.glsl"), "stale").unwrap();
     assert_eq!(inoise_shaders::build::write_includes(out.path()).unwrap(), dir);
     assert_eq!(std::fs::metadata(dir.join("inoise.glsl")).unwrap().modified().unwrap(), before);
-    assert_eq!(std::fs::read_to_string(dir.join("inoise_tables.glsl")).unwrap(), inoise_shaders::INOISE_TABLES_GLSL);
+    assert_eq!(std::fs::read_to_string(dir.join("inoise_shared.glsl")).unwrap(), inoise_shaders::INOISE_SHARED_GLSL);
 
     // A user kernel compiled with that -I path and nothing from this repository.
     let src = out.path().join("user.comp");

@@ -55,7 +55,7 @@ fn module(s: &mut String, m: &ModuleEntry, rust: Option<&str>) {
     writeln!(s, "    spirv: {up}_SPV.words(),").unwrap();
     writeln!(s, "    sha256: {:?},", m.sha256).unwrap();
     writeln!(s, "    source: {:?},", m.sources[0].path).unwrap();
-    writeln!(s, "    defines: &{:?},", c.defines).unwrap();
+    writeln!(s, "    defines: &{:?},", c.defines()).unwrap();
     writeln!(s, "    kind: {},", kind_expr(c.kind)).unwrap();
     writeln!(s, "    tables: Tables::{:?},", c.tables).unwrap();
     writeln!(s, "    check: Check::{:?},", c.check).unwrap();
@@ -181,7 +181,7 @@ fn kind_expr(kind: Kind) -> String {
 /// reads the bindings and layouts on docs.rs instead of reflecting the SPIR-V.
 fn docs(s: &mut String, m: &ModuleEntry, rust: Option<&str>) {
     let (i, c) = (&m.interface, &m.catalogue);
-    let defines: Vec<String> = c.defines.iter().map(|d| format!("`{d}`")).collect();
+    let defines: Vec<String> = c.defines().iter().map(|d| format!("`{d}`")).collect();
     let defines = if defines.is_empty() { "no defines".to_string() } else { defines.join(", ") };
     let mut d = String::new();
     writeln!(d, "`{}`: `{}` with {defines}.", c.name, m.sources[0].path).unwrap();

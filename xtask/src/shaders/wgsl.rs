@@ -117,8 +117,9 @@ fn kernel(stage: &Path, k: &CatalogueEntry) -> Result<String> {
     // WGSL has no workgroup-size built-in: the size is the constant the layout declares. A
     // specialized size (INOISE_POINT_LOCAL_SIZE_ID) becomes its default, fixed.
     let source = source.replace("gl_WorkGroupSize", "uvec3(INOISE_POINT_LOCAL_SIZE, 1, 1)");
+    let all = k.defines();
     let defines: Vec<&str> =
-        k.defines.iter().map(String::as_str).filter(|d| !d.starts_with("INOISE_POINT_LOCAL_SIZE_ID")).collect();
+        all.iter().map(String::as_str).filter(|d| !d.starts_with("INOISE_POINT_LOCAL_SIZE_ID")).collect();
     let module = parse_glsl(&source, &defines)?;
     let text = rename_globals(&module, &write_wgsl(&module)?);
     let parsed = reparse(&text)?;
@@ -128,7 +129,7 @@ fn kernel(stage: &Path, k: &CatalogueEntry) -> Result<String> {
     Ok(format!(
         "{HEADER}// The WebGPU-core variant of module `{}` (glsl/kernels/{}, defines {:?}): the interface of\n\
          // docs/SPEC.md §12 with the push constants in a uniform buffer at @group(0) @binding({UNIFORM_BINDING}).\n\n{text}",
-        k.name, k.source, k.defines
+        k.name, k.source, all
     ))
 }
 
