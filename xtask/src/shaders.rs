@@ -2,7 +2,8 @@
 //! `glsl/kernels/paper_scene.glsl`, compile every module of the catalogue
 //! (`glsl/kernels/catalogue.toml`) with glslang, validate it with spirv-val and naga, refuse
 //! it unless its reflected interface is the one its kind promises, and write
-//! `spirv/<name>.spv`, `spirv/manifest.json` and `crates/inoise-shaders/src/generated.rs`.
+//! `spirv/<name>.spv`, `spirv/manifest.json` and `crates/inoise-shaders/src/generated.rs`,
+//! and the WGSL tables `crates/inoise-shaders/wgsl/inoise_tables.wgsl`.
 //! The crate reaches `glsl/` and `spirv/` through the symbolic links `crates/inoise-shaders/glsl`
 //! and `spirv` (cargo follows them when it packs the crate), so each file has one copy.
 //!
@@ -85,7 +86,7 @@ pub fn run(args: &Args) -> Result<()> {
             std::fs::copy(stage.join(&rel), &to).with_context(|| format!("writing {rel}"))?;
         }
         // Outputs from a previous build that no longer exist are removed.
-        for rel in [list_dir(&root, "spirv")?, list_dir(&root, "wgsl")?].concat() {
+        for rel in list_dir(&root, "spirv")? {
             if !stage.join(&rel).exists() {
                 std::fs::remove_file(root.join(&rel))?;
             }
@@ -138,7 +139,9 @@ pub fn build(stage: &Path) -> Result<usize> {
     let path = stage.join(GENERATED_RS);
     std::fs::create_dir_all(path.parent().unwrap())?;
     std::fs::write(path, rs)?;
-    wgsl::generate(stage, &kernels)?;
+    let tables = stage.join(wgsl::TABLES);
+    std::fs::create_dir_all(tables.parent().unwrap())?;
+    std::fs::write(tables, wgsl::tables())?;
     Ok(manifest.modules.len())
 }
 
@@ -203,8 +206,7 @@ fn include_closure(stage: &Path, file: &str) -> Result<Vec<String>> {
 fn outputs(stage: &Path) -> Result<Vec<String>> {
     let mut v = vec![glsl_tables::PATH.to_string(), glsl_scene::PATH.to_string(), GENERATED_RS.to_string()];
     v.extend(list_dir(stage, "spirv")?);
-    v.push(wgsl::KERNELS_RS.to_string());
-    v.extend(list_dir(stage, "wgsl")?);
+    v.push(wgsl::TABLES.to_string());
     Ok(v)
 }
 
@@ -240,7 +242,7 @@ fn check(root: &Path, stage: &Path) -> Result<()> {
             Ok(_) => {}
         }
     }
-    for rel in [list_dir(root, "spirv")?, list_dir(root, "wgsl")?].concat() {
+    for rel in list_dir(root, "spirv")? {
         if !fresh.contains(&rel) {
             problems.push(format!("{rel}: extra (no module builds it)"));
         }

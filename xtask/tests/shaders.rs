@@ -93,14 +93,7 @@ fn two_builds_are_byte_identical() {
     for e in std::fs::read_dir(root().join("spirv")).unwrap() {
         files.push(format!("spirv/{}", e.unwrap().file_name().to_string_lossy()));
     }
-    files.extend([
-        "wgsl/inoise.wgsl".into(),
-        "wgsl/inoise_bevy.wgsl".into(),
-        "crates/inoise-shaders/src/wgsl_kernels.rs".into(),
-    ]);
-    for e in std::fs::read_dir(root().join("wgsl/kernels")).unwrap() {
-        files.push(format!("wgsl/kernels/{}", e.unwrap().file_name().to_string_lossy()));
-    }
+    files.push("crates/inoise-shaders/wgsl/inoise_tables.wgsl".into());
     for f in &files {
         let (x, y) = (std::fs::read(a.path().join(f)).unwrap(), std::fs::read(b.path().join(f)).unwrap());
         assert!(x == y, "{f} differs between two builds");
@@ -610,21 +603,18 @@ fn a_module_over_128_invocations_is_refused() {
     assert!(text(&out).contains("512 invocations a workgroup"), "{}", text(&out));
 }
 
-/// The generated WGSL is held by `--check`: an edited library is stale, a kernel no module
-/// builds is extra.
+/// The generated WGSL tables are held by `--check`: an edited table is stale.
 #[test]
-fn check_names_stale_and_extra_wgsl() {
+fn check_names_stale_wgsl_tables() {
     let t = copy_glsl();
     let dir = t.path().to_str().unwrap();
     let out = xtask(&["shaders", "--root", dir]);
     assert!(out.status.success(), "{}", text(&out));
-    let lib = t.path().join("wgsl/inoise.wgsl");
-    let edited = std::fs::read_to_string(&lib).unwrap().replacen("fn inoise_noise3(", "fn inoise_noise3x(", 1);
-    std::fs::write(&lib, edited).unwrap();
-    std::fs::write(t.path().join("wgsl/kernels/no_such_module.wgsl"), "").unwrap();
+    let tables = t.path().join("crates/inoise-shaders/wgsl/inoise_tables.wgsl");
+    let edited = std::fs::read_to_string(&tables).unwrap().replacen("0x", "0x1", 1);
+    std::fs::write(&tables, edited).unwrap();
     let out = xtask(&["shaders", "--check", "--root", dir]);
     assert!(!out.status.success());
     let msg = text(&out);
-    assert!(msg.contains("wgsl/inoise.wgsl: stale"), "{msg}");
-    assert!(msg.contains("wgsl/kernels/no_such_module.wgsl: extra"), "{msg}");
+    assert!(msg.contains("crates/inoise-shaders/wgsl/inoise_tables.wgsl: stale"), "{msg}");
 }

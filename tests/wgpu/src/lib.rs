@@ -1,6 +1,7 @@
-//! A real wgpu client of the WGSL assets: one compute dispatch through wgpu's Vulkan backend
-//! (lavapipe here), the way an engine on wgpu would run them. The tests (`tests/wgpu.rs`)
-//! compare what comes back with the f32 profile of `inoise`.
+//! A real wgpu client of the WGSL library (`inoise_shaders::INOISE_WGSL`, its Bevy form and
+//! its kernels): one compute dispatch through wgpu's Vulkan backend (lavapipe here), the way an
+//! engine on wgpu would run them. The tests (`tests/wgpu.rs`) compare what comes back with the
+//! f32 profile of `inoise`.
 //!
 //! There is no skipping: without a Vulkan adapter [`Gpu::new`] panics, so the test fails.
 
@@ -58,12 +59,22 @@ impl Gpu {
         out_binding: u32,
         out_words: usize,
     ) -> Vec<u32> {
+        self.run_source(wgpu::ShaderSource::Wgsl(wgsl.into()), local_size, count, bindings, out_binding, out_words)
+    }
+
+    /// [`Gpu::run`] for any shader source (a naga module, say).
+    pub fn run_source(
+        &self,
+        source: wgpu::ShaderSource,
+        local_size: u32,
+        count: u32,
+        bindings: &[Binding],
+        out_binding: u32,
+        out_words: usize,
+    ) -> Vec<u32> {
         let d = &self.device;
         let scope = d.push_error_scope(wgpu::ErrorFilter::Validation);
-        let module = d.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: None,
-            source: wgpu::ShaderSource::Wgsl(wgsl.into()),
-        });
+        let module = d.create_shader_module(wgpu::ShaderModuleDescriptor { label: None, source });
         let pipeline = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
             label: None,
             layout: None,
