@@ -196,7 +196,7 @@ fn manifest_bindings_match_naga_and_the_rust_data() {
         let kind: inoise_shaders::Kind = serde_json::from_value(module["kind"].clone()).unwrap();
         assert_eq!(rust.kind, kind, "{name}: inoise-shaders and the manifest agree on the kind");
         let rust_bindings: Vec<(u32, u32, bool)> =
-            rust.bindings.iter().map(|b| (b.set, b.binding, b.readonly)).collect();
+            rust.interface.bindings.iter().map(|b| (b.set, b.binding, b.readonly)).collect();
         assert_eq!(rust_bindings, listed, "{name}");
         assert_eq!(rust.sha256, module["sha256"].as_str().unwrap());
         let bytes: Vec<u8> = rust.spirv.iter().flat_map(|w| w.to_le_bytes()).collect();

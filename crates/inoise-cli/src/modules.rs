@@ -5,9 +5,8 @@
 
 use crate::limits::{self, MAX_MODULE_BYTES, MAX_TEXT_BYTES};
 use anyhow::{Context as _, Result, anyhow, bail, ensure};
-use inoise_reflect::Interface;
 use inoise_reflect::manifest::{Manifest, conforms};
-use inoise_shaders::{CellFn, Check, Kind, PointFn, Tables, Workgroup};
+use inoise_shaders::{CellFn, Check, Interface, Kind, PointFn, Scalar, Tables, ValueType, Workgroup};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -32,10 +31,10 @@ pub struct LoadedModule {
     pub workgroup: Option<Workgroup>,
 }
 
-/// Where the modules come from: the shipped manifest or another tree's.
+/// Where the modules come from: the shipped modules or another tree's manifest.
 #[derive(Clone, Debug, Default)]
 pub enum Source {
-    /// `inoise-shaders`' manifest and words.
+    /// `inoise_shaders::MODULES`: the typed data and words built into the binary.
     #[default]
     Shipped,
     /// `DIR/spirv/manifest.json` and the `.spv` files it names, as `cargo xtask shaders`
@@ -47,20 +46,7 @@ impl Source {
     /// Every module of the manifest, in catalogue order.
     pub fn modules(&self) -> Result<Vec<LoadedModule>> {
         match self {
-            Source::Shipped => {
-                let manifest = Manifest::parse(inoise_shaders::MANIFEST_JSON).context("the shipped manifest")?;
-                manifest
-                    .modules
-                    .into_iter()
-                    .map(|e| {
-                        let words = inoise_shaders::module(e.name())
-                            .with_context(|| format!("{} is in the manifest but not in inoise-shaders", e.name()))?
-                            .spirv
-                            .to_vec();
-                        Ok(LoadedModule::from_entry(e, words))
-                    })
-                    .collect()
-            }
+            Source::Shipped => Ok(inoise_shaders::MODULES.iter().copied().map(LoadedModule::shipped).collect()),
             Source::Manifest(path) => {
                 let bytes = limits::read_file(path, "--manifest", MAX_TEXT_BYTES)?;
                 let text =
@@ -89,6 +75,22 @@ impl Source {
 }
 
 impl LoadedModule {
+    /// A module built into `inoise-shaders`: its words and interface as generated (the crate's
+    /// tests hold the interface to a fresh reflection of the words, and the catalogue entry to
+    /// the interface).
+    pub fn shipped(m: &inoise_shaders::Module) -> LoadedModule {
+        LoadedModule {
+            name: m.name.to_string(),
+            words: m.spirv.to_vec(),
+            interface: m.interface.clone(),
+            kind: m.kind,
+            tables: m.tables,
+            check: m.check,
+            timed: m.timed,
+            workgroup: m.workgroup,
+        }
+    }
+
     fn from_entry(e: inoise_reflect::manifest::ModuleEntry, words: Vec<u32>) -> LoadedModule {
         let c = e.catalogue;
         LoadedModule {
@@ -167,7 +169,7 @@ impl LoadedModule {
     /// The harness's layout for this module. Blocks that share a binding (aliases, which
     /// [`aliased_bindings`] warns about, where reflection accepts them) are one descriptor, read-only only if all are.
     pub fn layout(&self) -> inoise_vk::KernelLayout {
-        let mut layout = self.interface.kernel_layout();
+        let mut layout = inoise_reflect::kernel_layout(&self.interface);
         layout.bindings.dedup_by(|later, kept| {
             let same = (later.set, later.binding) == (kept.set, kept.binding);
             kept.readonly &= !same || later.readonly;
@@ -178,16 +180,29 @@ impl LoadedModule {
 
     /// A pipeline for this module on `ctx`, with specialization values and, where the
     /// catalogue gives the module a [`Workgroup`], the workgroup size chosen for this device
-    /// ([`crate::kinds::workgroup_size`]). A device whose limits the module exceeds even at
+    /// ([`LoadedModule::workgroup_size`]). A device whose limits the module exceeds even at
     /// its default size gives an error that [`crate::report::not_supported`] recognises.
     pub fn pipeline(&self, ctx: &inoise_vk::Context, spec: &[(u32, [u8; 4])]) -> Result<inoise_vk::Pipeline> {
         let mut spec = spec.to_vec();
-        if let Some(size) = crate::kinds::workgroup_size(self, &ctx.device_info().limits)
+        if let Some(size) = self.workgroup_size(&ctx.device_info().limits)
             && let Some(w) = self.workgroup
         {
             spec.push((u32::from(w.size_id), size.to_le_bytes()));
         }
         Ok(inoise_vk::Pipeline::new(ctx, &self.words, &self.layout(), &spec)?)
+    }
+
+    /// The workgroup size this module runs at on a device with `limits`, where the catalogue
+    /// lets the harness choose it (`None`: the module's own `local_size`): its
+    /// [`Workgroup::preferred`] size clamped to `maxComputeWorkGroupInvocations` and
+    /// `maxComputeWorkGroupSize[0]` ([`Workgroup::size_for`]); never below the default, so a
+    /// device that cannot run the default is refused by the harness with its limit. Workgroup
+    /// memory does not grow with the size (the shared tables are 512 entries whatever the
+    /// workgroup); the harness checks it against `maxComputeSharedMemorySize`.
+    pub fn workgroup_size(&self, limits: &inoise_vk::DeviceLimits) -> Option<u32> {
+        let w = self.workgroup?;
+        let default = self.interface.local_size[0];
+        Some(w.size_for(default, limits.max_compute_work_group_invocations, limits.max_compute_work_group_size[0]))
     }
 
     /// An empty push-constant block of this module, to fill by member name.
@@ -207,7 +222,7 @@ pub struct Push<'a> {
 
 impl Push<'_> {
     /// Writes `words` (4-byte values) into member `name`, which must be of type `ty`.
-    fn put(&mut self, name: &str, ty: &str, words: &[[u8; 4]]) -> Result<&mut Self> {
+    fn put(&mut self, name: &str, ty: ValueType, words: &[[u8; 4]]) -> Result<&mut Self> {
         let block = self.module.interface.push_constants.as_ref();
         let m = block
             .and_then(|b| b.members.iter().find(|m| m.name == name))
@@ -223,27 +238,27 @@ impl Push<'_> {
 
     /// Sets a `u32` member.
     pub fn u32(&mut self, name: &str, v: u32) -> Result<&mut Self> {
-        self.put(name, "u32", &[v.to_le_bytes()])
+        self.put(name, ValueType::Scalar(Scalar::U32), &[v.to_le_bytes()])
     }
 
     /// Sets an `f32` member.
     pub fn f32(&mut self, name: &str, v: f32) -> Result<&mut Self> {
-        self.put(name, "f32", &[v.to_le_bytes()])
+        self.put(name, ValueType::Scalar(Scalar::F32), &[v.to_le_bytes()])
     }
 
     /// Sets a `vec2<f32>` member.
     pub fn vec2(&mut self, name: &str, v: [f32; 2]) -> Result<&mut Self> {
-        self.put(name, "vec2<f32>", &v.map(f32::to_le_bytes))
+        self.put(name, ValueType::Vector(2, Scalar::F32), &v.map(f32::to_le_bytes))
     }
 
     /// Sets a `vec4<f32>` member.
     pub fn vec4(&mut self, name: &str, v: [f32; 4]) -> Result<&mut Self> {
-        self.put(name, "vec4<f32>", &v.map(f32::to_le_bytes))
+        self.put(name, ValueType::Vector(4, Scalar::F32), &v.map(f32::to_le_bytes))
     }
 
     /// Sets an `ivec4` member.
     pub fn ivec4(&mut self, name: &str, v: [i32; 4]) -> Result<&mut Self> {
-        self.put(name, "vec4<i32>", &v.map(i32::to_le_bytes))
+        self.put(name, ValueType::Vector(4, Scalar::I32), &v.map(i32::to_le_bytes))
     }
 
     /// A copy with `count` set: the block of one chunk. Fails only if the module has no
@@ -393,4 +408,51 @@ pub fn aliased_bindings(words: &[u32]) -> Vec<String> {
         ));
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Source;
+
+    fn limits(invocations: u32, size_x: u32) -> inoise_vk::DeviceLimits {
+        inoise_vk::DeviceLimits {
+            max_storage_buffer_range: 1 << 27,
+            max_compute_work_group_count: [65535; 3],
+            max_compute_work_group_invocations: invocations,
+            max_compute_work_group_size: [size_x, size_x, 64],
+            max_push_constants_size: 128,
+            max_compute_shared_memory_size: 16384,
+            timestamp_period: 1.0,
+        }
+    }
+
+    #[test]
+    fn shared_table_kernels_run_at_the_largest_size_the_device_allows() {
+        let modules = Source::Shipped.modules().unwrap();
+        let shared: Vec<_> = modules.iter().filter(|m| m.workgroup.is_some()).collect();
+        assert_eq!(shared.len(), 4, "the four shared-table kernels");
+        for m in shared {
+            assert_eq!(m.interface.local_size, [128, 1, 1], "{}: portable default", m.name);
+            assert_eq!(m.workgroup_size(&limits(1024, 1024)), Some(512), "{}: lavapipe", m.name);
+            assert_eq!(m.workgroup_size(&limits(256, 256)), Some(256), "{}: SwiftShader", m.name);
+            assert_eq!(m.workgroup_size(&limits(128, 128)), Some(128), "{}: Vulkan's minimum", m.name);
+        }
+        for m in modules.iter().filter(|m| m.workgroup.is_none()) {
+            assert_eq!(m.workgroup_size(&limits(1024, 1024)), None, "{}: its own local size", m.name);
+        }
+    }
+
+    /// The shipped modules are the generated data, in catalogue order, with their words.
+    #[test]
+    fn shipped_modules_are_the_generated_data() {
+        let modules = Source::Shipped.modules().unwrap();
+        assert_eq!(modules.len(), inoise_shaders::MODULES.len());
+        for (m, s) in modules.iter().zip(inoise_shaders::MODULES) {
+            assert_eq!((m.name.as_str(), &m.words[..], &m.interface), (s.name, s.spirv, &s.interface));
+            assert_eq!(
+                (m.kind, m.tables, m.check, m.timed, m.workgroup),
+                (s.kind, s.tables, s.check, s.timed, s.workgroup)
+            );
+        }
+    }
 }

@@ -88,8 +88,8 @@ fn exported_hlsl_compiles_with_glslang_and_passes_the_check() {
         let point =
             matches!(m.kind, Kind::Point(PointFn::Noise | PointFn::NoiseGp | PointFn::NoiseGrad) | Kind::Cell(_))
                 && m.check == inoise_shaders::Check::Exact
-                && m.push_constants.is_some_and(|p| p.size == 4)
-                && m.spec_constants.is_empty();
+                && m.interface.push_constants.as_ref().is_some_and(|p| p.size == 4)
+                && m.interface.spec_constants.is_empty();
         if point {
             passes(&spv);
             checked.push(m.name);

@@ -1,14 +1,15 @@
-//! SPIR-V reflection through naga's IR: entry point, bindings, push constants and
-//! specialization constants, as they land in `spirv/manifest.json`, and the manifest's own
-//! model ([`manifest`]). A shipped module is parsed and validated the way a consumer would
+//! SPIR-V reflection through naga's IR: a module's entry point, bindings, push constants and
+//! specialization constants as an [`inoise_shaders::Interface`], the one interface model (the
+//! shipped modules' generated data is of the same type, and `spirv/manifest.json` is its JSON),
+//! and the manifest's own model ([`manifest`]). A shipped module is parsed and validated the way a consumer would
 //! (naga's SPIR-V front end and validator, push constants allowed: [`reflect`]), so a module
 //! naga rejects fails the build here and not later; a user's module, already accepted by
 //! `spirv-val`, is reflected from naga's parse alone ([`reflect_spirv_valid`]), since naga's
 //! validator refuses some valid SPIR-V. Only naga's SPIR-V front end is compiled: the build and the
 //! checker need no back end.
 //!
-//! With the `vk` feature, [`Interface::kernel_layout`] turns an interface into the Vulkan
-//! harness's plain `KernelLayout`, so shipped and user modules reach the harness the same way.
+//! With the `vk` feature, [`kernel_layout`] turns an interface into the Vulkan harness's plain
+//! `KernelLayout`, so shipped and user modules reach the harness the same way.
 
 pub mod audit;
 pub mod loops;
@@ -17,8 +18,14 @@ pub mod manifest;
 mod vk;
 mod workgroup;
 
+#[cfg(feature = "vk")]
+pub use vk::kernel_layout;
+
+use inoise_shaders::{
+    Binding, BindingKind, Interface, Member, PushConstants, Scalar, SpecConstant, SpecValue, ValueType,
+};
 use naga::{AddressSpace, ArraySize, Literal, Module, TypeInner};
-use serde::{Deserialize, Serialize};
+use std::borrow::Cow;
 
 /// A module that naga cannot parse or validate, or that does not have the shape of a kernel
 /// interface. Each variant says where; naga's own errors are kept as sources.
@@ -83,156 +90,6 @@ pub enum ReflectError {
 }
 
 type Result<T> = std::result::Result<T, ReflectError>;
-
-/// One descriptor binding.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Binding {
-    /// Descriptor set.
-    pub set: u32,
-    /// Binding number.
-    pub binding: u32,
-    /// The block's type name (`inoise_Inputs`, ...).
-    pub name: String,
-    /// `storage` (the only kind the kernels use) or `uniform`.
-    pub kind: String,
-    /// No store reaches it.
-    pub readonly: bool,
-    /// No load reads it.
-    pub writeonly: bool,
-    /// Type of one element of the block's array member.
-    pub element_type: String,
-    /// Stride of that array in bytes.
-    pub stride: u32,
-    /// Element count for a fixed-size array, `null` for a runtime-sized one.
-    pub length: Option<u32>,
-}
-
-/// One member of the push-constant block.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Member {
-    /// Name.
-    pub name: String,
-    /// Byte offset in the block.
-    pub offset: u32,
-    /// Type (WGSL-like spelling).
-    #[serde(rename = "type")]
-    pub ty: String,
-    /// Size in bytes.
-    pub size: u32,
-}
-
-/// The push-constant block.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct PushConstants {
-    /// Name.
-    pub name: String,
-    /// Size in bytes.
-    pub size: u32,
-    /// Members in offset order.
-    pub members: Vec<Member>,
-}
-
-/// One specialization constant.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct SpecConstant {
-    /// `SpecId`.
-    pub id: u16,
-    /// Name.
-    pub name: String,
-    /// Type (WGSL-like spelling).
-    #[serde(rename = "type")]
-    pub ty: String,
-    /// Default value, `null` where it is not a literal.
-    pub default: serde_json::Value,
-}
-
-/// What the manifest records about a module's interface.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Interface {
-    /// Entry point name.
-    pub entry_point: String,
-    /// Shader stage (`compute`).
-    pub stage: String,
-    /// Workgroup size (with a specialized x, its default: the `LocalSize` execution mode).
-    pub local_size: [u32; 3],
-    /// The `SpecId` of the specialization constant that sets `local_size[0]`
-    /// (`layout(local_size_x_id = N)`), if one does; it is also listed, as `local_size_x`
-    /// whatever the shader calls it, in `specialization_constants`.
-    #[serde(default)]
-    pub local_size_x_id: Option<u16>,
-    /// Bytes of workgroup (`shared`) memory the module declares.
-    #[serde(default)]
-    pub workgroup_memory: u32,
-    /// Descriptor bindings, by set and binding.
-    pub bindings: Vec<Binding>,
-    /// The push-constant block, if any.
-    pub push_constants: Option<PushConstants>,
-    /// Specialization constants, by id.
-    pub specialization_constants: Vec<SpecConstant>,
-}
-
-impl Interface {
-    /// Checks that `module`, the interface reflected from a module's words, has the layout this
-    /// one records: the entry point, workgroup size and memory, each binding's place, stride,
-    /// length and access, the push-constant block's size and members' offsets and types, the
-    /// specialization constants' ids, types and defaults. Names are not compared (an optimiser
-    /// or a round trip through another language renames them); the first difference is the
-    /// error. What runs a module with a recorded interface relies on exactly these.
-    pub fn same_layout(&self, module: &Interface) -> std::result::Result<(), String> {
-        let differs = |what: &str, recorded: String, found: String| {
-            Err(format!("{what}: the record says {recorded}, the module {found}"))
-        };
-        if (&self.entry_point, &self.stage) != (&module.entry_point, &module.stage) {
-            return differs(
-                "entry point",
-                format!("{} ({})", self.entry_point, self.stage),
-                module.entry_point.clone(),
-            );
-        }
-        let size = |i: &Interface| (i.local_size, i.local_size_x_id, i.workgroup_memory);
-        if size(self) != size(module) {
-            return differs(
-                "workgroup (size, size id, memory)",
-                format!("{:?}", size(self)),
-                format!("{:?}", size(module)),
-            );
-        }
-        let bindings = |i: &Interface| -> Vec<_> {
-            i.bindings.iter().map(|b| (b.set, b.binding, b.kind.clone(), b.readonly, b.stride)).collect()
-        };
-        // A fixed length recorded where the module's array is runtime-sized is what the host
-        // binds (HLSL cannot declare the table buffer's 256 words); the other way round is not.
-        let lengths_fit =
-            self.bindings.iter().zip(&module.bindings).all(|(r, m)| m.length.is_none() || r.length == m.length);
-        if bindings(self) != bindings(module) || !lengths_fit {
-            let show = |i: &Interface| {
-                format!(
-                    "{:?}",
-                    i.bindings
-                        .iter()
-                        .map(|b| (b.set, b.binding, b.kind.clone(), b.readonly, b.stride, b.length))
-                        .collect::<Vec<_>>()
-                )
-            };
-            return differs("bindings (set, binding, kind, readonly, stride, length)", show(self), show(module));
-        }
-        let push = |i: &Interface| {
-            i.push_constants
-                .as_ref()
-                .map(|p| (p.size, p.members.iter().map(|m| (m.offset, m.ty.clone(), m.size)).collect::<Vec<_>>()))
-        };
-        if push(self) != push(module) {
-            return differs("push constants", format!("{:?}", push(self)), format!("{:?}", push(module)));
-        }
-        let spec = |i: &Interface| -> Vec<_> {
-            i.specialization_constants.iter().map(|s| (s.id, s.ty.clone(), s.default.clone())).collect()
-        };
-        if spec(self) != spec(module) {
-            return differs("specialization constants", format!("{:?}", spec(self)), format!("{:?}", spec(module)));
-        }
-        Ok(())
-    }
-}
 
 /// Parses SPIR-V with naga's front end. A specialized workgroup size is read as its default
 /// (naga 31 cannot validate the `WorkgroupSize` composite of a specialization constant; see
@@ -326,8 +183,8 @@ fn reflect_checked(spv: &[u8], naga_validation: bool) -> Result<Interface> {
         // naga's front end refuses a SpecId above u16::MAX (`SpecIdTooHigh`): it fits.
         let id = id as u16;
         i.local_size_x_id = Some(id);
-        for s in i.specialization_constants.iter_mut().filter(|s| s.id == id) {
-            s.name = "local_size_x".into();
+        for s in i.spec_constants.to_mut().iter_mut().filter(|s| s.id == id) {
+            s.name = Cow::Borrowed("local_size_x");
         }
     }
     Ok(i)
@@ -346,14 +203,14 @@ pub fn interface(module: &Module) -> Result<Interface> {
             AddressSpace::WorkGroup => workgroup_memory += module.types[var.ty].inner.size(module.to_ctx()),
             AddressSpace::Storage { access } => {
                 let rb = var.binding.as_ref().ok_or_else(|| ReflectError::Unbound {
-                    variable: var.name.clone().unwrap_or_else(|| type_name(module, var.ty)),
+                    variable: var.name.clone().unwrap_or_else(|| spelling(module, var.ty)),
                 })?;
                 let (element_type, stride, length) = block_array(module, var.ty)?;
                 bindings.push(Binding {
                     set: rb.group,
                     binding: rb.binding,
-                    name: type_name(module, var.ty),
-                    kind: "storage".into(),
+                    name: spelling(module, var.ty).into(),
+                    kind: BindingKind::StorageBuffer,
                     readonly: !access.contains(naga::StorageAccess::STORE),
                     writeonly: !access.contains(naga::StorageAccess::LOAD),
                     element_type,
@@ -363,53 +220,54 @@ pub fn interface(module: &Module) -> Result<Interface> {
             }
             AddressSpace::Immediate => {
                 let TypeInner::Struct { members, span } = &module.types[var.ty].inner else {
-                    return Err(ReflectError::PushNotStruct { block: type_name(module, var.ty) });
+                    return Err(ReflectError::PushNotStruct { block: spelling(module, var.ty) });
                 };
-                let members = members
+                let members: Vec<Member> = members
                     .iter()
                     .map(|m| Member {
-                        name: m.name.clone().unwrap_or_default(),
+                        name: m.name.clone().unwrap_or_default().into(),
                         offset: m.offset,
-                        ty: type_name(module, m.ty),
+                        ty: value_type(module, m.ty),
                         size: module.types[m.ty].inner.size(module.to_ctx()),
                     })
                     .collect();
-                push_constants = Some(PushConstants { name: type_name(module, var.ty), size: *span, members });
+                push_constants =
+                    Some(PushConstants { name: spelling(module, var.ty).into(), size: *span, members: members.into() });
             }
-            AddressSpace::Uniform => return Err(ReflectError::Uniform { block: type_name(module, var.ty) }),
+            AddressSpace::Uniform => return Err(ReflectError::Uniform { block: spelling(module, var.ty) }),
             _ => {}
         }
     }
     bindings.sort_by_key(|b| (b.set, b.binding));
-    let mut specialization_constants = Vec::new();
+    let mut spec_constants = Vec::new();
     for (_, o) in module.overrides.iter() {
         let id = o.id.ok_or_else(|| ReflectError::SpecWithoutId { name: o.name.clone().unwrap_or_default() })?;
         let default = match o.init.map(|h| &module.global_expressions[h]) {
-            Some(naga::Expression::Literal(l)) => literal_json(l),
-            _ => serde_json::Value::Null,
+            Some(naga::Expression::Literal(l)) => spec_value(l),
+            _ => None,
         };
-        specialization_constants.push(SpecConstant {
+        spec_constants.push(SpecConstant {
             id,
-            name: o.name.clone().unwrap_or_default(),
-            ty: type_name(module, o.ty),
+            name: o.name.clone().unwrap_or_default().into(),
+            ty: value_type(module, o.ty),
             default,
         });
     }
-    specialization_constants.sort_by_key(|s| s.id);
+    spec_constants.sort_by_key(|s| s.id);
     Ok(Interface {
-        entry_point: ep.name.clone(),
-        stage: format!("{:?}", ep.stage).to_lowercase(),
+        entry_point: ep.name.clone().into(),
+        stage: format!("{:?}", ep.stage).to_lowercase().into(),
         local_size: ep.workgroup_size,
         local_size_x_id: None,
         workgroup_memory,
-        bindings,
+        bindings: bindings.into(),
         push_constants,
-        specialization_constants,
+        spec_constants: spec_constants.into(),
     })
 }
 
 /// The array member of a buffer block: element type, stride and fixed length.
-fn block_array(module: &Module, ty: naga::Handle<naga::Type>) -> Result<(String, u32, Option<u32>)> {
+fn block_array(module: &Module, ty: naga::Handle<naga::Type>) -> Result<(ValueType, u32, Option<u32>)> {
     let inner = match &module.types[ty].inner {
         TypeInner::Struct { members, .. } if members.len() == 1 => &module.types[members[0].ty].inner,
         other => other,
@@ -420,24 +278,45 @@ fn block_array(module: &Module, ty: naga::Handle<naga::Type>) -> Result<(String,
                 ArraySize::Constant(n) => Some(n.get()),
                 _ => None,
             };
-            Ok((type_name(module, *base), *stride, length))
+            Ok((value_type(module, *base), *stride, length))
         }
-        _ => Err(ReflectError::NotOneArray { block: type_name(module, ty) }),
+        _ => Err(ReflectError::NotOneArray { block: spelling(module, ty) }),
     }
 }
 
-fn literal_json(l: &Literal) -> serde_json::Value {
+/// A specialization constant's default, where it is a 32-bit scalar or `bool` literal.
+fn spec_value(l: &Literal) -> Option<SpecValue> {
     match *l {
-        Literal::I32(v) => v.into(),
-        Literal::U32(v) => v.into(),
-        Literal::F32(v) => serde_json::Value::from(v as f64),
-        Literal::Bool(v) => v.into(),
-        _ => serde_json::Value::Null,
+        Literal::I32(v) => Some(SpecValue::I32(v)),
+        Literal::U32(v) => Some(SpecValue::U32(v)),
+        Literal::F32(v) => Some(SpecValue::F32(v)),
+        Literal::Bool(v) => Some(SpecValue::Bool(v)),
+        _ => None,
     }
+}
+
+/// The interface's type of `ty`: a 32-bit scalar or vector, a struct by its name, or any
+/// other type by its WGSL-like [`spelling`].
+fn value_type(module: &Module, ty: naga::Handle<naga::Type>) -> ValueType {
+    let scalar = |s: naga::Scalar| match (s.kind, s.width) {
+        (naga::ScalarKind::Float, 4) => Some(Scalar::F32),
+        (naga::ScalarKind::Sint, 4) => Some(Scalar::I32),
+        (naga::ScalarKind::Uint, 4) => Some(Scalar::U32),
+        (naga::ScalarKind::Bool, _) => Some(Scalar::Bool),
+        _ => None,
+    };
+    let t = &module.types[ty];
+    let typed = match &t.inner {
+        TypeInner::Scalar(s) => scalar(*s).map(ValueType::Scalar),
+        TypeInner::Vector { size, scalar: s } => scalar(*s).map(|x| ValueType::Vector(*size as u8, x)),
+        TypeInner::Struct { .. } => Some(ValueType::Struct(spelling(module, ty).into())),
+        _ => None,
+    };
+    typed.unwrap_or_else(|| ValueType::Other(spelling(module, ty).into()))
 }
 
 /// A WGSL-like spelling of a type: `f32`, `vec4<f32>`, `array<u32, 256>`, or a struct's name.
-pub fn type_name(module: &Module, ty: naga::Handle<naga::Type>) -> String {
+fn spelling(module: &Module, ty: naga::Handle<naga::Type>) -> String {
     let t = &module.types[ty];
     match &t.inner {
         TypeInner::Scalar(s) => scalar_name(*s),
@@ -445,9 +324,9 @@ pub fn type_name(module: &Module, ty: naga::Handle<naga::Type>) -> String {
             format!("vec{}<{}>", *size as u8, scalar_name(*scalar))
         }
         TypeInner::Array { base, size: ArraySize::Constant(n), .. } => {
-            format!("array<{}, {n}>", type_name(module, *base))
+            format!("array<{}, {n}>", spelling(module, *base))
         }
-        TypeInner::Array { base, .. } => format!("array<{}>", type_name(module, *base)),
+        TypeInner::Array { base, .. } => format!("array<{}>", spelling(module, *base)),
         TypeInner::Struct { .. } => t.name.clone().unwrap_or_else(|| "struct".into()),
         other => format!("{other:?}"),
     }
@@ -462,58 +341,4 @@ fn scalar_name(s: naga::Scalar) -> String {
         _ => "?",
     };
     format!("{kind}{}", s.width as u32 * 8)
-}
-
-/// The static interface data `inoise-shaders` generates for an engine, in this model: the
-/// same facts the manifest holds (every shipped module is a compute kernel whose bindings are
-/// storage buffers, as [`reflect`] requires). `tests/static_data.rs` holds the two equal.
-impl From<&inoise_shaders::Module> for Interface {
-    fn from(m: &inoise_shaders::Module) -> Interface {
-        Interface {
-            entry_point: m.entry_point.into(),
-            stage: "compute".into(),
-            local_size: m.local_size,
-            local_size_x_id: m.local_size_x_id,
-            workgroup_memory: m.workgroup_memory,
-            bindings: m
-                .bindings
-                .iter()
-                .map(|b| Binding {
-                    set: b.set,
-                    binding: b.binding,
-                    name: b.name.into(),
-                    kind: b.kind.to_string(),
-                    readonly: b.readonly,
-                    writeonly: b.writeonly,
-                    element_type: b.element_type.to_string(),
-                    stride: b.stride,
-                    length: b.length,
-                })
-                .collect(),
-            push_constants: m.push_constants.map(|p| PushConstants {
-                name: p.name.into(),
-                size: p.size,
-                members: p
-                    .members
-                    .iter()
-                    .map(|x| Member { name: x.name.into(), offset: x.offset, ty: x.ty.to_string(), size: x.size })
-                    .collect(),
-            }),
-            specialization_constants: m
-                .spec_constants
-                .iter()
-                .map(|c| SpecConstant {
-                    id: c.id,
-                    name: c.name.into(),
-                    ty: c.ty.to_string(),
-                    default: match c.default {
-                        inoise_shaders::SpecValue::I32(v) => v.into(),
-                        inoise_shaders::SpecValue::U32(v) => v.into(),
-                        inoise_shaders::SpecValue::F32(v) => serde_json::Value::from(v as f64),
-                        inoise_shaders::SpecValue::Bool(v) => v.into(),
-                    },
-                })
-                .collect(),
-        }
-    }
 }

@@ -6,8 +6,7 @@
 //! does not have the interface its entry's kind promises, and `inoise check` refuses to load
 //! such a manifest.
 
-use crate::Interface;
-use inoise_shaders::{Check, GridFn, Input, Kind, PointFn, Tables, Workgroup};
+use inoise_shaders::{Check, GridFn, Input, Interface, Kind, PointFn, SpecValue, Tables, Workgroup};
 use serde::{Deserialize, Serialize};
 
 /// One module of the catalogue. (Unknown keys cannot be refused by serde here, because the
@@ -238,18 +237,19 @@ pub fn conforms(kind: Kind, tables: Tables, workgroup: Option<Workgroup>, i: &In
     }
     let members = i.push_constants.as_ref().map_or(&[][..], |b| &b.members[..]);
     for &(name, ty) in kind.push_members() {
-        if !members.iter().any(|m| m.name == name && m.ty == ty) {
+        if !members.iter().any(|m| m.name == name && m.ty.to_string() == ty) {
             p.push(format!("no push constant `{name}: {ty}`"));
         }
     }
     if !members.first().is_some_and(|m| m.name == "count" && m.offset == 0) {
         p.push("the first push constant must be `count` at offset 0".into());
     }
-    let spec: Vec<(u32, &str, &str)> =
-        i.specialization_constants.iter().map(|s| (s.id as u32, s.name.as_str(), s.ty.as_str())).collect();
-    let mut want = kind.spec_constants().to_vec();
+    let spec: Vec<(u32, String, String)> =
+        i.spec_constants.iter().map(|s| (u32::from(s.id), s.name.to_string(), s.ty.to_string())).collect();
+    let mut want: Vec<(u32, String, String)> =
+        kind.spec_constants().iter().map(|&(id, name, ty)| (id, name.into(), ty.into())).collect();
     if let Some(w) = workgroup {
-        want.push((u32::from(w.size_id), "local_size_x", "u32"));
+        want.push((u32::from(w.size_id), "local_size_x".into(), "u32".into()));
         want.sort_by_key(|s| s.0);
     }
     if spec != want {
@@ -262,8 +262,8 @@ pub fn conforms(kind: Kind, tables: Tables, workgroup: Option<Workgroup>, i: &In
             p.push(format!("workgroup size_id {} but local_size_x's specialization id is {id:?}", w.size_id))
         }
         (Some(w), _) => {
-            let default = i.specialization_constants.iter().find(|s| s.id == w.size_id).map(|s| &s.default);
-            if default != Some(&serde_json::Value::from(i.local_size[0])) {
+            let default = i.spec_constants.iter().find(|s| s.id == w.size_id).and_then(|s| s.default);
+            if default != Some(SpecValue::U32(i.local_size[0])) {
                 p.push(format!("local_size_x's default {default:?} is not the local size {}", i.local_size[0]));
             }
             if w.preferred < i.local_size[0] {

@@ -2,7 +2,8 @@
 // The typed form of spirv/manifest.json; the types live in lib.rs.
 
 #[allow(unused_imports)]
-use crate::{Binding, BindingKind, CellFn, Check, Figure, GridFn, Kind, Member, Module, PointFn, PushConstants, PushStruct, Scalar, SpecConstant, SpecValue, Spirv, Tables, ValueType, Workgroup};
+use crate::{Binding, BindingKind, CellFn, Check, Figure, GridFn, Interface, Kind, Member, Module, PointFn, PushConstants, PushStruct, Scalar, SpecConstant, SpecValue, Spirv, Tables, ValueType, Workgroup};
+use alloc::borrow::Cow;
 
 static NOISE_HASH_SPV: Spirv<[u8; 20292]> = Spirv(*include_bytes!("../spirv/noise_hash.spv"));
 static NOISE_HASH_BUFFER_SPV: Spirv<[u8; 17284]> = Spirv(*include_bytes!("../spirv/noise_hash_buffer.spv"));
@@ -271,19 +272,23 @@ pub static NOISE_HASH: Module = Module {
     check: Check::Exact,
     timed: true,
     workgroup: None,
-    entry_point: "main",
-    local_size: [64, 1, 1],
-    local_size_x_id: None,
-    workgroup_memory: 0,
-    bindings: &[
-        Binding { set: 0, binding: 0, name: "inoise_Inputs", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
-        Binding { set: 0, binding: 1, name: "inoise_Outputs", kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
-    ],
-    push_constants: Some(PushConstants { name: "inoise_Push", size: 4, rust: &CountPush::LAYOUT, members: &[
-        Member { name: "count", offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
-    ] }),
-    spec_constants: &[
-    ],
+    interface: Interface {
+        entry_point: Cow::Borrowed("main"),
+        stage: Cow::Borrowed("compute"),
+        local_size: [64, 1, 1],
+        local_size_x_id: None,
+        workgroup_memory: 0,
+        bindings: Cow::Borrowed(&[
+            Binding { set: 0, binding: 0, name: Cow::Borrowed("inoise_Inputs"), kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
+            Binding { set: 0, binding: 1, name: Cow::Borrowed("inoise_Outputs"), kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
+        ]),
+        push_constants: Some(PushConstants { name: Cow::Borrowed("inoise_Push"), size: 4, members: Cow::Borrowed(&[
+            Member { name: Cow::Borrowed("count"), offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+        ]) }),
+        spec_constants: Cow::Borrowed(&[
+        ]),
+    },
+    push_struct: Some(&CountPush::LAYOUT),
 };
 
 /// `noise_hash_buffer`: `glsl/kernels/noise.comp` with `INOISE_NO_CLASSIC`, `INOISE_TABLES_BUFFER`.
@@ -319,20 +324,24 @@ pub static NOISE_HASH_BUFFER: Module = Module {
     check: Check::Exact,
     timed: true,
     workgroup: None,
-    entry_point: "main",
-    local_size: [64, 1, 1],
-    local_size_x_id: None,
-    workgroup_memory: 0,
-    bindings: &[
-        Binding { set: 0, binding: 0, name: "inoise_Inputs", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
-        Binding { set: 0, binding: 1, name: "inoise_Outputs", kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
-        Binding { set: 0, binding: 2, name: "inoise_TablesBuffer", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Scalar(Scalar::U32), stride: 4, length: Some(256) },
-    ],
-    push_constants: Some(PushConstants { name: "inoise_Push", size: 4, rust: &CountPush::LAYOUT, members: &[
-        Member { name: "count", offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
-    ] }),
-    spec_constants: &[
-    ],
+    interface: Interface {
+        entry_point: Cow::Borrowed("main"),
+        stage: Cow::Borrowed("compute"),
+        local_size: [64, 1, 1],
+        local_size_x_id: None,
+        workgroup_memory: 0,
+        bindings: Cow::Borrowed(&[
+            Binding { set: 0, binding: 0, name: Cow::Borrowed("inoise_Inputs"), kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
+            Binding { set: 0, binding: 1, name: Cow::Borrowed("inoise_Outputs"), kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
+            Binding { set: 0, binding: 2, name: Cow::Borrowed("inoise_TablesBuffer"), kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Scalar(Scalar::U32), stride: 4, length: Some(256) },
+        ]),
+        push_constants: Some(PushConstants { name: Cow::Borrowed("inoise_Push"), size: 4, members: Cow::Borrowed(&[
+            Member { name: Cow::Borrowed("count"), offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+        ]) }),
+        spec_constants: Cow::Borrowed(&[
+        ]),
+    },
+    push_struct: Some(&CountPush::LAYOUT),
 };
 
 /// `noise_gp`: `glsl/kernels/noise.comp` with `INOISE_NO_CLASSIC`, `INOISE_GRADIENT_EXPANDED`.
@@ -367,19 +376,23 @@ pub static NOISE_GP: Module = Module {
     check: Check::Exact,
     timed: true,
     workgroup: None,
-    entry_point: "main",
-    local_size: [64, 1, 1],
-    local_size_x_id: None,
-    workgroup_memory: 0,
-    bindings: &[
-        Binding { set: 0, binding: 0, name: "inoise_Inputs", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
-        Binding { set: 0, binding: 1, name: "inoise_Outputs", kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
-    ],
-    push_constants: Some(PushConstants { name: "inoise_Push", size: 4, rust: &CountPush::LAYOUT, members: &[
-        Member { name: "count", offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
-    ] }),
-    spec_constants: &[
-    ],
+    interface: Interface {
+        entry_point: Cow::Borrowed("main"),
+        stage: Cow::Borrowed("compute"),
+        local_size: [64, 1, 1],
+        local_size_x_id: None,
+        workgroup_memory: 0,
+        bindings: Cow::Borrowed(&[
+            Binding { set: 0, binding: 0, name: Cow::Borrowed("inoise_Inputs"), kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
+            Binding { set: 0, binding: 1, name: Cow::Borrowed("inoise_Outputs"), kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
+        ]),
+        push_constants: Some(PushConstants { name: Cow::Borrowed("inoise_Push"), size: 4, members: Cow::Borrowed(&[
+            Member { name: Cow::Borrowed("count"), offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+        ]) }),
+        spec_constants: Cow::Borrowed(&[
+        ]),
+    },
+    push_struct: Some(&CountPush::LAYOUT),
 };
 
 /// `noise_gp_buffer`: `glsl/kernels/noise.comp` with `INOISE_NO_CLASSIC`, `INOISE_GRADIENT_EXPANDED`, `INOISE_TABLES_BUFFER`.
@@ -415,20 +428,24 @@ pub static NOISE_GP_BUFFER: Module = Module {
     check: Check::Exact,
     timed: true,
     workgroup: None,
-    entry_point: "main",
-    local_size: [64, 1, 1],
-    local_size_x_id: None,
-    workgroup_memory: 0,
-    bindings: &[
-        Binding { set: 0, binding: 0, name: "inoise_Inputs", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
-        Binding { set: 0, binding: 1, name: "inoise_Outputs", kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
-        Binding { set: 0, binding: 2, name: "inoise_TablesBuffer", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Scalar(Scalar::U32), stride: 4, length: Some(256) },
-    ],
-    push_constants: Some(PushConstants { name: "inoise_Push", size: 4, rust: &CountPush::LAYOUT, members: &[
-        Member { name: "count", offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
-    ] }),
-    spec_constants: &[
-    ],
+    interface: Interface {
+        entry_point: Cow::Borrowed("main"),
+        stage: Cow::Borrowed("compute"),
+        local_size: [64, 1, 1],
+        local_size_x_id: None,
+        workgroup_memory: 0,
+        bindings: Cow::Borrowed(&[
+            Binding { set: 0, binding: 0, name: Cow::Borrowed("inoise_Inputs"), kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
+            Binding { set: 0, binding: 1, name: Cow::Borrowed("inoise_Outputs"), kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
+            Binding { set: 0, binding: 2, name: Cow::Borrowed("inoise_TablesBuffer"), kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Scalar(Scalar::U32), stride: 4, length: Some(256) },
+        ]),
+        push_constants: Some(PushConstants { name: Cow::Borrowed("inoise_Push"), size: 4, members: Cow::Borrowed(&[
+            Member { name: Cow::Borrowed("count"), offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+        ]) }),
+        spec_constants: Cow::Borrowed(&[
+        ]),
+    },
+    push_struct: Some(&CountPush::LAYOUT),
 };
 
 /// `noise_grad`: `glsl/kernels/noise_grad.comp` with `INOISE_NO_CLASSIC`.
@@ -463,19 +480,23 @@ pub static NOISE_GRAD: Module = Module {
     check: Check::Exact,
     timed: true,
     workgroup: None,
-    entry_point: "main",
-    local_size: [64, 1, 1],
-    local_size_x_id: None,
-    workgroup_memory: 0,
-    bindings: &[
-        Binding { set: 0, binding: 0, name: "inoise_Inputs", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
-        Binding { set: 0, binding: 1, name: "inoise_Outputs", kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
-    ],
-    push_constants: Some(PushConstants { name: "inoise_Push", size: 4, rust: &CountPush::LAYOUT, members: &[
-        Member { name: "count", offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
-    ] }),
-    spec_constants: &[
-    ],
+    interface: Interface {
+        entry_point: Cow::Borrowed("main"),
+        stage: Cow::Borrowed("compute"),
+        local_size: [64, 1, 1],
+        local_size_x_id: None,
+        workgroup_memory: 0,
+        bindings: Cow::Borrowed(&[
+            Binding { set: 0, binding: 0, name: Cow::Borrowed("inoise_Inputs"), kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
+            Binding { set: 0, binding: 1, name: Cow::Borrowed("inoise_Outputs"), kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
+        ]),
+        push_constants: Some(PushConstants { name: Cow::Borrowed("inoise_Push"), size: 4, members: Cow::Borrowed(&[
+            Member { name: Cow::Borrowed("count"), offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+        ]) }),
+        spec_constants: Cow::Borrowed(&[
+        ]),
+    },
+    push_struct: Some(&CountPush::LAYOUT),
 };
 
 /// `noise_grad_buffer`: `glsl/kernels/noise_grad.comp` with `INOISE_NO_CLASSIC`, `INOISE_TABLES_BUFFER`.
@@ -511,20 +532,24 @@ pub static NOISE_GRAD_BUFFER: Module = Module {
     check: Check::Exact,
     timed: true,
     workgroup: None,
-    entry_point: "main",
-    local_size: [64, 1, 1],
-    local_size_x_id: None,
-    workgroup_memory: 0,
-    bindings: &[
-        Binding { set: 0, binding: 0, name: "inoise_Inputs", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
-        Binding { set: 0, binding: 1, name: "inoise_Outputs", kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
-        Binding { set: 0, binding: 2, name: "inoise_TablesBuffer", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Scalar(Scalar::U32), stride: 4, length: Some(256) },
-    ],
-    push_constants: Some(PushConstants { name: "inoise_Push", size: 4, rust: &CountPush::LAYOUT, members: &[
-        Member { name: "count", offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
-    ] }),
-    spec_constants: &[
-    ],
+    interface: Interface {
+        entry_point: Cow::Borrowed("main"),
+        stage: Cow::Borrowed("compute"),
+        local_size: [64, 1, 1],
+        local_size_x_id: None,
+        workgroup_memory: 0,
+        bindings: Cow::Borrowed(&[
+            Binding { set: 0, binding: 0, name: Cow::Borrowed("inoise_Inputs"), kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
+            Binding { set: 0, binding: 1, name: Cow::Borrowed("inoise_Outputs"), kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
+            Binding { set: 0, binding: 2, name: Cow::Borrowed("inoise_TablesBuffer"), kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Scalar(Scalar::U32), stride: 4, length: Some(256) },
+        ]),
+        push_constants: Some(PushConstants { name: Cow::Borrowed("inoise_Push"), size: 4, members: Cow::Borrowed(&[
+            Member { name: Cow::Borrowed("count"), offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+        ]) }),
+        spec_constants: Cow::Borrowed(&[
+        ]),
+    },
+    push_struct: Some(&CountPush::LAYOUT),
 };
 
 /// `noise_cell`: `glsl/kernels/cell.comp` with `INOISE_NO_CLASSIC`.
@@ -559,19 +584,23 @@ pub static NOISE_CELL: Module = Module {
     check: Check::Exact,
     timed: true,
     workgroup: None,
-    entry_point: "main",
-    local_size: [64, 1, 1],
-    local_size_x_id: None,
-    workgroup_memory: 0,
-    bindings: &[
-        Binding { set: 0, binding: 0, name: "inoise_Inputs", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Struct("inoise_CellPoint"), stride: 32, length: None },
-        Binding { set: 0, binding: 1, name: "inoise_Outputs", kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
-    ],
-    push_constants: Some(PushConstants { name: "inoise_Push", size: 4, rust: &CountPush::LAYOUT, members: &[
-        Member { name: "count", offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
-    ] }),
-    spec_constants: &[
-    ],
+    interface: Interface {
+        entry_point: Cow::Borrowed("main"),
+        stage: Cow::Borrowed("compute"),
+        local_size: [64, 1, 1],
+        local_size_x_id: None,
+        workgroup_memory: 0,
+        bindings: Cow::Borrowed(&[
+            Binding { set: 0, binding: 0, name: Cow::Borrowed("inoise_Inputs"), kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Struct(Cow::Borrowed("inoise_CellPoint")), stride: 32, length: None },
+            Binding { set: 0, binding: 1, name: Cow::Borrowed("inoise_Outputs"), kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
+        ]),
+        push_constants: Some(PushConstants { name: Cow::Borrowed("inoise_Push"), size: 4, members: Cow::Borrowed(&[
+            Member { name: Cow::Borrowed("count"), offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+        ]) }),
+        spec_constants: Cow::Borrowed(&[
+        ]),
+    },
+    push_struct: Some(&CountPush::LAYOUT),
 };
 
 /// `noise_cell_grad`: `glsl/kernels/cell_grad.comp` with `INOISE_NO_CLASSIC`.
@@ -606,19 +635,23 @@ pub static NOISE_CELL_GRAD: Module = Module {
     check: Check::Exact,
     timed: true,
     workgroup: None,
-    entry_point: "main",
-    local_size: [64, 1, 1],
-    local_size_x_id: None,
-    workgroup_memory: 0,
-    bindings: &[
-        Binding { set: 0, binding: 0, name: "inoise_Inputs", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Struct("inoise_CellPoint"), stride: 32, length: None },
-        Binding { set: 0, binding: 1, name: "inoise_Outputs", kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
-    ],
-    push_constants: Some(PushConstants { name: "inoise_Push", size: 4, rust: &CountPush::LAYOUT, members: &[
-        Member { name: "count", offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
-    ] }),
-    spec_constants: &[
-    ],
+    interface: Interface {
+        entry_point: Cow::Borrowed("main"),
+        stage: Cow::Borrowed("compute"),
+        local_size: [64, 1, 1],
+        local_size_x_id: None,
+        workgroup_memory: 0,
+        bindings: Cow::Borrowed(&[
+            Binding { set: 0, binding: 0, name: Cow::Borrowed("inoise_Inputs"), kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Struct(Cow::Borrowed("inoise_CellPoint")), stride: 32, length: None },
+            Binding { set: 0, binding: 1, name: Cow::Borrowed("inoise_Outputs"), kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
+        ]),
+        push_constants: Some(PushConstants { name: Cow::Borrowed("inoise_Push"), size: 4, members: Cow::Borrowed(&[
+            Member { name: Cow::Borrowed("count"), offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+        ]) }),
+        spec_constants: Cow::Borrowed(&[
+        ]),
+    },
+    push_struct: Some(&CountPush::LAYOUT),
 };
 
 /// `noise_periodic`: `glsl/kernels/periodic.comp` with `INOISE_NO_CLASSIC`.
@@ -657,23 +690,27 @@ pub static NOISE_PERIODIC: Module = Module {
     check: Check::Exact,
     timed: true,
     workgroup: None,
-    entry_point: "main",
-    local_size: [64, 1, 1],
-    local_size_x_id: None,
-    workgroup_memory: 0,
-    bindings: &[
-        Binding { set: 0, binding: 0, name: "inoise_Inputs", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
-        Binding { set: 0, binding: 1, name: "inoise_Outputs", kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
-    ],
-    push_constants: Some(PushConstants { name: "inoise_Push", size: 32, rust: &PeriodicPush::LAYOUT, members: &[
-        Member { name: "count", offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
-        Member { name: "pad0", offset: 4, ty: ValueType::Scalar(Scalar::U32), size: 4 },
-        Member { name: "pad1", offset: 8, ty: ValueType::Scalar(Scalar::U32), size: 4 },
-        Member { name: "pad2", offset: 12, ty: ValueType::Scalar(Scalar::U32), size: 4 },
-        Member { name: "period", offset: 16, ty: ValueType::Vector(4, Scalar::I32), size: 16 },
-    ] }),
-    spec_constants: &[
-    ],
+    interface: Interface {
+        entry_point: Cow::Borrowed("main"),
+        stage: Cow::Borrowed("compute"),
+        local_size: [64, 1, 1],
+        local_size_x_id: None,
+        workgroup_memory: 0,
+        bindings: Cow::Borrowed(&[
+            Binding { set: 0, binding: 0, name: Cow::Borrowed("inoise_Inputs"), kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
+            Binding { set: 0, binding: 1, name: Cow::Borrowed("inoise_Outputs"), kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
+        ]),
+        push_constants: Some(PushConstants { name: Cow::Borrowed("inoise_Push"), size: 32, members: Cow::Borrowed(&[
+            Member { name: Cow::Borrowed("count"), offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+            Member { name: Cow::Borrowed("pad0"), offset: 4, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+            Member { name: Cow::Borrowed("pad1"), offset: 8, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+            Member { name: Cow::Borrowed("pad2"), offset: 12, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+            Member { name: Cow::Borrowed("period"), offset: 16, ty: ValueType::Vector(4, Scalar::I32), size: 16 },
+        ]) }),
+        spec_constants: Cow::Borrowed(&[
+        ]),
+    },
+    push_struct: Some(&PeriodicPush::LAYOUT),
 };
 
 /// `classic`: `glsl/kernels/classic.comp` with no defines.
@@ -708,19 +745,23 @@ pub static CLASSIC: Module = Module {
     check: Check::Exact,
     timed: true,
     workgroup: None,
-    entry_point: "main",
-    local_size: [64, 1, 1],
-    local_size_x_id: None,
-    workgroup_memory: 0,
-    bindings: &[
-        Binding { set: 0, binding: 0, name: "inoise_Inputs", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
-        Binding { set: 0, binding: 1, name: "inoise_Outputs", kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
-    ],
-    push_constants: Some(PushConstants { name: "inoise_Push", size: 4, rust: &CountPush::LAYOUT, members: &[
-        Member { name: "count", offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
-    ] }),
-    spec_constants: &[
-    ],
+    interface: Interface {
+        entry_point: Cow::Borrowed("main"),
+        stage: Cow::Borrowed("compute"),
+        local_size: [64, 1, 1],
+        local_size_x_id: None,
+        workgroup_memory: 0,
+        bindings: Cow::Borrowed(&[
+            Binding { set: 0, binding: 0, name: Cow::Borrowed("inoise_Inputs"), kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
+            Binding { set: 0, binding: 1, name: Cow::Borrowed("inoise_Outputs"), kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
+        ]),
+        push_constants: Some(PushConstants { name: Cow::Borrowed("inoise_Push"), size: 4, members: Cow::Borrowed(&[
+            Member { name: Cow::Borrowed("count"), offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+        ]) }),
+        spec_constants: Cow::Borrowed(&[
+        ]),
+    },
+    push_struct: Some(&CountPush::LAYOUT),
 };
 
 /// `classic_grad`: `glsl/kernels/classic_grad.comp` with no defines.
@@ -755,19 +796,23 @@ pub static CLASSIC_GRAD: Module = Module {
     check: Check::Exact,
     timed: true,
     workgroup: None,
-    entry_point: "main",
-    local_size: [64, 1, 1],
-    local_size_x_id: None,
-    workgroup_memory: 0,
-    bindings: &[
-        Binding { set: 0, binding: 0, name: "inoise_Inputs", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
-        Binding { set: 0, binding: 1, name: "inoise_Outputs", kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
-    ],
-    push_constants: Some(PushConstants { name: "inoise_Push", size: 4, rust: &CountPush::LAYOUT, members: &[
-        Member { name: "count", offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
-    ] }),
-    spec_constants: &[
-    ],
+    interface: Interface {
+        entry_point: Cow::Borrowed("main"),
+        stage: Cow::Borrowed("compute"),
+        local_size: [64, 1, 1],
+        local_size_x_id: None,
+        workgroup_memory: 0,
+        bindings: Cow::Borrowed(&[
+            Binding { set: 0, binding: 0, name: Cow::Borrowed("inoise_Inputs"), kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
+            Binding { set: 0, binding: 1, name: Cow::Borrowed("inoise_Outputs"), kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
+        ]),
+        push_constants: Some(PushConstants { name: Cow::Borrowed("inoise_Push"), size: 4, members: Cow::Borrowed(&[
+            Member { name: Cow::Borrowed("count"), offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+        ]) }),
+        spec_constants: Cow::Borrowed(&[
+        ]),
+    },
+    push_struct: Some(&CountPush::LAYOUT),
 };
 
 /// `fbm_grid`: `glsl/kernels/fbm_grid.comp` with `INOISE_NO_CLASSIC`.
@@ -816,30 +861,34 @@ pub static FBM_GRID: Module = Module {
     check: Check::Exact,
     timed: false,
     workgroup: None,
-    entry_point: "main",
-    local_size: [64, 1, 1],
-    local_size_x_id: None,
-    workgroup_memory: 0,
-    bindings: &[
-        Binding { set: 0, binding: 1, name: "inoise_Outputs", kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
-    ],
-    push_constants: Some(PushConstants { name: "inoise_Push", size: 32, rust: &GridPush::LAYOUT, members: &[
-        Member { name: "count", offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
-        Member { name: "width", offset: 4, ty: ValueType::Scalar(Scalar::U32), size: 4 },
-        Member { name: "height", offset: 8, ty: ValueType::Scalar(Scalar::U32), size: 4 },
-        Member { name: "z", offset: 12, ty: ValueType::Scalar(Scalar::F32), size: 4 },
-        Member { name: "origin", offset: 16, ty: ValueType::Vector(2, Scalar::F32), size: 8 },
-        Member { name: "scale", offset: 24, ty: ValueType::Vector(2, Scalar::F32), size: 8 },
-    ] }),
-    spec_constants: &[
-        SpecConstant { id: 0, name: "octaves", ty: ValueType::Scalar(Scalar::I32), default: SpecValue::I32(4) },
-        SpecConstant { id: 1, name: "lacunarity", ty: ValueType::Scalar(Scalar::F32), default: SpecValue::F32(f32::from_bits(0x40000000)) /* 2.0 */ },
-        SpecConstant { id: 2, name: "gain", ty: ValueType::Scalar(Scalar::F32), default: SpecValue::F32(f32::from_bits(0x3f000000)) /* 0.5 */ },
-        SpecConstant { id: 3, name: "offset", ty: ValueType::Scalar(Scalar::F32), default: SpecValue::F32(f32::from_bits(0x3f800000)) /* 1.0 */ },
-        SpecConstant { id: 4, name: "mode", ty: ValueType::Scalar(Scalar::I32), default: SpecValue::I32(0) },
-        SpecConstant { id: 5, name: "frequency", ty: ValueType::Scalar(Scalar::F32), default: SpecValue::F32(f32::from_bits(0x3f800000)) /* 1.0 */ },
-        SpecConstant { id: 6, name: "norm", ty: ValueType::Scalar(Scalar::F32), default: SpecValue::F32(f32::from_bits(0x3f800000)) /* 1.0 */ },
-    ],
+    interface: Interface {
+        entry_point: Cow::Borrowed("main"),
+        stage: Cow::Borrowed("compute"),
+        local_size: [64, 1, 1],
+        local_size_x_id: None,
+        workgroup_memory: 0,
+        bindings: Cow::Borrowed(&[
+            Binding { set: 0, binding: 1, name: Cow::Borrowed("inoise_Outputs"), kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
+        ]),
+        push_constants: Some(PushConstants { name: Cow::Borrowed("inoise_Push"), size: 32, members: Cow::Borrowed(&[
+            Member { name: Cow::Borrowed("count"), offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+            Member { name: Cow::Borrowed("width"), offset: 4, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+            Member { name: Cow::Borrowed("height"), offset: 8, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+            Member { name: Cow::Borrowed("z"), offset: 12, ty: ValueType::Scalar(Scalar::F32), size: 4 },
+            Member { name: Cow::Borrowed("origin"), offset: 16, ty: ValueType::Vector(2, Scalar::F32), size: 8 },
+            Member { name: Cow::Borrowed("scale"), offset: 24, ty: ValueType::Vector(2, Scalar::F32), size: 8 },
+        ]) }),
+        spec_constants: Cow::Borrowed(&[
+            SpecConstant { id: 0, name: Cow::Borrowed("octaves"), ty: ValueType::Scalar(Scalar::I32), default: Some(SpecValue::I32(4)) },
+            SpecConstant { id: 1, name: Cow::Borrowed("lacunarity"), ty: ValueType::Scalar(Scalar::F32), default: Some(SpecValue::F32(f32::from_bits(0x40000000))) /* 2.0 */ },
+            SpecConstant { id: 2, name: Cow::Borrowed("gain"), ty: ValueType::Scalar(Scalar::F32), default: Some(SpecValue::F32(f32::from_bits(0x3f000000))) /* 0.5 */ },
+            SpecConstant { id: 3, name: Cow::Borrowed("offset"), ty: ValueType::Scalar(Scalar::F32), default: Some(SpecValue::F32(f32::from_bits(0x3f800000))) /* 1.0 */ },
+            SpecConstant { id: 4, name: Cow::Borrowed("mode"), ty: ValueType::Scalar(Scalar::I32), default: Some(SpecValue::I32(0)) },
+            SpecConstant { id: 5, name: Cow::Borrowed("frequency"), ty: ValueType::Scalar(Scalar::F32), default: Some(SpecValue::F32(f32::from_bits(0x3f800000))) /* 1.0 */ },
+            SpecConstant { id: 6, name: Cow::Borrowed("norm"), ty: ValueType::Scalar(Scalar::F32), default: Some(SpecValue::F32(f32::from_bits(0x3f800000))) /* 1.0 */ },
+        ]),
+    },
+    push_struct: Some(&GridPush::LAYOUT),
 };
 
 /// `paper_fig1`: `glsl/kernels/paper_fig1.comp` with no defines.
@@ -876,21 +925,25 @@ pub static PAPER_FIG1: Module = Module {
     check: Check::Bound,
     timed: false,
     workgroup: None,
-    entry_point: "main",
-    local_size: [64, 1, 1],
-    local_size_x_id: None,
-    workgroup_memory: 0,
-    bindings: &[
-        Binding { set: 0, binding: 1, name: "inoise_Outputs", kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
-    ],
-    push_constants: Some(PushConstants { name: "inoise_Push", size: 16, rust: &FigurePush::LAYOUT, members: &[
-        Member { name: "count", offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
-        Member { name: "size", offset: 4, ty: ValueType::Scalar(Scalar::U32), size: 4 },
-        Member { name: "inv_size", offset: 8, ty: ValueType::Scalar(Scalar::F32), size: 4 },
-        Member { name: "basis", offset: 12, ty: ValueType::Scalar(Scalar::U32), size: 4 },
-    ] }),
-    spec_constants: &[
-    ],
+    interface: Interface {
+        entry_point: Cow::Borrowed("main"),
+        stage: Cow::Borrowed("compute"),
+        local_size: [64, 1, 1],
+        local_size_x_id: None,
+        workgroup_memory: 0,
+        bindings: Cow::Borrowed(&[
+            Binding { set: 0, binding: 1, name: Cow::Borrowed("inoise_Outputs"), kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
+        ]),
+        push_constants: Some(PushConstants { name: Cow::Borrowed("inoise_Push"), size: 16, members: Cow::Borrowed(&[
+            Member { name: Cow::Borrowed("count"), offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+            Member { name: Cow::Borrowed("size"), offset: 4, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+            Member { name: Cow::Borrowed("inv_size"), offset: 8, ty: ValueType::Scalar(Scalar::F32), size: 4 },
+            Member { name: Cow::Borrowed("basis"), offset: 12, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+        ]) }),
+        spec_constants: Cow::Borrowed(&[
+        ]),
+    },
+    push_struct: Some(&FigurePush::LAYOUT),
 };
 
 /// `paper_fig2`: `glsl/kernels/paper_fig2.comp` with no defines.
@@ -927,21 +980,25 @@ pub static PAPER_FIG2: Module = Module {
     check: Check::Exact,
     timed: false,
     workgroup: None,
-    entry_point: "main",
-    local_size: [64, 1, 1],
-    local_size_x_id: None,
-    workgroup_memory: 0,
-    bindings: &[
-        Binding { set: 0, binding: 1, name: "inoise_Outputs", kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
-    ],
-    push_constants: Some(PushConstants { name: "inoise_Push", size: 16, rust: &FigurePush::LAYOUT, members: &[
-        Member { name: "count", offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
-        Member { name: "size", offset: 4, ty: ValueType::Scalar(Scalar::U32), size: 4 },
-        Member { name: "inv_size", offset: 8, ty: ValueType::Scalar(Scalar::F32), size: 4 },
-        Member { name: "basis", offset: 12, ty: ValueType::Scalar(Scalar::U32), size: 4 },
-    ] }),
-    spec_constants: &[
-    ],
+    interface: Interface {
+        entry_point: Cow::Borrowed("main"),
+        stage: Cow::Borrowed("compute"),
+        local_size: [64, 1, 1],
+        local_size_x_id: None,
+        workgroup_memory: 0,
+        bindings: Cow::Borrowed(&[
+            Binding { set: 0, binding: 1, name: Cow::Borrowed("inoise_Outputs"), kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
+        ]),
+        push_constants: Some(PushConstants { name: Cow::Borrowed("inoise_Push"), size: 16, members: Cow::Borrowed(&[
+            Member { name: Cow::Borrowed("count"), offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+            Member { name: Cow::Borrowed("size"), offset: 4, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+            Member { name: Cow::Borrowed("inv_size"), offset: 8, ty: ValueType::Scalar(Scalar::F32), size: 4 },
+            Member { name: Cow::Borrowed("basis"), offset: 12, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+        ]) }),
+        spec_constants: Cow::Borrowed(&[
+        ]),
+    },
+    push_struct: Some(&FigurePush::LAYOUT),
 };
 
 /// `noise2`: `glsl/kernels/noise2.comp` with `INOISE_NO_CLASSIC`.
@@ -976,19 +1033,23 @@ pub static NOISE2: Module = Module {
     check: Check::Exact,
     timed: true,
     workgroup: None,
-    entry_point: "main",
-    local_size: [64, 1, 1],
-    local_size_x_id: None,
-    workgroup_memory: 0,
-    bindings: &[
-        Binding { set: 0, binding: 0, name: "inoise_Inputs", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
-        Binding { set: 0, binding: 1, name: "inoise_Outputs", kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
-    ],
-    push_constants: Some(PushConstants { name: "inoise_Push", size: 4, rust: &CountPush::LAYOUT, members: &[
-        Member { name: "count", offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
-    ] }),
-    spec_constants: &[
-    ],
+    interface: Interface {
+        entry_point: Cow::Borrowed("main"),
+        stage: Cow::Borrowed("compute"),
+        local_size: [64, 1, 1],
+        local_size_x_id: None,
+        workgroup_memory: 0,
+        bindings: Cow::Borrowed(&[
+            Binding { set: 0, binding: 0, name: Cow::Borrowed("inoise_Inputs"), kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
+            Binding { set: 0, binding: 1, name: Cow::Borrowed("inoise_Outputs"), kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
+        ]),
+        push_constants: Some(PushConstants { name: Cow::Borrowed("inoise_Push"), size: 4, members: Cow::Borrowed(&[
+            Member { name: Cow::Borrowed("count"), offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+        ]) }),
+        spec_constants: Cow::Borrowed(&[
+        ]),
+    },
+    push_struct: Some(&CountPush::LAYOUT),
 };
 
 /// `noise2_buffer`: `glsl/kernels/noise2.comp` with `INOISE_NO_CLASSIC`, `INOISE_TABLES_BUFFER`.
@@ -1024,20 +1085,24 @@ pub static NOISE2_BUFFER: Module = Module {
     check: Check::Exact,
     timed: true,
     workgroup: None,
-    entry_point: "main",
-    local_size: [64, 1, 1],
-    local_size_x_id: None,
-    workgroup_memory: 0,
-    bindings: &[
-        Binding { set: 0, binding: 0, name: "inoise_Inputs", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
-        Binding { set: 0, binding: 1, name: "inoise_Outputs", kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
-        Binding { set: 0, binding: 2, name: "inoise_TablesBuffer", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Scalar(Scalar::U32), stride: 4, length: Some(256) },
-    ],
-    push_constants: Some(PushConstants { name: "inoise_Push", size: 4, rust: &CountPush::LAYOUT, members: &[
-        Member { name: "count", offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
-    ] }),
-    spec_constants: &[
-    ],
+    interface: Interface {
+        entry_point: Cow::Borrowed("main"),
+        stage: Cow::Borrowed("compute"),
+        local_size: [64, 1, 1],
+        local_size_x_id: None,
+        workgroup_memory: 0,
+        bindings: Cow::Borrowed(&[
+            Binding { set: 0, binding: 0, name: Cow::Borrowed("inoise_Inputs"), kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
+            Binding { set: 0, binding: 1, name: Cow::Borrowed("inoise_Outputs"), kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
+            Binding { set: 0, binding: 2, name: Cow::Borrowed("inoise_TablesBuffer"), kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Scalar(Scalar::U32), stride: 4, length: Some(256) },
+        ]),
+        push_constants: Some(PushConstants { name: Cow::Borrowed("inoise_Push"), size: 4, members: Cow::Borrowed(&[
+            Member { name: Cow::Borrowed("count"), offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+        ]) }),
+        spec_constants: Cow::Borrowed(&[
+        ]),
+    },
+    push_struct: Some(&CountPush::LAYOUT),
 };
 
 /// `noise2_grad`: `glsl/kernels/noise2_grad.comp` with `INOISE_NO_CLASSIC`.
@@ -1072,19 +1137,23 @@ pub static NOISE2_GRAD: Module = Module {
     check: Check::Exact,
     timed: true,
     workgroup: None,
-    entry_point: "main",
-    local_size: [64, 1, 1],
-    local_size_x_id: None,
-    workgroup_memory: 0,
-    bindings: &[
-        Binding { set: 0, binding: 0, name: "inoise_Inputs", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
-        Binding { set: 0, binding: 1, name: "inoise_Outputs", kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Struct("inoise_Grad2"), stride: 12, length: None },
-    ],
-    push_constants: Some(PushConstants { name: "inoise_Push", size: 4, rust: &CountPush::LAYOUT, members: &[
-        Member { name: "count", offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
-    ] }),
-    spec_constants: &[
-    ],
+    interface: Interface {
+        entry_point: Cow::Borrowed("main"),
+        stage: Cow::Borrowed("compute"),
+        local_size: [64, 1, 1],
+        local_size_x_id: None,
+        workgroup_memory: 0,
+        bindings: Cow::Borrowed(&[
+            Binding { set: 0, binding: 0, name: Cow::Borrowed("inoise_Inputs"), kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
+            Binding { set: 0, binding: 1, name: Cow::Borrowed("inoise_Outputs"), kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Struct(Cow::Borrowed("inoise_Grad2")), stride: 12, length: None },
+        ]),
+        push_constants: Some(PushConstants { name: Cow::Borrowed("inoise_Push"), size: 4, members: Cow::Borrowed(&[
+            Member { name: Cow::Borrowed("count"), offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+        ]) }),
+        spec_constants: Cow::Borrowed(&[
+        ]),
+    },
+    push_struct: Some(&CountPush::LAYOUT),
 };
 
 /// `noise2_grad_buffer`: `glsl/kernels/noise2_grad.comp` with `INOISE_NO_CLASSIC`, `INOISE_TABLES_BUFFER`.
@@ -1120,20 +1189,24 @@ pub static NOISE2_GRAD_BUFFER: Module = Module {
     check: Check::Exact,
     timed: true,
     workgroup: None,
-    entry_point: "main",
-    local_size: [64, 1, 1],
-    local_size_x_id: None,
-    workgroup_memory: 0,
-    bindings: &[
-        Binding { set: 0, binding: 0, name: "inoise_Inputs", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
-        Binding { set: 0, binding: 1, name: "inoise_Outputs", kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Struct("inoise_Grad2"), stride: 12, length: None },
-        Binding { set: 0, binding: 2, name: "inoise_TablesBuffer", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Scalar(Scalar::U32), stride: 4, length: Some(256) },
-    ],
-    push_constants: Some(PushConstants { name: "inoise_Push", size: 4, rust: &CountPush::LAYOUT, members: &[
-        Member { name: "count", offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
-    ] }),
-    spec_constants: &[
-    ],
+    interface: Interface {
+        entry_point: Cow::Borrowed("main"),
+        stage: Cow::Borrowed("compute"),
+        local_size: [64, 1, 1],
+        local_size_x_id: None,
+        workgroup_memory: 0,
+        bindings: Cow::Borrowed(&[
+            Binding { set: 0, binding: 0, name: Cow::Borrowed("inoise_Inputs"), kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
+            Binding { set: 0, binding: 1, name: Cow::Borrowed("inoise_Outputs"), kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Struct(Cow::Borrowed("inoise_Grad2")), stride: 12, length: None },
+            Binding { set: 0, binding: 2, name: Cow::Borrowed("inoise_TablesBuffer"), kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Scalar(Scalar::U32), stride: 4, length: Some(256) },
+        ]),
+        push_constants: Some(PushConstants { name: Cow::Borrowed("inoise_Push"), size: 4, members: Cow::Borrowed(&[
+            Member { name: Cow::Borrowed("count"), offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+        ]) }),
+        spec_constants: Cow::Borrowed(&[
+        ]),
+    },
+    push_struct: Some(&CountPush::LAYOUT),
 };
 
 /// `fractal2_grid`: `glsl/kernels/fractal2_grid.comp` with `INOISE_NO_CLASSIC`.
@@ -1181,29 +1254,33 @@ pub static FRACTAL2_GRID: Module = Module {
     check: Check::Exact,
     timed: false,
     workgroup: None,
-    entry_point: "main",
-    local_size: [64, 1, 1],
-    local_size_x_id: None,
-    workgroup_memory: 0,
-    bindings: &[
-        Binding { set: 0, binding: 1, name: "inoise_Outputs", kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
-    ],
-    push_constants: Some(PushConstants { name: "inoise_Push", size: 32, rust: &Fractal2Push::LAYOUT, members: &[
-        Member { name: "count", offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
-        Member { name: "width", offset: 4, ty: ValueType::Scalar(Scalar::U32), size: 4 },
-        Member { name: "height", offset: 8, ty: ValueType::Scalar(Scalar::U32), size: 4 },
-        Member { name: "norm", offset: 12, ty: ValueType::Scalar(Scalar::F32), size: 4 },
-        Member { name: "origin", offset: 16, ty: ValueType::Vector(2, Scalar::F32), size: 8 },
-        Member { name: "scale", offset: 24, ty: ValueType::Vector(2, Scalar::F32), size: 8 },
-    ] }),
-    spec_constants: &[
-        SpecConstant { id: 0, name: "octaves", ty: ValueType::Scalar(Scalar::I32), default: SpecValue::I32(4) },
-        SpecConstant { id: 1, name: "lacunarity", ty: ValueType::Scalar(Scalar::F32), default: SpecValue::F32(f32::from_bits(0x40000000)) /* 2.0 */ },
-        SpecConstant { id: 2, name: "gain", ty: ValueType::Scalar(Scalar::F32), default: SpecValue::F32(f32::from_bits(0x3f000000)) /* 0.5 */ },
-        SpecConstant { id: 3, name: "offset", ty: ValueType::Scalar(Scalar::F32), default: SpecValue::F32(f32::from_bits(0x3f800000)) /* 1.0 */ },
-        SpecConstant { id: 4, name: "mode", ty: ValueType::Scalar(Scalar::I32), default: SpecValue::I32(0) },
-        SpecConstant { id: 5, name: "frequency", ty: ValueType::Scalar(Scalar::F32), default: SpecValue::F32(f32::from_bits(0x3f800000)) /* 1.0 */ },
-    ],
+    interface: Interface {
+        entry_point: Cow::Borrowed("main"),
+        stage: Cow::Borrowed("compute"),
+        local_size: [64, 1, 1],
+        local_size_x_id: None,
+        workgroup_memory: 0,
+        bindings: Cow::Borrowed(&[
+            Binding { set: 0, binding: 1, name: Cow::Borrowed("inoise_Outputs"), kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
+        ]),
+        push_constants: Some(PushConstants { name: Cow::Borrowed("inoise_Push"), size: 32, members: Cow::Borrowed(&[
+            Member { name: Cow::Borrowed("count"), offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+            Member { name: Cow::Borrowed("width"), offset: 4, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+            Member { name: Cow::Borrowed("height"), offset: 8, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+            Member { name: Cow::Borrowed("norm"), offset: 12, ty: ValueType::Scalar(Scalar::F32), size: 4 },
+            Member { name: Cow::Borrowed("origin"), offset: 16, ty: ValueType::Vector(2, Scalar::F32), size: 8 },
+            Member { name: Cow::Borrowed("scale"), offset: 24, ty: ValueType::Vector(2, Scalar::F32), size: 8 },
+        ]) }),
+        spec_constants: Cow::Borrowed(&[
+            SpecConstant { id: 0, name: Cow::Borrowed("octaves"), ty: ValueType::Scalar(Scalar::I32), default: Some(SpecValue::I32(4)) },
+            SpecConstant { id: 1, name: Cow::Borrowed("lacunarity"), ty: ValueType::Scalar(Scalar::F32), default: Some(SpecValue::F32(f32::from_bits(0x40000000))) /* 2.0 */ },
+            SpecConstant { id: 2, name: Cow::Borrowed("gain"), ty: ValueType::Scalar(Scalar::F32), default: Some(SpecValue::F32(f32::from_bits(0x3f000000))) /* 0.5 */ },
+            SpecConstant { id: 3, name: Cow::Borrowed("offset"), ty: ValueType::Scalar(Scalar::F32), default: Some(SpecValue::F32(f32::from_bits(0x3f800000))) /* 1.0 */ },
+            SpecConstant { id: 4, name: Cow::Borrowed("mode"), ty: ValueType::Scalar(Scalar::I32), default: Some(SpecValue::I32(0)) },
+            SpecConstant { id: 5, name: Cow::Borrowed("frequency"), ty: ValueType::Scalar(Scalar::F32), default: Some(SpecValue::F32(f32::from_bits(0x3f800000))) /* 1.0 */ },
+        ]),
+    },
+    push_struct: Some(&Fractal2Push::LAYOUT),
 };
 
 /// `tiled2`: `glsl/kernels/tiled.comp` with `INOISE_NO_CLASSIC`, `INOISE_TABLES_BUFFER`.
@@ -1253,31 +1330,35 @@ pub static TILED2: Module = Module {
     check: Check::Exact,
     timed: false,
     workgroup: None,
-    entry_point: "main",
-    local_size: [64, 1, 1],
-    local_size_x_id: None,
-    workgroup_memory: 0,
-    bindings: &[
-        Binding { set: 0, binding: 1, name: "inoise_Outputs", kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
-        Binding { set: 0, binding: 2, name: "inoise_TablesBuffer", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Scalar(Scalar::U32), stride: 4, length: Some(256) },
-    ],
-    push_constants: Some(PushConstants { name: "inoise_Push", size: 64, rust: &TiledPush::LAYOUT, members: &[
-        Member { name: "count", offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
-        Member { name: "first", offset: 4, ty: ValueType::Scalar(Scalar::U32), size: 4 },
-        Member { name: "width", offset: 8, ty: ValueType::Scalar(Scalar::U32), size: 4 },
-        Member { name: "height", offset: 12, ty: ValueType::Scalar(Scalar::U32), size: 4 },
-        Member { name: "scale", offset: 16, ty: ValueType::Vector(4, Scalar::F32), size: 16 },
-        Member { name: "period", offset: 32, ty: ValueType::Vector(4, Scalar::I32), size: 16 },
-        Member { name: "norm", offset: 48, ty: ValueType::Scalar(Scalar::F32), size: 4 },
-    ] }),
-    spec_constants: &[
-        SpecConstant { id: 0, name: "octaves", ty: ValueType::Scalar(Scalar::I32), default: SpecValue::I32(4) },
-        SpecConstant { id: 1, name: "lacunarity", ty: ValueType::Scalar(Scalar::F32), default: SpecValue::F32(f32::from_bits(0x40000000)) /* 2.0 */ },
-        SpecConstant { id: 2, name: "gain", ty: ValueType::Scalar(Scalar::F32), default: SpecValue::F32(f32::from_bits(0x3f000000)) /* 0.5 */ },
-        SpecConstant { id: 3, name: "offset", ty: ValueType::Scalar(Scalar::F32), default: SpecValue::F32(f32::from_bits(0x3f800000)) /* 1.0 */ },
-        SpecConstant { id: 4, name: "mode", ty: ValueType::Scalar(Scalar::I32), default: SpecValue::I32(0) },
-        SpecConstant { id: 5, name: "frequency", ty: ValueType::Scalar(Scalar::F32), default: SpecValue::F32(f32::from_bits(0x3f800000)) /* 1.0 */ },
-    ],
+    interface: Interface {
+        entry_point: Cow::Borrowed("main"),
+        stage: Cow::Borrowed("compute"),
+        local_size: [64, 1, 1],
+        local_size_x_id: None,
+        workgroup_memory: 0,
+        bindings: Cow::Borrowed(&[
+            Binding { set: 0, binding: 1, name: Cow::Borrowed("inoise_Outputs"), kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
+            Binding { set: 0, binding: 2, name: Cow::Borrowed("inoise_TablesBuffer"), kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Scalar(Scalar::U32), stride: 4, length: Some(256) },
+        ]),
+        push_constants: Some(PushConstants { name: Cow::Borrowed("inoise_Push"), size: 64, members: Cow::Borrowed(&[
+            Member { name: Cow::Borrowed("count"), offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+            Member { name: Cow::Borrowed("first"), offset: 4, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+            Member { name: Cow::Borrowed("width"), offset: 8, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+            Member { name: Cow::Borrowed("height"), offset: 12, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+            Member { name: Cow::Borrowed("scale"), offset: 16, ty: ValueType::Vector(4, Scalar::F32), size: 16 },
+            Member { name: Cow::Borrowed("period"), offset: 32, ty: ValueType::Vector(4, Scalar::I32), size: 16 },
+            Member { name: Cow::Borrowed("norm"), offset: 48, ty: ValueType::Scalar(Scalar::F32), size: 4 },
+        ]) }),
+        spec_constants: Cow::Borrowed(&[
+            SpecConstant { id: 0, name: Cow::Borrowed("octaves"), ty: ValueType::Scalar(Scalar::I32), default: Some(SpecValue::I32(4)) },
+            SpecConstant { id: 1, name: Cow::Borrowed("lacunarity"), ty: ValueType::Scalar(Scalar::F32), default: Some(SpecValue::F32(f32::from_bits(0x40000000))) /* 2.0 */ },
+            SpecConstant { id: 2, name: Cow::Borrowed("gain"), ty: ValueType::Scalar(Scalar::F32), default: Some(SpecValue::F32(f32::from_bits(0x3f000000))) /* 0.5 */ },
+            SpecConstant { id: 3, name: Cow::Borrowed("offset"), ty: ValueType::Scalar(Scalar::F32), default: Some(SpecValue::F32(f32::from_bits(0x3f800000))) /* 1.0 */ },
+            SpecConstant { id: 4, name: Cow::Borrowed("mode"), ty: ValueType::Scalar(Scalar::I32), default: Some(SpecValue::I32(0)) },
+            SpecConstant { id: 5, name: Cow::Borrowed("frequency"), ty: ValueType::Scalar(Scalar::F32), default: Some(SpecValue::F32(f32::from_bits(0x3f800000))) /* 1.0 */ },
+        ]),
+    },
+    push_struct: Some(&TiledPush::LAYOUT),
 };
 
 /// `tiled3`: `glsl/kernels/tiled.comp` with `INOISE_NO_CLASSIC`, `INOISE_TABLES_COPY`, `INOISE_TILED_3D`, `INOISE_TABLES_BUFFER`.
@@ -1327,31 +1408,35 @@ pub static TILED3: Module = Module {
     check: Check::Exact,
     timed: false,
     workgroup: None,
-    entry_point: "main",
-    local_size: [64, 1, 1],
-    local_size_x_id: None,
-    workgroup_memory: 0,
-    bindings: &[
-        Binding { set: 0, binding: 1, name: "inoise_Outputs", kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
-        Binding { set: 0, binding: 2, name: "inoise_TablesBuffer", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Scalar(Scalar::U32), stride: 4, length: Some(256) },
-    ],
-    push_constants: Some(PushConstants { name: "inoise_Push", size: 64, rust: &TiledPush::LAYOUT, members: &[
-        Member { name: "count", offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
-        Member { name: "first", offset: 4, ty: ValueType::Scalar(Scalar::U32), size: 4 },
-        Member { name: "width", offset: 8, ty: ValueType::Scalar(Scalar::U32), size: 4 },
-        Member { name: "height", offset: 12, ty: ValueType::Scalar(Scalar::U32), size: 4 },
-        Member { name: "scale", offset: 16, ty: ValueType::Vector(4, Scalar::F32), size: 16 },
-        Member { name: "period", offset: 32, ty: ValueType::Vector(4, Scalar::I32), size: 16 },
-        Member { name: "norm", offset: 48, ty: ValueType::Scalar(Scalar::F32), size: 4 },
-    ] }),
-    spec_constants: &[
-        SpecConstant { id: 0, name: "octaves", ty: ValueType::Scalar(Scalar::I32), default: SpecValue::I32(4) },
-        SpecConstant { id: 1, name: "lacunarity", ty: ValueType::Scalar(Scalar::F32), default: SpecValue::F32(f32::from_bits(0x40000000)) /* 2.0 */ },
-        SpecConstant { id: 2, name: "gain", ty: ValueType::Scalar(Scalar::F32), default: SpecValue::F32(f32::from_bits(0x3f000000)) /* 0.5 */ },
-        SpecConstant { id: 3, name: "offset", ty: ValueType::Scalar(Scalar::F32), default: SpecValue::F32(f32::from_bits(0x3f800000)) /* 1.0 */ },
-        SpecConstant { id: 4, name: "mode", ty: ValueType::Scalar(Scalar::I32), default: SpecValue::I32(0) },
-        SpecConstant { id: 5, name: "frequency", ty: ValueType::Scalar(Scalar::F32), default: SpecValue::F32(f32::from_bits(0x3f800000)) /* 1.0 */ },
-    ],
+    interface: Interface {
+        entry_point: Cow::Borrowed("main"),
+        stage: Cow::Borrowed("compute"),
+        local_size: [64, 1, 1],
+        local_size_x_id: None,
+        workgroup_memory: 0,
+        bindings: Cow::Borrowed(&[
+            Binding { set: 0, binding: 1, name: Cow::Borrowed("inoise_Outputs"), kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
+            Binding { set: 0, binding: 2, name: Cow::Borrowed("inoise_TablesBuffer"), kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Scalar(Scalar::U32), stride: 4, length: Some(256) },
+        ]),
+        push_constants: Some(PushConstants { name: Cow::Borrowed("inoise_Push"), size: 64, members: Cow::Borrowed(&[
+            Member { name: Cow::Borrowed("count"), offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+            Member { name: Cow::Borrowed("first"), offset: 4, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+            Member { name: Cow::Borrowed("width"), offset: 8, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+            Member { name: Cow::Borrowed("height"), offset: 12, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+            Member { name: Cow::Borrowed("scale"), offset: 16, ty: ValueType::Vector(4, Scalar::F32), size: 16 },
+            Member { name: Cow::Borrowed("period"), offset: 32, ty: ValueType::Vector(4, Scalar::I32), size: 16 },
+            Member { name: Cow::Borrowed("norm"), offset: 48, ty: ValueType::Scalar(Scalar::F32), size: 4 },
+        ]) }),
+        spec_constants: Cow::Borrowed(&[
+            SpecConstant { id: 0, name: Cow::Borrowed("octaves"), ty: ValueType::Scalar(Scalar::I32), default: Some(SpecValue::I32(4)) },
+            SpecConstant { id: 1, name: Cow::Borrowed("lacunarity"), ty: ValueType::Scalar(Scalar::F32), default: Some(SpecValue::F32(f32::from_bits(0x40000000))) /* 2.0 */ },
+            SpecConstant { id: 2, name: Cow::Borrowed("gain"), ty: ValueType::Scalar(Scalar::F32), default: Some(SpecValue::F32(f32::from_bits(0x3f000000))) /* 0.5 */ },
+            SpecConstant { id: 3, name: Cow::Borrowed("offset"), ty: ValueType::Scalar(Scalar::F32), default: Some(SpecValue::F32(f32::from_bits(0x3f800000))) /* 1.0 */ },
+            SpecConstant { id: 4, name: Cow::Borrowed("mode"), ty: ValueType::Scalar(Scalar::I32), default: Some(SpecValue::I32(0)) },
+            SpecConstant { id: 5, name: Cow::Borrowed("frequency"), ty: ValueType::Scalar(Scalar::F32), default: Some(SpecValue::F32(f32::from_bits(0x3f800000))) /* 1.0 */ },
+        ]),
+    },
+    push_struct: Some(&TiledPush::LAYOUT),
 };
 
 /// `noise_hash_shared`: `glsl/kernels/noise.comp` with `INOISE_NO_CLASSIC`, `INOISE_POINT_LOCAL_SIZE=128`, `INOISE_TABLES_BUFFER`, `INOISE_TABLES_SHARED`, `INOISE_POINT_LOCAL_SIZE_ID=100`.
@@ -1391,21 +1476,25 @@ pub static NOISE_HASH_SHARED: Module = Module {
     check: Check::Exact,
     timed: true,
     workgroup: Some(Workgroup { size_id: 100, preferred: 512 }),
-    entry_point: "main",
-    local_size: [128, 1, 1],
-    local_size_x_id: Some(100),
-    workgroup_memory: 2048,
-    bindings: &[
-        Binding { set: 0, binding: 0, name: "inoise_Inputs", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
-        Binding { set: 0, binding: 1, name: "inoise_Outputs", kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
-        Binding { set: 0, binding: 2, name: "inoise_TablesBuffer", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Scalar(Scalar::U32), stride: 4, length: Some(256) },
-    ],
-    push_constants: Some(PushConstants { name: "inoise_Push", size: 4, rust: &CountPush::LAYOUT, members: &[
-        Member { name: "count", offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
-    ] }),
-    spec_constants: &[
-        SpecConstant { id: 100, name: "local_size_x", ty: ValueType::Scalar(Scalar::U32), default: SpecValue::U32(128) },
-    ],
+    interface: Interface {
+        entry_point: Cow::Borrowed("main"),
+        stage: Cow::Borrowed("compute"),
+        local_size: [128, 1, 1],
+        local_size_x_id: Some(100),
+        workgroup_memory: 2048,
+        bindings: Cow::Borrowed(&[
+            Binding { set: 0, binding: 0, name: Cow::Borrowed("inoise_Inputs"), kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
+            Binding { set: 0, binding: 1, name: Cow::Borrowed("inoise_Outputs"), kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
+            Binding { set: 0, binding: 2, name: Cow::Borrowed("inoise_TablesBuffer"), kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Scalar(Scalar::U32), stride: 4, length: Some(256) },
+        ]),
+        push_constants: Some(PushConstants { name: Cow::Borrowed("inoise_Push"), size: 4, members: Cow::Borrowed(&[
+            Member { name: Cow::Borrowed("count"), offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+        ]) }),
+        spec_constants: Cow::Borrowed(&[
+            SpecConstant { id: 100, name: Cow::Borrowed("local_size_x"), ty: ValueType::Scalar(Scalar::U32), default: Some(SpecValue::U32(128)) },
+        ]),
+    },
+    push_struct: Some(&CountPush::LAYOUT),
 };
 
 /// `noise_gp_shared`: `glsl/kernels/noise.comp` with `INOISE_NO_CLASSIC`, `INOISE_POINT_LOCAL_SIZE=128`, `INOISE_GRADIENT_EXPANDED`, `INOISE_TABLES_BUFFER`, `INOISE_TABLES_SHARED`, `INOISE_POINT_LOCAL_SIZE_ID=100`.
@@ -1445,21 +1534,25 @@ pub static NOISE_GP_SHARED: Module = Module {
     check: Check::Exact,
     timed: true,
     workgroup: Some(Workgroup { size_id: 100, preferred: 512 }),
-    entry_point: "main",
-    local_size: [128, 1, 1],
-    local_size_x_id: Some(100),
-    workgroup_memory: 4096,
-    bindings: &[
-        Binding { set: 0, binding: 0, name: "inoise_Inputs", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
-        Binding { set: 0, binding: 1, name: "inoise_Outputs", kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
-        Binding { set: 0, binding: 2, name: "inoise_TablesBuffer", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Scalar(Scalar::U32), stride: 4, length: Some(256) },
-    ],
-    push_constants: Some(PushConstants { name: "inoise_Push", size: 4, rust: &CountPush::LAYOUT, members: &[
-        Member { name: "count", offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
-    ] }),
-    spec_constants: &[
-        SpecConstant { id: 100, name: "local_size_x", ty: ValueType::Scalar(Scalar::U32), default: SpecValue::U32(128) },
-    ],
+    interface: Interface {
+        entry_point: Cow::Borrowed("main"),
+        stage: Cow::Borrowed("compute"),
+        local_size: [128, 1, 1],
+        local_size_x_id: Some(100),
+        workgroup_memory: 4096,
+        bindings: Cow::Borrowed(&[
+            Binding { set: 0, binding: 0, name: Cow::Borrowed("inoise_Inputs"), kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
+            Binding { set: 0, binding: 1, name: Cow::Borrowed("inoise_Outputs"), kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
+            Binding { set: 0, binding: 2, name: Cow::Borrowed("inoise_TablesBuffer"), kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Scalar(Scalar::U32), stride: 4, length: Some(256) },
+        ]),
+        push_constants: Some(PushConstants { name: Cow::Borrowed("inoise_Push"), size: 4, members: Cow::Borrowed(&[
+            Member { name: Cow::Borrowed("count"), offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+        ]) }),
+        spec_constants: Cow::Borrowed(&[
+            SpecConstant { id: 100, name: Cow::Borrowed("local_size_x"), ty: ValueType::Scalar(Scalar::U32), default: Some(SpecValue::U32(128)) },
+        ]),
+    },
+    push_struct: Some(&CountPush::LAYOUT),
 };
 
 /// `noise_grid`: `glsl/kernels/noise_grid.comp` with `INOISE_NO_CLASSIC`, `INOISE_POINT_LOCAL_SIZE=128`, `INOISE_TABLES_BUFFER`, `INOISE_TABLES_SHARED`, `INOISE_POINT_LOCAL_SIZE_ID=100`.
@@ -1503,25 +1596,29 @@ pub static NOISE_GRID: Module = Module {
     check: Check::Exact,
     timed: true,
     workgroup: Some(Workgroup { size_id: 100, preferred: 512 }),
-    entry_point: "main",
-    local_size: [128, 1, 1],
-    local_size_x_id: Some(100),
-    workgroup_memory: 2048,
-    bindings: &[
-        Binding { set: 0, binding: 1, name: "inoise_Outputs", kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
-        Binding { set: 0, binding: 2, name: "inoise_TablesBuffer", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Scalar(Scalar::U32), stride: 4, length: Some(256) },
-    ],
-    push_constants: Some(PushConstants { name: "inoise_Push", size: 32, rust: &GridPush::LAYOUT, members: &[
-        Member { name: "count", offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
-        Member { name: "width", offset: 4, ty: ValueType::Scalar(Scalar::U32), size: 4 },
-        Member { name: "height", offset: 8, ty: ValueType::Scalar(Scalar::U32), size: 4 },
-        Member { name: "z", offset: 12, ty: ValueType::Scalar(Scalar::F32), size: 4 },
-        Member { name: "origin", offset: 16, ty: ValueType::Vector(2, Scalar::F32), size: 8 },
-        Member { name: "scale", offset: 24, ty: ValueType::Vector(2, Scalar::F32), size: 8 },
-    ] }),
-    spec_constants: &[
-        SpecConstant { id: 100, name: "local_size_x", ty: ValueType::Scalar(Scalar::U32), default: SpecValue::U32(128) },
-    ],
+    interface: Interface {
+        entry_point: Cow::Borrowed("main"),
+        stage: Cow::Borrowed("compute"),
+        local_size: [128, 1, 1],
+        local_size_x_id: Some(100),
+        workgroup_memory: 2048,
+        bindings: Cow::Borrowed(&[
+            Binding { set: 0, binding: 1, name: Cow::Borrowed("inoise_Outputs"), kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
+            Binding { set: 0, binding: 2, name: Cow::Borrowed("inoise_TablesBuffer"), kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Scalar(Scalar::U32), stride: 4, length: Some(256) },
+        ]),
+        push_constants: Some(PushConstants { name: Cow::Borrowed("inoise_Push"), size: 32, members: Cow::Borrowed(&[
+            Member { name: Cow::Borrowed("count"), offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+            Member { name: Cow::Borrowed("width"), offset: 4, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+            Member { name: Cow::Borrowed("height"), offset: 8, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+            Member { name: Cow::Borrowed("z"), offset: 12, ty: ValueType::Scalar(Scalar::F32), size: 4 },
+            Member { name: Cow::Borrowed("origin"), offset: 16, ty: ValueType::Vector(2, Scalar::F32), size: 8 },
+            Member { name: Cow::Borrowed("scale"), offset: 24, ty: ValueType::Vector(2, Scalar::F32), size: 8 },
+        ]) }),
+        spec_constants: Cow::Borrowed(&[
+            SpecConstant { id: 100, name: Cow::Borrowed("local_size_x"), ty: ValueType::Scalar(Scalar::U32), default: Some(SpecValue::U32(128)) },
+        ]),
+    },
+    push_struct: Some(&GridPush::LAYOUT),
 };
 
 /// `noise_gp_grid`: `glsl/kernels/noise_grid.comp` with `INOISE_NO_CLASSIC`, `INOISE_POINT_LOCAL_SIZE=128`, `INOISE_GRADIENT_EXPANDED`, `INOISE_TABLES_BUFFER`, `INOISE_TABLES_SHARED`, `INOISE_POINT_LOCAL_SIZE_ID=100`.
@@ -1565,25 +1662,29 @@ pub static NOISE_GP_GRID: Module = Module {
     check: Check::Exact,
     timed: true,
     workgroup: Some(Workgroup { size_id: 100, preferred: 512 }),
-    entry_point: "main",
-    local_size: [128, 1, 1],
-    local_size_x_id: Some(100),
-    workgroup_memory: 4096,
-    bindings: &[
-        Binding { set: 0, binding: 1, name: "inoise_Outputs", kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
-        Binding { set: 0, binding: 2, name: "inoise_TablesBuffer", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Scalar(Scalar::U32), stride: 4, length: Some(256) },
-    ],
-    push_constants: Some(PushConstants { name: "inoise_Push", size: 32, rust: &GridPush::LAYOUT, members: &[
-        Member { name: "count", offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
-        Member { name: "width", offset: 4, ty: ValueType::Scalar(Scalar::U32), size: 4 },
-        Member { name: "height", offset: 8, ty: ValueType::Scalar(Scalar::U32), size: 4 },
-        Member { name: "z", offset: 12, ty: ValueType::Scalar(Scalar::F32), size: 4 },
-        Member { name: "origin", offset: 16, ty: ValueType::Vector(2, Scalar::F32), size: 8 },
-        Member { name: "scale", offset: 24, ty: ValueType::Vector(2, Scalar::F32), size: 8 },
-    ] }),
-    spec_constants: &[
-        SpecConstant { id: 100, name: "local_size_x", ty: ValueType::Scalar(Scalar::U32), default: SpecValue::U32(128) },
-    ],
+    interface: Interface {
+        entry_point: Cow::Borrowed("main"),
+        stage: Cow::Borrowed("compute"),
+        local_size: [128, 1, 1],
+        local_size_x_id: Some(100),
+        workgroup_memory: 4096,
+        bindings: Cow::Borrowed(&[
+            Binding { set: 0, binding: 1, name: Cow::Borrowed("inoise_Outputs"), kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
+            Binding { set: 0, binding: 2, name: Cow::Borrowed("inoise_TablesBuffer"), kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Scalar(Scalar::U32), stride: 4, length: Some(256) },
+        ]),
+        push_constants: Some(PushConstants { name: Cow::Borrowed("inoise_Push"), size: 32, members: Cow::Borrowed(&[
+            Member { name: Cow::Borrowed("count"), offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+            Member { name: Cow::Borrowed("width"), offset: 4, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+            Member { name: Cow::Borrowed("height"), offset: 8, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+            Member { name: Cow::Borrowed("z"), offset: 12, ty: ValueType::Scalar(Scalar::F32), size: 4 },
+            Member { name: Cow::Borrowed("origin"), offset: 16, ty: ValueType::Vector(2, Scalar::F32), size: 8 },
+            Member { name: Cow::Borrowed("scale"), offset: 24, ty: ValueType::Vector(2, Scalar::F32), size: 8 },
+        ]) }),
+        spec_constants: Cow::Borrowed(&[
+            SpecConstant { id: 100, name: Cow::Borrowed("local_size_x"), ty: ValueType::Scalar(Scalar::U32), default: Some(SpecValue::U32(128)) },
+        ]),
+    },
+    push_struct: Some(&GridPush::LAYOUT),
 };
 
 /// `peer_mod289`: `glsl/kernels/peer_mod289.comp` with no defines.
@@ -1618,19 +1719,23 @@ pub static PEER_MOD289: Module = Module {
     check: Check::None,
     timed: true,
     workgroup: None,
-    entry_point: "main",
-    local_size: [64, 1, 1],
-    local_size_x_id: None,
-    workgroup_memory: 0,
-    bindings: &[
-        Binding { set: 0, binding: 0, name: "inoise_Inputs", kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
-        Binding { set: 0, binding: 1, name: "inoise_Outputs", kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
-    ],
-    push_constants: Some(PushConstants { name: "inoise_Push", size: 4, rust: &CountPush::LAYOUT, members: &[
-        Member { name: "count", offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
-    ] }),
-    spec_constants: &[
-    ],
+    interface: Interface {
+        entry_point: Cow::Borrowed("main"),
+        stage: Cow::Borrowed("compute"),
+        local_size: [64, 1, 1],
+        local_size_x_id: None,
+        workgroup_memory: 0,
+        bindings: Cow::Borrowed(&[
+            Binding { set: 0, binding: 0, name: Cow::Borrowed("inoise_Inputs"), kind: BindingKind::StorageBuffer, readonly: true, writeonly: false, element_type: ValueType::Vector(4, Scalar::F32), stride: 16, length: None },
+            Binding { set: 0, binding: 1, name: Cow::Borrowed("inoise_Outputs"), kind: BindingKind::StorageBuffer, readonly: false, writeonly: false, element_type: ValueType::Scalar(Scalar::F32), stride: 4, length: None },
+        ]),
+        push_constants: Some(PushConstants { name: Cow::Borrowed("inoise_Push"), size: 4, members: Cow::Borrowed(&[
+            Member { name: Cow::Borrowed("count"), offset: 0, ty: ValueType::Scalar(Scalar::U32), size: 4 },
+        ]) }),
+        spec_constants: Cow::Borrowed(&[
+        ]),
+    },
+    push_struct: Some(&CountPush::LAYOUT),
 };
 
 /// Every module, in manifest order.

@@ -22,13 +22,14 @@
 //! ```
 //! let m = inoise_shaders::module("noise_hash").unwrap();
 //! assert_eq!(m.spirv[0], 0x0723_0203); // SPIR-V magic
-//! assert_eq!(m.local_size, [64, 1, 1]);
-//! let push = m.push_constants.unwrap();
-//! assert_eq!((push.rust.name, push.size), ("CountPush", 4));
-//! assert_eq!(m.bindings[0].element_type, inoise_shaders::ValueType::Vector(4, inoise_shaders::Scalar::F32));
+//! assert_eq!(m.interface.local_size, [64, 1, 1]);
+//! let push = m.interface.push_constants.as_ref().unwrap();
+//! assert_eq!((m.push_struct.unwrap().name, push.size), ("CountPush", 4));
+//! assert_eq!(m.interface.bindings[0].element_type, inoise_shaders::ValueType::Vector(4, inoise_shaders::Scalar::F32));
 //! ```
 #![no_std]
 
+extern crate alloc;
 #[cfg(feature = "build")]
 extern crate std;
 
@@ -39,6 +40,8 @@ mod kind;
 pub use kind::*;
 mod types;
 pub use types::*;
+mod interface;
+pub use interface::*;
 #[cfg(feature = "build")]
 pub mod build;
 
@@ -50,10 +53,6 @@ mod generated;
 
 #[cfg(feature = "modules")]
 pub use generated::*;
-
-/// `spirv/manifest.json`: every module's catalogue entry, build facts and interface, as JSON.
-#[cfg(feature = "modules")]
-pub const MANIFEST_JSON: &str = include_str!("../spirv/manifest.json");
 
 /// `glsl/inoise.glsl`: the include. It has no `#include` line (the tables are inside), so it
 /// can be pasted after `#version` (and, in a GLSL ES fragment shader, after
@@ -93,73 +92,11 @@ pub struct Module {
     pub timed: bool,
     /// A workgroup size the harness raises per device (see [`Workgroup`]), if the module has one.
     pub workgroup: Option<Workgroup>,
-    pub entry_point: &'static str,
-    /// The workgroup size; with a specialized x, its default.
-    pub local_size: [u32; 3],
-    /// The `SpecId` that sets `local_size[0]`, if one does.
-    pub local_size_x_id: Option<u16>,
-    /// Bytes of workgroup (`shared`) memory.
-    pub workgroup_memory: u32,
-    pub bindings: &'static [Binding],
-    pub push_constants: Option<PushConstants>,
-    pub spec_constants: &'static [SpecConstant],
-}
-
-/// A descriptor binding.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Binding {
-    pub set: u32,
-    pub binding: u32,
-    /// The buffer block's type name.
-    pub name: &'static str,
-    /// What kind of descriptor it is (every shipped module uses storage buffers only).
-    pub kind: BindingKind,
-    pub readonly: bool,
-    pub writeonly: bool,
-    /// One element of the block's array.
-    pub element_type: ValueType,
-    /// Bytes between elements.
-    pub stride: u32,
-    /// Element count of a fixed-size array; `None` for a runtime-sized one.
-    pub length: Option<u32>,
-}
-
-/// The push-constant block.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct PushConstants {
-    pub name: &'static str,
-    /// Size in bytes.
-    pub size: u32,
-    pub members: &'static [Member],
-    /// The generated `#[repr(C)]` struct of this layout, as the Rust compiler lays it out.
-    pub rust: &'static PushStruct,
-}
-
-/// One push-constant member.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Member {
-    pub name: &'static str,
-    pub offset: u32,
-    pub ty: ValueType,
-    pub size: u32,
-}
-
-/// A specialization constant and its default.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SpecConstant {
-    pub id: u16,
-    pub name: &'static str,
-    pub ty: ValueType,
-    pub default: SpecValue,
-}
-
-/// The default value of a specialization constant.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum SpecValue {
-    I32(i32),
-    U32(u32),
-    F32(f32),
-    Bool(bool),
+    /// The reflected interface: what `inoise_reflect::reflect` gives for [`Module::spirv`].
+    pub interface: Interface,
+    /// The generated `#[repr(C)]` struct of the push-constant block, as the Rust compiler lays
+    /// it out; `None` where the module has no push constants.
+    pub push_struct: Option<&'static PushStruct>,
 }
 
 /// The module called `name`.

@@ -9,18 +9,19 @@ use inoise_shaders::{CountPush, FigurePush, GridPush, MODULES, Module, PeriodicP
 fn every_push_struct_has_the_reflected_size_and_offsets() {
     let mut seen = 0;
     for m in MODULES {
-        let Some(p) = m.push_constants else { continue };
+        let Some(p) = &m.interface.push_constants else { continue };
+        let rust = m.push_struct.unwrap_or_else(|| panic!("{}: no push struct", m.name));
         seen += 1;
-        assert_eq!(p.rust.size, p.size as usize, "{}: size of {}", m.name, p.rust.name);
-        let members: Vec<(&str, usize)> = p.members.iter().map(|x| (x.name, x.offset as usize)).collect();
-        assert_eq!(p.rust.fields, &members[..], "{}: fields of {}", m.name, p.rust.name);
+        assert_eq!(rust.size, p.size as usize, "{}: size of {}", m.name, rust.name);
+        let members: Vec<(&str, usize)> = p.members.iter().map(|x| (&*x.name, x.offset as usize)).collect();
+        assert_eq!(rust.fields, &members[..], "{}: fields of {}", m.name, rust.name);
     }
     assert_eq!(seen, MODULES.len(), "every shipped module has push constants");
 }
 
 #[test]
 fn each_kind_names_its_push_struct() {
-    let name = |m: &Module| m.push_constants.unwrap().rust.name;
+    let name = |m: &Module| m.push_struct.unwrap().name;
     assert_eq!(name(&inoise_shaders::NOISE_HASH), "CountPush");
     assert_eq!(name(&inoise_shaders::NOISE_CELL_GRAD), "CountPush");
     assert_eq!(name(&inoise_shaders::NOISE_PERIODIC), "PeriodicPush");
@@ -36,7 +37,7 @@ fn each_kind_names_its_push_struct() {
 /// The little-endian bytes of member `name` of `m`'s block, cut from `bytes` at its reflected
 /// offset.
 fn member<'a>(m: &Module, bytes: &'a [u8], name: &str) -> &'a [u8] {
-    let x = m.push_constants.unwrap().members.iter().find(|x| x.name == name).unwrap();
+    let x = m.interface.push_constants.as_ref().unwrap().members.iter().find(|x| x.name == name).unwrap();
     &bytes[x.offset as usize..(x.offset + x.size) as usize]
 }
 
@@ -62,8 +63,8 @@ fn push_struct_bytes_put_each_member_at_its_reflected_offset() {
     let m = &inoise_shaders::NOISE_PERIODIC;
     assert_eq!(member(m, bytes, "count"), le(&[7]));
     assert_eq!(member(m, bytes, "period"), le(&[2, 256, u32::MAX, 0]));
-    let ty = m.push_constants.unwrap().members.iter().find(|x| x.name == "period").unwrap().ty;
-    assert_eq!(ty, ValueType::Vector(4, inoise_shaders::Scalar::I32));
+    let period = m.interface.push_constants.as_ref().unwrap().members.iter().find(|x| x.name == "period").unwrap();
+    assert_eq!(period.ty, ValueType::Vector(4, inoise_shaders::Scalar::I32));
 
     let figure = FigurePush { count: 9, size: 3, inv_size: 1.0 / 3.0, basis: 1 };
     let m = &inoise_shaders::PAPER_FIG1;

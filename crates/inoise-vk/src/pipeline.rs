@@ -2,7 +2,7 @@
 //! caller describes.
 //!
 //! The layout is plain data the caller supplies, from its shader manifest or
-//! from reflection (`inoise_reflect::Interface::kernel_layout`); `Pipeline::new` checks it
+//! from reflection (`inoise_reflect::kernel_layout`); `Pipeline::new` checks it
 //! against the device limits, not against the module, whose mismatches the
 //! validation layer reports. Each pipeline owns one descriptor set that every
 //! dispatch rewrites; this is safe because dispatches are serialised and

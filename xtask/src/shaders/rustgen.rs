@@ -4,8 +4,9 @@
 //! follows when it packs the crate), not spelled out as numbers, which keeps the file small.
 
 use inoise_reflect::manifest::{Manifest, ModuleEntry};
-use inoise_reflect::{Binding, PushConstants, SpecConstant};
-use inoise_shaders::{Check, GridFn, Input, Kind, Tables};
+use inoise_shaders::{
+    Binding, Check, GridFn, Input, Kind, PushConstants, Scalar, SpecConstant, SpecValue, Tables, ValueType,
+};
 use std::fmt::Write;
 
 mod push;
@@ -17,7 +18,8 @@ pub fn generated_rs(manifest: &Manifest) -> String {
     s.push_str("// The typed form of spirv/manifest.json; the types live in lib.rs.\n\n");
     // A catalogue without some kind leaves its enum unused: not worth a warning.
     s.push_str("#[allow(unused_imports)]\n");
-    s.push_str("use crate::{Binding, BindingKind, CellFn, Check, Figure, GridFn, Kind, Member, Module, PointFn, PushConstants, PushStruct, Scalar, SpecConstant, SpecValue, Spirv, Tables, ValueType, Workgroup};\n\n");
+    s.push_str("use crate::{Binding, BindingKind, CellFn, Check, Figure, GridFn, Interface, Kind, Member, Module, PointFn, PushConstants, PushStruct, Scalar, SpecConstant, SpecValue, Spirv, Tables, ValueType, Workgroup};\n");
+    s.push_str("use alloc::borrow::Cow;\n\n");
     for m in &manifest.modules {
         writeln!(
             s,
@@ -67,51 +69,53 @@ fn module(s: &mut String, m: &ModuleEntry, rust: Option<&str>) {
                 .unwrap()
         }
     }
-    writeln!(s, "    entry_point: {:?},", i.entry_point).unwrap();
-    writeln!(s, "    local_size: {:?},", i.local_size).unwrap();
-    writeln!(s, "    local_size_x_id: {:?},", i.local_size_x_id).unwrap();
-    writeln!(s, "    workgroup_memory: {},", i.workgroup_memory).unwrap();
-    s.push_str("    bindings: &[\n");
-    for b in &i.bindings {
+    s.push_str("    interface: Interface {\n");
+    writeln!(s, "        entry_point: Cow::Borrowed({:?}),", i.entry_point).unwrap();
+    writeln!(s, "        stage: Cow::Borrowed({:?}),", i.stage).unwrap();
+    writeln!(s, "        local_size: {:?},", i.local_size).unwrap();
+    writeln!(s, "        local_size_x_id: {:?},", i.local_size_x_id).unwrap();
+    writeln!(s, "        workgroup_memory: {},", i.workgroup_memory).unwrap();
+    s.push_str("        bindings: Cow::Borrowed(&[\n");
+    for b in i.bindings.iter() {
         binding(s, b);
     }
-    s.push_str("    ],\n");
+    s.push_str("        ]),\n");
     match &i.push_constants {
-        None => s.push_str("    push_constants: None,\n"),
-        Some(p) => push(s, p, rust.expect("a push struct for every block")),
+        None => s.push_str("        push_constants: None,\n"),
+        Some(p) => push(s, p),
     }
-    s.push_str("    spec_constants: &[\n");
-    for c in &i.specialization_constants {
+    s.push_str("        spec_constants: Cow::Borrowed(&[\n");
+    for c in i.spec_constants.iter() {
         spec(s, c);
     }
-    s.push_str("    ],\n};\n\n");
+    s.push_str("        ]),\n    },\n");
+    match rust {
+        None => s.push_str("    push_struct: None,\n"),
+        Some(rust) => writeln!(s, "    push_struct: Some(&{rust}::LAYOUT),").unwrap(),
+    }
+    s.push_str("};\n\n");
 }
 
 fn binding(s: &mut String, b: &Binding) {
-    let kind = match b.kind.as_str() {
-        "storage" => "BindingKind::StorageBuffer",
-        "uniform" => "BindingKind::UniformBuffer",
-        k => panic!("binding kind {k}"),
-    };
     writeln!(
         s,
-        "        Binding {{ set: {}, binding: {}, name: {:?}, kind: {kind}, readonly: {}, writeonly: {}, element_type: {}, stride: {}, length: {:?} }},",
-        b.set, b.binding, b.name, b.readonly, b.writeonly, type_expr(&b.element_type), b.stride, b.length
+        "            Binding {{ set: {}, binding: {}, name: Cow::Borrowed({:?}), kind: BindingKind::{:?}, readonly: {}, writeonly: {}, element_type: {}, stride: {}, length: {:?} }},",
+        b.set, b.binding, b.name, b.kind, b.readonly, b.writeonly, type_expr(&b.element_type), b.stride, b.length
     )
     .unwrap();
 }
 
-fn push(s: &mut String, p: &PushConstants, rust: &str) {
+fn push(s: &mut String, p: &PushConstants) {
     writeln!(
         s,
-        "    push_constants: Some(PushConstants {{ name: {:?}, size: {}, rust: &{rust}::LAYOUT, members: &[",
+        "        push_constants: Some(PushConstants {{ name: Cow::Borrowed({:?}), size: {}, members: Cow::Borrowed(&[",
         p.name, p.size
     )
     .unwrap();
-    for m in &p.members {
+    for m in p.members.iter() {
         writeln!(
             s,
-            "        Member {{ name: {:?}, offset: {}, ty: {}, size: {} }},",
+            "            Member {{ name: Cow::Borrowed({:?}), offset: {}, ty: {}, size: {} }},",
             m.name,
             m.offset,
             type_expr(&m.ty),
@@ -119,46 +123,34 @@ fn push(s: &mut String, p: &PushConstants, rust: &str) {
         )
         .unwrap();
     }
-    s.push_str("    ] }),\n");
+    s.push_str("        ]) }),\n");
 }
 
-/// A manifest type spelling (`f32`, `vec4<f32>`, a struct name) as a `ValueType` expression.
-pub(crate) fn type_expr(ty: &str) -> String {
-    let scalar = |t: &str| match t {
-        "f32" => Some("Scalar::F32"),
-        "i32" => Some("Scalar::I32"),
-        "u32" => Some("Scalar::U32"),
-        "bool" => Some("Scalar::Bool"),
-        _ => None,
-    };
-    if let Some(x) = scalar(ty) {
-        return format!("ValueType::Scalar({x})");
+/// `ty` as a Rust constant expression.
+fn type_expr(ty: &ValueType) -> String {
+    match ty {
+        ValueType::Scalar(x) => format!("ValueType::Scalar({})", scalar_expr(*x)),
+        ValueType::Vector(n, x) => format!("ValueType::Vector({n}, {})", scalar_expr(*x)),
+        ValueType::Struct(name) => format!("ValueType::Struct(Cow::Borrowed({name:?}))"),
+        ValueType::Other(name) => format!("ValueType::Other(Cow::Borrowed({name:?}))"),
     }
-    if let Some((n, rest)) = ty.strip_prefix("vec").and_then(|r| r.split_once('<')) {
-        let x = rest.strip_suffix('>').and_then(scalar);
-        match (n.parse::<u8>(), x) {
-            (Ok(n @ 2..=4), Some(x)) => return format!("ValueType::Vector({n}, {x})"),
-            _ => panic!("type {ty}"),
-        }
-    }
-    assert!(ty.chars().all(|c| c.is_ascii_alphanumeric() || c == '_'), "type {ty}");
-    format!("ValueType::Struct({ty:?})")
+}
+
+fn scalar_expr(x: Scalar) -> String {
+    format!("Scalar::{x:?}")
 }
 
 fn spec(s: &mut String, c: &SpecConstant) {
-    let value = match (c.ty.as_str(), &c.default) {
-        ("i32", v) => format!("SpecValue::I32({v})"),
-        ("u32", v) => format!("SpecValue::U32({v})"),
-        ("bool", v) => format!("SpecValue::Bool({v})"),
-        ("f32", v) => {
-            let f = v.as_f64().unwrap_or(f64::NAN) as f32;
-            format!("SpecValue::F32(f32::from_bits(0x{:08x})) /* {f:?} */", f.to_bits())
-        }
-        (t, _) => panic!("specialization constant of type {t}"),
+    let value = match c.default {
+        None => "None".to_string(),
+        Some(SpecValue::I32(v)) => format!("Some(SpecValue::I32({v}))"),
+        Some(SpecValue::U32(v)) => format!("Some(SpecValue::U32({v}))"),
+        Some(SpecValue::Bool(v)) => format!("Some(SpecValue::Bool({v}))"),
+        Some(SpecValue::F32(v)) => format!("Some(SpecValue::F32(f32::from_bits(0x{:08x}))) /* {v:?} */", v.to_bits()),
     };
     writeln!(
         s,
-        "        SpecConstant {{ id: {}, name: {:?}, ty: {}, default: {value} }},",
+        "            SpecConstant {{ id: {}, name: Cow::Borrowed({:?}), ty: {}, default: {value} }},",
         c.id,
         c.name,
         type_expr(&c.ty)
@@ -208,7 +200,7 @@ fn docs(s: &mut String, m: &ModuleEntry, rust: Option<&str>) {
     writeln!(d).unwrap();
     writeln!(d, "| set | binding | descriptor | block | element | stride | length | access |").unwrap();
     writeln!(d, "|---|---|---|---|---|---|---|---|").unwrap();
-    for b in &i.bindings {
+    for b in i.bindings.iter() {
         let access = match (b.readonly, b.writeonly) {
             (true, _) => "read only",
             (false, true) => "write only",
@@ -229,22 +221,23 @@ fn docs(s: &mut String, m: &ModuleEntry, rust: Option<&str>) {
             writeln!(d).unwrap();
             writeln!(d, "| offset | member | type | size |").unwrap();
             writeln!(d, "|---|---|---|---|").unwrap();
-            for x in &p.members {
+            for x in p.members.iter() {
                 writeln!(d, "| {} | `{}` | `{}` | {} |", x.offset, x.name, x.ty, x.size).unwrap();
             }
         }
         _ => writeln!(d, "**Push constants**: none.").unwrap(),
     }
     writeln!(d).unwrap();
-    if i.specialization_constants.is_empty() {
+    if i.spec_constants.is_empty() {
         writeln!(d, "**Specialization constants**: none.").unwrap();
     } else {
         writeln!(d, "**Specialization constants**:").unwrap();
         writeln!(d).unwrap();
         writeln!(d, "| id | name | type | default |").unwrap();
         writeln!(d, "|---|---|---|---|").unwrap();
-        for x in &i.specialization_constants {
-            writeln!(d, "| {} | `{}` | `{}` | {} |", x.id, x.name, x.ty, x.default).unwrap();
+        for x in i.spec_constants.iter() {
+            let default = x.default.map_or("none".to_string(), |v| v.to_string());
+            writeln!(d, "| {} | `{}` | `{}` | {default} |", x.id, x.name, x.ty).unwrap();
         }
     }
     for line in d.lines() {

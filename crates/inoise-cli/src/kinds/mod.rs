@@ -67,24 +67,6 @@ impl Tolerance {
     }
 }
 
-/// The workgroup size `m` runs at on a device with `limits`, where the catalogue lets the
-/// harness choose it (`None`: the module's own `local_size`). Its [`Workgroup::preferred`]
-/// size clamped to `maxComputeWorkGroupInvocations` and `maxComputeWorkGroupSize[0]`
-/// ([`Workgroup::size_for`]); never below the default, so a device that cannot run the
-/// default is refused by `inoise_vk::Pipeline::new` with its limit ([`crate::report::not_supported`]).
-/// Workgroup memory does not grow with the size (the shared tables are 512 entries
-/// whatever the workgroup); it is checked by `Pipeline::new` against
-/// `maxComputeSharedMemorySize`.
-///
-/// [`Workgroup`]: inoise_shaders::Workgroup
-/// [`Workgroup::preferred`]: inoise_shaders::Workgroup::preferred
-/// [`Workgroup::size_for`]: inoise_shaders::Workgroup::size_for
-pub fn workgroup_size(m: &LoadedModule, limits: &inoise_vk::DeviceLimits) -> Option<u32> {
-    let w = m.workgroup?;
-    let default = m.interface.local_size[0];
-    Some(w.size_for(default, limits.max_compute_work_group_invocations, limits.max_compute_work_group_size[0]))
-}
-
 /// What a run of a module measured, for the conformance table.
 #[derive(Debug, Default)]
 pub struct Checked {
@@ -182,39 +164,5 @@ pub fn time(ctx: &inoise_vk::Context, m: &LoadedModule, pts: &[[f32; 3]], repeat
         Kind::Point(_) | Kind::Cell(_) | Kind::Peer => point::time(ctx, m, pts, repeat),
         Kind::Grid(f) => grid::time(ctx, m, f, pts.len() as u64, repeat),
         Kind::Figure(_) => bail!("{}: a figure is not per-point noise and has no timing loop", m.name),
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::modules::Source;
-
-    fn limits(invocations: u32, size_x: u32) -> inoise_vk::DeviceLimits {
-        inoise_vk::DeviceLimits {
-            max_storage_buffer_range: 1 << 27,
-            max_compute_work_group_count: [65535; 3],
-            max_compute_work_group_invocations: invocations,
-            max_compute_work_group_size: [size_x, size_x, 64],
-            max_push_constants_size: 128,
-            max_compute_shared_memory_size: 16384,
-            timestamp_period: 1.0,
-        }
-    }
-
-    #[test]
-    fn shared_table_kernels_run_at_the_largest_size_the_device_allows() {
-        let modules = Source::Shipped.modules().unwrap();
-        let shared: Vec<_> = modules.iter().filter(|m| m.workgroup.is_some()).collect();
-        assert_eq!(shared.len(), 4, "the four shared-table kernels");
-        for m in shared {
-            assert_eq!(m.interface.local_size, [128, 1, 1], "{}: portable default", m.name);
-            assert_eq!(workgroup_size(m, &limits(1024, 1024)), Some(512), "{}: lavapipe", m.name);
-            assert_eq!(workgroup_size(m, &limits(256, 256)), Some(256), "{}: SwiftShader", m.name);
-            assert_eq!(workgroup_size(m, &limits(128, 128)), Some(128), "{}: Vulkan's minimum", m.name);
-        }
-        for m in modules.iter().filter(|m| m.workgroup.is_none()) {
-            assert_eq!(workgroup_size(m, &limits(1024, 1024)), None, "{}: its own local size", m.name);
-        }
     }
 }

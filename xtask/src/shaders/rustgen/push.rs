@@ -4,9 +4,8 @@
 //! its own layout as the compiler computes it (`size_of`, `offset_of!`), which the crate's
 //! tests compare with the reflected one.
 
-use inoise_reflect::PushConstants;
 use inoise_reflect::manifest::Manifest;
-use inoise_shaders::{GridFn, Kind, PointFn};
+use inoise_shaders::{GridFn, Kind, PointFn, PushConstants, Scalar, ValueType};
 use std::fmt::Write;
 
 /// A distinct push-constant layout, its Rust name and the modules that use it.
@@ -58,18 +57,17 @@ pub fn name_of<'a>(layouts: &'a [Layout], p: &PushConstants) -> &'a str {
 
 /// A member type as a Rust field type (vectors as arrays: std430 places them at their own
 /// alignment, which the explicit padding reproduces).
-fn rust_type(ty: &str) -> String {
+fn rust_type(ty: &ValueType) -> String {
+    let scalar = |x: &Scalar| match x {
+        Scalar::F32 => "f32",
+        Scalar::I32 => "i32",
+        Scalar::U32 => "u32",
+        Scalar::Bool => panic!("a bool push-constant member has no std430 layout"),
+    };
     match ty {
-        "f32" | "i32" | "u32" => ty.to_string(),
-        _ => {
-            let (n, scalar) = ty
-                .strip_prefix("vec")
-                .and_then(|r| r.strip_suffix('>'))
-                .and_then(|r| r.split_once('<'))
-                .unwrap_or_else(|| panic!("push-constant member of type {ty}"));
-            assert!(matches!(scalar, "f32" | "i32" | "u32") && matches!(n, "2" | "3" | "4"), "type {ty}");
-            format!("[{scalar}; {n}]")
-        }
+        ValueType::Scalar(x) => scalar(x).to_string(),
+        ValueType::Vector(n, x) => format!("[{}; {n}]", scalar(x)),
+        other => panic!("push-constant member of type {other}"),
     }
 }
 
@@ -85,7 +83,7 @@ pub fn write_struct(s: &mut String, l: &Layout) {
     writeln!(s, "pub struct {} {{", l.name).unwrap();
     let mut at = 0;
     let mut pads = 0;
-    for m in &b.members {
+    for m in b.members.iter() {
         assert!(m.offset >= at && (m.offset - at).is_multiple_of(4), "{}: member {} at {}", l.name, m.name, m.offset);
         if m.offset > at {
             writeln!(s, "    pub _pad{pads}: [u32; {}],", (m.offset - at) / 4).unwrap();
@@ -105,7 +103,7 @@ pub fn write_struct(s: &mut String, l: &Layout) {
     s.push_str("    pub const LAYOUT: PushStruct = PushStruct {\n");
     writeln!(s, "        name: {:?},", l.name).unwrap();
     s.push_str("        size: core::mem::size_of::<Self>(),\n        fields: &[\n");
-    for m in &b.members {
+    for m in b.members.iter() {
         writeln!(s, "            ({:?}, core::mem::offset_of!(Self, {})),", m.name, m.name).unwrap();
     }
     s.push_str("        ],\n    };\n}\n\n");
