@@ -24,6 +24,9 @@ pub fn run() -> Result<()> {
     // All features, so the export's back-end code (xtask feature `export`) is linted too.
     step("cargo clippy --workspace --all-targets --all-features -- -D warnings");
     cargo(&["clippy", "--workspace", "--all-targets", "--all-features", "--", "-D", "warnings"])?;
+    // `inoise` promises `no_std` without its default `std` feature: nothing else builds it so.
+    step("cargo build -p inoise --no-default-features");
+    cargo(&["build", "-p", "inoise", "--no-default-features"])?;
     step("cargo xtask shaders --check");
     crate::shaders::run(&crate::shaders::Args { check: true, root: None })?;
     // One process per test (nextest) keeps each GPU test's validation messages its own;

@@ -123,7 +123,11 @@ impl Fractal {
     pub fn magnitude_bound(&self, shape: Shape) -> f64 {
         let term = match shape {
             Shape::Fbm | Shape::Turbulence => NOISE_BOUND,
-            Shape::Ridged => (self.offset.abs() + NOISE_BOUND).powi(2),
+            Shape::Ridged => {
+                // `powi` is std's: the square as a product keeps the crate `no_std`.
+                let b = self.offset.abs() + NOISE_BOUND;
+                b * b
+            }
         };
         let (mut total, mut amp) = (0.0f64, 1.0f64);
         for _ in 0..self.octaves {
