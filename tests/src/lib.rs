@@ -67,3 +67,8 @@ pub fn check(t: &LoadedModule) -> Row {
     }
     row
 }
+
+/// The README's Rust quick starts, compiled and run as doc tests (`cargo test --doc`).
+#[doc = include_str!("../../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;

@@ -301,7 +301,7 @@ fn user_names_do_not_clash() {
 #[test]
 fn readme_example_compiles() {
     let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
-    let section = readme.split("## Using the GLSL include").nth(1).expect("README section");
+    let section = readme.split("## Quick start: the GLSL include").nth(1).expect("README section");
     let block = section.split("```glsl\n").nth(1).unwrap().split("```").next().unwrap();
     let out = glslang("example.frag", block, &["-V", "--target-env", "vulkan1.0", "-Iglsl"]);
     assert!(out.status.success(), "{}", text(&out));
