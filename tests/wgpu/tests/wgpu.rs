@@ -424,3 +424,35 @@ fn library_has_the_glsl_public_api() {
         assert!(!kernel.to_string().contains("var<immediate>"), "{name} uses push constants");
     }
 }
+
+/// The README's WGSL quick start: the fragment shader composes with the Bevy form through
+/// naga_oil and validates with no capabilities (plain WebGPU).
+#[test]
+fn readme_wgsl_example_composes_and_validates() {
+    use naga_oil::compose::{ComposableModuleDescriptor, Composer, NagaModuleDescriptor, ShaderLanguage, ShaderType};
+    use wgpu::naga::valid::{Capabilities, ValidationFlags, Validator};
+    let readme = include_str!("../../../README.md");
+    let section = readme.split("## Quick start: WGSL and Bevy").nth(1).expect("the README's WGSL section");
+    let block = section.split("```wgsl\n").nth(1).and_then(|s| s.split("```").next()).expect("a wgsl block");
+    assert!(block.contains("#import inoise::"), "{block}");
+    let mut composer = Composer::default();
+    if let Err(e) = composer.add_composable_module(ComposableModuleDescriptor {
+        source: inoise_shaders::INOISE_WGSL_BEVY,
+        file_path: "inoise.wgsl",
+        language: ShaderLanguage::Wgsl,
+        ..Default::default()
+    }) {
+        panic!("naga_oil refuses the Bevy form: {}", e.emit_to_string(&composer));
+    }
+    let module = composer
+        .make_naga_module(NagaModuleDescriptor {
+            source: block,
+            file_path: "README.md",
+            shader_type: ShaderType::Wgsl,
+            ..Default::default()
+        })
+        .unwrap_or_else(|e| panic!("naga_oil cannot compose the README's shader: {}", e.emit_to_string(&composer)));
+    Validator::new(ValidationFlags::all(), Capabilities::empty())
+        .validate(&module)
+        .unwrap_or_else(|e| panic!("the README's shader does not validate: {e:?}"));
+}
