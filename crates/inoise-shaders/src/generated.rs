@@ -220,6 +220,7 @@ pub struct TiledPush {
     pub period: [i32; 4],
     /// `f32` at offset 48.
     pub norm: f32,
+    /// std430 padding to the block's size.
     pub _pad0: [u32; 3],
 }
 

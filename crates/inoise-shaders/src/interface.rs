@@ -109,9 +109,13 @@ pub struct SpecConstant {
 /// (so `-0.0` and `0.0` differ, and a NaN equals itself).
 #[derive(Clone, Copy, Debug)]
 pub enum SpecValue {
+    /// An `int` constant's default.
     I32(i32),
+    /// A `uint` constant's default.
     U32(u32),
+    /// A `float` constant's default.
     F32(f32),
+    /// A `bool` constant's default.
     Bool(bool),
 }
 

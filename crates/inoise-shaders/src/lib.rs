@@ -73,6 +73,7 @@ pub use wgsl::*;
 /// A prebuilt SPIR-V module and its interface (one entry of `spirv/manifest.json`).
 #[derive(Debug)]
 pub struct Module {
+    /// Its name in the catalogue (`noise_hash`), also its file name under `spirv/`.
     pub name: &'static str,
     /// The SPIR-V words, ready for `vkCreateShaderModule`.
     pub spirv: &'static [u32],

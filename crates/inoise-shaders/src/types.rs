@@ -33,9 +33,13 @@ impl fmt::Display for BindingKind {
 /// A 32-bit scalar type (the only width the modules use), or `bool`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Scalar {
+    /// `float` / `f32`.
     F32,
+    /// `int` / `i32`.
     I32,
+    /// `uint` / `u32`.
     U32,
+    /// `bool`.
     Bool,
 }
 

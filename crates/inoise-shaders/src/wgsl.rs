@@ -97,7 +97,9 @@ impl WgslGradient {
 /// `Display` writes (`kernel.to_string()`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct WgslKernel {
+    /// Where the kernel reads Perlin's tables from.
     pub tables: WgslTables,
+    /// How the kernel turns a corner's hash into its gradient.
     pub gradient: WgslGradient,
     /// The entry point's file under `wgsl/kernels/` (without the directory).
     pub entry_file: &'static str,

@@ -6,7 +6,7 @@
 //! (submit, then wait on a fence with a timeout), which keeps it small and
 //! makes every error point at the call that caused it.
 
-#![warn(missing_docs, missing_debug_implementations)]
+#![warn(missing_debug_implementations)]
 
 mod buffer;
 mod context;

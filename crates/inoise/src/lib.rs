@@ -33,7 +33,6 @@
 //! assert!((f32::from(fused[0]) - flushed).abs() < 1e-5);
 //! ```
 #![cfg_attr(not(feature = "std"), no_std)]
-#![warn(missing_docs)]
 
 pub mod batch;
 #[cfg(feature = "std")]

@@ -86,6 +86,7 @@ pub fn write_struct(s: &mut String, l: &Layout) {
     for m in b.members.iter() {
         assert!(m.offset >= at && (m.offset - at).is_multiple_of(4), "{}: member {} at {}", l.name, m.name, m.offset);
         if m.offset > at {
+            writeln!(s, "    /// std430 padding before `{}`.", m.name).unwrap();
             writeln!(s, "    pub _pad{pads}: [u32; {}],", (m.offset - at) / 4).unwrap();
             pads += 1;
         }
@@ -95,6 +96,7 @@ pub fn write_struct(s: &mut String, l: &Layout) {
     }
     assert!(b.size >= at && (b.size - at).is_multiple_of(4), "{}: size {}", l.name, b.size);
     if b.size > at {
+        writeln!(s, "    /// std430 padding to the block's size.").unwrap();
         writeln!(s, "    pub _pad{pads}: [u32; {}],", (b.size - at) / 4).unwrap();
     }
     s.push_str("}\n\n");
