@@ -5,7 +5,7 @@
 mod common;
 
 use common::{assert_clean, compile, context, options, run_f32};
-use inoise_vk::{Access, BindingDesc, BoundsCheck, Buffer, ContextOptions, Error, GUARD_BYTES, Pipeline, KernelLayout};
+use inoise_vk::{Access, BindingDesc, BoundsCheck, Buffer, ContextOptions, Error, GUARD_BYTES, KernelLayout, Pipeline};
 
 /// `out[i] = in[i] + 1` for `i < count`, then `EXTRA` (a statement that may
 /// step outside the buffers; `i`, `count` are in scope).
