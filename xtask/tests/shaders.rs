@@ -340,7 +340,7 @@ fn generated_tables_decode_to_the_rust_tables() {
     let include = std::fs::read_to_string(root().join("glsl/inoise.glsl")).unwrap();
     let begin = "// BEGIN generated tables (cargo xtask shaders)\n";
     let t = include.split(begin).nth(1).expect("the tables region").split("// END generated tables\n").next().unwrap();
-    let (p, gp) = (macro_words(&t, "INOISE_TABLE_P_WORDS"), macro_words(&t, "INOISE_TABLE_GP_WORDS"));
+    let (p, gp) = (macro_words(t, "INOISE_TABLE_P_WORDS"), macro_words(t, "INOISE_TABLE_GP_WORDS"));
     assert_eq!((p.len(), gp.len()), (128, 128));
     // The lookups exactly as inoise.glsl spells them (inoise_i_perm, inoise_i_gp, inoise_i_grad16).
     let byte = |w: &[u32], n: usize| ((w[n >> 2] >> ((n & 3) << 3)) & 255) as i32;
@@ -352,12 +352,12 @@ fn generated_tables_decode_to_the_rust_tables() {
     }
     let words: Vec<u32> = p.iter().chain(&gp).copied().collect();
     assert_eq!(words, inoise::Perm::PERLIN.gpu_words().to_vec(), "SPEC §11 buffer layout");
-    let axes = ["X", "Y", "Z"].map(|a| macro_words(&t, &format!("INOISE_TABLE_GRAD16_{a}"))[0]);
+    let axes = ["X", "Y", "Z"].map(|a| macro_words(t, &format!("INOISE_TABLE_GRAD16_{a}"))[0]);
     for h in 0..16 {
         let g = axes.map(|w| ((w >> (h << 1)) & 3) as i32 - 1);
         assert_eq!(g, inoise::tables::GRAD16[h].map(i32::from), "GRAD16[{h}]");
     }
-    let bits = macro_words(&t, "INOISE_TABLE_CLASSIC_BITS");
+    let bits = macro_words(t, "INOISE_TABLE_CLASSIC_BITS");
     assert_eq!(bits.len(), 768);
     for (i, g) in inoise::tables::CLASSIC_GRAD_F32.iter().enumerate() {
         for k in 0..3 {
