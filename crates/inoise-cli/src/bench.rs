@@ -81,7 +81,7 @@ fn summary_cpu(repeat: u64, best: bool, f: impl FnMut() -> u64) -> f64 {
     summary(time_cpu_runs(repeat, f), best)
 }
 
-/// The CPU paths on the same points: scalar f64 and f32, batch f32 (one thread, and
+/// The CPU paths on the x, y, z of the same points: scalar f64 and f32, batch f32 (one thread, and
 /// all threads with the `rayon` path).
 fn cpu_paths(pts: &[[f32; 3]], repeat: u64, best: bool) -> Vec<Measure> {
     let n = inoise::Noise::PERLIN;
@@ -181,7 +181,8 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     }
     if !args.no_cpu {
         bar.set_message("cpu paths");
-        rows.extend(cpu_paths(&pts, args.repeat, args.best));
+        let xyz: Vec<[f32; 3]> = pts.iter().map(|&[x, y, z, _]| [x, y, z]).collect();
+        rows.extend(cpu_paths(&xyz, args.repeat, args.best));
     }
     bar.finish_and_clear();
     let baseline = rows.iter().find(|r| r.baseline).map(|r| r.name.clone());

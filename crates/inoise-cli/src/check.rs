@@ -76,7 +76,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             let w = crate::glsl::wrap(file, function)?;
             let mut modules = Vec::new();
             for (sig, spv) in &w.modules {
-                let label = format!("{function} ({})", sig.label);
+                let label = format!("{function} ({})", sig.label());
                 let shown = format!("{} (--function {label})", file.display());
                 let mut m = LoadedModule::user_file_as(spv, &shown, label).map_err(Failure::input)?;
                 // The interface cannot tell a 2-D value from a 3-D one (both vec4 in, float out):

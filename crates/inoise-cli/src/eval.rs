@@ -12,7 +12,7 @@ use crate::modules::{LoadedModule, Source};
 use crate::options::ShapeArg;
 use anyhow::{Context, anyhow};
 use inoise::{Fractal, Noise, Real, Shape};
-use inoise_shaders::{Kind, PointFn, Tables};
+use inoise_shaders::{Kind, Point, PointFn, Tables};
 use inoise_vk::{ContextOptions, DeviceSelector};
 use std::io::{BufRead, BufWriter, Read, Write};
 use std::path::PathBuf;
@@ -69,7 +69,7 @@ pub struct Args {
     module: Option<String>,
     /// Dimensions of a point: 3 reads `x y z` lines, 2 reads `x y` lines and computes the
     /// 2-D noise (exactly the 3-D function at z = 0).
-    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u8).range(2..=3))]
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u8).range(DIMS))]
     dims: u8,
     /// Print `value dx dy dz` (the analytic gradient); with `--dims 2`, `value dx dy`.
     #[arg(long)]
@@ -164,26 +164,19 @@ fn parse_param(s: &str) -> Result<Param, String> {
     Ok(Param { f64, f32 })
 }
 
+/// `--dims`: the dimensions of the point functions (`PointFn::dimension`).
+const DIMS: std::ops::RangeInclusive<i64> = *PointFn::DIMENSIONS.start() as i64..=*PointFn::DIMENSIONS.end() as i64;
+
+/// The axes of a point, in order, for the messages that name them.
+const AXES: [&str; 4] = ["x", "y", "z", "w"];
+
 /// What to compute at each point.
 #[derive(Clone, Copy)]
 enum Function {
-    Noise {
-        expanded: bool,
-        gradient: bool,
-    },
-    /// 2-D Improved Noise (`--dims 2`).
-    Noise2 {
-        gradient: bool,
-    },
-    Classic {
-        gradient: bool,
-    },
-    /// A fractal sum in `dims` dimensions.
-    Fractal {
-        shape: Shape,
-        fractal: Fractal,
-        dims: u8,
-    },
+    /// A point function: its dimension is `--dims`, and a point kernel computes it.
+    Point(PointFn),
+    /// A fractal sum in `dims` dimensions (2 or 3).
+    Fractal { shape: Shape, fractal: Fractal, dims: u8 },
 }
 
 fn usage(msg: String) -> Failure {
@@ -191,9 +184,10 @@ fn usage(msg: String) -> Failure {
 }
 
 impl Args {
-    /// Refuses options that would do nothing with the function and implementation chosen:
-    /// a silently ignored option is a silently wrong answer to what was asked.
-    fn check_options_apply(&self) -> Result<(), Failure> {
+    /// Refuses options that would do nothing with the function and implementation chosen (a
+    /// silently ignored option is a silently wrong answer to what was asked), and a function
+    /// with no form in `--dims` dimensions; the function asked for.
+    fn check_options_apply(&self) -> Result<Function, Failure> {
         if self.imp != Impl::Vk {
             let given = [
                 ("--module", self.module.is_some()),
@@ -231,13 +225,7 @@ impl Args {
                 _ => "--period needs three periods PX,PY,PZ for 3-D points (two only with --dims 2)".into(),
             }));
         }
-        if self.dims == 2 {
-            for (name, given) in [("--classic", self.classic), ("--expanded", self.expanded)] {
-                if given {
-                    return Err(usage(format!("{name} has no 2-D form: leave out --dims 2 and give `x y 0`")));
-                }
-            }
-        }
+        let function = self.function()?;
         let params = [
             ("--lacunarity", self.lacunarity),
             ("--gain", self.gain),
@@ -255,7 +243,7 @@ impl Args {
                 }
             }
         }
-        if let Function::Fractal { fractal, .. } = self.function()
+        if let Function::Fractal { fractal, .. } = function
             && fractal.normalize
         {
             // The sum in the precision that normalises: 1 / 0 or 1 / inf would make every
@@ -279,33 +267,31 @@ impl Args {
                 )));
             }
         }
-        Ok(())
+        Ok(function)
     }
 
     /// The shipped module that computes `function` with these options on a device: the one
     /// `--module` names, or the first of the catalogue whose kind and tables fit.
     fn device_module(&self, function: Function) -> Result<LoadedModule, Failure> {
         let seeded = self.seed != 0;
-        let kind = match function {
-            Function::Noise { gradient: true, expanded: true } => {
-                return Err(unsupported("--gradient with --expanded"));
+        let f = match function {
+            Function::Point(f) => f,
+            Function::Fractal { .. } => {
+                return Err(unsupported("fractal sums (the device's fractal grid kernel renders images, not points)"));
             }
-            Function::Noise { gradient: true, .. } => Kind::Point(PointFn::NoiseGrad),
-            Function::Noise { expanded: true, .. } => Kind::Point(PointFn::NoiseGp),
-            Function::Noise { .. } if self.period.is_some() => Kind::Point(PointFn::NoisePeriodic),
-            Function::Noise { .. } => Kind::Point(PointFn::Noise),
-            Function::Noise2 { .. } if self.period.is_some() => {
-                return Err(unsupported("2-D periodic noise (--dims 2 with --period)"));
-            }
-            Function::Noise2 { gradient: true } => Kind::Point(PointFn::Noise2Grad),
-            Function::Noise2 { gradient: false } => Kind::Point(PointFn::Noise2),
-            Function::Classic { gradient: true } => Kind::Point(PointFn::ClassicGrad),
-            Function::Classic { gradient: false } => Kind::Point(PointFn::Classic),
-            _ => return Err(unsupported("fractal sums (the device's fractal grid kernel renders images, not points)")),
         };
-        if self.period.is_some() && kind != Kind::Point(PointFn::NoisePeriodic) {
-            return Err(unsupported("--period with --gradient, --expanded or --classic"));
-        }
+        // The CPU computes a period with the noise configuration; on a device it is a kernel of its own.
+        let kind = Kind::Point(match self.period {
+            None => f,
+            Some(_) if f == PointFn::Noise => PointFn::NoisePeriodic,
+            Some(_) if f.dimension() == 3 => {
+                return Err(unsupported("--period with --gradient, --expanded or --classic"));
+            }
+            Some(_) => {
+                let d = f.dimension();
+                return Err(unsupported(&format!("{d}-D periodic noise (--dims {d} with --period)")));
+            }
+        });
         // A seeded permutation needs a table buffer; Perlin's is in every kind of table.
         let tables_fit = |t: Tables| !seeded || t.buffer();
         let m = match &self.module {
@@ -330,33 +316,50 @@ impl Args {
         Ok(m)
     }
 
-    /// The function the options ask for. Fractal parameters are taken in the precision
-    /// that computes with them: `Fractal` holds f64, and an f32 parameter is exact in it.
-    fn function(&self) -> Function {
-        let d = Fractal::default();
-        let value = |p: Option<Param>, default: f64| match (p, self.imp) {
-            (None, _) => default,
-            (Some(p), Impl::Ref) => p.f64,
-            (Some(p), _) => p.f32 as f64,
-        };
-        let fractal = |shape, octaves| Function::Fractal {
-            shape,
-            fractal: Fractal {
-                octaves,
-                frequency: value(self.frequency, d.frequency),
-                lacunarity: value(self.lacunarity, d.lacunarity),
-                gain: value(self.gain, d.gain),
-                offset: value(self.offset, d.offset),
-                normalize: self.normalize,
-            },
-            dims: self.dims,
-        };
-        match (self.classic, self.octaves) {
-            (true, _) => Function::Classic { gradient: self.gradient },
-            (_, Some(o)) => fractal(self.shape.unwrap_or(ShapeArg::Fbm).shape(), o),
-            _ if self.dims == 2 => Function::Noise2 { gradient: self.gradient },
-            _ => Function::Noise { expanded: self.expanded, gradient: self.gradient },
+    /// The function the options ask for, in `--dims` dimensions; an error (exit status 2)
+    /// where it has no form in that many. Fractal parameters are taken in the precision that
+    /// computes with them: `Fractal` holds f64, and an f32 parameter is exact in it.
+    fn function(&self) -> Result<Function, Failure> {
+        let dims = usize::from(self.dims);
+        if let Some(octaves) = self.octaves {
+            if !(2..=3).contains(&dims) {
+                return Err(usage(format!("--octaves has no {dims}-D form: a fractal sum is 2-D or 3-D")));
+            }
+            let d = Fractal::default();
+            let value = |p: Option<Param>, default: f64| match (p, self.imp) {
+                (None, _) => default,
+                (Some(p), Impl::Ref) => p.f64,
+                (Some(p), _) => p.f32 as f64,
+            };
+            return Ok(Function::Fractal {
+                shape: self.shape.unwrap_or(ShapeArg::Fbm).shape(),
+                fractal: Fractal {
+                    octaves,
+                    frequency: value(self.frequency, d.frequency),
+                    lacunarity: value(self.lacunarity, d.lacunarity),
+                    gain: value(self.gain, d.gain),
+                    offset: value(self.offset, d.offset),
+                    normalize: self.normalize,
+                },
+                dims: self.dims,
+            });
         }
+        // The function by its options, then its form in `dims` dimensions.
+        let (named, option) = match (self.classic, self.expanded, self.gradient) {
+            (true, _, true) => (PointFn::ClassicGrad, "--classic"),
+            (true, _, false) => (PointFn::Classic, "--classic"),
+            (_, true, _) => (PointFn::NoiseGp, "--expanded"),
+            (_, _, true) => (PointFn::NoiseGrad, "--gradient"),
+            _ => (PointFn::Noise, "noise"),
+        };
+        named.with_dimension(dims).map(Function::Point).ok_or_else(|| {
+            // A point of fewer coordinates is the one with the others 0.
+            let hint = match dims < 3 {
+                true => format!(": leave out --dims {dims} and give `{} 0`", AXES[..dims].join(" ")),
+                false => String::new(),
+            };
+            usage(format!("{option} has no {dims}-D form{hint}"))
+        })
     }
 
     fn noise(&self) -> anyhow::Result<Noise> {
@@ -383,27 +386,18 @@ fn unsupported(what: &str) -> Failure {
     Failure::input(anyhow!("--impl vk: no shipped kernel computes {what}; use --impl f32"))
 }
 
-/// Evaluates `f` at the point `p` (`x y z`, or `x y` for a 2-D function) in precision
-/// `T`, writing one output line.
-fn eval_line<T: Real>(noise: &Noise, f: Function, p: &[T], out: &mut impl Write) -> std::io::Result<()> {
-    let one = |v: T| [v, T::ZERO, T::ZERO, T::ZERO];
-    let p3 = || [p[0], p[1], p[2]];
-    let p2 = [p[0], p[1]];
-    let (vals, n) = match f {
-        Function::Noise { gradient: true, .. } => (noise.noise_grad(p3()), 4),
-        Function::Noise { expanded: true, .. } => (one(noise.noise_gp(p3())), 1),
-        Function::Noise { .. } => (one(noise.noise(p3())), 1),
-        Function::Noise2 { gradient: true } => {
-            let [v, dx, dy] = noise.noise2_grad(p2);
-            ([v, dx, dy, T::ZERO], 3)
+/// Evaluates `f` at the point `p` (its first `--dims` components the coordinates, the rest
+/// 0) in precision `T`, writing one output line.
+fn eval_line<T: Real>(noise: &Noise, f: Function, p: [T; 4], out: &mut impl Write) -> std::io::Result<()> {
+    match f {
+        Function::Point(f) => write_values(&f.eval(noise, p)[..f.outputs()], out),
+        Function::Fractal { shape, fractal, dims: 2 } => {
+            write_values(&[noise.fractal2([p[0], p[1]], &fractal, shape)], out)
         }
-        Function::Noise2 { gradient: false } => (one(noise.noise2(p2)), 1),
-        Function::Classic { gradient: true } => (noise.classic_grad(p3()), 4),
-        Function::Classic { gradient: false } => (one(noise.classic(p3())), 1),
-        Function::Fractal { shape, fractal, dims: 2 } => (one(noise.fractal2(p2, &fractal, shape)), 1),
-        Function::Fractal { shape, fractal, .. } => (one(noise.fractal(p3(), &fractal, shape)), 1),
-    };
-    write_values(&vals[..n], out)
+        Function::Fractal { shape, fractal, .. } => {
+            write_values(&[noise.fractal([p[0], p[1], p[2]], &fractal, shape)], out)
+        }
+    }
 }
 
 fn write_values<T: std::fmt::Display>(vals: &[T], out: &mut impl Write) -> std::io::Result<()> {
@@ -425,20 +419,19 @@ pub fn excerpt(s: &str) -> String {
     }
 }
 
-/// Parses a data line (trimmed, not blank, not a comment) as `x y z`, each number rounded
-/// once from the decimal to `T` (`str::parse` rounds correctly).
-pub fn parse_point<T: FromStr + Copy + Default>(t: &str) -> Result<[T; 3], String> {
-    parse_coords(t)
-}
-
-/// [`parse_point`] for `N` coordinates: `x y` for `N = 2`, `x y z` for `N = 3`.
-pub fn parse_coords<T: FromStr + Copy + Default, const N: usize>(t: &str) -> Result<[T; N], String> {
+/// Parses a data line (trimmed, not blank, not a comment) as a point of `dims` coordinates
+/// (`x y` for 2, `x y z` for 3), each number rounded once from the decimal to `T`
+/// (`str::parse` rounds correctly); the components past them are 0.
+pub fn parse_coords<T: FromStr + Copy + Default>(t: &str, dims: usize) -> Result<[T; 4], String> {
     let count = t.split_whitespace().count();
-    if count != N {
-        let what = if N == 2 { "two numbers `x y` (--dims 2)" } else { "three numbers `x y z`" };
-        return Err(format!("expected {what}, found {count}"));
+    if count != dims || dims > AXES.len() {
+        const NUMBERS: [&str; 5] = ["no numbers", "one number", "two numbers", "three numbers", "four numbers"];
+        let axes = AXES[..dims.min(AXES.len())].join(" ");
+        let what = NUMBERS.get(dims).copied().unwrap_or("too many numbers");
+        let option = if dims == 3 { String::new() } else { format!(" (--dims {dims})") };
+        return Err(format!("expected {what} `{axes}`{option}, found {count}"));
     }
-    let mut p = [T::default(); N];
+    let mut p = [T::default(); 4];
     for (v, f) in p.iter_mut().zip(t.split_whitespace()) {
         *v = f.parse::<T>().map_err(|_| format!("{} is not a number", excerpt(f)))?;
     }
@@ -510,8 +503,8 @@ struct Device {
 
 impl Device {
     /// Runs one chunk of points and writes one line per point.
-    fn run(&self, points: &[[f32; 3]], out: &mut impl Write) -> Result<(), Failure> {
-        let (values, _) = point::run(&self.ctx, &self.module, &self.params, point::Points::Vec3(points), &|_| {})?;
+    fn run(&self, points: &[Point], out: &mut impl Write) -> Result<(), Failure> {
+        let (values, _) = point::run(&self.ctx, &self.module, &self.params, point::Points::Points(points), &|_| {})?;
         for row in values.chunks_exact(self.module.kind.outputs() as usize) {
             write_values(row, out).map_err(Failure::stdout)?;
         }
@@ -520,9 +513,8 @@ impl Device {
 }
 
 pub fn run(args: &Args) -> Result<(), Failure> {
-    args.check_options_apply()?;
+    let function = args.check_options_apply()?;
     let noise = args.noise().map_err(Failure::input)?;
-    let function = args.function();
     let module = match args.imp {
         Impl::Vk => Some(args.device_module(function)?),
         _ => None,
@@ -550,38 +542,24 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     };
     let mut out = BufWriter::new(std::io::stdout().lock());
     let bad = |n: usize, why: String, t: &str| usage(format!("line {n}: {why}: {}", excerpt(t)));
-    let mut chunk: Vec<[f32; 3]> = Vec::with_capacity(if device.is_some() { CHUNK } else { 0 });
+    let dims = usize::from(args.dims);
+    let mut chunk: Vec<Point> = Vec::with_capacity(if device.is_some() { CHUNK } else { 0 });
     for_each_line(reader, |n, t| {
         match (&device, args.imp) {
-            (_, Impl::Ref) if args.dims == 2 => {
-                let p = parse_coords::<f64, 2>(t).map_err(|why| bad(n, why, t))?;
-                eval_line(&noise, function, &p, &mut out).map_err(Failure::stdout)?;
-            }
             (_, Impl::Ref) => {
-                let p = parse_point::<f64>(t).map_err(|why| bad(n, why, t))?;
-                eval_line(&noise, function, &p, &mut out).map_err(Failure::stdout)?;
+                let p = parse_coords::<f64>(t, dims).map_err(|why| bad(n, why, t))?;
+                eval_line(&noise, function, p, &mut out).map_err(Failure::stdout)?;
             }
             (Some(device), _) => {
-                // A 2-D kernel takes the same vec3 points and reads x and y.
-                chunk.push(match args.dims {
-                    2 => {
-                        let [x, y] = parse_coords::<f32, 2>(t).map_err(|why| bad(n, why, t))?;
-                        [x, y, 0.0]
-                    }
-                    _ => parse_point::<f32>(t).map_err(|why| bad(n, why, t))?,
-                });
+                chunk.push(parse_coords::<f32>(t, dims).map_err(|why| bad(n, why, t))?);
                 if chunk.len() == CHUNK {
                     device.run(&chunk, &mut out)?;
                     chunk.clear();
                 }
             }
-            (None, _) if args.dims == 2 => {
-                let p = parse_coords::<f32, 2>(t).map_err(|why| bad(n, why, t))?;
-                eval_line(&noise, function, &p, &mut out).map_err(Failure::stdout)?;
-            }
             (None, _) => {
-                let p = parse_point::<f32>(t).map_err(|why| bad(n, why, t))?;
-                eval_line(&noise, function, &p, &mut out).map_err(Failure::stdout)?;
+                let p = parse_coords::<f32>(t, dims).map_err(|why| bad(n, why, t))?;
+                eval_line(&noise, function, p, &mut out).map_err(Failure::stdout)?;
             }
         }
         Ok(())

@@ -16,66 +16,76 @@ use anyhow::{Context as _, anyhow};
 use inoise_shaders::{CellFn, Kind, PointFn};
 use std::path::{Path, PathBuf};
 
-/// One signature a wrapper can call.
+/// One signature a wrapper can call: what it computes, as the checker compares it. The
+/// GLSL types follow from the kind: a point function of `d` coordinates takes `vecd` (the
+/// first `d` components of binding 0's `vec4`), a cell function `(ivec3, vec3)`; one output
+/// returns `float`, more return `vecN` (N = [`Kind::outputs`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Signature {
-    /// How it is named in the report.
-    pub label: &'static str,
-    /// Element type of the input buffer.
-    input: &'static str,
-    /// Element type of the output buffer.
-    output: &'static str,
-    /// The call's arguments, from input element `inoise_check_in[inoise_check_i]`.
-    args: &'static str,
     /// What the wrapper computes, as the checker compares it.
     pub kind: Kind,
 }
 
-/// The signatures tried, in order.
-pub const SIGNATURES: [Signature; 6] = [
-    Signature {
-        label: "value",
-        input: "vec4",
-        output: "float",
-        args: "inoise_check_in[inoise_check_i].xyz",
-        kind: Kind::Point(PointFn::Noise),
-    },
-    Signature {
-        label: "value+gradient",
-        input: "vec4",
-        output: "vec4",
-        args: "inoise_check_in[inoise_check_i].xyz",
-        kind: Kind::Point(PointFn::NoiseGrad),
-    },
-    Signature {
-        label: "cell",
-        input: "inoise_check_CellPoint",
-        output: "float",
-        args: "inoise_check_in[inoise_check_i].cell.xyz, inoise_check_in[inoise_check_i].frac.xyz",
-        kind: Kind::Cell(CellFn::Noise),
-    },
-    Signature {
-        label: "cell value+gradient",
-        input: "inoise_check_CellPoint",
-        output: "vec4",
-        args: "inoise_check_in[inoise_check_i].cell.xyz, inoise_check_in[inoise_check_i].frac.xyz",
-        kind: Kind::Cell(CellFn::NoiseGrad),
-    },
-    Signature {
-        label: "2-D value",
-        input: "vec4",
-        output: "float",
-        args: "inoise_check_in[inoise_check_i].xy",
-        kind: Kind::Point(PointFn::Noise2),
-    },
-    Signature {
-        label: "2-D value+gradient",
-        input: "vec4",
-        output: "inoise_check_Grad2",
-        args: "inoise_check_in[inoise_check_i].xy",
-        kind: Kind::Point(PointFn::Noise2Grad),
-    },
-];
+/// The Improved Noise functions `--glsl` certifies: value, and value + gradient.
+const CERTIFIED: [PointFn; 2] = [PointFn::Noise, PointFn::NoiseGrad];
+
+/// The signatures tried, in order: the 3-D value and value + gradient, the cell forms, then
+/// the same two in each other dimension that has them ([`PointFn::with_dimension`]).
+pub fn signatures() -> Vec<Signature> {
+    let point = |f: PointFn| Signature { kind: Kind::Point(f) };
+    let cells = [CellFn::Noise, CellFn::NoiseGrad].map(|f| Signature { kind: Kind::Cell(f) });
+    let others = PointFn::DIMENSIONS.filter(|&d| d != 3).flat_map(|d| CERTIFIED.map(|f| f.with_dimension(d)));
+    CERTIFIED.map(point).into_iter().chain(cells).chain(others.flatten().map(point)).collect()
+}
+
+/// The GLSL type of `n` floats: `float`, or the vector `vecn`.
+fn vector(n: usize) -> String {
+    if n == 1 { "float".into() } else { format!("vec{n}") }
+}
+
+impl Signature {
+    /// How it is named in the report: `value`, `value+gradient`, `cell`, `cell
+    /// value+gradient`, and a dimension other than 3 as a prefix (`2-D value`).
+    pub fn label(&self) -> String {
+        let what = if self.kind.outputs() > 1 { "value+gradient" } else { "value" };
+        match self.kind {
+            Kind::Cell(CellFn::Noise) => "cell".into(),
+            Kind::Cell(_) => format!("cell {what}"),
+            Kind::Point(f) if f.dimension() != 3 => format!("{}-D {what}", f.dimension()),
+            _ => what.into(),
+        }
+    }
+
+    /// Element type of the input buffer.
+    fn input(&self) -> &'static str {
+        if let Kind::Cell(_) = self.kind { "inoise_check_CellPoint" } else { "vec4" }
+    }
+
+    /// Element type of the output buffer: `outputs()` floats, three as a struct (the 12-byte
+    /// element of the shipped `noise2_grad` kernels, where a `vec3` array's is 16).
+    fn output(&self) -> String {
+        match self.kind.outputs() {
+            3 => "inoise_check_Grad2".into(),
+            n => vector(n as usize),
+        }
+    }
+
+    /// The function's return type and parameter list.
+    fn prototype(&self) -> (String, String) {
+        match self.kind {
+            Kind::Point(f) => (vector(f.outputs()), vector(f.dimension())),
+            _ => (self.output(), "ivec3, vec3".into()),
+        }
+    }
+
+    /// The call's arguments, from input element `inoise_check_in[inoise_check_i]`.
+    fn args(&self) -> String {
+        match self.kind {
+            Kind::Point(f) => format!("inoise_check_in[inoise_check_i].{}", &"xyzw"[..f.dimension()]),
+            _ => "inoise_check_in[inoise_check_i].cell.xyz, inoise_check_in[inoise_check_i].frac.xyz".into(),
+        }
+    }
+}
 
 /// The names the generated kernel uses, which a function under test cannot have.
 const RESERVED_PREFIX: &str = "inoise_check_";
@@ -83,12 +93,7 @@ const RESERVED_PREFIX: &str = "inoise_check_";
 /// The point kernel that declares `function` with `sig` and calls it; the function itself
 /// comes from the other compilation unit ([`unit`]).
 fn wrapper(function: &str, sig: &Signature) -> String {
-    let (ret, params) = match sig.kind {
-        Kind::Point(PointFn::Noise | PointFn::NoiseGrad) => (sig.output, "vec3"),
-        Kind::Point(PointFn::Noise2) => ("float", "vec2"),
-        Kind::Point(PointFn::Noise2Grad) => ("vec3", "vec2"),
-        _ => (sig.output, "ivec3, vec3"),
-    };
+    let (ret, params) = sig.prototype();
     format!(
         "#version 450\n\
          // Generated by `inoise check --glsl`: the point-kernel interface of docs/SPEC.md §12, calling the\n\
@@ -109,8 +114,8 @@ fn wrapper(function: &str, sig: &Signature) -> String {
          \x20   }}\n\
          \x20   {store}\n\
          }}\n",
-        input = sig.input,
-        output = sig.output,
+        input = sig.input(),
+        output = sig.output(),
         store = store(function, sig),
     )
 }
@@ -120,16 +125,16 @@ fn unit(file_name: &str) -> String {
     format!("#version 450\n#extension GL_GOOGLE_include_directive : require\n#include \"{file_name}\"\n")
 }
 
-/// The statement that stores the call's result: a 2-D gradient (`vec3`) is written as three
-/// floats, the 12-byte element of the shipped `noise2_grad` kernels.
+/// The statement that stores the call's result: three floats (a 2-D gradient's `vec3`) as
+/// the struct of [`Signature::output`].
 fn store(function: &str, sig: &Signature) -> String {
-    match sig.kind {
-        Kind::Point(PointFn::Noise2Grad) => format!(
+    match sig.kind.outputs() {
+        3 => format!(
             "vec3 inoise_check_g = {function}({}); inoise_check_out[inoise_check_i] = \
              inoise_check_Grad2(inoise_check_g.x, inoise_check_g.y, inoise_check_g.z);",
-            sig.args
+            sig.args()
         ),
-        _ => format!("inoise_check_out[inoise_check_i] = {function}({});", sig.args),
+        _ => format!("inoise_check_out[inoise_check_i] = {function}({});", sig.args()),
     }
 }
 
@@ -198,7 +203,7 @@ pub fn wrap(file: &Path, function: &str) -> Result<Wrapped, Failure> {
         .map_err(environment)?;
     let mut modules = Vec::new();
     let mut first_error = None;
-    for (k, sig) in SIGNATURES.iter().enumerate() {
+    for (k, sig) in signatures().iter().enumerate() {
         let source = dir.path().join(format!("wrapper{k}.comp"));
         std::fs::write(&source, wrapper(function, sig)).context("writing a wrapper").map_err(environment)?;
         let spv = dir.path().join(format!("wrapper{k}.spv"));

@@ -2,6 +2,7 @@
 //! and timed CPU runs (after one warm-up run) in M samples/s.
 
 use inoise::prng::SplitMix64;
+use inoise_shaders::Point;
 use std::time::Instant;
 
 /// The median of `v` (its upper middle for an even length); `v` must not be empty.
@@ -10,10 +11,17 @@ pub fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
-/// `n` points with coordinates uniform in [-256, 256), the same for every run (a fixed seed).
-pub fn points(n: u64) -> Vec<[f32; 3]> {
+/// `n` points with x, y, z uniform in [-256, 256) and 0 after, the same for every run (a fixed
+/// seed): every point kernel is timed on them, whatever its dimension (a 2-D kernel reads x
+/// and y), and the CPU paths on their x, y, z.
+pub fn points(n: u64) -> Vec<Point> {
     let mut r = SplitMix64::new(0xbe_c4);
-    (0..n).map(|_| [0; 3].map(|_: i32| (r.next_f64() * 512.0 - 256.0) as f32)).collect()
+    (0..n)
+        .map(|_| {
+            let [x, y, z] = [0; 3].map(|_: i32| (r.next_f64() * 512.0 - 256.0) as f32);
+            [x, y, z, 0.0]
+        })
+        .collect()
 }
 
 /// The median throughput of `repeat` timed runs of `f` (which returns the samples it made).

@@ -9,7 +9,8 @@
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(rename_all = "snake_case"))]
 pub enum Kind {
-    /// `vec3` points (as `vec4`, 16 bytes) at binding 0, results at binding 1.
+    /// Points of [`PointFn::dimension`] coordinates (as `vec4`, 16 bytes: [`Point`]) at
+    /// binding 0, results at binding 1.
     Point(PointFn),
     /// Cell + fraction points (`ivec4` + `vec4`, 32 bytes) at binding 0.
     Cell(CellFn),
@@ -44,8 +45,11 @@ pub enum PointFn {
 }
 
 /// A point as binding 0 carries it (a `vec4`): the first [`PointFn::dimension`] components
-/// are the coordinates, the rest are 0 (the kernel does not read them).
+/// are the coordinates; the kernel does not read the rest (they may hold anything).
 pub type Point = [f32; 4];
+
+// Every point function's coordinates fit binding 0's `vec4`.
+const _: () = assert!(*PointFn::DIMENSIONS.end() <= 4);
 
 impl PointFn {
     /// Every point function, in catalogue order.
@@ -59,6 +63,18 @@ impl PointFn {
         PointFn::Noise2,
         PointFn::Noise2Grad,
     ];
+
+    /// The dimensions of the point functions, the fewest to the most coordinates.
+    pub const DIMENSIONS: core::ops::RangeInclusive<usize> = {
+        let (mut lo, mut hi, mut i) = (usize::MAX, 0, 0);
+        while i < PointFn::ALL.len() {
+            let d = PointFn::ALL[i].dimension();
+            lo = if d < lo { d } else { lo };
+            hi = if d > hi { d } else { hi };
+            i += 1;
+        }
+        lo..=hi
+    };
 
     /// How many coordinates a point has: 2 (x, y) or 3 (x, y, z). Binding 0 holds a `vec4`
     /// whatever the dimension; the components past it are 0.
@@ -77,6 +93,20 @@ impl PointFn {
             _ => 1,
         }
     }
+
+    /// The same function of points of `dimension` coordinates, where it has that form: Improved
+    /// Noise and its gradient exist in 2 and 3 dimensions (`noise2` is `noise` at z = 0), the
+    /// other functions only in their own.
+    pub const fn with_dimension(self, dimension: usize) -> Option<PointFn> {
+        match (self, dimension) {
+            (PointFn::Noise | PointFn::Noise2, 2) => Some(PointFn::Noise2),
+            (PointFn::Noise | PointFn::Noise2, 3) => Some(PointFn::Noise),
+            (PointFn::NoiseGrad | PointFn::Noise2Grad, 2) => Some(PointFn::Noise2Grad),
+            (PointFn::NoiseGrad | PointFn::Noise2Grad, 3) => Some(PointFn::NoiseGrad),
+            (f, d) if f.dimension() == d => Some(f),
+            _ => None,
+        }
+    }
 }
 
 /// The Rust reference of each point function (`inoise::Noise`'s methods), so that every
@@ -86,46 +116,43 @@ impl PointFn {
 /// [`PointFn::NoisePeriodic`] (whose reference is then plain `noise`).
 #[cfg(feature = "reference")]
 impl PointFn {
-    /// The function at `p` in the profile `T`, the first [`outputs`](PointFn::outputs)
-    /// components meaningful and the rest 0: `f32` is the f32 profile, `inoise::Ftz32` its
-    /// flush-to-zero mirror, `inoise::Contracted32` the contracted one.
-    pub fn f32_profile<T: inoise::Real + From<f32>>(self, noise: &inoise::Noise, p: Point) -> [f32; 4]
-    where
-        f32: From<T>,
-    {
-        let p = p.map(T::from);
-        let one = |v: T| [f32::from(v), 0.0, 0.0, 0.0];
+    /// The function at `p` computed in `T` (`f32`, `f64` or a mirror profile), the first
+    /// [`outputs`](PointFn::outputs) components meaningful and the rest 0; the components of
+    /// `p` past [`dimension`](PointFn::dimension) are not read. Each variant calls its own
+    /// method of `inoise::Noise` (the expanded form `noise_gp` too).
+    pub fn eval<T: inoise::Real>(self, noise: &inoise::Noise, p: [T; 4]) -> [T; 4] {
+        let one = |v: T| [v, T::ZERO, T::ZERO, T::ZERO];
+        let [x, y, z, _] = p;
         match self {
-            PointFn::Noise | PointFn::NoisePeriodic => one(noise.noise([p[0], p[1], p[2]])),
-            PointFn::NoiseGp => one(noise.noise_gp([p[0], p[1], p[2]])),
-            PointFn::NoiseGrad => noise.noise_grad([p[0], p[1], p[2]]).map(f32::from),
-            PointFn::Classic => one(noise.classic([p[0], p[1], p[2]])),
-            PointFn::ClassicGrad => noise.classic_grad([p[0], p[1], p[2]]).map(f32::from),
-            PointFn::Noise2 => one(noise.noise2([p[0], p[1]])),
+            PointFn::Noise | PointFn::NoisePeriodic => one(noise.noise([x, y, z])),
+            PointFn::NoiseGp => one(noise.noise_gp([x, y, z])),
+            PointFn::NoiseGrad => noise.noise_grad([x, y, z]),
+            PointFn::Classic => one(noise.classic([x, y, z])),
+            PointFn::ClassicGrad => noise.classic_grad([x, y, z]),
+            PointFn::Noise2 => one(noise.noise2([x, y])),
             PointFn::Noise2Grad => {
-                let [v, dx, dy] = noise.noise2_grad([p[0], p[1]]).map(f32::from);
-                [v, dx, dy, 0.0]
+                let [v, dx, dy] = noise.noise2_grad([x, y]);
+                [v, dx, dy, T::ZERO]
             }
         }
     }
 
+    /// The function at `p` in the profile `T` (see [`eval`](PointFn::eval)): `f32` is the f32
+    /// profile, `inoise::Ftz32` its flush-to-zero mirror, `inoise::Contracted32` the
+    /// contracted one.
+    pub fn f32_profile<T: inoise::Real + From<f32>>(self, noise: &inoise::Noise, p: Point) -> [f32; 4]
+    where
+        f32: From<T>,
+    {
+        self.eval(noise, p.map(T::from)).map(f32::from)
+    }
+
     /// The f64 reference at `p` (the f32 coordinates widened exactly), laid out as
-    /// [`f32_profile`](PointFn::f32_profile). The expanded-table form has no f64 walk of
-    /// its own: it is the same function, so its reference is `noise`'s.
+    /// [`eval`](PointFn::eval)'s. The expanded-table form has no f64 walk of its own: it is
+    /// the same function, so its reference is `noise`'s.
     pub fn reference64(self, noise: &inoise::Noise, p: Point) -> [f64; 4] {
-        let w = p.map(f64::from);
-        let one = |v: f64| [v, 0.0, 0.0, 0.0];
-        match self {
-            PointFn::Noise | PointFn::NoisePeriodic | PointFn::NoiseGp => one(noise.noise([w[0], w[1], w[2]])),
-            PointFn::NoiseGrad => noise.noise_grad([w[0], w[1], w[2]]),
-            PointFn::Classic => one(noise.classic([w[0], w[1], w[2]])),
-            PointFn::ClassicGrad => noise.classic_grad([w[0], w[1], w[2]]),
-            PointFn::Noise2 => one(noise.noise2([w[0], w[1]])),
-            PointFn::Noise2Grad => {
-                let [v, dx, dy] = noise.noise2_grad([w[0], w[1]]);
-                [v, dx, dy, 0.0]
-            }
-        }
+        let f = if self == PointFn::NoiseGp { PointFn::Noise } else { self };
+        f.eval(noise, p.map(f64::from))
     }
 }
 
@@ -262,8 +289,8 @@ pub enum Check {
 /// How the input buffer at binding 0 is laid out, if there is one.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Input {
-    /// `vec4` per point (x, y, z, unused): 16 bytes.
-    Vec3,
+    /// A `vec4` per point ([`Point`]: the coordinates, then components not read): 16 bytes.
+    Point,
     /// `ivec4` cell then `vec4` fraction per point: 32 bytes.
     Cell,
     /// No input buffer: the kernel makes its own points.
@@ -274,7 +301,7 @@ impl Input {
     /// Bytes per input element (0 without an input buffer).
     pub const fn stride(self) -> u32 {
         match self {
-            Input::Vec3 => 16,
+            Input::Point => 16,
             Input::Cell => 32,
             Input::None => 0,
         }
@@ -340,7 +367,7 @@ impl Kind {
     /// The input layout at binding 0.
     pub const fn input(self) -> Input {
         match self {
-            Kind::Point(_) | Kind::Peer => Input::Vec3,
+            Kind::Point(_) | Kind::Peer => Input::Point,
             Kind::Cell(_) => Input::Cell,
             Kind::Grid(_) | Kind::Figure(_) => Input::None,
         }
@@ -391,6 +418,25 @@ mod tests {
         assert_eq!(dims, [3, 3, 3, 3, 3, 3, 2, 2]);
         assert_eq!(Kind::Cell(CellFn::NoiseGrad).outputs(), 4);
         assert_eq!(Kind::Cell(CellFn::Noise).outputs(), 1);
+        assert_eq!(PointFn::DIMENSIONS, 2..=3);
+    }
+
+    #[test]
+    fn improved_noise_and_its_gradient_have_a_form_in_each_dimension() {
+        use PointFn::*;
+        assert_eq!(Noise.with_dimension(2), Some(Noise2));
+        assert_eq!(Noise2.with_dimension(3), Some(Noise));
+        assert_eq!(NoiseGrad.with_dimension(2), Some(Noise2Grad));
+        assert_eq!(Noise2Grad.with_dimension(3), Some(NoiseGrad));
+        assert_eq!(Noise2Grad.with_dimension(2), Some(Noise2Grad));
+        for f in [NoiseGp, NoisePeriodic, Classic, ClassicGrad] {
+            assert_eq!(f.with_dimension(3), Some(f));
+            assert_eq!(f.with_dimension(2), None);
+        }
+        for f in PointFn::ALL {
+            assert_eq!(f.with_dimension(1), None);
+            assert_eq!(f.with_dimension(4), None);
+        }
     }
 
     #[cfg(feature = "reference")]
@@ -414,6 +460,9 @@ mod tests {
         let b = PointFn::Noise2.reference64(&Noise::PERLIN, [0.3, 0.7, 5.0, 0.0]);
         assert_eq!(a, b);
         // The cell form is the same function at cell + frac.
+        // eval in f64 is the reference at f64 coordinates: 3.14 itself gives Perlin's digits.
+        let e = PointFn::Noise.eval(&Noise::PERLIN, [3.14f64, 42.0, 7.0, 0.0]);
+        assert_eq!(e[0], 0.136_919_958_784_000_12, "{e:?}");
         let cell = CellFn::Noise.reference64(&Noise::PERLIN, [3, 42, 7], [0.5, 0.25, 0.125]);
         let point = PointFn::Noise.reference64(&Noise::PERLIN, [3.5, 42.25, 7.125, 0.0]);
         assert_eq!(cell[0], point[0]);

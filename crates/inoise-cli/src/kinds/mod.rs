@@ -11,7 +11,7 @@ use crate::conformance::{Corpora, Tally};
 use crate::modules::LoadedModule;
 use anyhow::{Result, bail};
 use inoise::{Noise, Perm};
-use inoise_shaders::{Check, GridFn, Kind, PointFn};
+use inoise_shaders::{Check, GridFn, Kind, Point, PointFn};
 use std::time::Duration;
 
 /// The noise configuration a module runs with: the permutation bound to a table buffer and
@@ -159,7 +159,7 @@ pub fn check_len(m: &LoadedModule, c: &Corpora) -> u64 {
 
 /// Times `m` on `n` points (or an image of `n` pixels): throughputs in M samples/s of the
 /// `repeat` runs after a warm-up, its output checked on a sample.
-pub fn time(ctx: &inoise_vk::Context, m: &LoadedModule, pts: &[[f32; 3]], repeat: u64) -> Result<Vec<f64>> {
+pub fn time(ctx: &inoise_vk::Context, m: &LoadedModule, pts: &[Point], repeat: u64) -> Result<Vec<f64>> {
     match m.kind {
         Kind::Point(_) | Kind::Cell(_) | Kind::Peer => point::time(ctx, m, pts, repeat),
         Kind::Grid(f) => grid::time(ctx, m, f, pts.len() as u64, repeat),

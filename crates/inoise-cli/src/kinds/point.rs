@@ -1,19 +1,21 @@
 //! Point kernels (`Kind::Point`, `Kind::Cell`, `Kind::Peer`): points streamed from the input
 //! buffer at binding 0 (SPEC §12), `outputs()` floats per point out, the chunks sized by the
-//! harness. The vec3 and the cell + fraction layouts share one run loop.
+//! harness. A point kind's dimension is its function's ([`PointFn::dimension`]): every
+//! point travels as binding 0's `vec4` ([`Point`]), so nothing here depends on it. The point
+//! and the cell + fraction layouts share one run loop.
 
 use super::{Checked, Params, Tolerance};
 use crate::conformance::{Corpora, Expected, Match, same, split_cell};
 use crate::modules::{LoadedModule, Push};
 use anyhow::{Result, ensure};
 use inoise::{Ftz32, Noise};
-use inoise_shaders::{Input, Kind, PointFn};
+use inoise_shaders::{Input, Kind, Point, PointFn};
 
 /// The points a point kernel is run on.
 #[derive(Clone, Copy, Debug)]
 pub enum Points<'a> {
-    /// `vec3` points (sent as `vec4`).
-    Vec3(&'a [[f32; 3]]),
+    /// Points as binding 0's `vec4`s (the kernel reads its function's dimension of them).
+    Points(&'a [Point]),
     /// Cell + fraction points.
     Cells(&'a [([i32; 3], [f32; 3])]),
 }
@@ -22,7 +24,7 @@ impl Points<'_> {
     /// How many.
     pub fn len(&self) -> usize {
         match self {
-            Points::Vec3(p) => p.len(),
+            Points::Points(p) => p.len(),
             Points::Cells(c) => c.len(),
         }
     }
@@ -34,7 +36,7 @@ impl Points<'_> {
 
     fn input(&self) -> Input {
         match self {
-            Points::Vec3(_) => Input::Vec3,
+            Points::Points(_) => Input::Point,
             Points::Cells(_) => Input::Cell,
         }
     }
@@ -42,9 +44,7 @@ impl Points<'_> {
     /// The input buffer's bytes (SPEC §12).
     fn bytes(&self) -> Vec<u8> {
         match self {
-            Points::Vec3(p) => {
-                p.iter().flat_map(|p| [p[0], p[1], p[2], 0.0].into_iter().flat_map(f32::to_le_bytes)).collect()
-            }
+            Points::Points(p) => p.iter().flatten().flat_map(|v| v.to_le_bytes()).collect(),
             Points::Cells(c) => c
                 .iter()
                 .flat_map(|(cell, f)| {
@@ -66,8 +66,8 @@ fn expected(
     tolerance: Tolerance,
 ) -> Option<[Expected; 4]> {
     let (want, flushed, reference) = match (m.kind, points) {
-        (Kind::Point(f), Points::Vec3(p)) => {
-            let p = [p[i][0], p[i][1], p[i][2], 0.0];
+        (Kind::Point(f), Points::Points(p)) => {
+            let p = p[i];
             (f.f32_profile::<f32>(noise, p), f.f32_profile::<Ftz32>(noise, p), f.reference64(noise, p))
         }
         (Kind::Cell(f), Points::Cells(c)) => {
@@ -200,7 +200,7 @@ pub fn check(
             let e = expected(&noise, m, points, i, tolerance).expect("a checked module has a reference");
             let input = || match points {
                 Points::Cells(cells) => format!("cell {:?} + frac {:?}", cells[i].0, cells[i].1),
-                Points::Vec3(p) => format!("{:?} ({})", p[i], names[i]),
+                Points::Points(p) => format!("{:?} ({})", &p[i][..Corpora::COORDINATES], names[i]),
             };
             let mut flushed = false;
             for k in 0..outs {
@@ -215,8 +215,8 @@ pub fn check(
     match m.kind.input() {
         Input::Cell => chunked(c.cells(), |cells| compare(Points::Cells(cells), &[]))?,
         _ => chunked(c.points(), |chunk| {
-            let (points, names): (Vec<[f32; 3]>, Vec<&str>) = chunk.iter().copied().unzip();
-            compare(Points::Vec3(&points), &names)
+            let (points, names): (Vec<Point>, Vec<&str>) = chunk.iter().copied().unzip();
+            compare(Points::Points(&points), &names)
         })?,
     }
     Ok(r)
@@ -224,11 +224,11 @@ pub fn check(
 
 /// Throughputs of the timed runs of `m` on `pts` (cell kernels get the same points split
 /// into cell + fraction); a sample of the output is checked, except a peer's.
-pub fn time(ctx: &inoise_vk::Context, m: &LoadedModule, pts: &[[f32; 3]], repeat: u64) -> Result<Vec<f64>> {
+pub fn time(ctx: &inoise_vk::Context, m: &LoadedModule, pts: &[Point], repeat: u64) -> Result<Vec<f64>> {
     let params = Params::CHECK;
     let cells: Vec<([i32; 3], [f32; 3])> =
         if m.kind.input() == Input::Cell { pts.iter().map(|&p| split_cell(p)).collect() } else { Vec::new() };
-    let input = if m.kind.input() == Input::Cell { Points::Cells(&cells) } else { Points::Vec3(pts) };
+    let input = if m.kind.input() == Input::Cell { Points::Cells(&cells) } else { Points::Points(pts) };
     let runner = Runner::new(ctx, m, &params)?;
     let mut times = Vec::new();
     let mut got = Vec::new();
