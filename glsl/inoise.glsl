@@ -13,8 +13,9 @@
 // Public API block, the INOISE_* configuration macros, the INOISE_TABLE_* macros of the
 // generated tables region and the inoise_TablesBuffer block of INOISE_TABLES_BUFFER) is public.
 //
-// This file includes nothing: paste it after #version (any #include resolver works, including
-// one that substitutes #include lines without evaluating #if). The tables are a region that
+// This file includes nothing: #include it, or paste it after #version where the compiler has no
+// #include (any resolver works, also one that substitutes #include lines without evaluating
+// #if). The tables are a region that
 // `cargo xtask shaders` writes from crates/inoise and `cargo xtask shaders --check` holds; the
 // rest is hand-written.
 //
