@@ -1,10 +1,7 @@
-// The entry point of a WebGPU-core point kernel (docs/SPEC.md §12).
 // inoise_noise2_grad at the xy of each vec4 point, three floats out (value, d/dx, d/dy: 12
 // bytes a point): modules noise2_grad and noise2_grad_buffer.
-// The SPIR-V module's interface, but for the push constants, which are a uniform buffer at
-// @group(0) @binding(3) (the same bytes). inoise_shaders::wgsl_kernel puts the library first.
-
-
+// Its bindings and `inoise_point(i)`, which `main` (kernels/point.wgsl) calls for each point
+// (docs/SPEC.md §12).
 
 struct inoise_Grad2 {
     v: f32,
@@ -12,23 +9,10 @@ struct inoise_Grad2 {
     dy: f32,
 }
 
-struct inoise_Push {
-    count: u32,
-}
-
 @group(0) @binding(0) var<storage, read> inoise_in: array<vec4<f32>>;
 @group(0) @binding(1) var<storage, read_write> inoise_out: array<inoise_Grad2>;
-@group(0) @binding(3) var<uniform> inoise_push: inoise_Push;
 
-const INOISE_POINT_LOCAL_SIZE: u32 = 64u;
-
-@compute @workgroup_size(INOISE_POINT_LOCAL_SIZE)
-fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
-    // The linear index of a 2-D dispatch, as the SPIR-V kernels compute it.
-    let i = id.y * (groups.x * INOISE_POINT_LOCAL_SIZE) + id.x;
-    if (i >= inoise_push.count) {
-        return;
-    }
+fn inoise_point(i: u32) {
     let g = inoise_noise2_grad(inoise_in[i].xy);
     inoise_out[i] = inoise_Grad2(g.x, g.y, g.z);
 }

@@ -1,31 +1,11 @@
-// The entry point of a WebGPU-core point kernel (docs/SPEC.md §12).
-// inoise_noise3_periodic at the xyz of each vec4 point, the period from the uniform: module
-// noise_periodic.
-// The SPIR-V module's interface, but for the push constants, which are a uniform buffer at
-// @group(0) @binding(3) (the same bytes). inoise_shaders::wgsl_kernel puts the library first.
-
-
-
-struct inoise_Push {
-    count: u32,
-    pad0: u32,
-    pad1: u32,
-    pad2: u32,
-    period: vec4<i32>,
-}
+// inoise_noise3_periodic at the xyz of each vec4 point, the period from the uniform
+// (kernels/push_periodic.wgsl): module noise_periodic.
+// Its bindings and `inoise_point(i)`, which `main` (kernels/point.wgsl) calls for each point
+// (docs/SPEC.md §12).
 
 @group(0) @binding(0) var<storage, read> inoise_in: array<vec4<f32>>;
 @group(0) @binding(1) var<storage, read_write> inoise_out: array<f32>;
-@group(0) @binding(3) var<uniform> inoise_push: inoise_Push;
 
-const INOISE_POINT_LOCAL_SIZE: u32 = 64u;
-
-@compute @workgroup_size(INOISE_POINT_LOCAL_SIZE)
-fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
-    // The linear index of a 2-D dispatch, as the SPIR-V kernels compute it.
-    let i = id.y * (groups.x * INOISE_POINT_LOCAL_SIZE) + id.x;
-    if (i >= inoise_push.count) {
-        return;
-    }
+fn inoise_point(i: u32) {
     inoise_out[i] = inoise_noise3_periodic(inoise_in[i].xyz, inoise_push.period.xyz);
 }
