@@ -250,3 +250,67 @@ fn refused_by_spirv_val(spv: &Path) -> anyhow::Result<Option<String>> {
         format!("spirv-val refuses the linked kernel (another return type?): {}", text.trim())
     }))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::{signatures, store, wrapper};
+
+    #[test]
+    fn the_signatures_are_those_of_spec_12_in_order() {
+        // docs/SPEC.md §12: label, the wrapper's declaration of `f`, the call it stores.
+        let want = [
+            ("value", "float f(vec3);", "inoise_check_out[inoise_check_i] = f(inoise_check_in[inoise_check_i].xyz);"),
+            (
+                "value+gradient",
+                "vec4 f(vec3);",
+                "inoise_check_out[inoise_check_i] = f(inoise_check_in[inoise_check_i].xyz);",
+            ),
+            (
+                "cell",
+                "float f(ivec3, vec3);",
+                "inoise_check_out[inoise_check_i] = f(inoise_check_in[inoise_check_i].cell.xyz, \
+                 inoise_check_in[inoise_check_i].frac.xyz);",
+            ),
+            (
+                "cell value+gradient",
+                "vec4 f(ivec3, vec3);",
+                "inoise_check_out[inoise_check_i] = f(inoise_check_in[inoise_check_i].cell.xyz, \
+                 inoise_check_in[inoise_check_i].frac.xyz);",
+            ),
+            (
+                "2-D value",
+                "float f(vec2);",
+                "inoise_check_out[inoise_check_i] = f(inoise_check_in[inoise_check_i].xy);",
+            ),
+            (
+                "2-D value+gradient",
+                "vec3 f(vec2);",
+                "vec3 inoise_check_g = f(inoise_check_in[inoise_check_i].xy); inoise_check_out[inoise_check_i] = \
+                 inoise_check_Grad2(inoise_check_g.x, inoise_check_g.y, inoise_check_g.z);",
+            ),
+        ];
+        let sigs = signatures();
+        assert_eq!(sigs.len(), want.len());
+        for (sig, (label, declaration, call)) in sigs.iter().zip(want) {
+            assert_eq!(sig.label(), label);
+            assert_eq!(store("f", sig), call, "{label}");
+            let text = wrapper("f", sig);
+            assert!(text.lines().any(|l| l == declaration), "{label}: {text}");
+        }
+        // The buffers: vec4 points (a cell + fraction pair for the cell forms), a float, vec4
+        // or three-float struct out.
+        let buffers: Vec<(&str, &str)> = vec![
+            ("vec4", "float"),
+            ("vec4", "vec4"),
+            ("inoise_check_CellPoint", "float"),
+            ("inoise_check_CellPoint", "vec4"),
+            ("vec4", "float"),
+            ("vec4", "inoise_check_Grad2"),
+        ];
+        for (sig, (input, output)) in sigs.iter().zip(buffers) {
+            let text = wrapper("f", sig);
+            assert!(text.contains(&format!("{{ {input} inoise_check_in[]; }}")), "{text}");
+            assert!(text.contains(&format!("{{ {output} inoise_check_out[]; }}")), "{text}");
+        }
+    }
+}
