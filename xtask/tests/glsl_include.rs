@@ -4,20 +4,10 @@
 //! includes itself. Also which GLSL ES stages need `precision` lines (docs/SHADERS.md says:
 //! fragment only).
 
-use std::path::{Path, PathBuf};
+mod common;
+
+use common::{body, copy_glsl, read, root, text, xtask};
 use std::process::{Command, Output};
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap().to_path_buf()
-}
-
-fn text(out: &Output) -> String {
-    format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr))
-}
-
-fn read(rel: &str) -> String {
-    std::fs::read_to_string(root().join(rel)).unwrap_or_else(|e| panic!("{rel}: {e}"))
-}
 
 /// A textual include resolver such as moderngl's: every line `#include "name"` is replaced by
 /// the text registered as `name` (recursively), whatever `#if` it sits in; a name that is not
@@ -143,27 +133,9 @@ fn a_user_shader_in_shared_mode_compiles_and_one_without_the_second_file_does_no
     assert!(text(&out).contains("include inoise.glsl, then this file"), "{}", text(&out));
 }
 
-/// Calls every public function, so every profile type-checks all of them.
-const CALLS: &str = "inoise_noise3(p) + inoise_noise3_cell(ivec3(1, 2, 3), p) + inoise_noise3_grad(p).y \
-    + inoise_noise3_cell_grad(ivec3(4), p).z + inoise_noise3_periodic(p, ivec3(4, 5, 6)) + inoise_classic3(p) \
-    + inoise_classic3_grad(p).w + inoise_fbm3(p, 4, 2.0, 0.5) + inoise_turbulence3(p, 3, 2.0, 0.5) \
-    + inoise_ridged3(p, 3, 2.0, 0.5, 1.0)";
-
 /// A shader of `stage` that calls every function, the include pasted in after the preamble.
 fn shader(version: &str, preamble: &str, stage: &str) -> String {
-    let body = match stage {
-        "vert" => format!(
-            "layout(location = 0) in vec3 pos;\nout float v;\nvoid main() {{ vec3 p = pos; v = {CALLS}; gl_Position = vec4(pos, v); }}\n"
-        ),
-        "frag" => format!(
-            "in vec3 pos;\nlayout(location = 0) out vec4 color;\nvoid main() {{ vec3 p = pos; color = vec4({CALLS}); }}\n"
-        ),
-        _ => format!(
-            "layout(local_size_x = 64) in;\nlayout(std430, binding = 0) buffer Out {{ float o[]; }};\n\
-             void main() {{ vec3 p = vec3(gl_GlobalInvocationID); o[gl_GlobalInvocationID.x] = {CALLS}; }}\n"
-        ),
-    };
-    format!("#version {version}\n{preamble}{}\n{body}", read("glsl/inoise.glsl"))
+    format!("#version {version}\n{preamble}{}\n{}", read("glsl/inoise.glsl"), body(stage))
 }
 
 /// GLSL ES gives `float` no default precision in fragment shaders only; vertex and compute
@@ -188,20 +160,7 @@ fn es_needs_precision_lines_only_in_fragment_shaders() {
 /// stale, and a build rewrites the region and keeps every hand-written line.
 #[test]
 fn shaders_check_holds_the_tables_region() {
-    let tmp = tempfile::tempdir().unwrap();
-    let mut stack = vec![PathBuf::from("glsl")];
-    while let Some(d) = stack.pop() {
-        std::fs::create_dir_all(tmp.path().join(&d)).unwrap();
-        for e in std::fs::read_dir(root().join(&d)).unwrap() {
-            let rel = d.join(e.unwrap().file_name());
-            if root().join(&rel).is_dir() {
-                stack.push(rel);
-            } else {
-                std::fs::copy(root().join(&rel), tmp.path().join(&rel)).unwrap();
-            }
-        }
-    }
-    let xtask = |args: &[&str]| Command::new(env!("CARGO_BIN_EXE_xtask")).args(args).output().unwrap();
+    let tmp = copy_glsl();
     let t = tmp.path().to_str().unwrap();
     let out = xtask(&["shaders", "--root", t]);
     assert!(out.status.success(), "{}", text(&out));
