@@ -351,30 +351,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
 
 #[test]
 fn bevy_form_composes_with_naga_oil_and_matches_the_f32_profile() {
-    use naga_oil::compose::{ComposableModuleDescriptor, Composer, NagaModuleDescriptor, ShaderLanguage, ShaderType};
-    use wgpu::naga::valid::{Capabilities, ValidationFlags, Validator};
-    let mut composer = Composer::default();
-    let added = composer.add_composable_module(ComposableModuleDescriptor {
-        source: inoise_shaders::INOISE_WGSL_BEVY,
-        file_path: "inoise.wgsl",
-        language: ShaderLanguage::Wgsl,
-        ..Default::default()
-    });
-    if let Err(e) = added {
-        panic!("naga_oil refuses the Bevy form: {}", e.emit_to_string(&composer));
-    }
-    let module = composer
-        .make_naga_module(NagaModuleDescriptor {
-            source: BEVY_USER,
-            file_path: "user.wgsl",
-            shader_type: ShaderType::Wgsl,
-            ..Default::default()
-        })
-        .unwrap_or_else(|e| panic!("naga_oil cannot compose the user shader: {}", e.emit_to_string(&composer)));
-    // What plain WebGPU offers: no capabilities.
-    Validator::new(ValidationFlags::all(), Capabilities::empty())
-        .validate(&module)
-        .unwrap_or_else(|e| panic!("the composed module does not validate: {e:?}"));
+    let module = compose_with_bevy_form(BEVY_USER, "user.wgsl");
     let gpu = Gpu::new();
     let pts = points();
     let count = pts.len() as u32;
@@ -429,12 +406,18 @@ fn library_has_the_glsl_public_api() {
 /// naga_oil and validates with no capabilities (plain WebGPU).
 #[test]
 fn readme_wgsl_example_composes_and_validates() {
-    use naga_oil::compose::{ComposableModuleDescriptor, Composer, NagaModuleDescriptor, ShaderLanguage, ShaderType};
-    use wgpu::naga::valid::{Capabilities, ValidationFlags, Validator};
     let readme = include_str!("../../../README.md");
     let section = readme.split("## Quick start: WGSL and Bevy").nth(1).expect("the README's WGSL section");
     let block = section.split("```wgsl\n").nth(1).and_then(|s| s.split("```").next()).expect("a wgsl block");
     assert!(block.contains("#import inoise::"), "{block}");
+    compose_with_bevy_form(block, "README.md");
+}
+
+/// `source` composed by naga_oil (Bevy's composer) with the library's Bevy form registered as
+/// the module `inoise`, and validated with no capabilities (what plain WebGPU offers).
+fn compose_with_bevy_form(source: &str, file_path: &str) -> wgpu::naga::Module {
+    use naga_oil::compose::{ComposableModuleDescriptor, Composer, NagaModuleDescriptor, ShaderLanguage, ShaderType};
+    use wgpu::naga::valid::{Capabilities, ValidationFlags, Validator};
     let mut composer = Composer::default();
     if let Err(e) = composer.add_composable_module(ComposableModuleDescriptor {
         source: inoise_shaders::INOISE_WGSL_BEVY,
@@ -446,13 +429,14 @@ fn readme_wgsl_example_composes_and_validates() {
     }
     let module = composer
         .make_naga_module(NagaModuleDescriptor {
-            source: block,
-            file_path: "README.md",
+            source,
+            file_path,
             shader_type: ShaderType::Wgsl,
             ..Default::default()
         })
-        .unwrap_or_else(|e| panic!("naga_oil cannot compose the README's shader: {}", e.emit_to_string(&composer)));
+        .unwrap_or_else(|e| panic!("naga_oil cannot compose {file_path}: {}", e.emit_to_string(&composer)));
     Validator::new(ValidationFlags::all(), Capabilities::empty())
         .validate(&module)
-        .unwrap_or_else(|e| panic!("the README's shader does not validate: {e:?}"));
+        .unwrap_or_else(|e| panic!("{file_path} composed does not validate: {e:?}"));
+    module
 }
