@@ -1,8 +1,8 @@
 //! The WGSL part of `cargo xtask export --to DIR`: `DIR/wgsl/inoise.wgsl` (the library,
 //! `inoise_shaders::INOISE_WGSL`), `DIR/wgsl/inoise_bevy.wgsl` (its Bevy form) and one
-//! `DIR/wgsl/<module>.wgsl` per module: the WebGPU-core kernel (`inoise_shaders::WgslKernel`,
-//! the hand-written library and entry point with a uniform buffer instead of push constants)
-//! where the module has one, else naga's translation of the SPIR-V, which keeps the push
+//! `DIR/wgsl/<module>.wgsl` per module: the WebGPU-core kernel (`inoise_shaders::WgslKernel`:
+//! the hand-written library, uniform block, shared entry point and kernel file; a uniform buffer
+//! instead of push constants) where the module has one, else naga's translation of the SPIR-V, which keeps the push
 //! constants as `var<immediate>` (wgpu's `IMMEDIATES` feature and an explicit pipeline layout).
 
 use anyhow::{Context, Result, anyhow};
