@@ -42,6 +42,7 @@ pub enum Impl {
     Vk,
 }
 
+/// The options of `inoise bake`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// The file to write: `.png` (16-bit grayscale) or `.exr` (32-bit float, channel Y),
@@ -89,6 +90,7 @@ pub struct Args {
     /// the same bits.
     #[arg(long = "impl", value_enum, default_value_t = Impl::F32)]
     pub imp: Impl,
+    /// Which device (`--impl vk`).
     #[command(flatten)]
     pub device: DeviceArgs,
     /// No progress bar.
@@ -293,6 +295,7 @@ fn device_module(spec: &TileSpec) -> Result<LoadedModule, Failure> {
     })
 }
 
+/// `inoise bake`: writes the texture `--out` names.
 pub fn run(args: &Args) -> Result<(), Failure> {
     let spec = args.spec()?;
     encode::Output::check(&args.out).map_err(Failure::input)?;

@@ -23,8 +23,10 @@ fn is_baseline(m: &LoadedModule) -> bool {
     m.kind == Kind::Point(PointFn::Noise) && m.tables == Tables::Buffer
 }
 
+/// The options of `inoise bench`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
+    /// Which device.
     #[command(flatten)]
     pub device: DeviceArgs,
     /// Points per run.
@@ -130,6 +132,7 @@ fn timeable(m: &LoadedModule) -> bool {
     )
 }
 
+/// `inoise bench`: times the modules on the device (and the CPU paths beside them).
 pub fn run(args: &Args) -> Result<(), Failure> {
     manifest_applies(args.manifest.as_deref(), args.module.as_deref(), false)?;
     let source = source(args.manifest.as_deref());

@@ -15,8 +15,10 @@ use indicatif::{ProgressBar, ProgressStyle};
 use inoise_shaders::{Check, Kind};
 use std::path::PathBuf;
 
+/// The options of `inoise check`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
+    /// Which device.
     #[command(flatten)]
     pub device: DeviceArgs,
     /// One module: a manifest name (`noise_hash`, ...) or a `.spv` file implementing the

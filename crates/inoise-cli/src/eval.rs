@@ -44,6 +44,7 @@ pub enum Impl {
     Vk,
 }
 
+/// The options of `inoise eval`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// Read points from FILE instead of stdin.
@@ -512,6 +513,7 @@ impl Device {
     }
 }
 
+/// `inoise eval`: one line out per point read.
 pub fn run(args: &Args) -> Result<(), Failure> {
     let function = args.check_options_apply()?;
     let noise = args.noise().map_err(Failure::input)?;

@@ -39,8 +39,10 @@ pub enum Figures {
     All,
 }
 
+/// The options of `inoise paper`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
+    /// Which device.
     #[command(flatten)]
     pub device: DeviceArgs,
     /// Output directory for fig1a.png, fig1b.png, fig2a.png, fig2b.png, created with the first
@@ -240,6 +242,7 @@ impl Drop for OutDir {
     }
 }
 
+/// `inoise paper`: the paper's Figures 1 and 2 and its defects as numbers.
 pub fn run(args: &Args) -> Result<(), Failure> {
     if args.imp == Renderer::F32
         && let Some(option) = args.device.given()
