@@ -69,7 +69,7 @@
 // ES >= 3.20; see INOISE_PRECISE). A zero result may come back as +0 or -0 (compare with ==);
 // NaN and infinite inputs give an unspecified value (indices stay in range, SPEC §9).
 
-// Improved Noise at p, period 256 (SPEC §2, §3): inoise::Noise::noise, or noise_gp with
+// Improved Noise at p, period 256 (SPEC §2, §3): inoise::Noise::noise, or noise_expanded with
 // INOISE_GRADIENT_EXPANDED (same value up to the sign of a zero). Range |v| <= 1.0363538
 // (SPEC §10). No bound on |f32 - f64| is derived (SPEC §10): the largest observed over the
 // corpora of inoise::corpus is 2.44e-6 (value) and 7.63e-6 (gradient component). The input is a float: at |x| ~ 10^4 it resolves only
@@ -188,7 +188,7 @@ void inoise_tables_shared_init();
 // P[0..512]: entry n in bits 8*(n&3).. of word n>>2.
 #define INOISE_TABLE_P_WORDS uint[128](0x5b89a097u, 0x0d830f5au, 0x35605fc9u, 0xe107e9c2u, 0x1e67248cu, 0x63088e45u, 0x0a15f025u, 0x9406be17u, 0x4bea78f7u, 0x3ec51a00u, 0xcbdbfc5eu, 0x200b2375u, 0x5821b139u, 0x573895edu, 0x887d14aeu, 0xaf44a8abu, 0x8647a54au, 0xa61b308bu, 0xe79e924du, 0x7ae56f53u, 0xe685d33cu, 0x295c69dcu, 0x28f52e37u, 0x368f66f4u, 0xa13f1941u, 0x4950d801u, 0xbb844cd1u, 0xa91259d0u, 0x8287c4c8u, 0x569fbc74u, 0xc66d64a4u, 0x4003baadu, 0xfae2d934u, 0xca057b7cu, 0x7e769326u, 0xd45552ffu, 0xe33bcecfu, 0x113a102fu, 0x2a1cbdb6u, 0xd5aab7dfu, 0x0298f877u, 0x46a39a2cu, 0x9b6599ddu, 0x09ac2ba7u, 0xfd271681u, 0x6e6c6213u, 0xe8e0714fu, 0x6870b9b2u, 0xe461f6dau, 0xc1f222fbu, 0x0c90d2eeu, 0xf1a2b3bfu, 0xeb913351u, 0x6bef0ef9u, 0x1fd6c031u, 0x9d6ac7b5u, 0xb0cc54b8u, 0x2d327973u, 0xfe96047fu, 0x5dcdec8au, 0x1d4372deu, 0x8df34818u, 0x424ec380u, 0xb49c3dd7u, 0x5b89a097u, 0x0d830f5au, 0x35605fc9u, 0xe107e9c2u, 0x1e67248cu, 0x63088e45u, 0x0a15f025u, 0x9406be17u, 0x4bea78f7u, 0x3ec51a00u, 0xcbdbfc5eu, 0x200b2375u, 0x5821b139u, 0x573895edu, 0x887d14aeu, 0xaf44a8abu, 0x8647a54au, 0xa61b308bu, 0xe79e924du, 0x7ae56f53u, 0xe685d33cu, 0x295c69dcu, 0x28f52e37u, 0x368f66f4u, 0xa13f1941u, 0x4950d801u, 0xbb844cd1u, 0xa91259d0u, 0x8287c4c8u, 0x569fbc74u, 0xc66d64a4u, 0x4003baadu, 0xfae2d934u, 0xca057b7cu, 0x7e769326u, 0xd45552ffu, 0xe33bcecfu, 0x113a102fu, 0x2a1cbdb6u, 0xd5aab7dfu, 0x0298f877u, 0x46a39a2cu, 0x9b6599ddu, 0x09ac2ba7u, 0xfd271681u, 0x6e6c6213u, 0xe8e0714fu, 0x6870b9b2u, 0xe461f6dau, 0xc1f222fbu, 0x0c90d2eeu, 0xf1a2b3bfu, 0xeb913351u, 0x6bef0ef9u, 0x1fd6c031u, 0x9d6ac7b5u, 0xb0cc54b8u, 0x2d327973u, 0xfe96047fu, 0x5dcdec8au, 0x1d4372deu, 0x8df34818u, 0x424ec380u, 0xb49c3dd7u)
 // GP[0..512]: each byte (gx + 1) | (gy + 1) << 2 | (gz + 1) << 4, packed as P.
-#define INOISE_TABLE_GP_WORDS uint[128](0x01211a04u, 0x21100109u, 0x241a0121u, 0x18042112u, 0x1804261au, 0x10291824u, 0x09241a24u, 0x26061804u, 0x01092904u, 0x1824091au, 0x01011a18u, 0x1a011024u, 0x29181821u, 0x04292421u, 0x29212618u, 0x01262901u, 0x06042409u, 0x06011a01u, 0x04181221u, 0x09240110u, 0x0624101au, 0x211a211au, 0x29241804u, 0x06010626u, 0x18012118u, 0x211a2918u, 0x01261a18u, 0x2112211au, 0x12042629u, 0x06011a26u, 0x06212626u, 0x1a100921u, 0x09122126u, 0x0924011au, 0x18061006u, 0x26241201u, 0x10011801u, 0x18091a01u, 0x091a2106u, 0x24090401u, 0x12292904u, 0x0610091au, 0x01242121u, 0x211a0104u, 0x21040618u, 0x181a1210u, 0x291a1801u, 0x291a2112u, 0x26180609u, 0x18121201u, 0x1a1a1218u, 0x18121001u, 0x01181018u, 0x01011821u, 0x01061a18u, 0x21090424u, 0x1a1a2629u, 0x21122110u, 0x18062601u, 0x21211a09u, 0x21101218u, 0x21102929u, 0x1218101au, 0x261a2104u, 0x01211a04u, 0x21100109u, 0x241a0121u, 0x18042112u, 0x1804261au, 0x10291824u, 0x09241a24u, 0x26061804u, 0x01092904u, 0x1824091au, 0x01011a18u, 0x1a011024u, 0x29181821u, 0x04292421u, 0x29212618u, 0x01262901u, 0x06042409u, 0x06011a01u, 0x04181221u, 0x09240110u, 0x0624101au, 0x211a211au, 0x29241804u, 0x06010626u, 0x18012118u, 0x211a2918u, 0x01261a18u, 0x2112211au, 0x12042629u, 0x06011a26u, 0x06212626u, 0x1a100921u, 0x09122126u, 0x0924011au, 0x18061006u, 0x26241201u, 0x10011801u, 0x18091a01u, 0x091a2106u, 0x24090401u, 0x12292904u, 0x0610091au, 0x01242121u, 0x211a0104u, 0x21040618u, 0x181a1210u, 0x291a1801u, 0x291a2112u, 0x26180609u, 0x18121201u, 0x1a1a1218u, 0x18121001u, 0x01181018u, 0x01011821u, 0x01061a18u, 0x21090424u, 0x1a1a2629u, 0x21122110u, 0x18062601u, 0x21211a09u, 0x21101218u, 0x21102929u, 0x1218101au, 0x261a2104u)
+#define INOISE_TABLE_EXPANDED_WORDS uint[128](0x01211a04u, 0x21100109u, 0x241a0121u, 0x18042112u, 0x1804261au, 0x10291824u, 0x09241a24u, 0x26061804u, 0x01092904u, 0x1824091au, 0x01011a18u, 0x1a011024u, 0x29181821u, 0x04292421u, 0x29212618u, 0x01262901u, 0x06042409u, 0x06011a01u, 0x04181221u, 0x09240110u, 0x0624101au, 0x211a211au, 0x29241804u, 0x06010626u, 0x18012118u, 0x211a2918u, 0x01261a18u, 0x2112211au, 0x12042629u, 0x06011a26u, 0x06212626u, 0x1a100921u, 0x09122126u, 0x0924011au, 0x18061006u, 0x26241201u, 0x10011801u, 0x18091a01u, 0x091a2106u, 0x24090401u, 0x12292904u, 0x0610091au, 0x01242121u, 0x211a0104u, 0x21040618u, 0x181a1210u, 0x291a1801u, 0x291a2112u, 0x26180609u, 0x18121201u, 0x1a1a1218u, 0x18121001u, 0x01181018u, 0x01011821u, 0x01061a18u, 0x21090424u, 0x1a1a2629u, 0x21122110u, 0x18062601u, 0x21211a09u, 0x21101218u, 0x21102929u, 0x1218101au, 0x261a2104u, 0x01211a04u, 0x21100109u, 0x241a0121u, 0x18042112u, 0x1804261au, 0x10291824u, 0x09241a24u, 0x26061804u, 0x01092904u, 0x1824091au, 0x01011a18u, 0x1a011024u, 0x29181821u, 0x04292421u, 0x29212618u, 0x01262901u, 0x06042409u, 0x06011a01u, 0x04181221u, 0x09240110u, 0x0624101au, 0x211a211au, 0x29241804u, 0x06010626u, 0x18012118u, 0x211a2918u, 0x01261a18u, 0x2112211au, 0x12042629u, 0x06011a26u, 0x06212626u, 0x1a100921u, 0x09122126u, 0x0924011au, 0x18061006u, 0x26241201u, 0x10011801u, 0x18091a01u, 0x091a2106u, 0x24090401u, 0x12292904u, 0x0610091au, 0x01242121u, 0x211a0104u, 0x21040618u, 0x181a1210u, 0x291a1801u, 0x291a2112u, 0x26180609u, 0x18121201u, 0x1a1a1218u, 0x18121001u, 0x01181018u, 0x01011821u, 0x01061a18u, 0x21090424u, 0x1a1a2629u, 0x21122110u, 0x18062601u, 0x21211a09u, 0x21101218u, 0x21102929u, 0x1218101au, 0x261a2104u)
 // GRAD16[h].x + 1 (resp. .y, .z) in bits 2h..2h+2.
 #define INOISE_TABLE_GRAD16_X 0x46552222u
 #define INOISE_TABLE_GRAD16_Y 0x2222550au
@@ -232,16 +232,16 @@ void inoise_tables_copy_init()
     }
 }
 uint inoise_i_p_word(int i) { return inoise_i_tables_copy[i]; }
-uint inoise_i_gp_word(int i) { return inoise_i_tables_copy[128 + i]; }
+uint inoise_i_expanded_word(int i) { return inoise_i_tables_copy[128 + i]; }
 #else
 uint inoise_i_p_word(int i) { return inoise_tables_words[i]; }
-uint inoise_i_gp_word(int i) { return inoise_tables_words[128 + i]; }
+uint inoise_i_expanded_word(int i) { return inoise_tables_words[128 + i]; }
 #endif
 #else
 INOISE_I_TABLE_STORAGE uint inoise_i_p_words[128] = INOISE_TABLE_P_WORDS;
-INOISE_I_TABLE_STORAGE uint inoise_i_gp_words[128] = INOISE_TABLE_GP_WORDS;
+INOISE_I_TABLE_STORAGE uint inoise_i_expanded_words[128] = INOISE_TABLE_EXPANDED_WORDS;
 uint inoise_i_p_word(int i) { return inoise_i_p_words[i]; }
-uint inoise_i_gp_word(int i) { return inoise_i_gp_words[i]; }
+uint inoise_i_expanded_word(int i) { return inoise_i_expanded_words[i]; }
 #endif
 
 #if !defined(INOISE_NO_CLASSIC)
@@ -259,10 +259,10 @@ vec3 inoise_i_classic_gradient(int i)
 int inoise_i_perm(int n) { return int((inoise_i_p_word(n >> 2) >> uint((n & 3) << 3)) & 255u); }
 
 // The code of GP[n] for n in 0..512: (gx + 1) | (gy + 1) << 2 | (gz + 1) << 4.
-int inoise_i_gp_code(int n) { return int((inoise_i_gp_word(n >> 2) >> uint((n & 3) << 3)) & 255u); }
+int inoise_i_expanded_code(int n) { return int((inoise_i_expanded_word(n >> 2) >> uint((n & 3) << 3)) & 255u); }
 
 // A GP code as its gradient, floats -1, 0, 1.
-vec3 inoise_i_gp_gradient(int code)
+vec3 inoise_i_expanded_gradient(int code)
 {
     return vec3(float((code & 3) - 1), float(((code >> 2) & 3) - 1), float(((code >> 4) & 3) - 1));
 }
@@ -335,7 +335,7 @@ float inoise_i_dot3(vec3 g, float x, float y, float z)
 float inoise_i_corner(int code, float x, float y, float z)
 {
 #if defined(INOISE_GRADIENT_EXPANDED)
-    return inoise_i_dot3(inoise_i_gp_gradient(code), x, y, z);
+    return inoise_i_dot3(inoise_i_expanded_gradient(code), x, y, z);
 #else
     return inoise_i_grad(code, x, y, z);
 #endif
@@ -443,7 +443,7 @@ void inoise_i_corners(ivec3 c0, ivec3 c1, out ivec4 n0, out ivec4 n1)
 int inoise_i_code(int n)
 {
 #if defined(INOISE_GRADIENT_EXPANDED)
-    return inoise_i_gp_code(n);
+    return inoise_i_expanded_code(n);
 #else
     return inoise_i_perm(n);
 #endif

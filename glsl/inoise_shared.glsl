@@ -24,7 +24,7 @@
 #endif
 
 // Pair tables, one entry per uint: inoise_i_shared_p2[n] = P[n] | P[n + 1] << 8 and (with
-// INOISE_GRADIENT_EXPANDED) inoise_i_shared_gp2[n] = code(GP[n]) | code(GP[n + 1]) << 8, for n in
+// INOISE_GRADIENT_EXPANDED) inoise_i_shared_expanded2[n] = code(GP[n]) | code(GP[n + 1]) << 8, for n in
 // 0..512 (P[512] = P[0]). Because P repeats with period 256, P[a + c1] = P[a + c0 + 1] for every
 // index the walk forms (c1 = (c0 + 1) & 255), so one read gives both neighbours.
 #if !defined(INOISE_TABLES_SHARED_AFTER_LAYOUT)
@@ -32,7 +32,7 @@
 #endif
 shared uint inoise_i_shared_p2[512];
 #if defined(INOISE_GRADIENT_EXPANDED)
-shared uint inoise_i_shared_gp2[512];
+shared uint inoise_i_shared_expanded2[512];
 #endif
 
 uint inoise_i_byte(uint w, int n) { return (w >> uint((n & 3) << 3)) & 255u; }
@@ -47,7 +47,7 @@ void inoise_tables_shared_init()
         int m = (n + 1) & 511;
         inoise_i_shared_p2[k] = inoise_i_byte(inoise_i_p_word(n >> 2), n) | (inoise_i_byte(inoise_i_p_word(m >> 2), m) << 8);
 #if defined(INOISE_GRADIENT_EXPANDED)
-        inoise_i_shared_gp2[k] = inoise_i_byte(inoise_i_gp_word(n >> 2), n) | (inoise_i_byte(inoise_i_gp_word(m >> 2), m) << 8);
+        inoise_i_shared_expanded2[k] = inoise_i_byte(inoise_i_expanded_word(n >> 2), n) | (inoise_i_byte(inoise_i_expanded_word(m >> 2), m) << 8);
 #endif
     }
     barrier();
@@ -63,7 +63,7 @@ void inoise_i_shared_corner_codes(ivec3 c0, out ivec4 h0, out ivec4 h1)
     uint qb = inoise_i_shared_p2[int(qx >> 8) + c0.y];
     ivec4 n0 = ivec4(qa & 255u, qb & 255u, qa >> 8, qb >> 8) + c0.z;
 #if defined(INOISE_GRADIENT_EXPANDED)
-    uvec4 h = uvec4(inoise_i_shared_gp2[n0.x], inoise_i_shared_gp2[n0.y], inoise_i_shared_gp2[n0.z], inoise_i_shared_gp2[n0.w]);
+    uvec4 h = uvec4(inoise_i_shared_expanded2[n0.x], inoise_i_shared_expanded2[n0.y], inoise_i_shared_expanded2[n0.z], inoise_i_shared_expanded2[n0.w]);
 #else
     uvec4 h = uvec4(inoise_i_shared_p2[n0.x], inoise_i_shared_p2[n0.y], inoise_i_shared_p2[n0.z], inoise_i_shared_p2[n0.w]);
 #endif

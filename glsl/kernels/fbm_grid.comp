@@ -13,7 +13,7 @@ layout(constant_id = 1) const float lacunarity = 2.0;
 layout(constant_id = 2) const float gain = 0.5;
 layout(constant_id = 3) const float offset = 1.0;
 // The fractal shape: INOISE_FRACTAL_FBM, _TURBULENCE or _RIDGED (0, 1, 2).
-layout(constant_id = 4) const int mode = INOISE_FRACTAL_FBM;
+layout(constant_id = 4) const int shape = INOISE_FRACTAL_FBM;
 layout(constant_id = 5) const float frequency = 1.0;
 layout(constant_id = 6) const float norm = 1.0;
 
@@ -36,5 +36,5 @@ void main()
     uint px = i % inoise_push.width;
     uint py = i / inoise_push.width;
     INOISE_PRECISE vec2 xy = inoise_push.origin + vec2(float(px), float(py)) * inoise_push.scale;
-    inoise_out[i] = inoise_fractal3_scaled(vec3(xy, inoise_push.z), octaves, frequency, lacunarity, gain, offset, mode, norm);
+    inoise_out[i] = inoise_fractal3_scaled(vec3(xy, inoise_push.z), octaves, frequency, lacunarity, gain, offset, shape, norm);
 }

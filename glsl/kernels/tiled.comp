@@ -15,7 +15,7 @@ layout(constant_id = 1) const float lacunarity = 2.0;
 layout(constant_id = 2) const float gain = 0.5;
 layout(constant_id = 3) const float offset = 1.0;
 // The fractal shape: INOISE_FRACTAL_FBM, _TURBULENCE or _RIDGED (0, 1, 2).
-layout(constant_id = 4) const int mode = INOISE_FRACTAL_FBM;
+layout(constant_id = 4) const int shape = INOISE_FRACTAL_FBM;
 layout(constant_id = 5) const float frequency = 1.0;
 
 layout(std430, set = 0, binding = 1) buffer inoise_Outputs { float inoise_out[]; };
@@ -44,12 +44,12 @@ void main()
     uint py = (i / inoise_push.width) % inoise_push.height;
     uint pz = i / (inoise_push.width * inoise_push.height);
     INOISE_PRECISE vec3 p = vec3(float(px), float(py), float(pz)) * inoise_push.scale.xyz;
-    inoise_out[k] = inoise_tiled3(p, octaves, frequency, lacunarity, gain, offset, mode, inoise_push.norm,
+    inoise_out[k] = inoise_tiled3(p, octaves, frequency, lacunarity, gain, offset, shape, inoise_push.norm,
                                   inoise_push.period.xyz);
 #else
     uint py = i / inoise_push.width;
     INOISE_PRECISE vec2 p = vec2(float(px), float(py)) * inoise_push.scale.xy;
-    inoise_out[k] = inoise_tiled2(p, octaves, frequency, lacunarity, gain, offset, mode, inoise_push.norm,
+    inoise_out[k] = inoise_tiled2(p, octaves, frequency, lacunarity, gain, offset, shape, inoise_push.norm,
                                   inoise_push.period.xy);
 #endif
 }

@@ -103,7 +103,7 @@ fn a_shared_table_kernel_resolves_textually_to_the_shipped_module() {
         assert!(spv.as_deref() == Some(&shipped[..]), "{}: the textual resolution differs from spirv/", m.name);
         checked += 1;
     }
-    assert_eq!(checked, 4, "noise_hash_shared, noise_gp_shared, noise_grid, noise_gp_grid");
+    assert_eq!(checked, 4, "noise_hash_shared, noise_expanded_shared, noise_grid, noise_expanded_grid");
 }
 
 /// Shared mode in a user's shader: define the macro, include both files, in this order.

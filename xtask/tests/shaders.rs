@@ -287,7 +287,7 @@ fn generated_tables_decode_to_the_rust_tables() {
     let include = std::fs::read_to_string(root().join("glsl/inoise.glsl")).unwrap();
     let begin = "// BEGIN generated tables (cargo xtask shaders)\n";
     let t = include.split(begin).nth(1).expect("the tables region").split("// END generated tables\n").next().unwrap();
-    let (p, gp) = (macro_words(t, "INOISE_TABLE_P_WORDS"), macro_words(t, "INOISE_TABLE_GP_WORDS"));
+    let (p, gp) = (macro_words(t, "INOISE_TABLE_P_WORDS"), macro_words(t, "INOISE_TABLE_EXPANDED_WORDS"));
     assert_eq!((p.len(), gp.len()), (128, 128));
     // The lookups exactly as inoise.glsl spells them (inoise_i_perm, inoise_i_gp, inoise_i_grad16).
     let byte = |w: &[u32], n: usize| ((w[n >> 2] >> ((n & 3) << 3)) & 255) as i32;
@@ -506,8 +506,8 @@ fn every_module_fits_the_vulkan_minimum_limits() {
 /// names one is refused before anything is built, and the Rust data lists them all.
 #[test]
 fn catalogue_defines_are_derived_from_the_typed_fields() {
-    let gp_shared = inoise_shaders::MODULES.iter().find(|m| m.name == "noise_gp_shared").unwrap();
-    let mut defines = gp_shared.defines.to_vec();
+    let expanded_shared = inoise_shaders::MODULES.iter().find(|m| m.name == "noise_expanded_shared").unwrap();
+    let mut defines = expanded_shared.defines.to_vec();
     defines.sort_unstable();
     assert_eq!(
         defines,

@@ -349,7 +349,7 @@ impl Args {
         let (named, option) = match (self.classic, self.expanded, self.gradient) {
             (true, _, true) => (PointFn::ClassicGrad, "--classic"),
             (true, _, false) => (PointFn::Classic, "--classic"),
-            (_, true, _) => (PointFn::NoiseGp, "--expanded"),
+            (_, true, _) => (PointFn::NoiseExpanded, "--expanded"),
             (_, _, true) => (PointFn::NoiseGrad, "--gradient"),
             _ => (PointFn::Noise, "noise"),
         };

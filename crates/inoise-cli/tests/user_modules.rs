@@ -86,7 +86,7 @@ fn exported_hlsl_compiles_with_glslang_and_passes_the_check() {
         assert!(o.status.success(), "{}: {}", m.name, text(&o));
         use inoise_shaders::{Kind, PointFn};
         let point =
-            matches!(m.kind, Kind::Point(PointFn::Noise | PointFn::NoiseGp | PointFn::NoiseGrad) | Kind::Cell(_))
+            matches!(m.kind, Kind::Point(PointFn::Noise | PointFn::NoiseExpanded | PointFn::NoiseGrad) | Kind::Cell(_))
                 && m.check == inoise_shaders::Check::Exact
                 && m.interface.push_constants.as_ref().is_some_and(|p| p.size == 4)
                 && m.interface.spec_constants.is_empty();
@@ -95,7 +95,7 @@ fn exported_hlsl_compiles_with_glslang_and_passes_the_check() {
             checked.push(m.name);
         }
     }
-    // noise_hash, noise_gp, noise_grad, their _buffer variants and the two cell kernels.
+    // noise_hash, noise_expanded, noise_grad, their _buffer variants and the two cell kernels.
     assert_eq!(checked.len(), 8, "{checked:?}");
 
     // The other point kernels compute another function (classic noise, its gradient, 2-D noise

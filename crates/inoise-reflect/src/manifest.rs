@@ -145,7 +145,7 @@ impl CatalogueEntry {
     /// `INOISE_TABLES_SHARED` for shared tables, `INOISE_POINT_LOCAL_SIZE_ID=N` for a
     /// `workgroup` with `size_id = N`.
     pub fn defines(&self) -> Vec<String> {
-        let expanded = matches!(self.kind, Kind::Point(PointFn::NoiseGp) | Kind::Grid(GridFn::NoiseGp));
+        let expanded = matches!(self.kind, Kind::Point(PointFn::NoiseExpanded) | Kind::Grid(GridFn::NoiseExpanded));
         let mut d = self.extra_defines.clone();
         d.extend(
             [(expanded, EXPANDED), (self.tables.buffer(), BUFFER), (self.tables == Tables::Shared, SHARED)]

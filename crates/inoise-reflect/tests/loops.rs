@@ -18,9 +18,9 @@ fn every_shipped_module_has_only_proven_loops() {
     // fractal kernels loop over octaves, and tiled3 also copies its tables privately.
     let expected = [
         ("noise_hash_shared", 1),
-        ("noise_gp_shared", 1),
+        ("noise_expanded_shared", 1),
         ("noise_grid", 1),
-        ("noise_gp_grid", 1),
+        ("noise_expanded_grid", 1),
         ("fbm_grid", 1),
         ("fractal2_grid", 1),
         ("tiled2", 1),

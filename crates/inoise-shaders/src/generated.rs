@@ -5,34 +5,34 @@
 use crate::{Binding, BindingKind, CellFn, Check, Figure, GridFn, Interface, Kind, Member, Module, PointFn, PushConstants, PushStruct, Scalar, SpecConstant, SpecValue, Spirv, Tables, ValueType, Workgroup};
 use alloc::borrow::Cow;
 
-static NOISE_HASH_SPV: Spirv<[u8; 20292]> = Spirv(*include_bytes!("../spirv/noise_hash.spv"));
+static NOISE_HASH_SPV: Spirv<[u8; 20296]> = Spirv(*include_bytes!("../spirv/noise_hash.spv"));
 static NOISE_HASH_BUFFER_SPV: Spirv<[u8; 17284]> = Spirv(*include_bytes!("../spirv/noise_hash_buffer.spv"));
-static NOISE_GP_SPV: Spirv<[u8; 20420]> = Spirv(*include_bytes!("../spirv/noise_gp.spv"));
-static NOISE_GP_BUFFER_SPV: Spirv<[u8; 17452]> = Spirv(*include_bytes!("../spirv/noise_gp_buffer.spv"));
-static NOISE_GRAD_SPV: Spirv<[u8; 20420]> = Spirv(*include_bytes!("../spirv/noise_grad.spv"));
+static NOISE_EXPANDED_SPV: Spirv<[u8; 20436]> = Spirv(*include_bytes!("../spirv/noise_expanded.spv"));
+static NOISE_EXPANDED_BUFFER_SPV: Spirv<[u8; 17464]> = Spirv(*include_bytes!("../spirv/noise_expanded_buffer.spv"));
+static NOISE_GRAD_SPV: Spirv<[u8; 20424]> = Spirv(*include_bytes!("../spirv/noise_grad.spv"));
 static NOISE_GRAD_BUFFER_SPV: Spirv<[u8; 17412]> = Spirv(*include_bytes!("../spirv/noise_grad_buffer.spv"));
-static NOISE_CELL_SPV: Spirv<[u8; 20908]> = Spirv(*include_bytes!("../spirv/noise_cell.spv"));
-static NOISE_CELL_GRAD_SPV: Spirv<[u8; 21040]> = Spirv(*include_bytes!("../spirv/noise_cell_grad.spv"));
-static NOISE_PERIODIC_SPV: Spirv<[u8; 21368]> = Spirv(*include_bytes!("../spirv/noise_periodic.spv"));
-static CLASSIC_SPV: Spirv<[u8; 32620]> = Spirv(*include_bytes!("../spirv/classic.spv"));
-static CLASSIC_GRAD_SPV: Spirv<[u8; 34244]> = Spirv(*include_bytes!("../spirv/classic_grad.spv"));
-static FBM_GRID_SPV: Spirv<[u8; 23844]> = Spirv(*include_bytes!("../spirv/fbm_grid.spv"));
-static PAPER_FIG1_SPV: Spirv<[u8; 49712]> = Spirv(*include_bytes!("../spirv/paper_fig1.spv"));
-static PAPER_FIG2_SPV: Spirv<[u8; 42760]> = Spirv(*include_bytes!("../spirv/paper_fig2.spv"));
-static NOISE2_SPV: Spirv<[u8; 15284]> = Spirv(*include_bytes!("../spirv/noise2.spv"));
+static NOISE_CELL_SPV: Spirv<[u8; 20912]> = Spirv(*include_bytes!("../spirv/noise_cell.spv"));
+static NOISE_CELL_GRAD_SPV: Spirv<[u8; 21044]> = Spirv(*include_bytes!("../spirv/noise_cell_grad.spv"));
+static NOISE_PERIODIC_SPV: Spirv<[u8; 21372]> = Spirv(*include_bytes!("../spirv/noise_periodic.spv"));
+static CLASSIC_SPV: Spirv<[u8; 32624]> = Spirv(*include_bytes!("../spirv/classic.spv"));
+static CLASSIC_GRAD_SPV: Spirv<[u8; 34248]> = Spirv(*include_bytes!("../spirv/classic_grad.spv"));
+static FBM_GRID_SPV: Spirv<[u8; 23848]> = Spirv(*include_bytes!("../spirv/fbm_grid.spv"));
+static PAPER_FIG1_SPV: Spirv<[u8; 49716]> = Spirv(*include_bytes!("../spirv/paper_fig1.spv"));
+static PAPER_FIG2_SPV: Spirv<[u8; 42764]> = Spirv(*include_bytes!("../spirv/paper_fig2.spv"));
+static NOISE2_SPV: Spirv<[u8; 15288]> = Spirv(*include_bytes!("../spirv/noise2.spv"));
 static NOISE2_BUFFER_SPV: Spirv<[u8; 12276]> = Spirv(*include_bytes!("../spirv/noise2_buffer.spv"));
-static NOISE2_GRAD_SPV: Spirv<[u8; 17028]> = Spirv(*include_bytes!("../spirv/noise2_grad.spv"));
+static NOISE2_GRAD_SPV: Spirv<[u8; 17032]> = Spirv(*include_bytes!("../spirv/noise2_grad.spv"));
 static NOISE2_GRAD_BUFFER_SPV: Spirv<[u8; 14020]> = Spirv(*include_bytes!("../spirv/noise2_grad_buffer.spv"));
-static FRACTAL2_GRID_SPV: Spirv<[u8; 18676]> = Spirv(*include_bytes!("../spirv/fractal2_grid.spv"));
+static FRACTAL2_GRID_SPV: Spirv<[u8; 18680]> = Spirv(*include_bytes!("../spirv/fractal2_grid.spv"));
 static TILED2_SPV: Spirv<[u8; 16528]> = Spirv(*include_bytes!("../spirv/tiled2.spv"));
 static TILED3_SPV: Spirv<[u8; 22212]> = Spirv(*include_bytes!("../spirv/tiled3.spv"));
 static NOISE_HASH_SHARED_SPV: Spirv<[u8; 17212]> = Spirv(*include_bytes!("../spirv/noise_hash_shared.spv"));
-static NOISE_GP_SHARED_SPV: Spirv<[u8; 17660]> = Spirv(*include_bytes!("../spirv/noise_gp_shared.spv"));
+static NOISE_EXPANDED_SHARED_SPV: Spirv<[u8; 17676]> = Spirv(*include_bytes!("../spirv/noise_expanded_shared.spv"));
 static NOISE_GRID_SPV: Spirv<[u8; 17800]> = Spirv(*include_bytes!("../spirv/noise_grid.spv"));
-static NOISE_GP_GRID_SPV: Spirv<[u8; 18248]> = Spirv(*include_bytes!("../spirv/noise_gp_grid.spv"));
+static NOISE_EXPANDED_GRID_SPV: Spirv<[u8; 18264]> = Spirv(*include_bytes!("../spirv/noise_expanded_grid.spv"));
 static PEER_MOD289_SPV: Spirv<[u8; 8636]> = Spirv(*include_bytes!("../spirv/peer_mod289.spv"));
 
-/// The push constants `inoise_Push` (4 bytes) of [`NOISE_HASH`], [`NOISE_HASH_BUFFER`], [`NOISE_GP`], [`NOISE_GP_BUFFER`], [`NOISE_GRAD`], [`NOISE_GRAD_BUFFER`], [`NOISE_CELL`], [`NOISE_CELL_GRAD`], [`CLASSIC`], [`CLASSIC_GRAD`], [`NOISE2`], [`NOISE2_BUFFER`], [`NOISE2_GRAD`], [`NOISE2_GRAD_BUFFER`], [`NOISE_HASH_SHARED`], [`NOISE_GP_SHARED`], [`PEER_MOD289`].
+/// The push constants `inoise_Push` (4 bytes) of [`NOISE_HASH`], [`NOISE_HASH_BUFFER`], [`NOISE_EXPANDED`], [`NOISE_EXPANDED_BUFFER`], [`NOISE_GRAD`], [`NOISE_GRAD_BUFFER`], [`NOISE_CELL`], [`NOISE_CELL_GRAD`], [`CLASSIC`], [`CLASSIC_GRAD`], [`NOISE2`], [`NOISE2_BUFFER`], [`NOISE2_GRAD`], [`NOISE2_GRAD_BUFFER`], [`NOISE_HASH_SHARED`], [`NOISE_EXPANDED_SHARED`], [`PEER_MOD289`].
 ///
 /// `#[repr(C)]` with explicit padding: its bytes are the block's std430 layout, ready for
 /// `vkCmdPushConstants` (with the `bytemuck` feature, `bytemuck::bytes_of(&push)`).
@@ -90,7 +90,7 @@ impl PeriodicPush {
     };
 }
 
-/// The push constants `inoise_Push` (32 bytes) of [`FBM_GRID`], [`NOISE_GRID`], [`NOISE_GP_GRID`].
+/// The push constants `inoise_Push` (32 bytes) of [`FBM_GRID`], [`NOISE_GRID`], [`NOISE_EXPANDED_GRID`].
 ///
 /// `#[repr(C)]` with explicit padding: its bytes are the block's std430 layout, ready for
 /// `vkCmdPushConstants` (with the `bytemuck` feature, `bytemuck::bytes_of(&push)`).
@@ -265,7 +265,7 @@ impl TiledPush {
 pub static NOISE_HASH: Module = Module {
     name: "noise_hash",
     spirv: NOISE_HASH_SPV.words(),
-    sha256: "6d472304889921d0a4fa38b1365ff77b939446dd47ef3147746a900cdbe00fc6",
+    sha256: "4a47c4d8513e5b59da393533363ef4c6151bccbbd4a7fcfa8b4e55bc163d02b5",
     source: "glsl/kernels/noise.comp",
     defines: &["INOISE_NO_CLASSIC"],
     kind: Kind::Point(PointFn::Noise),
@@ -345,9 +345,9 @@ pub static NOISE_HASH_BUFFER: Module = Module {
     push_struct: Some(&CountPush::LAYOUT),
 };
 
-/// `noise_gp`: `glsl/kernels/noise.comp` with `INOISE_NO_CLASSIC`, `INOISE_GRADIENT_EXPANDED`.
+/// `noise_expanded`: `glsl/kernels/noise.comp` with `INOISE_NO_CLASSIC`, `INOISE_GRADIENT_EXPANDED`.
 ///
-/// **Computes** `Kind::Point(PointFn::NoiseGp)`: [`PointFn::NoiseGp`] at each point; reads one `vec4` (`xyz` used) per point at binding 0 and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
+/// **Computes** `Kind::Point(PointFn::NoiseExpanded)`: [`PointFn::NoiseExpanded`] at each point; reads one `vec4` (`xyz` used) per point at binding 0 and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
 /// Tables: embedded in the module (Perlin's permutation). Checked: bit for bit against the f32 mirror by `inoise check` (zero sign aside).
 ///
 /// **Workgroup**: entry point `main`, compute stage, local size `[64, 1, 1]`; 0 bytes of shared memory.
@@ -366,13 +366,13 @@ pub static NOISE_HASH_BUFFER: Module = Module {
 /// | 0 | `count` | `u32` | 4 |
 ///
 /// **Specialization constants**: none.
-pub static NOISE_GP: Module = Module {
-    name: "noise_gp",
-    spirv: NOISE_GP_SPV.words(),
-    sha256: "f05b8d241d100ec8e7a73f52056a4eaf67a8cf585a275526744f36f4bdb3f5b7",
+pub static NOISE_EXPANDED: Module = Module {
+    name: "noise_expanded",
+    spirv: NOISE_EXPANDED_SPV.words(),
+    sha256: "20da3c5599232915d7f299f56021f94d14b9e6b0af01ba6b8ffbfa091a89dec0",
     source: "glsl/kernels/noise.comp",
     defines: &["INOISE_NO_CLASSIC", "INOISE_GRADIENT_EXPANDED"],
-    kind: Kind::Point(PointFn::NoiseGp),
+    kind: Kind::Point(PointFn::NoiseExpanded),
     tables: Tables::Embedded,
     check: Check::Exact,
     timed: true,
@@ -396,9 +396,9 @@ pub static NOISE_GP: Module = Module {
     push_struct: Some(&CountPush::LAYOUT),
 };
 
-/// `noise_gp_buffer`: `glsl/kernels/noise.comp` with `INOISE_NO_CLASSIC`, `INOISE_GRADIENT_EXPANDED`, `INOISE_TABLES_BUFFER`.
+/// `noise_expanded_buffer`: `glsl/kernels/noise.comp` with `INOISE_NO_CLASSIC`, `INOISE_GRADIENT_EXPANDED`, `INOISE_TABLES_BUFFER`.
 ///
-/// **Computes** `Kind::Point(PointFn::NoiseGp)`: [`PointFn::NoiseGp`] at each point; reads one `vec4` (`xyz` used) per point at binding 0 and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
+/// **Computes** `Kind::Point(PointFn::NoiseExpanded)`: [`PointFn::NoiseExpanded`] at each point; reads one `vec4` (`xyz` used) per point at binding 0 and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
 /// Tables: the table buffer at set 0, binding 2 (`docs/SPEC.md` §11: any seeded permutation). Checked: bit for bit against the f32 mirror by `inoise check` (zero sign aside).
 ///
 /// **Workgroup**: entry point `main`, compute stage, local size `[64, 1, 1]`; 0 bytes of shared memory.
@@ -418,13 +418,13 @@ pub static NOISE_GP: Module = Module {
 /// | 0 | `count` | `u32` | 4 |
 ///
 /// **Specialization constants**: none.
-pub static NOISE_GP_BUFFER: Module = Module {
-    name: "noise_gp_buffer",
-    spirv: NOISE_GP_BUFFER_SPV.words(),
-    sha256: "dd1a1c8958dbb9ac47232f70f1228a52209258b109689b2ade8e5e2c64041e2c",
+pub static NOISE_EXPANDED_BUFFER: Module = Module {
+    name: "noise_expanded_buffer",
+    spirv: NOISE_EXPANDED_BUFFER_SPV.words(),
+    sha256: "591fdc130f971c8677a68800697f38c26be9da1e5634f2e8dec2f856e8ea26a4",
     source: "glsl/kernels/noise.comp",
     defines: &["INOISE_NO_CLASSIC", "INOISE_GRADIENT_EXPANDED", "INOISE_TABLES_BUFFER"],
-    kind: Kind::Point(PointFn::NoiseGp),
+    kind: Kind::Point(PointFn::NoiseExpanded),
     tables: Tables::Buffer,
     check: Check::Exact,
     timed: true,
@@ -473,7 +473,7 @@ pub static NOISE_GP_BUFFER: Module = Module {
 pub static NOISE_GRAD: Module = Module {
     name: "noise_grad",
     spirv: NOISE_GRAD_SPV.words(),
-    sha256: "f754cf6e9925236915c28487c9ced47ec7dd78102edca799263327c7b1d7a935",
+    sha256: "c88eedffaada1bc6cfd3f3cd6d953ff7ba26339df8f29e78a6de76809b1442fd",
     source: "glsl/kernels/noise_grad.comp",
     defines: &["INOISE_NO_CLASSIC"],
     kind: Kind::Point(PointFn::NoiseGrad),
@@ -577,7 +577,7 @@ pub static NOISE_GRAD_BUFFER: Module = Module {
 pub static NOISE_CELL: Module = Module {
     name: "noise_cell",
     spirv: NOISE_CELL_SPV.words(),
-    sha256: "ca83bd6dd66a7e51ea51bd18c46f0d820ca7a67e7ae5fa78458265c25c9f80be",
+    sha256: "b23218059ba4e7633652799b6e59dc15dd892fcf91e480636913e169a1a413a7",
     source: "glsl/kernels/cell.comp",
     defines: &["INOISE_NO_CLASSIC"],
     kind: Kind::Cell(CellFn::Noise),
@@ -628,7 +628,7 @@ pub static NOISE_CELL: Module = Module {
 pub static NOISE_CELL_GRAD: Module = Module {
     name: "noise_cell_grad",
     spirv: NOISE_CELL_GRAD_SPV.words(),
-    sha256: "88c7ba996984c1cc854bc9ebb52d2eb2c57af3b120740c55cad46b7124d3b5c7",
+    sha256: "456f72f1604f9e428eff4c9adc34e347f59aca2d1a3abac1396ff84210c2e5a3",
     source: "glsl/kernels/cell_grad.comp",
     defines: &["INOISE_NO_CLASSIC"],
     kind: Kind::Cell(CellFn::NoiseGrad),
@@ -683,7 +683,7 @@ pub static NOISE_CELL_GRAD: Module = Module {
 pub static NOISE_PERIODIC: Module = Module {
     name: "noise_periodic",
     spirv: NOISE_PERIODIC_SPV.words(),
-    sha256: "7a1ea7983ecb3bf5978bf9005cbba3fa124e556700c8b3bec0a2da16235ee90a",
+    sha256: "a7a177db7635518e5cab8a3abde63b8ad45a1b6e1e2b5c0eec55a523409239e2",
     source: "glsl/kernels/periodic.comp",
     defines: &["INOISE_NO_CLASSIC"],
     kind: Kind::Point(PointFn::NoisePeriodic),
@@ -738,7 +738,7 @@ pub static NOISE_PERIODIC: Module = Module {
 pub static CLASSIC: Module = Module {
     name: "classic",
     spirv: CLASSIC_SPV.words(),
-    sha256: "857d507368a168444feedf3f86fce582f81418a8ee500b1470dad63486e625cf",
+    sha256: "61106891a4e87df648a61da026d8a5b830c1d4933f0166fe2218854965945851",
     source: "glsl/kernels/classic.comp",
     defines: &[],
     kind: Kind::Point(PointFn::Classic),
@@ -789,7 +789,7 @@ pub static CLASSIC: Module = Module {
 pub static CLASSIC_GRAD: Module = Module {
     name: "classic_grad",
     spirv: CLASSIC_GRAD_SPV.words(),
-    sha256: "d2917eb6cb4c5c21412bd80d35c061b988cc7540104efb44c7e9ed8b9d350401",
+    sha256: "9c363157cf0e772f1eb8c8a9d1d1188543ad191ee6071183568f6bc434a2b2f8",
     source: "glsl/kernels/classic_grad.comp",
     defines: &[],
     kind: Kind::Point(PointFn::ClassicGrad),
@@ -848,13 +848,13 @@ pub static CLASSIC_GRAD: Module = Module {
 /// | 1 | `lacunarity` | `f32` | 2.0 |
 /// | 2 | `gain` | `f32` | 0.5 |
 /// | 3 | `offset` | `f32` | 1.0 |
-/// | 4 | `mode` | `i32` | 0 |
+/// | 4 | `shape` | `i32` | 0 |
 /// | 5 | `frequency` | `f32` | 1.0 |
 /// | 6 | `norm` | `f32` | 1.0 |
 pub static FBM_GRID: Module = Module {
     name: "fbm_grid",
     spirv: FBM_GRID_SPV.words(),
-    sha256: "2533c7e304967f249883a5a9ab14b31e8ed8b414d05732905fa224fd90d9197c",
+    sha256: "97381fce55ee6f3b26d0cf2db2bdd2d073f29a98fcdf75d1501a46b83a51f025",
     source: "glsl/kernels/fbm_grid.comp",
     defines: &["INOISE_NO_CLASSIC"],
     kind: Kind::Grid(GridFn::Fractal),
@@ -884,7 +884,7 @@ pub static FBM_GRID: Module = Module {
             SpecConstant { id: 1, name: Cow::Borrowed("lacunarity"), ty: ValueType::Scalar(Scalar::F32), default: Some(SpecValue::F32(f32::from_bits(0x40000000))) /* 2.0 */ },
             SpecConstant { id: 2, name: Cow::Borrowed("gain"), ty: ValueType::Scalar(Scalar::F32), default: Some(SpecValue::F32(f32::from_bits(0x3f000000))) /* 0.5 */ },
             SpecConstant { id: 3, name: Cow::Borrowed("offset"), ty: ValueType::Scalar(Scalar::F32), default: Some(SpecValue::F32(f32::from_bits(0x3f800000))) /* 1.0 */ },
-            SpecConstant { id: 4, name: Cow::Borrowed("mode"), ty: ValueType::Scalar(Scalar::I32), default: Some(SpecValue::I32(0)) },
+            SpecConstant { id: 4, name: Cow::Borrowed("shape"), ty: ValueType::Scalar(Scalar::I32), default: Some(SpecValue::I32(0)) },
             SpecConstant { id: 5, name: Cow::Borrowed("frequency"), ty: ValueType::Scalar(Scalar::F32), default: Some(SpecValue::F32(f32::from_bits(0x3f800000))) /* 1.0 */ },
             SpecConstant { id: 6, name: Cow::Borrowed("norm"), ty: ValueType::Scalar(Scalar::F32), default: Some(SpecValue::F32(f32::from_bits(0x3f800000))) /* 1.0 */ },
         ]),
@@ -918,7 +918,7 @@ pub static FBM_GRID: Module = Module {
 pub static PAPER_FIG1: Module = Module {
     name: "paper_fig1",
     spirv: PAPER_FIG1_SPV.words(),
-    sha256: "72d3bb6fc96848f61e95233ab030b0c0a00d67f401f1b38d8ec51651fc7316b7",
+    sha256: "193ab3cc4411e60a55b221ee0c9a8922b7ccc6d77876b80f12531d7da1159cdb",
     source: "glsl/kernels/paper_fig1.comp",
     defines: &[],
     kind: Kind::Figure(Figure::Fig1),
@@ -973,7 +973,7 @@ pub static PAPER_FIG1: Module = Module {
 pub static PAPER_FIG2: Module = Module {
     name: "paper_fig2",
     spirv: PAPER_FIG2_SPV.words(),
-    sha256: "b053fcc4387102be27c72f7a0cb8ee16de0621f7b782cdbd7fe9604c18e34513",
+    sha256: "25484538c2856882780b49fa06d701c61b503bd6fd16ce0689ac2a1f31b950b2",
     source: "glsl/kernels/paper_fig2.comp",
     defines: &[],
     kind: Kind::Figure(Figure::Fig2),
@@ -1026,7 +1026,7 @@ pub static PAPER_FIG2: Module = Module {
 pub static NOISE2: Module = Module {
     name: "noise2",
     spirv: NOISE2_SPV.words(),
-    sha256: "bbb795f9d92407c05db59e271e68c2f59650e28326bf251077e41bd91f078518",
+    sha256: "5a926802f12a8f38f72c70db58c64889eadca5ced1e8acdce950802221be6ef6",
     source: "glsl/kernels/noise2.comp",
     defines: &["INOISE_NO_CLASSIC"],
     kind: Kind::Point(PointFn::Noise2),
@@ -1130,7 +1130,7 @@ pub static NOISE2_BUFFER: Module = Module {
 pub static NOISE2_GRAD: Module = Module {
     name: "noise2_grad",
     spirv: NOISE2_GRAD_SPV.words(),
-    sha256: "e2ff5a785dcb7e25bfafd0c41af07f68de5af2e064435f49fd0dc43e22d41281",
+    sha256: "cb60073dfae95f603fa783d15e6abaa1c9115c81e8f519432a80de400951788d",
     source: "glsl/kernels/noise2_grad.comp",
     defines: &["INOISE_NO_CLASSIC"],
     kind: Kind::Point(PointFn::Noise2Grad),
@@ -1242,12 +1242,12 @@ pub static NOISE2_GRAD_BUFFER: Module = Module {
 /// | 1 | `lacunarity` | `f32` | 2.0 |
 /// | 2 | `gain` | `f32` | 0.5 |
 /// | 3 | `offset` | `f32` | 1.0 |
-/// | 4 | `mode` | `i32` | 0 |
+/// | 4 | `shape` | `i32` | 0 |
 /// | 5 | `frequency` | `f32` | 1.0 |
 pub static FRACTAL2_GRID: Module = Module {
     name: "fractal2_grid",
     spirv: FRACTAL2_GRID_SPV.words(),
-    sha256: "5daae32dc3d46174a5bdfcb8ccd8be056600f59550aa82df4fa0fce7407f312a",
+    sha256: "e92b622c6fc403c9b77fee8ec9cc3ee8a09ada537f1b234cfee1443029ecfc6e",
     source: "glsl/kernels/fractal2_grid.comp",
     defines: &["INOISE_NO_CLASSIC"],
     kind: Kind::Grid(GridFn::Fractal2),
@@ -1277,7 +1277,7 @@ pub static FRACTAL2_GRID: Module = Module {
             SpecConstant { id: 1, name: Cow::Borrowed("lacunarity"), ty: ValueType::Scalar(Scalar::F32), default: Some(SpecValue::F32(f32::from_bits(0x40000000))) /* 2.0 */ },
             SpecConstant { id: 2, name: Cow::Borrowed("gain"), ty: ValueType::Scalar(Scalar::F32), default: Some(SpecValue::F32(f32::from_bits(0x3f000000))) /* 0.5 */ },
             SpecConstant { id: 3, name: Cow::Borrowed("offset"), ty: ValueType::Scalar(Scalar::F32), default: Some(SpecValue::F32(f32::from_bits(0x3f800000))) /* 1.0 */ },
-            SpecConstant { id: 4, name: Cow::Borrowed("mode"), ty: ValueType::Scalar(Scalar::I32), default: Some(SpecValue::I32(0)) },
+            SpecConstant { id: 4, name: Cow::Borrowed("shape"), ty: ValueType::Scalar(Scalar::I32), default: Some(SpecValue::I32(0)) },
             SpecConstant { id: 5, name: Cow::Borrowed("frequency"), ty: ValueType::Scalar(Scalar::F32), default: Some(SpecValue::F32(f32::from_bits(0x3f800000))) /* 1.0 */ },
         ]),
     },
@@ -1318,12 +1318,12 @@ pub static FRACTAL2_GRID: Module = Module {
 /// | 1 | `lacunarity` | `f32` | 2.0 |
 /// | 2 | `gain` | `f32` | 0.5 |
 /// | 3 | `offset` | `f32` | 1.0 |
-/// | 4 | `mode` | `i32` | 0 |
+/// | 4 | `shape` | `i32` | 0 |
 /// | 5 | `frequency` | `f32` | 1.0 |
 pub static TILED2: Module = Module {
     name: "tiled2",
     spirv: TILED2_SPV.words(),
-    sha256: "a8a4526316594bc0c0ec7218c7eecea72e285c9284650009f9aa3e8fe24ddf44",
+    sha256: "1591088a191608a76cc7df02950e397026bd4c588cf6b9a483e47088b2e4d10b",
     source: "glsl/kernels/tiled.comp",
     defines: &["INOISE_NO_CLASSIC", "INOISE_TABLES_BUFFER"],
     kind: Kind::Grid(GridFn::Tiled2),
@@ -1355,7 +1355,7 @@ pub static TILED2: Module = Module {
             SpecConstant { id: 1, name: Cow::Borrowed("lacunarity"), ty: ValueType::Scalar(Scalar::F32), default: Some(SpecValue::F32(f32::from_bits(0x40000000))) /* 2.0 */ },
             SpecConstant { id: 2, name: Cow::Borrowed("gain"), ty: ValueType::Scalar(Scalar::F32), default: Some(SpecValue::F32(f32::from_bits(0x3f000000))) /* 0.5 */ },
             SpecConstant { id: 3, name: Cow::Borrowed("offset"), ty: ValueType::Scalar(Scalar::F32), default: Some(SpecValue::F32(f32::from_bits(0x3f800000))) /* 1.0 */ },
-            SpecConstant { id: 4, name: Cow::Borrowed("mode"), ty: ValueType::Scalar(Scalar::I32), default: Some(SpecValue::I32(0)) },
+            SpecConstant { id: 4, name: Cow::Borrowed("shape"), ty: ValueType::Scalar(Scalar::I32), default: Some(SpecValue::I32(0)) },
             SpecConstant { id: 5, name: Cow::Borrowed("frequency"), ty: ValueType::Scalar(Scalar::F32), default: Some(SpecValue::F32(f32::from_bits(0x3f800000))) /* 1.0 */ },
         ]),
     },
@@ -1396,12 +1396,12 @@ pub static TILED2: Module = Module {
 /// | 1 | `lacunarity` | `f32` | 2.0 |
 /// | 2 | `gain` | `f32` | 0.5 |
 /// | 3 | `offset` | `f32` | 1.0 |
-/// | 4 | `mode` | `i32` | 0 |
+/// | 4 | `shape` | `i32` | 0 |
 /// | 5 | `frequency` | `f32` | 1.0 |
 pub static TILED3: Module = Module {
     name: "tiled3",
     spirv: TILED3_SPV.words(),
-    sha256: "5d533f6e8bcf66b7cf1edea370a9c05d2976f9fdd1cdb6e8872f483ba510dfca",
+    sha256: "8b113be2aa537c9e61842cb29289c8f2b573986724415d64a1c4dffbfe682d65",
     source: "glsl/kernels/tiled.comp",
     defines: &["INOISE_NO_CLASSIC", "INOISE_TABLES_COPY", "INOISE_TILED_3D", "INOISE_TABLES_BUFFER"],
     kind: Kind::Grid(GridFn::Tiled3),
@@ -1433,7 +1433,7 @@ pub static TILED3: Module = Module {
             SpecConstant { id: 1, name: Cow::Borrowed("lacunarity"), ty: ValueType::Scalar(Scalar::F32), default: Some(SpecValue::F32(f32::from_bits(0x40000000))) /* 2.0 */ },
             SpecConstant { id: 2, name: Cow::Borrowed("gain"), ty: ValueType::Scalar(Scalar::F32), default: Some(SpecValue::F32(f32::from_bits(0x3f000000))) /* 0.5 */ },
             SpecConstant { id: 3, name: Cow::Borrowed("offset"), ty: ValueType::Scalar(Scalar::F32), default: Some(SpecValue::F32(f32::from_bits(0x3f800000))) /* 1.0 */ },
-            SpecConstant { id: 4, name: Cow::Borrowed("mode"), ty: ValueType::Scalar(Scalar::I32), default: Some(SpecValue::I32(0)) },
+            SpecConstant { id: 4, name: Cow::Borrowed("shape"), ty: ValueType::Scalar(Scalar::I32), default: Some(SpecValue::I32(0)) },
             SpecConstant { id: 5, name: Cow::Borrowed("frequency"), ty: ValueType::Scalar(Scalar::F32), default: Some(SpecValue::F32(f32::from_bits(0x3f800000))) /* 1.0 */ },
         ]),
     },
@@ -1498,9 +1498,9 @@ pub static NOISE_HASH_SHARED: Module = Module {
     push_struct: Some(&CountPush::LAYOUT),
 };
 
-/// `noise_gp_shared`: `glsl/kernels/noise.comp` with `INOISE_NO_CLASSIC`, `INOISE_POINT_LOCAL_SIZE=128`, `INOISE_GRADIENT_EXPANDED`, `INOISE_TABLES_BUFFER`, `INOISE_TABLES_SHARED`, `INOISE_POINT_LOCAL_SIZE_ID=100`.
+/// `noise_expanded_shared`: `glsl/kernels/noise.comp` with `INOISE_NO_CLASSIC`, `INOISE_POINT_LOCAL_SIZE=128`, `INOISE_GRADIENT_EXPANDED`, `INOISE_TABLES_BUFFER`, `INOISE_TABLES_SHARED`, `INOISE_POINT_LOCAL_SIZE_ID=100`.
 ///
-/// **Computes** `Kind::Point(PointFn::NoiseGp)`: [`PointFn::NoiseGp`] at each point; reads one `vec4` (`xyz` used) per point at binding 0 and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
+/// **Computes** `Kind::Point(PointFn::NoiseExpanded)`: [`PointFn::NoiseExpanded`] at each point; reads one `vec4` (`xyz` used) per point at binding 0 and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
 /// Tables: the table buffer at set 0, binding 2, copied by each workgroup into shared memory. Checked: bit for bit against the f32 mirror by `inoise check` (zero sign aside).
 ///
 /// **Workgroup**: entry point `main`, compute stage, local size `[128, 1, 1]`; `local_size_x` is specialization constant 100 (default 128, preferred 512: see [`Workgroup`]); 4096 bytes of shared memory.
@@ -1524,13 +1524,13 @@ pub static NOISE_HASH_SHARED: Module = Module {
 /// | id | name | type | default |
 /// |---|---|---|---|
 /// | 100 | `local_size_x` | `u32` | 128 |
-pub static NOISE_GP_SHARED: Module = Module {
-    name: "noise_gp_shared",
-    spirv: NOISE_GP_SHARED_SPV.words(),
-    sha256: "d3fe2165458b6bb186fc7c4e8ce1738d440ce5f62c85a8928601c9e95028c93c",
+pub static NOISE_EXPANDED_SHARED: Module = Module {
+    name: "noise_expanded_shared",
+    spirv: NOISE_EXPANDED_SHARED_SPV.words(),
+    sha256: "c16557cee1d1a983afac8a7b6ccec1aac9c97f6c8093ac26df477bf2030d872b",
     source: "glsl/kernels/noise.comp",
     defines: &["INOISE_NO_CLASSIC", "INOISE_POINT_LOCAL_SIZE=128", "INOISE_GRADIENT_EXPANDED", "INOISE_TABLES_BUFFER", "INOISE_TABLES_SHARED", "INOISE_POINT_LOCAL_SIZE_ID=100"],
-    kind: Kind::Point(PointFn::NoiseGp),
+    kind: Kind::Point(PointFn::NoiseExpanded),
     tables: Tables::Shared,
     check: Check::Exact,
     timed: true,
@@ -1622,9 +1622,9 @@ pub static NOISE_GRID: Module = Module {
     push_struct: Some(&GridPush::LAYOUT),
 };
 
-/// `noise_gp_grid`: `glsl/kernels/noise_grid.comp` with `INOISE_NO_CLASSIC`, `INOISE_POINT_LOCAL_SIZE=128`, `INOISE_GRADIENT_EXPANDED`, `INOISE_TABLES_BUFFER`, `INOISE_TABLES_SHARED`, `INOISE_POINT_LOCAL_SIZE_ID=100`.
+/// `noise_expanded_grid`: `glsl/kernels/noise_grid.comp` with `INOISE_NO_CLASSIC`, `INOISE_POINT_LOCAL_SIZE=128`, `INOISE_GRADIENT_EXPANDED`, `INOISE_TABLES_BUFFER`, `INOISE_TABLES_SHARED`, `INOISE_POINT_LOCAL_SIZE_ID=100`.
 ///
-/// **Computes** `Kind::Grid(GridFn::NoiseGp)`: [`GridFn::NoiseGp`] at each pixel of a grid; makes its own points from the push constants and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
+/// **Computes** `Kind::Grid(GridFn::NoiseExpanded)`: [`GridFn::NoiseExpanded`] at each pixel of a grid; makes its own points from the push constants and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
 /// Tables: the table buffer at set 0, binding 2, copied by each workgroup into shared memory. Checked: bit for bit against the f32 mirror by `inoise check` (zero sign aside).
 ///
 /// **Workgroup**: entry point `main`, compute stage, local size `[128, 1, 1]`; `local_size_x` is specialization constant 100 (default 128, preferred 512: see [`Workgroup`]); 4096 bytes of shared memory.
@@ -1652,13 +1652,13 @@ pub static NOISE_GRID: Module = Module {
 /// | id | name | type | default |
 /// |---|---|---|---|
 /// | 100 | `local_size_x` | `u32` | 128 |
-pub static NOISE_GP_GRID: Module = Module {
-    name: "noise_gp_grid",
-    spirv: NOISE_GP_GRID_SPV.words(),
-    sha256: "87788f7d21cef7d6165d8977fff1ae8a35564739cfdcf88f1b238c977d905e95",
+pub static NOISE_EXPANDED_GRID: Module = Module {
+    name: "noise_expanded_grid",
+    spirv: NOISE_EXPANDED_GRID_SPV.words(),
+    sha256: "e4cea7c9d722e218fcdc2401b289e5b5dbb399476c5c14165eb448122d7874b0",
     source: "glsl/kernels/noise_grid.comp",
     defines: &["INOISE_NO_CLASSIC", "INOISE_POINT_LOCAL_SIZE=128", "INOISE_GRADIENT_EXPANDED", "INOISE_TABLES_BUFFER", "INOISE_TABLES_SHARED", "INOISE_POINT_LOCAL_SIZE_ID=100"],
-    kind: Kind::Grid(GridFn::NoiseGp),
+    kind: Kind::Grid(GridFn::NoiseExpanded),
     tables: Tables::Shared,
     check: Check::Exact,
     timed: true,
@@ -1743,8 +1743,8 @@ pub static PEER_MOD289: Module = Module {
 pub static MODULES: &[&Module] = &[
     &NOISE_HASH,
     &NOISE_HASH_BUFFER,
-    &NOISE_GP,
-    &NOISE_GP_BUFFER,
+    &NOISE_EXPANDED,
+    &NOISE_EXPANDED_BUFFER,
     &NOISE_GRAD,
     &NOISE_GRAD_BUFFER,
     &NOISE_CELL,
@@ -1763,8 +1763,8 @@ pub static MODULES: &[&Module] = &[
     &TILED2,
     &TILED3,
     &NOISE_HASH_SHARED,
-    &NOISE_GP_SHARED,
+    &NOISE_EXPANDED_SHARED,
     &NOISE_GRID,
-    &NOISE_GP_GRID,
+    &NOISE_EXPANDED_GRID,
     &PEER_MOD289,
 ];

@@ -28,8 +28,8 @@ pub enum Kind {
 pub enum PointFn {
     /// `noise`: Improved Noise, corner gradients from `hash & 15`.
     Noise,
-    /// `noise_gp`: the same function through the expanded table GP (paper §4).
-    NoiseGp,
+    /// `noise_expanded`: the same function through the expanded table GP (paper §4).
+    NoiseExpanded,
     /// `noise_grad`: value and analytic gradient.
     NoiseGrad,
     /// `noise` of `Noise::periodic`, the period taken from the push constants.
@@ -55,7 +55,7 @@ impl PointFn {
     /// Every point function, in catalogue order.
     pub const ALL: [PointFn; 8] = [
         PointFn::Noise,
-        PointFn::NoiseGp,
+        PointFn::NoiseExpanded,
         PointFn::NoiseGrad,
         PointFn::NoisePeriodic,
         PointFn::Classic,
@@ -119,13 +119,13 @@ impl PointFn {
     /// The function at `p` computed in `T` (`f32`, `f64` or a mirror profile), the first
     /// [`outputs`](PointFn::outputs) components meaningful and the rest 0; the components of
     /// `p` past [`dimension`](PointFn::dimension) are not read. Each variant calls its own
-    /// method of `inoise::Noise` (the expanded form `noise_gp` too).
+    /// method of `inoise::Noise` (the expanded form `noise_expanded` too).
     pub fn eval<T: inoise::Real>(self, noise: &inoise::Noise, p: [T; 4]) -> [T; 4] {
         let one = |v: T| [v, T::ZERO, T::ZERO, T::ZERO];
         let [x, y, z, _] = p;
         match self {
             PointFn::Noise | PointFn::NoisePeriodic => one(noise.noise([x, y, z])),
-            PointFn::NoiseGp => one(noise.noise_gp([x, y, z])),
+            PointFn::NoiseExpanded => one(noise.noise_expanded([x, y, z])),
             PointFn::NoiseGrad => noise.noise_grad([x, y, z]),
             PointFn::Classic => one(noise.classic([x, y, z])),
             PointFn::ClassicGrad => noise.classic_grad([x, y, z]),
@@ -151,7 +151,7 @@ impl PointFn {
     /// [`eval`](PointFn::eval)'s. The expanded-table form has no f64 walk of its own: it is
     /// the same function, so its reference is `noise`'s.
     pub fn reference64(self, noise: &inoise::Noise, p: Point) -> [f64; 4] {
-        let f = if self == PointFn::NoiseGp { PointFn::Noise } else { self };
+        let f = if self == PointFn::NoiseExpanded { PointFn::Noise } else { self };
         f.eval(noise, p.map(f64::from))
     }
 }
@@ -202,8 +202,8 @@ pub enum CellFn {
 pub enum GridFn {
     /// `noise`.
     Noise,
-    /// `noise_gp`.
-    NoiseGp,
+    /// `noise_expanded`.
+    NoiseExpanded,
     /// A fractal sum (fBm, turbulence or ridged) chosen by specialization constants.
     Fractal,
     /// The 2-D fractal sum (`Noise::fractal2`) with frequency (a specialization constant)
@@ -347,7 +347,7 @@ pub const FRACTAL_SPEC: &[(u32, &str, &str)] = &[
     (1, "lacunarity", "f32"),
     (2, "gain", "f32"),
     (3, "offset", "f32"),
-    (4, "mode", "i32"),
+    (4, "shape", "i32"),
     (5, "frequency", "f32"),
     (6, "norm", "f32"),
 ];
@@ -359,7 +359,7 @@ pub const FRACTAL2_SPEC: &[(u32, &str, &str)] = &[
     (1, "lacunarity", "f32"),
     (2, "gain", "f32"),
     (3, "offset", "f32"),
-    (4, "mode", "i32"),
+    (4, "shape", "i32"),
     (5, "frequency", "f32"),
 ];
 
@@ -412,7 +412,7 @@ mod tests {
     #[test]
     fn outputs_are_the_value_and_one_derivative_per_coordinate() {
         let outputs = PointFn::ALL.map(|f| Kind::Point(f).outputs());
-        // noise, noise_gp, noise_grad, periodic, classic, classic_grad, noise2, noise2_grad.
+        // noise, noise_expanded, noise_grad, periodic, classic, classic_grad, noise2, noise2_grad.
         assert_eq!(outputs, [1, 1, 4, 1, 1, 4, 1, 3]);
         let dims = PointFn::ALL.map(PointFn::dimension);
         assert_eq!(dims, [3, 3, 3, 3, 3, 3, 2, 2]);
@@ -429,7 +429,7 @@ mod tests {
         assert_eq!(NoiseGrad.with_dimension(2), Some(Noise2Grad));
         assert_eq!(Noise2Grad.with_dimension(3), Some(NoiseGrad));
         assert_eq!(Noise2Grad.with_dimension(2), Some(Noise2Grad));
-        for f in [NoiseGp, NoisePeriodic, Classic, ClassicGrad] {
+        for f in [NoiseExpanded, NoisePeriodic, Classic, ClassicGrad] {
             assert_eq!(f.with_dimension(3), Some(f));
             assert_eq!(f.with_dimension(2), None);
         }

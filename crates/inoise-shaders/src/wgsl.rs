@@ -69,7 +69,7 @@ pub enum WgslTables {
 }
 
 impl WgslTables {
-    /// The file that defines `inoise_i_p_word` and `inoise_i_gp_word` this way.
+    /// The file that defines `inoise_i_p_word` and `inoise_i_expanded_word` this way.
     pub const fn source(self) -> &'static str {
         match self {
             WgslTables::Embedded => include_str!("../wgsl/tables_embedded.wgsl"),
@@ -158,7 +158,9 @@ impl WgslKernel {
         let (entry_file, entry, gradient) = match kind {
             Kind::Point(f) => match f {
                 PointFn::Noise => ("noise.wgsl", include_str!("../wgsl/kernels/noise.wgsl"), WgslGradient::Hash),
-                PointFn::NoiseGp => ("noise.wgsl", include_str!("../wgsl/kernels/noise.wgsl"), WgslGradient::Expanded),
+                PointFn::NoiseExpanded => {
+                    ("noise.wgsl", include_str!("../wgsl/kernels/noise.wgsl"), WgslGradient::Expanded)
+                }
                 PointFn::NoiseGrad => {
                     ("noise_grad.wgsl", include_str!("../wgsl/kernels/noise_grad.wgsl"), WgslGradient::Hash)
                 }

@@ -10,6 +10,6 @@ fn inoise_i_p_word(i: i32) -> u32 {
 }
 
 // Word i of GP, i in 0..128.
-fn inoise_i_gp_word(i: i32) -> u32 {
+fn inoise_i_expanded_word(i: i32) -> u32 {
     return inoise_tables_words[128 + i];
 }

@@ -52,8 +52,8 @@ fn bench(c: &mut Criterion) {
     let perlin = Noise::PERLIN;
     scalar(&mut g, "inoise_f64", &p64, |p| inoise::noise3(p[0], p[1], p[2]));
     scalar(&mut g, "inoise_f32", &p32, |p| inoise::noise3_f32(p[0], p[1], p[2]));
-    scalar(&mut g, "inoise_gp_f64", &p64, |p| inoise::noise3_gp(p[0], p[1], p[2]));
-    scalar(&mut g, "inoise_gp_f32", &p32, |p| inoise::noise3_gp_f32(p[0], p[1], p[2]));
+    scalar(&mut g, "inoise_expanded_f64", &p64, |p| inoise::noise3_expanded(p[0], p[1], p[2]));
+    scalar(&mut g, "inoise_expanded_f32", &p32, |p| inoise::noise3_expanded_f32(p[0], p[1], p[2]));
     scalar(&mut g, "inoise_classic_f64", &p64, |p| inoise::classic3(p[0], p[1], p[2]));
     scalar(&mut g, "inoise_classic_f32", &p32, |p| inoise::classic3_f32(p[0], p[1], p[2]));
 

@@ -1,7 +1,7 @@
 //! Ken Perlin's *Improved Noise* (SIGGRAPH 2002), defined once.
 //!
 //! In `f64` the Improved Noise functions give the bits of Perlin's 2002 reference code (the
-//! expanded-table `noise_gp` up to the sign of a zero; classic noise follows the 1985
+//! expanded-table `noise_expanded` up to the sign of a zero; classic noise follows the 1985
 //! algorithm with the documented gradient table of `docs/SPEC.md` §7, for which there are no
 //! reference bits); in `f32` they give the GPU profile of `docs/SPEC.md`, the same operations
 //! in the same order with no fused multiply-add, which is what the shipped shaders compute.
@@ -95,13 +95,13 @@ pub fn noise2_grad_f32(x: f32, y: f32) -> [f32; 3] {
 }
 
 /// Improved Noise through the expanded gradient table `GP` (paper §4), in f64: the reference.
-pub fn noise3_gp(x: f64, y: f64, z: f64) -> f64 {
-    Noise::PERLIN.noise_gp([x, y, z])
+pub fn noise3_expanded(x: f64, y: f64, z: f64) -> f64 {
+    Noise::PERLIN.noise_expanded([x, y, z])
 }
 
 /// Improved Noise through the expanded gradient table `GP` (paper §4), in f32: the GPU profile.
-pub fn noise3_gp_f32(x: f32, y: f32, z: f32) -> f32 {
-    Noise::PERLIN.noise_gp([x, y, z])
+pub fn noise3_expanded_f32(x: f32, y: f32, z: f32) -> f32 {
+    Noise::PERLIN.noise_expanded([x, y, z])
 }
 
 /// Improved Noise at the point `cell + frac`: full precision at any world position, in f64: the reference.

@@ -311,7 +311,7 @@ impl Noise {
 
     /// Improved Noise through the expanded gradient table (paper §4). The same
     /// function as [`Noise::noise`]: equal values, up to the sign of a zero.
-    pub fn noise_gp<T: Real>(&self, p: [T; 3]) -> T {
+    pub fn noise_expanded<T: Real>(&self, p: [T; 3]) -> T {
         let gp = self.perm.expanded();
         walk(&self.perm, self.axes(p), |_, t| Fade::Quintic.value(t), |n, d| dot_i8(gp[n], d))
     }

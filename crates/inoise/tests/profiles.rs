@@ -39,7 +39,7 @@ fn ftz_mirror_equals_f32_wherever_no_subnormal_appears() {
     for p in normal_points() {
         let q = p.map(Ftz32::from);
         let ok = same(n.noise(p), n.noise(q).get())
-            && same(n.noise_gp(p), n.noise_gp(q).get())
+            && same(n.noise_expanded(p), n.noise_expanded(q).get())
             && same(n.classic(p), n.classic(q).get())
             && same(periodic.noise(p), periodic.noise(q).get())
             && same(n.fbm(p, &fr), n.fbm(q, &fr).get())

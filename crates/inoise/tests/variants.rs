@@ -4,7 +4,7 @@
 
 use inoise::prng::SplitMix64;
 use inoise::tables::{CLASSIC_GRAD, GP, GRAD16, P};
-use inoise::{Fractal, Noise, Perm, grad, noise3, noise3_f32, noise3_gp, noise3_gp_f32};
+use inoise::{Fractal, Noise, Perm, grad, noise3, noise3_expanded, noise3_expanded_f32, noise3_f32};
 
 #[test]
 fn grad16_is_what_the_reference_grad_picks() {
@@ -31,11 +31,11 @@ fn expanded_table_path_is_bit_identical_in_f32_over_millions_of_points() {
     for i in 0..3_000_000u64 {
         let s = [1.0f32, 16.0, 256.0, 65536.0][(i % 4) as usize];
         let p = [0; 3].map(|_: i32| (r.next_f64() as f32 * 2.0 - 1.0) * s);
-        let (a, b) = (noise3_f32(p[0], p[1], p[2]), noise3_gp_f32(p[0], p[1], p[2]));
+        let (a, b) = (noise3_f32(p[0], p[1], p[2]), noise3_expanded_f32(p[0], p[1], p[2]));
         assert!(a == b && (a.to_bits() == b.to_bits() || a == 0.0), "{p:?}: {a:e} vs {b:e}");
         checked += 1;
     }
-    let (a, b) = (noise3(3.14, 42.0, 7.0), noise3_gp(3.14, 42.0, 7.0));
+    let (a, b) = (noise3(3.14, 42.0, 7.0), noise3_expanded(3.14, 42.0, 7.0));
     assert_eq!(a.to_bits(), b.to_bits());
     assert_eq!(checked, 3_000_000);
 }

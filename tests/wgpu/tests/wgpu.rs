@@ -242,8 +242,8 @@ fn user_kernel_that_prepends_the_library_matches_the_f32_profile() {
 const WEBGPU_KERNELS: [&str; 15] = [
     "noise_hash",
     "noise_hash_buffer",
-    "noise_gp",
-    "noise_gp_buffer",
+    "noise_expanded",
+    "noise_expanded_buffer",
     "noise_grad",
     "noise_grad_buffer",
     "noise_cell",

@@ -20,7 +20,7 @@ pub fn tables() -> String {
     s.push_str("// P[0..512]: entry n in bits 8*(n&3).. of word n>>2.\n");
     s.push_str(&array("INOISE_TABLE_P_WORDS", &words[..128]));
     s.push_str("// GP[0..512]: each byte (gx + 1) | (gy + 1) << 2 | (gz + 1) << 4, packed as P.\n");
-    s.push_str(&array("INOISE_TABLE_GP_WORDS", &words[128..]));
+    s.push_str(&array("INOISE_TABLE_EXPANDED_WORDS", &words[128..]));
     s.push_str("// GRAD16[h].x + 1 (resp. .y, .z) in bits 2h..2h+2.\n");
     for (axis, name) in ["X", "Y", "Z"].iter().enumerate() {
         s.push_str(&format!("const INOISE_TABLE_GRAD16_{name}: u32 = {};\n", hex(grad16_word(axis))));

@@ -61,7 +61,7 @@ fn fractal_profile<T: Real + From<f32>>(shape: Shape, noise: &Noise, f: &Fractal
 }
 
 /// The specialization values of the 3-D fractal grid (ids 0..=6: octaves, lacunarity, gain,
-/// offset, mode, frequency, and the host's normalising factor, 1.0 without normalisation).
+/// offset, shape, frequency, and the host's normalising factor, 1.0 without normalisation).
 fn fractal_spec(shape: Shape, f: &Fractal) -> Vec<(u32, [u8; 4])> {
     let norm = if f.normalize { f.norm::<f32>() } else { 1.0 };
     vec![
@@ -109,7 +109,7 @@ pub const CHECK_NOISE_GRIDS: [Grid; 2] =
 /// What a grid kernel computes at each pixel in one run.
 #[derive(Clone, Copy, Debug)]
 enum Work {
-    /// `noise` or `noise_gp`.
+    /// `noise` or `noise_expanded`.
     Noise { expanded: bool },
     /// A fractal sum.
     Fractal(Shape, Fractal),
@@ -125,7 +125,7 @@ impl Work {
     {
         let p = p.map(T::from);
         f32::from(match self {
-            Work::Noise { expanded: true } => noise.noise_gp(p),
+            Work::Noise { expanded: true } => noise.noise_expanded(p),
             Work::Noise { expanded: false } => noise.noise(p),
             Work::Fractal(shape, f) => fractal_profile(*shape, noise, f, p),
             Work::Fractal2(shape, f) => noise.fractal2([p[0], p[1]], f, *shape),
@@ -184,8 +184,8 @@ pub(crate) fn device_fractal(f: &Fractal) -> Fractal {
 /// The runs a check makes: each grid with each piece of work.
 fn check_runs(f: GridFn) -> Vec<(Grid, Work)> {
     match f {
-        GridFn::Noise | GridFn::NoiseGp => {
-            let w = Work::Noise { expanded: f == GridFn::NoiseGp };
+        GridFn::Noise | GridFn::NoiseExpanded => {
+            let w = Work::Noise { expanded: f == GridFn::NoiseExpanded };
             CHECK_NOISE_GRIDS.iter().map(|&g| (g, w)).collect()
         }
         GridFn::Fractal => CHECK_FRACTALS.iter().map(|&(s, fr)| (CHECK_GRID, Work::Fractal(s, fr))).collect(),
@@ -241,12 +241,12 @@ fn bench_grid(n: u64) -> Grid {
 /// Throughputs of the timed runs of a noise grid on an image of about `n` pixels.
 pub fn time(ctx: &inoise_vk::Context, m: &LoadedModule, f: GridFn, n: u64, repeat: u64) -> Result<Vec<f64>> {
     ensure!(
-        matches!(f, GridFn::Noise | GridFn::NoiseGp),
+        matches!(f, GridFn::Noise | GridFn::NoiseExpanded),
         "{}: a fractal grid is not per-point noise and has no timing loop",
         m.name
     );
     let grid = bench_grid(n);
-    let work = Work::Noise { expanded: f == GridFn::NoiseGp };
+    let work = Work::Noise { expanded: f == GridFn::NoiseExpanded };
     let mut times = Vec::new();
     let mut got = Vec::new();
     for run_index in 0..=repeat {

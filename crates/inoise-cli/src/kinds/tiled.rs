@@ -130,7 +130,7 @@ impl TileSpec {
         Kind::Grid(if self.dims == 2 { GridFn::Tiled2 } else { GridFn::Tiled3 })
     }
 
-    /// The specialization values (ids 0..=5: octaves, lacunarity, gain, offset, mode, frequency).
+    /// The specialization values (ids 0..=5: octaves, lacunarity, gain, offset, shape, frequency).
     fn spec_constants(&self) -> Result<Vec<(u32, [u8; 4])>> {
         let f = &self.fractal;
         let octaves = i32::try_from(f.octaves).context("too many octaves")?;

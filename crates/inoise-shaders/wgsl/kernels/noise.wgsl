@@ -1,4 +1,4 @@
-// inoise_noise3 at the xyz of each vec4 point: modules noise_hash, noise_gp and their _buffer
+// inoise_noise3 at the xyz of each vec4 point: modules noise_hash, noise_expanded and their _buffer
 // forms (the table and gradient sources make the difference).
 // Its bindings and `inoise_point(i)`, which `main` (kernels/point.wgsl) calls for each point
 // (docs/SPEC.md §12).
