@@ -94,7 +94,7 @@ fn malformed_and_mismatched_modules_are_refused_before_the_driver() {
     assert!(missing.contains("cannot open it"), "{missing}");
 }
 
-/// The module of the issue: the embedded-table noise kernel with every `NoContraction`
+/// A contracted module: the embedded-table noise kernel with every `NoContraction`
 /// removed and then `spirv-opt -O` (which fuses what it may into `Fma`). Lavapipe never
 /// fuses, so every value still matches; the audit must refuse to certify it, naming
 /// NoContraction.

@@ -52,7 +52,7 @@ pub struct Args {
     /// Image side in pixels.
     #[arg(long, default_value_t = 512, value_parser = clap::value_parser!(u32).range(16..=MAX_SIZE as i64))]
     pub size: u32,
-    /// Render on the device (default) or on the CPU (`ref`: then `--device` and
+    /// Render on the device (default) or on the CPU (`f32`: then `--device` and
     /// `--fence-timeout` do not apply).
     #[arg(long = "impl", value_enum, default_value_t = Renderer::Vk)]
     pub imp: Renderer,

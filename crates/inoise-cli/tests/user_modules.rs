@@ -132,10 +132,6 @@ fn exported_hlsl_compiles_with_glslang_and_passes_the_check() {
             e.as_object_mut().unwrap().remove("workgroup");
             e["local_size_x_id"] = serde_json::Value::Null;
             e["specialization_constants"] = serde_json::json!([]);
-            e["defines"]
-                .as_array_mut()
-                .unwrap()
-                .retain(|d| !d.as_str().unwrap().starts_with("INOISE_POINT_LOCAL_SIZE_ID"));
         }
     }
     assert_eq!(

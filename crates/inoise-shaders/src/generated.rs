@@ -243,7 +243,7 @@ impl TiledPush {
 
 /// `noise_hash`: `glsl/kernels/noise.comp` with `INOISE_NO_CLASSIC`.
 ///
-/// **Computes** `Kind::Point(PointFn::Noise)`: [`PointFn::Noise`] at each point; reads one `vec4` (`xyz` used) per point at binding 0 and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
+/// **Computes** `Kind::Point(PointFn::Noise)`: [`PointFn::Noise`] at each point; reads one `vec4` per point at binding 0 (the function's dimension of its components used) and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
 /// Tables: embedded in the module (Perlin's permutation). Checked: bit for bit against the f32 mirror by `inoise check` (zero sign aside).
 ///
 /// **Workgroup**: entry point `main`, compute stage, local size `[64, 1, 1]`; 0 bytes of shared memory.
@@ -294,7 +294,7 @@ pub static NOISE_HASH: Module = Module {
 
 /// `noise_hash_buffer`: `glsl/kernels/noise.comp` with `INOISE_NO_CLASSIC`, `INOISE_TABLES_BUFFER`.
 ///
-/// **Computes** `Kind::Point(PointFn::Noise)`: [`PointFn::Noise`] at each point; reads one `vec4` (`xyz` used) per point at binding 0 and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
+/// **Computes** `Kind::Point(PointFn::Noise)`: [`PointFn::Noise`] at each point; reads one `vec4` per point at binding 0 (the function's dimension of its components used) and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
 /// Tables: the table buffer at set 0, binding 2 (`docs/SPEC.md` §11: any seeded permutation). Checked: bit for bit against the f32 mirror by `inoise check` (zero sign aside).
 ///
 /// **Workgroup**: entry point `main`, compute stage, local size `[64, 1, 1]`; 0 bytes of shared memory.
@@ -347,7 +347,7 @@ pub static NOISE_HASH_BUFFER: Module = Module {
 
 /// `noise_expanded`: `glsl/kernels/noise.comp` with `INOISE_NO_CLASSIC`, `INOISE_GRADIENT_EXPANDED`.
 ///
-/// **Computes** `Kind::Point(PointFn::NoiseExpanded)`: [`PointFn::NoiseExpanded`] at each point; reads one `vec4` (`xyz` used) per point at binding 0 and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
+/// **Computes** `Kind::Point(PointFn::NoiseExpanded)`: [`PointFn::NoiseExpanded`] at each point; reads one `vec4` per point at binding 0 (the function's dimension of its components used) and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
 /// Tables: embedded in the module (Perlin's permutation). Checked: bit for bit against the f32 mirror by `inoise check` (zero sign aside).
 ///
 /// **Workgroup**: entry point `main`, compute stage, local size `[64, 1, 1]`; 0 bytes of shared memory.
@@ -398,7 +398,7 @@ pub static NOISE_EXPANDED: Module = Module {
 
 /// `noise_expanded_buffer`: `glsl/kernels/noise.comp` with `INOISE_NO_CLASSIC`, `INOISE_GRADIENT_EXPANDED`, `INOISE_TABLES_BUFFER`.
 ///
-/// **Computes** `Kind::Point(PointFn::NoiseExpanded)`: [`PointFn::NoiseExpanded`] at each point; reads one `vec4` (`xyz` used) per point at binding 0 and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
+/// **Computes** `Kind::Point(PointFn::NoiseExpanded)`: [`PointFn::NoiseExpanded`] at each point; reads one `vec4` per point at binding 0 (the function's dimension of its components used) and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
 /// Tables: the table buffer at set 0, binding 2 (`docs/SPEC.md` §11: any seeded permutation). Checked: bit for bit against the f32 mirror by `inoise check` (zero sign aside).
 ///
 /// **Workgroup**: entry point `main`, compute stage, local size `[64, 1, 1]`; 0 bytes of shared memory.
@@ -451,7 +451,7 @@ pub static NOISE_EXPANDED_BUFFER: Module = Module {
 
 /// `noise_grad`: `glsl/kernels/noise_grad.comp` with `INOISE_NO_CLASSIC`.
 ///
-/// **Computes** `Kind::Point(PointFn::NoiseGrad)`: [`PointFn::NoiseGrad`] at each point; reads one `vec4` (`xyz` used) per point at binding 0 and writes one `vec4` (value, d/dx, d/dy, d/dz) per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
+/// **Computes** `Kind::Point(PointFn::NoiseGrad)`: [`PointFn::NoiseGrad`] at each point; reads one `vec4` per point at binding 0 (the function's dimension of its components used) and writes one `vec4` (value, d/dx, d/dy, d/dz) per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
 /// Tables: embedded in the module (Perlin's permutation). Checked: bit for bit against the f32 mirror by `inoise check` (zero sign aside).
 ///
 /// **Workgroup**: entry point `main`, compute stage, local size `[64, 1, 1]`; 0 bytes of shared memory.
@@ -502,7 +502,7 @@ pub static NOISE_GRAD: Module = Module {
 
 /// `noise_grad_buffer`: `glsl/kernels/noise_grad.comp` with `INOISE_NO_CLASSIC`, `INOISE_TABLES_BUFFER`.
 ///
-/// **Computes** `Kind::Point(PointFn::NoiseGrad)`: [`PointFn::NoiseGrad`] at each point; reads one `vec4` (`xyz` used) per point at binding 0 and writes one `vec4` (value, d/dx, d/dy, d/dz) per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
+/// **Computes** `Kind::Point(PointFn::NoiseGrad)`: [`PointFn::NoiseGrad`] at each point; reads one `vec4` per point at binding 0 (the function's dimension of its components used) and writes one `vec4` (value, d/dx, d/dy, d/dz) per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
 /// Tables: the table buffer at set 0, binding 2 (`docs/SPEC.md` §11: any seeded permutation). Checked: bit for bit against the f32 mirror by `inoise check` (zero sign aside).
 ///
 /// **Workgroup**: entry point `main`, compute stage, local size `[64, 1, 1]`; 0 bytes of shared memory.
@@ -657,7 +657,7 @@ pub static NOISE_CELL_GRAD: Module = Module {
 
 /// `noise_periodic`: `glsl/kernels/periodic.comp` with `INOISE_NO_CLASSIC`.
 ///
-/// **Computes** `Kind::Point(PointFn::NoisePeriodic)`: [`PointFn::NoisePeriodic`] at each point; reads one `vec4` (`xyz` used) per point at binding 0 and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
+/// **Computes** `Kind::Point(PointFn::NoisePeriodic)`: [`PointFn::NoisePeriodic`] at each point; reads one `vec4` per point at binding 0 (the function's dimension of its components used) and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
 /// Tables: embedded in the module (Perlin's permutation). Checked: bit for bit against the f32 mirror by `inoise check` (zero sign aside).
 ///
 /// **Workgroup**: entry point `main`, compute stage, local size `[64, 1, 1]`; 0 bytes of shared memory.
@@ -716,7 +716,7 @@ pub static NOISE_PERIODIC: Module = Module {
 
 /// `classic`: `glsl/kernels/classic.comp` with no defines.
 ///
-/// **Computes** `Kind::Point(PointFn::Classic)`: [`PointFn::Classic`] at each point; reads one `vec4` (`xyz` used) per point at binding 0 and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
+/// **Computes** `Kind::Point(PointFn::Classic)`: [`PointFn::Classic`] at each point; reads one `vec4` per point at binding 0 (the function's dimension of its components used) and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
 /// Tables: embedded in the module (Perlin's permutation). Checked: bit for bit against the f32 mirror by `inoise check` (zero sign aside).
 ///
 /// **Workgroup**: entry point `main`, compute stage, local size `[64, 1, 1]`; 0 bytes of shared memory.
@@ -767,7 +767,7 @@ pub static CLASSIC: Module = Module {
 
 /// `classic_grad`: `glsl/kernels/classic_grad.comp` with no defines.
 ///
-/// **Computes** `Kind::Point(PointFn::ClassicGrad)`: [`PointFn::ClassicGrad`] at each point; reads one `vec4` (`xyz` used) per point at binding 0 and writes one `vec4` (value, d/dx, d/dy, d/dz) per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
+/// **Computes** `Kind::Point(PointFn::ClassicGrad)`: [`PointFn::ClassicGrad`] at each point; reads one `vec4` per point at binding 0 (the function's dimension of its components used) and writes one `vec4` (value, d/dx, d/dy, d/dz) per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
 /// Tables: embedded in the module (Perlin's permutation). Checked: bit for bit against the f32 mirror by `inoise check` (zero sign aside).
 ///
 /// **Workgroup**: entry point `main`, compute stage, local size `[64, 1, 1]`; 0 bytes of shared memory.
@@ -1004,7 +1004,7 @@ pub static PAPER_FIG2: Module = Module {
 
 /// `noise2`: `glsl/kernels/noise2.comp` with `INOISE_NO_CLASSIC`.
 ///
-/// **Computes** `Kind::Point(PointFn::Noise2)`: [`PointFn::Noise2`] at each point; reads one `vec4` (`xyz` used) per point at binding 0 and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
+/// **Computes** `Kind::Point(PointFn::Noise2)`: [`PointFn::Noise2`] at each point; reads one `vec4` per point at binding 0 (the function's dimension of its components used) and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
 /// Tables: embedded in the module (Perlin's permutation). Checked: bit for bit against the f32 mirror by `inoise check` (zero sign aside).
 ///
 /// **Workgroup**: entry point `main`, compute stage, local size `[64, 1, 1]`; 0 bytes of shared memory.
@@ -1055,7 +1055,7 @@ pub static NOISE2: Module = Module {
 
 /// `noise2_buffer`: `glsl/kernels/noise2.comp` with `INOISE_NO_CLASSIC`, `INOISE_TABLES_BUFFER`.
 ///
-/// **Computes** `Kind::Point(PointFn::Noise2)`: [`PointFn::Noise2`] at each point; reads one `vec4` (`xyz` used) per point at binding 0 and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
+/// **Computes** `Kind::Point(PointFn::Noise2)`: [`PointFn::Noise2`] at each point; reads one `vec4` per point at binding 0 (the function's dimension of its components used) and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
 /// Tables: the table buffer at set 0, binding 2 (`docs/SPEC.md` §11: any seeded permutation). Checked: bit for bit against the f32 mirror by `inoise check` (zero sign aside).
 ///
 /// **Workgroup**: entry point `main`, compute stage, local size `[64, 1, 1]`; 0 bytes of shared memory.
@@ -1108,7 +1108,7 @@ pub static NOISE2_BUFFER: Module = Module {
 
 /// `noise2_grad`: `glsl/kernels/noise2_grad.comp` with `INOISE_NO_CLASSIC`.
 ///
-/// **Computes** `Kind::Point(PointFn::Noise2Grad)`: [`PointFn::Noise2Grad`] at each point; reads one `vec4` (`xyz` used) per point at binding 0 and writes three `f32` (value, d/dx, d/dy; 12 bytes) per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
+/// **Computes** `Kind::Point(PointFn::Noise2Grad)`: [`PointFn::Noise2Grad`] at each point; reads one `vec4` per point at binding 0 (the function's dimension of its components used) and writes three `f32` (value, d/dx, d/dy; 12 bytes) per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
 /// Tables: embedded in the module (Perlin's permutation). Checked: bit for bit against the f32 mirror by `inoise check` (zero sign aside).
 ///
 /// **Workgroup**: entry point `main`, compute stage, local size `[64, 1, 1]`; 0 bytes of shared memory.
@@ -1159,7 +1159,7 @@ pub static NOISE2_GRAD: Module = Module {
 
 /// `noise2_grad_buffer`: `glsl/kernels/noise2_grad.comp` with `INOISE_NO_CLASSIC`, `INOISE_TABLES_BUFFER`.
 ///
-/// **Computes** `Kind::Point(PointFn::Noise2Grad)`: [`PointFn::Noise2Grad`] at each point; reads one `vec4` (`xyz` used) per point at binding 0 and writes three `f32` (value, d/dx, d/dy; 12 bytes) per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
+/// **Computes** `Kind::Point(PointFn::Noise2Grad)`: [`PointFn::Noise2Grad`] at each point; reads one `vec4` per point at binding 0 (the function's dimension of its components used) and writes three `f32` (value, d/dx, d/dy; 12 bytes) per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
 /// Tables: the table buffer at set 0, binding 2 (`docs/SPEC.md` §11: any seeded permutation). Checked: bit for bit against the f32 mirror by `inoise check` (zero sign aside).
 ///
 /// **Workgroup**: entry point `main`, compute stage, local size `[64, 1, 1]`; 0 bytes of shared memory.
@@ -1442,7 +1442,7 @@ pub static TILED3: Module = Module {
 
 /// `noise_hash_shared`: `glsl/kernels/noise.comp` with `INOISE_NO_CLASSIC`, `INOISE_POINT_LOCAL_SIZE=128`, `INOISE_TABLES_BUFFER`, `INOISE_TABLES_SHARED`, `INOISE_POINT_LOCAL_SIZE_ID=100`.
 ///
-/// **Computes** `Kind::Point(PointFn::Noise)`: [`PointFn::Noise`] at each point; reads one `vec4` (`xyz` used) per point at binding 0 and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
+/// **Computes** `Kind::Point(PointFn::Noise)`: [`PointFn::Noise`] at each point; reads one `vec4` per point at binding 0 (the function's dimension of its components used) and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
 /// Tables: the table buffer at set 0, binding 2, copied by each workgroup into shared memory. Checked: bit for bit against the f32 mirror by `inoise check` (zero sign aside).
 ///
 /// **Workgroup**: entry point `main`, compute stage, local size `[128, 1, 1]`; `local_size_x` is specialization constant 100 (default 128, preferred 512: see [`Workgroup`]); 2048 bytes of shared memory.
@@ -1500,7 +1500,7 @@ pub static NOISE_HASH_SHARED: Module = Module {
 
 /// `noise_expanded_shared`: `glsl/kernels/noise.comp` with `INOISE_NO_CLASSIC`, `INOISE_POINT_LOCAL_SIZE=128`, `INOISE_GRADIENT_EXPANDED`, `INOISE_TABLES_BUFFER`, `INOISE_TABLES_SHARED`, `INOISE_POINT_LOCAL_SIZE_ID=100`.
 ///
-/// **Computes** `Kind::Point(PointFn::NoiseExpanded)`: [`PointFn::NoiseExpanded`] at each point; reads one `vec4` (`xyz` used) per point at binding 0 and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
+/// **Computes** `Kind::Point(PointFn::NoiseExpanded)`: [`PointFn::NoiseExpanded`] at each point; reads one `vec4` per point at binding 0 (the function's dimension of its components used) and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
 /// Tables: the table buffer at set 0, binding 2, copied by each workgroup into shared memory. Checked: bit for bit against the f32 mirror by `inoise check` (zero sign aside).
 ///
 /// **Workgroup**: entry point `main`, compute stage, local size `[128, 1, 1]`; `local_size_x` is specialization constant 100 (default 128, preferred 512: see [`Workgroup`]); 4096 bytes of shared memory.
@@ -1690,7 +1690,7 @@ pub static NOISE_EXPANDED_GRID: Module = Module {
 
 /// `peer_mod289`: `glsl/kernels/peer_mod289.comp` with no defines.
 ///
-/// **Computes** `Kind::Peer`: **not Perlin's function**: a peer timed by `inoise bench`; reads one `vec4` (`xyz` used) per point at binding 0 and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
+/// **Computes** `Kind::Peer`: **not Perlin's function**: a peer timed by `inoise bench`; reads one `vec4` per point at binding 0 (the function's dimension of its components used) and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing.
 /// Tables: embedded in the module (Perlin's permutation). Checked: never (it has no reference).
 ///
 /// **Workgroup**: entry point `main`, compute stage, local size `[64, 1, 1]`; 0 bytes of shared memory.

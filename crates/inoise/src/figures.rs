@@ -1,5 +1,5 @@
 //! The scene constants of the paper's Figures 1 and 2 (Perlin 2002; `docs/PAPER.md`), defined
-//! once. The CPU renders (`inoise_cli::paper`) read them here, and `cargo xtask shaders` writes
+//! once. The CPU renders (`inoise_cli::figures`) read them here, and `cargo xtask shaders` writes
 //! them into the generated `glsl/kernels/paper_scene.glsl` that `paper_fig1.comp` and
 //! `paper_fig2.comp` include, so the device and the CPU draw the same scene.
 //!

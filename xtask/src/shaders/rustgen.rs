@@ -259,7 +259,7 @@ fn computes(kind: Kind) -> String {
         Kind::Peer => "**not Perlin's function**: a peer timed by `inoise bench`".to_string(),
     };
     let input = match kind.input() {
-        Input::Point => "reads one `vec4` (`xyz` used) per point at binding 0",
+        Input::Point => "reads one `vec4` per point at binding 0 (the function's dimension of its components used)",
         Input::Cell => "reads one `inoise_CellPoint` (`ivec4` cell, `vec4` fraction) per point at binding 0",
         Input::None => "makes its own points from the push constants",
     };

@@ -1,6 +1,6 @@
-//! The generated `crates/inoise-shaders/wgsl/inoise_tables.wgsl`: the tables of
-//! `glsl/inoise_tables.glsl` (same words, same layout, docs/SPEC.md §11) as WGSL constants, for
-//! the hand-written WGSL library beside it. Only the data is generated; the library, its table
+//! The generated `crates/inoise-shaders/wgsl/inoise_tables.wgsl`: the tables of the include's
+//! generated region (same words, same layout, docs/SPEC.md §11) as WGSL constants, for the
+//! hand-written WGSL library beside it. Only the data is generated; the library, its table
 //! and gradient sources and the kernels' entry points are written by hand and held bit for bit
 //! against the f32 profile by the wgpu tests (`tests/wgpu`).
 
