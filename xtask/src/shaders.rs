@@ -14,6 +14,7 @@
 pub mod glsl_scene;
 pub mod glsl_tables;
 mod rustgen;
+mod tables;
 pub mod tools;
 pub mod wgsl;
 
