@@ -27,6 +27,33 @@ const NEEDS: &[Need] = &[
     Need { package: "glslang-tools", what: "glslangValidator", present: || on_path("glslangValidator") },
     Need { package: "spirv-tools", what: "spirv-val", present: || on_path("spirv-val") },
     Need { package: "spirv-cross", what: "spirv-cross (MSL and HLSL exports)", present: || on_path("spirv-cross") },
+    // shaderc's compiler, as engines' pipelines build SPIR-V: the optimised rebuilds the checker is tested on.
+    Need { package: "glslc", what: "glslc (shaderc)", present: || on_path("glslc") },
+    // The browser the WebGPU page is tested in (`inoise web`), on SwiftShader.
+    Need { package: "chromium", what: "chromium (headless, for the WebGPU page)", present: || on_path("chromium") },
+    // `inoise check --api gl` and wgpu's GL backend: EGL and Mesa's GL drivers (llvmpipe).
+    Need {
+        package: "libegl1",
+        what: "the EGL loader (libEGL.so.1)",
+        present: || any_exists(&["/usr/lib/x86_64-linux-gnu/libEGL.so.1", "/usr/lib/aarch64-linux-gnu/libEGL.so.1"]),
+    },
+    Need {
+        package: "libegl-mesa0",
+        what: "Mesa's EGL (libEGL_mesa.so.0)",
+        present: || {
+            any_exists(&["/usr/lib/x86_64-linux-gnu/libEGL_mesa.so.0", "/usr/lib/aarch64-linux-gnu/libEGL_mesa.so.0"])
+        },
+    },
+    Need {
+        package: "libgl1-mesa-dri",
+        what: "Mesa's GL drivers (llvmpipe, swrast_dri.so)",
+        present: || {
+            any_exists(&[
+                "/usr/lib/x86_64-linux-gnu/dri/swrast_dri.so",
+                "/usr/lib/aarch64-linux-gnu/dri/swrast_dri.so",
+            ])
+        },
+    },
     Need {
         package: "libvulkan1",
         what: "the Vulkan loader (libvulkan.so.1)",
@@ -66,7 +93,8 @@ fn system() -> Result<()> {
     let missing: Vec<&Need> = NEEDS.iter().filter(|n| !(n.present)()).collect();
     if missing.is_empty() {
         println!(
-            "setup: system tools present (glslang-tools, spirv-tools, spirv-cross, libvulkan1, mesa-vulkan-drivers, vulkan-validationlayers)"
+            "setup: system tools present ({})",
+            NEEDS.iter().map(|n| n.package).collect::<Vec<_>>().join(", ")
         );
         return Ok(());
     }

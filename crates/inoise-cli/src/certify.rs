@@ -107,6 +107,7 @@ pub fn check_module(
         error: None,
         bounds,
         out_of_bounds: None,
+        caveat: None,
     })
 }
 

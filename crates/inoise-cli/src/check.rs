@@ -7,7 +7,7 @@ use crate::devices::DeviceArgs;
 use crate::isolate::{Job, Selector};
 use crate::kinds::{self, Tolerance};
 use crate::modules::LoadedModule;
-use crate::options::{JsonOut, manifest_applies, select, source};
+use crate::options::{Api, Backend, JsonOut, manifest_applies, select, source};
 use crate::report;
 use crate::{Failure, outln};
 use anyhow::anyhow;
@@ -21,6 +21,18 @@ pub struct Args {
     /// Which device.
     #[command(flatten)]
     pub device: DeviceArgs,
+    /// The API the kernels run through: `vulkan` (the SPIR-V modules), `wgpu` (the WGSL
+    /// kernels through wgpu) or `gl` (the GLSL include compiled by an OpenGL or OpenGL ES
+    /// driver).
+    #[arg(long, value_enum, default_value_t = Api::Vulkan)]
+    pub api: Api,
+    /// wgpu's backend, with `--api wgpu` [default: the first adapter wgpu finds].
+    #[arg(long, value_enum)]
+    pub backend: Option<Backend>,
+    /// A WGSL file holding the noise function `--function` names (`--api wgpu`): it is
+    /// wrapped in the WebGPU kernel interface for each signature it has, as `--glsl` is.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["glsl", "module"])]
+    pub wgsl: Option<PathBuf>,
     /// One module: a manifest name (`noise_hash`, ...) or a `.spv` file implementing the
     /// point-kernel interface of docs/SPEC.md §12.
     #[arg(long, value_name = "NAME|FILE.spv", conflicts_with = "glsl")]
@@ -32,8 +44,8 @@ pub struct Args {
     /// audited and checked like a shipped module.
     #[arg(long, value_name = "FILE", requires = "function")]
     pub glsl: Option<PathBuf>,
-    /// The function of `--glsl` to certify.
-    #[arg(long, value_name = "NAME", requires = "glsl")]
+    /// The function of `--glsl` or `--wgsl` to certify.
+    #[arg(long, value_name = "NAME")]
     pub function: Option<String>,
     /// The modules of another tree's manifest (`DIR/spirv/manifest.json`, as `cargo xtask
     /// shaders --root DIR` writes it) instead of the shipped ones.
@@ -69,6 +81,17 @@ pub struct Args {
 /// `<exe> check-one` ([`crate::isolate`]): the `inoise` binary, or any other whose `main`
 /// hands that command to [`crate::isolate::run_child`].
 pub fn run(args: &Args) -> Result<(), Failure> {
+    if args.function.is_some() && args.glsl.is_none() && args.wgsl.is_none() {
+        return Err(Failure::input(anyhow!("--function names a function of --glsl FILE or --wgsl FILE: give one")));
+    }
+    match (args.api, &args.wgsl) {
+        (Api::Gl, _) => return crate::gl::check(args),
+        (Api::Wgpu, _) | (_, Some(_)) => return crate::webgpu::check(args),
+        (Api::Vulkan, None) => {}
+    }
+    if let Some(backend) = args.backend {
+        return Err(Failure::input(anyhow!("--backend {backend:?} applies to --api wgpu, not --api vulkan")));
+    }
     manifest_applies(args.manifest.as_deref(), args.module.as_deref(), args.glsl.is_some())?;
     // Every module checked bit for bit; those compared within a bound (`inoise paper`) and
     // the peers (no reference) are left out unless named, and then refused with the reason.

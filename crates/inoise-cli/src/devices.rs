@@ -1,5 +1,6 @@
 //! `inoise devices` and the `--device` option shared by the device commands.
 
+use crate::options::{Api, Backend};
 use crate::{Failure, outln};
 use inoise_vk::{ContextOptions, DeviceSelector, list_devices};
 use std::time::Duration;
@@ -101,8 +102,34 @@ pub fn parse_selector(s: &str) -> Result<DeviceSelector, String> {
     })
 }
 
+/// The options of `inoise devices`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct Args {
+    /// Whose devices: Vulkan's, wgpu's adapters, or the GL / GLES contexts EGL can open.
+    #[arg(long, value_enum, default_value_t = Api::Vulkan)]
+    pub api: Api,
+    /// Only wgpu's adapters of this backend (`--api wgpu`).
+    #[arg(long, value_enum)]
+    pub backend: Option<Backend>,
+}
+
+/// Prints the devices of `--api` with the properties and limits that matter here.
+pub fn run(args: &Args) -> Result<(), Failure> {
+    match args.api {
+        Api::Vulkan if args.backend.is_some() => {
+            Err(Failure::input(anyhow::anyhow!("--backend applies to --api wgpu, not --api vulkan")))
+        }
+        Api::Vulkan => vulkan(),
+        Api::Wgpu => crate::webgpu::devices(args.backend),
+        Api::Gl if args.backend.is_some() => {
+            Err(Failure::input(anyhow::anyhow!("--backend applies to --api wgpu, not --api gl")))
+        }
+        Api::Gl => crate::gl::devices(),
+    }
+}
+
 /// Prints every Vulkan device with the properties and limits that matter here.
-pub fn run() -> Result<(), Failure> {
+fn vulkan() -> Result<(), Failure> {
     let devices = list_devices().map_err(Failure::device)?;
     for d in &devices {
         let l = &d.limits;

@@ -3,7 +3,7 @@
 
 //!
 //! The layers, each using only those below it: the commands (`bake`, `bench`, `check`,
-//! `devices`, `eval`, `paper`) and the per-module child process (`isolate`); a module's
+//! `devices`, `eval`, `paper`, `web`), the other APIs' checks (`webgpu`, `gl`) and the per-module child process (`isolate`); a module's
 //! certification (`certify`); the kinds' run loops (`kinds`); what the commands share
 //! (`options`, `timing`, `glsl`, the figures' CPU renders in `figures`); the report
 //! (`report`); the corpora and the comparison (`conformance`); the modules and the limits
@@ -17,6 +17,7 @@ pub mod conformance;
 pub mod devices;
 pub mod eval;
 pub mod figures;
+pub mod gl;
 pub mod glsl;
 pub mod isolate;
 pub mod kinds;
@@ -26,6 +27,8 @@ pub mod options;
 pub mod paper;
 pub mod report;
 pub mod timing;
+pub mod web;
+pub mod webgpu;
 
 /// `println!` that returns the write error instead of panicking: `outln!(...)?` in a
 /// function returning `Result<_, Failure>`. A closed pipe ends the command quietly with

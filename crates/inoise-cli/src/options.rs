@@ -8,6 +8,31 @@ use anyhow::{Context as _, anyhow};
 use inoise::Shape;
 use std::path::{Path, PathBuf};
 
+/// The API a device command runs the kernels through (`--api`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum Api {
+    /// Vulkan through `inoise-vk`: the SPIR-V modules, as shipped.
+    #[default]
+    Vulkan,
+    /// WebGPU through wgpu: the WGSL kernels, on the backend `--backend` names.
+    Wgpu,
+    /// OpenGL or OpenGL ES through EGL: the GLSL include compiled by the driver.
+    Gl,
+}
+
+/// wgpu's backend (`--backend`, with `--api wgpu`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Backend {
+    /// Vulkan.
+    Vulkan,
+    /// OpenGL / OpenGL ES (EGL on Linux).
+    Gl,
+    /// Metal (macOS, iOS).
+    Metal,
+    /// Direct3D 12 (Windows).
+    Dx12,
+}
+
 /// What each octave adds (`--shape`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum ShapeArg {

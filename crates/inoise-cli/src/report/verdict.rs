@@ -22,6 +22,9 @@ pub enum Verdict {
         /// Why bounds were checked by guard regions only, where they were (reads and
         /// accesses farther than a guard from a buffer were then not checked).
         guards_only: Option<String>,
+        /// What a pass means where the language cannot forbid contraction (WGSL, GLSL below
+        /// 4.00 / ES 3.20): this device did not contract on these points ([`Row::caveat`]).
+        caveat: Option<String>,
     },
     /// The device lacks what the module needs (a limit or feature); nothing was compared.
     NotSupported(String),
@@ -46,8 +49,11 @@ impl Verdict {
 impl fmt::Display for Verdict {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Verdict::Pass { flushed, within, guards_only } => {
+            Verdict::Pass { flushed, within, guards_only, caveat } => {
                 let mut notes = Vec::new();
+                if let Some(caveat) = caveat {
+                    notes.push(caveat.clone());
+                }
                 if let Some(why) = guards_only {
                     notes.push(format!(
                         "bounds checked by guard regions only, {why}: reads and accesses farther than {} KiB \
@@ -104,6 +110,10 @@ pub struct Row {
     pub bounds: Bounds,
     /// The access outside a buffer that failed the module, if one did.
     pub out_of_bounds: Option<OutOfBounds>,
+    /// What a pass means for this row where it is less than a certificate of the bits on
+    /// every run (the language has no `precise`): shown with the verdict.
+    #[serde(default)]
+    pub caveat: Option<String>,
 }
 
 /// How a row's accesses outside its buffers were checked (docs/CONFORMANCE.md, "Bounds").
@@ -117,6 +127,9 @@ pub enum Bounds {
     },
     /// Guard regions only, for the reason given.
     GuardsOnly(String),
+    /// What the API itself guarantees (WebGPU's and GL's robust buffer access): the harness
+    /// adds no check of its own.
+    ByApi(String),
 }
 
 impl fmt::Display for Bounds {
@@ -126,6 +139,7 @@ impl fmt::Display for Bounds {
                 write!(f, "guard regions, and GPU-assisted validation on {points} points")
             }
             Bounds::GuardsOnly(why) => write!(f, "guard regions only ({why})"),
+            Bounds::ByApi(what) => write!(f, "by the API ({what})"),
         }
     }
 }
@@ -199,6 +213,7 @@ impl Row {
             not_checked: None,
             bounds: Bounds::GuardsOnly("not run".into()),
             out_of_bounds: None,
+            caveat: None,
         }
     }
 
@@ -233,9 +248,10 @@ impl Row {
         }
         let guards_only = match &self.bounds {
             Bounds::GuardsOnly(why) => Some(why.clone()),
-            Bounds::GuardsAndGpuAssisted { .. } => None,
+            Bounds::GuardsAndGpuAssisted { .. } | Bounds::ByApi(_) => None,
         };
-        Verdict::Pass { flushed: self.tally.flushed_points, within: self.tally.within, guards_only }
+        let caveat = self.caveat.clone();
+        Verdict::Pass { flushed: self.tally.flushed_points, within: self.tally.within, guards_only, caveat }
     }
 
     /// Matched every value, no message, certifiable.
