@@ -57,8 +57,9 @@ impl Points<'_> {
 }
 
 /// What output `k` of point `i` is compared with: the f32 mirror, the flush-to-zero mirror
-/// and, with `--tolerance contracted`, the contracted bound.
-fn expected(
+/// and, with `--tolerance contracted`, the contracted bound. `None` for a kind with no
+/// reference here. Every API's check compares with these.
+pub fn expected(
     noise: &Noise,
     m: &LoadedModule,
     points: Points<'_>,
