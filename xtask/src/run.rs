@@ -1,6 +1,7 @@
 //! `cargo xtask run`: the main job, end to end on this machine: tools, modules, the
 //! conformance check on every device it has (the default one, then SwiftShader when
-//! `cargo xtask setup` cached it), one table each, and the paper's figures.
+//! `cargo xtask setup` cached it), one table each for the SPIR-V modules on Vulkan, the WGSL
+//! kernels through wgpu and the include on GL, the browser page, and the paper's figures.
 
 use crate::cargo;
 use crate::swiftshader;
@@ -23,37 +24,72 @@ pub fn run() -> Result<()> {
     }
     println!("  {:<14} noise(3.14, 42, 7) = {:<22} noise(0.5, 0.5, 0.5) = -0.25", "published", "0.13691995878400012");
 
-    // One `inoise check` per device, each with only the variables its loader needs, so the
-    // default device is what it is without the xtask; SwiftShader is picked by name.
+    // One `inoise check` per device and API, each with only the variables its loader needs,
+    // so the default device is what it is without the xtask; SwiftShader is picked by name.
+    // The SPIR-V modules on Vulkan, then the WGSL kernels through wgpu's Vulkan backend.
     let icd = swiftshader::icd();
     let devices = swiftshader::devices(icd.as_deref());
     let out = target.join("inoise");
     std::fs::create_dir_all(&out)?;
     let mut failed = Vec::new();
-    for device in &devices {
-        let json = match device.selector {
-            "default" => out.join("check.json"),
-            s => out.join(format!("check-{s}.json")),
+    let mut check =
+        |label: String, json: std::path::PathBuf, args: &[&str], env: &[(&'static str, std::path::PathBuf)]| {
+            let vars: String = env.iter().map(|(k, v)| format!("{k}={} ", v.display())).collect();
+            step(&format!("conformance {label} ({vars}inoise check {})", args.join(" ")));
+            let status = std::process::Command::new(&exe)
+                .arg("check")
+                .args(args)
+                .arg("--json")
+                .arg(&json)
+                .envs(env.iter().map(|(k, v)| (k, v)))
+                .current_dir(crate::root())
+                .status()?;
+            println!("  (JSON {})", json.display());
+            if !status.success() {
+                failed.push(format!("{label} ({status})"));
+            }
+            anyhow::Ok(())
         };
-        let vars: String = device.env.iter().map(|(k, v)| format!("{k}={} ", v.display())).collect();
-        step(&format!(
-            "conformance on {}: every module, validation on ({vars}inoise check --device {})",
-            device.label, device.selector
-        ));
-        let status = std::process::Command::new(&exe)
-            .args(["check", "--device", device.selector, "--json"])
-            .arg(&json)
-            .envs(device.env.iter().map(|(k, v)| (k, v)))
-            .current_dir(crate::root())
-            .status()?;
-        println!("  ({}: JSON {})", device.label, json.display());
-        if !status.success() {
-            failed.push(format!("{} ({status})", device.label));
-        }
+    for device in &devices {
+        let suffix = match device.selector {
+            "default" => String::new(),
+            s => format!("-{s}"),
+        };
+        check(
+            format!("on {}: every SPIR-V module on Vulkan, validation on", device.label),
+            out.join(format!("check{suffix}.json")),
+            &["--device", device.selector],
+            &device.env,
+        )?;
+        check(
+            format!("on {}: the WGSL kernels through wgpu's Vulkan backend", device.label),
+            out.join(format!("check-wgpu{suffix}.json")),
+            &["--api", "wgpu", "--backend", "vulkan", "--device", device.selector],
+            &device.env,
+        )?;
     }
+    check(
+        "on Mesa's GL driver: the WGSL kernels through wgpu's GL backend".into(),
+        out.join("check-wgpu-gl.json"),
+        &["--api", "wgpu", "--backend", "gl"],
+        &[],
+    )?;
+    check(
+        "on Mesa's GL driver: the GLSL include compiled by the driver (GL and GLES)".into(),
+        out.join("check-gl.json"),
+        &["--api", "gl"],
+        &[],
+    )?;
     if icd.is_none() {
         println!("\n  SwiftShader not available: only lavapipe was checked (run `cargo xtask setup` for the reason)");
     }
+
+    step("the browser page: the WebGPU check as a static page (inoise web)");
+    let web = out.join("web");
+    let status =
+        std::process::Command::new(&exe).args(["web", "--out"]).arg(&web).current_dir(crate::root()).status()?;
+    ensure!(status.success(), "inoise web failed ({status})");
+    println!("  (serve {} and open index.html in a browser with WebGPU)", web.display());
 
     step("the paper: Figures 1 and 2 rendered on the device, the defects measured (inoise paper)");
     let status =
