@@ -10,7 +10,7 @@
 use inoise::corpus::{CellPoints, corpora};
 use inoise::{Fractal, Noise, Shape};
 use inoise_shaders::{Kind, Tables};
-use inoise_wgpu_conformance::{Binding, Gpu, same};
+use inoise_wgpu_conformance::{Binding, gpu, same, wgpu};
 
 /// Points per corpus set (8 sets).
 const PER_SET: usize = 500;
@@ -194,7 +194,7 @@ fn user_reference(p: [f32; 3], cell: [i32; 3], frac: [f32; 3]) -> [f32; 33] {
 
 #[test]
 fn user_kernel_that_prepends_the_library_matches_the_f32_profile() {
-    let gpu = Gpu::new();
+    let gpu = gpu();
     let pts = points();
     let cps = cells(pts.len());
     let cell_bytes: Vec<u8> = cps.iter().flat_map(|(c, _)| [c[0], c[1], c[2], 0]).flat_map(i32::to_le_bytes).collect();
@@ -214,7 +214,8 @@ fn user_kernel_that_prepends_the_library_matches_the_f32_profile() {
         ],
         1,
         pts.len() * NAMES.len(),
-    );
+    )
+    .unwrap_or_else(|e| panic!("user kernel: {e}"));
     let want: Vec<f32> = pts.iter().zip(&cps).flat_map(|(&p, &(c, f))| user_reference(p, c, f)).collect();
     let per = NAMES.len();
     // fractal_norm divides in the shader: its contract is 2.5 ULP of the correctly rounded factor.
@@ -259,7 +260,7 @@ const WEBGPU_KERNELS: [&str; 15] = [
 
 #[test]
 fn webgpu_kernels_match_the_f32_profile() {
-    let gpu = Gpu::new();
+    let gpu = gpu();
     let pts = points();
     let cps = cells(pts.len());
     // The buffer kernels read a seeded permutation, so reading the embedded one would show.
@@ -313,7 +314,7 @@ fn webgpu_kernels_match_the_f32_profile() {
         // The workgroup size the entry point declares (the SPIR-V module's default one).
         let parsed = wgpu::naga::front::wgsl::parse_str(&wgsl).unwrap_or_else(|e| panic!("{name}: {e}"));
         let local_size = parsed.entry_points[0].workgroup_size[0];
-        let got = gpu.run(&wgsl, local_size, count, &bindings, 1, want.len());
+        let got = gpu.run(&wgsl, local_size, count, &bindings, 1, want.len()).unwrap_or_else(|e| panic!("{name}: {e}"));
         let bad = compare(name, &got, &want, input_of);
         println!(
             "{name} (WebGPU, {}, {:?} tables, {:?} gradients, {} bytes) on {}: {} passed, {bad} failed",
@@ -352,7 +353,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
 #[test]
 fn bevy_form_composes_with_naga_oil_and_matches_the_f32_profile() {
     let module = compose_with_bevy_form(BEVY_USER, "user.wgsl");
-    let gpu = Gpu::new();
+    let gpu = gpu();
     let pts = points();
     let count = pts.len() as u32;
     let got = gpu.run_source(
@@ -362,7 +363,8 @@ fn bevy_form_composes_with_naga_oil_and_matches_the_f32_profile() {
         &[Binding::Storage(0, &vec4s(&pts)), Binding::Uniform(4, &words(&[count, 0, 0, 0]))],
         1,
         pts.len() * 2,
-    );
+    )
+    .unwrap_or_else(|e| panic!("Bevy import: {e}"));
     let n = Noise::PERLIN;
     let want: Vec<f32> = pts.iter().flat_map(|&p| [n.noise(p), n.fbm(p, &FRACTAL)]).collect();
     let bad = compare(&format!("Bevy import on {}", gpu.adapter.name), &got, &want, |i| {
