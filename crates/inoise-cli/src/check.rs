@@ -23,14 +23,24 @@ pub struct Args {
     pub device: DeviceArgs,
     /// The API the kernels run through: `vulkan` (the SPIR-V modules), `wgpu` (the WGSL
     /// kernels through wgpu) or `gl` (the GLSL include compiled by an OpenGL or OpenGL ES
-    /// driver).
+    /// driver). With `wgpu`: the 15 WebGPU-core kernels (or the one `--module` names), on the
+    /// adapter `--backend` and `--device` select (as `inoise devices --api wgpu` lists them),
+    /// each on a fresh device, over the same corpora; a pass carries WGSL's contraction caveat.
+    /// `--points`, `--seed`, `--tolerance`, `--fence-timeout` (one dispatch), `--json` and
+    /// `--quiet` apply; `--manifest`, `--glsl`, `--no-validation` (wgpu always validates),
+    /// `--compile-timeout` and `--memory-limit` (no child process) are usage errors.
     #[arg(long, value_enum, default_value_t = Api::Vulkan)]
     pub api: Api,
-    /// wgpu's backend, with `--api wgpu` [default: the first adapter wgpu finds].
+    /// wgpu's backend, with `--api wgpu` or `--wgsl` [default: any; the first adapter wgpu
+    /// finds, Vulkan before GL].
     #[arg(long, value_enum)]
     pub backend: Option<Backend>,
-    /// A WGSL file holding the noise function `--function` names (`--api wgpu`): it is
-    /// wrapped in the WebGPU kernel interface for each signature it has, as `--glsl` is.
+    /// A WGSL file holding the noise function `--function` names (implies `--api wgpu`): it is
+    /// wrapped in the WebGPU kernel interface and checked like a shipped kernel, one row. Its
+    /// signature (read by naga) must be `fn NAME(vec3<f32>) -> f32 | vec4<f32>` (value, value +
+    /// gradient), `(vec3<i32>, vec3<f32>)` (cell forms) or `(vec2<f32>) -> f32 | vec3<f32>`
+    /// (2-D). When the file uses a name that starts with `inoise_` and declares none, the WGSL
+    /// library (`INOISE_WGSL`) is appended to it.
     #[arg(long, value_name = "FILE", conflicts_with_all = ["glsl", "module"])]
     pub wgsl: Option<PathBuf>,
     /// One module: a manifest name (`noise_hash`, ...) or a `.spv` file implementing the

@@ -1,10 +1,28 @@
 //! `inoise check --api wgpu` and `--wgsl`, and `inoise devices --api wgpu`: the WGSL kernels
 //! run through wgpu on the backend chosen.
+//!
+//! The kernels run in this process, each on a device of its own ([`inoise_wgpu::Adapter::open`]):
+//! wgpu reports a validation error or a lost device as a value, so one kernel's trouble is
+//! its row's FAIL and the next kernel starts on a fresh device. The points, the reference
+//! ([`crate::kinds::point::expected`]) and the comparison ([`crate::conformance::Tally`]) are
+//! those of the Vulkan path, as are the table, the JSON and the exit statuses.
+
+pub mod user;
 
 use crate::Failure;
 use crate::check::Args;
-use crate::options::Backend;
+use crate::conformance::{Corpora, DEFAULT_POINTS, DEFAULT_SEED, Match};
+use crate::kinds::point::{CHUNK, Points, expected};
+use crate::kinds::{Params, Tolerance};
+use crate::modules::LoadedModule;
+use crate::options::{Backend, JsonOut};
+use crate::outln;
+use crate::report::{self, Bounds, DeviceSummary, Row};
 use anyhow::anyhow;
+use indicatif::{ProgressBar, ProgressStyle};
+use inoise_shaders::{Check, Input, Kind, PointFn, WgslKernel};
+use inoise_wgpu::{Adapter, Binding, Gpu, Selector, wgpu};
+use std::time::{Duration, Instant};
 
 /// What a pass of a WGSL kernel means: WGSL has no `precise`, so a pass says the device did
 /// not contract on these points, not that it never will (docs/SPEC.md §13.2). The browser
@@ -12,12 +30,336 @@ use anyhow::anyhow;
 pub const CAVEAT: &str =
     "WGSL cannot forbid contraction: this device did not contract on these points (docs/SPEC.md §13.2)";
 
+/// How accesses outside a buffer are checked: WebGPU itself bounds every access of a
+/// storage or uniform buffer, and the harness adds no check of its own.
+const BOUNDS: &str = "WebGPU's robust buffer access";
+
+/// How to get an adapter where wgpu finds none.
+const GET_ONE: &str = "install lavapipe (Mesa's Vulkan on the CPU) and Mesa's EGL with `cargo xtask setup`, or add \
+                       SwiftShader with VK_ADD_DRIVER_FILES=target/swiftshader/vk_swiftshader_icd.json";
+
+/// One kernel to check: its row's name, the module whose reference it computes, its WGSL and
+/// entry point.
+#[derive(Clone, Debug)]
+pub struct Kernel {
+    /// The row's name.
+    pub name: String,
+    /// What it computes (kind) and where its tables come from, as the reference reads them.
+    pub module: LoadedModule,
+    /// The whole WGSL text.
+    pub wgsl: String,
+    /// The entry point.
+    pub entry: String,
+    /// Its workgroup size (1-D).
+    pub local_size: u32,
+}
+
+/// wgpu's backends for `--backend` (all four where it is not given).
+pub fn backends(backend: Option<Backend>) -> wgpu::Backends {
+    match backend {
+        None => wgpu::Backends::VULKAN | wgpu::Backends::GL | wgpu::Backends::METAL | wgpu::Backends::DX12,
+        Some(Backend::Vulkan) => wgpu::Backends::VULKAN,
+        Some(Backend::Gl) => wgpu::Backends::GL,
+        Some(Backend::Metal) => wgpu::Backends::METAL,
+        Some(Backend::Dx12) => wgpu::Backends::DX12,
+    }
+}
+
+/// `--device` (as [`crate::devices::parse_selector`] reads it) as the harness's selector.
+pub fn selector(device: Option<&inoise_vk::DeviceSelector>) -> Selector {
+    match device {
+        None | Some(inoise_vk::DeviceSelector::Default) => Selector::Default,
+        Some(inoise_vk::DeviceSelector::Index(i)) => Selector::Index(*i),
+        Some(inoise_vk::DeviceSelector::Name(n)) => Selector::Name(n.clone()),
+    }
+}
+
+/// The harness's error as a failure of the command: no adapter is the environment (3), a
+/// selector that matches none bad input (2), anything else a failure (1).
+fn failure(e: inoise_wgpu::Error) -> Failure {
+    match e {
+        inoise_wgpu::Error::NoAdapter { .. } => Failure { code: 3, error: anyhow!("{e}: {GET_ONE}") },
+        inoise_wgpu::Error::NoMatch { .. } => Failure::input(anyhow!("--device: {e}")),
+        e => Failure { code: 3, error: anyhow::Error::new(e) },
+    }
+}
+
+/// The options of `check` that the wgpu path refuses, with why: the first one given.
+fn refused(args: &Args) -> Option<String> {
+    let d = &args.device;
+    let why = [
+        (args.manifest.is_some(), "--manifest", "the WGSL kernels are built into inoise, not read from a manifest"),
+        (args.glsl.is_some(), "--glsl", "a GLSL function is checked through --api vulkan or --api gl; give --wgsl"),
+        (args.no_validation, "--no-validation", "wgpu validates every call and cannot be told not to"),
+        (
+            d.compile_timeout.is_some(),
+            "--compile-timeout",
+            "wgpu compiles a pipeline in this process, where it cannot be stopped",
+        ),
+        (d.memory_limit.is_some(), "--memory-limit", "wgpu's kernels run in this process, not in a child one"),
+    ];
+    why.into_iter()
+        .find(|(given, ..)| *given)
+        .map(|(_, option, why)| format!("{option} does not apply to --api wgpu: {why}"))
+}
+
+/// The shipped kernels to check: every WebGPU-core kernel checked bit for bit, or the one
+/// `--module` names.
+pub fn shipped(module: Option<&str>) -> Result<Vec<Kernel>, Failure> {
+    let kernel = |name: &str, k: WgslKernel| -> Kernel {
+        let m = inoise_shaders::module(name).expect("a kernel's module is in the catalogue");
+        let wgsl = k.to_string();
+        Kernel { name: name.to_string(), module: LoadedModule::shipped(m), wgsl, entry: "main".into(), local_size: 64 }
+    };
+    let exact = |name: &str| inoise_shaders::module(name).is_some_and(|m| m.check == Check::Exact);
+    match module {
+        None => Ok(inoise_shaders::wgsl_kernels().filter(|(n, _)| exact(n)).map(|(n, k)| kernel(n, k)).collect()),
+        Some(name) => {
+            let forms = || inoise_shaders::wgsl_kernels().map(|(n, _)| n).collect::<Vec<_>>().join(", ");
+            let Some(m) = inoise_shaders::module(name) else {
+                return Err(Failure::input(anyhow!(
+                    "--module {name}: no such module; the modules with a WebGPU form: {}",
+                    forms()
+                )));
+            };
+            let Some(k) = WgslKernel::of(m) else {
+                return Err(Failure::input(anyhow!(
+                    "--module {name} has no WebGPU form (a {:?} kernel{}): only point and cell kernels with embedded \
+                     or buffer tables have one; they are {}",
+                    m.kind,
+                    if m.tables == inoise_shaders::Tables::Shared { " with workgroup-shared tables" } else { "" },
+                    forms()
+                )));
+            };
+            if m.check != Check::Exact {
+                return Err(Failure::input(anyhow!("--module {name} is not checked bit for bit")));
+            }
+            Ok(vec![kernel(name, k)])
+        }
+    }
+}
+
 /// `inoise check --api wgpu` (or `--wgsl FILE --function NAME`).
-pub fn check(_args: &Args) -> Result<(), Failure> {
-    Err(Failure { code: 3, error: anyhow!("--api wgpu is not built yet") })
+pub fn check(args: &Args) -> Result<(), Failure> {
+    if let Some(why) = refused(args) {
+        return Err(Failure::input(anyhow!(why)));
+    }
+    let kernels = match (&args.wgsl, &args.function) {
+        (Some(file), Some(function)) => {
+            if let Some(m) = &args.module {
+                return Err(Failure::input(anyhow!("--module {m} does not apply with --wgsl: it checks the function")));
+            }
+            vec![user::wrap(file, function)?]
+        }
+        (Some(_), None) => return Err(Failure::input(anyhow!("--wgsl FILE needs --function NAME"))),
+        (None, _) => {
+            if let Some(m) = args.module.as_deref().filter(|m| m.ends_with(".spv")) {
+                return Err(Failure::input(anyhow!(
+                    "--module {m}: a SPIR-V file runs through --api vulkan; --api wgpu runs WGSL (--wgsl FILE)"
+                )));
+            }
+            shipped(args.module.as_deref())?
+        }
+    };
+    let json = args.json.as_deref().map(JsonOut::open).transpose()?;
+    let timeout = args.device.options(false).fence_timeout;
+    let adapter = Adapter::select(backends(args.backend), &selector(args.device.device.as_ref())).map_err(failure)?;
+    let info = summary(&adapter.info);
+    outln!("device: {}", info.line);
+    let corpora = Corpora::new(args.seed.unwrap_or(DEFAULT_SEED), args.points.unwrap_or(DEFAULT_POINTS) as usize);
+    let total: u64 = kernels.iter().map(|k| crate::kinds::point::check_len(&k.module, &corpora)).sum();
+    let bar = if args.quiet { ProgressBar::hidden() } else { ProgressBar::new(total) };
+    bar.set_style(
+        ProgressStyle::with_template("{msg:>18} [{bar:30}] {pos}/{len} points ({eta})")
+            .expect("static template")
+            .progress_chars("=> "),
+    );
+    let mut rows = Vec::new();
+    for k in &kernels {
+        bar.set_message(k.name.clone());
+        let report = |line: &str| bar.suspend(|| eprintln!("inoise: {line}"));
+        rows.push(check_kernel(&adapter, timeout, k, &corpora, args.tolerance, &|n| bar.inc(n), &report));
+    }
+    bar.finish_and_clear();
+    if let Some(json) = json {
+        json.write(&report::to_json(&info, &rows))?;
+    }
+    let mut out = std::io::stdout().lock();
+    report::print_table(&rows, &mut out).map_err(Failure::stdout)?;
+    let c = report::counts(&rows);
+    let n = rows.len();
+    if c.failed > 0 {
+        return Err(Failure { code: 1, error: anyhow!("{} of {n} kernels failed", c.failed) });
+    }
+    if c.passed == 0 {
+        return Err(Failure { code: 3, error: anyhow!("nothing is certified: no kernel of the {n} passed here") });
+    }
+    Ok(())
+}
+
+/// The device summary of the report, from wgpu's adapter info.
+fn summary(info: &wgpu::AdapterInfo) -> DeviceSummary {
+    let device_type = match info.device_type {
+        wgpu::DeviceType::Other => "other",
+        wgpu::DeviceType::IntegratedGpu => "integrated-gpu",
+        wgpu::DeviceType::DiscreteGpu => "discrete-gpu",
+        wgpu::DeviceType::VirtualGpu => "virtual-gpu",
+        wgpu::DeviceType::Cpu => "cpu",
+    };
+    DeviceSummary {
+        line: inoise_wgpu::summary(info),
+        name: info.name.clone(),
+        device_type: device_type.into(),
+        driver: info.driver.clone(),
+        driver_info: info.driver_info.clone(),
+        api_version: format!("WebGPU through wgpu 30, {:?} backend", info.backend),
+    }
+}
+
+/// The uniform of kernel `k` for `count` points: the SPIR-V module's push-constant bytes
+/// (`{ count }`, padded to 16 bytes, or the periodic kernel's `{ count, pad x3, period }`).
+fn uniform(k: &Kernel, params: &Params, count: u32) -> Vec<u8> {
+    let mut words = vec![count, 0, 0, 0];
+    if k.module.kind == Kind::Point(PointFn::NoisePeriodic) {
+        words.extend(params.period.iter().copied().chain([0]));
+    }
+    words.iter().flat_map(|w| w.to_le_bytes()).collect()
+}
+
+/// Checks kernel `k` on a device of its own: every point of the corpora, a [`CHUNK`] a
+/// dispatch, compared with the reference as the Vulkan path compares. An error (a
+/// validation error, a lost device, a timeout) is the row's FAIL, and `report` gets it.
+pub fn check_kernel(
+    adapter: &Adapter,
+    timeout: Duration,
+    k: &Kernel,
+    c: &Corpora,
+    tolerance: Tolerance,
+    progress: &dyn Fn(u64),
+    report: &dyn Fn(&str),
+) -> Row {
+    run_kernel(adapter, timeout, k, c, tolerance, progress).unwrap_or_else(|e| {
+        report(&format!("{}: {e}", k.name));
+        Row { bounds: Bounds::ByApi(BOUNDS.into()), ..Row::failed(&k.name, e.to_string()) }
+    })
+}
+
+fn run_kernel(
+    adapter: &Adapter,
+    timeout: Duration,
+    k: &Kernel,
+    c: &Corpora,
+    tolerance: Tolerance,
+    progress: &dyn Fn(u64),
+) -> Result<Row, inoise_wgpu::Error> {
+    let gpu = adapter.open(timeout)?;
+    let result = compare_all(&gpu, k, c, tolerance, progress);
+    if matches!(result, Err(inoise_wgpu::Error::Timeout(_))) {
+        // The device may still be running the work: dropping it would wait for it.
+        std::mem::forget(gpu);
+    }
+    result
+}
+
+fn compare_all(
+    gpu: &Gpu,
+    k: &Kernel,
+    c: &Corpora,
+    tolerance: Tolerance,
+    progress: &dyn Fn(u64),
+) -> Result<Row, inoise_wgpu::Error> {
+    let m = &k.module;
+    let params = Params::CHECK;
+    let noise = params.noise(m);
+    let tables = params.table_bytes(m);
+    let pipeline = gpu.pipeline(wgpu::ShaderSource::Wgsl(k.wgsl.as_str().into()), &k.entry)?;
+    let outs = m.kind.outputs() as usize;
+    let mut row = Row {
+        bounds: Bounds::ByApi(BOUNDS.into()),
+        caveat: Some(CAVEAT.into()),
+        gpu_time: false,
+        ..Row::empty(&k.name)
+    };
+    let mut time = Duration::ZERO;
+    let mut compare = |points: Points<'_>, names: &[&str]| -> Result<(), inoise_wgpu::Error> {
+        let input = points.bytes();
+        let count = points.len() as u32;
+        let uniform = uniform(k, &params, count);
+        let mut bindings = vec![Binding::Storage(0, &input), Binding::Uniform(3, &uniform)];
+        if let Some(t) = &tables {
+            bindings.push(Binding::Storage(2, t));
+        }
+        let start = Instant::now();
+        let groups = [count.div_ceil(k.local_size), 1, 1];
+        let bytes = gpu.dispatch(&pipeline, &bindings, 1, (points.len() * outs * 4) as u64, groups)?;
+        time += start.elapsed();
+        let got: Vec<f32> = bytes.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect();
+        for i in 0..points.len() {
+            let e = expected(&noise, m, points, i, tolerance).expect("a WGSL kernel is a point or cell kernel");
+            let input = || match points {
+                Points::Cells(cells) => format!("cell {:?} + frac {:?}", cells[i].0, cells[i].1),
+                Points::Points(p) => format!("{:?} ({})", &p[i][..Corpora::COORDINATES], names[i]),
+            };
+            let mut flushed = false;
+            for (j, e) in e.iter().enumerate().take(outs) {
+                let index = row.points + i as u64;
+                flushed |= row.tally.compare(index, j, input, got[i * outs + j], e) == Match::Flushed;
+            }
+            row.tally.flushed_points += u64::from(flushed);
+        }
+        row.points += points.len() as u64;
+        progress(points.len() as u64);
+        Ok(())
+    };
+    match m.kind.input() {
+        Input::Cell => {
+            let mut cells = c.cells().peekable();
+            while cells.peek().is_some() {
+                let chunk: Vec<_> = cells.by_ref().take(CHUNK).collect();
+                compare(Points::Cells(&chunk), &[])?;
+            }
+        }
+        _ => {
+            let mut points = c.points().peekable();
+            while points.peek().is_some() {
+                let (chunk, names): (Vec<_>, Vec<&str>) = points.by_ref().take(CHUNK).unzip();
+                compare(Points::Points(&chunk), &names)?;
+            }
+        }
+    }
+    row.time = time;
+    Ok(row)
 }
 
 /// `inoise devices --api wgpu`: the adapters of `backend` (all backends when `None`).
-pub fn devices(_backend: Option<Backend>) -> Result<(), Failure> {
-    Err(Failure { code: 3, error: anyhow!("--api wgpu is not built yet") })
+pub fn devices(backend: Option<Backend>) -> Result<(), Failure> {
+    let backends = backends(backend);
+    let adapters = inoise_wgpu::adapters(backends);
+    if adapters.is_empty() {
+        return Err(failure(inoise_wgpu::Error::NoAdapter { backends: format!("{backends:?}") }));
+    }
+    for a in &adapters {
+        let l = &a.limits;
+        outln!("{a}");
+        outln!(
+            "    vendor 0x{:04x} device 0x{:04x}, maxStorageBufferBindingSize {} MiB, maxBufferSize {} MiB",
+            a.info.vendor,
+            a.info.device,
+            l.max_storage_buffer_binding_size >> 20,
+            l.max_buffer_size >> 20
+        );
+        outln!(
+            "    maxComputeWorkgroupsPerDimension {}, maxComputeInvocationsPerWorkgroup {}, \
+             maxComputeWorkgroupSize {}x{}x{}, maxComputeWorkgroupStorageSize {} KiB, \
+             maxStorageBuffersPerShaderStage {}",
+            l.max_compute_workgroups_per_dimension,
+            l.max_compute_invocations_per_workgroup,
+            l.max_compute_workgroup_size_x,
+            l.max_compute_workgroup_size_y,
+            l.max_compute_workgroup_size_z,
+            l.max_compute_workgroup_storage_size >> 10,
+            l.max_storage_buffers_per_shader_stage
+        );
+    }
+    Ok(())
 }

@@ -202,20 +202,21 @@ fn user_kernel_that_prepends_the_library_matches_the_f32_profile() {
     let count = pts.len() as u32;
     let params = words(&[count, SCALED.norm::<f32>().to_bits(), TILED.norm::<f32>().to_bits(), 0]);
     let wgsl = format!("{}\n{USER_KERNEL}", inoise_shaders::INOISE_WGSL);
-    let got = gpu.run(
-        &wgsl,
-        64,
-        count,
-        &[
-            Binding::Storage(0, &vec4s(&pts)),
-            Binding::Storage(2, &cell_bytes),
-            Binding::Storage(3, &frac_bytes),
-            Binding::Uniform(4, &params),
-        ],
-        1,
-        pts.len() * NAMES.len(),
-    )
-    .unwrap_or_else(|e| panic!("user kernel: {e}"));
+    let got = gpu
+        .run(
+            &wgsl,
+            64,
+            count,
+            &[
+                Binding::Storage(0, &vec4s(&pts)),
+                Binding::Storage(2, &cell_bytes),
+                Binding::Storage(3, &frac_bytes),
+                Binding::Uniform(4, &params),
+            ],
+            1,
+            pts.len() * NAMES.len(),
+        )
+        .unwrap_or_else(|e| panic!("user kernel: {e}"));
     let want: Vec<f32> = pts.iter().zip(&cps).flat_map(|(&p, &(c, f))| user_reference(p, c, f)).collect();
     let per = NAMES.len();
     // fractal_norm divides in the shader: its contract is 2.5 ULP of the correctly rounded factor.
@@ -356,15 +357,16 @@ fn bevy_form_composes_with_naga_oil_and_matches_the_f32_profile() {
     let gpu = gpu();
     let pts = points();
     let count = pts.len() as u32;
-    let got = gpu.run_source(
-        wgpu::ShaderSource::Naga(std::borrow::Cow::Owned(module)),
-        64,
-        count,
-        &[Binding::Storage(0, &vec4s(&pts)), Binding::Uniform(4, &words(&[count, 0, 0, 0]))],
-        1,
-        pts.len() * 2,
-    )
-    .unwrap_or_else(|e| panic!("Bevy import: {e}"));
+    let got = gpu
+        .run_source(
+            wgpu::ShaderSource::Naga(std::borrow::Cow::Owned(module)),
+            64,
+            count,
+            &[Binding::Storage(0, &vec4s(&pts)), Binding::Uniform(4, &words(&[count, 0, 0, 0]))],
+            1,
+            pts.len() * 2,
+        )
+        .unwrap_or_else(|e| panic!("Bevy import: {e}"));
     let n = Noise::PERLIN;
     let want: Vec<f32> = pts.iter().flat_map(|&p| [n.noise(p), n.fbm(p, &FRACTAL)]).collect();
     let bad = compare(&format!("Bevy import on {}", gpu.adapter.name), &got, &want, |i| {

@@ -42,7 +42,7 @@ impl Points<'_> {
     }
 
     /// The input buffer's bytes (SPEC §12).
-    fn bytes(&self) -> Vec<u8> {
+    pub fn bytes(&self) -> Vec<u8> {
         match self {
             Points::Points(p) => p.iter().flatten().flat_map(|v| v.to_le_bytes()).collect(),
             Points::Cells(c) => c
