@@ -120,6 +120,18 @@ fn create(dir: &Path, name: &str) -> Result<std::io::BufWriter<std::fs::File>> {
     Ok(std::io::BufWriter::new(file))
 }
 
+/// Feeds `items` to `f` in chunks of [`CHUNK`], reusing one buffer.
+fn chunks<T>(items: impl Iterator<Item = T>, mut f: impl FnMut(&[T]) -> Result<()>) -> Result<()> {
+    let mut items = items.peekable();
+    let mut chunk = Vec::with_capacity(CHUNK);
+    while items.peek().is_some() {
+        chunk.clear();
+        chunk.extend(items.by_ref().take(CHUNK));
+        f(&chunk)?;
+    }
+    Ok(())
+}
+
 /// The slice's points, row by row from the top: pixel centres, 8 lattice cells a side.
 fn slice_points() -> Vec<Point> {
     (0..SLICE * SLICE)
@@ -170,16 +182,12 @@ fn write_page(out: &Path, corpora: &Corpora, seed: u64, n: usize) -> Result<usiz
     )?;
     let data = out.join("data");
     // The inputs, shared by every kernel of their layout.
-    {
-        let mut f = create(&data, "points.bin")?;
-        let points: Vec<Point> = corpora.points().map(|(p, _)| p).collect();
-        f.write_all(&point_bytes(&points))?;
-        f.flush()?;
-        let mut f = create(&data, "cells.bin")?;
-        let cells: Vec<([i32; 3], [f32; 3])> = corpora.cells().collect();
-        f.write_all(&cell_bytes(&cells))?;
-        f.flush()?;
-    }
+    let mut f = create(&data, "points.bin")?;
+    chunks(corpora.points().map(|(p, _)| p), |c| Ok(f.write_all(&point_bytes(c))?))?;
+    f.flush()?;
+    let mut f = create(&data, "cells.bin")?;
+    chunks(corpora.cells(), |c| Ok(f.write_all(&cell_bytes(c))?))?;
+    f.flush()?;
     let slice = slice_points();
     let slice_cells: Vec<([i32; 3], [f32; 3])> = slice.iter().map(|&p| split_cell(p)).collect();
     write(&data, "slice_points.bin", &point_bytes(&slice))?;
@@ -229,14 +237,8 @@ fn write_page(out: &Path, corpora: &Corpora, seed: u64, n: usize) -> Result<usiz
             Ok(())
         };
         match m.kind.input() {
-            Input::Cell => {
-                let cells: Vec<_> = corpora.cells().collect();
-                cells.chunks(CHUNK).try_for_each(|c| put(Points::Cells(c)))?;
-            }
-            _ => {
-                let points: Vec<Point> = corpora.points().map(|(p, _)| p).collect();
-                points.chunks(CHUNK).try_for_each(|c| put(Points::Points(c)))?;
-            }
+            Input::Cell => chunks(corpora.cells(), |c| put(Points::Cells(c)))?,
+            _ => chunks(corpora.points().map(|(p, _)| p), |c| put(Points::Points(c)))?,
         }
         want.flush()?;
         flushed.flush()?;

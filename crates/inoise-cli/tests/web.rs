@@ -4,7 +4,6 @@
 //! without WebGPU, and the usage errors of `--out`.
 
 use serde_json::Value;
-use std::io::Read as _;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::sync::Arc;
@@ -93,6 +92,11 @@ impl Drop for Server {
 /// Headless Chromium on `url` with `flags`, in a process group of its own, until the page
 /// POSTs its results (or the watchdog ends it); Chromium and its children are then killed.
 fn chromium_results(server: &Server, flags: &[&str]) -> Value {
+    chromium_results_at(server, flags, "127.0.0.1")
+}
+
+/// [`chromium_results`] with the page's URL on `host` (which `flags` map to 127.0.0.1).
+fn chromium_results_at(server: &Server, flags: &[&str], host: &str) -> Value {
     assert!(Path::new(CHROMIUM).exists(), "install chromium: cargo xtask setup ({CHROMIUM} is missing)");
     let profile = temp_dir(&format!("profile-{}", server.port));
     let log = profile.with_extension("log");
@@ -103,7 +107,7 @@ fn chromium_results(server: &Server, flags: &[&str]) -> Value {
             .args(["--no-default-browser-check", "--disable-background-networking", "--disable-extensions"])
             .args(flags)
             .arg(format!("--user-data-dir={}", profile.display()))
-            .arg(format!("http://127.0.0.1:{}/index.html", server.port))
+            .arg(format!("http://{host}:{}/index.html", server.port))
             .stdout(Stdio::null())
             .stderr(std::fs::File::create(&log).expect("chromium's log"))
             .process_group(0)
@@ -198,16 +202,65 @@ fn page_in_headless_chromium_gives_the_verdicts_of_the_cli() {
     }
 }
 
+/// The page's own comparison, held to a known answer: one expected value of one kernel made
+/// one ULP off (in both mirrors) fails that kernel alone, with that value, and one pixel of
+/// another kernel's slice shows in its picture's count alone.
+#[test]
+fn page_finds_a_value_made_one_ulp_off_and_only_there() {
+    let dir = temp_dir("ulp");
+    write_page(&dir, 1);
+    let flip = |file: &str, index: usize| {
+        let path = dir.join(file);
+        let mut bytes = std::fs::read(&path).unwrap();
+        let word = u32::from_le_bytes(bytes[4 * index..4 * index + 4].try_into().unwrap());
+        // The golden points are normal values: the next float up is one ULP away.
+        bytes[4 * index..4 * index + 4].copy_from_slice(&(word + 1).to_le_bytes());
+        std::fs::write(&path, bytes).unwrap();
+    };
+    for mirror in ["f32", "ftz"] {
+        flip(&format!("expected/noise_grad.{mirror}.bin"), 1);
+        flip(&format!("expected/classic.slice.{mirror}.bin"), 1000);
+    }
+    let server = Server::start(&dir);
+    let r = chromium_results(&server, &WEBGPU);
+    for m in r["modules"].as_array().expect("modules") {
+        let name = m["module"].as_str().unwrap();
+        let v = m["verdict"].as_str().unwrap_or("");
+        match name {
+            "noise_grad" => {
+                assert_eq!(v, "FAIL (1 values differ)", "{m:#}");
+                assert_eq!(m["max_ulp"], 1, "{m:#}");
+                let first = &m["mismatches"][0];
+                assert_eq!((&first["index"], &first["component"], &first["ulp"]), (&0.into(), &1.into(), &1.into()));
+            }
+            _ => assert!(v.starts_with("pass ("), "{name}: {v}"),
+        }
+        let slice = if name == "classic" { 1 } else { 0 };
+        assert_eq!(m["slice_mismatches"], slice, "{name}: {m:#}");
+    }
+}
+
 #[test]
 fn page_without_webgpu_says_so() {
     let dir = temp_dir("nogpu");
     write_page(&dir, 1);
     let server = Server::start(&dir);
-    let r = chromium_results(&server, &["--disable-features=WebGPU"]);
-    assert_eq!(r["webgpu"], false, "{r:#}");
-    let error = r["error"].as_str().unwrap_or("");
-    assert!(error.contains("no WebGPU") || error.contains("no adapter"), "{error}");
-    assert_eq!(r["modules"], serde_json::json!([]), "{r:#}");
+    // WebGPU is for secure contexts: on a plain http:// host that is not this machine's name
+    // there is no navigator.gpu. Without the browser feature, navigator.gpu gives no adapter.
+    let resolve = "--host-resolver-rules=MAP inoise.test 127.0.0.1";
+    // (`--enable-unsafe-webgpu` would override `--disable-features=WebGPU`: it is left out.)
+    for (flags, host, says) in [
+        (&[resolve, WEBGPU[0]][..], "inoise.test", "offers no WebGPU (navigator.gpu is missing"),
+        (&["--disable-features=WebGPU"][..], "127.0.0.1", "gives no adapter (requestAdapter returned null)"),
+    ] {
+        let flag = flags[0];
+        let r = chromium_results_at(&server, flags, host);
+        assert_eq!(r["webgpu"], false, "{flag}: {r:#}");
+        let error = r["error"].as_str().unwrap_or("");
+        println!("{flag}: the page says: {error}");
+        assert!(error.contains(says), "{flag}: {error}");
+        assert_eq!(r["modules"], serde_json::json!([]), "{flag}: {r:#}");
+    }
 }
 
 #[test]

@@ -210,8 +210,9 @@ function fatal(message, webgpu) {
 
 async function main() {
   if (!navigator.gpu) {
-    return fatal('This browser offers no WebGPU (navigator.gpu is missing), so nothing can be checked here. ' +
-                 'Open the page in a browser with WebGPU enabled, served from https:// or http://localhost.', false);
+    return fatal('This browser offers no WebGPU (navigator.gpu is missing: WebGPU is off, or this page is not ' +
+                 'a secure context), so nothing can be checked here. Open the page in a browser with WebGPU ' +
+                 'enabled, served from https:// or http://localhost.', false);
   }
   const adapter = await navigator.gpu.requestAdapter();
   if (!adapter) {
