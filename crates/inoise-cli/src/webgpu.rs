@@ -74,6 +74,12 @@ pub fn selector(device: Option<&inoise_vk::DeviceSelector>) -> Selector {
     }
 }
 
+/// The adapter of `backend` (any where `None`) that `device` selects: exit status 3 where
+/// there is none, 2 where the selector matches none.
+pub fn adapter(backend: Option<Backend>, device: Option<&inoise_vk::DeviceSelector>) -> Result<Adapter, Failure> {
+    Adapter::select(backends(backend), &selector(device)).map_err(failure)
+}
+
 /// The harness's error as a failure of the command: no adapter is the environment (3), a
 /// selector that matches none bad input (2), anything else a failure (1).
 fn failure(e: inoise_wgpu::Error) -> Failure {
@@ -163,7 +169,7 @@ pub fn check(args: &Args) -> Result<(), Failure> {
     };
     let json = args.json.as_deref().map(JsonOut::open).transpose()?;
     let timeout = args.device.options(false).fence_timeout;
-    let adapter = Adapter::select(backends(args.backend), &selector(args.device.device.as_ref())).map_err(failure)?;
+    let adapter = adapter(args.backend, args.device.device.as_ref())?;
     let info = summary(&adapter.info);
     outln!("device: {}", info.line);
     let corpora = Corpora::new(args.seed.unwrap_or(DEFAULT_SEED), args.points.unwrap_or(DEFAULT_POINTS) as usize);
