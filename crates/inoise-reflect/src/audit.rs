@@ -4,7 +4,10 @@
 //! so a module is certifiable only when every add, subtract, multiply and dot-like operation
 //! carries it and none is an explicit `fma`. Lavapipe and SwiftShader never fuse, so running
 //! a module there cannot show this: it is read from the module. The words are parsed with
-//! rspirv (naga's IR drops decorations).
+//! rspirv (naga's IR drops decorations), without their debug instructions
+//! ([`crate::debug::strip_debug`]), which compute nothing. Every function body is counted, so an
+//! optimiser's inlined copies are counted where they are; `NoContraction` counts on the result
+//! it names, directly or through a decoration group.
 
 use rspirv::dr::Operand;
 use rspirv::spirv::{Decoration, Op};
@@ -52,17 +55,29 @@ const GLSL_FMA: u32 = 50;
 
 /// Audits the module `words`.
 pub fn contraction_audit(words: &[u32]) -> Result<ContractionAudit, AuditError> {
+    let words = crate::debug::strip_debug(words).map_err(|e| AuditError(e.to_string()))?;
     let module = rspirv::dr::load_words(words).map_err(|e| AuditError(e.to_string()))?;
-    let no_contraction: HashSet<u32> = module
+    let id = |o: &Operand| match o {
+        Operand::IdRef(id) => Some(*id),
+        _ => None,
+    };
+    // `OpDecorate %x NoContraction`, where %x is a result or an `OpDecorationGroup`.
+    let mut no_contraction: HashSet<u32> = module
         .annotations
         .iter()
         .filter(|i| i.class.opcode == Op::Decorate)
         .filter(|i| matches!(i.operands.get(1), Some(Operand::Decoration(Decoration::NoContraction))))
-        .filter_map(|i| match i.operands.first() {
-            Some(Operand::IdRef(id)) => Some(*id),
-            _ => None,
-        })
+        .filter_map(|i| i.operands.first().and_then(id))
         .collect();
+    // `OpGroupDecorate %group %targets...` of such a group.
+    let grouped: Vec<u32> = module
+        .annotations
+        .iter()
+        .filter(|i| i.class.opcode == Op::GroupDecorate)
+        .filter(|i| i.operands.first().and_then(id).is_some_and(|g| no_contraction.contains(&g)))
+        .flat_map(|i| i.operands[1..].iter().filter_map(id))
+        .collect();
+    no_contraction.extend(grouped);
     let glsl: HashSet<u32> = module
         .ext_inst_imports
         .iter()

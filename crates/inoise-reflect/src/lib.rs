@@ -12,6 +12,7 @@
 //! `KernelLayout`, so shipped and user modules reach the harness the same way.
 
 pub mod audit;
+pub mod debug;
 pub mod loops;
 pub mod manifest;
 #[cfg(feature = "vk")]
@@ -80,6 +81,9 @@ pub enum ReflectError {
         /// Its name.
         name: String,
     },
+    /// rspirv could not parse the words to remove their debug instructions ([`debug::strip_debug`]).
+    #[error("reading the module")]
+    Strip(#[source] debug::StripError),
     /// naga panicked on the module (naga 31's SPIR-V front end unwraps on some malformed
     /// modules that `spirv-val` refuses): the panic is caught and the module refused.
     #[error("naga panicked on the module ({message}); run spirv-val on it first")]
@@ -91,9 +95,10 @@ pub enum ReflectError {
 
 type Result<T> = std::result::Result<T, ReflectError>;
 
-/// Parses SPIR-V with naga's front end. A specialized workgroup size is read as its default
-/// (naga 31 cannot validate the `WorkgroupSize` composite of a specialization constant; see
-/// [`reflect`]).
+/// Parses SPIR-V with naga's front end. The words naga reads are the module's without its
+/// debug instructions ([`debug::strip_debug`]: naga 31 refuses an `OpLine` among the types,
+/// which `glslc -g` writes), and a specialized workgroup size is read as its default (naga 31
+/// cannot validate the `WorkgroupSize` composite of a specialization constant; see [`reflect`]).
 pub fn parse(spv: &[u8]) -> Result<Module> {
     Ok(guarded(|| parse_sized(spv))?.0)
 }
@@ -137,6 +142,7 @@ fn parse_sized(spv: &[u8]) -> Result<(Module, [Option<u32>; 3])> {
         return naga::front::spv::parse_u8_slice(spv, &options).map(|m| (m, [None; 3])).map_err(ReflectError::Parse);
     }
     let words: Vec<u32> = spv.chunks_exact(4).map(|w| u32::from_le_bytes([w[0], w[1], w[2], w[3]])).collect();
+    let words = debug::strip_debug(&words).map_err(ReflectError::Strip)?;
     let (words, sized) = workgroup::for_naga(&words);
     let bytes: Vec<u8> = words.iter().flat_map(|w| w.to_le_bytes()).collect();
     let module = naga::front::spv::parse_u8_slice(&bytes, &options).map_err(ReflectError::Parse)?;

@@ -87,6 +87,7 @@ const GENERIC: &str = "its exit condition is not a counter compared with a bound
 /// A loop with no exit at all says so; every other loop that is not proven says which rule
 /// it misses.
 pub fn loop_audit(words: &[u32]) -> Result<LoopAudit, LoopError> {
+    let words = crate::debug::strip_debug(words).map_err(|e| LoopError::Parse(e.to_string()))?;
     let module = rspirv::dr::load_words(words).map_err(|e| LoopError::Parse(e.to_string()))?;
     let m = Facts::new(&module);
     let mut audit = LoopAudit::default();
