@@ -6,7 +6,9 @@
 use crate::limits::{self, MAX_MODULE_BYTES, MAX_TEXT_BYTES};
 use anyhow::{Context as _, Result, anyhow, bail, ensure};
 use inoise_reflect::manifest::{Manifest, conforms};
-use inoise_shaders::{CellFn, Check, Interface, Kind, PointFn, Scalar, Tables, ValueType, Workgroup};
+use inoise_shaders::{
+    CellFn, Check, Interface, Kind, Member, PointFn, PushConstants, Scalar, Tables, ValueType, Workgroup,
+};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -126,9 +128,16 @@ impl LoadedModule {
     }
 
     /// A user's own module implementing the point-kernel interface (SPEC §12): checked with
-    /// `spirv-val` before naga reads its interface and anything reaches the driver. Its kind follows from its
-    /// strides (16 or 32 bytes in, 4 or 16 out; 16 in and 12 out is the 2-D value + gradient, and
-    /// `check --glsl` sets the 2-D value's kind, which the strides cannot tell from the 3-D one), its tables from binding 2.
+    /// `spirv-val` before naga reads its interface and anything reaches the driver. The
+    /// interface is read by its SPIR-V meaning, so a module an optimiser stripped of its names
+    /// or a debug build full of `OpLine`s is read as well as the shipped ones: bindings by their
+    /// `DescriptorSet` and `Binding` decorations, push constants by offset and type (names,
+    /// where the module has them, only appear in messages). Its kind follows from its strides
+    /// (16 or 32 bytes in, 4 or 16 out; 16 in and 12 out is the 2-D value + gradient, and
+    /// `check --glsl` sets the 2-D value's kind, which the strides cannot tell from the 3-D
+    /// one) and, for 16 in and 4 out, from its push constants (an `ivec4` where
+    /// `noise_periodic` has `period` makes it the periodic kernel); its tables from binding 2;
+    /// a `local_size_x_id` workgroup size runs at its default.
     pub fn user_file(path: &Path) -> Result<LoadedModule> {
         let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "module".into());
         LoadedModule::user_file_as(path, &path.display().to_string(), name)
@@ -141,11 +150,13 @@ impl LoadedModule {
         for warning in aliased_bindings(&module.words) {
             eprintln!("warning: {shown}: {warning}");
         }
-        let interface =
+        let mut interface =
             module.reflect().with_context(|| format!("{shown}: naga cannot read the module's interface"))?;
         let words = module.words;
         let stride = |n: u32| interface.bindings.iter().find(|b| b.set == 0 && b.binding == n).map(|b| b.stride);
+        let periodic = Kind::Point(PointFn::NoisePeriodic);
         let kind = match (stride(0), stride(1)) {
+            (Some(16), Some(4)) if has_period(&interface) => periodic,
             (Some(16), Some(4)) => Kind::Point(PointFn::Noise),
             (Some(16), Some(16)) => Kind::Point(PointFn::NoiseGrad),
             (Some(16), Some(12)) => Kind::Point(PointFn::Noise2Grad),
@@ -157,13 +168,13 @@ impl LoadedModule {
             ),
         };
         let tables = if stride(2).is_some() { Tables::Buffer } else { Tables::Embedded };
-        let exact_push = interface.push_constants.as_ref().is_some_and(|p| p.size == 4);
-        conforms(kind, tables, None, &interface)
-            .and_then(
-                |()| if exact_push { Ok(()) } else { Err("push constants must be exactly { uint count; }".into()) },
-            )
+        // A specialized workgroup size (SPEC §12's shared-table kernels) runs at its default.
+        let workgroup =
+            interface.local_size_x_id.map(|size_id| Workgroup { size_id, preferred: interface.local_size[0] });
+        name_push_members(kind, &mut interface)
+            .and_then(|()| conforms(kind, tables, workgroup, &interface))
             .map_err(|e| anyhow!("{shown}: not the point-kernel interface of docs/SPEC.md §12: {e}"))?;
-        Ok(LoadedModule { name, words, interface, kind, tables, check: Check::Exact, timed: true, workgroup: None })
+        Ok(LoadedModule { name, words, interface, kind, tables, check: Check::Exact, timed: true, workgroup })
     }
 
     /// The harness's layout for this module. Blocks that share a binding (aliases, which
@@ -281,6 +292,65 @@ impl Push<'_> {
     }
 }
 
+/// The push-constant block SPEC §12 gives `kind`, as the shipped modules of that kind have it
+/// (`crates/inoise-shaders/tests/doc_figures.rs` holds them to the SPEC's table).
+fn spec_push(kind: Kind) -> Option<&'static PushConstants> {
+    inoise_shaders::MODULES.iter().find(|m| m.kind == kind).and_then(|m| m.interface.push_constants.as_ref())
+}
+
+/// A member as messages show it: its name where the module has one, its type and offset.
+fn shown_member(m: &Member) -> String {
+    let name = if m.name.is_empty() { String::new() } else { format!("`{}`, ", m.name) };
+    format!("{name}{} at offset {}", m.ty, m.offset)
+}
+
+/// Whether a module's push constants have an `ivec4` where `noise_periodic`'s have `period`.
+fn has_period(i: &Interface) -> bool {
+    let Some(want) =
+        spec_push(Kind::Point(PointFn::NoisePeriodic)).and_then(|p| p.members.iter().find(|m| m.name == "period"))
+    else {
+        return false;
+    };
+    i.push_constants.as_ref().is_some_and(|p| p.members.iter().any(|m| m.offset == want.offset && m.ty == want.ty))
+}
+
+/// Finds the push constants `kind` needs (SPEC §12: `count: u32` at offset 0, the periodic
+/// kernel's `period: ivec4` at offset 16) by offset and type and gives them the SPEC's names,
+/// which the harness sets them by; the block must be the SPEC's size. A module's own names
+/// are not required (an optimiser strips them) and are shown where something is missing.
+fn name_push_members(kind: Kind, i: &mut Interface) -> std::result::Result<(), String> {
+    let want =
+        spec_push(kind).ok_or_else(|| format!("no shipped module of kind {kind:?} to take its push constants from"))?;
+    let layout = || {
+        let members: Vec<String> =
+            want.members.iter().map(|m| format!("{}: {} at {}", m.name, m.ty, m.offset)).collect();
+        format!("{{ {} }}, {} bytes", members.join(", "), want.size)
+    };
+    let Some(block) = i.push_constants.as_mut() else {
+        return Err(format!("no push constants, want {}", layout()));
+    };
+    let mut problems = Vec::new();
+    let mut members = block.members.to_vec();
+    for &(name, _) in kind.push_members() {
+        let Some(w) = want.members.iter().find(|m| m.name == name) else { continue };
+        match members.iter_mut().find(|m| m.offset == w.offset && m.ty == w.ty) {
+            Some(m) => m.name = w.name.clone(),
+            None => {
+                let found = members
+                    .iter()
+                    .find(|m| m.offset == w.offset)
+                    .map_or_else(|| "nothing there".to_string(), |m| format!("the module has {}", shown_member(m)));
+                problems.push(format!("no push constant `{name}: {}` at offset {} ({found})", w.ty, w.offset));
+            }
+        }
+    }
+    if block.size != want.size {
+        problems.push(format!("the push-constant block is {} bytes, want {}", block.size, layout()));
+    }
+    block.members = members.into();
+    if problems.is_empty() { Ok(()) } else { Err(problems.join("; ")) }
+}
+
 /// A module's words from a file (a regular file, at most [`MAX_MODULE_BYTES`]), refusing
 /// what cannot be SPIR-V before anything else reads it.
 fn read_words(path: &Path) -> Result<Vec<u32>> {
@@ -316,20 +386,40 @@ struct Validated {
 impl Validated {
     /// Runs `spirv-val --target-env vulkan1.0` on `words` (read from `origin`, named in the
     /// error); a missing tool names its Debian package.
+    ///
+    /// Reflection and the audits read a module through rspirv, which refuses a literal string
+    /// that is not UTF-8, while `spirv-val` does not check them: `glslc -g` (shaderc 2023.2)
+    /// writes the text of an `#include`d file with its non-ASCII bytes mangled into `OpSource`.
+    /// Such strings are debug information only, so a module rspirv cannot read is run and
+    /// checked without its debug information, as `spirv-opt --strip-debug --strip-nonsemantic`
+    /// writes it (validated again), and a note on stderr says so.
     fn new(words: Vec<u32>, origin: &Path) -> Result<Validated> {
+        validate(&words, origin)?;
+        let Err(unreadable) = inoise_reflect::debug::strip_debug(&words) else {
+            return Ok(Validated { words });
+        };
         let bytes: Vec<u8> = words.iter().flat_map(|w| w.to_le_bytes()).collect();
-        let mut cmd = std::process::Command::new("spirv-val");
-        cmd.args(["--target-env", "vulkan1.0", "-"]);
-        let out = limits::run_tool(cmd, "spirv-val", "spirv-tools", Some(&bytes))
-            .with_context(|| format!("{}: validating the module", origin.display()))?;
-        if !out.status.success() {
-            let why = [out.stderr, out.stdout]
-                .iter()
-                .map(|b| String::from_utf8_lossy(b).trim().to_string())
-                .collect::<Vec<_>>();
-            bail!("{}: spirv-val rejects the module:\n{}", origin.display(), why.join("\n").trim());
+        let mut cmd = std::process::Command::new("spirv-opt");
+        cmd.args(["--strip-debug", "--strip-nonsemantic", "-", "-o", "-"]);
+        let out = limits::run_tool(cmd, "spirv-opt", "spirv-tools", Some(&bytes))
+            .with_context(|| format!("{}: {unreadable}; removing its debug information", origin.display()))?;
+        ensure!(
+            out.status.success(),
+            "{}: {unreadable}; spirv-opt --strip-debug cannot remove its debug information:\n{}",
+            origin.display(),
+            String::from_utf8_lossy(&out.stderr).trim()
+        );
+        let stripped = words_of(&out.stdout, origin)?;
+        validate(&stripped, origin)?;
+        if let Err(e) = inoise_reflect::debug::strip_debug(&stripped) {
+            bail!("{}: {e}, even without its debug information", origin.display());
         }
-        Ok(Validated { words })
+        eprintln!(
+            "note: {}: {unreadable}: checking the module without its debug information (spirv-opt --strip-debug \
+             --strip-nonsemantic)",
+            origin.display()
+        );
+        Ok(Validated { words: stripped })
     }
 
     /// The interface of the validated words, from naga's parse without naga's validator
@@ -338,6 +428,21 @@ impl Validated {
         let bytes: Vec<u8> = self.words.iter().flat_map(|w| w.to_le_bytes()).collect();
         inoise_reflect::reflect_spirv_valid(&bytes)
     }
+}
+
+/// Runs `spirv-val --target-env vulkan1.0` on `words` (read from `origin`, named in the error).
+fn validate(words: &[u32], origin: &Path) -> Result<()> {
+    let bytes: Vec<u8> = words.iter().flat_map(|w| w.to_le_bytes()).collect();
+    let mut cmd = std::process::Command::new("spirv-val");
+    cmd.args(["--target-env", "vulkan1.0", "-"]);
+    let out = limits::run_tool(cmd, "spirv-val", "spirv-tools", Some(&bytes))
+        .with_context(|| format!("{}: validating the module", origin.display()))?;
+    if !out.status.success() {
+        let why =
+            [out.stderr, out.stdout].iter().map(|b| String::from_utf8_lossy(b).trim().to_string()).collect::<Vec<_>>();
+        bail!("{}: spirv-val rejects the module:\n{}", origin.display(), why.join("\n").trim());
+    }
+    Ok(())
 }
 
 /// One line for every descriptor binding that more than one variable uses, read from the
