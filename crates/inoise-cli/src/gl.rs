@@ -1,16 +1,403 @@
 //! `inoise check --api gl` and `inoise devices --api gl`: the GLSL include compiled by an
 //! OpenGL or OpenGL ES driver, through EGL.
+//!
+//! Every shipped point and cell kernel runs as a compute shader on GL 4.30 core, GLSL ES 3.10
+//! (no `precise`) and GLSL ES 3.20; the 2-D function, value and value + gradient, runs in a
+//! fragment shader into a float target on GLSL 3.30 core and ES 3.00 (no `precise`) and on
+//! GLSL 4.00 core and ES 3.20. The corpora, the comparison with the f32 mirror and its
+//! flush-to-zero form, the rows and the exit statuses are the Vulkan check's. The driver runs
+//! in this process: a profile it cannot open is `not supported` rows and the run goes on, but
+//! a crash inside the driver ends the run (the Vulkan check isolates each module in a child).
 
-use crate::Failure;
+mod source;
+
 use crate::check::Args;
+use crate::conformance::{Corpora, DEFAULT_POINTS, DEFAULT_SEED, Match, Tally};
+use crate::kinds::point::{CHUNK, Points, expected};
+use crate::kinds::{Params, Tolerance};
+use crate::modules::LoadedModule;
+use crate::options::JsonOut;
+use crate::report::{self, Bounds, DeviceSummary, Row};
+use crate::{Failure, outln};
 use anyhow::anyhow;
+use indicatif::{ProgressBar, ProgressStyle};
+use inoise_gl::{Api, Dispatch, Egl, FragmentPass, Target, Version};
+use inoise_shaders::{Check, Input, Kind, Point, PointFn};
+use std::time::Duration;
+
+/// What to do where there is no EGL or no GL driver.
+const SETUP: &str = "`cargo xtask setup` installs Mesa's EGL and GL drivers (libegl1, libegl-mesa0, libgl1-mesa-dri)";
+
+/// The profiles the compute rows run on.
+const COMPUTE: [Version; 3] = [Version::GL_4_3, Version::ES_3_1, Version::ES_3_2];
+/// The profiles the fragment rows run on: without `precise` (3.30, ES 3.00) and with it.
+const FRAGMENT: [Version; 4] = [Version::GL_3_3, Version::ES_3_0, Version::GL_4_0, Version::ES_3_2];
+/// Pixels a row of a fragment pass; a pass is at most [`CHUNK`] points.
+const WIDTH: usize = 256;
+
+/// How a row names its language level: `GL 4.30`, `ES 3.00`.
+fn level(v: Version) -> String {
+    let n = v.glsl_version();
+    let api = if v.api == Api::Gl { "GL" } else { "ES" };
+    format!("{api} {}.{:02}", n / 100, n % 100)
+}
+
+/// What a pass means where the language has no `precise`.
+fn caveat(v: Version) -> Option<String> {
+    (!v.has_precise()).then(|| {
+        let es = if v.api == Api::Gles { " ES" } else { "" };
+        let n = v.glsl_version();
+        format!(
+            "GLSL{es} {}.{:02} has no precise: this device did not contract on these points (docs/SPEC.md §13.2)",
+            n / 100,
+            n % 100
+        )
+    })
+}
+
+/// How accesses outside a buffer or texture were checked: by nothing the harness adds.
+fn bounds(info: &inoise_gl::Info) -> Bounds {
+    Bounds::ByApi(if info.robust_access {
+        "robust buffer access is on (GL_CONTEXT_ROBUST_ACCESS): an access outside a buffer reads inside it or \
+         zero and writes nowhere else; none is detected"
+            .into()
+    } else {
+        "robust buffer access is off: GL leaves an access outside a buffer undefined, and none is detected".into()
+    })
+}
+
+/// A failed run's driver message, on one line.
+fn one_line(e: &inoise_gl::Error) -> String {
+    e.to_string().lines().map(str::trim).filter(|l| !l.is_empty()).take(4).collect::<Vec<_>>().join(" | ")
+}
+
+/// One row to run: a module on a profile, as a compute shader or in a fragment pass.
+struct Job {
+    module: LoadedModule,
+    defines: &'static [&'static str],
+    version: Version,
+    fragment: bool,
+}
+
+impl Job {
+    fn name(&self) -> String {
+        let stage = if self.fragment { "fragment" } else { "compute" };
+        format!("{} ({} {stage})", self.module.name, level(self.version))
+    }
+}
+
+fn points_of(chunk: &[(Point, &'static str)]) -> (Vec<Point>, Vec<&'static str>) {
+    chunk.iter().copied().unzip()
+}
 
 /// `inoise check --api gl`.
-pub fn check(_args: &Args) -> Result<(), Failure> {
-    Err(Failure { code: 3, error: anyhow!("--api gl is not built yet") })
+pub fn check(args: &Args) -> Result<(), Failure> {
+    let refuse = |option: &str, why: &str| Err(Failure::input(anyhow!("{option} {why}, not --api gl")));
+    if args.wgsl.is_some() {
+        return refuse("--wgsl", "applies to --api wgpu");
+    }
+    if args.glsl.is_some() {
+        return refuse("--glsl", "applies to --api vulkan");
+    }
+    if args.backend.is_some() {
+        return refuse("--backend", "applies to --api wgpu");
+    }
+    if args.manifest.is_some() {
+        return refuse("--manifest", "names SPIR-V modules, which --api vulkan runs");
+    }
+    if let Some(option) = args.device.given() {
+        return refuse(option, "applies to --api vulkan (EGL's display is the device here)");
+    }
+    if args.no_validation {
+        return refuse("--no-validation", "applies to --api vulkan");
+    }
+    let selected = select(args.module.as_deref())?;
+    let json = args.json.as_deref().map(JsonOut::open).transpose()?;
+    let egl = Egl::open().map_err(|e| Failure { code: 3, error: anyhow!("{e}: {SETUP}") })?;
+    let mut jobs = Vec::new();
+    for version in COMPUTE {
+        for m in &selected {
+            jobs.push(Job { module: LoadedModule::shipped(m), defines: m.defines, version, fragment: false });
+        }
+    }
+    if args.module.is_none() {
+        for version in FRAGMENT {
+            for name in ["noise2", "noise2_grad"] {
+                let m = inoise_shaders::module(name).expect("a shipped module");
+                jobs.push(Job { module: LoadedModule::shipped(m), defines: m.defines, version, fragment: true });
+            }
+        }
+    }
+    let corpora = Corpora::new(args.seed.unwrap_or(DEFAULT_SEED), args.points.unwrap_or(DEFAULT_POINTS) as usize);
+    let total: u64 = jobs.iter().map(|j| crate::kinds::check_len(&j.module, &corpora)).sum();
+    let bar = if args.quiet { ProgressBar::hidden() } else { ProgressBar::new(total) };
+    bar.set_style(
+        ProgressStyle::with_template("{msg:>30} [{bar:30}] {pos}/{len} points ({eta})")
+            .expect("static template")
+            .progress_chars("=> "),
+    );
+    let mut rows = Vec::new();
+    let mut summary: Option<DeviceSummary> = None;
+    // One context a profile, opened when its first row runs.
+    let mut open: Option<(Version, Result<inoise_gl::Context, inoise_gl::Error>)> = None;
+    for job in &jobs {
+        if open.as_ref().is_none_or(|(v, _)| *v != job.version) {
+            // The previous profile's context goes before the next one opens.
+            drop(open.take());
+            open = Some((job.version, egl.context(job.version)));
+        }
+        let name = job.name();
+        bar.set_message(name.clone());
+        let ctx = match &open {
+            Some((_, Ok(ctx))) => ctx,
+            Some((_, Err(e))) => {
+                rows.push(not_supported(&name, e));
+                bar.inc(crate::kinds::check_len(&job.module, &corpora));
+                continue;
+            }
+            None => unreachable!("opened above"),
+        };
+        if summary.is_none() {
+            let i = ctx.info();
+            summary = Some(DeviceSummary {
+                line: format!("{i}; {}", egl.describe()),
+                name: i.renderer.clone(),
+                device_type: "gl".into(),
+                driver: i.vendor.clone(),
+                driver_info: i.version.clone(),
+                api_version: i.glsl_version.clone(),
+            });
+            bar.suspend(|| println!("device: {}", summary.as_ref().map_or("", |s| s.line.as_str())));
+        }
+        let row = run(ctx, job, &corpora, args.tolerance, &|n| bar.inc(n));
+        rows.push(row);
+    }
+    drop(open);
+    bar.finish_and_clear();
+    let Some(info) = summary else {
+        let why = rows.first().and_then(|r| r.not_supported.clone()).unwrap_or_default();
+        return Err(Failure { code: 3, error: anyhow!("EGL opened no context of any profile ({why}): {SETUP}") });
+    };
+    if let Some(json) = json {
+        json.write(&report::to_json(&info, &rows))?;
+    }
+    let mut out = std::io::stdout().lock();
+    report::print_table(&rows, &mut out).map_err(Failure::stdout)?;
+    let c = report::counts(&rows);
+    let n = rows.len();
+    if c.failed > 0 {
+        return Err(Failure { code: 1, error: anyhow!("{} of {n} rows failed", c.failed) });
+    }
+    if c.passed == 0 {
+        return Err(Failure { code: 3, error: anyhow!("nothing is certified: no row of the {n} is supported here") });
+    }
+    Ok(())
+}
+
+/// The shipped modules the compute rows run: every point and cell kernel checked bit for bit,
+/// or the one `--module` names.
+fn select(module: Option<&str>) -> Result<Vec<&'static inoise_shaders::Module>, Failure> {
+    let runs = |m: &inoise_shaders::Module| matches!(m.kind, Kind::Point(_) | Kind::Cell(_)) && m.check == Check::Exact;
+    match module {
+        None => Ok(inoise_shaders::MODULES.iter().copied().filter(|m| runs(m)).collect()),
+        Some(name) => {
+            let m = inoise_shaders::module(name).ok_or_else(|| {
+                Failure::input(anyhow!(
+                    "--api gl: no shipped module is called `{name}` (a .spv file runs on --api vulkan)"
+                ))
+            })?;
+            if !runs(m) {
+                return Err(Failure::input(anyhow!(
+                    "--api gl runs the point and cell kernels checked bit for bit; {name} is {:?}",
+                    m.kind
+                )));
+            }
+            Ok(vec![m])
+        }
+    }
+}
+
+fn not_supported(name: &str, e: &inoise_gl::Error) -> Row {
+    let why = match e {
+        inoise_gl::Error::NotSupported(why) => why.clone(),
+        other => one_line(other),
+    };
+    Row::not_supported(name, why)
+}
+
+/// Checks one job: compiles its shader, runs it over the corpora a [`CHUNK`] at a time and
+/// compares every value.
+fn run(ctx: &inoise_gl::Context, job: &Job, c: &Corpora, tolerance: Tolerance, progress: &dyn Fn(u64)) -> Row {
+    let name = job.name();
+    let m = &job.module;
+    let line = job.version.glsl_version_line();
+    let program = if job.fragment {
+        let grad = m.kind == Kind::Point(PointFn::Noise2Grad);
+        let fragment = source::fragment(&line, job.version.api == Api::Gles, grad);
+        ctx.render_program(&inoise_gl::fullscreen_vertex_shader(&line), &fragment)
+    } else {
+        match source::compute(&line, m.kind, job.defines) {
+            Some(src) => ctx.compute_program(&src),
+            None => return Row::failed(&name, format!("{:?} has no GL entry point", m.kind)),
+        }
+    };
+    let program = match program {
+        Ok(p) => p,
+        Err(e @ inoise_gl::Error::NotSupported(_)) => return not_supported(&name, &e),
+        Err(e) => return Row::failed(&name, one_line(&e)),
+    };
+    let params = Params::CHECK;
+    let noise = params.noise(m);
+    let tables = params.table_bytes(m);
+    let local = source::local_size(job.defines) as usize;
+    let outs = m.kind.outputs() as usize;
+    let mut tally = Tally::default();
+    let mut points = 0u64;
+    let mut time = Duration::ZERO;
+    let mut gpu_time = true;
+    let mut compare = |pts: Points<'_>, names: &[&str]| -> Result<(), inoise_gl::Error> {
+        let n = pts.len();
+        let (got, stats) = if job.fragment {
+            let Points::Points(p) = pts else { unreachable!("fragment rows take points") };
+            let rows = n.div_ceil(WIDTH);
+            let mut texels: Vec<f32> = p.iter().flatten().copied().collect();
+            texels.resize(rows * WIDTH * 4, 0.0);
+            let target = if outs == 1 { Target::R32F } else { Target::RGBA32F };
+            let pass = FragmentPass { width: WIDTH as u32, height: rows as u32, input: &texels, target };
+            let (values, stats) = ctx.fragment_pass(&program, &pass)?;
+            let ch = target.channels();
+            let values: Vec<f32> = (0..n).flat_map(|i| values[i * ch..i * ch + outs].to_vec()).collect();
+            (values, stats)
+        } else {
+            let input: Vec<u8> = match pts {
+                Points::Points(p) => p.iter().flatten().flat_map(|v| v.to_le_bytes()).collect(),
+                Points::Cells(cells) => cells
+                    .iter()
+                    .flat_map(|(cell, f)| {
+                        let ints = [cell[0], cell[1], cell[2], 0].into_iter().flat_map(i32::to_le_bytes);
+                        ints.chain([f[0], f[1], f[2], 0.0].into_iter().flat_map(f32::to_le_bytes))
+                    })
+                    .collect(),
+            };
+            let mut uniform = (n as u32).to_le_bytes().to_vec();
+            uniform.resize(16, 0);
+            let p = params.period.map(|v| v as i32);
+            uniform.extend([p[0], p[1], p[2], 0].into_iter().flat_map(i32::to_le_bytes));
+            let mut inputs = vec![(0, input.as_slice())];
+            if let Some(t) = &tables {
+                inputs.push((2, t.as_slice()));
+            }
+            let d = Dispatch {
+                inputs: &inputs,
+                output: (1, n * outs * 4),
+                uniform: Some((0, &uniform)),
+                groups: [n.div_ceil(local) as u32, 1, 1],
+            };
+            let (bytes, stats) = ctx.dispatch(&program, &d)?;
+            (bytes.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect(), stats)
+        };
+        time += stats.time;
+        gpu_time &= stats.gpu_time;
+        for i in 0..n {
+            let e = expected(&noise, m, pts, i, tolerance).expect("a point or cell kind has a reference");
+            let input = || match pts {
+                Points::Cells(cells) => format!("cell {:?} + frac {:?}", cells[i].0, cells[i].1),
+                Points::Points(p) => format!("{:?} ({})", &p[i][..Corpora::COORDINATES], names[i]),
+            };
+            let mut flushed = false;
+            for k in 0..outs {
+                flushed |= tally.compare(points + i as u64, k, input, got[i * outs + k], &e[k]) == Match::Flushed;
+            }
+            tally.flushed_points += u64::from(flushed);
+        }
+        points += n as u64;
+        progress(n as u64);
+        Ok(())
+    };
+    let result = match m.kind.input() {
+        Input::Cell => {
+            let mut cells = c.cells();
+            loop {
+                let chunk: Vec<([i32; 3], [f32; 3])> = cells.by_ref().take(CHUNK).collect();
+                if chunk.is_empty() {
+                    break Ok(());
+                }
+                if let Err(e) = compare(Points::Cells(&chunk), &[]) {
+                    break Err(e);
+                }
+            }
+        }
+        _ => {
+            let mut all = c.points();
+            loop {
+                let chunk: Vec<(Point, &'static str)> = all.by_ref().take(CHUNK).collect();
+                if chunk.is_empty() {
+                    break Ok(());
+                }
+                let (p, names) = points_of(&chunk);
+                if let Err(e) = compare(Points::Points(&p), &names) {
+                    break Err(e);
+                }
+            }
+        }
+    };
+    match result {
+        Err(e @ inoise_gl::Error::NotSupported(_)) => not_supported(&name, &e),
+        Err(e) => Row::failed(&name, one_line(&e)),
+        Ok(()) => Row {
+            points,
+            tally,
+            time,
+            gpu_time,
+            bounds: bounds(ctx.info()),
+            caveat: caveat(job.version),
+            ..Row::empty(&name)
+        },
+    }
 }
 
 /// `inoise devices --api gl`: the contexts EGL can open.
 pub fn devices() -> Result<(), Failure> {
-    Err(Failure { code: 3, error: anyhow!("--api gl is not built yet") })
+    let egl = Egl::open().map_err(|e| Failure { code: 3, error: anyhow!("{e}: {SETUP}") })?;
+    outln!("{}", egl.describe());
+    let mut any = false;
+    let versions = [
+        Version::GL_3_3,
+        Version::GL_4_0,
+        Version::GL_4_3,
+        Version { api: Api::Gl, major: 4, minor: 6 },
+        Version::ES_3_0,
+        Version::ES_3_1,
+        Version::ES_3_2,
+    ];
+    for v in versions {
+        match egl.context(v) {
+            Ok(ctx) => {
+                any = true;
+                let i = ctx.info();
+                let robust = if i.robust_access { "robust access" } else { "no robust access" };
+                let compute = if v.has_compute() { "compute" } else { "no compute" };
+                outln!("  {v:<12} {i}; {compute}, {robust}");
+            }
+            Err(e) => outln!("  {v:<12} not supported ({})", one_line(&e)),
+        }
+    }
+    if !any {
+        return Err(Failure { code: 3, error: anyhow!("EGL opened no GL or GL ES context: {SETUP}") });
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rows_name_their_language_level() {
+        assert_eq!(level(Version::GL_4_3), "GL 4.30");
+        assert_eq!(level(Version::ES_3_0), "ES 3.00");
+        assert!(caveat(Version::ES_3_1).unwrap().starts_with("GLSL ES 3.10 has no precise"));
+        assert!(caveat(Version::GL_3_3).unwrap().starts_with("GLSL 3.30 has no precise"));
+        assert_eq!(caveat(Version::ES_3_2), None);
+    }
 }

@@ -25,11 +25,13 @@ impl Drop for Program<'_> {
 /// How long a run took.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Stats {
-    /// The run's time: GPU time from a `GL_TIME_ELAPSED` query where the context has one
-    /// (desktop GL 3.3 and later, ES with `GL_EXT_disjoint_timer_query`), else wall time to
-    /// `glFinish`.
+    /// The run's wall time, from its first command to `glFinish`. No GPU time: Mesa
+    /// llvmpipe 22.3's `GL_TIME_ELAPSED` queries measured 0 ns around a compute dispatch and
+    /// about 1537 s (a clock reading, not a duration) around a draw, so a timer query would
+    /// give wrong numbers here.
     pub time: Duration,
-    /// Whether `time` is GPU time.
+    /// Whether `time` is GPU time (never, as said above; kept so that a caller's report says
+    /// which it shows).
     pub gpu_time: bool,
 }
 
@@ -154,38 +156,15 @@ impl Context {
         }
     }
 
-    /// Whether runs are timed by `GL_TIME_ELAPSED` queries.
-    fn timer(&self) -> bool {
-        !self.gl.version().is_embedded || self.has_extension("GL_EXT_disjoint_timer_query")
-    }
-
-    /// Runs `work` between the begin and end of a timer query (or a wall clock) and waits
-    /// for the GPU.
+    /// Runs `work` and waits for the GPU (`glFinish`): the wall time it took.
     fn timed(&self, work: impl FnOnce(&glow::Context)) -> Result<Stats> {
         let gl = &self.gl;
-        // SAFETY: the context is current (every caller made it so); the query is deleted.
-        unsafe {
-            let query = if self.timer() { gl.create_query().ok() } else { None };
-            let start = Instant::now();
-            if let Some(q) = query {
-                gl.begin_query(glow::TIME_ELAPSED, q);
-            }
-            work(gl);
-            if query.is_some() {
-                gl.end_query(glow::TIME_ELAPSED);
-            }
-            gl.finish();
-            let wall = start.elapsed();
-            let stats = match query {
-                Some(q) => {
-                    let ns = gl.get_query_parameter_u64(q, glow::QUERY_RESULT);
-                    gl.delete_query(q);
-                    Stats { time: Duration::from_nanos(ns), gpu_time: true }
-                }
-                None => Stats { time: wall, gpu_time: false },
-            };
-            self.check("the run").map(|()| stats)
-        }
+        let start = Instant::now();
+        work(gl);
+        // SAFETY: the context is current (every caller made it so).
+        unsafe { gl.finish() };
+        let stats = Stats { time: start.elapsed(), gpu_time: false };
+        self.check("the run").map(|()| stats)
     }
 
     /// Runs `program` once as `d` says and returns the output buffer's bytes.
