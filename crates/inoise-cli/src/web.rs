@@ -8,6 +8,10 @@
 //! [`crate::conformance::compare`], so the browser's verdicts are the CLI's by construction of
 //! the data rather than by a second implementation of the reference.
 //!
+//! The page holds the corpora and two mirrors of every output: 58 MB at the default 20000
+//! points a corpus, about 2.4 MB more per 1000 (`du -sh` of `inoise web --points N` output:
+//! 14 MB at 1000, 105 MB at 40000). The page reads one kernel's expected bits at a time.
+//!
 //! The page never overwrites what it did not write: `DIR` must be new, empty, or a page an
 //! earlier `inoise web` wrote (its `manifest.json` says so). Into such a page only the page's
 //! own files are written; nothing is deleted.

@@ -271,6 +271,10 @@ fn out_that_is_a_file_or_a_foreign_directory_is_refused_with_status_2() {
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
     assert!(text(&o).contains("not a directory"), "{}", text(&o));
     assert_eq!(std::fs::read_to_string(&file).unwrap(), "mine");
+    // A directory that cannot be created (under a file).
+    let o = inoise(&["web", "--out", file.join("page").to_str().unwrap(), "--points", "1"]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("--out"), "{}", text(&o));
     std::fs::remove_file(&file).unwrap();
     // A directory of someone else's files is left as it is.
     let dir = temp_dir("foreign");
