@@ -375,11 +375,11 @@ pub fn devices() -> Result<(), Failure> {
             Ok(ctx) => {
                 any = true;
                 let i = ctx.info();
-                let robust = if i.robust_access { "robust access" } else { "no robust access" };
-                let compute = if v.has_compute() { "compute" } else { "no compute" };
-                outln!("  {v:<12} {i}; {compute}, {robust}");
+                let robust = if i.robust_access { "robust buffer access" } else { "no robust buffer access" };
+                outln!("  {v:<12} {i}; {robust}");
             }
-            Err(e) => outln!("  {v:<12} not supported ({})", one_line(&e)),
+            Err(inoise_gl::Error::NotSupported(why)) => outln!("  {v:<12} not supported ({why})"),
+            Err(e) => outln!("  {v:<12} failed ({})", one_line(&e)),
         }
     }
     if !any {

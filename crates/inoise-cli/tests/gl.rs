@@ -122,6 +122,26 @@ fn module_runs_its_compute_rows_only() {
 }
 
 #[test]
+fn a_profile_the_driver_cannot_open_is_not_supported_and_the_run_goes_on() {
+    // Mesa caps its GL ES contexts at 3.0: the ES 3.10 and 3.20 rows cannot run.
+    let o = inoise()
+        .args(["check", "--api", "gl", "--quiet", "--points", "100", "--module", "noise_hash"])
+        .env("MESA_GLES_VERSION_OVERRIDE", "3.0")
+        .output()
+        .unwrap();
+    needs_driver(&o);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    let row = |name: &str| stdout.lines().find(|l| l.starts_with(name)).unwrap_or_else(|| panic!("{name}: {stdout}"));
+    assert!(row("noise_hash (GL 4.30 compute)").ends_with("pass"), "{stdout}");
+    for level in ["ES 3.10", "ES 3.20"] {
+        let line = row(&format!("noise_hash ({level} compute)"));
+        assert!(line.contains("not supported (the driver offers no ES 3."), "{line}");
+    }
+    assert!(stdout.contains("\n1 passed, 0 failed, 2 not supported"), "{stdout}");
+}
+
+#[test]
 fn options_of_other_apis_are_usage_errors() {
     for args in [
         vec!["--manifest", "x/spirv/manifest.json"],

@@ -138,7 +138,9 @@ impl Egl {
             .then(|| egl.create_context(display, config, None, &robust).ok())
             .flatten()
             .map_or_else(|| egl.create_context(display, config, None, &plain), Ok)
-            .map_err(|e| Error::NotSupported(format!("EGL cannot create a {version} context ({e})")))?;
+            .map_err(|e| {
+                Error::NotSupported(format!("the driver offers no {version} context (eglCreateContext: {e:?})"))
+            })?;
         let surface = if self.surfaceless_context {
             None
         } else {
