@@ -172,6 +172,7 @@ fn page_in_headless_chromium_gives_the_verdicts_of_the_cli() {
     write_page(&dir, POINTS);
     let server = Server::start(&dir);
     let r = chromium_results(&server, &WEBGPU);
+    let _ = std::fs::remove_dir_all(&dir);
     assert_eq!(r["webgpu"], true, "{r:#}");
     let adapter = &r["adapter"];
     println!("adapter: {adapter}");
@@ -223,6 +224,7 @@ fn page_finds_a_value_made_one_ulp_off_and_only_there() {
     }
     let server = Server::start(&dir);
     let r = chromium_results(&server, &WEBGPU);
+    let _ = std::fs::remove_dir_all(&dir);
     for m in r["modules"].as_array().expect("modules") {
         let name = m["module"].as_str().unwrap();
         let v = m["verdict"].as_str().unwrap_or("");
@@ -261,6 +263,7 @@ fn page_without_webgpu_says_so() {
         assert!(error.contains(says), "{flag}: {error}");
         assert_eq!(r["modules"], serde_json::json!([]), "{flag}: {r:#}");
     }
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
