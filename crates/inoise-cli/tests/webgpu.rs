@@ -105,26 +105,13 @@ fn every_webgpu_kernel_passes_bit_for_bit_on_lavapipe_through_wgpus_vulkan_backe
 fn the_webgpu_kernels_on_llvmpipe_through_wgpus_gl_backend() {
     let (code, json, out) = check_backend("gl");
     assert!(json["device"]["api_version"].as_str().unwrap().contains("Gl backend"), "{}", json["device"]);
-    for (name, outputs, cell) in KERNELS.into_iter().filter(|k| k.0 != "noise_periodic") {
+    // Every kernel, the periodic one included: its cell wrap avoids `%`, which naga's GLSL back
+    // end writes as GLSL's, undefined for a negative operand.
+    for (name, outputs, cell) in KERNELS {
         assert_exact(&json, name, outputs, cell);
     }
-    // naga's GLSL back end writes WGSL's integer `%` as GLSL's `%`, whose result GLSL leaves
-    // undefined for a negative operand: the periodic kernel's cell wrap. Where that fails the
-    // kernel, only points with a negative coordinate differ, and the run says so (exit 1).
-    let periodic = row(&json, "noise_periodic");
-    match periodic["passed"].as_bool().unwrap() {
-        true => assert_eq!(code, Some(0), "{}", stderr(&out)),
-        false => {
-            assert_eq!(code, Some(1), "{}", stderr(&out));
-            let verdict = periodic["verdict"].as_str().unwrap();
-            assert!(verdict.starts_with("FAIL (") && verdict.ends_with("values differ)"), "{verdict}");
-            for m in periodic["mismatches"].as_array().unwrap() {
-                let input = m["input"].as_str().unwrap();
-                assert!(input.contains('-'), "a mismatch at a point with no negative coordinate: {m}");
-            }
-            assert!(stdout(&out).trim_end().ends_with("14 passed, 1 failed"), "{}", stdout(&out));
-        }
-    }
+    assert_eq!(code, Some(0), "{}", stderr(&out));
+    assert!(stdout(&out).trim_end().ends_with("15 passed, 0 failed"), "{}", stdout(&out));
 }
 
 /// A copy of the library's `inoise_noise3` and its value walk under other names, calling the

@@ -423,10 +423,12 @@ fn inoise_i_cell_axes(cell: vec3<i32>, frac: vec3<f32>) -> inoise_i_Axes3 {
     return inoise_i_Axes3(c0, (c0 + 1) & vec3<i32>(255), frac - fl);
 }
 
-// a mod p in 0..p for p >= 1: the truncated remainder (WGSL's `%` on integers), moved up by
-// p when negative.
+// a mod p in 0..p for p >= 1: the truncated remainder, moved up by p when negative. Spelled
+// without `%`, as the GLSL is: naga's GLSL back end (wgpu's GL backend) writes WGSL's `%` as
+// GLSL's, which is undefined for negative operands (measured: llvmpipe's periodic noise wrong
+// at negative cells).
 fn inoise_i_imod(a: i32, p: i32) -> i32 {
-    let r = a % p;
+    let r = a - (a / p) * p;
     return select(r, r + p, r < 0);
 }
 
