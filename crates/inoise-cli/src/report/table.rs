@@ -35,7 +35,7 @@ pub fn print_table(rows: &[Row], out: &mut impl std::io::Write) -> std::io::Resu
         )?;
     }
     if rows.iter().any(|r| !r.gpu_time) {
-        writeln!(out, "(* wall time: the device has no timestamp queries)")?;
+        writeln!(out, "(* wall time: no timestamp queries, on this device or through this API)")?;
     }
     for r in rows.iter().filter(|r| !r.tally.mismatches.is_empty()) {
         writeln!(
