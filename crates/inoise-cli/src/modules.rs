@@ -517,7 +517,56 @@ pub fn aliased_bindings(words: &[u32]) -> Vec<String> {
 
 #[cfg(test)]
 mod tests {
-    use super::Source;
+    use super::{Source, name_push_members};
+    use inoise_shaders::{Interface, Kind, PointFn, Scalar, ValueType};
+
+    /// The shipped module's interface with every push-constant name replaced by `names`.
+    fn renamed(module: &str, names: &[&'static str]) -> Interface {
+        let mut i = inoise_shaders::module(module).unwrap().interface.clone();
+        let block = i.push_constants.as_mut().unwrap();
+        let mut members = block.members.to_vec();
+        for (m, name) in members.iter_mut().zip(names) {
+            m.name = (*name).into();
+        }
+        block.members = members.into();
+        i
+    }
+
+    fn names(i: &Interface) -> Vec<String> {
+        i.push_constants.as_ref().unwrap().members.iter().map(|m| m.name.to_string()).collect()
+    }
+
+    /// Push constants are found by offset and type (SPEC §12): unnamed or named otherwise,
+    /// they get the SPEC's names, which the harness sets them by.
+    #[test]
+    fn push_constants_are_found_by_offset_and_type() {
+        let mut i = renamed("noise_hash", &[""]);
+        name_push_members(Kind::Point(PointFn::Noise), &mut i).unwrap();
+        assert_eq!(names(&i), ["count"]);
+        let periodic = Kind::Point(PointFn::NoisePeriodic);
+        let mut i = renamed("noise_periodic", &["n", "", "", "", "p"]);
+        assert!(super::has_period(&i));
+        name_push_members(periodic, &mut i).unwrap();
+        assert_eq!(names(&i), ["count", "", "", "", "period"]);
+        assert!(!super::has_period(&renamed("noise_hash", &[""])));
+    }
+
+    /// A member of another type at a SPEC offset is named in the refusal, with the module's
+    /// own name where it has one; a block of another size is refused with the SPEC's layout.
+    #[test]
+    fn a_push_constant_of_another_type_or_size_is_refused_with_the_modules_names() {
+        let mut i = renamed("noise_hash", &["n"]);
+        let block = i.push_constants.as_mut().unwrap();
+        let mut members = block.members.to_vec();
+        members[0].ty = ValueType::Scalar(Scalar::F32);
+        block.members = members.into();
+        let e = name_push_members(Kind::Point(PointFn::Noise), &mut i).unwrap_err();
+        assert_eq!(e, "no push constant `count: u32` at offset 0 (the module has `n`, f32 at offset 0)");
+
+        let mut i = renamed("noise_periodic", &["", "", "", "", ""]);
+        let e = name_push_members(Kind::Point(PointFn::Noise), &mut i).unwrap_err();
+        assert_eq!(e, "the push-constant block is 32 bytes, want { count: u32 at 0 }, 4 bytes");
+    }
 
     fn limits(invocations: u32, size_x: u32) -> inoise_vk::DeviceLimits {
         inoise_vk::DeviceLimits {
