@@ -451,56 +451,17 @@ fn validate(words: &[u32], origin: &Path) -> Result<()> {
 /// point kernel one is a mistake: a user's own buffer at set 0, binding 2 next to
 /// `-DINOISE_TABLES_BUFFER` reads (or overwrites) the tables there (docs/SHADERS.md).
 pub fn aliased_bindings(words: &[u32]) -> Vec<String> {
-    use std::collections::{BTreeMap, HashMap};
-    const OP_NAME: u32 = 5;
-    const OP_TYPE_POINTER: u32 = 32;
-    const OP_VARIABLE: u32 = 59;
-    const OP_DECORATE: u32 = 71;
-    const BINDING: u32 = 33;
-    const DESCRIPTOR_SET: u32 = 34;
-    let mut names = HashMap::new();
-    let mut pointee = HashMap::new();
-    let mut var_type = HashMap::new();
-    let mut set = HashMap::new();
-    let mut binding = HashMap::new();
-    let mut at = 5; // after the header
-    while at < words.len() {
-        let (count, op) = ((words[at] >> 16) as usize, words[at] & 0xffff);
-        let Some(ins) = words.get(at..at + count).filter(|_| count > 0) else { break };
-        match (op, ins) {
-            (OP_NAME, [_, target, text @ ..]) => {
-                let bytes: Vec<u8> = text.iter().flat_map(|w| w.to_le_bytes()).take_while(|&b| b != 0).collect();
-                names.insert(*target, String::from_utf8_lossy(&bytes).into_owned());
-            }
-            (OP_TYPE_POINTER, [_, id, _, ty]) => {
-                pointee.insert(*id, *ty);
-            }
-            (OP_VARIABLE, [_, ty, id, ..]) => {
-                var_type.insert(*id, *ty);
-            }
-            (OP_DECORATE, [_, id, BINDING, n]) => {
-                binding.insert(*id, *n);
-            }
-            (OP_DECORATE, [_, id, DESCRIPTOR_SET, n]) => {
-                set.insert(*id, *n);
-            }
-            _ => {}
-        }
-        at += count;
-    }
-    // The block's type name (glslang names the struct; an instance name may be empty).
-    let name = |id: u32| {
-        let block = var_type.get(&id).and_then(|p| pointee.get(p)).and_then(|t| names.get(t));
-        block.or_else(|| names.get(&id)).filter(|n| !n.is_empty()).cloned().unwrap_or_else(|| format!("%{id}"))
-    };
-    let mut by_binding: BTreeMap<(u32, u32), Vec<u32>> = BTreeMap::new();
-    for (&id, &b) in &binding {
-        by_binding.entry((set.get(&id).copied().unwrap_or(0), b)).or_default().push(id);
+    use std::collections::BTreeMap;
+    // Words rspirv cannot read have no warning here; reading them for the interface says why.
+    let variables = inoise_reflect::bindings::bound_variables(words).unwrap_or_default();
+    let mut by_binding: BTreeMap<(u32, u32), Vec<&inoise_reflect::bindings::BoundVariable>> = BTreeMap::new();
+    for v in &variables {
+        by_binding.entry((v.set, v.binding)).or_default().push(v);
     }
     let mut out = Vec::new();
-    for ((s, b), mut ids) in by_binding.into_iter().filter(|(_, ids)| ids.len() > 1) {
-        ids.sort();
-        let blocks: Vec<String> = ids.iter().map(|&id| format!("`{}`", name(id))).collect();
+    for ((s, b), vars) in by_binding.into_iter().filter(|(_, vars)| vars.len() > 1) {
+        let blocks: Vec<String> =
+            vars.iter().map(|v| format!("`{}`", v.name.clone().unwrap_or_else(|| format!("%{}", v.id)))).collect();
         let hint = if (s, b) == (0, 2) && blocks.iter().any(|n| n == "`inoise_TablesBuffer`") {
             "; INOISE_TABLES_BUFFER puts the tables there: move your buffer or define INOISE_TABLES_BINDING"
         } else {
@@ -508,7 +469,7 @@ pub fn aliased_bindings(words: &[u32]) -> Vec<String> {
         };
         out.push(format!(
             "set {s}, binding {b} holds {} blocks ({}): they alias one buffer{hint}",
-            ids.len(),
+            vars.len(),
             blocks.join(", ")
         ));
     }

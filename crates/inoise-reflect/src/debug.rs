@@ -21,7 +21,7 @@ use std::collections::HashSet;
 /// Words rspirv cannot parse as SPIR-V.
 #[derive(Debug, thiserror::Error)]
 #[error("rspirv cannot parse the module: {0}")]
-pub struct StripError(String);
+pub struct StripError(pub(crate) String);
 
 /// The extension that permits `NonSemantic.*` instruction sets.
 const NON_SEMANTIC_INFO: &str = "SPV_KHR_non_semantic_info";

@@ -12,6 +12,7 @@
 //! `KernelLayout`, so shipped and user modules reach the harness the same way.
 
 pub mod audit;
+pub mod bindings;
 pub mod debug;
 pub mod loops;
 pub mod manifest;

@@ -220,3 +220,27 @@ fn a_module_whose_debug_strings_are_not_utf8_is_refused_until_stripped() {
     let i = reflect_and_audit(&stripped);
     m.interface.same_layout(&i).unwrap();
 }
+
+/// The variables at descriptor bindings, read from their decorations with rspirv, are the
+/// bindings naga reflects for every shipped module, with their blocks' names; stripped of its
+/// names, a module's variables keep their bindings and have no name.
+#[test]
+fn bound_variables_are_read_from_the_decorations() {
+    for m in inoise_shaders::MODULES {
+        let vars = inoise_reflect::bindings::bound_variables(m.spirv).unwrap();
+        let mut found: Vec<(u32, u32, Option<String>)> =
+            vars.iter().map(|v| (v.set, v.binding, v.name.clone())).collect();
+        found.sort();
+        let want: Vec<(u32, u32, Option<String>)> =
+            m.interface.bindings.iter().map(|b| (b.set, b.binding, Some(b.name.to_string()))).collect();
+        assert_eq!(found, want, "{}", m.name);
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let spv = write_shipped(dir.path(), "noise_hash_buffer");
+    let stripped = dir.path().join("stripped.spv");
+    run(Command::new("spirv-opt").arg("--strip-debug").arg(&spv).arg("-o").arg(&stripped));
+    let vars = inoise_reflect::bindings::bound_variables(&words(&stripped)).unwrap();
+    let mut found: Vec<(u32, u32, Option<String>)> = vars.iter().map(|v| (v.set, v.binding, v.name.clone())).collect();
+    found.sort();
+    assert_eq!(found, [(0, 0, None), (0, 1, None), (0, 2, None)]);
+}
