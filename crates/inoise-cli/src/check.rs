@@ -7,7 +7,7 @@ use crate::devices::DeviceArgs;
 use crate::isolate::{Job, Selector};
 use crate::kinds::{self, Tolerance};
 use crate::modules::LoadedModule;
-use crate::options::{Api, Backend, JsonOut, manifest_applies, select, source};
+use crate::options::{Api, Backend, Computes, JsonOut, manifest_applies, select, source};
 use crate::report;
 use crate::{Failure, outln};
 use anyhow::anyhow;
@@ -47,6 +47,11 @@ pub struct Args {
     /// point-kernel interface of docs/SPEC.md §12.
     #[arg(long, value_name = "NAME|FILE.spv", conflicts_with = "glsl")]
     pub module: Option<String>,
+    /// What the `--module FILE.spv` computes, which its interface cannot tell: classic noise
+    /// and 2-D noise read and write what Improved Noise does [default: read from the interface:
+    /// noise, noise-grad, noise-periodic, noise2-grad, cell or cell-grad].
+    #[arg(long, value_enum, value_name = "FUNCTION", requires = "module")]
+    pub computes: Option<Computes>,
     /// A GLSL file of functions (no `#version`; it may `#include "inoise.glsl"`) holding the
     /// noise function `--function` names: it is wrapped in the point-kernel interface for each
     /// signature it has (`float|vec4 NAME(vec3)`, `float|vec4 NAME(ivec3, vec3)`, and the 2-D
@@ -94,6 +99,9 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     if args.function.is_some() && args.glsl.is_none() && args.wgsl.is_none() {
         return Err(Failure::input(anyhow!("--function names a function of --glsl FILE or --wgsl FILE: give one")));
     }
+    if args.computes.is_some() && (args.api != Api::Vulkan || args.wgsl.is_some()) {
+        return Err(Failure::input(anyhow!("--computes applies to a .spv file, which only --api vulkan runs")));
+    }
     match (args.api, &args.wgsl) {
         (Api::Gl, _) => return crate::gl::check(args),
         (Api::Wgpu, _) | (_, Some(_)) => return crate::webgpu::check(args),
@@ -121,7 +129,22 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             }
             (Some(w), modules)
         }
-        _ => (None, select(&source, args.module.as_deref(), |m| m.check == Check::Exact).map_err(Failure::input)?),
+        _ => {
+            let mut modules =
+                select(&source, args.module.as_deref(), |m| m.check == Check::Exact).map_err(Failure::input)?;
+            if let Some(computes) = args.computes {
+                let file = args.module.as_deref().is_some_and(crate::options::is_file);
+                if !file {
+                    return Err(Failure::input(anyhow!(
+                        "--computes applies to a .spv file: a shipped module's function is its manifest entry's"
+                    )));
+                }
+                for m in &mut modules {
+                    computes.apply(m).map_err(Failure::input)?;
+                }
+            }
+            (None, modules)
+        }
     };
     // Nothing to check certifies nothing: a manifest without a module checked bit for bit is
     // refused rather than reported as `0 passed, 0 failed`.

@@ -5,6 +5,7 @@
 use crate::Failure;
 use crate::modules::{LoadedModule, Source};
 use anyhow::{Context as _, anyhow};
+use clap::ValueEnum as _;
 use inoise::Shape;
 use std::path::{Path, PathBuf};
 
@@ -31,6 +32,73 @@ pub enum Backend {
     Metal,
     /// Direct3D 12 (Windows).
     Dx12,
+}
+
+/// What a user's `.spv` module computes (`check --module FILE.spv --computes`): the point
+/// function its output is compared with. The interface tells the input and the number of
+/// outputs, not the function: classic noise and 2-D noise read and write what Improved Noise
+/// does.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Computes {
+    /// Improved Noise, 3-D (`noise_hash`): one float a point.
+    Noise,
+    /// Improved Noise with its gradient (`noise_grad`): four floats a point.
+    NoiseGrad,
+    /// Periodic Improved Noise (`noise_periodic`), the period in the push constants.
+    NoisePeriodic,
+    /// Perlin's 1985 noise (`classic`).
+    Classic,
+    /// Perlin's 1985 noise with its gradient (`classic_grad`).
+    ClassicGrad,
+    /// 2-D Improved Noise at the point's x, y (`noise2`).
+    Noise2,
+    /// 2-D Improved Noise with its gradient (`noise2_grad`): three floats a point.
+    Noise2Grad,
+    /// Improved Noise of a cell + fraction point (`noise_cell`).
+    Cell,
+    /// The same with its gradient (`noise_cell_grad`).
+    CellGrad,
+}
+
+impl Computes {
+    /// The kind of kernel that computes it.
+    pub fn kind(self) -> inoise_shaders::Kind {
+        use inoise_shaders::{CellFn, Kind, PointFn};
+        match self {
+            Computes::Noise => Kind::Point(PointFn::Noise),
+            Computes::NoiseGrad => Kind::Point(PointFn::NoiseGrad),
+            Computes::NoisePeriodic => Kind::Point(PointFn::NoisePeriodic),
+            Computes::Classic => Kind::Point(PointFn::Classic),
+            Computes::ClassicGrad => Kind::Point(PointFn::ClassicGrad),
+            Computes::Noise2 => Kind::Point(PointFn::Noise2),
+            Computes::Noise2Grad => Kind::Point(PointFn::Noise2Grad),
+            Computes::Cell => Kind::Cell(CellFn::Noise),
+            Computes::CellGrad => Kind::Cell(CellFn::NoiseGrad),
+        }
+    }
+
+    /// Gives `m` (a user's module, its kind read from its interface) this function, or says why
+    /// its interface cannot compute it.
+    pub fn apply(self, m: &mut LoadedModule) -> anyhow::Result<()> {
+        use inoise_shaders::{Kind, PointFn};
+        let (want, read) = (self.kind(), m.kind);
+        let periodic = |k: Kind| k == Kind::Point(PointFn::NoisePeriodic);
+        anyhow::ensure!(
+            want.input() == read.input() && want.outputs() == read.outputs() && periodic(want) == periodic(read),
+            "{}: --computes {}: the module's interface is that of {read:?} ({:?} in, {} floats out{}), not {want:?}'s \
+             ({:?} in, {} floats out{})",
+            m.name,
+            self.to_possible_value().expect("no skipped variants").get_name(),
+            read.input(),
+            read.outputs(),
+            if periodic(read) { ", a period" } else { "" },
+            want.input(),
+            want.outputs(),
+            if periodic(want) { ", a period" } else { "" },
+        );
+        m.kind = want;
+        Ok(())
+    }
 }
 
 /// What each octave adds (`--shape`).
@@ -98,7 +166,7 @@ pub fn manifest_applies(manifest: Option<&Path>, module: Option<&str>, glsl: boo
 }
 
 /// Whether `--module` names a file rather than a manifest entry.
-fn is_file(module: &str) -> bool {
+pub fn is_file(module: &str) -> bool {
     module.ends_with(".spv") || Path::new(module).is_file()
 }
 

@@ -7,8 +7,8 @@
 //! the checker. A module whose kind its interface tells (Improved Noise and its gradient,
 //! periodic noise, the 2-D gradient, the cell kernels, the shared-table kernels) is checked as
 //! `check --module FILE`; classic noise, its gradient and 2-D noise have the interface of
-//! Improved Noise, so they are checked through a manifest naming the rebuilt files with the
-//! shipped entries. No test here is skipped when a tool is missing: it fails, naming the tool.
+//! Improved Noise, so they are checked as `check --module FILE --computes F`. No test here is
+//! skipped when a tool is missing: it fails, naming the tool.
 
 use inoise_shaders::{CellFn, Check, Kind, PointFn};
 use std::path::{Path, PathBuf};
@@ -141,8 +141,18 @@ fn by_interface(kind: Kind) -> bool {
     )
 }
 
+/// The `--computes` value of a module whose interface does not tell its function.
+fn computes(kind: Kind) -> &'static str {
+    match kind {
+        Kind::Point(PointFn::Classic) => "classic",
+        Kind::Point(PointFn::ClassicGrad) => "classic-grad",
+        Kind::Point(PointFn::Noise2) => "noise2",
+        other => panic!("{other:?}: its interface tells it"),
+    }
+}
+
 /// One checked rebuild: the module, how it was built, the file, the verdict `spirv-dis` implies,
-/// and the `check` arguments that name it (`--module FILE`, or `--manifest M --module NAME`).
+/// and the `check` arguments that name it (`--module FILE`, and `--computes F` where needed).
 struct Case {
     module: &'static str,
     rebuild: String,
@@ -183,43 +193,22 @@ fn optimised_and_debug_builds_of_every_point_and_cell_kernel_pass_or_lack_no_con
         .collect();
     assert_eq!(modules.len(), 17, "the point and cell kernels checked bit for bit");
 
-    // The manifest for the modules `check --module FILE` cannot tell: the shipped entries, one
-    // per rebuild, naming the rebuilt files.
-    let tree = dir.path().join("tree");
-    std::fs::create_dir_all(tree.join("spirv")).unwrap();
-    let manifest_path = tree.join("spirv/manifest.json");
-    let shipped: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(root().join("spirv/manifest.json")).unwrap()).unwrap();
-    let mut entries = Vec::new();
-
     let mut cases = Vec::new();
     for m in &modules {
         for r in Rebuild::ALL {
             let file = r.build(m, dir.path());
             let want = expected_verdict(lacking_no_contraction(&file));
-            let (rebuild, args) = if by_interface(m.kind) {
-                (r.label().to_string(), vec!["--module".into(), file.display().to_string()])
+            let mut args = vec!["--module".into(), file.display().to_string()];
+            let rebuild = if by_interface(m.kind) {
+                r.label().to_string()
             } else {
-                let name = format!("{}.{}", m.name, r.suffix());
-                let bytes = std::fs::read(&file).unwrap();
-                std::fs::write(tree.join(format!("spirv/{name}.spv")), &bytes).unwrap();
-                let mut e =
-                    shipped["modules"].as_array().unwrap().iter().find(|e| e["name"] == m.name).unwrap().clone();
-                e["name"] = name.clone().into();
-                e["file"] = format!("spirv/{name}.spv").into();
-                e["size"] = bytes.len().into();
-                e["sha256"] = inoise_reflect::manifest::sha256_hex(&bytes).into();
-                entries.push(e);
-                let args = vec!["--manifest".into(), manifest_path.display().to_string(), "--module".into(), name];
-                (format!("{} (manifest)", r.label()), args)
+                let computes = computes(m.kind);
+                args.extend(["--computes".into(), computes.into()]);
+                format!("{} (--computes {computes})", r.label())
             };
             cases.push(Case { module: m.name, rebuild, file, want, args });
         }
     }
-    let mut manifest = shipped.clone();
-    manifest["modules"] = entries.into();
-    std::fs::write(&manifest_path, serde_json::to_string_pretty(&manifest).unwrap()).unwrap();
-
     // A module whose NoContraction decorations are really gone (removed from the disassembly of
     // the shipped module through spirv-opt -O and reassembled) must be refused, not passed.
     let optimised = cases.iter().find(|c| c.module == "noise_hash" && c.rebuild == "spirv-opt -O").unwrap();
@@ -280,4 +269,36 @@ fn optimised_and_debug_builds_of_every_point_and_cell_kernel_pass_or_lack_no_con
     }
     eprintln!("{}", table.join("\n"));
     assert!(problems.is_empty(), "{}", problems.join("\n\n"));
+}
+
+/// `--computes` names what the interface cannot tell; one the interface cannot compute, or one
+/// given for a shipped module, is a usage error. Without it classic noise is compared with
+/// Improved Noise, and fails.
+#[test]
+fn computes_names_the_function_the_interface_cannot_tell() {
+    let classic = root().join("spirv/classic.spv");
+    let run = |extra: &[&str]| {
+        let o = Command::new(env!("CARGO_BIN_EXE_inoise"))
+            .args(["check", "--quiet", "--points", "200", "--module"])
+            .arg(&classic)
+            .args(extra)
+            .output()
+            .expect("run inoise");
+        (o.status.code(), text(&o))
+    };
+    let (code, out) = run(&["--computes", "classic"]);
+    assert_eq!(code, Some(0), "{out}");
+    assert!(out.contains("1 passed, 0 failed"), "{out}");
+    let (code, out) = run(&[]);
+    assert_eq!(code, Some(1), "compared with Improved Noise: {out}");
+    assert!(out.contains("values differ"), "{out}");
+    let (code, out) = run(&["--computes", "cell"]);
+    assert_eq!(code, Some(2), "{out}");
+    assert!(out.contains("--computes cell: the module's interface is that of"), "{out}");
+    let o = Command::new(env!("CARGO_BIN_EXE_inoise"))
+        .args(["check", "--quiet", "--module", "classic", "--computes", "classic"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("--computes applies to a .spv file"), "{}", text(&o));
 }
