@@ -48,10 +48,7 @@ const NEEDS: &[Need] = &[
         package: "libgl1-mesa-dri",
         what: "Mesa's GL drivers (llvmpipe, swrast_dri.so)",
         present: || {
-            any_exists(&[
-                "/usr/lib/x86_64-linux-gnu/dri/swrast_dri.so",
-                "/usr/lib/aarch64-linux-gnu/dri/swrast_dri.so",
-            ])
+            any_exists(&["/usr/lib/x86_64-linux-gnu/dri/swrast_dri.so", "/usr/lib/aarch64-linux-gnu/dri/swrast_dri.so"])
         },
     },
     Need {
@@ -92,10 +89,7 @@ pub fn run() -> Result<()> {
 fn system() -> Result<()> {
     let missing: Vec<&Need> = NEEDS.iter().filter(|n| !(n.present)()).collect();
     if missing.is_empty() {
-        println!(
-            "setup: system tools present ({})",
-            NEEDS.iter().map(|n| n.package).collect::<Vec<_>>().join(", ")
-        );
+        println!("setup: system tools present ({})", NEEDS.iter().map(|n| n.package).collect::<Vec<_>>().join(", "));
         return Ok(());
     }
     let packages: Vec<&str> = missing.iter().map(|n| n.package).collect();
