@@ -98,7 +98,9 @@ fn package(args: &PackageArgs) -> Result<()> {
     // others depend on would be reused too (seen: `inoise-cli` verified against a stale
     // `inoise-shaders`). `cargo clean -p` removes every build of the named packages, whatever
     // their source; the workspace build compiles them again next time.
-    cargo(&["clean", "-p", "inoise", "-p", "inoise-shaders", "-p", "inoise-vk", "-p", "inoise-reflect"])?;
+    let members = ["inoise", "inoise-shaders", "inoise-vk", "inoise-wgpu", "inoise-gl", "inoise-reflect"];
+    let clean: Vec<&str> = std::iter::once("clean").chain(members.iter().flat_map(|m| ["-p", *m])).collect();
+    cargo(&clean)?;
     cargo(&cmd)?;
     println!(
         "package: every crate packed and verified ({:.0?}) in {}",
