@@ -5,14 +5,19 @@
 //! (no `precise`) and GLSL ES 3.20; the 2-D function, value and value + gradient, runs in a
 //! fragment shader into a float target on GLSL 3.30 core and ES 3.00 (no `precise`) and on
 //! GLSL 4.00 core and ES 3.20. The corpora, the comparison with the f32 mirror and its
-//! flush-to-zero form, the rows and the exit statuses are the Vulkan check's. The driver runs
-//! in this process: a profile it cannot open is `not supported` rows and the run goes on, but
-//! a crash inside the driver ends the run (the Vulkan check isolates each module in a child).
+//! flush-to-zero form, the rows and the exit statuses are the Vulkan check's. Each row runs
+//! in a child process of its own ([`crate::isolate`]), which opens EGL and the row's profile:
+//! a profile the driver cannot open is that row's `not supported`, and a driver that crashes,
+//! or a child that passes `--memory-limit`, ends that row's child alone (its row says how it
+//! ended); the next row runs in a fresh process. A probe child opens EGL and the first
+//! profile it can first, for the line that names the device and for the exit status of an
+//! environment without EGL or a driver.
 
 mod source;
 
 use crate::check::Args;
 use crate::conformance::{Corpora, DEFAULT_POINTS, DEFAULT_SEED, Match, Tally};
+use crate::isolate::{Report, Throttle, Work, send};
 use crate::kinds::point::{CHUNK, Points, expected};
 use crate::kinds::{Params, Tolerance};
 use crate::modules::LoadedModule;
@@ -23,6 +28,7 @@ use anyhow::anyhow;
 use indicatif::{ProgressBar, ProgressStyle};
 use inoise_gl::{Api, Dispatch, Egl, FragmentPass, Target, Version};
 use inoise_shaders::{Check, Input, Kind, Point, PointFn};
+use serde::{Deserialize, Serialize};
 use std::time::Duration;
 
 /// What to do where there is no EGL or no GL driver.
@@ -81,9 +87,128 @@ struct Job {
 
 impl Job {
     fn name(&self) -> String {
-        let stage = if self.fragment { "fragment" } else { "compute" };
-        format!("{} ({} {stage})", self.module.name, level(self.version))
+        self.spec().name()
     }
+
+    fn spec(&self) -> RowSpec {
+        RowSpec { module: self.module.name.clone(), profile: self.version.into(), fragment: self.fragment }
+    }
+}
+
+/// A context version, as a child is told it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Profile {
+    /// OpenGL ES, not desktop GL.
+    pub es: bool,
+    /// Major version.
+    pub major: u32,
+    /// Minor version.
+    pub minor: u32,
+}
+
+impl From<Version> for Profile {
+    fn from(v: Version) -> Self {
+        Profile { es: v.api == Api::Gles, major: v.major, minor: v.minor }
+    }
+}
+
+impl From<Profile> for Version {
+    fn from(p: Profile) -> Self {
+        Version { api: if p.es { Api::Gles } else { Api::Gl }, major: p.major, minor: p.minor }
+    }
+}
+
+/// One row of `inoise check --api gl`: a shipped module on a profile and stage.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct RowSpec {
+    /// The shipped module's name.
+    pub module: String,
+    /// The profile.
+    pub profile: Profile,
+    /// A fragment pass, not a compute shader.
+    pub fragment: bool,
+}
+
+impl RowSpec {
+    /// The row's name: `noise_hash (GL 4.30 compute)`.
+    pub fn name(&self) -> String {
+        let stage = if self.fragment { "fragment" } else { "compute" };
+        format!("{} ({} {stage})", self.module, level(self.profile.into()))
+    }
+}
+
+/// What one child of `inoise check --api gl` checks ([`Work::Gl`]).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Task {
+    /// The row, or none: the probe, which opens EGL and the first of [`Task::profiles`] the
+    /// driver can, and reports the device.
+    pub row: Option<RowSpec>,
+    /// The profiles of the run, in order (the probe's).
+    pub profiles: Vec<Profile>,
+    /// The corpora's seed.
+    pub seed: u64,
+    /// Points in each corpus.
+    pub points: u64,
+    /// Bit for bit or within the contracted bound.
+    pub tolerance: Tolerance,
+    /// `--memory-limit`, in bytes.
+    pub memory_limit: u64,
+}
+
+/// The device summary of the report: the context's renderer, vendor and versions, and EGL's.
+fn summary(egl: &Egl, ctx: &inoise_gl::Context) -> DeviceSummary {
+    let i = ctx.info();
+    DeviceSummary {
+        line: format!("{i}; {}", egl.describe()),
+        name: i.renderer.clone(),
+        device_type: "gl".into(),
+        driver: i.vendor.clone(),
+        driver_info: i.version.clone(),
+        api_version: i.glsl_version.clone(),
+    }
+}
+
+/// The child of a [`Task`]: opens EGL (none is exit status 3, with how to get it), then
+/// reports the device of the first profile that opens (a probe; none is exit status 3) or
+/// checks the row on its profile (one the driver cannot open is `not supported`).
+pub fn run_child(task: Task) -> Result<(), Failure> {
+    let egl = Egl::open().map_err(|e| Failure { code: 3, error: anyhow!("{e}: {SETUP}") })?;
+    let Some(spec) = task.row else {
+        let mut why = None;
+        for &p in &task.profiles {
+            match egl.context(p.into()) {
+                Ok(ctx) => {
+                    send(&Report::Device(summary(&egl, &ctx)));
+                    return Ok(());
+                }
+                Err(e) => {
+                    why.get_or_insert_with(|| not_supported("", &e).not_supported.unwrap_or_default());
+                }
+            }
+        }
+        let why = why.unwrap_or_default();
+        return Err(Failure { code: 3, error: anyhow!("EGL opened no context of any profile ({why}): {SETUP}") });
+    };
+    let m = inoise_shaders::module(&spec.module)
+        .ok_or_else(|| Failure::input(anyhow!("inoise check-one: no shipped module {}", spec.module)))?;
+    let job = Job {
+        module: LoadedModule::shipped(m),
+        defines: m.defines,
+        version: spec.profile.into(),
+        fragment: spec.fragment,
+    };
+    let row = match egl.context(job.version) {
+        Ok(ctx) => {
+            let corpora = Corpora::new(task.seed, task.points as usize);
+            let throttle = Throttle::default();
+            let row = run(&ctx, &job, &corpora, task.tolerance, &|n| throttle.add(n));
+            throttle.flush();
+            row
+        }
+        Err(e) => not_supported(&job.name(), &e),
+    };
+    send(&Report::Row(Box::new(row)));
+    Ok(())
 }
 
 fn points_of(chunk: &[(Point, &'static str)]) -> (Vec<Point>, Vec<&'static str>) {
@@ -105,7 +230,14 @@ pub fn check(args: &Args) -> Result<(), Failure> {
     if args.manifest.is_some() {
         return refuse("--manifest", "names SPIR-V modules, which --api vulkan runs");
     }
-    if let Some(option) = args.device.given() {
+    // `--memory-limit` bounds each row's child, as on Vulkan; the others are Vulkan's.
+    let d = &args.device;
+    let vulkan = [
+        (d.device.is_some(), "--device"),
+        (d.fence_timeout.is_some(), "--fence-timeout"),
+        (d.compile_timeout.is_some(), "--compile-timeout"),
+    ];
+    if let Some((_, option)) = vulkan.into_iter().find(|(given, _)| *given) {
         return refuse(option, "applies to --api vulkan (EGL's display is the device here)");
     }
     if args.no_validation {
@@ -113,7 +245,6 @@ pub fn check(args: &Args) -> Result<(), Failure> {
     }
     let selected = select(args.module.as_deref())?;
     let json = args.json.as_deref().map(JsonOut::open).transpose()?;
-    let egl = Egl::open().map_err(|e| Failure { code: 3, error: anyhow!("{e}: {SETUP}") })?;
     let mut jobs = Vec::new();
     for version in COMPUTE {
         for m in &selected {
@@ -128,6 +259,25 @@ pub fn check(args: &Args) -> Result<(), Failure> {
             }
         }
     }
+    let mut profiles: Vec<Profile> = Vec::new();
+    for p in jobs.iter().map(|j| Profile::from(j.version)) {
+        if !profiles.contains(&p) {
+            profiles.push(p);
+        }
+    }
+    let task = |row: Option<RowSpec>| Task {
+        row,
+        profiles: profiles.clone(),
+        seed: args.seed.unwrap_or(DEFAULT_SEED),
+        points: args.points.unwrap_or(DEFAULT_POINTS),
+        tolerance: args.tolerance,
+        memory_limit: args.device.memory_limit(),
+    };
+    // EGL and the device are opened in a child first (this process never loads the
+    // driver): the line that names the device is the first profile's that opens, and no EGL
+    // or no profile at all ends the command with exit status 3.
+    let info = crate::isolate::probe_work(&Work::Gl(task(None)), "EGL's GL contexts")?.device;
+    outln!("device: {}", info.line);
     let corpora = Corpora::new(args.seed.unwrap_or(DEFAULT_SEED), args.points.unwrap_or(DEFAULT_POINTS) as usize);
     let total: u64 = jobs.iter().map(|j| crate::kinds::check_len(&j.module, &corpora)).sum();
     let bar = if args.quiet { ProgressBar::hidden() } else { ProgressBar::new(total) };
@@ -137,47 +287,21 @@ pub fn check(args: &Args) -> Result<(), Failure> {
             .progress_chars("=> "),
     );
     let mut rows = Vec::new();
-    let mut summary: Option<DeviceSummary> = None;
-    // One context a profile, opened when its first row runs.
-    let mut open: Option<(Version, Result<inoise_gl::Context, inoise_gl::Error>)> = None;
+    let mut done = 0;
     for job in &jobs {
-        if open.as_ref().is_none_or(|(v, _)| *v != job.version) {
-            // The previous profile's context goes before the next one opens.
-            drop(open.take());
-            open = Some((job.version, egl.context(job.version)));
-        }
-        let name = job.name();
-        bar.set_message(name.clone());
-        let ctx = match &open {
-            Some((_, Ok(ctx))) => ctx,
-            Some((_, Err(e))) => {
-                rows.push(not_supported(&name, e));
-                bar.inc(crate::kinds::check_len(&job.module, &corpora));
-                continue;
-            }
-            None => unreachable!("opened above"),
-        };
-        if summary.is_none() {
-            let i = ctx.info();
-            summary = Some(DeviceSummary {
-                line: format!("{i}; {}", egl.describe()),
-                name: i.renderer.clone(),
-                device_type: "gl".into(),
-                driver: i.vendor.clone(),
-                driver_info: i.version.clone(),
-                api_version: i.glsl_version.clone(),
-            });
-            bar.suspend(|| println!("device: {}", summary.as_ref().map_or("", |s| s.line.as_str())));
-        }
-        let row = run(ctx, job, &corpora, args.tolerance, &|n| bar.inc(n));
+        bar.set_message(job.name());
+        let echo = bar.clone();
+        let (row, _) =
+            crate::isolate::check_work(&Work::Gl(task(Some(job.spec()))), &[], &|n| bar.inc(n), move |line| {
+                echo.suspend(|| eprintln!("{line}"))
+            })
+            .map_err(|error| Failure { code: 3, error })?;
+        // A row not supported, or a child that ended early, reported less than its points.
+        done += crate::kinds::check_len(&job.module, &corpora);
+        bar.set_position(done);
         rows.push(row);
     }
-    drop(open);
     bar.finish_and_clear();
-    let Some(info) = summary else {
-        let why = rows.first().and_then(|r| r.not_supported.clone()).unwrap_or_default();
-        return Err(Failure { code: 3, error: anyhow!("EGL opened no context of any profile ({why}): {SETUP}") });
-    };
     if let Some(json) = json {
         json.write(&report::to_json(&info, &rows))?;
     }
@@ -187,6 +311,12 @@ pub fn check(args: &Args) -> Result<(), Failure> {
     let n = rows.len();
     if c.failed > 0 {
         return Err(Failure { code: 1, error: anyhow!("{} of {n} rows failed", c.failed) });
+    }
+    if c.not_checked > 0 {
+        return Err(Failure {
+            code: 3,
+            error: anyhow!("{} of {n} rows could not be checked here (the reason is in the table)", c.not_checked),
+        });
     }
     if c.passed == 0 {
         return Err(Failure { code: 3, error: anyhow!("nothing is certified: no row of the {n} is supported here") });

@@ -2,13 +2,16 @@
 //! runner isolates its tests: a driver that crashes, compiles without end, grows without
 //! bound or loses its device on one module takes that child with it, and the run goes on
 //! with the next module in a fresh process, so nothing one module does can change another
-//! module's verdict. The child is this executable's hidden `check-one` command.
+//! module's verdict. The child is this executable's hidden `check-one` command. The same
+//! holds for every API: `--api vulkan` (a module, [`Job`]), `--api wgpu` and `--wgsl` (a
+//! kernel, [`crate::webgpu::Task`]) and `--api gl` (a module on a profile,
+//! [`crate::gl::Task`]) each check one row a child ([`Work`]).
 //!
-//! The parent writes a [`Job`] to the child's stdin as one JSON line followed by the
-//! module's words, and reads [`Report`]s from its stdout, one JSON line each: progress, then
-//! the row (and, after a device fault, the advice to print). The child's stderr (validation
-//! messages, notes) is passed on line by line. How the child ended decides what a row
-//! without a report means ([`outcome`]).
+//! The parent writes the [`Work`] to the child's stdin as one JSON line followed by the
+//! module's words (Vulkan only), and reads [`Report`]s from its stdout, one JSON line each:
+//! progress, then the row (and, after a device fault, the advice to print). The child's
+//! stderr (validation messages, notes) is passed on line by line. How the child ended
+//! decides what a row without a report means ([`outcome`]).
 
 use crate::Failure;
 use crate::certify::{GpuAssisted, check_module, open_gpu_assisted};
@@ -96,11 +99,59 @@ impl Job {
     }
 }
 
+/// What one child is given: one row of one API, or (a probe) the device alone.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub enum Work {
+    /// A SPIR-V module on a Vulkan device (`--api vulkan`).
+    Vulkan(Job),
+    /// A WGSL kernel through wgpu (`--api wgpu`, `--wgsl`).
+    Wgpu(crate::webgpu::Task),
+    /// A module on a GL or GL ES profile (`--api gl`).
+    Gl(crate::gl::Task),
+}
+
+impl Work {
+    /// The row's name; `None` for a probe.
+    pub fn row(&self) -> Option<String> {
+        match self {
+            Work::Vulkan(job) => job.module.as_ref().map(|m| m.name.clone()),
+            Work::Wgpu(task) => task.kernel.as_ref().map(|k| k.name.clone()),
+            Work::Gl(task) => task.row.as_ref().map(crate::gl::RowSpec::name),
+        }
+    }
+
+    /// `--memory-limit`, in bytes.
+    pub fn memory_limit(&self) -> u64 {
+        match self {
+            Work::Vulkan(job) => job.memory_limit,
+            Work::Wgpu(task) => task.memory_limit,
+            Work::Gl(task) => task.memory_limit,
+        }
+    }
+
+    /// How many words of a module follow the JSON line.
+    fn words(&self) -> usize {
+        match self {
+            Work::Vulkan(job) => job.words,
+            Work::Wgpu(_) | Work::Gl(_) => 0,
+        }
+    }
+}
+
 /// One line from the child.
 #[derive(Debug, Serialize, Deserialize)]
 pub enum Report {
-    /// The device the child opened (the probe's one report).
+    /// The device the child opened (the probe's report).
     Device(DeviceSummary),
+    /// The wgpu adapter the probe selected, as each kernel's child then selects it: among
+    /// `backends` (its own backend's bits) alone, by `index`, so that no other backend's
+    /// driver is loaded there.
+    Adapter {
+        /// [`wgpu::Backends::bits`](inoise_wgpu::wgpu::Backends::bits) of its backend.
+        backends: u32,
+        /// Its index among that backend's adapters.
+        index: usize,
+    },
     /// More points were evaluated.
     Progress(u64),
     /// The module's row: the last report of a child that concluded.
@@ -115,7 +166,7 @@ pub enum Report {
 }
 
 /// Writes one report line to stdout (the pipe to the parent).
-fn send(report: &Report) {
+pub fn send(report: &Report) {
     let line = serde_json::to_string(report).expect("reports serialize");
     let mut out = std::io::stdout().lock();
     // The parent reads until the child ends; a write it cannot take means it is gone, and
@@ -123,18 +174,84 @@ fn send(report: &Report) {
     let _ = writeln!(out, "{line}").and_then(|()| out.flush());
 }
 
-/// The child: reads the job from stdin, checks the module, reports the row.
+/// A child's progress, sent at most ten times a second (the parent's bar needs no more):
+/// [`Throttle::add`] as points are evaluated, [`Throttle::flush`] before the row.
+#[derive(Debug)]
+pub struct Throttle {
+    last: Mutex<Instant>,
+    pending: Mutex<u64>,
+}
+
+impl Default for Throttle {
+    fn default() -> Self {
+        Throttle { last: Mutex::new(Instant::now()), pending: Mutex::new(0) }
+    }
+}
+
+impl Throttle {
+    /// `n` more points were evaluated.
+    pub fn add(&self, n: u64) {
+        let mut p = self.pending.lock().unwrap_or_else(|e| e.into_inner());
+        *p += n;
+        let mut t = self.last.lock().unwrap_or_else(|e| e.into_inner());
+        if t.elapsed() > Duration::from_millis(100) {
+            send(&Report::Progress(std::mem::take(&mut *p)));
+            *t = Instant::now();
+        }
+    }
+
+    /// Sends what is not sent yet.
+    pub fn flush(&self) {
+        let rest = std::mem::take(&mut *self.pending.lock().unwrap_or_else(|e| e.into_inner()));
+        if rest > 0 {
+            send(&Report::Progress(rest));
+        }
+    }
+}
+
+/// The environment variable by which a test makes one row's child crash as a driver would:
+/// where it names a row (`INOISE_TEST_CRASH_ROW=<row name>`), the child checking that row
+/// ends by SIGSEGV before it opens anything. It exists for the tests of the isolation
+/// (crates/inoise-cli/tests/isolation_apis.rs), is read only in the `check-one` child and
+/// changes nothing where it is unset.
+pub const TEST_CRASH_ROW: &str = "INOISE_TEST_CRASH_ROW";
+
+/// Ends this process by SIGSEGV (SIGABRT off Unix) where [`TEST_CRASH_ROW`] names `row`.
+fn test_crash(row: &str) {
+    if std::env::var_os(TEST_CRASH_ROW).is_none_or(|v| v != row) {
+        return;
+    }
+    #[cfg(unix)]
+    // SAFETY: the default action of SIGSEGV ends the process; nothing runs after it.
+    unsafe {
+        libc::signal(libc::SIGSEGV, libc::SIG_DFL);
+        libc::raise(libc::SIGSEGV);
+    }
+    std::process::abort();
+}
+
+/// The child: reads the work from stdin, checks the row, reports it.
 pub fn run_child() -> Result<(), Failure> {
     let mut stdin = std::io::stdin().lock();
     let mut line = String::new();
     stdin.read_line(&mut line).map_err(Failure::from)?;
-    let job: Job = serde_json::from_str(&line).context("inoise check-one: the job").map_err(Failure::input)?;
-    let mut bytes = vec![0u8; job.words * 4];
+    let work: Work = serde_json::from_str(&line).context("inoise check-one: the job").map_err(Failure::input)?;
+    let mut bytes = vec![0u8; work.words() * 4];
     stdin.read_exact(&mut bytes).context("inoise check-one: the module's words").map_err(Failure::input)?;
-    // What a module makes the driver do is bounded, not what opening the device takes.
-    if job.module.is_some() {
-        crate::limits::watch_memory(job.memory_limit, |rss| send(&Report::Memory { rss }));
+    // What a row makes the driver do is bounded, not what opening the device takes (a probe).
+    if let Some(row) = work.row() {
+        crate::limits::watch_memory(work.memory_limit(), |rss| send(&Report::Memory { rss }));
+        test_crash(&row);
     }
+    match work {
+        Work::Vulkan(job) => vulkan_child(&job, &bytes),
+        Work::Wgpu(task) => crate::webgpu::run_child(task),
+        Work::Gl(task) => crate::gl::run_child(task),
+    }
+}
+
+/// The child of a [`Job`]: `bytes` are the module's words.
+fn vulkan_child(job: &Job, bytes: &[u8]) -> Result<(), Failure> {
     let ctx = inoise_vk::Context::new(&job.options()).map_err(Failure::device)?;
     let Some(mut m) = job.module.clone() else {
         crate::certify::print_notes(&ctx, "opening the device");
@@ -147,19 +264,8 @@ pub fn run_child() -> Result<(), Failure> {
         false => Err("--no-validation".into()),
     };
     let corpora = Corpora::new(job.seed, job.points as usize);
-    let last = Mutex::new(Instant::now());
-    let pending = Mutex::new(0u64);
-    let progress = |n: u64| {
-        // At most ten reports a second: the parent's bar needs no more.
-        let mut p = pending.lock().unwrap_or_else(|e| e.into_inner());
-        *p += n;
-        let mut t = last.lock().unwrap_or_else(|e| e.into_inner());
-        if t.elapsed() > Duration::from_millis(100) {
-            send(&Report::Progress(std::mem::take(&mut *p)));
-            *t = Instant::now();
-        }
-    };
-    let row = match check_module(&ctx, &av, &m, &corpora, job.tolerance, &progress) {
+    let throttle = Throttle::default();
+    let row = match check_module(&ctx, &av, &m, &corpora, job.tolerance, &|n| throttle.add(n)) {
         Ok(row) => row,
         Err(e) => match (crate::report::not_supported(&e), out_of_resources(&e)) {
             (Some(limit), _) => Row::not_supported(&m.name, limit.to_string()),
@@ -172,10 +278,7 @@ pub fn run_child() -> Result<(), Failure> {
             }
         },
     };
-    let rest = std::mem::take(&mut *pending.lock().unwrap_or_else(|e| e.into_inner()));
-    if rest > 0 {
-        send(&Report::Progress(rest));
-    }
+    throttle.flush();
     send(&Report::Row(Box::new(row)));
     Ok(())
 }
@@ -205,16 +308,17 @@ fn address_space_note() -> String {
 struct Ended {
     row: Option<Row>,
     device: Option<DeviceSummary>,
+    adapter: Option<(u32, usize)>,
     advice: Option<String>,
     memory: Option<u64>,
     status: ExitStatus,
     stderr: Vec<String>,
 }
 
-/// Runs `job` in a child process, with `words`. `progress` is told the points evaluated,
+/// Runs `work` in a child process, with `words`. `progress` is told the points evaluated,
 /// `echo` gets each line the child writes to stderr.
 fn run(
-    job: &Job,
+    work: &Work,
     words: &[u32],
     progress: &dyn Fn(u64),
     echo: impl Fn(&str) + Send + Sync + 'static,
@@ -228,7 +332,7 @@ fn run(
         .stderr(Stdio::piped())
         .spawn()
         .with_context(|| format!("cannot start {} check-one", exe.display()))?;
-    let mut head = serde_json::to_string(job)?;
+    let mut head = serde_json::to_string(work)?;
     head.push('\n');
     let mut input: Vec<u8> = head.into_bytes();
     input.extend(words.iter().flat_map(|w| w.to_le_bytes()));
@@ -251,12 +355,13 @@ fn run(
             }
         }
     });
-    let (mut row, mut device, mut advice, mut memory) = (None, None, None, None);
+    let (mut row, mut device, mut adapter, mut advice, mut memory) = (None, None, None, None, None);
     let stdout = child.stdout.take().expect("stdout is piped");
     for line in std::io::BufReader::new(stdout).lines().map_while(Result::ok) {
         match serde_json::from_str::<Report>(&line) {
             Ok(Report::Progress(n)) => progress(n),
             Ok(Report::Device(d)) => device = Some(d),
+            Ok(Report::Adapter { backends, index }) => adapter = Some((backends, index)),
             Ok(Report::Row(r)) => row = Some(*r),
             Ok(Report::Fault(a)) => advice = Some(a),
             Ok(Report::Memory { rss }) => memory = Some(rss),
@@ -267,7 +372,7 @@ fn run(
     let _ = writer.join();
     let _ = echoer.join();
     let stderr = tail.lock().unwrap_or_else(|e| e.into_inner()).clone();
-    Ok(Ended { row, device, advice, memory, status, stderr })
+    Ok(Ended { row, device, adapter, advice, memory, status, stderr })
 }
 
 /// Checks `job` in a child process, with `words`. `progress` is told the points evaluated,
@@ -279,9 +384,21 @@ pub fn check_in_child(
     progress: &dyn Fn(u64),
     echo: impl Fn(&str) + Send + Sync + 'static,
 ) -> anyhow::Result<(Row, Option<String>)> {
-    let ended = run(job, words, progress, echo)?;
+    check_work(&Work::Vulkan(job.clone()), words, progress, echo)
+}
+
+/// Checks the row of `work` in a child process, with `words` (a Vulkan module's; none for
+/// the other APIs), as [`check_in_child`] does.
+pub fn check_work(
+    work: &Work,
+    words: &[u32],
+    progress: &dyn Fn(u64),
+    echo: impl Fn(&str) + Send + Sync + 'static,
+) -> anyhow::Result<(Row, Option<String>)> {
+    let ended = run(work, words, progress, echo)?;
     let advice = ended.advice.clone();
-    Ok((outcome(job, ended.row, ended.memory, ended.status, &ended.stderr), advice))
+    let name = work.row().unwrap_or_else(|| "module".into());
+    Ok((outcome(&name, work.memory_limit(), ended.row, ended.memory, ended.status, &ended.stderr), advice))
 }
 
 /// Opens the device of `job` in a child process and returns what it says about it: so the
@@ -290,37 +407,67 @@ pub fn check_in_child(
 /// selector (exit 2), no driver or layer (exit 3); a crash is the environment's (3).
 pub fn probe(job: &Job) -> Result<DeviceSummary, Failure> {
     let probe = Job { module: None, words: 0, ..job.clone() };
-    // The child's own error line comes back as this command's error: not printed twice.
-    let echo = |line: &str| {
-        if !line.starts_with("inoise: ") {
+    probe_work(&Work::Vulkan(probe), "the Vulkan device").map(|p| p.device)
+}
+
+/// What a probe child reported.
+#[derive(Debug)]
+pub struct Probed {
+    /// The device it opened.
+    pub device: DeviceSummary,
+    /// The wgpu adapter it selected, as [`Report::Adapter`] says: `(backends, index)`.
+    pub adapter: Option<(u32, usize)>,
+}
+
+/// Runs the probe `work` (one without a row) in a child process and returns what it
+/// reports, as [`probe`] does; `what` names what it opens (`the wgpu adapter`).
+pub fn probe_work(work: &Work, what: &str) -> Result<Probed, Failure> {
+    // The child's own error (from its `inoise: ` line on) comes back as this command's
+    // error: not printed twice.
+    let erred = std::sync::atomic::AtomicBool::new(false);
+    let echo = move |line: &str| {
+        if line.starts_with("inoise: ") {
+            erred.store(true, std::sync::atomic::Ordering::Relaxed);
+        }
+        if !erred.load(std::sync::atomic::Ordering::Relaxed) {
             eprintln!("{line}")
         }
     };
-    let ended = run(&probe, &[], &|_| {}, echo).map_err(|error| Failure { code: 3, error })?;
+    let ended = run(work, &[], &|_| {}, echo).map_err(|error| Failure { code: 3, error })?;
     if let Some(device) = ended.device {
-        return Ok(device);
+        return Ok(Probed { device, adapter: ended.adapter });
     }
     let said = last_message(&ended.stderr);
     let error = match (signal_of(ended.status), ended.status.code()) {
         (Some(sig), _) => {
-            anyhow::anyhow!("opening the Vulkan device crashed the driver ({sig}){}", address_space_note())
+            anyhow::anyhow!("opening {what} crashed the driver ({sig}){}", address_space_note())
         }
         (None, Some(code @ (2 | 3))) => return Err(Failure { code: code as u8, error: anyhow::anyhow!("{said}") }),
-        (None, code) => anyhow::anyhow!("opening the Vulkan device failed (exit status {code:?}): {said}"),
+        (None, code) => anyhow::anyhow!("opening {what} failed (exit status {code:?}): {said}"),
     };
     Err(Failure { code: 3, error })
 }
 
-/// What the child said last as `inoise: ...` (its error), else its last line.
+/// What the child said last as `inoise: ...` (its error, with the lines that follow it),
+/// else its last line.
 fn last_message(stderr: &[String]) -> String {
-    let said = stderr.iter().rev().find(|l| l.starts_with("inoise: ")).or(stderr.last());
-    said.map_or("no message".to_string(), |l| l.trim_start_matches("inoise: ").to_string())
+    match stderr.iter().rposition(|l| l.starts_with("inoise: ")) {
+        Some(at) => stderr[at..].join("\n").trim_start_matches("inoise: ").to_string(),
+        None => stderr.last().map_or("no message".to_string(), String::clone),
+    }
 }
 
-/// The row of a child that ended with `status`, having reported `row` (or not) and passed
-/// the memory bound at `memory` bytes (or not); `stderr` is the end of what it wrote there.
-pub fn outcome(job: &Job, row: Option<Row>, memory: Option<u64>, status: ExitStatus, stderr: &[String]) -> Row {
-    let name = job.module.as_ref().map_or("module", |m| m.name.as_str());
+/// The row `name` of a child that ended with `status`, having reported `row` (or not) and
+/// passed the memory bound of `memory_limit` bytes at `memory` bytes (or not); `stderr` is
+/// the end of what it wrote there.
+pub fn outcome(
+    name: &str,
+    memory_limit: u64,
+    row: Option<Row>,
+    memory: Option<u64>,
+    status: ExitStatus,
+    stderr: &[String],
+) -> Row {
     if let Some(rss) = memory {
         return Row::failed(
             name,
@@ -328,7 +475,7 @@ pub fn outcome(job: &Job, row: Option<Row>, memory: Option<u64>, status: ExitSta
                 "stopped at {} MiB of resident memory, past --memory-limit {} MiB, while the driver compiled or ran \
                  the module",
                 rss >> 20,
-                job.memory_limit >> 20
+                memory_limit >> 20
             ),
         );
     }
@@ -346,7 +493,7 @@ pub fn outcome(job: &Job, row: Option<Row>, memory: Option<u64>, status: ExitSta
             None => Row::failed(name, format!("the driver crashed: the checking process ended by {sig}")),
         },
         (None, None) => {
-            let said = last_message(stderr);
+            let said = last_message(stderr).lines().next().unwrap_or_default().to_string();
             match (status.code(), crate::limits::address_space_limit()) {
                 // The environment (no device, no layer, no address space to open it).
                 (Some(3), _) => Row::not_checked(name, said),

@@ -1,9 +1,12 @@
 //! `inoise check --api wgpu` and `--wgsl`, and `inoise devices --api wgpu`: the WGSL kernels
 //! run through wgpu on the backend chosen.
 //!
-//! The kernels run in this process, each on a device of its own ([`inoise_wgpu::Adapter::open`]):
-//! wgpu reports a validation error or a lost device as a value, so one kernel's trouble is
-//! its row's FAIL and the next kernel starts on a fresh device. The points, the reference
+//! Each kernel runs in a child process of its own ([`crate::isolate`]), on a device of its
+//! own ([`inoise_wgpu::Adapter::open`]): wgpu reports a validation error or a lost device as
+//! a value, which is the kernel's FAIL, and a driver that crashes, or a child that passes
+//! `--memory-limit`, ends that kernel's child alone (its row says how it ended); the next
+//! kernel starts in a fresh process. A probe child selects the adapter first, for the line
+//! that names it and for the exit status of an environment without one. The points, the reference
 //! ([`crate::kinds::point::expected`]) and the comparison ([`crate::conformance::Tally`]) are
 //! those of the Vulkan path, as are the table, the JSON and the exit statuses.
 
@@ -12,6 +15,7 @@ pub mod user;
 use crate::Failure;
 use crate::check::Args;
 use crate::conformance::{Corpora, DEFAULT_POINTS, DEFAULT_SEED, Match};
+use crate::isolate::{Report, Throttle, Work, send};
 use crate::kinds::point::{CHUNK, Points, expected};
 use crate::kinds::{Params, Tolerance};
 use crate::modules::LoadedModule;
@@ -22,6 +26,7 @@ use anyhow::anyhow;
 use indicatif::{ProgressBar, ProgressStyle};
 use inoise_shaders::{Check, Input, Kind, PointFn, WgslKernel};
 use inoise_wgpu::{Adapter, Binding, Gpu, Selector, wgpu};
+use serde::{Deserialize, Serialize};
 use std::time::{Duration, Instant};
 
 /// What a pass of a WGSL kernel means: WGSL has no `precise`, so a pass says the device did
@@ -40,7 +45,7 @@ const GET_ONE: &str = "install lavapipe (Mesa's Vulkan on the CPU) and Mesa's EG
 
 /// One kernel to check: its row's name, the module whose reference it computes, its WGSL and
 /// entry point.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Kernel {
     /// The row's name.
     pub name: String,
@@ -100,9 +105,8 @@ fn refused(args: &Args) -> Option<String> {
         (
             d.compile_timeout.is_some(),
             "--compile-timeout",
-            "wgpu compiles a pipeline in this process, where it cannot be stopped",
+            "wgpu compiles a pipeline in one call of the checking process, which cannot be stopped",
         ),
-        (d.memory_limit.is_some(), "--memory-limit", "wgpu's kernels run in this process, not in a child one"),
     ];
     why.into_iter()
         .find(|(given, ..)| *given)
@@ -168,10 +172,29 @@ pub fn check(args: &Args) -> Result<(), Failure> {
         }
     };
     let json = args.json.as_deref().map(JsonOut::open).transpose()?;
-    let timeout = args.device.options(false).fence_timeout;
-    let adapter = adapter(args.backend, args.device.device.as_ref())?;
-    let info = summary(&adapter.info);
+    let probe = Task {
+        kernel: None,
+        backends: backends(args.backend).bits(),
+        device: args.device.device.as_ref().map_or(crate::isolate::Selector::Default, Into::into),
+        fence_timeout: args.device.options(false).fence_timeout,
+        seed: args.seed.unwrap_or(DEFAULT_SEED),
+        points: args.points.unwrap_or(DEFAULT_POINTS),
+        tolerance: args.tolerance,
+        memory_limit: args.device.memory_limit(),
+    };
+    // The adapter is selected in a child (this process never loads a driver): its errors
+    // are the command's (no adapter: 3; a selector that matches none: 2). Each kernel's
+    // child then selects the same adapter among its own backend's alone.
+    let probed = crate::isolate::probe_work(&Work::Wgpu(probe.clone()), "the wgpu adapter")?;
+    let info = probed.device;
     outln!("device: {}", info.line);
+    let task = |kernel: &Kernel| {
+        let (backends, device) = match probed.adapter {
+            Some((backends, index)) => (backends, crate::isolate::Selector::Index(index)),
+            None => (probe.backends, probe.device.clone()),
+        };
+        Task { kernel: Some(kernel.clone()), backends, device, ..probe.clone() }
+    };
     let corpora = Corpora::new(args.seed.unwrap_or(DEFAULT_SEED), args.points.unwrap_or(DEFAULT_POINTS) as usize);
     let total: u64 = kernels.iter().map(|k| crate::kinds::point::check_len(&k.module, &corpora)).sum();
     let bar = if args.quiet { ProgressBar::hidden() } else { ProgressBar::new(total) };
@@ -181,10 +204,18 @@ pub fn check(args: &Args) -> Result<(), Failure> {
             .progress_chars("=> "),
     );
     let mut rows = Vec::new();
+    let mut done = 0;
     for k in &kernels {
         bar.set_message(k.name.clone());
-        let report = |line: &str| bar.suspend(|| eprintln!("inoise: {line}"));
-        rows.push(check_kernel(&adapter, timeout, k, &corpora, args.tolerance, &|n| bar.inc(n), &report));
+        let echo = bar.clone();
+        let (row, _) = crate::isolate::check_work(&Work::Wgpu(task(k)), &[], &|n| bar.inc(n), move |line| {
+            echo.suspend(|| eprintln!("{line}"))
+        })
+        .map_err(|error| Failure { code: 3, error })?;
+        // A child that ended early reported less than its points.
+        done += crate::kinds::point::check_len(&k.module, &corpora);
+        bar.set_position(done);
+        rows.push(row);
     }
     bar.finish_and_clear();
     if let Some(json) = json {
@@ -197,9 +228,61 @@ pub fn check(args: &Args) -> Result<(), Failure> {
     if c.failed > 0 {
         return Err(Failure { code: 1, error: anyhow!("{} of {n} kernels failed", c.failed) });
     }
+    if c.not_checked > 0 {
+        return Err(Failure {
+            code: 3,
+            error: anyhow!("{} of {n} kernels could not be checked here (the reason is in the table)", c.not_checked),
+        });
+    }
     if c.passed == 0 {
         return Err(Failure { code: 3, error: anyhow!("nothing is certified: no kernel of the {n} passed here") });
     }
+    Ok(())
+}
+
+/// What one child of `inoise check --api wgpu` checks ([`Work::Wgpu`]).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Task {
+    /// The kernel, or none: the probe, which selects the adapter and reports it.
+    pub kernel: Option<Kernel>,
+    /// wgpu's backends to select from ([`wgpu::Backends::bits`]).
+    pub backends: u32,
+    /// `--device`.
+    pub device: crate::isolate::Selector,
+    /// `--fence-timeout`: the bound of one dispatch.
+    pub fence_timeout: Duration,
+    /// The corpora's seed.
+    pub seed: u64,
+    /// Points in each corpus.
+    pub points: u64,
+    /// Bit for bit or within the contracted bound.
+    pub tolerance: Tolerance,
+    /// `--memory-limit`, in bytes.
+    pub memory_limit: u64,
+}
+
+/// The child of a [`Task`]: selects the adapter, then reports it (a probe) or checks the
+/// kernel on a device of its own and reports the row. No adapter is exit status 3, a
+/// selector that matches none 2.
+pub fn run_child(task: Task) -> Result<(), Failure> {
+    let device = inoise_vk::DeviceSelector::from(&task.device);
+    let adapter = Adapter::select(wgpu::Backends::from_bits_truncate(task.backends), &selector(Some(&device)))
+        .map_err(failure)?;
+    let Some(k) = task.kernel else {
+        send(&Report::Device(summary(&adapter.info)));
+        let backend = wgpu::Backends::from(adapter.info.backend);
+        let same = inoise_wgpu::adapters(backend).iter().position(|a| a.info == adapter.info);
+        if let Some(index) = same {
+            send(&Report::Adapter { backends: backend.bits(), index });
+        }
+        return Ok(());
+    };
+    let corpora = Corpora::new(task.seed, task.points as usize);
+    let throttle = Throttle::default();
+    let report = |line: &str| eprintln!("inoise: {line}");
+    let row = check_kernel(&adapter, task.fence_timeout, &k, &corpora, task.tolerance, &|n| throttle.add(n), &report);
+    throttle.flush();
+    send(&Report::Row(Box::new(row)));
     Ok(())
 }
 
