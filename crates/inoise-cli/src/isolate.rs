@@ -27,7 +27,7 @@ use std::process::{Command, ExitStatus, Stdio};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-/// What one child checks, and how.
+/// What one child of `--api vulkan` checks, and how.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Job {
     /// The module (its words follow the JSON line: [`Job::words`] of them), or none: the

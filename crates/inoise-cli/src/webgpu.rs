@@ -240,7 +240,9 @@ pub fn check(args: &Args) -> Result<(), Failure> {
     Ok(())
 }
 
-/// What one child of `inoise check --api wgpu` checks ([`Work::Wgpu`]).
+/// What one child of `inoise check --api wgpu` checks ([`Work::Wgpu`]): a kernel's child
+/// selects the adapter as the probe reported it ([`Report::Adapter`]), so it loads that
+/// adapter's backend alone.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Task {
     /// The kernel, or none: the probe, which selects the adapter and reports it.
@@ -266,14 +268,21 @@ pub struct Task {
 /// selector that matches none 2.
 pub fn run_child(task: Task) -> Result<(), Failure> {
     let device = inoise_vk::DeviceSelector::from(&task.device);
-    let adapter = Adapter::select(wgpu::Backends::from_bits_truncate(task.backends), &selector(Some(&device)))
-        .map_err(failure)?;
+    let (backends, selector) = (wgpu::Backends::from_bits_truncate(task.backends), selector(Some(&device)));
+    let adapter = Adapter::select(backends, &selector).map_err(failure)?;
     let Some(k) = task.kernel else {
         send(&Report::Device(summary(&adapter.info)));
-        let backend = wgpu::Backends::from(adapter.info.backend);
-        let same = inoise_wgpu::adapters(backend).iter().position(|a| a.info == adapter.info);
-        if let Some(index) = same {
-            send(&Report::Adapter { backends: backend.bits(), index });
+        // Its place in the list the selector read (the index it names, else the first with
+        // its info, as the first match of a name or the default is), and then among its own
+        // backend's adapters, which wgpu lists in the same order.
+        let all = inoise_wgpu::adapters(backends);
+        let at = match selector {
+            Selector::Index(i) => Some(i),
+            _ => all.iter().position(|a| a.info == adapter.info),
+        };
+        if let Some(at) = at.filter(|&at| all.get(at).is_some_and(|a| a.info == adapter.info)) {
+            let index = all[..at].iter().filter(|a| a.info.backend == adapter.info.backend).count();
+            send(&Report::Adapter { backends: wgpu::Backends::from(adapter.info.backend).bits(), index });
         }
         return Ok(());
     };
