@@ -88,8 +88,12 @@ fn malformed_and_mismatched_modules_are_refused_before_the_driver() {
     case("corrupt.spv", &flipped, "rejects");
     let grid = spv(shipped(Kind::Grid(GridFn::Fractal), Tables::Embedded));
     case("grid.spv", &grid, "not the point-kernel interface");
+    // The periodic kernel is read by its push constants' offsets and types (an `ivec4` at 16):
+    // a user's file of it is that kernel, not refused.
     let periodic = spv(shipped(Kind::Point(PointFn::NoisePeriodic), Tables::Embedded));
-    case("periodic.spv", &periodic, "push constants must be exactly { uint count; }");
+    let p = dir.path().join("periodic.spv");
+    std::fs::write(&p, &periodic).unwrap();
+    assert_eq!(LoadedModule::user_file(&p).expect("the periodic kernel").kind, Kind::Point(PointFn::NoisePeriodic));
     let missing = format!("{:#}", LoadedModule::user_file(&dir.path().join("missing.spv")).unwrap_err());
     assert!(missing.contains("cannot open it"), "{missing}");
 }

@@ -27,8 +27,9 @@ pub struct Args {
     /// adapter `--backend` and `--device` select (as `inoise devices --api wgpu` lists them),
     /// each on a fresh device, over the same corpora; a pass carries WGSL's contraction caveat.
     /// `--points`, `--seed`, `--tolerance`, `--fence-timeout` (one dispatch), `--json` and
-    /// `--quiet` apply; `--manifest`, `--glsl`, `--no-validation` (wgpu always validates),
-    /// `--compile-timeout` and `--memory-limit` (no child process) are usage errors.
+    /// `--quiet` apply, and `--memory-limit` bounds each kernel's child process (each kernel,
+    /// as each module on Vulkan, is checked in a process of its own); `--manifest`, `--glsl`,
+    /// `--no-validation` (wgpu always validates) and `--compile-timeout` are usage errors.
     #[arg(long, value_enum, default_value_t = Api::Vulkan)]
     pub api: Api,
     /// wgpu's backend, with `--api wgpu` or `--wgsl` [default: any; the first adapter wgpu

@@ -98,12 +98,10 @@ fn exported_hlsl_compiles_with_glslang_and_passes_the_check() {
     // noise_hash, noise_expanded, noise_grad, their _buffer variants and the two cell kernels.
     assert_eq!(checked.len(), 8, "{checked:?}");
 
-    // The other point kernels compute another function (classic noise, its gradient, 2-D noise
-    // and its gradient), take
-    // other push constants (periodic noise) or a specialized workgroup size (the shared-table
-    // kernels) than `check --module` knows: they are checked
-    // through a manifest of their own, the shipped entries (kind, interface) naming the
-    // round-tripped files, by `check --manifest`.
+    // The other point kernels are checked here through a manifest of their own, the shipped
+    // entries (kind, interface) naming the round-tripped files, by `check --manifest`: the
+    // manifest route of another tree's build. (`check --module FILE` reads them too, with
+    // `--computes` for classic and 2-D noise: tests/optimised.rs.)
     let tree = dir.path().join("tree");
     std::fs::create_dir_all(tree.join("spirv")).unwrap();
     let shipped = std::fs::read_to_string(root().join("spirv/manifest.json")).unwrap();
