@@ -8,10 +8,8 @@ use crate::isolate::{Job, Selector};
 use crate::kinds::{self, Tolerance};
 use crate::modules::LoadedModule;
 use crate::options::{Api, Backend, Computes, JsonOut, manifest_applies, select, source};
-use crate::report;
 use crate::{Failure, outln};
 use anyhow::anyhow;
-use indicatif::{ProgressBar, ProgressStyle};
 use inoise_shaders::{Check, Kind};
 use std::path::PathBuf;
 
@@ -203,12 +201,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     outln!("device: {}", info.line);
     let corpora = Corpora::new(args.seed.unwrap_or(DEFAULT_SEED), args.points.unwrap_or(DEFAULT_POINTS) as usize);
     let total: u64 = modules.iter().map(|m| kinds::check_len(m, &corpora)).sum();
-    let bar = if args.quiet { ProgressBar::hidden() } else { ProgressBar::new(total) };
-    bar.set_style(
-        ProgressStyle::with_template("{msg:>18} [{bar:30}] {pos}/{len} points ({eta})")
-            .expect("static template")
-            .progress_chars("=> "),
-    );
+    let bar = crate::options::check_bar(total, args.quiet, 18);
     let mut rows = Vec::new();
     for m in &modules {
         bar.set_message(m.name.clone());
@@ -226,31 +219,9 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         rows.push(row);
     }
     bar.finish_and_clear();
-    // The file first: a reader of stdout that goes away (`| head`) does not lose it.
-    if let Some(json) = json {
-        json.write(&report::to_json(&info, &rows))?;
-    }
-    let mut out = std::io::stdout().lock();
-    report::print_table(&rows, &mut out).map_err(Failure::stdout)?;
+    let end = crate::options::conclude(&info, &rows, json, "modules");
     drop(wrapped);
-    let c = report::counts(&rows);
-    let n = rows.len();
-    if c.failed > 0 {
-        return Err(Failure { code: 1, error: anyhow!("{} of {n} modules failed", c.failed) });
-    }
-    if c.not_checked > 0 {
-        return Err(Failure {
-            code: 3,
-            error: anyhow!("{} of {n} modules could not be checked here (the reason is in the table)", c.not_checked),
-        });
-    }
-    if c.passed == 0 {
-        return Err(Failure {
-            code: 3,
-            error: anyhow!("nothing is certified: no module of the {n} is supported by this device"),
-        });
-    }
-    Ok(())
+    end
 }
 
 /// The child's job for `m` (`None`: the probe that opens the device): everything but the

@@ -16,18 +16,17 @@
 mod source;
 
 use crate::check::Args;
-use crate::conformance::{Corpora, DEFAULT_POINTS, DEFAULT_SEED, Match, Tally};
+use crate::conformance::{Corpora, DEFAULT_POINTS, DEFAULT_SEED, Tally};
 use crate::isolate::{Report, Throttle, Work, send};
-use crate::kinds::point::{CHUNK, Points, expected};
+use crate::kinds::point::{Points, compare_corpora};
 use crate::kinds::{Params, Tolerance};
 use crate::modules::LoadedModule;
 use crate::options::JsonOut;
-use crate::report::{self, Bounds, DeviceSummary, Row};
+use crate::report::{Bounds, DeviceSummary, Row};
 use crate::{Failure, outln};
 use anyhow::anyhow;
-use indicatif::{ProgressBar, ProgressStyle};
 use inoise_gl::{Api, Dispatch, Egl, FragmentPass, Target, Version};
-use inoise_shaders::{Check, Input, Kind, Point, PointFn};
+use inoise_shaders::{Check, Kind, PointFn};
 use serde::{Deserialize, Serialize};
 use std::time::Duration;
 
@@ -38,7 +37,7 @@ const SETUP: &str = "`cargo xtask setup` installs Mesa's EGL and GL drivers (lib
 const COMPUTE: [Version; 3] = [Version::GL_4_3, Version::ES_3_1, Version::ES_3_2];
 /// The profiles the fragment rows run on: without `precise` (3.30, ES 3.00) and with it.
 const FRAGMENT: [Version; 4] = [Version::GL_3_3, Version::ES_3_0, Version::GL_4_0, Version::ES_3_2];
-/// Pixels a row of a fragment pass; a pass is at most [`CHUNK`] points.
+/// Pixels a row of a fragment pass; a pass is at most [`crate::kinds::point::CHUNK`] points.
 const WIDTH: usize = 256;
 
 /// How a row names its language level: `GL 4.30`, `ES 3.00`.
@@ -211,10 +210,6 @@ pub fn run_child(task: Task) -> Result<(), Failure> {
     Ok(())
 }
 
-fn points_of(chunk: &[(Point, &'static str)]) -> (Vec<Point>, Vec<&'static str>) {
-    chunk.iter().copied().unzip()
-}
-
 /// `inoise check --api gl`.
 pub fn check(args: &Args) -> Result<(), Failure> {
     let refuse = |option: &str, why: &str| Err(Failure::input(anyhow!("{option} {why}, not --api gl")));
@@ -280,12 +275,7 @@ pub fn check(args: &Args) -> Result<(), Failure> {
     outln!("device: {}", info.line);
     let corpora = Corpora::new(args.seed.unwrap_or(DEFAULT_SEED), args.points.unwrap_or(DEFAULT_POINTS) as usize);
     let total: u64 = jobs.iter().map(|j| crate::kinds::check_len(&j.module, &corpora)).sum();
-    let bar = if args.quiet { ProgressBar::hidden() } else { ProgressBar::new(total) };
-    bar.set_style(
-        ProgressStyle::with_template("{msg:>30} [{bar:30}] {pos}/{len} points ({eta})")
-            .expect("static template")
-            .progress_chars("=> "),
-    );
+    let bar = crate::options::check_bar(total, args.quiet, 30);
     let mut rows = Vec::new();
     let mut done = 0;
     for job in &jobs {
@@ -302,26 +292,7 @@ pub fn check(args: &Args) -> Result<(), Failure> {
         rows.push(row);
     }
     bar.finish_and_clear();
-    if let Some(json) = json {
-        json.write(&report::to_json(&info, &rows))?;
-    }
-    let mut out = std::io::stdout().lock();
-    report::print_table(&rows, &mut out).map_err(Failure::stdout)?;
-    let c = report::counts(&rows);
-    let n = rows.len();
-    if c.failed > 0 {
-        return Err(Failure { code: 1, error: anyhow!("{} of {n} rows failed", c.failed) });
-    }
-    if c.not_checked > 0 {
-        return Err(Failure {
-            code: 3,
-            error: anyhow!("{} of {n} rows could not be checked here (the reason is in the table)", c.not_checked),
-        });
-    }
-    if c.passed == 0 {
-        return Err(Failure { code: 3, error: anyhow!("nothing is certified: no row of the {n} is supported here") });
-    }
-    Ok(())
+    crate::options::conclude(&info, &rows, json, "rows")
 }
 
 /// The shipped modules the compute rows run: every point and cell kernel checked bit for bit,
@@ -355,7 +326,7 @@ fn not_supported(name: &str, e: &inoise_gl::Error) -> Row {
     Row::not_supported(name, why)
 }
 
-/// Checks one job: compiles its shader, runs it over the corpora a [`CHUNK`] at a time and
+/// Checks one job: compiles its shader, runs it over the corpora a [`crate::kinds::point::CHUNK`] at a time and
 /// compares every value.
 fn run(ctx: &inoise_gl::Context, job: &Job, c: &Corpora, tolerance: Tolerance, progress: &dyn Fn(u64)) -> Row {
     let name = job.name();
@@ -377,15 +348,13 @@ fn run(ctx: &inoise_gl::Context, job: &Job, c: &Corpora, tolerance: Tolerance, p
         Err(e) => return Row::failed(&name, one_line(&e)),
     };
     let params = Params::CHECK;
-    let noise = params.noise(m);
     let tables = params.table_bytes(m);
     let local = source::local_size(job.defines) as usize;
     let outs = m.kind.outputs() as usize;
     let mut tally = Tally::default();
-    let mut points = 0u64;
     let mut time = Duration::ZERO;
     let mut gpu_time = true;
-    let mut compare = |pts: Points<'_>, names: &[&str]| -> Result<(), inoise_gl::Error> {
+    let result = compare_corpora(m, c, tolerance, &mut tally, progress, |pts| {
         let n = pts.len();
         let (got, stats) = if job.fragment {
             let Points::Points(p) = pts else { unreachable!("fragment rows take points") };
@@ -428,53 +397,12 @@ fn run(ctx: &inoise_gl::Context, job: &Job, c: &Corpora, tolerance: Tolerance, p
         };
         time += stats.time;
         gpu_time &= stats.gpu_time;
-        for i in 0..n {
-            let e = expected(&noise, m, pts, i, tolerance).expect("a point or cell kind has a reference");
-            let input = || match pts {
-                Points::Cells(cells) => format!("cell {:?} + frac {:?}", cells[i].0, cells[i].1),
-                Points::Points(p) => format!("{:?} ({})", &p[i][..Corpora::COORDINATES], names[i]),
-            };
-            let mut flushed = false;
-            for k in 0..outs {
-                flushed |= tally.compare(points + i as u64, k, input, got[i * outs + k], &e[k]) == Match::Flushed;
-            }
-            tally.flushed_points += u64::from(flushed);
-        }
-        points += n as u64;
-        progress(n as u64);
-        Ok(())
-    };
-    let result = match m.kind.input() {
-        Input::Cell => {
-            let mut cells = c.cells();
-            loop {
-                let chunk: Vec<([i32; 3], [f32; 3])> = cells.by_ref().take(CHUNK).collect();
-                if chunk.is_empty() {
-                    break Ok(());
-                }
-                if let Err(e) = compare(Points::Cells(&chunk), &[]) {
-                    break Err(e);
-                }
-            }
-        }
-        _ => {
-            let mut all = c.points();
-            loop {
-                let chunk: Vec<(Point, &'static str)> = all.by_ref().take(CHUNK).collect();
-                if chunk.is_empty() {
-                    break Ok(());
-                }
-                let (p, names) = points_of(&chunk);
-                if let Err(e) = compare(Points::Points(&p), &names) {
-                    break Err(e);
-                }
-            }
-        }
-    };
+        Ok(got)
+    });
     match result {
         Err(e @ inoise_gl::Error::NotSupported(_)) => not_supported(&name, &e),
         Err(e) => Row::failed(&name, one_line(&e)),
-        Ok(()) => Row {
+        Ok(points) => Row {
             points,
             tally,
             time,

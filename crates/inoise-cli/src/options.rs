@@ -217,3 +217,49 @@ impl Drop for JsonOut {
         }
     }
 }
+
+/// The progress bar of a check over `total` points (hidden with `--quiet`), the row's name
+/// right-aligned in `width` columns.
+pub fn check_bar(total: u64, quiet: bool, width: usize) -> indicatif::ProgressBar {
+    let bar = if quiet { indicatif::ProgressBar::hidden() } else { indicatif::ProgressBar::new(total) };
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(&format!(
+            "{{msg:>{width}}} [{{bar:30}}] {{pos}}/{{len}} points ({{eta}})"
+        ))
+        .expect("static template")
+        .progress_chars("=> "),
+    );
+    bar
+}
+
+/// How every check ends, whatever the API: the JSON file first (a reader of stdout that goes
+/// away, `| head`, does not lose it), then the table, then the exit status: 1 when a row
+/// failed, 3 when one could not be checked or none passed, else 0. `noun` names the rows in
+/// the messages (`modules`, `kernels`, `rows`).
+pub fn conclude(
+    device: &crate::report::DeviceSummary,
+    rows: &[crate::report::Row],
+    json: Option<JsonOut>,
+    noun: &str,
+) -> Result<(), Failure> {
+    if let Some(json) = json {
+        json.write(&crate::report::to_json(device, rows))?;
+    }
+    let mut out = std::io::stdout().lock();
+    crate::report::print_table(rows, &mut out).map_err(Failure::stdout)?;
+    let c = crate::report::counts(rows);
+    let n = rows.len();
+    if c.failed > 0 {
+        return Err(Failure { code: 1, error: anyhow!("{} of {n} {noun} failed", c.failed) });
+    }
+    if c.not_checked > 0 {
+        return Err(Failure {
+            code: 3,
+            error: anyhow!("{} of {n} {noun} could not be checked here (the reason is in the table)", c.not_checked),
+        });
+    }
+    if c.passed == 0 {
+        return Err(Failure { code: 3, error: anyhow!("nothing is certified: none of the {n} {noun} passed here") });
+    }
+    Ok(())
+}

@@ -14,17 +14,16 @@ pub mod user;
 
 use crate::Failure;
 use crate::check::Args;
-use crate::conformance::{Corpora, DEFAULT_POINTS, DEFAULT_SEED, Match};
+use crate::conformance::{Corpora, DEFAULT_POINTS, DEFAULT_SEED};
 use crate::isolate::{Report, Throttle, Work, send};
-use crate::kinds::point::{CHUNK, Points, expected};
+use crate::kinds::point::compare_corpora;
 use crate::kinds::{Params, Tolerance};
 use crate::modules::LoadedModule;
 use crate::options::{Backend, JsonOut};
 use crate::outln;
-use crate::report::{self, Bounds, DeviceSummary, Row};
+use crate::report::{Bounds, DeviceSummary, Row};
 use anyhow::anyhow;
-use indicatif::{ProgressBar, ProgressStyle};
-use inoise_shaders::{Check, Input, Kind, PointFn, WgslKernel};
+use inoise_shaders::{Check, Kind, PointFn, WgslKernel};
 use inoise_wgpu::{Adapter, Binding, Gpu, Selector, wgpu};
 use serde::{Deserialize, Serialize};
 use std::time::{Duration, Instant};
@@ -197,12 +196,7 @@ pub fn check(args: &Args) -> Result<(), Failure> {
     };
     let corpora = Corpora::new(args.seed.unwrap_or(DEFAULT_SEED), args.points.unwrap_or(DEFAULT_POINTS) as usize);
     let total: u64 = kernels.iter().map(|k| crate::kinds::point::check_len(&k.module, &corpora)).sum();
-    let bar = if args.quiet { ProgressBar::hidden() } else { ProgressBar::new(total) };
-    bar.set_style(
-        ProgressStyle::with_template("{msg:>18} [{bar:30}] {pos}/{len} points ({eta})")
-            .expect("static template")
-            .progress_chars("=> "),
-    );
+    let bar = crate::options::check_bar(total, args.quiet, 18);
     let mut rows = Vec::new();
     let mut done = 0;
     for k in &kernels {
@@ -218,26 +212,7 @@ pub fn check(args: &Args) -> Result<(), Failure> {
         rows.push(row);
     }
     bar.finish_and_clear();
-    if let Some(json) = json {
-        json.write(&report::to_json(&info, &rows))?;
-    }
-    let mut out = std::io::stdout().lock();
-    report::print_table(&rows, &mut out).map_err(Failure::stdout)?;
-    let c = report::counts(&rows);
-    let n = rows.len();
-    if c.failed > 0 {
-        return Err(Failure { code: 1, error: anyhow!("{} of {n} kernels failed", c.failed) });
-    }
-    if c.not_checked > 0 {
-        return Err(Failure {
-            code: 3,
-            error: anyhow!("{} of {n} kernels could not be checked here (the reason is in the table)", c.not_checked),
-        });
-    }
-    if c.passed == 0 {
-        return Err(Failure { code: 3, error: anyhow!("nothing is certified: no kernel of the {n} passed here") });
-    }
-    Ok(())
+    crate::options::conclude(&info, &rows, json, "kernels")
 }
 
 /// What one child of `inoise check --api wgpu` checks ([`Work::Wgpu`]): a kernel's child
@@ -368,7 +343,6 @@ fn compare_all(
 ) -> Result<Row, inoise_wgpu::Error> {
     let m = &k.module;
     let params = Params::CHECK;
-    let noise = params.noise(m);
     let tables = params.table_bytes(m);
     let pipeline = gpu.pipeline(wgpu::ShaderSource::Wgsl(k.wgsl.as_str().into()), &k.entry)?;
     let outs = m.kind.outputs() as usize;
@@ -379,7 +353,7 @@ fn compare_all(
         ..Row::empty(&k.name)
     };
     let mut time = Duration::ZERO;
-    let mut compare = |points: Points<'_>, names: &[&str]| -> Result<(), inoise_wgpu::Error> {
+    row.points = compare_corpora(m, c, tolerance, &mut row.tally, progress, |points| {
         let input = points.bytes();
         let count = points.len() as u32;
         let uniform = uniform(k, &params, count);
@@ -391,40 +365,8 @@ fn compare_all(
         let groups = [count.div_ceil(k.local_size), 1, 1];
         let bytes = gpu.dispatch(&pipeline, &bindings, 1, (points.len() * outs * 4) as u64, groups)?;
         time += start.elapsed();
-        let got: Vec<f32> = bytes.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect();
-        for i in 0..points.len() {
-            let e = expected(&noise, m, points, i, tolerance).expect("a WGSL kernel is a point or cell kernel");
-            let input = || match points {
-                Points::Cells(cells) => format!("cell {:?} + frac {:?}", cells[i].0, cells[i].1),
-                Points::Points(p) => format!("{:?} ({})", &p[i][..Corpora::COORDINATES], names[i]),
-            };
-            let mut flushed = false;
-            for (j, e) in e.iter().enumerate().take(outs) {
-                let index = row.points + i as u64;
-                flushed |= row.tally.compare(index, j, input, got[i * outs + j], e) == Match::Flushed;
-            }
-            row.tally.flushed_points += u64::from(flushed);
-        }
-        row.points += points.len() as u64;
-        progress(points.len() as u64);
-        Ok(())
-    };
-    match m.kind.input() {
-        Input::Cell => {
-            let mut cells = c.cells().peekable();
-            while cells.peek().is_some() {
-                let chunk: Vec<_> = cells.by_ref().take(CHUNK).collect();
-                compare(Points::Cells(&chunk), &[])?;
-            }
-        }
-        _ => {
-            let mut points = c.points().peekable();
-            while points.peek().is_some() {
-                let (chunk, names): (Vec<_>, Vec<&str>) = points.by_ref().take(CHUNK).unzip();
-                compare(Points::Points(&chunk), &names)?;
-            }
-        }
-    }
+        Ok(bytes.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect())
+    })?;
     row.time = time;
     Ok(row)
 }

@@ -5,7 +5,7 @@
 //! and the cell + fraction layouts share one run loop.
 
 use super::{Checked, Params, Tolerance};
-use crate::conformance::{Corpora, Expected, Match, same, split_cell};
+use crate::conformance::{Corpora, Expected, Match, Tally, same, split_cell};
 use crate::modules::{LoadedModule, Push};
 use anyhow::{Result, ensure};
 use inoise::{Ftz32, Noise};
@@ -161,7 +161,10 @@ pub fn run(
 pub const CHUNK: usize = 1 << 16;
 
 /// Feeds `items` to `f` in chunks of [`CHUNK`], reusing one buffer.
-fn chunked<T>(items: impl Iterator<Item = T>, mut f: impl FnMut(&[T]) -> Result<()>) -> Result<()> {
+fn chunked<T, E>(
+    items: impl Iterator<Item = T>,
+    mut f: impl FnMut(&[T]) -> std::result::Result<(), E>,
+) -> std::result::Result<(), E> {
     let mut items = items.peekable();
     let mut chunk = Vec::with_capacity(CHUNK);
     while items.peek().is_some() {
@@ -180,37 +183,38 @@ pub fn check_len(m: &LoadedModule, c: &Corpora) -> u64 {
     }
 }
 
-/// Runs `m` over the corpora, a [`CHUNK`] at a time, and compares each output with the
-/// reference.
-pub fn check(
-    ctx: &inoise_vk::Context,
+/// The corpora a point kernel of `m`'s input is checked on, a [`CHUNK`] at a time: `run`
+/// computes a chunk's outputs (`outputs()` floats a point) on whatever API it drives, and each
+/// is compared with the reference (bit for bit, the flush-to-zero mirror, or within
+/// `tolerance`) into `tally`. Every API's check goes through here, so all compare alike.
+/// Returns the points compared; `run`'s first error ends the walk.
+pub fn compare_corpora<E>(
     m: &LoadedModule,
     c: &Corpora,
     tolerance: Tolerance,
+    tally: &mut Tally,
     progress: &dyn Fn(u64),
-) -> Result<Checked> {
-    let params = Params::CHECK;
-    let noise = params.noise(m);
-    let runner = Runner::new(ctx, m, &params)?;
-    let mut r = Checked::new();
-    let mut compare = |points: Points<'_>, names: &[&str]| -> Result<()> {
-        let (got, stats) = runner.run(points, progress)?;
-        r.account(&stats);
-        let outs = m.kind.outputs() as usize;
+    mut run: impl FnMut(Points<'_>) -> std::result::Result<Vec<f32>, E>,
+) -> std::result::Result<u64, E> {
+    let noise = Params::CHECK.noise(m);
+    let outs = m.kind.outputs() as usize;
+    let mut done = 0u64;
+    let mut compare = |points: Points<'_>, names: &[&str]| -> std::result::Result<(), E> {
+        let got = run(points)?;
         for i in 0..points.len() {
-            let e = expected(&noise, m, points, i, tolerance).expect("a checked module has a reference");
+            let e = expected(&noise, m, points, i, tolerance).expect("a checked point kernel has a reference");
             let input = || match points {
                 Points::Cells(cells) => format!("cell {:?} + frac {:?}", cells[i].0, cells[i].1),
                 Points::Points(p) => format!("{:?} ({})", &p[i][..Corpora::COORDINATES], names[i]),
             };
             let mut flushed = false;
-            for k in 0..outs {
-                let index = r.points + i as u64;
-                flushed |= r.tally.compare(index, k, input, got[i * outs + k], &e[k]) == Match::Flushed;
+            for (k, e) in e.iter().enumerate().take(outs) {
+                flushed |= tally.compare(done + i as u64, k, input, got[i * outs + k], e) == Match::Flushed;
             }
-            r.tally.flushed_points += u64::from(flushed);
+            tally.flushed_points += u64::from(flushed);
         }
-        r.points += points.len() as u64;
+        done += points.len() as u64;
+        progress(points.len() as u64);
         Ok(())
     };
     match m.kind.input() {
@@ -220,6 +224,29 @@ pub fn check(
             compare(Points::Points(&points), &names)
         })?,
     }
+    Ok(done)
+}
+
+/// Runs `m` over the corpora, a [`CHUNK`] at a time, and compares each output with the
+/// reference.
+pub fn check(
+    ctx: &inoise_vk::Context,
+    m: &LoadedModule,
+    c: &Corpora,
+    tolerance: Tolerance,
+    progress: &dyn Fn(u64),
+) -> Result<Checked> {
+    let runner = Runner::new(ctx, m, &Params::CHECK)?;
+    let mut r = Checked::new();
+    let mut tally = Tally::default();
+    // The progress of each chunk is the runner's, reported as its dispatches complete.
+    let points = compare_corpora(m, c, tolerance, &mut tally, &|_| {}, |points| {
+        let (got, stats) = runner.run(points, progress)?;
+        r.account(&stats);
+        anyhow::Ok(got)
+    })?;
+    r.points = points;
+    r.tally = tally;
     Ok(r)
 }
 
