@@ -368,16 +368,7 @@ fn run(ctx: &inoise_gl::Context, job: &Job, c: &Corpora, tolerance: Tolerance, p
             let values: Vec<f32> = (0..n).flat_map(|i| values[i * ch..i * ch + outs].to_vec()).collect();
             (values, stats)
         } else {
-            let input: Vec<u8> = match pts {
-                Points::Points(p) => p.iter().flatten().flat_map(|v| v.to_le_bytes()).collect(),
-                Points::Cells(cells) => cells
-                    .iter()
-                    .flat_map(|(cell, f)| {
-                        let ints = [cell[0], cell[1], cell[2], 0].into_iter().flat_map(i32::to_le_bytes);
-                        ints.chain([f[0], f[1], f[2], 0.0].into_iter().flat_map(f32::to_le_bytes))
-                    })
-                    .collect(),
-            };
+            let input = pts.bytes();
             let mut uniform = (n as u32).to_le_bytes().to_vec();
             uniform.resize(16, 0);
             let p = params.period.map(|v| v as i32);

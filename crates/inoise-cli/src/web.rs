@@ -17,7 +17,7 @@
 //! own files are written; nothing is deleted.
 
 use crate::conformance::{Corpora, DEFAULT_POINTS, DEFAULT_SEED, split_cell};
-use crate::kinds::point::{Points, expected};
+use crate::kinds::point::{Points, chunked, expected};
 use crate::kinds::{Params, Tolerance};
 use crate::modules::LoadedModule;
 use crate::webgpu::CAVEAT;
@@ -60,9 +60,6 @@ pub const SLICE: usize = 256;
 const SLICE_STEP: f32 = 1.0 / 32.0;
 /// The slice's z (3-D kernels; 2-D ones ignore it).
 const SLICE_Z: f32 = 0.3;
-
-/// Points the expected bits are computed for at a time (memory does not grow with `--points`).
-const CHUNK: usize = 1 << 16;
 
 /// `inoise web`.
 pub fn run(args: &Args) -> Result<(), Failure> {
@@ -124,18 +121,6 @@ fn create(dir: &Path, name: &str) -> Result<std::io::BufWriter<std::fs::File>> {
     Ok(std::io::BufWriter::new(file))
 }
 
-/// Feeds `items` to `f` in chunks of [`CHUNK`], reusing one buffer.
-fn chunks<T>(items: impl Iterator<Item = T>, mut f: impl FnMut(&[T]) -> Result<()>) -> Result<()> {
-    let mut items = items.peekable();
-    let mut chunk = Vec::with_capacity(CHUNK);
-    while items.peek().is_some() {
-        chunk.clear();
-        chunk.extend(items.by_ref().take(CHUNK));
-        f(&chunk)?;
-    }
-    Ok(())
-}
-
 /// The slice's points, row by row from the top: pixel centres, 8 lattice cells a side.
 fn slice_points() -> Vec<Point> {
     (0..SLICE * SLICE)
@@ -144,21 +129,6 @@ fn slice_points() -> Vec<Point> {
             [(px + 0.5) * SLICE_STEP, (py + 0.5) * SLICE_STEP, SLICE_Z, 0.0]
         })
         .collect()
-}
-
-/// Binding 0's bytes for vec4 points (SPEC §12).
-fn point_bytes(points: &[Point]) -> Vec<u8> {
-    points.iter().flatten().flat_map(|v| v.to_le_bytes()).collect()
-}
-
-/// Binding 0's bytes for cell + fraction points: `ivec4 cell, vec4 frac` (SPEC §12).
-fn cell_bytes(cells: &[([i32; 3], [f32; 3])]) -> Vec<u8> {
-    let mut b = Vec::with_capacity(cells.len() * 32);
-    for (c, f) in cells {
-        b.extend([c[0], c[1], c[2], 0].iter().flat_map(|v| v.to_le_bytes()));
-        b.extend([f[0], f[1], f[2], 0.0].iter().flat_map(|v| v.to_le_bytes()));
-    }
-    b
 }
 
 /// The expected bits of `m` on `points`: the f32 profile's and the flushed mirror's, the
@@ -187,15 +157,15 @@ fn write_page(out: &Path, corpora: &Corpora, seed: u64, n: usize) -> Result<usiz
     let data = out.join("data");
     // The inputs, shared by every kernel of their layout.
     let mut f = create(&data, "points.bin")?;
-    chunks(corpora.points().map(|(p, _)| p), |c| Ok(f.write_all(&point_bytes(c))?))?;
+    chunked(corpora.points().map(|(p, _)| p), |c| f.write_all(&Points::Points(c).bytes()))?;
     f.flush()?;
     let mut f = create(&data, "cells.bin")?;
-    chunks(corpora.cells(), |c| Ok(f.write_all(&cell_bytes(c))?))?;
+    chunked(corpora.cells(), |c| f.write_all(&Points::Cells(c).bytes()))?;
     f.flush()?;
     let slice = slice_points();
     let slice_cells: Vec<([i32; 3], [f32; 3])> = slice.iter().map(|&p| split_cell(p)).collect();
-    write(&data, "slice_points.bin", &point_bytes(&slice))?;
-    write(&data, "slice_cells.bin", &cell_bytes(&slice_cells))?;
+    write(&data, "slice_points.bin", &Points::Points(&slice).bytes())?;
+    write(&data, "slice_cells.bin", &Points::Cells(&slice_cells).bytes())?;
     let mut tables_written = false;
     let mut kernels = Vec::new();
     for (name, kernel) in inoise_shaders::wgsl_kernels() {
@@ -241,8 +211,8 @@ fn write_page(out: &Path, corpora: &Corpora, seed: u64, n: usize) -> Result<usiz
             Ok(())
         };
         match m.kind.input() {
-            Input::Cell => chunks(corpora.cells(), |c| put(Points::Cells(c)))?,
-            _ => chunks(corpora.points().map(|(p, _)| p), |c| put(Points::Points(c)))?,
+            Input::Cell => chunked(corpora.cells(), |c| put(Points::Cells(c)))?,
+            _ => chunked(corpora.points().map(|(p, _)| p), |c| put(Points::Points(c)))?,
         }
         want.flush()?;
         flushed.flush()?;

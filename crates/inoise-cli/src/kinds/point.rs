@@ -161,7 +161,7 @@ pub fn run(
 pub const CHUNK: usize = 1 << 16;
 
 /// Feeds `items` to `f` in chunks of [`CHUNK`], reusing one buffer.
-fn chunked<T, E>(
+pub fn chunked<T, E>(
     items: impl Iterator<Item = T>,
     mut f: impl FnMut(&[T]) -> std::result::Result<(), E>,
 ) -> std::result::Result<(), E> {
