@@ -129,6 +129,22 @@ impl Work {
         }
     }
 
+    /// How long the child may send nothing before the parent takes it for hung and kills it:
+    /// twice a pipeline's compilation and a submission's wait (`--compile-timeout` and
+    /// `--fence-timeout`; a check compiles and runs the GPU-assisted pipeline, then its own,
+    /// before its first progress report), plus [`STALL_MARGIN`]. The child's own timeouts
+    /// bound what it waits for; this bounds what they do not, such as a driver that hangs
+    /// while the device is opened. GL has no timeouts of its own: the defaults apply.
+    pub fn stall_limit(&self) -> Duration {
+        let d = ContextOptions::default();
+        let (compile, fence) = match self {
+            Work::Vulkan(job) => (job.compile_timeout, job.fence_timeout),
+            Work::Wgpu(task) => (d.compile_timeout, task.fence_timeout),
+            Work::Gl(_) => (d.compile_timeout, d.fence_timeout),
+        };
+        2 * (compile + fence) + STALL_MARGIN
+    }
+
     /// How many words of a module follow the JSON line.
     fn words(&self) -> usize {
         match self {
@@ -137,6 +153,10 @@ impl Work {
         }
     }
 }
+
+/// What [`Work::stall_limit`] adds to the child's own timeouts: the process's start and the
+/// instance's creation.
+pub const STALL_MARGIN: Duration = Duration::from_secs(30);
 
 /// One line from the child.
 #[derive(Debug, Serialize, Deserialize)]
@@ -216,8 +236,20 @@ impl Throttle {
 /// changes nothing where it is unset.
 pub const TEST_CRASH_ROW: &str = "INOISE_TEST_CRASH_ROW";
 
-/// Ends this process by SIGSEGV (SIGABRT off Unix) where [`TEST_CRASH_ROW`] names `row`.
+/// The environment variable by which a test makes one row's child hang as a driver would
+/// where no timeout reaches: the child checking the row it names sleeps without a word, so
+/// the parent's stall watchdog ([`Work::stall_limit`]) must end it. Like [`TEST_CRASH_ROW`], read
+/// only in the `check-one` child, and nothing where it is unset.
+pub const TEST_HANG_ROW: &str = "INOISE_TEST_HANG_ROW";
+
+/// Ends this process by SIGSEGV (SIGABRT off Unix) where [`TEST_CRASH_ROW`] names `row`, or
+/// hangs it where [`TEST_HANG_ROW`] does.
 fn test_crash(row: &str) {
+    if std::env::var_os(TEST_HANG_ROW).is_some_and(|v| v == row) {
+        loop {
+            std::thread::sleep(Duration::from_secs(3600));
+        }
+    }
     if std::env::var_os(TEST_CRASH_ROW).is_none_or(|v| v != row) {
         return;
     }
@@ -311,6 +343,8 @@ struct Ended {
     adapter: Option<(u32, usize)>,
     advice: Option<String>,
     memory: Option<u64>,
+    /// The child sent nothing for this long and was killed ([`Work::stall_limit`]).
+    stalled: Option<Duration>,
     status: ExitStatus,
     stderr: Vec<String>,
 }
@@ -342,11 +376,17 @@ fn run(
     let writer = std::thread::spawn(move || {
         let _ = stdin.write_all(&input);
     });
+    // Every line from the child, on either stream, is a sign of life; a child silent for
+    // longer than the stall limit is killed, so a driver that hangs where no timeout reaches
+    // (opening the device) cannot hang the run.
+    let heard = Arc::new(Mutex::new(Instant::now()));
+    let stall = Stall::watch(child.id(), work.stall_limit(), heard.clone());
     let tail = Arc::new(Mutex::new(Vec::<String>::new()));
     let stderr = child.stderr.take().expect("stderr is piped");
-    let (kept, echo_err) = (tail.clone(), echo.clone());
+    let (kept, echo_err, heard_err) = (tail.clone(), echo.clone(), heard.clone());
     let echoer = std::thread::spawn(move || {
         for line in std::io::BufReader::new(stderr).lines().map_while(Result::ok) {
+            *heard_err.lock().unwrap_or_else(|e| e.into_inner()) = Instant::now();
             echo_err(&line);
             let mut t = kept.lock().unwrap_or_else(|e| e.into_inner());
             t.push(line);
@@ -358,6 +398,7 @@ fn run(
     let (mut row, mut device, mut adapter, mut advice, mut memory) = (None, None, None, None, None);
     let stdout = child.stdout.take().expect("stdout is piped");
     for line in std::io::BufReader::new(stdout).lines().map_while(Result::ok) {
+        *heard.lock().unwrap_or_else(|e| e.into_inner()) = Instant::now();
         match serde_json::from_str::<Report>(&line) {
             Ok(Report::Progress(n)) => progress(n),
             Ok(Report::Device(d)) => device = Some(d),
@@ -369,11 +410,59 @@ fn run(
         }
     }
     let status = child.wait().context("waiting for the checking process")?;
+    let stalled = stall.stop();
     let _ = writer.join();
     let _ = echoer.join();
     let stderr = tail.lock().unwrap_or_else(|e| e.into_inner()).clone();
-    Ok(Ended { row, device, adapter, advice, memory, status, stderr })
+    Ok(Ended { row, device, adapter, advice, memory, stalled, status, stderr })
 }
+
+/// The watchdog of one child: kills it (SIGKILL) when nothing has been heard from it for
+/// `limit`. Where there is no `kill` (not Unix) it only waits.
+struct Stall {
+    done: Arc<std::sync::atomic::AtomicBool>,
+    killed: Arc<Mutex<Option<Duration>>>,
+    thread: std::thread::JoinHandle<()>,
+}
+
+impl Stall {
+    fn watch(pid: u32, limit: Duration, heard: Arc<Mutex<Instant>>) -> Stall {
+        let done = Arc::new(std::sync::atomic::AtomicBool::new(false));
+        let killed = Arc::new(Mutex::new(None));
+        let (d, k) = (done.clone(), killed.clone());
+        let thread = std::thread::spawn(move || {
+            while !d.load(std::sync::atomic::Ordering::Acquire) {
+                std::thread::sleep(Duration::from_millis(100));
+                let silent = heard.lock().unwrap_or_else(|e| e.into_inner()).elapsed();
+                if silent > limit && !d.load(std::sync::atomic::Ordering::Acquire) {
+                    *k.lock().unwrap_or_else(|e| e.into_inner()) = Some(silent);
+                    kill(pid);
+                    return;
+                }
+            }
+        });
+        Stall { done, killed, thread }
+    }
+
+    /// Stops watching (the child has ended); how long it had been silent if it was killed.
+    fn stop(self) -> Option<Duration> {
+        self.done.store(true, std::sync::atomic::Ordering::Release);
+        let _ = self.thread.join();
+        *self.killed.lock().unwrap_or_else(|e| e.into_inner())
+    }
+}
+
+/// Sends SIGKILL to the child `pid` (which has not been waited for, so the pid is its own).
+#[cfg(unix)]
+fn kill(pid: u32) {
+    // SAFETY: kill(2) has no memory-safety preconditions.
+    unsafe {
+        libc::kill(pid as libc::pid_t, libc::SIGKILL);
+    }
+}
+
+#[cfg(not(unix))]
+fn kill(_pid: u32) {}
 
 /// Checks `job` in a child process, with `words`. `progress` is told the points evaluated,
 /// `echo` gets each line the child writes to stderr. Returns the row, and the advice to
@@ -398,7 +487,11 @@ pub fn check_work(
     let ended = run(work, words, progress, echo)?;
     let advice = ended.advice.clone();
     let name = work.row().unwrap_or_else(|| "module".into());
-    Ok((outcome(&name, work.memory_limit(), ended.row, ended.memory, ended.status, &ended.stderr), advice))
+    let row = match ended.stalled {
+        Some(silent) => stalled(&name, silent, work.stall_limit()),
+        None => outcome(&name, work.memory_limit(), ended.row, ended.memory, ended.status, &ended.stderr),
+    };
+    Ok((row, advice))
 }
 
 /// Opens the device of `job` in a child process and returns what it says about it: so the
@@ -437,6 +530,14 @@ pub fn probe_work(work: &Work, what: &str) -> Result<Probed, Failure> {
     if let Some(device) = ended.device {
         return Ok(Probed { device, adapter: ended.adapter });
     }
+    if let Some(silent) = ended.stalled {
+        let error = anyhow::anyhow!(
+            "opening {what} did not finish: the process sent nothing for {:.0} s and was killed{}",
+            silent.as_secs_f64(),
+            address_space_note()
+        );
+        return Err(Failure { code: 3, error });
+    }
     let said = last_message(&ended.stderr);
     let error = match (signal_of(ended.status), ended.status.code()) {
         (Some(sig), _) => {
@@ -454,6 +555,23 @@ fn last_message(stderr: &[String]) -> String {
     match stderr.iter().rposition(|l| l.starts_with("inoise: ")) {
         Some(at) => stderr[at..].join("\n").trim_start_matches("inoise: ").to_string(),
         None => stderr.last().map_or("no message".to_string(), String::clone),
+    }
+}
+
+/// The row `name` of a child killed after `silent` without a word, past `limit`
+/// ([`Work::stall_limit`]): the environment's doing where the address space is limited
+/// (`not checked`), else the driver hung where no timeout reaches (FAIL).
+fn stalled(name: &str, silent: Duration, limit: Duration) -> Row {
+    let why = format!(
+        "the checking process sent nothing for {:.0} s, past {:.0} s (twice --compile-timeout plus --fence-timeout, \
+         plus {} s), and was killed: the driver hung where no timeout reaches",
+        silent.as_secs_f64(),
+        limit.as_secs_f64(),
+        STALL_MARGIN.as_secs()
+    );
+    match crate::limits::address_space_limit() {
+        Some(_) => Row::not_checked(name, format!("{why}{}", address_space_note())),
+        None => Row::failed(name, why),
     }
 }
 

@@ -240,7 +240,10 @@ fn a_small_address_space_is_named_with_exit_status_3() {
 #[test]
 fn any_address_space_limit_is_a_pass_or_the_environment_never_a_crash_or_a_fail() {
     for mib in [300, 500, 700, 900, 1100, 1300] {
-        let o = with_address_space(mib, &["check", "--quiet", "--module", "noise_hash", "--points", "64"]);
+        // Timeouts small enough that the parent's stall watchdog (2 x (20 + 5) + 30 s) ends a
+        // child the driver hangs in within the guard: a hang is the environment here too.
+        let args = ["check", "--quiet", "--module", "noise_hash", "--points", "64"];
+        let o = with_address_space(mib, &[&args[..], &["--compile-timeout", "20", "--fence-timeout", "5"]].concat());
         let t = text(&o);
         match o.status.code() {
             Some(0) => assert!(t.contains("1 passed, 0 failed"), "{mib} MiB: {t}"),

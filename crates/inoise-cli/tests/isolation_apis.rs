@@ -139,3 +139,28 @@ fn a_gl_row_whose_child_crashes_fails_alone_and_the_run_goes_on() {
     assert_rows(&json, &want, crashed, |_| (4, false));
     assert!(stdout.trim_end().ends_with("2 passed, 1 failed"), "{stdout}");
 }
+
+/// A child that hangs without a word where no timeout reaches (the test-only
+/// `INOISE_TEST_HANG_ROW`) is killed by the parent once it has been silent past the stall
+/// limit, 2 x (--compile-timeout + --fence-timeout) + 30 s = 34 s here: its row fails saying
+/// so, and the command ends with exit status 1 instead of waiting forever.
+#[test]
+fn a_child_that_hangs_silently_is_killed_and_the_run_goes_on() {
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("check.json");
+    let start = std::time::Instant::now();
+    let o = Command::new(env!("CARGO_BIN_EXE_inoise"))
+        .args(["check", "--quiet", "--points", "64", "--compile-timeout", "1", "--fence-timeout", "1"])
+        .args(["--module", "noise_hash", "--json"])
+        .arg(&json)
+        .env(inoise_cli::isolate::TEST_HANG_ROW, "noise_hash")
+        .output()
+        .expect("the inoise binary runs");
+    let waited = start.elapsed();
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    let verdict = v["modules"][0]["verdict"].as_str().unwrap();
+    assert!(verdict.starts_with("FAIL (the checking process sent nothing for 3"), "{verdict}");
+    assert!(verdict.contains("past 34 s") && verdict.contains("was killed"), "{verdict}");
+    assert!(waited.as_secs() >= 34, "killed before the stall limit: {waited:?}");
+}
