@@ -334,22 +334,35 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     Ok(())
 }
 
+/// Interleaved improved/classic pairs of CPU runs the speed ratio is taken from.
+const PAIRS: u64 = 15;
+
 /// Paper §4: "the new algorithm runs approximately ten percent faster than the original",
 /// as a ratio of throughputs measured in this run, on the CPU and (if any) on the device.
+/// On the CPU the two run in interleaved pairs, improved then classic, and the ratio is that
+/// of each one's best run: a load on the machine only ever slows a run, so the best of many
+/// is the least disturbed, and interleaving gives both the same chances of a quiet moment.
 fn speed(ctx: Option<&Context>) -> Result<(), Failure> {
     let pts = crate::timing::points(1 << 20);
     let mut sink = 0f32;
-    let improved = crate::timing::time_cpu(5, || {
+    let mut improved = || {
         sink += pts.iter().map(|p| inoise::noise3_f32(p[0], p[1], p[2])).sum::<f32>();
         pts.len() as u64
-    });
-    let classic = crate::timing::time_cpu(5, || {
-        sink += pts.iter().map(|p| inoise::classic3_f32(p[0], p[1], p[2])).sum::<f32>();
+    };
+    let mut sink_c = 0f32;
+    let mut classic = || {
+        sink_c += pts.iter().map(|p| inoise::classic3_f32(p[0], p[1], p[2])).sum::<f32>();
         pts.len() as u64
-    });
-    std::hint::black_box(sink);
-    outln!("\npaper §4, improved vs classic speed (1,048,576 points, median of 5):");
-    outln!("  CPU scalar f32: improved {improved:.1} M/s, classic {classic:.1} M/s, ratio {:.2}", improved / classic);
+    };
+    let pairs = crate::timing::time_cpu_pairs(PAIRS, &mut improved, &mut classic);
+    std::hint::black_box((sink, sink_c));
+    let best = |f: fn(&(f64, f64)) -> f64| pairs.iter().map(f).fold(0.0, f64::max);
+    let (i, c) = (best(|p| p.0), best(|p| p.1));
+    outln!("\npaper §4, improved vs classic speed (1,048,576 points):");
+    outln!(
+        "  CPU scalar f32 (best of {PAIRS} interleaved runs each): improved {i:.1} M/s, classic {c:.1} M/s, ratio {:.2}",
+        i / c
+    );
     if let Some(ctx) = ctx {
         // The two embedded-table point kernels, so the tables cost the same.
         let t = |f: PointFn| -> anyhow::Result<(String, f64)> {
@@ -360,7 +373,11 @@ fn speed(ctx: Option<&Context>) -> Result<(), Failure> {
             Ok((m.name, crate::timing::median(runs)))
         };
         let ((ni, i), (nc, c)) = (t(PointFn::Noise)?, t(PointFn::Classic)?);
-        outln!("  device ({ni} vs {nc}, embedded tables): improved {i:.1} M/s, classic {c:.1} M/s, ratio {:.2}", i / c);
+        outln!(
+            "  device ({ni} vs {nc}, embedded tables, median of 5 each): improved {i:.1} M/s, classic {c:.1} M/s, \
+             ratio {:.2}",
+            i / c
+        );
     }
     Ok(())
 }

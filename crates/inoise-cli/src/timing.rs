@@ -41,3 +41,17 @@ pub fn time_cpu_runs(repeat: u64, mut f: impl FnMut() -> u64) -> Vec<f64> {
     }
     v
 }
+
+/// `pairs` interleaved timed runs of `a` then `b` (after one untimed run of each): each pair's
+/// two throughputs (M samples/s), measured back to back, so a load that changes during the
+/// measurement weighs on both of a pair alike and their ratio stays meaningful.
+pub fn time_cpu_pairs(pairs: u64, mut a: impl FnMut() -> u64, mut b: impl FnMut() -> u64) -> Vec<(f64, f64)> {
+    let once = |f: &mut dyn FnMut() -> u64| {
+        let t = Instant::now();
+        let n = f();
+        n as f64 / t.elapsed().as_secs_f64() / 1e6
+    };
+    once(&mut a);
+    once(&mut b);
+    (0..pairs).map(|_| (once(&mut a), once(&mut b))).collect()
+}
