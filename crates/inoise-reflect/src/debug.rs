@@ -4,7 +4,7 @@
 //! `OpNoLine` among the types and in function bodies (`glslc -g`), `OpString`, `OpSource*` and
 //! `OpModuleProcessed`, and the `NonSemantic.*` extended instruction sets (glslang's `-gV`
 //! writes `NonSemantic.Shader.DebugInfo.100`), whose `OpExtInst`s sit among the types as well as
-//! in the functions. naga 31's SPIR-V front end refuses an `OpLine` among the types, and rspirv's
+//! in the functions. naga's SPIR-V front end refuses an `OpLine` among the types, and rspirv's
 //! module loader refuses an `OpExtInst` outside a function; neither kind of instruction changes
 //! what a module computes (non-semantic instructions are defined to have no semantic impact),
 //! so the interface and the audits read the module with them removed. `OpName` and

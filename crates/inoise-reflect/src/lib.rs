@@ -85,7 +85,7 @@ pub enum ReflectError {
     /// rspirv could not parse the words to remove their debug instructions ([`debug::strip_debug`]).
     #[error("reading the module")]
     Strip(#[source] debug::StripError),
-    /// naga panicked on the module (naga 31's SPIR-V front end unwraps on some malformed
+    /// naga panicked on the module (naga's SPIR-V front end unwraps on some malformed
     /// modules that `spirv-val` refuses): the panic is caught and the module refused.
     #[error("naga panicked on the module ({message}); run spirv-val on it first")]
     Panicked {
@@ -97,8 +97,8 @@ pub enum ReflectError {
 type Result<T> = std::result::Result<T, ReflectError>;
 
 /// Parses SPIR-V with naga's front end. The words naga reads are the module's without its
-/// debug instructions ([`debug::strip_debug`]: naga 31 refuses an `OpLine` among the types,
-/// which `glslc -g` writes), and a specialized workgroup size is read as its default (naga 31
+/// debug instructions ([`debug::strip_debug`]: naga's front end refuses an `OpLine` among the types,
+/// which `glslc -g` writes), and a specialized workgroup size is read as its default (naga
 /// cannot validate the `WorkgroupSize` composite of a specialization constant; see [`reflect`]).
 pub fn parse(spv: &[u8]) -> Result<Module> {
     Ok(guarded(|| parse_sized(spv))?.0)
@@ -154,7 +154,9 @@ fn parse_sized(spv: &[u8]) -> Result<(Module, [Option<u32>; 3])> {
 pub fn validate(module: &Module) -> Result<naga::valid::ModuleInfo> {
     use naga::valid::{Capabilities, ValidationFlags, Validator};
     guarded(|| {
-        Validator::new(ValidationFlags::all(), Capabilities::IMMEDIATES).validate(module).map_err(ReflectError::Invalid)
+        Validator::new(ValidationFlags::all(), Capabilities::IMMEDIATES)
+            .validate(module)
+            .map_err(|e| ReflectError::Invalid(Box::new(e)))
     })
 }
 

@@ -3,7 +3,7 @@
 //! GLSL's `layout(local_size_x_id = N, local_size_x = D) in;` compiles (SPIR-V 1.0, as the
 //! modules target `vulkan1.0`) to an `OpSpecConstant` with `SpecId N` and default `D`, and an
 //! `OpSpecConstantComposite` decorated `BuiltIn WorkgroupSize` made of it; the `LocalSize`
-//! execution mode keeps the default. naga 31's SPIR-V front end turns that composite into a
+//! execution mode keeps the default. naga's SPIR-V front end turns that composite into a
 //! `Constant` initialised from an `Override`, which its validator refuses
 //! (`InitializerExprType`), so no module with a specialized workgroup size would pass. This
 //! module finds the composite and rewrites, for naga's eyes only, each specialized component

@@ -159,7 +159,7 @@ fn reflect_and_audit(path: &Path) -> inoise_shaders::Interface {
     i
 }
 
-/// `glslc -O -g` (an `OpLine` between the types and the function, which naga 31 refuses, and
+/// `glslc -O -g` (an `OpLine` between the types and the function, which naga's front end refuses, and
 /// `OpString`/`OpSource`) and glslang's `-gVS` (NonSemantic.Shader.DebugInfo.100 instructions
 /// among the types and in the code, which rspirv's module loader refuses): both reflect to the
 /// layout of SPEC §12, `count: u32` at offset 0, and the audits count every float operation.
