@@ -563,8 +563,8 @@ fn last_message(stderr: &[String]) -> String {
 /// (`not checked`), else the driver hung where no timeout reaches (FAIL).
 fn stalled(name: &str, silent: Duration, limit: Duration) -> Row {
     let why = format!(
-        "the checking process sent nothing for {:.0} s, past {:.0} s (twice --compile-timeout plus --fence-timeout, \
-         plus {} s), and was killed: the driver hung where no timeout reaches",
+        "the checking process sent nothing for {:.0} s, past {:.0} s (2 x (compile timeout + fence timeout) + {} s), \
+         and was killed: the driver hung where no timeout reaches",
         silent.as_secs_f64(),
         limit.as_secs_f64(),
         STALL_MARGIN.as_secs()

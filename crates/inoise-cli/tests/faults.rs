@@ -202,6 +202,16 @@ fn a_module_past_the_memory_limit_fails_and_the_run_goes_on() {
 /// `ulimit -v` would set it).
 #[cfg(unix)]
 fn with_address_space(mib: u64, args: &[&str]) -> Output {
+    with_address_space_guarded(mib, args, GUARD)
+}
+
+/// The guard of a run whose child the stall watchdog may have to end: above its 170 s.
+#[cfg(unix)]
+const STALL_GUARD: Duration = Duration::from_secs(240);
+
+/// [`with_address_space`] with the hang guard `guard`.
+#[cfg(unix)]
+fn with_address_space_guarded(mib: u64, args: &[&str], guard: Duration) -> Output {
     use std::os::unix::process::CommandExt;
     let mut cmd = inoise(args);
     let bytes = (mib << 20) as libc::rlim_t;
@@ -212,7 +222,7 @@ fn with_address_space(mib: u64, args: &[&str]) -> Output {
             if libc::setrlimit(libc::RLIMIT_AS, &limit) == 0 { Ok(()) } else { Err(std::io::Error::last_os_error()) }
         });
     }
-    run_guarded(cmd, GUARD)
+    run_guarded(cmd, guard)
 }
 
 /// Under a small address space lavapipe cannot start (and under a somewhat larger one it
@@ -240,10 +250,16 @@ fn a_small_address_space_is_named_with_exit_status_3() {
 #[test]
 fn any_address_space_limit_is_a_pass_or_the_environment_never_a_crash_or_a_fail() {
     for mib in [300, 500, 700, 900, 1100, 1300] {
-        // Timeouts small enough that the parent's stall watchdog (2 x (20 + 5) + 30 s) ends a
-        // child the driver hangs in within the guard: a hang is the environment here too.
+        // Timeouts generous for noise_hash under load (its compilation takes well under a second
+        // quiet), yet small enough that the parent's stall watchdog, 2 x (60 + 10) + 30 s =
+        // 170 s, ends a child the driver hangs in within this test's guard (STALL_GUARD): a hang
+        // is the environment here too, never a run that does not end.
         let args = ["check", "--quiet", "--module", "noise_hash", "--points", "64"];
-        let o = with_address_space(mib, &[&args[..], &["--compile-timeout", "20", "--fence-timeout", "5"]].concat());
+        let o = with_address_space_guarded(
+            mib,
+            &[&args[..], &["--compile-timeout", "60", "--fence-timeout", "10"]].concat(),
+            STALL_GUARD,
+        );
         let t = text(&o);
         match o.status.code() {
             Some(0) => assert!(t.contains("1 passed, 0 failed"), "{mib} MiB: {t}"),
