@@ -2,12 +2,13 @@
 //! the lattice walk with the three cell splits in one SSE2 vector and the eight corners as
 //! the lanes of two (`docs/BENCHMARKS.md`), and the other f32 Improved Noise values that go
 //! through `Noise::value3_at` (`noise_cell`, the tiling fractals) run its corner half,
-//! [`improved3_sse2`]. In 2-D the same: `Noise::noise2::<f32>` runs [`noise2_sse2`] (the
+//! [`improved3_sse2`]; `Noise::noise_expanded::<f32>` runs [`noise3_expanded_sse2`], the same
+//! walk with the corners read from the expanded table `GP` (one 4-byte load a corner). In 2-D the same: `Noise::noise2::<f32>` runs [`noise2_sse2`] (the
 //! four corners are one vector), `Noise::noise2_grad::<f32>` [`noise2_grad_sse2`], and
 //! `Noise::value2_at` (the 2-D tiling fractals) [`improved2_sse2`].
 //!
 //! The generic walks in `lattice.rs` stay the definition: the f64 reference, the device
-//! models, the 3-D gradients, the expanded-table and classic functions use them, and so do
+//! models, the 3-D gradients and the classic functions use them, and so do
 //! the f32 functions above for `|x| >= 2^23`, NaN and infinities, and on every other
 //! architecture. The tests hold both to the reference transcriptions.
 //!
@@ -30,8 +31,14 @@ pub trait FastPaths: Sized {
     fn noise3(_p: &[u8; 512], _period: [u32; 3], _x: [Self; 3]) -> Option<Self> {
         None
     }
-    /// Whether [`FastPaths::noise3`] ever answers (so that the generic walk behind it can
-    /// be out of line).
+    /// [`FastPaths::noise3`] with the corners from the expanded table `gp` (`Perm::expanded`;
+    /// f32 on x86-64 for `|x| < 2^23`: [`noise3_expanded_sse2`]).
+    #[inline(always)]
+    fn noise3_expanded(_p: &[u8; 512], _gp: &[[i8; 3]; 512], _period: [u32; 3], _x: [Self; 3]) -> Option<Self> {
+        None
+    }
+    /// Whether [`FastPaths::noise3`] and [`FastPaths::noise3_expanded`] ever answer (so that
+    /// the generic walks behind them can be out of line).
     const FAST3: bool = false;
     /// [`FastPaths::improved3`] for the 2-D walk (`p2[i] = p[p[i]]`; f32 on x86-64:
     /// [`improved2_sse2`]).
@@ -69,6 +76,10 @@ impl FastPaths for f32 {
     #[inline(always)]
     fn noise3(p: &[u8; 512], period: [u32; 3], x: [f32; 3]) -> Option<f32> {
         noise3_sse2(p, period, x)
+    }
+    #[inline(always)]
+    fn noise3_expanded(p: &[u8; 512], gp: &[[i8; 3]; 512], period: [u32; 3], x: [f32; 3]) -> Option<f32> {
+        noise3_expanded_sse2(p, gp, period, x)
     }
     const FAST3: bool = true;
     #[inline(always)]
@@ -111,6 +122,26 @@ pub(crate) fn improved3_sse2(p: &[u8; 512], cells: [[usize; 2]; 3], f: [f32; 3])
 #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
 #[inline(always)]
 pub(crate) fn noise3_sse2(p: &[u8; 512], period: [u32; 3], x: [f32; 3]) -> Option<f32> {
+    let (cells, f0) = split3_sse2(period, x)?;
+    Some(corners_sse2(p, cells, f0))
+}
+
+/// [`noise3_sse2`] through the expanded gradient table `gp` (`Noise::noise_expanded`): the
+/// same cell split and interpolation, the corners from [`expanded_corners_sse2`]. The same
+/// IEEE-754 operations as the generic walk with `noise::dot_i8`, lane by lane, so the same
+/// bits. `None` unless every `|x| < 2^23`.
+#[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
+#[inline(always)]
+pub(crate) fn noise3_expanded_sse2(p: &[u8; 512], gp: &[[i8; 3]; 512], period: [u32; 3], x: [f32; 3]) -> Option<f32> {
+    let (cells, f0) = split3_sse2(period, x)?;
+    Some(interpolate_sse2(p, cells, f0, |n, d| expanded_corners_sse2(gp, n, d)))
+}
+
+/// The wrapped cells and the fractions (lanes 0..3) of the point `x` for `period`
+/// ([`split_sse2`], then [`wrap`]); `None` unless every `|x| < 2^23`.
+#[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
+#[inline(always)]
+fn split3_sse2(period: [u32; 3], x: [f32; 3]) -> Option<([[usize; 2]; 3], core::arch::x86_64::__m128)> {
     use core::arch::x86_64::*;
     // SAFETY: SSE2 is part of every x86-64 target (checked by the `cfg`); the intrinsics
     // touch registers only.
@@ -121,7 +152,7 @@ pub(crate) fn noise3_sse2(p: &[u8; 512], period: [u32; 3], x: [f32; 3]) -> Optio
         _mm_movelh_ps(_mm_unpacklo_ps(a, b), c)
     };
     let (fi, f0) = split_sse2(v)?;
-    Some(corners_sse2(p, [wrap(fi[0], period[0]), wrap(fi[1], period[1]), wrap(fi[2], period[2])], f0))
+    Some(([wrap(fi[0], period[0]), wrap(fi[1], period[1]), wrap(fi[2], period[2])], f0))
 }
 
 /// The cell split of every lane of `v` at once: `floor(v)` as i32s and the fraction `v -
@@ -307,10 +338,78 @@ pub(crate) fn noise2_grad_sse2(p: &[u8; 512], p2: &[u8; 512], period: [u32; 2], 
     }
 }
 
-/// The corner half of [`improved3_sse2`] from the fractions in lanes 0..3 of `f0`.
+/// The corner half of [`improved3_sse2`] from the fractions in lanes 0..3 of `f0`: the
+/// corners by `grad` of their hashes `P[n]`.
 #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
 #[inline(always)]
 fn corners_sse2(p: &[u8; 512], cells: [[usize; 2]; 3], f0: core::arch::x86_64::__m128) -> f32 {
+    use core::arch::x86_64::*;
+    interpolate_sse2(p, cells, f0, |n, [dx, dy, dz0, dz1]| {
+        let h = |k: usize| p[n[k]] as i32;
+        // SAFETY: SSE2 is part of every x86-64 target (checked by the `cfg`); the
+        // intrinsics touch registers only.
+        let (lo_h, hi_h) = unsafe { (_mm_set_epi32(h(3), h(2), h(1), h(0)), _mm_set_epi32(h(7), h(6), h(5), h(4))) };
+        (grad_sse2(lo_h, dx, dy, dz0), grad_sse2(hi_h, dx, dy, dz1))
+    })
+}
+
+/// The corners `GP[n] . d` of the expanded-table walk, corners 0..4 and 4..8 as two
+/// vectors, from the corner indices `n` and the offsets `[dx, dy, dz0, dz1]` of
+/// [`interpolate_sse2`]: per corner one 4-byte load, the entry's three bytes and the next
+/// one's first (every `n <= 510`, so the load stays in the table's 1,536 bytes), each
+/// component sign-extended by two shifts and converted (exactly -1, +0 or 1, as `noise::dot_i8`'s
+/// `i8 as f32`), then `gx * dx + gy * dy`, plus `gz * dz`, never fused.
+#[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
+#[inline(always)]
+fn expanded_corners_sse2(
+    gp: &[[i8; 3]; 512],
+    n: [usize; 8],
+    d: [core::arch::x86_64::__m128; 4],
+) -> (core::arch::x86_64::__m128, core::arch::x86_64::__m128) {
+    use core::arch::x86_64::*;
+    let [dx, dy, dz0, dz1] = d;
+    let bytes = gp.as_flattened();
+    let entry = |k: usize| {
+        let i = 3 * n[k];
+        let e: &[i8; 4] = bytes[i..i + 4].try_into().expect("four bytes");
+        // SAFETY: SSE2 is part of every x86-64 target (checked by the `cfg`); the load
+        // reads the four bytes of `e` (no alignment needed).
+        unsafe { _mm_loadu_si32(e.as_ptr().cast()) }
+    };
+    // SAFETY: as above; the intrinsics touch registers only.
+    unsafe {
+        let four = |k: usize| {
+            _mm_unpacklo_epi64(
+                _mm_unpacklo_epi32(entry(k), entry(k + 1)),
+                _mm_unpacklo_epi32(entry(k + 2), entry(k + 3)),
+            )
+        };
+        let dot = |w: __m128i, dz: __m128| {
+            let gx = _mm_cvtepi32_ps(_mm_srai_epi32::<24>(_mm_slli_epi32::<24>(w)));
+            let gy = _mm_cvtepi32_ps(_mm_srai_epi32::<24>(_mm_slli_epi32::<16>(w)));
+            let gz = _mm_cvtepi32_ps(_mm_srai_epi32::<24>(_mm_slli_epi32::<8>(w)));
+            _mm_add_ps(_mm_add_ps(_mm_mul_ps(gx, dx), _mm_mul_ps(gy, dy)), _mm_mul_ps(gz, dz))
+        };
+        (dot(four(0), dz0), dot(four(4), dz1))
+    }
+}
+
+/// The walk around the wrapped `cells` with the fractions in lanes 0..3 of `f0`: the
+/// corner indices `n` ([`crate::lattice::corner_indices`]' order, each `P[u8] + u8 <= 510`),
+/// then `corners(n, [dx, dy, dz0, dz1])`, the eight corner values as two vectors (corners
+/// 0..4 at `z` offset `dz0`, 4..8 at `dz1`), then the quintic fades and the reference's
+/// x, y, z interpolation, 4, 2 and 1 lanes wide.
+#[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
+#[inline(always)]
+fn interpolate_sse2(
+    p: &[u8; 512],
+    cells: [[usize; 2]; 3],
+    f0: core::arch::x86_64::__m128,
+    corners: impl FnOnce(
+        [usize; 8],
+        [core::arch::x86_64::__m128; 4],
+    ) -> (core::arch::x86_64::__m128, core::arch::x86_64::__m128),
+) -> f32 {
     use core::arch::x86_64::*;
     // Every cell is below its period (at most 256), so `u8` indices keep each lookup,
     // `P[u8] + u8 <= 510`, in bounds without a mask.
@@ -320,11 +419,9 @@ fn corners_sse2(p: &[u8; 512], cells: [[usize; 2]; 3], f0: core::arch::x86_64::_
     let (pa, pb) = (at(x0), at(x1));
     let (a0, a1, b0, b1) = (at(pa + y0), at(pa + y1), at(pb + y0), at(pb + y1));
     let n = [a0 + z0, b0 + z0, a1 + z0, b1 + z0, a0 + z1, b0 + z1, a1 + z1, b1 + z1];
-    let h = |k: usize| p[n[k]] as i32;
     // SAFETY: SSE2 is part of every x86-64 target (checked by the `cfg`); the intrinsics
     // touch registers only.
     unsafe {
-        let (lo_h, hi_h) = (_mm_set_epi32(h(3), h(2), h(1), h(0)), _mm_set_epi32(h(7), h(6), h(5), h(4)));
         // The fractions less one, lane-wise (the far corners' offsets).
         let f1 = _mm_sub_ps(f0, _mm_set1_ps(1.0));
         // Corner k is the far one along x if bit 0 of k is set, along y if bit 1.
@@ -333,8 +430,7 @@ fn corners_sse2(p: &[u8; 512], cells: [[usize; 2]; 3], f0: core::arch::x86_64::_
         let dy = _mm_shuffle_ps::<0b1111_1010>(x01, x01); // [y0, y0, y1, y1]
         let dz0 = _mm_shuffle_ps::<0b1010_1010>(f0, f0);
         let dz1 = _mm_shuffle_ps::<0b1010_1010>(f1, f1);
-        let lo = grad_sse2(lo_h, dx, dy, dz0);
-        let hi = grad_sse2(hi_h, dx, dy, dz1);
+        let (lo, hi) = corners(n, [dx, dy, dz0, dz1]);
         // The quintic fade of the three fractions at once: t*t*t*(t*(t*6-15)+10).
         let t = f0;
         let inner = _mm_sub_ps(_mm_mul_ps(t, _mm_set1_ps(6.0)), _mm_set1_ps(15.0));

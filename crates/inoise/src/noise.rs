@@ -311,7 +311,27 @@ impl Noise {
 
     /// Improved Noise through the expanded gradient table (paper §4). The same
     /// function as [`Noise::noise`]: equal values, up to the sign of a zero.
+    #[inline]
     pub fn noise_expanded<T: Real>(&self, p: [T; 3]) -> T {
+        if T::FAST3 {
+            return match T::noise3_expanded(self.perm.table(), self.perm.expanded(), self.period, p) {
+                Some(v) => v,
+                None => self.noise_expanded_wide(p),
+            };
+        }
+        self.noise_expanded_walk(p)
+    }
+
+    /// [`Noise::noise_expanded`]'s generic walk where a type's fast path declines, out of
+    /// line (as [`Noise::noise_wide`]).
+    #[cold]
+    #[inline(never)]
+    fn noise_expanded_wide<T: Real>(&self, p: [T; 3]) -> T {
+        self.noise_expanded_walk(p)
+    }
+
+    #[inline(always)]
+    fn noise_expanded_walk<T: Real>(&self, p: [T; 3]) -> T {
         let gp = self.perm.expanded();
         walk(&self.perm, self.axes(p), |_, t| Fade::Quintic.value(t), |n, d| dot_i8(gp[n], d))
     }
@@ -388,3 +408,35 @@ fn weight_dual<T: Real>(fade: Fade, axis: usize, t: T) -> Dual<T> {
 }
 
 impl core::error::Error for PeriodError {}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::prng::SplitMix64;
+
+    /// `noise_expanded::<f32>` (on x86-64 the SSE2 path of `fast.rs`) against the generic walk
+    /// with `dot_i8`, bit for bit (signed zeros included: the two do the same operations),
+    /// for several permutations and periods, at every scale the fast path takes and beyond
+    /// `2^23`, where it hands over to the walk.
+    #[test]
+    fn expanded_fast_path_equals_the_generic_walk_bit_for_bit() {
+        let mut r = SplitMix64::new(23);
+        let mut checked = 0u32;
+        for seed in [0, 7, 12_345] {
+            for period in [[256; 3], [16, 7, 256], [1, 3, 255]] {
+                let n = Noise::seeded(seed).periodic(period).unwrap();
+                for i in 0..60_000u32 {
+                    let s = [1.0f32, 16.0, 256.0, 65_536.0, 3.0e7][(i % 5) as usize];
+                    let p = [0; 3].map(|_: i32| (r.next_f64() as f32 * 2.0 - 1.0) * s);
+                    let (fast, walk) = (n.noise_expanded(p), n.noise_expanded_walk(p));
+                    assert_eq!(fast.to_bits(), walk.to_bits(), "seed {seed} period {period:?} at {p:?}");
+                    checked += 1;
+                }
+                for p in [[0.0f32, -0.0, 0.5], [-0.5, -1.0, 255.5], [-0.0, -0.0, -0.0], [1e-40, -1e-40, 7.0]] {
+                    assert_eq!(n.noise_expanded(p).to_bits(), n.noise_expanded_walk(p).to_bits(), "{p:?}");
+                }
+            }
+        }
+        assert_eq!(checked, 540_000);
+    }
+}
