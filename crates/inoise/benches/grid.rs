@@ -8,6 +8,15 @@
 //! boundary between almost every two points, the worst case for per-cell hashing).
 //!
 //! `cargo bench -p inoise --features rayon --bench grid` (without `rayon`: no `_par` row).
+//!
+//! FastNoise2 (C++, SIMD; crate `fastnoise2` 0.3.2, FastNoise2 0.10.0) joins every group
+//! under `RUSTFLAGS="--cfg inoise_fastnoise2"`, one thread: its uniform-grid calls, whose
+//! point `(i, j, k)` is `(start + [i, j, k]) as f32 * frequency`, with start 0 and frequency
+//! `step`: the same f32 points as ours in 2-D. Its grid has no fractional start, so the 3-D
+//! row puts a DomainOffset node `(0, 0, Z)` in front of Perlin (one more node call per SIMD
+//! vector, three adds of which two add 0): the same points again. Its gradients are hashed
+//! with multiplies, not Perlin's permutation, so its values differ from Improved Noise's:
+//! the rows compare speed only.
 
 use std::hint::black_box;
 use std::time::Duration;
@@ -150,10 +159,31 @@ fn group(c: &mut Criterion, name: &str, size: usize, step: f32, full: bool) {
         }
         black_box(&out);
     });
+
+    #[cfg(inoise_fastnoise2)]
+    {
+        use fastnoise2::generator::{Generator, perlin::perlin};
+        const SEED: i32 = 1337;
+        let (wi, hi) = (i32::try_from(w).unwrap(), i32::try_from(h).unwrap());
+        let fn2 = perlin().build();
+        bench_fn(&mut g, "fastnoise2_perlin_grid_2d", || {
+            fn2.gen_uniform_grid_2d(&mut out, black_box(0), 0, wi, hi, step, SEED);
+            black_box(&out);
+        });
+        let fn2_z = perlin().domain_offset(0.0, 0.0, Z, 0.0).build();
+        bench_fn(&mut g, "fastnoise2_perlin_grid_3d", || {
+            fn2_z.gen_uniform_grid_3d(&mut out, black_box(0), 0, 0, wi, hi, 1, step, SEED);
+            black_box(&out);
+        });
+    }
     g.finish();
 }
 
 fn main() {
+    #[cfg(not(inoise_fastnoise2))]
+    eprintln!(
+        "grid: for FastNoise2's rows, RUSTFLAGS=\"--cfg inoise_fastnoise2\" cargo bench -p inoise (needs cmake, libclang-dev)"
+    );
     let mut c = Criterion::default().configure_from_args();
     group(&mut c, "grid_256", 256, 1.0 / 32.0, true);
     group(&mut c, "grid_1024", 1024, 1.0 / 32.0, false);

@@ -4,6 +4,12 @@
 //!
 //! `cargo bench -p inoise` (add `--features rayon` for the parallel batch);
 //! `INOISE_BENCH_N=1048576 cargo bench -p inoise` for a smaller set.
+//!
+//! FastNoise2 (C++, SIMD; crate `fastnoise2` 0.3.2, FastNoise2 0.10.0) joins both groups
+//! under `RUSTFLAGS="--cfg inoise_fastnoise2"`: its Perlin node over the same points (its
+//! position-array call takes them as x, y, z slices, like `inoise_batch_soa_f32`), one
+//! thread. Its gradients are hashed with multiplies, not Perlin's permutation, so its
+//! values differ from Improved Noise's: the rows compare speed only.
 
 use std::hint::black_box;
 use std::time::Duration;
@@ -109,6 +115,16 @@ fn bench(c: &mut Criterion) {
     fnl.set_noise_type(Some(NoiseType::Perlin));
     fnl.set_frequency(Some(1.0));
     scalar(&mut g, "fastnoise_lite_perlin_f32", &p32, |p| fnl.get_noise_3d(p[0], p[1], p[2]));
+    #[cfg(inoise_fastnoise2)]
+    {
+        let fn2 = fastnoise2_perlin();
+        g.bench_function("fastnoise2_perlin_f32", |b| {
+            b.iter(|| {
+                fn2.gen_position_array_3d(&mut out, black_box(&xs), &ys, &zs, 0.0, 0.0, 0.0, FASTNOISE2_SEED);
+                black_box(&out);
+            })
+        });
+    }
     g.finish();
 
     // 2-D against 3-D at the same (x, y): the 2-D walk is the 3-D one at z = 0 without its
@@ -163,7 +179,29 @@ fn bench(c: &mut Criterion) {
         })
     });
     scalar2(&mut g, "fastnoise_lite_perlin_2d_f32", &q32, |p| fnl.get_noise_2d(p[0], p[1]));
+    #[cfg(inoise_fastnoise2)]
+    {
+        let fn2 = fastnoise2_perlin();
+        g.bench_function("fastnoise2_perlin_2d_f32", |b| {
+            b.iter(|| {
+                fn2.gen_position_array_2d(&mut out, black_box(&xs), &ys, 0.0, 0.0, FASTNOISE2_SEED);
+                black_box(&out);
+            })
+        });
+    }
     g.finish();
+}
+
+/// FastNoise2's seed for its rows (any: the speed does not depend on it).
+#[cfg(inoise_fastnoise2)]
+const FASTNOISE2_SEED: i32 = 1337;
+
+/// FastNoise2's Perlin node, at the SIMD level FastNoise2 picks at run time (the widest this
+/// processor has).
+#[cfg(inoise_fastnoise2)]
+fn fastnoise2_perlin() -> fastnoise2::generator::GeneratorWrapper<fastnoise2::SafeNode> {
+    use fastnoise2::generator::Generator;
+    fastnoise2::generator::perlin::perlin().build()
 }
 
 fn scalar2<T: Copy, R>(g: &mut BenchmarkGroup<WallTime>, name: &str, pts: &[[T; 2]], f: impl Fn([T; 2]) -> R)
@@ -182,6 +220,10 @@ where
 }
 
 fn main() {
+    #[cfg(not(inoise_fastnoise2))]
+    eprintln!(
+        "noise: for FastNoise2's rows, RUSTFLAGS=\"--cfg inoise_fastnoise2\" cargo bench -p inoise (needs cmake, libclang-dev)"
+    );
     let mut c = Criterion::default().configure_from_args();
     bench(&mut c);
     c.final_summary();
