@@ -25,17 +25,19 @@
 //! machine's width: 8-lane vectors with AVX2, 16-lane ones with AVX-512, 4-lane ones with
 //! SSE2. (The whole walk over `[f32; 16]` values kept the bits but
 //! ran the AVX-512F and AVX2 copies at 0.74-0.91x: every value then takes two or four
-//! registers, and they spill. The walk written with AVX2 intrinsics, in registers
-//! throughout, ran at 0.88-0.90x of this one.) It is the scalar walk's sequence of
+//! registers, and they spill. The walk written with AVX2 intrinsics and gathers, in
+//! registers throughout, ties with this one on an AMD Zen 3: the gathers, not the
+//! arithmetic, bound it there.) It is the scalar walk's sequence of
 //! IEEE-754 operations, in the same order, never fused (Rust does not contract `a * b +
 //! c`, and nothing here asks for `mul_add`), so every lane gives the scalar's bits,
 //! signed zeros and NaNs included.
 //!
 //! With the `std` feature (the default) on x86-64, a copy of the kernel compiled for
 //! AVX-512F (lookups as 16-lane gathers) or for AVX2 (8-lane gathers, or scalar loads in
-//! [`Isa::Avx2Loads`] for processors whose gathers are slow) is chosen at run time
-//! ([`Isa::best`]); otherwise the portable copy runs (SSE2 on baseline x86-64, scalar
-//! loads). FMA is never enabled.
+//! [`Isa::Avx2Loads`], whose period-256 kernel is `batch/avx2.rs`: the loads of one chunk
+//! overlap the arithmetic of the one before) is chosen at run time ([`Isa::best`]);
+//! otherwise the portable copy runs (SSE2 on baseline x86-64, scalar loads). FMA is never
+//! enabled.
 //!
 //! Cells are computed exactly as [`Noise::noise`] does for every input: the vector path
 //! handles lanes with `|x| < 2^31` (an exact floor, then `as i32`), and a chunk with any
@@ -54,6 +56,9 @@
 //! ```
 
 #![allow(clippy::needless_range_loop, reason = "lane-wise loops index several arrays by the same lane")]
+
+#[cfg(all(feature = "std", target_arch = "x86_64"))]
+mod avx2;
 
 use crate::lattice::{Index, bilinear, corner_hashes2, corner_indices, corner_offsets, corner_offsets2, trilinear};
 use crate::noise::{Fade, Noise};
@@ -265,8 +270,10 @@ const AVX512: u8 = 2;
 pub enum Isa {
     /// Plain Rust, vectorised for the compilation target (SSE2 on baseline x86-64).
     Portable,
-    /// Compiled for AVX2, with the table lookups as scalar loads instead of gathers
-    /// (for processors whose gathers are slow; chosen at run time; needs `std`).
+    /// Compiled for AVX2, with the table lookups as scalar loads instead of gathers; with
+    /// period 256 (Perlin's and every seeded noise) a kernel written for it that overlaps the
+    /// loads of one chunk with the arithmetic of the one before (`batch/avx2.rs`). Chosen
+    /// at run time; needs `std`.
     Avx2Loads,
     /// Compiled for AVX2, with AVX2 gathers (chosen at run time; needs `std`).
     Avx2,
@@ -288,42 +295,38 @@ impl Isa {
         }
     }
 
-    /// The copy [`noise3_batch_f32`] uses: AVX-512F where the processor has it, else
-    /// AVX2 with gathers, except on AMD family 23 (Zen, Zen 2), whose gathers are slow,
-    /// where it is AVX2 with scalar loads; else the portable copy. (The AMD rule is
-    /// reasoned, not measured here: `docs/BENCHMARKS.md`.)
+    /// The copy [`noise3_batch_f32`] and [`noise2_batch_f32`] use: AVX-512F where the
+    /// processor has it; else, with AVX2, the scalar-load copy on AMD processors and the
+    /// gather copy on others; else the portable copy. Each choice is the fastest copy
+    /// measured on that kind of processor (`docs/BENCHMARKS.md`, "Which copy runs where").
     pub fn best() -> Isa {
         if Isa::Avx512.available() {
             Isa::Avx512
         } else if Isa::Avx2.available() {
-            if slow_gathers() { Isa::Avx2Loads } else { Isa::Avx2 }
+            if amd() { Isa::Avx2Loads } else { Isa::Avx2 }
         } else {
             Isa::Portable
         }
     }
 }
 
-/// An AMD processor of family 23 (0x17: Zen, Zen+, Zen 2), where an 8-lane gather is
-/// slower than eight scalar loads.
-fn slow_gathers() -> bool {
+/// An AMD processor, where the scalar-load copy beats the gathers (measured on family 25,
+/// Zen 3: 1.3x in 3-D, 1.4x in 2-D; on family 23, Zen, the gathers are slower still).
+fn amd() -> bool {
     #[cfg(all(feature = "std", target_arch = "x86_64"))]
     {
         use core::arch::x86_64::__cpuid;
         use core::sync::atomic::{AtomicU8, Ordering};
         // 0: not asked yet, 1: no, 2: yes (`cpuid` traps to the hypervisor in a VM: ask once).
-        static SLOW: AtomicU8 = AtomicU8::new(0);
-        match SLOW.load(Ordering::Relaxed) {
+        static AMD: AtomicU8 = AtomicU8::new(0);
+        match AMD.load(Ordering::Relaxed) {
             0 => {}
             known => return known == 2,
         }
         let v = __cpuid(0);
         let amd = (v.ebx, v.edx, v.ecx) == (0x6874_7541, 0x6974_6e65, 0x444d_4163); // "AuthenticAMD"
-        let eax = __cpuid(1).eax;
-        let base = (eax >> 8) & 0xf;
-        let family = if base == 0xf { base + ((eax >> 20) & 0xff) } else { base };
-        let slow = amd && family == 0x17;
-        SLOW.store(1 + slow as u8, Ordering::Relaxed);
-        slow
+        AMD.store(1 + amd as u8, Ordering::Relaxed);
+        amd
     }
     #[cfg(not(all(feature = "std", target_arch = "x86_64")))]
     false
@@ -388,7 +391,12 @@ fn run_avx2(k: &Kernel, input: Input, out: &mut [f32]) {
 #[cfg(all(feature = "std", target_arch = "x86_64"))]
 #[target_feature(enable = "avx2")]
 fn run_avx2_loads(k: &Kernel, input: Input, out: &mut [f32]) {
-    by_period!(AVX2_LOADS, 2 * LANES, k, input, out)
+    if k.pairs {
+        // SAFETY: this function runs only where the processor has AVX2; every period is 256.
+        unsafe { avx2::run(k, input, out) }
+    } else {
+        by_period!(AVX2_LOADS, 2 * LANES, k, input, out)
+    }
 }
 
 #[cfg(all(feature = "std", target_arch = "x86_64"))]
