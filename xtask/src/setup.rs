@@ -72,23 +72,6 @@ const NEEDS: &[Need] = &[
         what: "the Khronos validation layer",
         present: || any_exists(&["/usr/share/vulkan/explicit_layer.d/VkLayer_khronos_validation.json"]),
     },
-    // These two serve only the FastNoise2 peer of crates/inoise's benches (`--cfg inoise_fastnoise2`):
-    // crate fastnoise2-sys builds FastNoise2 with CMake and its bindings with bindgen (libclang).
-    Need { package: "cmake", what: "cmake (the FastNoise2 bench peer)", present: || on_path("cmake") },
-    Need {
-        package: "libclang-dev",
-        what: "libclang.so (bindgen, for the FastNoise2 bench peer)",
-        present: || {
-            std::fs::read_dir("/usr/lib")
-                .map(|d| {
-                    d.flatten().any(|e| {
-                        e.file_name().to_string_lossy().starts_with("llvm-")
-                            && e.path().join("lib/libclang.so").exists()
-                    })
-                })
-                .unwrap_or(false)
-        },
-    },
 ];
 
 fn is_root() -> bool {
