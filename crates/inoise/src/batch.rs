@@ -121,6 +121,30 @@ pub fn noise2_batch_f32_with(isa: Isa, noise: &Noise, points: &[[f32; 2]], out: 
     Ok(())
 }
 
+/// Tiles of points through one kernel, for the grid fills' sparse path (`grid.rs`): the
+/// tables are built once per fill, not once per tile.
+pub(crate) struct Tiles<'a> {
+    isa: Isa,
+    k: Kernel<'a>,
+}
+
+impl<'a> Tiles<'a> {
+    /// For 3-D points (`d3`) or 2-D ones, with the copy `isa` (or the best one below it).
+    pub(crate) fn new(isa: Isa, noise: &'a Noise, d3: bool) -> Self {
+        Tiles { isa, k: if d3 { Kernel::new(noise) } else { Kernel::new2(noise) } }
+    }
+
+    /// `out[i]` gets the bits of `noise.noise(points[i])`; the lengths are equal.
+    pub(crate) fn noise3(&self, points: &[[f32; 3]], out: &mut [f32]) {
+        dispatch_to(self.isa, &self.k, Input::Aos(points), out)
+    }
+
+    /// `out[i]` gets the bits of `noise.noise2(points[i])`; the lengths are equal.
+    pub(crate) fn noise2(&self, points: &[[f32; 2]], out: &mut [f32]) {
+        dispatch_to(self.isa, &self.k, Input::Aos2(points), out)
+    }
+}
+
 /// The SoA entry points' length check: every coordinate slice as long as `out`.
 fn soa_lengths(xs: &[f32], ys: &[f32], zs: &[f32], out: &[f32]) -> Result<(), BatchError> {
     match [xs.len(), ys.len(), zs.len()].into_iter().find(|&len| len != out.len()) {

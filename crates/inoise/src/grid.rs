@@ -12,7 +12,9 @@
 //! `grad` and lerps, in its order, never fused), which the compiler vectorises at the
 //! width of the kernel copy ([`Isa`]). No gathers, so the speed does not depend on the
 //! processor's gather unit. Columns are processed in tiles of [`TILE`] on the stack
-//! (no allocation; `no_std`).
+//! (no allocation; `no_std`). A grid whose x step is at least [`SPARSE_STEP`] in magnitude
+//! (at most about two columns a cell) goes through the batch kernel instead, a tile of
+//! points at a time.
 //!
 //! ```
 //! use inoise::{Noise, fill_grid_2d};
@@ -25,7 +27,7 @@
 
 #![allow(clippy::needless_range_loop, reason = "column-wise loops index several arrays by the same column")]
 
-use crate::batch::{Isa, grad_select};
+use crate::batch::{self, Isa, grad_select};
 use crate::lattice::{Axis, Lerp};
 use crate::noise::{Fade, Noise};
 
@@ -204,7 +206,20 @@ impl<'a> Grid<'a> {
     }
 }
 
+/// The x step from which a grid is filled point by point (`by_points`): from about this
+/// step on, too few columns share a cell for the per-run hashing to pay, and the batch
+/// kernel, which hashes each point with its loads overlapped with the arithmetic, is
+/// faster. Measured on an AMD Zen 3 (256 x 256 points, `docs/BENCHMARKS.md`): at step 0.4
+/// the two tie in 2-D (284 and 293 M/s) and the batch is 1.15x in 3-D; at step 1.37 it is
+/// 1.8x in 2-D and 2.0x in 3-D.
+pub const SPARSE_STEP: f32 = 0.4;
+
 fn dispatch<const D3: bool>(isa: Isa, g: &Grid, row0: usize, out: &mut [f32]) {
+    // NaN steps take the column path, whose cell split is exact for every value.
+    if g.step[0].abs() >= SPARSE_STEP {
+        by_points::<D3>(isa, g, row0, out);
+        return;
+    }
     #[cfg(all(feature = "std", target_arch = "x86_64"))]
     if isa >= Isa::Avx512 && Isa::Avx512.available() {
         // SAFETY: the processor has AVX-512F, checked just above.
@@ -232,6 +247,39 @@ fn rows_avx2<const D3: bool>(g: &Grid, row0: usize, out: &mut [f32]) {
 #[target_feature(enable = "avx512f")]
 fn rows_avx512<const D3: bool>(g: &Grid, row0: usize, out: &mut [f32]) {
     rows::<D3>(g, row0, out)
+}
+
+/// The rows from `row0` through the batch kernel: each tile's points, `origin + index *
+/// step` in f32 as [`Grid::coord`] gives them, into the batch kernel ([`batch::Tiles`]), which
+/// returns `Noise::noise` (`Noise::noise2`) bits at each: the grid's own.
+fn by_points<const D3: bool>(isa: Isa, g: &Grid, row0: usize, out: &mut [f32]) {
+    let [w, h, _] = g.size;
+    if w == 0 || h == 0 {
+        return;
+    }
+    let tiles = batch::Tiles::new(isa, g.noise, D3);
+    for (r, o) in out.chunks_mut(w).enumerate() {
+        let row = row0 + r;
+        let (y, z) = (g.coord(1, row % h), g.coord(2, row / h));
+        let mut i0 = 0;
+        for o in o.chunks_mut(TILE) {
+            let n = o.len();
+            if D3 {
+                let mut p = [[0.0f32; 3]; TILE];
+                for (l, p) in p[..n].iter_mut().enumerate() {
+                    *p = [g.coord(0, i0 + l), y, z];
+                }
+                tiles.noise3(&p[..n], o);
+            } else {
+                let mut p = [[0.0f32; 2]; TILE];
+                for (l, p) in p[..n].iter_mut().enumerate() {
+                    *p = [g.coord(0, i0 + l), y];
+                }
+                tiles.noise2(&p[..n], o);
+            }
+            i0 += n;
+        }
+    }
 }
 
 /// One tile's columns: their axes, the fraction less one, the fade weight, and the runs
