@@ -127,8 +127,18 @@ pub fn compare(fig: Figure, panel: Panel, device: &[f32], cpu: &[f32]) -> ImageD
 
 fn save(path: &Path, size: u32, fig: Figure, panel: Panel, values: &[f32]) -> anyhow::Result<()> {
     let pixels: Vec<u8> = values.iter().map(|&v| grey(fig, panel, v)).collect();
-    image::save_buffer(path, &pixels, size, size, image::ColorType::L8)
-        .with_context(|| format!("cannot write {}", path.display()))
+    let write = || -> anyhow::Result<()> {
+        let mut file = std::io::BufWriter::new(std::fs::File::create(path)?);
+        let mut png = png::Encoder::new(&mut file, size, size);
+        png.set_color(png::ColorType::Grayscale);
+        png.set_depth(png::BitDepth::Eight);
+        let mut w = png.write_header()?;
+        w.write_image_data(&pixels)?;
+        w.finish()?;
+        std::io::Write::flush(&mut file)?;
+        Ok(())
+    };
+    write().with_context(|| format!("cannot write {}", path.display()))
 }
 
 fn print_defects(a: &Defects, b: &Defects) -> Result<(), Failure> {

@@ -1,4 +1,4 @@
-//! `inoise bake` end to end: the files decoded with the `image` and `exr` crates and held
+//! `inoise bake` end to end: the files decoded with the `png` and `exr` crates and held
 //! against the library's tiling fractals (`inoise::Noise::tiled2` / `tiled3`), the seams,
 //! and every bad argument against exit status 2 with nothing left behind.
 
@@ -45,11 +45,43 @@ fn level(v: f32, lo: f64, hi: f64) -> u16 {
     (((v as f64 - lo) / (hi - lo)).clamp(0.0, 1.0) * 65535.0).round() as u16
 }
 
-fn read_png16(p: &Path) -> image::ImageBuffer<image::Luma<u16>, Vec<u16>> {
-    match image::open(p).unwrap() {
-        image::DynamicImage::ImageLuma16(img) => img,
-        other => panic!("{} is {:?}, not 16-bit grayscale", p.display(), other.color()),
+/// A 16-bit grayscale PNG as read back: its size and its samples, row by row.
+struct Gray16 {
+    width: u32,
+    height: u32,
+    samples: Vec<u16>,
+}
+
+impl Gray16 {
+    fn dimensions(&self) -> (u32, u32) {
+        (self.width, self.height)
     }
+
+    fn get(&self, x: u32, y: u32) -> u16 {
+        self.samples[(y * self.width + x) as usize]
+    }
+
+    /// `(x, y, sample)` for every pixel, row by row.
+    fn enumerate(&self) -> impl Iterator<Item = (u32, u32, u16)> + '_ {
+        self.samples.iter().enumerate().map(|(i, &v)| (i as u32 % self.width, i as u32 / self.width, v))
+    }
+}
+
+fn read_png16(p: &Path) -> Gray16 {
+    let file = std::io::BufReader::new(std::fs::File::open(p).unwrap());
+    let mut r = png::Decoder::new(file).read_info().unwrap();
+    let info = r.info();
+    let (width, height) = (info.width, info.height);
+    assert_eq!(
+        (info.color_type, info.bit_depth),
+        (png::ColorType::Grayscale, png::BitDepth::Sixteen),
+        "{} is not 16-bit grayscale",
+        p.display()
+    );
+    let mut buf = vec![0; r.output_buffer_size().unwrap()];
+    let frame = r.next_frame(&mut buf).unwrap();
+    let samples = buf[..frame.buffer_size()].chunks_exact(2).map(|b| u16::from_be_bytes([b[0], b[1]])).collect();
+    Gray16 { width, height, samples }
 }
 
 /// The one channel of an EXR: its name, size and f32 samples.
@@ -86,9 +118,9 @@ fn the_issue_s_tile_is_a_16_bit_png_that_tiles() {
     // Every pixel is periodic noise at (px * scale, py * scale), mapped over [-1, 1].
     let n = Noise::PERLIN.periodic([8, 8, 256]).unwrap();
     let s = scale(8, 256);
-    for (x, y, px) in img.enumerate_pixels() {
+    for (x, y, px) in img.enumerate() {
         let v = n.noise2([x as f32 * s, y as f32 * s]);
-        assert_eq!(px.0[0], level(v, -1.0, 1.0), "pixel ({x}, {y}): noise {v}");
+        assert_eq!(px, level(v, -1.0, 1.0), "pixel ({x}, {y}): noise {v}");
     }
     // Column 256 (and row 256), one step past the last, is column 0 again, bit for bit.
     let f = Fractal { octaves: 1, ..Fractal::DEFAULT };
@@ -104,9 +136,9 @@ fn the_issue_s_tile_is_a_16_bit_png_that_tiles() {
 /// The step from the last column to the first (and the last row to the first) is like the
 /// steps between neighbouring columns (rows): no larger than the largest of them, and its
 /// mean within a factor of two of theirs.
-fn assert_seamless(img: &image::ImageBuffer<image::Luma<u16>, Vec<u16>>) {
+fn assert_seamless(img: &Gray16) {
     let (w, h) = img.dimensions();
-    let g = |x: u32, y: u32| img.get_pixel(x % w, y % h).0[0] as f64;
+    let g = |x: u32, y: u32| img.get(x % w, y % h) as f64;
     for (axis, len, other) in [("column", w, h), ("row", h, w)] {
         let step = |i: u32, j: u32| match axis {
             "column" => (g(i + 1, j) - g(i, j)).abs(),
@@ -154,9 +186,9 @@ fn a_fractal_png_is_the_library_s_tiling_fractal() {
     let f = Fractal { octaves: 5, gain: 0.6f32 as f64, offset: 0.9f32 as f64, normalize: true, ..Fractal::DEFAULT };
     let n = Noise::seeded(11);
     let (sx, sy) = (scale(4, 128), scale(2, 64));
-    for (x, y, px) in img.enumerate_pixels() {
+    for (x, y, px) in img.enumerate() {
         let v = n.tiled2([x as f32 * sx, y as f32 * sy], &f, Shape::Ridged, [4, 2]).unwrap();
-        assert_eq!(px.0[0], level(v, 0.0, 1.5), "pixel ({x}, {y})");
+        assert_eq!(px, level(v, 0.0, 1.5), "pixel ({x}, {y})");
     }
     assert_seamless(&img);
 }
@@ -230,8 +262,8 @@ fn a_volume_is_a_stack_of_slices_that_tiles_in_z() {
     }
     let img = read_png16(&png);
     assert_eq!(img.dimensions(), (16, 96));
-    for (i, px) in img.pixels().enumerate() {
-        assert_eq!(px.0[0], level(values[i], -1.0, 1.0), "voxel {i}");
+    for (i, px) in img.samples.iter().enumerate() {
+        assert_eq!(*px, level(values[i], -1.0, 1.0), "voxel {i}");
     }
     // Slice `depth` (one past the last) is slice 0, bit for bit (scale 2/8 is exact).
     for y in 0..h {

@@ -7,7 +7,7 @@
 //! SIGINT, SIGTERM or SIGHUP (Ctrl-C, `timeout`, a closed terminal) removes it too before the
 //! process exits with `128 + signal`; only a signal that cannot be caught (SIGKILL) leaves it.
 
-use anyhow::{Context as _, anyhow};
+use anyhow::{Context as _, anyhow, bail};
 use std::io::{BufWriter, Write as _};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -173,10 +173,21 @@ impl Output {
 
     /// Writes a 16-bit grayscale PNG of `levels` and renames it to the output.
     pub fn write_png(self, layout: Layout, levels: &[u16]) -> anyhow::Result<()> {
-        let image = image::ImageBuffer::<image::Luma<u16>, &[u16]>::from_raw(layout.width, layout.height, levels)
-            .ok_or_else(|| anyhow!("{} levels are not a {}x{} image", levels.len(), layout.width, layout.height))?;
+        if levels.len() as u64 != layout.width as u64 * layout.height as u64 {
+            bail!("{} levels are not a {}x{} image", levels.len(), layout.width, layout.height);
+        }
+        // PNG stores 16-bit samples big-endian.
+        let bytes: Vec<u8> = levels.iter().flat_map(|l| l.to_be_bytes()).collect();
         let mut w = BufWriter::new(self.temp.as_file());
-        image.write_to(&mut w, image::ImageFormat::Png).with_context(|| self.failed())?;
+        let encode = |w: &mut BufWriter<&std::fs::File>| -> Result<(), png::EncodingError> {
+            let mut png = png::Encoder::new(w, layout.width, layout.height);
+            png.set_color(png::ColorType::Grayscale);
+            png.set_depth(png::BitDepth::Sixteen);
+            let mut out = png.write_header()?;
+            out.write_image_data(&bytes)?;
+            out.finish()
+        };
+        encode(&mut w).with_context(|| self.failed())?;
         w.flush().with_context(|| self.failed())?;
         drop(w);
         self.finish()
