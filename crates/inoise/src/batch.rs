@@ -321,8 +321,10 @@ impl Isa {
 
     /// The copy [`noise3_batch_f32`] and [`noise2_batch_f32`] use: AVX-512F where the
     /// processor has it; else, with AVX2, the scalar-load copy on AMD processors and the
-    /// gather copy on others; else the portable copy. Each choice is the fastest copy
-    /// measured on that kind of processor (`docs/BENCHMARKS.md`, "Which copy runs where").
+    /// gather copy on others; else the portable copy. The AVX-512F and AMD choices are the
+    /// fastest copies measured on an Intel Xeon and an AMD Zen 3; the Intel AVX2 one is the
+    /// Xeon's AVX2 choice, not measured on an AVX2-only processor (`docs/BENCHMARKS.md`,
+    /// "Which copy runs where").
     pub fn best() -> Isa {
         if Isa::Avx512.available() {
             Isa::Avx512
