@@ -337,7 +337,7 @@ impl Isa {
 }
 
 /// An AMD processor, where the scalar-load copy beats the gathers (measured on family 25,
-/// Zen 3: 1.3x in 3-D, 1.4x in 2-D; on family 23, Zen, an older scalar-load copy was
+/// Zen 3: 1.2-1.4x in 3-D, 1.3-1.4x in 2-D; on family 23, Zen, an older scalar-load copy was
 /// already 1.10x the gathers).
 fn amd() -> bool {
     #[cfg(all(feature = "std", target_arch = "x86_64"))]

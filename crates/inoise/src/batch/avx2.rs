@@ -9,8 +9,8 @@
 //! [`super::grad_select`] as blends and sign flips, the fade and the interpolation as the
 //! scalar walk's multiplies and adds in its order, never fused. `run` hashes each chunk
 //! while it shades the one before, so the integer units' loads and the vector units'
-//! arithmetic overlap: on an AMD Zen 3 that is 1.3x the 8-lane gathers of
-//! [`super::Isa::Avx2`] in 3-D and 1.4x in 2-D (`docs/BENCHMARKS.md`). A lane outside
+//! arithmetic overlap: on an AMD Zen 3 that is 1.2-1.4x the 8-lane gathers of
+//! [`super::Isa::Avx2`] in 3-D and 1.3-1.4x in 2-D (`docs/BENCHMARKS.md`). A lane outside
 //! `|x| < 2^31` (huge, infinite, NaN) is redone by the scalar function, as in the portable
 //! kernel. `tests/batch.rs` holds this kernel to `Noise::noise` and `Noise::noise2` bit
 //! for bit.
