@@ -209,6 +209,18 @@ enum Input<'a> {
     Soa(&'a [f32], &'a [f32], &'a [f32]),
 }
 
+impl Input<'_> {
+    /// Point `i` (`z = 0` for 2-D points).
+    #[inline(always)]
+    fn point(self, i: usize) -> [f32; 3] {
+        match self {
+            Input::Aos(p) => p[i],
+            Input::Aos2(p) => [p[i][0], p[i][1], 0.0],
+            Input::Soa(xs, ys, zs) => [xs[i], ys[i], zs[i]],
+        }
+    }
+}
+
 /// What a chunk needs: the permutation widened to `u32` (so lookups can be 32-bit
 /// gathers), its pair table, and the period per axis; for 2-D points also the composed
 /// permutation and its pair table.
@@ -481,11 +493,7 @@ fn run_as<const ISA: u8, const W: usize, const POW2: bool, const PAIRS: bool>(
         // The tail: pad with zeros, evaluate one chunk, keep the real lanes.
         let (mut x, mut y, mut z) = ([0.0f32; W], [0.0f32; W], [0.0f32; W]);
         for l in 0..n - full {
-            let p = match input {
-                Input::Aos(points) => points[full + l],
-                Input::Aos2(points) => [points[full + l][0], points[full + l][1], 0.0],
-                Input::Soa(xs, ys, zs) => [xs[full + l], ys[full + l], zs[full + l]],
-            };
+            let p = input.point(full + l);
             (x[l], y[l], z[l]) = (p[0], p[1], p[2]);
         }
         let v = match input {

@@ -119,16 +119,6 @@ unsafe fn deinterleave2(p: *const f32) -> (__m256, __m256) {
     (halves(x), halves(y))
 }
 
-/// Point `i` of the input (`z = 0` for 2-D points).
-#[inline(always)]
-fn point(input: Input, i: usize) -> [f32; 3] {
-    match input {
-        Input::Aos(p) => p[i],
-        Input::Aos2(p) => [p[i][0], p[i][1], 0.0],
-        Input::Soa(xs, ys, zs) => [xs[i], ys[i], zs[i]],
-    }
-}
-
 /// The scalar function at one point of the input.
 fn scalar(k: &Kernel, input: Input, p: [f32; 3]) -> f32 {
     match input {
@@ -142,7 +132,7 @@ fn scalar(k: &Kernel, input: Input, p: [f32; 3]) -> f32 {
 fn redo(k: &Kernel, input: Input, start: usize, ok: i32, out: &mut [f32]) {
     for (l, o) in out.iter_mut().enumerate() {
         if ok & (1 << l) == 0 {
-            *o = scalar(k, input, point(input, start + l));
+            *o = scalar(k, input, input.point(start + l));
         }
     }
 }
@@ -319,7 +309,7 @@ fn run_dim<const D: usize>(k: &Kernel, input: Input, out: &mut [f32]) {
     // A last, partial chunk is read from a copy padded with zeros.
     let mut padded = [[0.0f32; 3]; W];
     for (l, p) in padded.iter_mut().enumerate().take(n - full) {
-        *p = point(input, full + l);
+        *p = input.point(full + l);
     }
     let coordinates = |start: usize| {
         if start < full {
