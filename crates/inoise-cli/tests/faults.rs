@@ -242,10 +242,13 @@ fn a_small_address_space_is_named_with_exit_status_3() {
 }
 
 /// Between what lavapipe needs to start and what it needs to check a module, a limited
-/// address space made the driver crash (SIGSEGV, or an abort: a C++ exception Rust cannot
-/// catch) or a correct module FAIL. The driver now runs only in child processes, so whatever
-/// happens there, the verdict is the environment's: `not checked`, exit status 3, naming the
-/// limit; or, where the limit is enough, a pass.
+/// address space makes the driver crash (SIGSEGV, or an abort) or fail an allocation. The
+/// driver runs only in child processes, so whatever happens there, the verdict is the
+/// environment's: `not checked`, exit status 3, naming the limit; or, where the limit is
+/// enough, a pass. Nor may the child hang until the stall watchdog kills it: the validation
+/// layer's `std::bad_alloc` out of `vkCreateInstance` leaves the loader's lock held, and a
+/// drop run by unwinding on into Rust (`vkDestroyDevice`) would wait on it for ever, which
+/// `inoise_vk` prevents (its `loader` module).
 #[cfg(unix)]
 #[test]
 fn any_address_space_limit_is_a_pass_or_the_environment_never_a_crash_or_a_fail() {
@@ -267,6 +270,7 @@ fn any_address_space_limit_is_a_pass_or_the_environment_never_a_crash_or_a_fail(
             other => panic!("{mib} MiB: exit status {other:?} ({}):\n{t}", o.status),
         }
         assert!(!t.contains("FAIL") && !t.contains("crashed at exit"), "{mib} MiB: {t}");
+        assert!(!t.contains("sent nothing for"), "{mib} MiB: the checking process hung:\n{t}");
     }
 }
 

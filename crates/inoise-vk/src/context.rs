@@ -166,7 +166,7 @@ impl Drop for DeviceGuard {
         unsafe {
             // Ignoring the result: nothing useful can be done in drop.
             let _ = self.0.device_wait_idle();
-            self.0.destroy_device(None);
+            crate::loader::destroy_device(&self.0);
         }
     }
 }
@@ -565,7 +565,7 @@ impl Context {
         let features = vk::PhysicalDeviceFeatures::default().robust_buffer_access(robust);
         let create = vk::DeviceCreateInfo::default().queue_create_infos(&queues).enabled_features(&features);
         // SAFETY: `pd` belongs to this instance; `queues` and `features` outlive the call.
-        let device = unsafe { instance.instance.create_device(pd, &create, None) }.vk("vkCreateDevice")?;
+        let device = unsafe { crate::loader::create_device(&instance.instance, pd, &create) }.vk("vkCreateDevice")?;
         let device = DeviceGuard(device);
         if options.gpu_assisted {
             // A status note, not a finding: without shaderInt64 (SwiftShader) GPU-assisted

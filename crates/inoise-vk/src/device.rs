@@ -138,8 +138,7 @@ pub(crate) fn query(instance: &ash::Instance, pd: vk::PhysicalDevice, index: usi
     // SAFETY: `pd` was enumerated from `instance`; all structs outlive the calls.
     unsafe {
         let base = instance.get_physical_device_properties(pd);
-        let has_driver_ext = instance
-            .enumerate_device_extension_properties(pd)
+        let has_driver_ext = crate::loader::enumerate_device_extension_properties(instance, pd)
             .vk("vkEnumerateDeviceExtensionProperties")?
             .iter()
             .any(|e| e.extension_name_as_c_str() == Ok(ash::khr::driver_properties::NAME));

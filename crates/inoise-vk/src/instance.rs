@@ -34,6 +34,7 @@ use ash::vk;
 
 use crate::device::{self, DeviceInfo};
 use crate::error::{DriverEnv, Error, Result, VkContext};
+use crate::loader;
 
 const VALIDATION_LAYER: &CStr = c"VK_LAYER_KHRONOS_validation";
 
@@ -211,7 +212,7 @@ impl InstanceGuard {
             info = info.push_next(&mut features);
         }
         // SAFETY: all pointers in `info` outlive the call.
-        let instance = unsafe { entry.create_instance(&info, None) }.map_err(|r| match r {
+        let instance = unsafe { loader::create_instance(&entry, &info) }.map_err(|r| match r {
             vk::Result::ERROR_INCOMPATIBLE_DRIVER | vk::Result::ERROR_INITIALIZATION_FAILED => {
                 Error::NoDevice { call: "vkCreateInstance", result: Some(r), env: driver_env() }
             }
@@ -221,8 +222,7 @@ impl InstanceGuard {
         if validation {
             let du = ash::ext::debug_utils::Instance::new(&guard.entry, &guard.instance);
             // SAFETY: the instance was created with VK_EXT_debug_utils enabled.
-            let m = unsafe { du.create_debug_utils_messenger(&messenger_info, None) }
-                .vk("vkCreateDebugUtilsMessengerEXT")?;
+            let m = unsafe { loader::create_messenger(&du, &messenger_info) }.vk("vkCreateDebugUtilsMessengerEXT")?;
             guard.debug = Some((du, m));
         }
         Ok(guard)
@@ -232,7 +232,7 @@ impl InstanceGuard {
     pub(crate) fn devices(&self) -> Result<Vec<(vk::PhysicalDevice, DeviceInfo)>> {
         const CALL: &str = "vkEnumeratePhysicalDevices";
         // SAFETY: valid instance.
-        let pds = match unsafe { self.instance.enumerate_physical_devices() } {
+        let pds = match unsafe { loader::enumerate_physical_devices(&self.instance) } {
             Ok(pds) if pds.is_empty() => return Err(Error::NoDevice { call: CALL, result: None, env: driver_env() }),
             Ok(pds) => pds,
             Err(r @ vk::Result::ERROR_INITIALIZATION_FAILED) => {
@@ -280,9 +280,9 @@ impl Drop for InstanceGuard {
         // this guard, see the field order of `context::Inner`.
         unsafe {
             if let Some((du, m)) = self.debug.take() {
-                du.destroy_debug_utils_messenger(m, None);
+                loader::destroy_messenger(&du, m);
             }
-            self.instance.destroy_instance(None);
+            loader::destroy_instance(&self.instance);
         }
     }
 }

@@ -15,6 +15,7 @@ mod dispatch;
 mod error;
 mod guard;
 mod instance;
+mod loader;
 mod pipeline;
 mod stream;
 
