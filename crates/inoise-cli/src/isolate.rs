@@ -612,17 +612,18 @@ pub fn outcome(
         },
         (None, None) => {
             let said = last_message(stderr).lines().next().unwrap_or_default().to_string();
+            // Without a signal there is an exit code; `status` says so itself otherwise.
+            let code = status.code().map_or_else(|| status.to_string(), |c| format!("exit status {c}"));
             match (status.code(), crate::limits::address_space_limit()) {
                 // The environment (no device, no layer, no address space to open it).
                 (Some(3), _) => Row::not_checked(name, said),
                 // glibc ends a process that cannot set up a thread (`cannot allocate memory
-                // for thread-local data`, status 127), the C++ runtime one whose exception Rust
-                // cannot catch: with a limited address space, the limit's doing.
-                (code, Some(_)) => Row::not_checked(
-                    name,
-                    format!("the check ended with exit status {code:?}: {said}{}", address_space_note()),
-                ),
-                (code, None) => Row::failed(name, format!("the check ended with exit status {code:?}: {said}")),
+                // for thread-local data`, status 127): with a limited address space, the
+                // limit's doing.
+                (_, Some(_)) => {
+                    Row::not_checked(name, format!("the check ended with {code}: {said}{}", address_space_note()))
+                }
+                (_, None) => Row::failed(name, format!("the check ended with {code}: {said}")),
             }
         }
     }
@@ -648,5 +649,32 @@ fn signal_of(status: ExitStatus) -> Option<String> {
     {
         let _ = status;
         None
+    }
+}
+
+#[cfg(all(test, unix))]
+mod tests {
+    use std::os::unix::process::ExitStatusExt;
+
+    use super::*;
+
+    /// A child that exits without a row or a signal: its exit code is named as a number,
+    /// with the last thing it said; the module's failure, or the environment's where the
+    /// address space is limited (as it may be for the tests themselves).
+    #[test]
+    fn an_exit_without_a_row_names_the_code_and_the_message() {
+        let said = ["cannot allocate memory for thread-local data: ABORT".to_string()];
+        let row = outcome("noise_hash", 1 << 30, None, None, ExitStatus::from_raw(127 << 8), &said);
+        let why = match crate::limits::address_space_limit() {
+            None => row.error,
+            Some(_) => row.not_checked,
+        };
+        let why = why.expect("a reason");
+        assert!(
+            why.starts_with(
+                "the check ended with exit status 127: cannot allocate memory for thread-local data: ABORT"
+            ),
+            "{why}"
+        );
     }
 }
