@@ -313,13 +313,18 @@ float inoise_i_lerp(float t, float a, float b)
     return r;
 }
 
-// The reference grad(hash, x, y, z).
+// The reference grad(hash, x, y, z). Each choice is between named values, which glslang
+// emits as a select rather than a branch: with branches in every corner, SwiftShader took
+// 10 s, not 0.05 s, to compile a loop of inoise_noise3 (the fractal sums; docs/BENCHMARKS.md).
 float inoise_i_grad(int hash, float x, float y, float z)
 {
     int h = hash & 15;
     float u = h < 8 ? x : y;
-    float v = h < 4 ? y : ((h == 12 || h == 14) ? x : z);
-    INOISE_PRECISE float r = ((h & 1) == 0 ? u : -u) + ((h & 2) == 0 ? v : -v);
+    float x_or_z = (h == 12 || h == 14) ? x : z;
+    float v = h < 4 ? y : x_or_z;
+    float minus_u = -u;
+    float minus_v = -v;
+    INOISE_PRECISE float r = ((h & 1) == 0 ? u : minus_u) + ((h & 2) == 0 ? v : minus_v);
     return r;
 }
 

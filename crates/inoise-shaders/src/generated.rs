@@ -5,30 +5,30 @@
 use crate::{Binding, BindingKind, CellFn, Check, Figure, GridFn, Interface, Kind, Member, Module, PointFn, PushConstants, PushStruct, Scalar, SpecConstant, SpecValue, Spirv, Tables, ValueType, Workgroup};
 use alloc::borrow::Cow;
 
-static NOISE_HASH_SPV: Spirv<[u8; 20296]> = Spirv(*include_bytes!("../spirv/noise_hash.spv"));
-static NOISE_HASH_BUFFER_SPV: Spirv<[u8; 17284]> = Spirv(*include_bytes!("../spirv/noise_hash_buffer.spv"));
+static NOISE_HASH_SPV: Spirv<[u8; 20176]> = Spirv(*include_bytes!("../spirv/noise_hash.spv"));
+static NOISE_HASH_BUFFER_SPV: Spirv<[u8; 17164]> = Spirv(*include_bytes!("../spirv/noise_hash_buffer.spv"));
 static NOISE_EXPANDED_SPV: Spirv<[u8; 20436]> = Spirv(*include_bytes!("../spirv/noise_expanded.spv"));
 static NOISE_EXPANDED_BUFFER_SPV: Spirv<[u8; 17464]> = Spirv(*include_bytes!("../spirv/noise_expanded_buffer.spv"));
-static NOISE_GRAD_SPV: Spirv<[u8; 20424]> = Spirv(*include_bytes!("../spirv/noise_grad.spv"));
-static NOISE_GRAD_BUFFER_SPV: Spirv<[u8; 17412]> = Spirv(*include_bytes!("../spirv/noise_grad_buffer.spv"));
-static NOISE_CELL_SPV: Spirv<[u8; 20912]> = Spirv(*include_bytes!("../spirv/noise_cell.spv"));
-static NOISE_CELL_GRAD_SPV: Spirv<[u8; 21044]> = Spirv(*include_bytes!("../spirv/noise_cell_grad.spv"));
-static NOISE_PERIODIC_SPV: Spirv<[u8; 21372]> = Spirv(*include_bytes!("../spirv/noise_periodic.spv"));
+static NOISE_GRAD_SPV: Spirv<[u8; 20304]> = Spirv(*include_bytes!("../spirv/noise_grad.spv"));
+static NOISE_GRAD_BUFFER_SPV: Spirv<[u8; 17292]> = Spirv(*include_bytes!("../spirv/noise_grad_buffer.spv"));
+static NOISE_CELL_SPV: Spirv<[u8; 20792]> = Spirv(*include_bytes!("../spirv/noise_cell.spv"));
+static NOISE_CELL_GRAD_SPV: Spirv<[u8; 20924]> = Spirv(*include_bytes!("../spirv/noise_cell_grad.spv"));
+static NOISE_PERIODIC_SPV: Spirv<[u8; 21252]> = Spirv(*include_bytes!("../spirv/noise_periodic.spv"));
 static CLASSIC_SPV: Spirv<[u8; 32624]> = Spirv(*include_bytes!("../spirv/classic.spv"));
 static CLASSIC_GRAD_SPV: Spirv<[u8; 34248]> = Spirv(*include_bytes!("../spirv/classic_grad.spv"));
-static FBM_GRID_SPV: Spirv<[u8; 23848]> = Spirv(*include_bytes!("../spirv/fbm_grid.spv"));
-static PAPER_FIG1_SPV: Spirv<[u8; 49716]> = Spirv(*include_bytes!("../spirv/paper_fig1.spv"));
-static PAPER_FIG2_SPV: Spirv<[u8; 42764]> = Spirv(*include_bytes!("../spirv/paper_fig2.spv"));
-static NOISE2_SPV: Spirv<[u8; 15288]> = Spirv(*include_bytes!("../spirv/noise2.spv"));
-static NOISE2_BUFFER_SPV: Spirv<[u8; 12276]> = Spirv(*include_bytes!("../spirv/noise2_buffer.spv"));
-static NOISE2_GRAD_SPV: Spirv<[u8; 17032]> = Spirv(*include_bytes!("../spirv/noise2_grad.spv"));
-static NOISE2_GRAD_BUFFER_SPV: Spirv<[u8; 14020]> = Spirv(*include_bytes!("../spirv/noise2_grad_buffer.spv"));
-static FRACTAL2_GRID_SPV: Spirv<[u8; 18680]> = Spirv(*include_bytes!("../spirv/fractal2_grid.spv"));
-static TILED2_SPV: Spirv<[u8; 16528]> = Spirv(*include_bytes!("../spirv/tiled2.spv"));
-static TILED3_SPV: Spirv<[u8; 22212]> = Spirv(*include_bytes!("../spirv/tiled3.spv"));
-static NOISE_HASH_SHARED_SPV: Spirv<[u8; 17212]> = Spirv(*include_bytes!("../spirv/noise_hash_shared.spv"));
+static FBM_GRID_SPV: Spirv<[u8; 23728]> = Spirv(*include_bytes!("../spirv/fbm_grid.spv"));
+static PAPER_FIG1_SPV: Spirv<[u8; 49596]> = Spirv(*include_bytes!("../spirv/paper_fig1.spv"));
+static PAPER_FIG2_SPV: Spirv<[u8; 42644]> = Spirv(*include_bytes!("../spirv/paper_fig2.spv"));
+static NOISE2_SPV: Spirv<[u8; 15168]> = Spirv(*include_bytes!("../spirv/noise2.spv"));
+static NOISE2_BUFFER_SPV: Spirv<[u8; 12156]> = Spirv(*include_bytes!("../spirv/noise2_buffer.spv"));
+static NOISE2_GRAD_SPV: Spirv<[u8; 16912]> = Spirv(*include_bytes!("../spirv/noise2_grad.spv"));
+static NOISE2_GRAD_BUFFER_SPV: Spirv<[u8; 13900]> = Spirv(*include_bytes!("../spirv/noise2_grad_buffer.spv"));
+static FRACTAL2_GRID_SPV: Spirv<[u8; 18560]> = Spirv(*include_bytes!("../spirv/fractal2_grid.spv"));
+static TILED2_SPV: Spirv<[u8; 16408]> = Spirv(*include_bytes!("../spirv/tiled2.spv"));
+static TILED3_SPV: Spirv<[u8; 22092]> = Spirv(*include_bytes!("../spirv/tiled3.spv"));
+static NOISE_HASH_SHARED_SPV: Spirv<[u8; 17092]> = Spirv(*include_bytes!("../spirv/noise_hash_shared.spv"));
 static NOISE_EXPANDED_SHARED_SPV: Spirv<[u8; 17676]> = Spirv(*include_bytes!("../spirv/noise_expanded_shared.spv"));
-static NOISE_GRID_SPV: Spirv<[u8; 17800]> = Spirv(*include_bytes!("../spirv/noise_grid.spv"));
+static NOISE_GRID_SPV: Spirv<[u8; 17680]> = Spirv(*include_bytes!("../spirv/noise_grid.spv"));
 static NOISE_EXPANDED_GRID_SPV: Spirv<[u8; 18264]> = Spirv(*include_bytes!("../spirv/noise_expanded_grid.spv"));
 static PEER_MOD289_SPV: Spirv<[u8; 8636]> = Spirv(*include_bytes!("../spirv/peer_mod289.spv"));
 
@@ -265,7 +265,7 @@ impl TiledPush {
 pub static NOISE_HASH: Module = Module {
     name: "noise_hash",
     spirv: NOISE_HASH_SPV.words(),
-    sha256: "4a47c4d8513e5b59da393533363ef4c6151bccbbd4a7fcfa8b4e55bc163d02b5",
+    sha256: "951608329ea8bcdab742ff172bceec943f3698f6a887c27c2befb1f39201eaa7",
     source: "glsl/kernels/noise.comp",
     defines: &["INOISE_NO_CLASSIC"],
     kind: Kind::Point(PointFn::Noise),
@@ -317,7 +317,7 @@ pub static NOISE_HASH: Module = Module {
 pub static NOISE_HASH_BUFFER: Module = Module {
     name: "noise_hash_buffer",
     spirv: NOISE_HASH_BUFFER_SPV.words(),
-    sha256: "8cc1593dbe7b9d8aa4372663ff477e0ef8f48efe381be6c3d79100e6411073ab",
+    sha256: "c307a54b4b2b5a95bee2e7d4e37658d22c22755047c3cebfd1ba7ca4204e0762",
     source: "glsl/kernels/noise.comp",
     defines: &["INOISE_NO_CLASSIC", "INOISE_TABLES_BUFFER"],
     kind: Kind::Point(PointFn::Noise),
@@ -473,7 +473,7 @@ pub static NOISE_EXPANDED_BUFFER: Module = Module {
 pub static NOISE_GRAD: Module = Module {
     name: "noise_grad",
     spirv: NOISE_GRAD_SPV.words(),
-    sha256: "c88eedffaada1bc6cfd3f3cd6d953ff7ba26339df8f29e78a6de76809b1442fd",
+    sha256: "4cf8700dc21f009b6b74ff73a8ddca9e1be89e6636607f38c74f78414b963824",
     source: "glsl/kernels/noise_grad.comp",
     defines: &["INOISE_NO_CLASSIC"],
     kind: Kind::Point(PointFn::NoiseGrad),
@@ -525,7 +525,7 @@ pub static NOISE_GRAD: Module = Module {
 pub static NOISE_GRAD_BUFFER: Module = Module {
     name: "noise_grad_buffer",
     spirv: NOISE_GRAD_BUFFER_SPV.words(),
-    sha256: "8d59e433f0294e4ef271e3891497a407cf4c77b1283c36bef3338453ed064c6c",
+    sha256: "d378a39a25efb526a2971e4f24326ef27e22cff2c2e3a1dc5f7a5db7e00410ed",
     source: "glsl/kernels/noise_grad.comp",
     defines: &["INOISE_NO_CLASSIC", "INOISE_TABLES_BUFFER"],
     kind: Kind::Point(PointFn::NoiseGrad),
@@ -577,7 +577,7 @@ pub static NOISE_GRAD_BUFFER: Module = Module {
 pub static NOISE_CELL: Module = Module {
     name: "noise_cell",
     spirv: NOISE_CELL_SPV.words(),
-    sha256: "b23218059ba4e7633652799b6e59dc15dd892fcf91e480636913e169a1a413a7",
+    sha256: "3751826f6437e49474db65bf35c9607693b5ba3fe295d641757f7cbc8dffba68",
     source: "glsl/kernels/cell.comp",
     defines: &["INOISE_NO_CLASSIC"],
     kind: Kind::Cell(CellFn::Noise),
@@ -628,7 +628,7 @@ pub static NOISE_CELL: Module = Module {
 pub static NOISE_CELL_GRAD: Module = Module {
     name: "noise_cell_grad",
     spirv: NOISE_CELL_GRAD_SPV.words(),
-    sha256: "456f72f1604f9e428eff4c9adc34e347f59aca2d1a3abac1396ff84210c2e5a3",
+    sha256: "ddc563c5c2ccc4e7d81b8a125bbf4f068a68c9154764c0ed5b9c08cc37e28102",
     source: "glsl/kernels/cell_grad.comp",
     defines: &["INOISE_NO_CLASSIC"],
     kind: Kind::Cell(CellFn::NoiseGrad),
@@ -683,7 +683,7 @@ pub static NOISE_CELL_GRAD: Module = Module {
 pub static NOISE_PERIODIC: Module = Module {
     name: "noise_periodic",
     spirv: NOISE_PERIODIC_SPV.words(),
-    sha256: "a7a177db7635518e5cab8a3abde63b8ad45a1b6e1e2b5c0eec55a523409239e2",
+    sha256: "2b3e5fca84587c26415877d80fcb210d9da8b449fc530f160bc62bf7b3d37c51",
     source: "glsl/kernels/periodic.comp",
     defines: &["INOISE_NO_CLASSIC"],
     kind: Kind::Point(PointFn::NoisePeriodic),
@@ -854,7 +854,7 @@ pub static CLASSIC_GRAD: Module = Module {
 pub static FBM_GRID: Module = Module {
     name: "fbm_grid",
     spirv: FBM_GRID_SPV.words(),
-    sha256: "97381fce55ee6f3b26d0cf2db2bdd2d073f29a98fcdf75d1501a46b83a51f025",
+    sha256: "4fef0a25bee6b91a510fd0f0183d93239b19e84f4851a82c9979864b3203f690",
     source: "glsl/kernels/fbm_grid.comp",
     defines: &["INOISE_NO_CLASSIC"],
     kind: Kind::Grid(GridFn::Fractal),
@@ -918,7 +918,7 @@ pub static FBM_GRID: Module = Module {
 pub static PAPER_FIG1: Module = Module {
     name: "paper_fig1",
     spirv: PAPER_FIG1_SPV.words(),
-    sha256: "193ab3cc4411e60a55b221ee0c9a8922b7ccc6d77876b80f12531d7da1159cdb",
+    sha256: "2b0bcfb641e2e77b00c0329e76749466f97753f1f2a005a5c128fee539f6947c",
     source: "glsl/kernels/paper_fig1.comp",
     defines: &[],
     kind: Kind::Figure(Figure::Fig1),
@@ -973,7 +973,7 @@ pub static PAPER_FIG1: Module = Module {
 pub static PAPER_FIG2: Module = Module {
     name: "paper_fig2",
     spirv: PAPER_FIG2_SPV.words(),
-    sha256: "25484538c2856882780b49fa06d701c61b503bd6fd16ce0689ac2a1f31b950b2",
+    sha256: "6151911753c9d1849650a32c022d6e3bdc4905c9583c7ab906ae53f0364ff8b3",
     source: "glsl/kernels/paper_fig2.comp",
     defines: &[],
     kind: Kind::Figure(Figure::Fig2),
@@ -1026,7 +1026,7 @@ pub static PAPER_FIG2: Module = Module {
 pub static NOISE2: Module = Module {
     name: "noise2",
     spirv: NOISE2_SPV.words(),
-    sha256: "5a926802f12a8f38f72c70db58c64889eadca5ced1e8acdce950802221be6ef6",
+    sha256: "2ad6e0437f782e0955c10124f716ef8811f6d2488c64ddb48e7998666589c820",
     source: "glsl/kernels/noise2.comp",
     defines: &["INOISE_NO_CLASSIC"],
     kind: Kind::Point(PointFn::Noise2),
@@ -1078,7 +1078,7 @@ pub static NOISE2: Module = Module {
 pub static NOISE2_BUFFER: Module = Module {
     name: "noise2_buffer",
     spirv: NOISE2_BUFFER_SPV.words(),
-    sha256: "63bea8cd10a4c7ab2f7d60c76b2af201acb7a58a026709880350d24c9d68146a",
+    sha256: "049ae88b53c33edc3544c89a7e2cabcd7caa822285598c3fc14d5ede24d6c8c1",
     source: "glsl/kernels/noise2.comp",
     defines: &["INOISE_NO_CLASSIC", "INOISE_TABLES_BUFFER"],
     kind: Kind::Point(PointFn::Noise2),
@@ -1130,7 +1130,7 @@ pub static NOISE2_BUFFER: Module = Module {
 pub static NOISE2_GRAD: Module = Module {
     name: "noise2_grad",
     spirv: NOISE2_GRAD_SPV.words(),
-    sha256: "cb60073dfae95f603fa783d15e6abaa1c9115c81e8f519432a80de400951788d",
+    sha256: "6b64376a81641274889cd7964994286dd072315119d9ae94ffabcd150caa3826",
     source: "glsl/kernels/noise2_grad.comp",
     defines: &["INOISE_NO_CLASSIC"],
     kind: Kind::Point(PointFn::Noise2Grad),
@@ -1182,7 +1182,7 @@ pub static NOISE2_GRAD: Module = Module {
 pub static NOISE2_GRAD_BUFFER: Module = Module {
     name: "noise2_grad_buffer",
     spirv: NOISE2_GRAD_BUFFER_SPV.words(),
-    sha256: "f8022f1a4dffe314ad88068142843bac4fbef749493d45cf29b2558c167af83b",
+    sha256: "9c0913f84415c1221c41a2e79835550b251a339251ce8743f7da433121543aaf",
     source: "glsl/kernels/noise2_grad.comp",
     defines: &["INOISE_NO_CLASSIC", "INOISE_TABLES_BUFFER"],
     kind: Kind::Point(PointFn::Noise2Grad),
@@ -1247,7 +1247,7 @@ pub static NOISE2_GRAD_BUFFER: Module = Module {
 pub static FRACTAL2_GRID: Module = Module {
     name: "fractal2_grid",
     spirv: FRACTAL2_GRID_SPV.words(),
-    sha256: "e92b622c6fc403c9b77fee8ec9cc3ee8a09ada537f1b234cfee1443029ecfc6e",
+    sha256: "bee659e018ff3558447d447502ce1d942e6e8ab907392424a107a40aafc337dc",
     source: "glsl/kernels/fractal2_grid.comp",
     defines: &["INOISE_NO_CLASSIC"],
     kind: Kind::Grid(GridFn::Fractal2),
@@ -1323,7 +1323,7 @@ pub static FRACTAL2_GRID: Module = Module {
 pub static TILED2: Module = Module {
     name: "tiled2",
     spirv: TILED2_SPV.words(),
-    sha256: "1591088a191608a76cc7df02950e397026bd4c588cf6b9a483e47088b2e4d10b",
+    sha256: "3d591f09281427819f36f49a674ace4a2d104e8795a5ba9c94965223c8d672a9",
     source: "glsl/kernels/tiled.comp",
     defines: &["INOISE_NO_CLASSIC", "INOISE_TABLES_BUFFER"],
     kind: Kind::Grid(GridFn::Tiled2),
@@ -1401,7 +1401,7 @@ pub static TILED2: Module = Module {
 pub static TILED3: Module = Module {
     name: "tiled3",
     spirv: TILED3_SPV.words(),
-    sha256: "8b113be2aa537c9e61842cb29289c8f2b573986724415d64a1c4dffbfe682d65",
+    sha256: "98ce4f2a8e5d7c655b30c19405a37770ac989d8b7bc6e0008be4b2694fe87be6",
     source: "glsl/kernels/tiled.comp",
     defines: &["INOISE_NO_CLASSIC", "INOISE_TABLES_COPY", "INOISE_TILED_3D", "INOISE_TABLES_BUFFER"],
     kind: Kind::Grid(GridFn::Tiled3),
@@ -1469,7 +1469,7 @@ pub static TILED3: Module = Module {
 pub static NOISE_HASH_SHARED: Module = Module {
     name: "noise_hash_shared",
     spirv: NOISE_HASH_SHARED_SPV.words(),
-    sha256: "442b4472112ffbd831c1c0ad9a399becdc8ff82e6a81391b1d57e3e006b6bb21",
+    sha256: "6d8243f9a578cfd00431025f80745c47e93beb3cf7b714315a9dd194b6a303dc",
     source: "glsl/kernels/noise.comp",
     defines: &["INOISE_NO_CLASSIC", "INOISE_POINT_LOCAL_SIZE=128", "INOISE_TABLES_BUFFER", "INOISE_TABLES_SHARED", "INOISE_POINT_LOCAL_SIZE_ID=100"],
     kind: Kind::Point(PointFn::Noise),
@@ -1589,7 +1589,7 @@ pub static NOISE_EXPANDED_SHARED: Module = Module {
 pub static NOISE_GRID: Module = Module {
     name: "noise_grid",
     spirv: NOISE_GRID_SPV.words(),
-    sha256: "d36f3cfcb36ccb68b1fd8900b96bbce01ef90c8679cda15ab511f174aafe0d55",
+    sha256: "23b6e752ba5fb435aaafbffbef489e15adfc9bbbf570e9b966568aff88f70637",
     source: "glsl/kernels/noise_grid.comp",
     defines: &["INOISE_NO_CLASSIC", "INOISE_POINT_LOCAL_SIZE=128", "INOISE_TABLES_BUFFER", "INOISE_TABLES_SHARED", "INOISE_POINT_LOCAL_SIZE_ID=100"],
     kind: Kind::Grid(GridFn::Noise),
