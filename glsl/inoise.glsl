@@ -27,9 +27,7 @@
 //                             needs GLSL 4.30+ / ES 3.10+. Default: tables embedded in the shader.
 //   INOISE_TABLES_COPY        with INOISE_TABLES_BUFFER: read the tables from a private copy of the
 //                             buffer that each invocation makes by calling inoise_tables_copy_init()
-//                             first (256 loads); the shipped tiled3 kernel does, because SwiftShader's
-//                             compiler grew without bound on the 3-D walk's dependent buffer loads
-//                             inside an octave loop (measured)
+//                             first (256 loads); the same values. No shipped kernel uses it.
 //   INOISE_EMBED_CONST        embedded tables as `const` arrays instead of private globals
 //   INOISE_NO_CLASSIC         leave out classic (1985) noise and its 768-word gradient table
 //   INOISE_TABLES_SHARED      compute shaders only: the value walk reads pair tables that every

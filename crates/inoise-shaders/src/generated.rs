@@ -25,7 +25,7 @@ static NOISE2_GRAD_SPV: Spirv<[u8; 16912]> = Spirv(*include_bytes!("../spirv/noi
 static NOISE2_GRAD_BUFFER_SPV: Spirv<[u8; 13900]> = Spirv(*include_bytes!("../spirv/noise2_grad_buffer.spv"));
 static FRACTAL2_GRID_SPV: Spirv<[u8; 18560]> = Spirv(*include_bytes!("../spirv/fractal2_grid.spv"));
 static TILED2_SPV: Spirv<[u8; 16408]> = Spirv(*include_bytes!("../spirv/tiled2.spv"));
-static TILED3_SPV: Spirv<[u8; 22092]> = Spirv(*include_bytes!("../spirv/tiled3.spv"));
+static TILED3_SPV: Spirv<[u8; 21564]> = Spirv(*include_bytes!("../spirv/tiled3.spv"));
 static NOISE_HASH_SHARED_SPV: Spirv<[u8; 17092]> = Spirv(*include_bytes!("../spirv/noise_hash_shared.spv"));
 static NOISE_EXPANDED_SHARED_SPV: Spirv<[u8; 17676]> = Spirv(*include_bytes!("../spirv/noise_expanded_shared.spv"));
 static NOISE_GRID_SPV: Spirv<[u8; 17680]> = Spirv(*include_bytes!("../spirv/noise_grid.spv"));
@@ -1362,7 +1362,7 @@ pub static TILED2: Module = Module {
     push_struct: Some(&TiledPush::LAYOUT),
 };
 
-/// `tiled3`: `glsl/kernels/tiled.comp` with `INOISE_NO_CLASSIC`, `INOISE_TABLES_COPY`, `INOISE_TILED_3D`, `INOISE_TABLES_BUFFER`.
+/// `tiled3`: `glsl/kernels/tiled.comp` with `INOISE_NO_CLASSIC`, `INOISE_TILED_3D`, `INOISE_TABLES_BUFFER`.
 ///
 /// **Computes** `Kind::Grid(GridFn::Tiled3)`: [`GridFn::Tiled3`] at each pixel of a grid; makes its own points from the push constants and writes one `f32` per point at binding 1. Point `i` is `gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x + gl_GlobalInvocationID.x`; invocations with `i >= count` write nothing. Its pixel is `first + i`; output `i` is that pixel's value.
 /// Tables: the table buffer at set 0, binding 2 (`docs/SPEC.md` §11: any seeded permutation). Checked: bit for bit against the f32 mirror by `inoise check` (zero sign aside).
@@ -1401,9 +1401,9 @@ pub static TILED2: Module = Module {
 pub static TILED3: Module = Module {
     name: "tiled3",
     spirv: TILED3_SPV.words(),
-    sha256: "98ce4f2a8e5d7c655b30c19405a37770ac989d8b7bc6e0008be4b2694fe87be6",
+    sha256: "ce05a2b2edd0fa2ea14002501e183b13e9715e292e3f81669c04517e259b8271",
     source: "glsl/kernels/tiled.comp",
-    defines: &["INOISE_NO_CLASSIC", "INOISE_TABLES_COPY", "INOISE_TILED_3D", "INOISE_TABLES_BUFFER"],
+    defines: &["INOISE_NO_CLASSIC", "INOISE_TILED_3D", "INOISE_TABLES_BUFFER"],
     kind: Kind::Grid(GridFn::Tiled3),
     tables: Tables::Buffer,
     check: Check::Exact,
