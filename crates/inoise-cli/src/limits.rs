@@ -32,8 +32,8 @@ pub const TOOL_TIME: Duration = Duration::from_secs(120);
 pub const TOOL_ADDRESS_SPACE: u64 = 4 << 30;
 
 /// `--memory-limit` when it is not given, in MiB: the resident memory a device command may
-/// reach (the heaviest shipped module, `fbm_grid` on SwiftShader under validation, peaked at
-/// 500 MiB).
+/// reach (the heaviest shipped module's check, `classic_grad` on SwiftShader under validation,
+/// peaked at 265 MiB: docs/CONFORMANCE.md).
 pub const DEFAULT_MEMORY_LIMIT_MIB: u64 = 4096;
 
 /// The bytes of `path`, a regular file of at most `max` bytes; anything else is refused
