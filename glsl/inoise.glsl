@@ -25,9 +25,6 @@
 //   INOISE_TABLES_BUFFER      read P and GP from a storage buffer (docs/SPEC.md §11) bound at
 //                             INOISE_TABLES_SET (default 0) / INOISE_TABLES_BINDING (default 2);
 //                             needs GLSL 4.30+ / ES 3.10+. Default: tables embedded in the shader.
-//   INOISE_TABLES_COPY        with INOISE_TABLES_BUFFER: read the tables from a private copy of the
-//                             buffer that each invocation makes by calling inoise_tables_copy_init()
-//                             first (256 loads); the same values. No shipped kernel uses it.
 //   INOISE_EMBED_CONST        embedded tables as `const` arrays instead of private globals
 //   INOISE_NO_CLASSIC         leave out classic (1985) noise and its 768-word gradient table
 //   INOISE_TABLES_SHARED      compute shaders only: the value walk reads pair tables that every
@@ -220,21 +217,8 @@ layout(std430, binding = INOISE_TABLES_BINDING)
 readonly buffer inoise_TablesBuffer {
     uint inoise_tables_words[256];
 };
-#if defined(INOISE_TABLES_COPY)
-// The private copy of INOISE_TABLES_COPY; inoise_tables_copy_init() fills it (call it first).
-uint inoise_i_tables_copy[256];
-void inoise_tables_copy_init()
-{
-    for (int i = 0; i < 256; ++i) {
-        inoise_i_tables_copy[i] = inoise_tables_words[i];
-    }
-}
-uint inoise_i_p_word(int i) { return inoise_i_tables_copy[i]; }
-uint inoise_i_expanded_word(int i) { return inoise_i_tables_copy[128 + i]; }
-#else
 uint inoise_i_p_word(int i) { return inoise_tables_words[i]; }
 uint inoise_i_expanded_word(int i) { return inoise_tables_words[128 + i]; }
-#endif
 #else
 INOISE_I_TABLE_STORAGE uint inoise_i_p_words[128] = INOISE_TABLE_P_WORDS;
 INOISE_I_TABLE_STORAGE uint inoise_i_expanded_words[128] = INOISE_TABLE_EXPANDED_WORDS;

@@ -31,9 +31,6 @@ layout(push_constant) uniform inoise_Push {
 
 void main()
 {
-#if defined(INOISE_TABLES_COPY)
-    inoise_tables_copy_init();
-#endif
     uint k = inoise_point_index();
     if (k >= inoise_push.count) {
         return;

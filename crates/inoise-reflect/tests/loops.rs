@@ -14,8 +14,8 @@ fn every_shipped_module_has_only_proven_loops() {
         assert!(a.unproven.is_empty(), "{}: {} loops, unproven: {:?}", m.name, a.loops, a.unproven);
         loops.insert(m.name, a.loops);
     }
-    // The shared-table kernels copy their tables in a loop strided by the workgroup size, the
-    // fractal kernels loop over octaves, and tiled3 also copies its tables privately.
+    // The shared-table kernels copy their tables in a loop strided by the workgroup size; the
+    // fractal and tiling kernels loop over octaves.
     let expected = [
         ("noise_hash_shared", 1),
         ("noise_expanded_shared", 1),
@@ -24,12 +24,12 @@ fn every_shipped_module_has_only_proven_loops() {
         ("fbm_grid", 1),
         ("fractal2_grid", 1),
         ("tiled2", 1),
-        ("tiled3", 2),
+        ("tiled3", 1),
     ];
     for (name, n) in expected {
         assert_eq!(loops.get(name), Some(&n), "{name}; loops per module: {loops:?}");
     }
-    assert_eq!(loops.values().sum::<usize>(), 9, "only those have loops: {loops:?}");
+    assert_eq!(loops.values().sum::<usize>(), 8, "only those have loops: {loops:?}");
 }
 
 /// Runs a tool the test shaders need; fails clearly when it is missing or refuses.
