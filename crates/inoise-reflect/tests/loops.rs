@@ -1,5 +1,7 @@
 //! The loop-termination audit on the shipped modules and on small shaders compiled here, each
-//! as glslang writes it (counters in memory) and after `spirv-opt -O` (counters as OpPhi).
+//! as glslang writes it (counters in memory) and after `spirv-opt -O` (counters as OpPhi); and
+//! the shipped gradient function's control flow, which decides how fast SwiftShader compiles
+//! the loops that call it.
 
 use inoise_reflect::loops::{LoopAudit, loop_audit};
 use std::collections::BTreeMap;
@@ -30,6 +32,32 @@ fn every_shipped_module_has_only_proven_loops() {
         assert_eq!(loops.get(name), Some(&n), "{name}; loops per module: {loops:?}");
     }
     assert_eq!(loops.values().sum::<usize>(), 8, "only those have loops: {loops:?}");
+}
+
+/// `inoise_i_grad` (glsl/inoise.glsl) is one block in every shipped module that has it: its
+/// choices are selects, not branches (with a branch in each corner, SwiftShader compiled a loop
+/// of noise3 100x slower; docs/BENCHMARKS.md).
+#[test]
+fn the_shipped_gradient_has_no_branches() {
+    use rspirv::dr::Operand;
+    let mut seen = Vec::new();
+    for m in inoise_shaders::MODULES {
+        let module = rspirv::dr::load_words(m.spirv).unwrap_or_else(|e| panic!("{}: {e}", m.name));
+        let grad = module.debug_names.iter().find_map(|n| match n.operands.as_slice() {
+            [Operand::IdRef(id), Operand::LiteralString(name)] if name.starts_with("inoise_i_grad(") => Some(*id),
+            _ => None,
+        });
+        let Some(grad) = grad else { continue };
+        let f = module
+            .functions
+            .iter()
+            .find(|f| f.def.as_ref().and_then(|d| d.result_id) == Some(grad))
+            .unwrap_or_else(|| panic!("{}: inoise_i_grad is named but not defined", m.name));
+        assert_eq!(f.blocks.len(), 1, "{}: inoise_i_grad has {} blocks (branches)", m.name, f.blocks.len());
+        seen.push(m.name);
+    }
+    // The point, cell, grid and fractal kernels of Improved Noise and its gradient call it.
+    assert!(seen.len() >= 10 && seen.contains(&"fbm_grid") && seen.contains(&"tiled3"), "{seen:?}");
 }
 
 /// Runs a tool the test shaders need; fails clearly when it is missing or refuses.
