@@ -304,11 +304,11 @@ fn generated_tables_decode_to_the_rust_tables() {
         let g = axes.map(|w| ((w >> (h << 1)) & 3) as i32 - 1);
         assert_eq!(g, inoise::tables::GRAD16[h].map(i32::from), "GRAD16[{h}]");
     }
-    let bits = macro_words(t, "INOISE_TABLE_CLASSIC_BITS");
-    assert_eq!(bits.len(), 768);
+    let bits = ["X", "Y", "Z"].map(|a| macro_words(t, &format!("INOISE_TABLE_CLASSIC_{a}")));
+    assert_eq!(bits.each_ref().map(Vec::len), [256; 3]);
     for (i, g) in inoise::tables::CLASSIC_GRAD_F32.iter().enumerate() {
         for k in 0..3 {
-            assert_eq!(f32::from_bits(bits[3 * i + k]).to_bits(), g[k].to_bits(), "G[{i}][{k}]");
+            assert_eq!(bits[k][i], g[k].to_bits(), "G[{i}][{k}]");
         }
     }
 }

@@ -14,11 +14,11 @@ static NOISE_GRAD_BUFFER_SPV: Spirv<[u8; 17292]> = Spirv(*include_bytes!("../spi
 static NOISE_CELL_SPV: Spirv<[u8; 20792]> = Spirv(*include_bytes!("../spirv/noise_cell.spv"));
 static NOISE_CELL_GRAD_SPV: Spirv<[u8; 20924]> = Spirv(*include_bytes!("../spirv/noise_cell_grad.spv"));
 static NOISE_PERIODIC_SPV: Spirv<[u8; 21252]> = Spirv(*include_bytes!("../spirv/noise_periodic.spv"));
-static CLASSIC_SPV: Spirv<[u8; 32624]> = Spirv(*include_bytes!("../spirv/classic.spv"));
-static CLASSIC_GRAD_SPV: Spirv<[u8; 34248]> = Spirv(*include_bytes!("../spirv/classic_grad.spv"));
+static CLASSIC_SPV: Spirv<[u8; 32608]> = Spirv(*include_bytes!("../spirv/classic.spv"));
+static CLASSIC_GRAD_SPV: Spirv<[u8; 34232]> = Spirv(*include_bytes!("../spirv/classic_grad.spv"));
 static FBM_GRID_SPV: Spirv<[u8; 23728]> = Spirv(*include_bytes!("../spirv/fbm_grid.spv"));
-static PAPER_FIG1_SPV: Spirv<[u8; 49596]> = Spirv(*include_bytes!("../spirv/paper_fig1.spv"));
-static PAPER_FIG2_SPV: Spirv<[u8; 42644]> = Spirv(*include_bytes!("../spirv/paper_fig2.spv"));
+static PAPER_FIG1_SPV: Spirv<[u8; 49580]> = Spirv(*include_bytes!("../spirv/paper_fig1.spv"));
+static PAPER_FIG2_SPV: Spirv<[u8; 42628]> = Spirv(*include_bytes!("../spirv/paper_fig2.spv"));
 static NOISE2_SPV: Spirv<[u8; 15168]> = Spirv(*include_bytes!("../spirv/noise2.spv"));
 static NOISE2_BUFFER_SPV: Spirv<[u8; 12156]> = Spirv(*include_bytes!("../spirv/noise2_buffer.spv"));
 static NOISE2_GRAD_SPV: Spirv<[u8; 16912]> = Spirv(*include_bytes!("../spirv/noise2_grad.spv"));
@@ -738,7 +738,7 @@ pub static NOISE_PERIODIC: Module = Module {
 pub static CLASSIC: Module = Module {
     name: "classic",
     spirv: CLASSIC_SPV.words(),
-    sha256: "61106891a4e87df648a61da026d8a5b830c1d4933f0166fe2218854965945851",
+    sha256: "c9135bc35ecda7c44f31afcc39f540601e1706d62a7ed71051479ec57d9e9786",
     source: "glsl/kernels/classic.comp",
     defines: &[],
     kind: Kind::Point(PointFn::Classic),
@@ -789,7 +789,7 @@ pub static CLASSIC: Module = Module {
 pub static CLASSIC_GRAD: Module = Module {
     name: "classic_grad",
     spirv: CLASSIC_GRAD_SPV.words(),
-    sha256: "9c363157cf0e772f1eb8c8a9d1d1188543ad191ee6071183568f6bc434a2b2f8",
+    sha256: "2515f23e7d073a82f44f817a7e985833b59cafec179496aaa3005d036f196ca0",
     source: "glsl/kernels/classic_grad.comp",
     defines: &[],
     kind: Kind::Point(PointFn::ClassicGrad),
@@ -918,7 +918,7 @@ pub static FBM_GRID: Module = Module {
 pub static PAPER_FIG1: Module = Module {
     name: "paper_fig1",
     spirv: PAPER_FIG1_SPV.words(),
-    sha256: "2b0bcfb641e2e77b00c0329e76749466f97753f1f2a005a5c128fee539f6947c",
+    sha256: "1923c2fdea301384e25014627272700848590cc4449c4dc4b0b74304d0a8393c",
     source: "glsl/kernels/paper_fig1.comp",
     defines: &[],
     kind: Kind::Figure(Figure::Fig1),
@@ -973,7 +973,7 @@ pub static PAPER_FIG1: Module = Module {
 pub static PAPER_FIG2: Module = Module {
     name: "paper_fig2",
     spirv: PAPER_FIG2_SPV.words(),
-    sha256: "6151911753c9d1849650a32c022d6e3bdc4905c9583c7ab906ae53f0364ff8b3",
+    sha256: "e3253adf86c9c5a8ea9d0c87d802cb912fb3f1d0845eb9ae270972dd23e5421c",
     source: "glsl/kernels/paper_fig2.comp",
     defines: &[],
     kind: Kind::Figure(Figure::Fig2),

@@ -288,13 +288,15 @@ fn inoise_tiled3(p: vec3<f32>, octaves: i32, frequency: f32, lacunarity: f32, ga
 // words, each byte (gx + 1) | (gy + 1) << 2 | (gz + 1) << 4 (docs/SPEC.md §11). The words
 // come from inoise_i_p_word and inoise_i_expanded_word (tables_embedded.wgsl or tables_buffer.wgsl).
 
-// Classic gradients: 256 x (x, y, z) as f32 bit patterns, exact by construction.
-var<private> inoise_i_classic_bits: array<u32, 768> = INOISE_TABLE_CLASSIC_BITS;
+// Classic gradients: G[i] = (x[i], y[i], z[i]) as f32 bit patterns, exact by construction.
+// Three tables of 256 words, not one of 768: lavapipe's JIT time grows faster than a private
+// array's length (docs/SHADERS.md, "Table storage").
+var<private> inoise_i_classic_x: array<u32, 256> = INOISE_TABLE_CLASSIC_X;
+var<private> inoise_i_classic_y: array<u32, 256> = INOISE_TABLE_CLASSIC_Y;
+var<private> inoise_i_classic_z: array<u32, 256> = INOISE_TABLE_CLASSIC_Z;
 
 fn inoise_i_classic_gradient(i: i32) -> vec3<f32> {
-    let k = 3 * i;
-    return vec3<f32>(bitcast<f32>(inoise_i_classic_bits[k]), bitcast<f32>(inoise_i_classic_bits[k + 1]),
-                     bitcast<f32>(inoise_i_classic_bits[k + 2]));
+    return bitcast<vec3<f32>>(vec3<u32>(inoise_i_classic_x[i], inoise_i_classic_y[i], inoise_i_classic_z[i]));
 }
 
 // P[n] for n in 0..512.

@@ -1,8 +1,8 @@
 //! The tables the GLSL include and the WGSL library embed, taken from `crates/inoise` once:
 //! Perlin's permutation and the expanded gradient table packed four bytes to a word exactly as
 //! `inoise::Perm::gpu_words()` lays out the GPU buffer (docs/SPEC.md §11), the 16 gradient
-//! slots as three 2-bit-field words, and the classic gradients as f32 bit patterns (exact, no
-//! decimal round trip to trust). `glsl_tables` and `wgsl` only spell them.
+//! slots as three 2-bit-field words, and the classic gradients as three tables (x, y, z) of f32 bit
+//! patterns (exact, no decimal round trip to trust). `glsl_tables` and `wgsl` only spell them.
 
 use inoise::Perm;
 use inoise::tables::{CLASSIC_GRAD_F32, GRAD16};
@@ -28,7 +28,7 @@ fn tables(bitcast: &str) -> Vec<Table> {
     let words = Perm::PERLIN.gpu_words();
     let table = |comment: &str, name, value| Table { comment: comment.to_string(), name, value };
     let grad16 = |axis: usize| GRAD16.iter().enumerate().fold(0, |w, (h, g)| w | ((g[axis] + 1) as u32) << (2 * h));
-    let classic: Vec<u32> = CLASSIC_GRAD_F32.iter().flatten().map(|v| v.to_bits()).collect();
+    let classic = |axis: usize| Value::Words(CLASSIC_GRAD_F32.iter().map(|g| g[axis].to_bits()).collect());
     vec![
         table(
             "P[0..512]: entry n in bits 8*(n&3).. of word n>>2.",
@@ -44,10 +44,12 @@ fn tables(bitcast: &str) -> Vec<Table> {
         table("", "INOISE_TABLE_GRAD16_Y", Value::Word(grad16(1))),
         table("", "INOISE_TABLE_GRAD16_Z", Value::Word(grad16(2))),
         table(
-            &format!("Classic gradients G[0..256] as (x, y, z) f32 bit patterns ({bitcast})."),
-            "INOISE_TABLE_CLASSIC_BITS",
-            Value::Words(classic),
+            &format!("Classic gradients G[0..256].x (resp. .y, .z) as f32 bit patterns ({bitcast})."),
+            "INOISE_TABLE_CLASSIC_X",
+            classic(0),
         ),
+        table("", "INOISE_TABLE_CLASSIC_Y", classic(1)),
+        table("", "INOISE_TABLE_CLASSIC_Z", classic(2)),
     ]
 }
 
