@@ -50,7 +50,9 @@ fn group(c: &mut Criterion, name: &str, size: usize, step: f32, full: bool) {
     let o = [0.0f32; 2];
     let s = [step; 2];
 
-    for (label, isa) in [("", Isa::best()), ("_avx2", Isa::Avx2), ("_portable", Isa::Portable)] {
+    let copies = [("", Isa::best()), ("_avx512", Isa::Avx512), ("_avx2", Isa::Avx2), ("_portable", Isa::Portable)];
+    // A copy this processor lacks would run the next one down under its name.
+    for (label, isa) in copies.into_iter().filter(|(_, isa)| isa.available()) {
         if !full && !label.is_empty() {
             continue;
         }

@@ -77,10 +77,15 @@ fn bench(c: &mut Criterion) {
         })
     });
     for (name, isa) in [
+        ("inoise_batch_f32_avx512", Isa::Avx512),
         ("inoise_batch_f32_avx2", Isa::Avx2),
         ("inoise_batch_f32_avx2_loads", Isa::Avx2Loads),
         ("inoise_batch_f32_portable", Isa::Portable),
     ] {
+        // A copy this processor lacks would run the next one down under its name.
+        if !isa.available() {
+            continue;
+        }
         g.bench_function(name, |b| {
             b.iter(|| {
                 noise3_batch_f32_with(isa, &perlin, black_box(&p32), &mut out).unwrap();
@@ -157,7 +162,9 @@ fn bench(c: &mut Criterion) {
         })
     });
     // Each kernel copy in 2-D and in 3-D, and a period other than 256 (no pair tables).
-    for (name, isa) in [("avx2", Isa::Avx2), ("avx2_loads", Isa::Avx2Loads), ("portable", Isa::Portable)] {
+    let copies =
+        [("avx512", Isa::Avx512), ("avx2", Isa::Avx2), ("avx2_loads", Isa::Avx2Loads), ("portable", Isa::Portable)];
+    for (name, isa) in copies.into_iter().filter(|(_, isa)| isa.available()) {
         g.bench_function(format!("inoise_noise2_batch_f32_{name}"), |b| {
             b.iter(|| {
                 noise2_batch_f32_with(isa, &perlin, black_box(&q32), &mut out).unwrap();
