@@ -107,7 +107,7 @@ pub fn noise3_batch_f32(noise: &Noise, points: &[[f32; 3]], out: &mut [f32]) -> 
 ///
 /// Returns [`BatchError`] without writing anything if the lengths differ.
 pub fn noise2_batch_f32(noise: &Noise, points: &[[f32; 2]], out: &mut [f32]) -> Result<(), BatchError> {
-    noise2_batch_f32_with(Isa::best(), noise, points, out)
+    noise2_batch_f32_with(Isa::best_2d(), noise, points, out)
 }
 
 /// [`noise2_batch_f32`] with a chosen kernel copy: `isa` if the processor can run it,
@@ -331,10 +331,10 @@ impl Isa {
         }
     }
 
-    /// The copy [`noise3_batch_f32`] and [`noise2_batch_f32`] use: AVX-512F where the
-    /// processor has it; else, with AVX2, the scalar-load copy on AMD processors and the
-    /// gather copy on others; else the portable copy. The AVX-512F and AMD choices are the
-    /// fastest copies measured on an Intel Xeon and an AMD Zen 3; the Intel AVX2 one is the
+    /// The copy [`noise3_batch_f32`] and the grid fills use: AVX-512F where the processor has
+    /// it; else, with AVX2, the scalar-load copy on AMD processors and the gather copy on
+    /// others; else the portable copy. The AVX-512F and AMD choices are the fastest copies
+    /// measured on an Intel Xeon, an AMD Zen 3 and an AMD Zen 5; the Intel AVX2 one is the
     /// Xeon's AVX2 choice, not measured on an AVX2-only processor (`docs/BENCHMARKS.md`,
     /// "Which copy runs where").
     pub fn best() -> Isa {
@@ -344,6 +344,17 @@ impl Isa {
             if amd() { Isa::Avx2Loads } else { Isa::Avx2 }
         } else {
             Isa::Portable
+        }
+    }
+
+    /// The copy [`noise2_batch_f32`] uses: [`Isa::best`], except on an AMD processor with
+    /// AVX-512F, where the scalar-load copy runs 2-D points 2.4-2.6x as fast as the 16-lane
+    /// gathers (AMD Zen 5, family 26, where the gathers still win in 3-D and in grids; Zen 4
+    /// not measured; `docs/BENCHMARKS.md`, "Which copy runs where").
+    pub fn best_2d() -> Isa {
+        match Isa::best() {
+            Isa::Avx512 if amd() => Isa::Avx2Loads,
+            isa => isa,
         }
     }
 }

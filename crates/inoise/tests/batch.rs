@@ -295,9 +295,13 @@ fn length_mismatch_is_an_error_and_writes_nothing() {
 fn kernel_copies() {
     assert!(Isa::Portable.available());
     assert!(Isa::best().available());
+    assert!(Isa::best_2d().available());
+    // The 2-D choice differs from the 3-D one only in giving up AVX-512F for the scalar loads.
+    assert!(Isa::best_2d() == Isa::best() || (Isa::best(), Isa::best_2d()) == (Isa::Avx512, Isa::Avx2Loads));
     eprintln!(
-        "batch kernel here: {:?} (avx2 {}, avx512f {})",
+        "batch kernel here: {:?}, in 2-D {:?} (avx2 {}, avx512f {})",
         Isa::best(),
+        Isa::best_2d(),
         Isa::Avx2.available(),
         Isa::Avx512.available()
     );
