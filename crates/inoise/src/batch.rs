@@ -35,7 +35,7 @@
 //! With the `std` feature (the default) on x86-64, a copy of the kernel compiled for
 //! AVX-512F (lookups as 16-lane gathers) or for AVX2 (8-lane gathers, or scalar loads in
 //! [`Isa::Avx2Loads`], whose period-256 kernel is `batch/avx2.rs`: the loads of one chunk
-//! overlap the arithmetic of the one before) is chosen at run time ([`Isa::best`]);
+//! overlap the arithmetic of the one before) is chosen at run time ([`Isa::best`], [`Isa::best_2d`]);
 //! otherwise the portable copy runs (SSE2 on baseline x86-64, scalar loads). FMA is never
 //! enabled.
 //!
