@@ -33,7 +33,8 @@
 //! signed zeros and NaNs included.
 //!
 //! With the `std` feature (the default) on x86-64, a copy of the kernel compiled for
-//! AVX-512F (lookups as 16-lane gathers) or for AVX2 (8-lane gathers, or scalar loads in
+//! AVX-512F (lookups as 16-lane gathers, or, in 3-D with period 256 and AVX-512 VBMI, byte
+//! permutes of the table held in registers) or for AVX2 (8-lane gathers, or scalar loads in
 //! [`Isa::Avx2Loads`], whose period-256 kernel is `batch/avx2.rs`: the loads of one chunk
 //! overlap the arithmetic of the one before) is chosen at run time ([`Isa::best`], [`Isa::best_2d`]);
 //! otherwise the portable copy runs (SSE2 on baseline x86-64, scalar loads). FMA is never
@@ -239,6 +240,13 @@ struct Kernel<'a> {
     /// modulo 256, and `P[a + c1] = P[a + c0 + 1]` because `P` repeats, so 7 lookups give
     /// the 14 of the walk.
     pp: [u32; 512],
+    /// `P[0..256]` as bytes: with period 256 every lookup is `P[i & 255]`, which the AVX-512
+    /// VBMI copy reads from registers (`hashes_vbmi`).
+    #[cfg_attr(
+        not(all(feature = "std", target_arch = "x86_64")),
+        allow(dead_code, reason = "only the run-time-chosen VBMI copy reads it")
+    )]
+    pb: [u8; 256],
     period: [u32; 3],
     /// Every period (of the axes used) is a power of two (256 included): wrap by masking.
     pow2: bool,
@@ -258,10 +266,12 @@ impl<'a> Kernel<'a> {
         }
         let period = noise.period();
         let (p2, pq) = ([0; 512], [0; 512]);
+        let pb = core::array::from_fn(|i| p[i] as u8);
         Kernel {
             noise,
             p,
             pp,
+            pb,
             p2,
             pq,
             period,
@@ -300,6 +310,11 @@ const PORTABLE: u8 = 0;
 const AVX2_LOADS: u8 = 3;
 const AVX2: u8 = 1;
 const AVX512: u8 = 2;
+#[cfg_attr(
+    not(all(feature = "std", target_arch = "x86_64")),
+    allow(dead_code, reason = "only the run-time-chosen copies use it")
+)]
+const AVX512_VBMI: u8 = 4;
 
 /// A copy of the batch kernel. All give the same bits; they differ in speed only.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
@@ -313,7 +328,10 @@ pub enum Isa {
     Avx2Loads,
     /// Compiled for AVX2, with AVX2 gathers (chosen at run time; needs `std`).
     Avx2,
-    /// Compiled for AVX-512F, with 16-lane gathers (chosen at run time; needs `std`).
+    /// Compiled for AVX-512F, with 16-lane gathers; for 3-D points with period 256 on every
+    /// axis, where the processor also has AVX-512 BW and VBMI, the hashing in byte lanes with
+    /// the permutation held in registers instead (`vpermi2b`, no gathers). Chosen at run
+    /// time; needs `std`.
     Avx512,
 }
 
@@ -452,7 +470,20 @@ fn run_avx2_loads(k: &Kernel, input: Input, out: &mut [f32]) {
 #[cfg(all(feature = "std", target_arch = "x86_64"))]
 #[target_feature(enable = "avx512f")]
 fn run_avx512(k: &Kernel, input: Input, out: &mut [f32]) {
-    by_period!(AVX512, 2 * LANES, k, input, out)
+    let vbmi = std::is_x86_feature_detected!("avx512bw") && std::is_x86_feature_detected!("avx512vbmi");
+    if k.pairs && vbmi && !matches!(input, Input::Aos2(_)) {
+        // SAFETY: the processor has AVX-512F (this function's), BW and VBMI, checked above.
+        unsafe { run_avx512_vbmi(k, input, out) }
+    } else {
+        by_period!(AVX512, 2 * LANES, k, input, out)
+    }
+}
+
+/// 3-D points with every period 256: the hashing in byte lanes from registers.
+#[cfg(all(feature = "std", target_arch = "x86_64"))]
+#[target_feature(enable = "avx512f,avx512bw,avx512vbmi")]
+fn run_avx512_vbmi(k: &Kernel, input: Input, out: &mut [f32]) {
+    run_as::<AVX512_VBMI, { 4 * LANES }, true, true>(k, input, out)
 }
 
 /// The portable copy (SSE2 on baseline x86-64).
@@ -664,6 +695,67 @@ fn gather_avx512<const N: usize>(p: &[u32; 512], idx: &UL<N>) -> UL<N> {
     r
 }
 
+/// The eight corner hashes of 64 lanes (`N` = 64) with every period 256, in byte lanes: every
+/// lookup is `P[i & 255]`, and byte addition wraps modulo 256, so each is two `vpermi2b` on
+/// the 256-byte table held in four registers and a blend on the index's top bit. The same
+/// values as the pair-table branch of [`chunk`].
+#[cfg(all(feature = "std", target_arch = "x86_64"))]
+#[target_feature(enable = "avx512f,avx512bw,avx512vbmi")]
+#[inline]
+fn hashes_vbmi<const N: usize>(pb: &[u8; 256], x: &UL<N>, y: &UL<N>, z: &UL<N>) -> [UL<N>; 8] {
+    use core::arch::x86_64::*;
+    // SAFETY (every block below): the loads and stores are of 64 bytes or 16 u32s inside
+    // `pb`, the `[u32; N]` inputs and the `[u32; N]` outputs (`N` a multiple of 64).
+    let t: [__m512i; 4] = core::array::from_fn(|q| unsafe { _mm512_loadu_si512(pb[64 * q..].as_ptr().cast()) });
+    let look = |i: __m512i| {
+        let lo = _mm512_permutex2var_epi8(t[0], i, t[1]);
+        let hi = _mm512_permutex2var_epi8(t[2], i, t[3]);
+        _mm512_mask_blend_epi8(_mm512_movepi8_mask(i), lo, hi)
+    };
+    let bytes = |c: &[u32]| {
+        let q: [__m128i; 4] =
+            core::array::from_fn(|q| _mm512_cvtepi32_epi8(unsafe { _mm512_loadu_si512(c[16 * q..].as_ptr().cast()) }));
+        let v = _mm512_castsi128_si512(q[0]);
+        let v = _mm512_inserti32x4::<1>(v, q[1]);
+        let v = _mm512_inserti32x4::<2>(v, q[2]);
+        _mm512_inserti32x4::<3>(v, q[3])
+    };
+    let one = _mm512_set1_epi8(1);
+    let inc = |v: __m512i| _mm512_add_epi8(v, one);
+    let mut r = [[0u32; N]; 8];
+    for b in 0..N / 64 {
+        let s = 64 * b..64 * (b + 1);
+        let (x, y, z) = (bytes(&x[s.clone()]), bytes(&y[s.clone()]), bytes(&z[s]));
+        let (pa, pb) = (look(x), look(inc(x)));
+        let (a0, a1) = (look(_mm512_add_epi8(pa, y)), look(inc(_mm512_add_epi8(pa, y))));
+        let (b0, b1) = (look(_mm512_add_epi8(pb, y)), look(inc(_mm512_add_epi8(pb, y))));
+        let at = |v: __m512i| _mm512_add_epi8(v, z);
+        let h = [
+            look(at(a0)),
+            look(at(b0)),
+            look(at(a1)),
+            look(at(b1)),
+            look(inc(at(a0))),
+            look(inc(at(b0))),
+            look(inc(at(a1))),
+            look(inc(at(b1))),
+        ];
+        for (r, h) in r.iter_mut().zip(h) {
+            let q = [
+                _mm512_extracti32x4_epi32::<0>(h),
+                _mm512_extracti32x4_epi32::<1>(h),
+                _mm512_extracti32x4_epi32::<2>(h),
+                _mm512_extracti32x4_epi32::<3>(h),
+            ];
+            for (i, q) in q.into_iter().enumerate() {
+                let o = r[64 * b + 16 * i..].as_mut_ptr().cast();
+                unsafe { _mm512_storeu_si512(o, _mm512_cvtepu8_epi32(q)) };
+            }
+        }
+    }
+    r
+}
+
 /// One chunk of points: the scalar walk's two halves ([`corner_indices`] over lanes,
 /// then per lane [`corner_offsets`] and [`trilinear`]) with the Improved Noise weight
 /// and corner.
@@ -680,7 +772,19 @@ fn chunk<const ISA: u8, const N: usize, const POW2: bool, const PAIRS: bool>(
     let p = &k.p;
     // The eight corner hashes, `N` lanes wide, so that the lane loop below is plain f32
     // arithmetic, which is what the compiler vectorises at the machine's width.
-    let h = if PAIRS {
+    #[cfg(all(feature = "std", target_arch = "x86_64"))]
+    let vbmi = ISA == AVX512_VBMI && PAIRS;
+    #[cfg(not(all(feature = "std", target_arch = "x86_64")))]
+    let vbmi = false;
+    let h = if vbmi {
+        #[cfg(all(feature = "std", target_arch = "x86_64"))]
+        // SAFETY: the VBMI copy runs only where the processor has AVX-512F, BW and VBMI.
+        unsafe {
+            hashes_vbmi(&k.pb, &ax.c0, &ay.c0, &az.c0)
+        }
+        #[cfg(not(all(feature = "std", target_arch = "x86_64")))]
+        unreachable!()
+    } else if PAIRS {
         // `corner_indices`' lookups two at a time: `pp[i]` holds `P[i]` and `P[i + 1]`,
         // and each far cell is the near one plus one (modulo 256, which `P` repeats).
         let pp = &k.pp;
