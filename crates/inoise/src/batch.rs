@@ -352,7 +352,8 @@ impl Isa {
     /// The copy [`noise3_batch_f32`] and the grid fills use: AVX-512F where the processor has
     /// it; else, with AVX2, the scalar-load copy on AMD processors and the gather copy on
     /// others; else the portable copy. The AVX-512F and AMD choices are the fastest copies
-    /// measured on an Intel Xeon, an AMD Zen 3 and an AMD Zen 5; the Intel AVX2 one is the
+    /// measured on an Intel Xeon, an AMD Zen 3 and an AMD Zen 5, except for sparse 2-D grids on
+    /// Zen 5 (0.88-0.95x the scalar-load copy there); the Intel AVX2 one is the
     /// Xeon's AVX2 choice, not measured on an AVX2-only processor (`docs/BENCHMARKS.md`,
     /// "Which copy runs where").
     pub fn best() -> Isa {
@@ -367,8 +368,9 @@ impl Isa {
 
     /// The copy [`noise2_batch_f32`] uses: [`Isa::best`], except on an AMD processor with
     /// AVX-512F, where the scalar-load copy runs 2-D points 2.4-2.6x as fast as the 16-lane
-    /// gathers (AMD Zen 5, family 26, where the gathers still win in 3-D and in grids; Zen 4
-    /// not measured; `docs/BENCHMARKS.md`, "Which copy runs where").
+    /// gathers (AMD Zen 5, family 26, where the AVX-512F copy still wins in 3-D, with its
+    /// register hashing, and in dense grids; Zen 4 not measured; `docs/BENCHMARKS.md`, "Which
+    /// copy runs where").
     pub fn best_2d() -> Isa {
         match Isa::best() {
             Isa::Avx512 if amd() => Isa::Avx2Loads,
@@ -695,18 +697,18 @@ fn gather_avx512<const N: usize>(p: &[u32; 512], idx: &UL<N>) -> UL<N> {
     r
 }
 
-/// The eight corner hashes of 64 lanes (`N` = 64) with every period 256, in byte lanes: every
+/// The eight corner hashes of `N` lanes (a multiple of 64) with every period 256, in byte lanes: every
 /// lookup is `P[i & 255]`, and byte addition wraps modulo 256, so each is two `vpermi2b` on
 /// the 256-byte table held in four registers and a blend on the index's top bit. The same
 /// values as the pair-table branch of [`chunk`].
 #[cfg(all(feature = "std", target_arch = "x86_64"))]
 #[target_feature(enable = "avx512f,avx512bw,avx512vbmi")]
 #[inline]
-fn hashes_vbmi<const N: usize>(pb: &[u8; 256], x: &UL<N>, y: &UL<N>, z: &UL<N>) -> [UL<N>; 8] {
+fn hashes_vbmi<const N: usize>(table: &[u8; 256], x: &UL<N>, y: &UL<N>, z: &UL<N>) -> [UL<N>; 8] {
     use core::arch::x86_64::*;
     // SAFETY (every block below): the loads and stores are of 64 bytes or 16 u32s inside
-    // `pb`, the `[u32; N]` inputs and the `[u32; N]` outputs (`N` a multiple of 64).
-    let t: [__m512i; 4] = core::array::from_fn(|q| unsafe { _mm512_loadu_si512(pb[64 * q..].as_ptr().cast()) });
+    // `table`, the `[u32; N]` inputs and the `[u32; N]` outputs (`N` a multiple of 64).
+    let t: [__m512i; 4] = core::array::from_fn(|q| unsafe { _mm512_loadu_si512(table[64 * q..].as_ptr().cast()) });
     let look = |i: __m512i| {
         let lo = _mm512_permutex2var_epi8(t[0], i, t[1]);
         let hi = _mm512_permutex2var_epi8(t[2], i, t[3]);
