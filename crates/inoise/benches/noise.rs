@@ -181,7 +181,7 @@ fn bench(c: &mut Criterion) {
     let p128 = Noise::PERLIN.periodic([128, 256, 256]).unwrap();
     g.bench_function("inoise_noise2_batch_f32_period128", |b| {
         b.iter(|| {
-            noise2_batch_f32_with(Isa::best_2d(), &p128, black_box(&q32), &mut out).unwrap();
+            noise2_batch_f32_with(Isa::best_2d(&p128), &p128, black_box(&q32), &mut out).unwrap();
             black_box(&out);
         })
     });

@@ -33,8 +33,8 @@
 //! signed zeros and NaNs included.
 //!
 //! With the `std` feature (the default) on x86-64, a copy of the kernel compiled for
-//! AVX-512F (lookups as 16-lane gathers, or, in 3-D with period 256 and AVX-512 VBMI, byte
-//! permutes of the table held in registers) or for AVX2 (8-lane gathers, or scalar loads in
+//! AVX-512F (lookups as 16-lane gathers, or, with period 256 and AVX-512 VBMI, the kernel of
+//! `batch/avx512.rs`: byte permutes of the table held in registers) or for AVX2 (8-lane gathers, or scalar loads in
 //! [`Isa::Avx2Loads`], whose period-256 kernel is `batch/avx2.rs`: the loads of one chunk
 //! overlap the arithmetic of the one before) is chosen at run time ([`Isa::best`], [`Isa::best_2d`]);
 //! otherwise the portable copy runs (SSE2 on baseline x86-64, scalar loads). FMA is never
@@ -60,6 +60,8 @@
 
 #[cfg(all(feature = "std", target_arch = "x86_64"))]
 mod avx2;
+#[cfg(all(feature = "std", target_arch = "x86_64"))]
+mod avx512;
 
 use crate::lattice::{Index, bilinear, corner_hashes2, corner_indices, corner_offsets, corner_offsets2, trilinear};
 use crate::noise::{Fade, Noise};
@@ -108,7 +110,7 @@ pub fn noise3_batch_f32(noise: &Noise, points: &[[f32; 3]], out: &mut [f32]) -> 
 ///
 /// Returns [`BatchError`] without writing anything if the lengths differ.
 pub fn noise2_batch_f32(noise: &Noise, points: &[[f32; 2]], out: &mut [f32]) -> Result<(), BatchError> {
-    noise2_batch_f32_with(Isa::best_2d(), noise, points, out)
+    noise2_batch_f32_with(Isa::best_2d(noise), noise, points, out)
 }
 
 /// [`noise2_batch_f32`] with a chosen kernel copy: `isa` if the processor can run it,
@@ -241,12 +243,19 @@ struct Kernel<'a> {
     /// the 14 of the walk.
     pp: [u32; 512],
     /// `P[0..256]` as bytes: with period 256 every lookup is `P[i & 255]`, which the AVX-512
-    /// VBMI copy reads from registers (`hashes_vbmi`).
+    /// VBMI kernel reads from registers (`batch/avx512.rs`).
     #[cfg_attr(
         not(all(feature = "std", target_arch = "x86_64")),
         allow(dead_code, reason = "only the run-time-chosen VBMI copy reads it")
     )]
     pb: [u8; 256],
+    /// 2-D only (else zeros): `P2[0..256]` as bytes (`P2` repeats modulo 256 as `P` does), for
+    /// the AVX-512 VBMI copy.
+    #[cfg_attr(
+        not(all(feature = "std", target_arch = "x86_64")),
+        allow(dead_code, reason = "only the run-time-chosen VBMI copy reads it")
+    )]
+    pb2: [u8; 256],
     period: [u32; 3],
     /// Every period (of the axes used) is a power of two (256 included): wrap by masking.
     pow2: bool,
@@ -272,6 +281,7 @@ impl<'a> Kernel<'a> {
             p,
             pp,
             pb,
+            pb2: [0; 256],
             p2,
             pq,
             period,
@@ -291,6 +301,7 @@ impl<'a> Kernel<'a> {
         for i in 0..512 {
             k.pq[i] = k.p2[i] | k.p2[(i + 1) & 511] << 8;
         }
+        k.pb2 = core::array::from_fn(|i| c[i]);
         let xy = [k.period[0], k.period[1]];
         k.pow2 = xy.iter().all(|p| p.is_power_of_two());
         k.pairs = xy == [256; 2];
@@ -310,11 +321,6 @@ const PORTABLE: u8 = 0;
 const AVX2_LOADS: u8 = 3;
 const AVX2: u8 = 1;
 const AVX512: u8 = 2;
-#[cfg_attr(
-    not(all(feature = "std", target_arch = "x86_64")),
-    allow(dead_code, reason = "only the run-time-chosen copies use it")
-)]
-const AVX512_VBMI: u8 = 4;
 
 /// A copy of the batch kernel. All give the same bits; they differ in speed only.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
@@ -328,10 +334,10 @@ pub enum Isa {
     Avx2Loads,
     /// Compiled for AVX2, with AVX2 gathers (chosen at run time; needs `std`).
     Avx2,
-    /// Compiled for AVX-512F, with 16-lane gathers; for 3-D points with period 256 on every
-    /// axis, where the processor also has AVX-512 BW and VBMI, the hashing in byte lanes with
-    /// the permutation held in registers instead (`vpermi2b`, no gathers). Chosen at run
-    /// time; needs `std`.
+    /// Compiled for AVX-512F, with 16-lane gathers; with period 256 on every axis used, where
+    /// the processor also has AVX-512 BW and VBMI, a kernel written for it (`batch/avx512.rs`)
+    /// that hashes in byte lanes with the permutation held in registers (`vpermi2b`, no
+    /// gathers) and shades in registers. Chosen at run time; needs `std`.
     Avx512,
 }
 
@@ -352,8 +358,7 @@ impl Isa {
     /// The copy [`noise3_batch_f32`] and the grid fills use: AVX-512F where the processor has
     /// it; else, with AVX2, the scalar-load copy on AMD processors and the gather copy on
     /// others; else the portable copy. The AVX-512F and AMD choices are the fastest copies
-    /// measured on an Intel Xeon, an AMD Zen 3 and an AMD Zen 5, except for sparse 2-D grids on
-    /// Zen 5 (0.88-0.95x the scalar-load copy there); the Intel AVX2 one is the
+    /// measured on an Intel Xeon, an AMD Zen 3 and an AMD Zen 5; the Intel AVX2 one is the
     /// Xeon's AVX2 choice, not measured on an AVX2-only processor (`docs/BENCHMARKS.md`,
     /// "Which copy runs where").
     pub fn best() -> Isa {
@@ -366,17 +371,28 @@ impl Isa {
         }
     }
 
-    /// The copy [`noise2_batch_f32`] uses: [`Isa::best`], except on an AMD processor with
-    /// AVX-512F, where the scalar-load copy runs 2-D points 2.4-2.6x as fast as the 16-lane
-    /// gathers (AMD Zen 5, family 26, where the AVX-512F copy still wins in 3-D, with its
-    /// register hashing, and in dense grids; Zen 4 not measured; `docs/BENCHMARKS.md`, "Which
+    /// The copy [`noise2_batch_f32`] uses for `noise`: [`Isa::best`], except on an AMD
+    /// processor with AVX-512F where that copy would gather (the periods in x and y not both
+    /// 256, or no AVX-512 VBMI): there the scalar-load copy, 1.3x the 16-lane gathers for 2-D
+    /// points with period 128 on an AMD Zen 5 (family 26), where the register kernel runs
+    /// period 256 at 2.6x the scalar loads (Zen 4 not measured; `docs/BENCHMARKS.md`, "Which
     /// copy runs where").
-    pub fn best_2d() -> Isa {
+    pub fn best_2d(noise: &Noise) -> Isa {
+        let p = noise.period();
         match Isa::best() {
-            Isa::Avx512 if amd() => Isa::Avx2Loads,
+            Isa::Avx512 if amd() && !(p[0] == 256 && p[1] == 256 && vbmi()) => Isa::Avx2Loads,
             isa => isa,
         }
     }
+}
+
+/// The processor has AVX-512 BW and VBMI, which the register kernel (`batch/avx512.rs`) needs
+/// beside AVX-512F.
+fn vbmi() -> bool {
+    #[cfg(all(feature = "std", target_arch = "x86_64"))]
+    return std::is_x86_feature_detected!("avx512bw") && std::is_x86_feature_detected!("avx512vbmi");
+    #[cfg(not(all(feature = "std", target_arch = "x86_64")))]
+    false
 }
 
 /// An AMD processor, where the scalar-load copy beats the gathers (measured on family 25,
@@ -472,20 +488,13 @@ fn run_avx2_loads(k: &Kernel, input: Input, out: &mut [f32]) {
 #[cfg(all(feature = "std", target_arch = "x86_64"))]
 #[target_feature(enable = "avx512f")]
 fn run_avx512(k: &Kernel, input: Input, out: &mut [f32]) {
-    let vbmi = std::is_x86_feature_detected!("avx512bw") && std::is_x86_feature_detected!("avx512vbmi");
-    if k.pairs && vbmi && !matches!(input, Input::Aos2(_)) {
-        // SAFETY: the processor has AVX-512F (this function's), BW and VBMI, checked above.
-        unsafe { run_avx512_vbmi(k, input, out) }
+    if k.pairs && vbmi() {
+        // SAFETY: the processor has AVX-512F (this function's), BW and VBMI, checked above;
+        // every period is 256.
+        unsafe { avx512::run(k, input, out) }
     } else {
         by_period!(AVX512, 2 * LANES, k, input, out)
     }
-}
-
-/// 3-D points with every period 256: the hashing in byte lanes from registers.
-#[cfg(all(feature = "std", target_arch = "x86_64"))]
-#[target_feature(enable = "avx512f,avx512bw,avx512vbmi")]
-fn run_avx512_vbmi(k: &Kernel, input: Input, out: &mut [f32]) {
-    run_as::<AVX512_VBMI, { 4 * LANES }, true, true>(k, input, out)
 }
 
 /// The portable copy (SSE2 on baseline x86-64).
@@ -545,6 +554,22 @@ fn run_as<const ISA: u8, const W: usize, const POW2: bool, const PAIRS: bool>(
             _ => chunk::<ISA, W, POW2, PAIRS>(k, &x, &y, &z),
         };
         out[full..].copy_from_slice(&v[..n - full]);
+    }
+}
+
+/// The lanes of a chunk from `start` that a vector kernel did not compute exactly (bit `l`
+/// of `ok` clear for lane `l`), by the scalar function.
+#[cfg(all(feature = "std", target_arch = "x86_64"))]
+#[cold]
+fn redo(k: &Kernel, input: Input, start: usize, ok: u64, out: &mut [f32]) {
+    for (l, o) in out.iter_mut().enumerate() {
+        if ok & (1 << l) == 0 {
+            let p = input.point(start + l);
+            *o = match input {
+                Input::Aos2(_) => k.noise.noise2([p[0], p[1]]),
+                _ => k.noise.noise(p),
+            };
+        }
     }
 }
 
@@ -697,67 +722,6 @@ fn gather_avx512<const N: usize>(p: &[u32; 512], idx: &UL<N>) -> UL<N> {
     r
 }
 
-/// The eight corner hashes of `N` lanes (a multiple of 64) with every period 256, in byte lanes: every
-/// lookup is `P[i & 255]`, and byte addition wraps modulo 256, so each is two `vpermi2b` on
-/// the 256-byte table held in four registers and a blend on the index's top bit. The same
-/// values as the pair-table branch of [`chunk`].
-#[cfg(all(feature = "std", target_arch = "x86_64"))]
-#[target_feature(enable = "avx512f,avx512bw,avx512vbmi")]
-#[inline]
-fn hashes_vbmi<const N: usize>(table: &[u8; 256], x: &UL<N>, y: &UL<N>, z: &UL<N>) -> [UL<N>; 8] {
-    use core::arch::x86_64::*;
-    // SAFETY (every block below): the loads and stores are of 64 bytes or 16 u32s inside
-    // `table`, the `[u32; N]` inputs and the `[u32; N]` outputs (`N` a multiple of 64).
-    let t: [__m512i; 4] = core::array::from_fn(|q| unsafe { _mm512_loadu_si512(table[64 * q..].as_ptr().cast()) });
-    let look = |i: __m512i| {
-        let lo = _mm512_permutex2var_epi8(t[0], i, t[1]);
-        let hi = _mm512_permutex2var_epi8(t[2], i, t[3]);
-        _mm512_mask_blend_epi8(_mm512_movepi8_mask(i), lo, hi)
-    };
-    let bytes = |c: &[u32]| {
-        let q: [__m128i; 4] =
-            core::array::from_fn(|q| _mm512_cvtepi32_epi8(unsafe { _mm512_loadu_si512(c[16 * q..].as_ptr().cast()) }));
-        let v = _mm512_castsi128_si512(q[0]);
-        let v = _mm512_inserti32x4::<1>(v, q[1]);
-        let v = _mm512_inserti32x4::<2>(v, q[2]);
-        _mm512_inserti32x4::<3>(v, q[3])
-    };
-    let one = _mm512_set1_epi8(1);
-    let inc = |v: __m512i| _mm512_add_epi8(v, one);
-    let mut r = [[0u32; N]; 8];
-    for b in 0..N / 64 {
-        let s = 64 * b..64 * (b + 1);
-        let (x, y, z) = (bytes(&x[s.clone()]), bytes(&y[s.clone()]), bytes(&z[s]));
-        let (pa, pb) = (look(x), look(inc(x)));
-        let (a0, a1) = (look(_mm512_add_epi8(pa, y)), look(inc(_mm512_add_epi8(pa, y))));
-        let (b0, b1) = (look(_mm512_add_epi8(pb, y)), look(inc(_mm512_add_epi8(pb, y))));
-        let at = |v: __m512i| _mm512_add_epi8(v, z);
-        let h = [
-            look(at(a0)),
-            look(at(b0)),
-            look(at(a1)),
-            look(at(b1)),
-            look(inc(at(a0))),
-            look(inc(at(b0))),
-            look(inc(at(a1))),
-            look(inc(at(b1))),
-        ];
-        for (r, h) in r.iter_mut().zip(h) {
-            let q = [
-                _mm512_extracti32x4_epi32::<0>(h),
-                _mm512_extracti32x4_epi32::<1>(h),
-                _mm512_extracti32x4_epi32::<2>(h),
-                _mm512_extracti32x4_epi32::<3>(h),
-            ];
-            for (i, q) in q.into_iter().enumerate() {
-                let o = r[64 * b + 16 * i..].as_mut_ptr().cast();
-                unsafe { _mm512_storeu_si512(o, _mm512_cvtepu8_epi32(q)) };
-            }
-        }
-    }
-    r
-}
-
 /// One chunk of points: the scalar walk's two halves ([`corner_indices`] over lanes,
 /// then per lane [`corner_offsets`] and [`trilinear`]) with the Improved Noise weight
 /// and corner.
@@ -774,19 +738,7 @@ fn chunk<const ISA: u8, const N: usize, const POW2: bool, const PAIRS: bool>(
     let p = &k.p;
     // The eight corner hashes, `N` lanes wide, so that the lane loop below is plain f32
     // arithmetic, which is what the compiler vectorises at the machine's width.
-    #[cfg(all(feature = "std", target_arch = "x86_64"))]
-    let vbmi = ISA == AVX512_VBMI && PAIRS;
-    #[cfg(not(all(feature = "std", target_arch = "x86_64")))]
-    let vbmi = false;
-    let h = if vbmi {
-        #[cfg(all(feature = "std", target_arch = "x86_64"))]
-        // SAFETY: the VBMI copy runs only where the processor has AVX-512F, BW and VBMI.
-        unsafe {
-            hashes_vbmi(&k.pb, &ax.c0, &ay.c0, &az.c0)
-        }
-        #[cfg(not(all(feature = "std", target_arch = "x86_64")))]
-        unreachable!()
-    } else if PAIRS {
+    let h = if PAIRS {
         // `corner_indices`' lookups two at a time: `pp[i]` holds `P[i]` and `P[i + 1]`,
         // and each far cell is the near one plus one (modulo 256, which `P` repeats).
         let pp = &k.pp;

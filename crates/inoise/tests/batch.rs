@@ -295,13 +295,26 @@ fn length_mismatch_is_an_error_and_writes_nothing() {
 fn kernel_copies() {
     assert!(Isa::Portable.available());
     assert!(Isa::best().available());
-    assert!(Isa::best_2d().available());
-    // The 2-D choice differs from the 3-D one only in giving up AVX-512F for the scalar loads.
-    assert!(Isa::best_2d() == Isa::best() || (Isa::best(), Isa::best_2d()) == (Isa::Avx512, Isa::Avx2Loads));
+    let p128 = Noise::PERLIN.periodic([128, 256, 256]).unwrap();
+    for noise in [&Noise::PERLIN, &p128] {
+        let two = Isa::best_2d(noise);
+        assert!(two.available());
+        // The 2-D choice differs from the 3-D one only in giving up AVX-512F for the scalar loads.
+        assert!(two == Isa::best() || (Isa::best(), two) == (Isa::Avx512, Isa::Avx2Loads));
+    }
+    // Where the register kernel runs, period 256 keeps it in 2-D.
+    #[cfg(target_arch = "x86_64")]
+    let vbmi = is_x86_feature_detected!("avx512vbmi") && is_x86_feature_detected!("avx512bw");
+    #[cfg(not(target_arch = "x86_64"))]
+    let vbmi = false;
+    if Isa::best() == Isa::Avx512 && vbmi {
+        assert_eq!(Isa::best_2d(&Noise::PERLIN), Isa::Avx512);
+    }
     eprintln!(
-        "batch kernel here: {:?}, in 2-D {:?} (avx2 {}, avx512f {})",
+        "batch kernel here: {:?}, in 2-D {:?}, with period 128 {:?} (avx2 {}, avx512f {}, vbmi {vbmi})",
         Isa::best(),
-        Isa::best_2d(),
+        Isa::best_2d(&Noise::PERLIN),
+        Isa::best_2d(&p128),
         Isa::Avx2.available(),
         Isa::Avx512.available()
     );

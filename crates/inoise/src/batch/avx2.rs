@@ -119,24 +119,6 @@ unsafe fn deinterleave2(p: *const f32) -> (__m256, __m256) {
     (halves(x), halves(y))
 }
 
-/// The scalar function at one point of the input.
-fn scalar(k: &Kernel, input: Input, p: [f32; 3]) -> f32 {
-    match input {
-        Input::Aos2(_) => k.noise.noise2([p[0], p[1]]),
-        _ => k.noise.noise(p),
-    }
-}
-
-/// The lanes of a chunk that the vector path does not compute exactly, by the scalar function.
-#[cold]
-fn redo(k: &Kernel, input: Input, start: usize, ok: i32, out: &mut [f32]) {
-    for (l, o) in out.iter_mut().enumerate() {
-        if ok & (1 << l) == 0 {
-            *o = scalar(k, input, input.point(start + l));
-        }
-    }
-}
-
 /// Cells, as the scalar hashing reads them: x, y and z rows of 8 lanes.
 type Cells = [[u32; W]; 3];
 
@@ -348,7 +330,7 @@ fn run_dim<const D: usize>(k: &Kernel, input: Input, out: &mut [f32]) {
         // Padding lanes count as exact.
         let ok = cur.ok | !((1 << lanes) - 1);
         if ok != -1 {
-            redo(k, input, start, ok, o);
+            super::redo(k, input, start, ok as u32 as u64, o);
         }
         cur = next;
         which = 1 - which;

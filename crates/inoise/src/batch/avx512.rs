@@ -1,0 +1,493 @@
+//! The [`super::Isa::Avx512`] kernel for period 256 on every axis used (Perlin's noise and
+//! every seeded one), 3-D and 2-D points, where the processor has AVX-512 BW and VBMI as well
+//! as F: the whole walk in registers, written with intrinsics.
+//!
+//! With period 256 every lookup is `P[i & 255]`, and byte addition wraps modulo 256, so the
+//! hashing runs in byte lanes, 64 points a block: the table (`Kernel::pb`, and in 2-D the
+//! composed one, `Kernel::pb2`) sits in four registers, and one lookup of 64 lanes is two
+//! `vpermi2b` and a blend on the index's top bit; no gathers and no loads. A block goes in
+//! three steps. `axes`: the cells (`floor`, exact, sign of zero included; its truncation)
+//! and the fractions of 16 points at a time, the cells packed into bytes. `hash3` /
+//! `hash2`: the walk's 14 lookups (6 in 2-D), then each corner's slot (the hash's low 4
+//! bits) turned by two more byte permutes into the two term bytes of `grad` ([`terms`]:
+//! `grad_select`'s `u + v` as `A + B`, `A` one of x, y and `B` one of y, z). `shade3` /
+//! `shade2`, 16 points at a time: each corner's term bytes spread into its point's 32-bit
+//! lane, where they index `vpermi2ps` (the term) and carry its sign bit; the fade and the
+//! interpolation as the scalar walk's multiplies and adds in its order, never fused. A
+//! lane outside `|x| < 2^31` (huge, infinite, NaN) is redone by the scalar function, as in
+//! the other copies. `tests/batch.rs` holds this kernel to `Noise::noise` and
+//! `Noise::noise2` bit for bit where the processor has VBMI.
+//!
+//! Only `run` is compiled for AVX-512 (`#[target_feature]`); every helper is an
+//! `#[inline(always)]` `unsafe fn` (its contract: the processor has the features), because a
+//! `#[target_feature]` function cannot be `#[inline(always)]`, and with `#[inline]` the
+//! compiler left `load` and `shade3` calls, each one taking the block's vectors through
+//! memory.
+
+use core::arch::x86_64::*;
+
+use super::{Input, Kernel};
+
+/// Points a 32-bit vector holds.
+const G: usize = 16;
+/// Points a block hashes at once: one byte lane each.
+const B: usize = 64;
+
+/// 64 bytes as a vector (every bit pattern is a valid `__m512i`).
+const fn bytes(t: [u8; 64]) -> __m512i {
+    // SAFETY: 64 bytes as a 512-bit vector.
+    unsafe { core::mem::transmute::<[u8; 64], __m512i>(t) }
+}
+
+/// 16 lanes as a vector.
+const fn lanes(t: [u32; 16]) -> __m512i {
+    // SAFETY: 64 bytes as a 512-bit vector.
+    unsafe { core::mem::transmute::<[u32; 16], __m512i>(t) }
+}
+
+/// [`super::grad_select`] as a sum of two terms, `A + B`, with `A` one of `x`, `y` and `B`
+/// one of `y`, `z`, each maybe negated: for slot `h`, `(A is y, A negated, B is z, B
+/// negated)`. `grad_select` adds `u` and `v`, `u` one of `x`, `y` and `v` one of `y`, `x`,
+/// `z`; where `v` is `z`, `A` is `u` and `B` is `z`; otherwise `u` and `v` are `x` and `y` in
+/// some order, and `A` is the `x` one, `B` the `y` one, each with its sign (addition
+/// commutes, bit for bit).
+const fn terms(h: usize) -> (bool, bool, bool, bool) {
+    let (u_is_y, neg_u, neg_v) = (h >= 8, h & 1 != 0, h & 2 != 0);
+    let v_is_z = !(h < 4 || h == 12 || h == 14);
+    if v_is_z {
+        (u_is_y, neg_u, true, neg_v)
+    } else if u_is_y {
+        (false, neg_v, false, neg_u)
+    } else {
+        (false, neg_u, false, neg_v)
+    }
+}
+
+/// The two bytes of a corner's terms by slot (`vpermb` reads an index's low 6 bits, so a
+/// hash byte finds slot `h & 15` at entry `h`): `TERMS[0]` has `A is y` in bit 4 and `B
+/// negated` in bit 7, `TERMS[1]` `B is z` in bit 4 and `A negated` in bit 7 (so that one
+/// rotation swaps their places, [`grad`]).
+const TERMS: [__m512i; 2] = {
+    let mut t = [[0u8; 64]; 2];
+    let mut h = 0;
+    while h < 64 {
+        let (a_y, neg_a, b_z, neg_b) = terms(h & 15);
+        t[0][h] = (neg_b as u8) << 7 | (a_y as u8) << 4;
+        t[1][h] = (neg_a as u8) << 7 | (b_z as u8) << 4;
+        h += 1;
+    }
+    [bytes(t[0]), bytes(t[1])]
+};
+
+/// `j & 15` at byte `j`: a point's lane within its vector of 16, which the term bytes carry
+/// in their low 4 bits so that they index `vpermi2ps` directly.
+const LANE: __m512i = {
+    let mut t = [0u8; 64];
+    let mut j = 0;
+    while j < 64 {
+        t[j] = (j & 15) as u8;
+        j += 1;
+    }
+    bytes(t)
+};
+
+/// `SPREAD[q]` makes lane `l` of 16 lanes of 32 bits `[t0, t0, t0, t1]` (bytes, low first),
+/// `t0` and `t1` byte `16 q + l` of the two term vectors: bits 0-4 index `A`, bit 31 negates
+/// it; rotated by a byte, `[t1, t0, t0, t0]`, the same for `B`.
+const SPREAD: [__m512i; 4] = {
+    let mut s = [[0u8; 64]; 4];
+    let mut q = 0;
+    while q < 4 {
+        let mut j = 0;
+        while j < 64 {
+            s[q][j] = (16 * q + j / 4 + if j % 4 == 3 { 64 } else { 0 }) as u8;
+            j += 1;
+        }
+        q += 1;
+    }
+    [bytes(s[0]), bytes(s[1]), bytes(s[2]), bytes(s[3])]
+};
+
+/// `vpermi2b` indices that gather the low bytes of two vectors of 16 cells: into bytes
+/// `0..32` (`PACK[0]`, from vectors 0 and 1 of a block) and `32..64` (`PACK[1]`, 2 and 3).
+const PACK: [__m512i; 2] = {
+    let mut s = [[0u8; 64]; 2];
+    let mut j = 0;
+    while j < 32 {
+        let from = if j < 16 { 4 * j } else { 64 + 4 * (j - 16) };
+        s[0][j] = from as u8;
+        s[1][j + 32] = from as u8;
+        j += 1;
+    }
+    [bytes(s[0]), bytes(s[1])]
+};
+
+/// `vpermi2ps` indices for 16 points stored `[x, y, z]`: `DEAL3[c][0]` takes coordinate `c`
+/// of the points whose floats lie in the first two vectors, `DEAL3[c][1]` keeps those and
+/// takes the rest from the third.
+const DEAL3: [[__m512i; 2]; 3] = {
+    let mut s = [[[0u32; 16]; 2]; 3];
+    let mut c = 0;
+    while c < 3 {
+        let mut l = 0;
+        while l < 16 {
+            let at = 3 * l + c;
+            if at < 32 {
+                s[c][0][l] = at as u32;
+                s[c][1][l] = l as u32;
+            } else {
+                s[c][1][l] = (16 + at - 32) as u32;
+            }
+            l += 1;
+        }
+        c += 1;
+    }
+    [[lanes(s[0][0]), lanes(s[0][1])], [lanes(s[1][0]), lanes(s[1][1])], [lanes(s[2][0]), lanes(s[2][1])]]
+};
+
+/// `vpermi2ps` indices for 16 points stored `[x, y]`: the even floats, then the odd ones.
+const DEAL2: [__m512i; 2] = {
+    let mut s = [[0u32; 16]; 2];
+    let mut l = 0;
+    while l < 16 {
+        s[0][l] = 2 * l as u32;
+        s[1][l] = 2 * l as u32 + 1;
+        l += 1;
+    }
+    [lanes(s[0]), lanes(s[1])]
+};
+
+/// How a run's points are stored: `[x, y, z]` ([`Input::Aos`]), `[x, y]` ([`Input::Aos2`]) or
+/// one slice per axis ([`Input::Soa`]); a const parameter, so that each copy of the loop
+/// reads one kind.
+const AOS3: u8 = 0;
+const AOS2: u8 = 1;
+const SOA: u8 = 2;
+
+/// The coordinates of the 16 points from `start` (`start + 16 <= n`; `z` = 0 in 2-D) of an
+/// input stored as `L` says.
+#[inline(always)]
+unsafe fn load<const L: u8>(input: Input, start: usize) -> [__m512; 3] {
+    // SAFETY (every block here): the processor has the kernel's features (the caller's
+    // contract), and every load is of 16 floats inside the slice it is taken from.
+    match input {
+        Input::Aos(p) if L == AOS3 => {
+            let f = p[start..start + G].as_flattened();
+            let m = unsafe {
+                [_mm512_loadu_ps(f.as_ptr()), _mm512_loadu_ps(f[16..].as_ptr()), _mm512_loadu_ps(f[32..].as_ptr())]
+            };
+            let mut v = [unsafe { _mm512_setzero_ps() }; 3];
+            for c in 0..3 {
+                let t = unsafe { _mm512_permutex2var_ps(m[0], DEAL3[c][0], m[1]) };
+                v[c] = unsafe { _mm512_permutex2var_ps(t, DEAL3[c][1], m[2]) };
+            }
+            v
+        }
+        Input::Aos2(p) if L == AOS2 => {
+            let f = p[start..start + G].as_flattened();
+            unsafe {
+                let (m0, m1) = (_mm512_loadu_ps(f.as_ptr()), _mm512_loadu_ps(f[16..].as_ptr()));
+                [
+                    _mm512_permutex2var_ps(m0, DEAL2[0], m1),
+                    _mm512_permutex2var_ps(m0, DEAL2[1], m1),
+                    _mm512_setzero_ps(),
+                ]
+            }
+        }
+        Input::Soa(xs, ys, zs) if L == SOA => {
+            let (x, y, z) = (&xs[start..start + G], &ys[start..start + G], &zs[start..start + G]);
+            unsafe { [_mm512_loadu_ps(x.as_ptr()), _mm512_loadu_ps(y.as_ptr()), _mm512_loadu_ps(z.as_ptr())] }
+        }
+        _ => unreachable!("the input is stored as `L` says"),
+    }
+}
+
+/// One axis of 16 points: the cell (modulo 256 in its low byte) and the fraction. For
+/// `|v| < 2^31` the truncation of the floor is the cell; for the other lanes (huge,
+/// infinite, NaN) it is `i32::MIN`, which no floor of a lane with `|v| < 2^31` truncates to
+/// (the float below `-2^31 + 1` is `-2^31`), so that value marks the lanes to redo.
+#[inline(always)]
+unsafe fn axis(v: __m512) -> (__m512i, __m512) {
+    // SAFETY: the processor has the kernel's features (the caller's contract).
+    unsafe {
+        let fl = _mm512_roundscale_ps::<{ _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC }>(v);
+        (_mm512_cvttps_epi32(fl), _mm512_sub_ps(v, fl))
+    }
+}
+
+/// A block between its steps: the fractions of its 4 vectors of points, the cells as
+/// bytes (one vector per axis), and the lanes computed exactly (bit `l` for point `l`).
+struct Axes {
+    f: [[__m512; 4]; 3],
+    cells: [__m512i; 3],
+    ok: u64,
+}
+
+/// The first step of a block of 64 points from `start` (`D` axes: 3, or 2 for the `z = 0`
+/// face, whose z is not split).
+#[inline(always)]
+unsafe fn axes<const D: usize, const L: u8>(input: Input, start: usize) -> Axes {
+    // SAFETY (every block here): the processor has the kernel's features (the caller's
+    // contract), and `input` holds the 64 points from `start`.
+    let zero = unsafe { _mm512_setzero_si512() };
+    let mut a = Axes { f: [[unsafe { _mm512_setzero_ps() }; 4]; 3], cells: [zero; 3], ok: 0 };
+    let mut c = [[zero; 4]; 3];
+    for q in 0..4 {
+        let v = unsafe { load::<L>(input, start + G * q) };
+        let mut exact = !0;
+        for d in 0..D {
+            let (cell, f) = unsafe { axis(v[d]) };
+            (c[d][q], a.f[d][q]) = (cell, f);
+            exact = unsafe { _mm512_mask_cmpneq_epi32_mask(exact, cell, _mm512_set1_epi32(i32::MIN)) };
+        }
+        a.ok |= (exact as u64) << (G * q);
+    }
+    for d in 0..D {
+        unsafe {
+            let lo = _mm512_permutex2var_epi8(c[d][0], PACK[0], c[d][1]);
+            let hi = _mm512_permutex2var_epi8(c[d][2], PACK[1], c[d][3]);
+            a.cells[d] = _mm512_mask_blend_epi8(0xFFFF_FFFF_0000_0000, lo, hi);
+        }
+    }
+    a
+}
+
+/// `t[i]` in each byte lane (`t`: 256 bytes in four vectors).
+#[inline(always)]
+unsafe fn look(t: &[__m512i; 4], i: __m512i) -> __m512i {
+    // SAFETY: the processor has the kernel's features (the caller's contract).
+    unsafe {
+        let lo = _mm512_permutex2var_epi8(t[0], i, t[1]);
+        let hi = _mm512_permutex2var_epi8(t[2], i, t[3]);
+        _mm512_mask_blend_epi8(_mm512_movepi8_mask(i), lo, hi)
+    }
+}
+
+/// A 256-byte table as four vectors.
+#[inline(always)]
+unsafe fn table(t: &[u8; 256]) -> [__m512i; 4] {
+    // SAFETY: the processor has the kernel's features (the caller's contract); each load is
+    // 64 bytes inside `t`.
+    unsafe {
+        let at = |q: usize| t[64 * q..].as_ptr().cast();
+        [_mm512_loadu_si512(at(0)), _mm512_loadu_si512(at(1)), _mm512_loadu_si512(at(2)), _mm512_loadu_si512(at(3))]
+    }
+}
+
+/// `a + b` in each byte lane (modulo 256).
+#[inline(always)]
+unsafe fn add(a: __m512i, b: __m512i) -> __m512i {
+    // SAFETY: the processor has the kernel's features (the caller's contract).
+    unsafe { _mm512_add_epi8(a, b) }
+}
+
+/// `v + 1` in each byte lane (modulo 256).
+#[inline(always)]
+unsafe fn inc(v: __m512i) -> __m512i {
+    // SAFETY: as above.
+    unsafe { _mm512_add_epi8(v, _mm512_set1_epi8(1)) }
+}
+
+/// A corner's two term bytes ([`TERMS`]) with each point's lane ([`LANE`]), for 64 points.
+#[derive(Clone, Copy)]
+struct Slot([__m512i; 2]);
+
+/// The [`Slot`] of the corner whose hash is `t[i]`.
+#[inline(always)]
+unsafe fn slot(t: &[__m512i; 4], i: __m512i) -> Slot {
+    // SAFETY: as above.
+    unsafe {
+        let h = look(t, i);
+        let term = |k: usize| _mm512_or_si512(_mm512_permutexvar_epi8(h, TERMS[k]), LANE);
+        Slot([term(0), term(1)])
+    }
+}
+
+/// The slot bits of the eight corners of a block from its cells: the walk
+/// `P[P[P[x] + y] + z]` and its neighbours, corner `k` at x + (k & 1), y + (k >> 1 & 1),
+/// z + (k >> 2).
+#[inline(always)]
+unsafe fn hash3(p: &[__m512i; 4], [x, y, z]: [__m512i; 3]) -> [Slot; 8] {
+    // SAFETY: the processor has the kernel's features (the caller's contract).
+    unsafe {
+        let (ya, yb) = (add(look(p, x), y), add(look(p, inc(x)), y));
+        let (a0, a1) = (add(look(p, ya), z), add(look(p, inc(ya)), z));
+        let (b0, b1) = (add(look(p, yb), z), add(look(p, inc(yb)), z));
+        [
+            slot(p, a0),
+            slot(p, b0),
+            slot(p, a1),
+            slot(p, b1),
+            slot(p, inc(a0)),
+            slot(p, inc(b0)),
+            slot(p, inc(a1)),
+            slot(p, inc(b1)),
+        ]
+    }
+}
+
+/// The slot bits of the four corners of a 2-D block from its cells: `P2[P[x] + y]` and its
+/// neighbours (`p2` the composed table, `P2[i] = P[P[i]]`), corner `k` at x + (k & 1),
+/// y + (k >> 1).
+#[inline(always)]
+unsafe fn hash2(p: &[__m512i; 4], p2: &[__m512i; 4], [x, y, _]: [__m512i; 3]) -> [Slot; 4] {
+    // SAFETY: the processor has the kernel's features (the caller's contract).
+    unsafe {
+        let (ya, yb) = (add(look(p, x), y), add(look(p, inc(x)), y));
+        [slot(p2, ya), slot(p2, yb), slot(p2, inc(ya)), slot(p2, inc(yb))]
+    }
+}
+
+/// [`super::grad_select`] for vector `q` of a block from its corner's [`Slot`], as `A + B`
+/// ([`terms`]): each term picked by `vpermi2ps` (`z` is +0 on the `z = 0` face), then its
+/// sign.
+#[inline(always)]
+unsafe fn grad(s: Slot, q: usize, x: __m512, y: __m512, z: __m512) -> __m512 {
+    // SAFETY: the processor has the kernel's features (the caller's contract).
+    unsafe {
+        let ia = _mm512_permutex2var_epi8(s.0[0], SPREAD[q], s.0[1]);
+        let ib = _mm512_rol_epi32::<8>(ia);
+        // `a ^ (b & c)` (0x78): the sign bit of `b` onto `a`.
+        let sign = _mm512_set1_epi32(i32::MIN);
+        let a = _mm512_castps_si512(_mm512_permutex2var_ps(x, ia, y));
+        let b = _mm512_castps_si512(_mm512_permutex2var_ps(y, ib, z));
+        let a = _mm512_ternarylogic_epi32::<0x78>(a, ia, sign);
+        let b = _mm512_ternarylogic_epi32::<0x78>(b, ib, sign);
+        _mm512_add_ps(_mm512_castsi512_ps(a), _mm512_castsi512_ps(b))
+    }
+}
+
+/// `t*t*t*(t*(t*6 - 15) + 10)` in the scalar's order (`Fade::Quintic`).
+#[inline(always)]
+unsafe fn fade(t: __m512) -> __m512 {
+    // SAFETY: the processor has the kernel's features (the caller's contract).
+    unsafe {
+        let inner = _mm512_sub_ps(_mm512_mul_ps(t, _mm512_set1_ps(6.0)), _mm512_set1_ps(15.0));
+        let poly = _mm512_add_ps(_mm512_mul_ps(t, inner), _mm512_set1_ps(10.0));
+        _mm512_mul_ps(_mm512_mul_ps(_mm512_mul_ps(t, t), t), poly)
+    }
+}
+
+/// `a + t*(b - a)`.
+#[inline(always)]
+unsafe fn lerp(t: __m512, a: __m512, b: __m512) -> __m512 {
+    // SAFETY: as above.
+    unsafe { _mm512_add_ps(a, _mm512_mul_ps(t, _mm512_sub_ps(b, a))) }
+}
+
+/// Vector `q` of a 3-D block: the eight corners' `grad` and the trilinear interpolation in
+/// the reference's nesting (x innermost, then y, then z).
+#[inline(always)]
+unsafe fn shade3(a: &Axes, s: &[Slot; 8], q: usize) -> __m512 {
+    // SAFETY: the processor has the kernel's features (the caller's contract).
+    unsafe {
+        let (x0, y0, z0) = (a.f[0][q], a.f[1][q], a.f[2][q]);
+        let one = _mm512_set1_ps(1.0);
+        let (x1, y1, z1) = (_mm512_sub_ps(x0, one), _mm512_sub_ps(y0, one), _mm512_sub_ps(z0, one));
+        let (wx, wy, wz) = (fade(x0), fade(y0), fade(z0));
+        let x00 = lerp(wx, grad(s[0], q, x0, y0, z0), grad(s[1], q, x1, y0, z0));
+        let x10 = lerp(wx, grad(s[2], q, x0, y1, z0), grad(s[3], q, x1, y1, z0));
+        let x01 = lerp(wx, grad(s[4], q, x0, y0, z1), grad(s[5], q, x1, y0, z1));
+        let x11 = lerp(wx, grad(s[6], q, x0, y1, z1), grad(s[7], q, x1, y1, z1));
+        lerp(wz, lerp(wy, x00, x10), lerp(wy, x01, x11))
+    }
+}
+
+/// Vector `q` of a 2-D block: four corners' `grad` at `z = +0` and the bilinear
+/// interpolation (x, then y), as `super::chunk2` does.
+#[inline(always)]
+unsafe fn shade2(a: &Axes, s: &[Slot; 4], q: usize) -> __m512 {
+    // SAFETY: the processor has the kernel's features (the caller's contract).
+    unsafe {
+        let (x0, y0, z) = (a.f[0][q], a.f[1][q], _mm512_setzero_ps());
+        let one = _mm512_set1_ps(1.0);
+        let (x1, y1) = (_mm512_sub_ps(x0, one), _mm512_sub_ps(y0, one));
+        let (wx, wy) = (fade(x0), fade(y0));
+        let near_y = lerp(wx, grad(s[0], q, x0, y0, z), grad(s[1], q, x1, y0, z));
+        let far_y = lerp(wx, grad(s[2], q, x0, y1, z), grad(s[3], q, x1, y1, z));
+        lerp(wy, near_y, far_y)
+    }
+}
+
+/// The values of the 64 points of `input` from `start`, and the lanes computed exactly.
+#[inline(always)]
+unsafe fn block<const D: usize, const L: u8>(
+    p: &[__m512i; 4],
+    p2: &[__m512i; 4],
+    input: Input,
+    start: usize,
+) -> ([__m512; 4], u64) {
+    // SAFETY: the processor has the kernel's features (the caller's contract), and `input`
+    // holds the 64 points from `start`.
+    unsafe {
+        let a = axes::<D, L>(input, start);
+        let v = if D == 3 {
+            let s = hash3(p, a.cells);
+            [shade3(&a, &s, 0), shade3(&a, &s, 1), shade3(&a, &s, 2), shade3(&a, &s, 3)]
+        } else {
+            let s = hash2(p, p2, a.cells);
+            [shade2(&a, &s, 0), shade2(&a, &s, 1), shade2(&a, &s, 2), shade2(&a, &s, 3)]
+        };
+        (v, a.ok)
+    }
+}
+
+/// Every point of `input` into `out` (same length), 64 at a time; a last, partial block
+/// read from a copy padded with zeros.
+///
+/// # Safety
+/// The processor has AVX-512F, BW and VBMI, and every period of the axes used is 256
+/// (`k.pairs`).
+#[target_feature(enable = "avx512f,avx512bw,avx512vbmi")]
+pub(super) unsafe fn run(k: &Kernel, input: Input, out: &mut [f32]) {
+    let n = out.len();
+    let tail = n - n % B;
+    // The last, partial block's points, padded with zeros, stored as the input's are.
+    let (mut pad3, mut pad2) = ([[0.0f32; 3]; B], [[0.0f32; 2]; B]);
+    let mut pads = [[0.0f32; B]; 3];
+    for l in 0..n - tail {
+        match input {
+            Input::Aos(p) => pad3[l] = p[tail + l],
+            Input::Aos2(p) => pad2[l] = p[tail + l],
+            Input::Soa(..) => (pads[0][l], pads[1][l], pads[2][l]) = input.point(tail + l).into(),
+        }
+    }
+    match input {
+        Input::Aos(_) => run_as::<3, AOS3>(k, input, Input::Aos(&pad3), out),
+        Input::Aos2(_) => run_as::<2, AOS2>(k, input, Input::Aos2(&pad2), out),
+        Input::Soa(..) => run_as::<3, SOA>(k, input, Input::Soa(&pads[0], &pads[1], &pads[2]), out),
+    }
+}
+
+/// [`run`] for `D` axes of an input stored as `L` says, `padded` its last, partial block.
+#[target_feature(enable = "avx512f,avx512bw,avx512vbmi")]
+fn run_as<const D: usize, const L: u8>(k: &Kernel, input: Input, padded: Input, out: &mut [f32]) {
+    // SAFETY (every block here): this function runs only where the processor has AVX-512F,
+    // BW and VBMI (its callers' contract), which every helper needs; `padded` holds 64
+    // points, and `input` the 64 from `start` when `lanes` is 64; the stores are of 16
+    // floats inside `o` or `t`.
+    let (p, p2) = unsafe { (table(&k.pb), table(&k.pb2)) };
+    let n = out.len();
+    for start in (0..n).step_by(B) {
+        let lanes = B.min(n - start);
+        let (from, at) = if lanes == B { (input, start) } else { (padded, 0) };
+        let (v, ok) = unsafe { block::<D, L>(&p, &p2, from, at) };
+        let o = &mut out[start..start + lanes];
+        if lanes == B {
+            for q in 0..4 {
+                unsafe { _mm512_storeu_ps(o[G * q..].as_mut_ptr(), v[q]) };
+            }
+        } else {
+            let mut t = [0.0f32; B];
+            for q in 0..4 {
+                unsafe { _mm512_storeu_ps(t[G * q..].as_mut_ptr(), v[q]) };
+            }
+            o.copy_from_slice(&t[..lanes]);
+        }
+        // Padding lanes count as exact.
+        let ok = if lanes == B { ok } else { ok | !0 << lanes };
+        if ok != !0 {
+            super::redo(k, input, start, ok, o);
+        }
+    }
+}
