@@ -10,13 +10,14 @@
 //! and the fractions of 16 points at a time, the cells packed into bytes. `hash3` /
 //! `hash2`: the walk's 14 lookups (6 in 2-D), then each corner's slot (the hash's low 4
 //! bits) turned by two more byte permutes into the two term bytes of `grad` ([`terms`]:
-//! `grad_select`'s `u + v` as `A + B`, `A` one of x, y and `B` one of y, z). `shade3` /
-//! `shade2`, 16 points at a time: each corner's term bytes spread into its point's 32-bit
-//! lane, where they index `vpermi2ps` (the term) and carry its sign bit; the fade and the
-//! interpolation as the scalar walk's multiplies and adds in its order, never fused. A
-//! lane outside `|x| < 2^31` (huge, infinite, NaN) is redone by the scalar function, as in
-//! the other copies. `tests/batch.rs` holds this kernel to `Noise::noise` and
-//! `Noise::noise2` bit for bit where the processor has VBMI.
+//! `grad_select`'s `u + v` as `A + B`, `A` one of x, y and `B` one of y, z), interleaved
+//! in-lane per half block (the points' byte order, [`at`], is chosen for that). `shade3` /
+//! `shade2`, 16 points at a time: each corner's term bytes spread by one single-source
+//! `vpermb` into its point's 32-bit lane, where they index `vpermi2ps` (the term) and carry
+//! its sign bit; the fade and the interpolation as the scalar walk's multiplies and adds in
+//! its order, never fused. A lane outside `|x| < 2^31` (huge, infinite, NaN) is redone by
+//! the scalar function, as in the other copies. `tests/batch.rs` holds this kernel to
+//! `Noise::noise` and `Noise::noise2` bit for bit where the processor has VBMI.
 //!
 //! Only `run` is compiled for AVX-512 (`#[target_feature]`); every helper is an
 //! `#[inline(always)]` `unsafe fn` (its contract: the processor has the features), because a
@@ -79,48 +80,61 @@ const TERMS: [__m512i; 2] = {
     [bytes(t[0]), bytes(t[1])]
 };
 
-/// `j & 15` at byte `j`: a point's lane within its vector of 16, which the term bytes carry
-/// in their low 4 bits so that they index `vpermi2ps` directly.
+/// Where point `j` of a block (`j = 16 q + l`: lane `l` of vector `q`) sits in its byte
+/// vectors: the points of vectors 0 and 1 in the low 8 bytes of each 128-bit lane, those of 2
+/// and 3 in the high 8, so that an in-lane byte interleave of two such vectors
+/// (`vpunpcklbw` / `vpunpckhbw`) puts point `j`'s two bytes at `2 (j % 32)` and `2 (j % 32) + 1`
+/// of one vector (vectors 0 and 1 in the low interleave, 2 and 3 in the high).
+const fn at(j: usize) -> usize {
+    let (half, k) = (j / 32, j % 32);
+    16 * (k / 8) + 8 * half + k % 8
+}
+
+/// The lane of the point at each byte position ([`at`]), which the term bytes carry in their
+/// low 4 bits so that they index `vpermi2ps` directly.
 const LANE: __m512i = {
     let mut t = [0u8; 64];
     let mut j = 0;
     while j < 64 {
-        t[j] = (j & 15) as u8;
+        t[at(j)] = (j % 16) as u8;
         j += 1;
     }
     bytes(t)
 };
 
-/// `SPREAD[q]` makes lane `l` of 16 lanes of 32 bits `[t0, t0, t0, t1]` (bytes, low first),
-/// `t0` and `t1` byte `16 q + l` of the two term vectors: bits 0-4 index `A`, bit 31 negates
-/// it; rotated by a byte, `[t1, t0, t0, t0]`, the same for `B`.
-const SPREAD: [__m512i; 4] = {
-    let mut s = [[0u8; 64]; 4];
-    let mut q = 0;
-    while q < 4 {
+/// `SPREAD[q % 2]` makes lane `l` of vector `q` `[t0, t0, t0, t1]` (bytes, low first) from the
+/// interleaved term bytes of its half of the block: bits 0-4 index `A`, bit 31 negates it;
+/// rotated by a byte, `[t1, t0, t0, t0]`, the same for `B`.
+const SPREAD: [__m512i; 2] = {
+    let mut s = [[0u8; 64]; 2];
+    let mut h = 0;
+    while h < 2 {
         let mut j = 0;
         while j < 64 {
-            s[q][j] = (16 * q + j / 4 + if j % 4 == 3 { 64 } else { 0 }) as u8;
+            let k = 16 * h + j / 4;
+            s[h][j] = (2 * k + if j % 4 == 3 { 1 } else { 0 }) as u8;
             j += 1;
         }
-        q += 1;
+        h += 1;
     }
-    [bytes(s[0]), bytes(s[1]), bytes(s[2]), bytes(s[3])]
+    [bytes(s[0]), bytes(s[1])]
 };
 
-/// `vpermi2b` indices that gather the low bytes of two vectors of 16 cells: into bytes
-/// `0..32` (`PACK[0]`, from vectors 0 and 1 of a block) and `32..64` (`PACK[1]`, 2 and 3).
+/// `vpermi2b` indices that gather the low bytes of two vectors of 16 cells into their
+/// places ([`at`]): `PACK[0]` from vectors 0 and 1 of a block, `PACK[1]` from 2 and 3
+/// (each filling half of the bytes, [`HIGH_HALVES`] the other half).
 const PACK: [__m512i; 2] = {
     let mut s = [[0u8; 64]; 2];
     let mut j = 0;
-    while j < 32 {
-        let from = if j < 16 { 4 * j } else { 64 + 4 * (j - 16) };
-        s[0][j] = from as u8;
-        s[1][j + 32] = from as u8;
+    while j < 64 {
+        let (l, v) = (j % 16, (j / 16) % 2);
+        s[j / 32][at(j)] = (64 * v + 4 * l) as u8;
         j += 1;
     }
     [bytes(s[0]), bytes(s[1])]
 };
+/// The bytes of [`PACK`]`[1]`: the high 8 of each 128-bit lane.
+const HIGH_HALVES: __mmask64 = 0xFF00_FF00_FF00_FF00;
 
 /// `vpermi2ps` indices for 16 points stored `[x, y, z]`: `DEAL3[c][0]` takes coordinate `c`
 /// of the points whose floats lie in the first two vectors, `DEAL3[c][1]` keeps those and
@@ -246,7 +260,7 @@ unsafe fn axes<const D: usize, const L: u8>(input: Input, start: usize) -> Axes 
         unsafe {
             let lo = _mm512_permutex2var_epi8(c[d][0], PACK[0], c[d][1]);
             let hi = _mm512_permutex2var_epi8(c[d][2], PACK[1], c[d][3]);
-            a.cells[d] = _mm512_mask_blend_epi8(0xFFFF_FFFF_0000_0000, lo, hi);
+            a.cells[d] = _mm512_mask_blend_epi8(HIGH_HALVES, lo, hi);
         }
     }
     a
@@ -288,7 +302,8 @@ unsafe fn inc(v: __m512i) -> __m512i {
     unsafe { _mm512_add_epi8(v, _mm512_set1_epi8(1)) }
 }
 
-/// A corner's two term bytes ([`TERMS`]) with each point's lane ([`LANE`]), for 64 points.
+/// A corner's two term bytes ([`TERMS`]) with each point's lane ([`LANE`]), for 64 points,
+/// interleaved: vectors 0 and 1 of the block in the first, 2 and 3 in the second ([`at`]).
 #[derive(Clone, Copy)]
 struct Slot([__m512i; 2]);
 
@@ -299,7 +314,8 @@ unsafe fn slot(t: &[__m512i; 4], i: __m512i) -> Slot {
     unsafe {
         let h = look(t, i);
         let term = |k: usize| _mm512_or_si512(_mm512_permutexvar_epi8(h, TERMS[k]), LANE);
-        Slot([term(0), term(1)])
+        let (t0, t1) = (term(0), term(1));
+        Slot([_mm512_unpacklo_epi8(t0, t1), _mm512_unpackhi_epi8(t0, t1)])
     }
 }
 
@@ -345,7 +361,7 @@ unsafe fn hash2(p: &[__m512i; 4], p2: &[__m512i; 4], [x, y, _]: [__m512i; 3]) ->
 unsafe fn grad(s: Slot, q: usize, x: __m512, y: __m512, z: __m512) -> __m512 {
     // SAFETY: the processor has the kernel's features (the caller's contract).
     unsafe {
-        let ia = _mm512_permutex2var_epi8(s.0[0], SPREAD[q], s.0[1]);
+        let ia = _mm512_permutexvar_epi8(SPREAD[q % 2], s.0[q / 2]);
         let ib = _mm512_rol_epi32::<8>(ia);
         // `a ^ (b & c)` (0x78): the sign bit of `b` onto `a`.
         let sign = _mm512_set1_epi32(i32::MIN);
