@@ -319,7 +319,7 @@ unsafe fn slot(t: &[__m512i; 4], i: __m512i) -> Slot {
     }
 }
 
-/// The slot bits of the eight corners of a block from its cells: the walk
+/// The [`Slot`]s of the eight corners of a block from its cells: the walk
 /// `P[P[P[x] + y] + z]` and its neighbours, corner `k` at x + (k & 1), y + (k >> 1 & 1),
 /// z + (k >> 2).
 #[inline(always)]
@@ -342,7 +342,7 @@ unsafe fn hash3(p: &[__m512i; 4], [x, y, z]: [__m512i; 3]) -> [Slot; 8] {
     }
 }
 
-/// The slot bits of the four corners of a 2-D block from its cells: `P2[P[x] + y]` and its
+/// The [`Slot`]s of the four corners of a 2-D block from its cells: `P2[P[x] + y]` and its
 /// neighbours (`p2` the composed table, `P2[i] = P[P[i]]`), corner `k` at x + (k & 1),
 /// y + (k >> 1).
 #[inline(always)]
