@@ -4,7 +4,8 @@
 //!
 //! The points are processed in chunks of [`LANES`] (16) in the portable copy and of
 //! `2 * LANES` in the AVX2 and AVX-512F copies (more independent lookups in flight: 1.3-1.5x
-//! for AVX2 in 3-D, `docs/BENCHMARKS.md`). A chunk runs the scalar walk's own two halves
+//! for AVX2 in 3-D, `docs/BENCHMARKS.md`); the period-256 kernels written with intrinsics
+//! (below) take 8 (`batch/avx2.rs`) and 64 (`batch/avx512.rs`). A chunk runs the scalar walk's own two halves
 //! (`crate::lattice`): the hashing over `[u32; N]` lanes, then, lane by lane,
 //! `corner_offsets` and `trilinear` with the quintic [`Fade`]. With period 256 on
 //! every axis (Perlin's and every seeded noise) the hashing reads a pair table, `PP[i] =
@@ -34,11 +35,11 @@
 //!
 //! With the `std` feature (the default) on x86-64, a copy of the kernel compiled for
 //! AVX-512F (lookups as 16-lane gathers, or, with period 256 and AVX-512 VBMI, the kernel of
-//! `batch/avx512.rs`: byte permutes of the table held in registers) or for AVX2 (8-lane gathers, or scalar loads in
-//! [`Isa::Avx2Loads`], whose period-256 kernel is `batch/avx2.rs`: the loads of one chunk
-//! overlap the arithmetic of the one before) is chosen at run time ([`Isa::best`], [`Isa::best_2d`]);
-//! otherwise the portable copy runs (SSE2 on baseline x86-64, scalar loads). FMA is never
-//! enabled.
+//! `batch/avx512.rs`: byte permutes of the table held in registers) or for AVX2 (8-lane
+//! gathers, or scalar loads in [`Isa::Avx2Loads`], whose period-256 kernel is
+//! `batch/avx2.rs`: the loads of one chunk overlap the arithmetic of the one before) is
+//! chosen at run time ([`Isa::best`], [`Isa::best_2d`]); otherwise the portable copy runs
+//! (SSE2 on baseline x86-64, scalar loads). FMA is never enabled.
 //!
 //! Cells are computed exactly as [`Noise::noise`] does for every input: the vector path
 //! handles lanes with `|x| < 2^31` (an exact floor, then `as i32`), and a chunk with any
