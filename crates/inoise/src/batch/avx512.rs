@@ -19,11 +19,11 @@
 //! the scalar function, as in the other copies. `tests/batch.rs` holds this kernel to
 //! `Noise::noise` and `Noise::noise2` bit for bit where the processor has VBMI.
 //!
-//! Only `run` is compiled for AVX-512 (`#[target_feature]`); every helper is an
-//! `#[inline(always)]` `unsafe fn` (its contract: the processor has the features), because a
-//! `#[target_feature]` function cannot be `#[inline(always)]`, and with `#[inline]` the
-//! compiler left `load` and `shade3` calls, each one taking the block's vectors through
-//! memory.
+//! Only `run` and its loop, `run_as`, are compiled for AVX-512 (`#[target_feature]`); every
+//! helper is an `#[inline(always)]` `unsafe fn` (its contract: the processor has the
+//! features), because a `#[target_feature]` function cannot be `#[inline(always)]`, and with
+//! `#[inline]` the compiler left `load` and `shade3` calls, each one taking the block's
+//! vectors through memory.
 
 use core::arch::x86_64::*;
 
