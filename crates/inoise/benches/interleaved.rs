@@ -136,6 +136,11 @@ fn main() {
     }
     #[cfg(inoise_fastnoise2)]
     peers::run(p3, p2, rounds);
+    #[cfg(not(inoise_fastnoise2))]
+    eprintln!(
+        "interleaved: for the FastNoise2 races, RUSTFLAGS=\"--cfg inoise_fastnoise2\" CARGO_TARGET_DIR=target/fastnoise2 \
+         cargo bench -p inoise --bench interleaved (needs cmake, libclang-dev)"
+    );
 }
 
 /// The batch and the grid fills against FastNoise2.
