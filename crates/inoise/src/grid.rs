@@ -217,6 +217,18 @@ pub const SPARSE_STEP: f32 = 0.4;
 fn dispatch<const D3: bool>(isa: Isa, g: &Grid, row0: usize, out: &mut [f32]) {
     // NaN steps take the column path, whose cell split is exact for every value.
     if g.step[0].abs() >= SPARSE_STEP {
+        #[cfg(all(feature = "std", target_arch = "x86_64"))]
+        if isa >= Isa::Avx512 && Isa::Avx512.available() {
+            // SAFETY: the processor has AVX-512F, checked just above.
+            unsafe { by_points_avx512::<D3>(isa, g, row0, out) };
+            return;
+        }
+        #[cfg(all(feature = "std", target_arch = "x86_64"))]
+        if isa >= Isa::Avx2Loads && Isa::Avx2.available() {
+            // SAFETY: the processor has AVX2, checked just above.
+            unsafe { by_points_avx2::<D3>(isa, g, row0, out) };
+            return;
+        }
         by_points::<D3>(isa, g, row0, out);
         return;
     }
@@ -249,9 +261,24 @@ fn rows_avx512<const D3: bool>(g: &Grid, row0: usize, out: &mut [f32]) {
     rows::<D3>(g, row0, out)
 }
 
+#[cfg(all(feature = "std", target_arch = "x86_64"))]
+#[target_feature(enable = "avx2")]
+fn by_points_avx2<const D3: bool>(isa: Isa, g: &Grid, row0: usize, out: &mut [f32]) {
+    by_points::<D3>(isa, g, row0, out)
+}
+
+#[cfg(all(feature = "std", target_arch = "x86_64"))]
+#[target_feature(enable = "avx512f")]
+fn by_points_avx512<const D3: bool>(isa: Isa, g: &Grid, row0: usize, out: &mut [f32]) {
+    by_points::<D3>(isa, g, row0, out)
+}
+
 /// The rows from `row0` through the batch kernel: each tile's points, `origin + index *
-/// step` in f32 as [`Grid::coord`] gives them, into the batch kernel ([`batch::Tiles`]), which
-/// returns `Noise::noise` (`Noise::noise2`) bits at each: the grid's own.
+/// step` in f32 as [`Grid::coord`] gives them ([`tile`]), into the batch kernel
+/// ([`batch::Tiles`]), which returns `Noise::noise` (`Noise::noise2`) bits at each: the grid's
+/// own. Compiled for AVX-512F and for AVX2 as well (`by_points_avx512`, `by_points_avx2`), so
+/// that the points are built in vectors: 1.2x in 2-D and 3-D on an AMD Zen 5.
+#[inline(always)]
 fn by_points<const D3: bool>(isa: Isa, g: &Grid, row0: usize, out: &mut [f32]) {
     let [w, h, _] = g.size;
     if w == 0 || h == 0 {
@@ -266,18 +293,33 @@ fn by_points<const D3: bool>(isa: Isa, g: &Grid, row0: usize, out: &mut [f32]) {
             let n = o.len();
             if D3 {
                 let mut p = [[0.0f32; 3]; TILE];
-                for (l, p) in p[..n].iter_mut().enumerate() {
-                    *p = [g.coord(0, i0 + l), y, z];
-                }
+                tile(g, i0, &mut p[..n], |x| [x, y, z]);
                 tiles.noise3(&p[..n], o);
             } else {
                 let mut p = [[0.0f32; 2]; TILE];
-                for (l, p) in p[..n].iter_mut().enumerate() {
-                    *p = [g.coord(0, i0 + l), y];
-                }
+                tile(g, i0, &mut p[..n], |x| [x, y]);
                 tiles.noise2(&p[..n], o);
             }
             i0 += n;
+        }
+    }
+}
+
+/// The points of columns `i0..i0 + p.len()` of a row, `point(x)` with x as [`Grid::coord`]
+/// gives it. Where the columns' indices fit a `u32` (every row shorter than 2^32), through a
+/// `u32` index: `i as f32` is the same float from either width, but from a 64-bit index it
+/// does not vectorise without AVX-512 DQ, and the scalar conversions cost the sparse fills
+/// 1.29x in 2-D (measured on an AMD Zen 5, `docs/BENCHMARKS.md`).
+#[inline(always)]
+fn tile<P>(g: &Grid, i0: usize, p: &mut [P], point: impl Fn(f32) -> P) {
+    if u32::try_from(i0 + p.len()).is_ok() {
+        let (origin, step, i0) = (g.origin[0], g.step[0], i0 as u32);
+        for (l, p) in p.iter_mut().enumerate() {
+            *p = point(origin + ((i0 + l as u32) as f32) * step);
+        }
+    } else {
+        for (l, p) in p.iter_mut().enumerate() {
+            *p = point(g.coord(0, i0 + l));
         }
     }
 }
