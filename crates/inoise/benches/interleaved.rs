@@ -8,7 +8,7 @@
 //! family by family (`docs/BENCHMARKS.md`, "Which copy runs where").
 //! `RUSTFLAGS="--cfg inoise_fastnoise2" CARGO_TARGET_DIR=target/fastnoise2 cargo bench -p inoise
 //! --bench interleaved`: also the batch and the grid fills against FastNoise2 (at its widest
-//! SIMD level, and held to AVX2 against the AVX2 copies), with our first contender run twice
+//! SIMD level, and held to AVX2 against both AVX2 copies), with our first contender run twice
 //! (an A/A pair: how far apart two runs of one thing land). `INOISE_BENCH_ROUNDS` sets the
 //! rounds (15).
 //!
@@ -232,12 +232,13 @@ mod peers {
         let axis = |a: usize| -> Vec<f32> { p3.iter().map(|p| p[a]).collect() };
         let (xs, ys, zs) = (axis(0), axis(1), axis(2));
         let widest = Node::perlin(0);
-        let mut nodes = vec![(widest, Isa::best(), Isa::best_2d(&Noise::PERLIN))];
+        let mut nodes = vec![(widest, Isa::best(), Isa::best_2d(&Noise::PERLIN), None)];
         if Isa::Avx2Loads.available() && nodes[0].0.level() != LEVEL_AVX2 {
-            let ours = if Isa::best() == Isa::Avx2 { Isa::Avx2 } else { Isa::Avx2Loads };
-            nodes.push((Node::perlin(LEVEL_AVX2), ours, ours));
+            // Both AVX2 copies: `Isa::best` without AVX-512 picks the scalar loads on AMD and
+            // the gathers elsewhere.
+            nodes.push((Node::perlin(LEVEL_AVX2), Isa::Avx2Loads, Isa::Avx2Loads, Some(Isa::Avx2)));
         }
-        for (node, isa, isa2) in &nodes {
+        for (node, isa, isa2, other) in &nodes {
             let level = node.level();
             for n in [65_536, N] {
                 let times = N / n;
@@ -257,6 +258,15 @@ mod peers {
                     race.add(name, move || {
                         for _ in 0..times {
                             noise3_batch_f32_with(*isa, &Noise::PERLIN, black_box(p3), &mut out).unwrap();
+                        }
+                        black_box(&out);
+                    });
+                }
+                if let Some(other) = *other {
+                    let mut out = vec![0.0f32; n];
+                    race.add(format!("noise3_batch_f32_with ({other:?})"), move || {
+                        for _ in 0..times {
+                            noise3_batch_f32_with(other, &Noise::PERLIN, black_box(p3), &mut out).unwrap();
                         }
                         black_box(&out);
                     });
@@ -286,6 +296,15 @@ mod peers {
                     }
                     black_box(&out);
                 });
+                if let Some(other) = *other {
+                    let mut out = vec![0.0f32; n];
+                    race.add(format!("noise2_batch_f32_with ({other:?})"), move || {
+                        for _ in 0..times {
+                            noise2_batch_f32_with(other, &Noise::PERLIN, black_box(p2), &mut out).unwrap();
+                        }
+                        black_box(&out);
+                    });
+                }
                 race.run(rounds);
             }
         }

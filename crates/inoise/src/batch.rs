@@ -5,8 +5,8 @@
 //! The points are processed in chunks of [`LANES`] (16) in the portable copy and of
 //! `2 * LANES` in the AVX2 and AVX-512F copies (more independent lookups in flight: 1.3-1.5x
 //! for AVX2 in 3-D, `docs/BENCHMARKS.md`); the period-256 kernels written with intrinsics
-//! (below) take 8 (`batch/avx2.rs`) and 64 (`batch/avx512.rs`). A chunk runs the scalar walk's own two halves
-//! (`crate::lattice`): the hashing over `[u32; N]` lanes, then, lane by lane,
+//! (below) take 8 (`batch/avx2.rs`) and 64 (`batch/avx512.rs`). A chunk runs the scalar
+//! walk's own two halves (`crate::lattice`): the hashing over `[u32; N]` lanes, then, lane by lane,
 //! `corner_offsets` and `trilinear` with the quintic [`Fade`]. With period 256 on
 //! every axis (Perlin's and every seeded noise) the hashing reads a pair table, `PP[i] =
 //! P[i] | P[i + 1] << 8`: the far cell is the near one plus one modulo 256 and `P`
